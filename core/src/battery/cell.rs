@@ -1,0 +1,367 @@
+use super::model::{Coefficients, EXHAUSTED_FRACTION};
+use crate::Real;
+use crate::error::BatteryError;
+use crate::solve::find_root;
+use crate::table::bundle::BundleKind;
+use serde::{Deserialize, Serialize};
+
+/// Everything that defines a cell, as written in a cell TOML file (`tables/cells/`).
+/// Names follow the symbols of MODELS §2 and end in their unit.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellParams {
+    /// Constant voltage `E0`, V.
+    pub e0_v: Real,
+    /// Cutoff voltage `Vco`, V: the cell is discharged when its terminal voltage reaches it.
+    pub cutoff_v: Real,
+    /// Rated capacity `Q0` (the model's maximum capacity at the rated current), A·h.
+    pub capacity_ah: Real,
+    /// Polarization constant `K0` at the reference temperature, V.
+    pub k0_v: Real,
+    /// Exponential-zone amplitude `A`, V.
+    pub a_v: Real,
+    /// Exponential-zone rate `B`, 1/(A·h).
+    pub b_per_ah: Real,
+    /// Linear slope `C`, V/(A·h).
+    #[serde(default)]
+    pub c_v_per_ah: Real,
+    /// Internal resistance `R0` at the reference temperature, Ω; when absent it is
+    /// estimated from the C rating by (60).
+    #[serde(default)]
+    pub r0_ohm: Option<Real>,
+    /// Maximum continuous discharge rate (the "C rating"), 1/h.
+    pub c_rating_per_h: Real,
+    /// Peukert exponent `p` (1 = no Peukert effect).
+    #[serde(default = "one")]
+    pub peukert_p: Real,
+    /// Rated discharge time `H`, h.
+    #[serde(default = "one")]
+    pub rated_time_h: Real,
+    /// Reference temperature `T0`, K.
+    #[serde(default = "room_k")]
+    pub reference_temperature_k: Real,
+    /// Arrhenius constant of the polarization `α`, K (0: no temperature effect).
+    #[serde(default)]
+    pub alpha_k: Real,
+    /// Arrhenius constant of the resistance `β`, K.
+    #[serde(default)]
+    pub beta_k: Real,
+    /// Capacity change with temperature `γ`, A·h/K.
+    #[serde(default)]
+    pub gamma_ah_per_k: Real,
+    /// Nominal voltage, V (for the mass estimate); `E0` when absent.
+    #[serde(default)]
+    pub nominal_v: Option<Real>,
+    /// Cell mass, kg; when absent it comes from the specific energy (29).
+    #[serde(default)]
+    pub mass_kg: Option<Real>,
+    /// Specific energy, W·h/kg, used for the mass when `mass_kg` is absent.
+    #[serde(default)]
+    pub specific_energy_wh_per_kg: Option<Real>,
+    /// Ageing: fraction of the rated capacity and C rating lost per cycle.
+    #[serde(default)]
+    pub capacity_loss_per_cycle: Real,
+    /// Ageing: charge–discharge cycles the cell has seen.
+    #[serde(default)]
+    pub cycles: Real,
+}
+
+fn one() -> Real {
+    1.0
+}
+
+fn room_k() -> Real {
+    298.15
+}
+
+impl BundleKind for CellParams {
+    const KIND: u16 = 1;
+}
+
+/// Saturation of an inverse (voltage → capacity used) lookup.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Saturation {
+    /// The voltage lies on the model's curve.
+    None,
+    /// The voltage is above the full cell's: reported as full.
+    Full,
+    /// The voltage is below the curve's usable end: reported as empty.
+    Empty,
+}
+
+/// The result of an on-board state-of-charge estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SocEstimate {
+    /// Capacity already used, A·h.
+    pub capacity_used_ah: Real,
+    /// `1 − q/Q0` with `Q0` the rated capacity after ageing, in [0, 1].
+    pub state_of_charge: Real,
+    pub saturation: Saturation,
+}
+
+/// A validated cell. Construction checks every parameter's range; afterwards every
+/// query either returns a finite value or a [`BatteryError`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cell {
+    params: CellParams,
+    coeffs: Coefficients<Real>,
+    c_rating_per_h: Real,
+}
+
+/// Iteration cap of the inverse and cutoff searches; Illinois converges in about ten.
+const MAX_ITER: u32 = 80;
+
+fn check(field: &'static str, value: Real, min: Real, max: Real) -> Result<Real, BatteryError> {
+    if value.is_finite() && value >= min && value <= max {
+        Ok(value)
+    } else {
+        Err(BatteryError::InvalidParameter {
+            field,
+            value,
+            min,
+            max,
+        })
+    }
+}
+
+impl Cell {
+    pub fn new(params: CellParams) -> Result<Self, BatteryError> {
+        let p = &params;
+        let e0 = check("e0_v", p.e0_v, 0.1, 10.0)?;
+        let cutoff = check("cutoff_v", p.cutoff_v, 0.05, e0)?;
+        let q0_rated = check("capacity_ah", p.capacity_ah, 1e-4, 1000.0)?;
+        let k0 = check("k0_v", p.k0_v, 0.0, 10.0)?;
+        let a = check("a_v", p.a_v, 0.0, 10.0)?;
+        let b = check("b_per_ah", p.b_per_ah, 0.0, 1e5)?;
+        let c = check("c_v_per_ah", p.c_v_per_ah, 0.0, 1e3)?;
+        let c_rating = check("c_rating_per_h", p.c_rating_per_h, 1e-3, 1e3)?;
+        let peukert = check("peukert_p", p.peukert_p, 1.0, 2.0)?;
+        let h = check("rated_time_h", p.rated_time_h, 1e-3, 1e3)?;
+        let t0 = check(
+            "reference_temperature_k",
+            p.reference_temperature_k,
+            200.0,
+            400.0,
+        )?;
+        let alpha = check("alpha_k", p.alpha_k, 0.0, 2e4)?;
+        let beta = check("beta_k", p.beta_k, 0.0, 2e4)?;
+        let gamma = check(
+            "gamma_ah_per_k",
+            p.gamma_ah_per_k,
+            -0.1 * q0_rated,
+            0.1 * q0_rated,
+        )?;
+        let loss = check(
+            "capacity_loss_per_cycle",
+            p.capacity_loss_per_cycle,
+            0.0,
+            0.1,
+        )?;
+        let cycles = check("cycles", p.cycles, 0.0, 1e6)?;
+        if let Some(v) = p.nominal_v {
+            check("nominal_v", v, cutoff, 10.0)?;
+        }
+        if let Some(m) = p.mass_kg {
+            check("mass_kg", m, 1e-4, 100.0)?;
+        }
+        if let Some(e) = p.specific_energy_wh_per_kg {
+            check("specific_energy_wh_per_kg", e, 1.0, 2000.0)?;
+        }
+        // Ageing derates the rated capacity and the C rating alike (thesis A.4).
+        let derate = 1.0 - loss * cycles;
+        if derate < 0.05 {
+            return Err(BatteryError::WornOut);
+        }
+        let q0 = q0_rated * derate;
+        let c_rating_per_h = c_rating * derate;
+        let r0 = match p.r0_ohm {
+            // A given resistance grows as the cell ages the way estimate (60) does.
+            Some(r) => check("r0_ohm", r, 1e-6, 100.0)? / (derate * derate),
+            // (60): at its rated maximum current the full cell sags from E0 to cutoff.
+            None => (e0 - cutoff) / (q0 * c_rating_per_h),
+        };
+        let coeffs = Coefficients {
+            e0,
+            k0,
+            a,
+            b,
+            c,
+            r0,
+            q0,
+            p: peukert,
+            h,
+            t0,
+            alpha,
+            beta,
+            gamma,
+        };
+        Ok(Self {
+            params,
+            coeffs,
+            c_rating_per_h,
+        })
+    }
+
+    pub fn params(&self) -> &CellParams {
+        &self.params
+    }
+
+    pub fn coefficients(&self) -> &Coefficients<Real> {
+        &self.coeffs
+    }
+
+    pub fn cutoff_v(&self) -> Real {
+        self.params.cutoff_v
+    }
+
+    /// Rated capacity after ageing, A·h.
+    pub fn rated_capacity_ah(&self) -> Real {
+        self.coeffs.q0
+    }
+
+    /// Maximum continuous discharge current after ageing, A.
+    pub fn max_current_a(&self) -> Real {
+        self.c_rating_per_h * self.coeffs.q0
+    }
+
+    /// Internal resistance at the reference temperature (given, or from (60)), Ω.
+    pub fn r0_ohm(&self) -> Real {
+        self.coeffs.r0
+    }
+
+    /// Cell mass, kg: as given, or `Q0·Vnom/esp` (29), or `None` when neither is known.
+    pub fn mass_kg(&self) -> Option<Real> {
+        let p = &self.params;
+        p.mass_kg.or_else(|| {
+            p.specific_energy_wh_per_kg
+                .map(|esp| p.capacity_ah * p.nominal_v.unwrap_or(p.e0_v) / esp)
+        })
+    }
+
+    /// Terminal voltage (V) at capacity used (A·h), discharge current (A) and
+    /// temperature (K).
+    pub fn voltage_v(
+        &self,
+        q_ah: Real,
+        current_a: Real,
+        temperature_k: Real,
+    ) -> Result<Real, BatteryError> {
+        self.coeffs.voltage_v(q_ah, current_a, temperature_k)
+    }
+
+    /// Maximum capacity at a current (A) and temperature (K), A·h.
+    pub fn max_capacity_ah(
+        &self,
+        current_a: Real,
+        temperature_k: Real,
+    ) -> Result<Real, BatteryError> {
+        // Evaluating the full cell validates the inputs.
+        self.voltage_v(0.0, current_a, temperature_k)?;
+        Ok(self.coeffs.max_capacity_ah(current_a, temperature_k))
+    }
+
+    /// The last capacity the voltage equations may be evaluated at, A·h.
+    fn usable_end_ah(&self, current_a: Real, temperature_k: Real) -> Result<Real, BatteryError> {
+        let q = self.max_capacity_ah(current_a, temperature_k)?;
+        Ok(q * (1.0 - 2.0 * EXHAUSTED_FRACTION as Real))
+    }
+
+    /// Capacity (A·h) delivered at a constant current (A) and temperature (K) before the
+    /// voltage falls to `cutoff_fraction × cutoff` (1.0 for the cell's own cutoff).
+    pub fn capacity_to_voltage_ah(
+        &self,
+        end_voltage_v: Real,
+        current_a: Real,
+        temperature_k: Real,
+    ) -> Result<Real, BatteryError> {
+        let full = self.voltage_v(0.0, current_a, temperature_k)?;
+        if full <= end_voltage_v {
+            return Err(BatteryError::BelowCutoffWhenFull {
+                voltage_v: full,
+                cutoff_v: end_voltage_v,
+            });
+        }
+        let end = self.usable_end_ah(current_a, temperature_k)?;
+        if self.voltage_v(end, current_a, temperature_k)? > end_voltage_v {
+            return Ok(end);
+        }
+        let tol = end * 1e-6;
+        find_root(
+            |q| Ok(self.voltage_v(q, current_a, temperature_k)? - end_voltage_v),
+            0.0,
+            end,
+            tol,
+            MAX_ITER,
+        )
+    }
+
+    /// Capacity (A·h) delivered to the cutoff voltage at a constant current and temperature.
+    pub fn capacity_to_cutoff_ah(
+        &self,
+        current_a: Real,
+        temperature_k: Real,
+    ) -> Result<Real, BatteryError> {
+        self.capacity_to_voltage_ah(self.params.cutoff_v, current_a, temperature_k)
+    }
+
+    /// Energy (W·h) delivered to the cutoff at a constant current and temperature:
+    /// `I·∫V dt = ∫V dq`, by composite Simpson over 128 intervals.
+    pub fn energy_to_cutoff_wh(
+        &self,
+        current_a: Real,
+        temperature_k: Real,
+    ) -> Result<Real, BatteryError> {
+        const N: u32 = 128;
+        let q_end = self.capacity_to_cutoff_ah(current_a, temperature_k)?;
+        let dq = q_end / N as Real;
+        let mut sum = 0.0;
+        for k in 0..=N {
+            let w = if k == 0 || k == N {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            let q = (k as Real * dq).min(q_end);
+            sum += w * self.voltage_v(q, current_a, temperature_k)?;
+        }
+        Ok(sum * dq / 3.0)
+    }
+
+    /// Capacity used (A·h) from a measured terminal voltage (V) at a current (A) and
+    /// temperature (K): the on-board inverse. A voltage above the full cell's reads as
+    /// full, one below the usable end as empty (flagged in `saturation`).
+    pub fn capacity_used_from_voltage(
+        &self,
+        voltage_v: Real,
+        current_a: Real,
+        temperature_k: Real,
+    ) -> Result<SocEstimate, BatteryError> {
+        if !voltage_v.is_finite() {
+            return Err(BatteryError::NonFiniteInput { field: "voltage_v" });
+        }
+        let full = self.voltage_v(0.0, current_a, temperature_k)?;
+        let end = self.usable_end_ah(current_a, temperature_k)?;
+        let (q, saturation) = if voltage_v >= full {
+            (0.0, Saturation::Full)
+        } else if voltage_v <= self.voltage_v(end, current_a, temperature_k)? {
+            (end, Saturation::Empty)
+        } else {
+            let q = find_root::<Real, BatteryError, _>(
+                |q| Ok(self.voltage_v(q, current_a, temperature_k)? - voltage_v),
+                0.0,
+                end,
+                end * 1e-6,
+                MAX_ITER,
+            )?;
+            (q, Saturation::None)
+        };
+        let soc = (1.0 - q / self.coeffs.q0).clamp(0.0, 1.0);
+        Ok(SocEstimate {
+            capacity_used_ah: q,
+            state_of_charge: soc,
+            saturation,
+        })
+    }
+}

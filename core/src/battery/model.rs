@@ -1,0 +1,132 @@
+//! The discharge equations (54)–(59), once, generic over the scalar.
+
+use crate::Real;
+use crate::error::BatteryError;
+use crate::math::Scalar;
+
+/// Below this C-rate Peukert's law (58) is evaluated at this C-rate: the law's
+/// capacity grows without bound as the current falls to zero, which no cell does.
+pub const PEUKERT_MIN_C_RATE: f64 = 0.05;
+
+/// The cell is treated as exhausted once the capacity left, `Q − q`, is below this
+/// fraction of `Q`: the polarization term `K·Q/(Q − q)` is singular at `q = Q`.
+pub const EXHAUSTED_FRACTION: f64 = 1e-4;
+
+/// Coefficients of one cell, in the units of the equations (V, A·h, Ω, K, h), with
+/// ageing already applied to the capacity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coefficients<S> {
+    /// Constant voltage `E0`, V.
+    pub e0: S,
+    /// Polarization constant `K0` at `t0`, V.
+    pub k0: S,
+    /// Exponential-zone amplitude `A`, V.
+    pub a: S,
+    /// Exponential-zone rate `B`, 1/(A·h).
+    pub b: S,
+    /// Linear slope `C`, V/(A·h).
+    pub c: S,
+    /// Internal resistance `R0` at `t0`, Ω.
+    pub r0: S,
+    /// Rated capacity `Q0`, A·h.
+    pub q0: S,
+    /// Peukert exponent `p` (1: no Peukert effect).
+    pub p: S,
+    /// Rated discharge time `H`, h.
+    pub h: S,
+    /// Reference temperature `T0`, K.
+    pub t0: S,
+    /// Arrhenius constant of the polarization `α`, K.
+    pub alpha: S,
+    /// Arrhenius constant of the resistance `β`, K.
+    pub beta: S,
+    /// Capacity change with temperature `γ`, A·h/K.
+    pub gamma: S,
+}
+
+fn real<S: Scalar>(v: S) -> Real {
+    Real::of(v.to_f64())
+}
+
+fn finite<S: Scalar>(v: S, field: &'static str) -> Result<S, BatteryError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(BatteryError::NonFiniteInput { field })
+    }
+}
+
+impl<S: Scalar> Coefficients<S> {
+    /// The current (A) that discharges the rated capacity in the rated time.
+    pub fn rated_current_a(&self) -> S {
+        self.q0 / self.h
+    }
+
+    /// Maximum capacity `Q` (A·h) at a discharge current (A) and temperature (K),
+    /// (57)(58). May be ≤ 0 for extreme temperatures; callers check.
+    pub fn max_capacity_ah(&self, current_a: S, temperature_k: S) -> S {
+        let floor = self.rated_current_a() * S::of(PEUKERT_MIN_C_RATE);
+        let i = current_a.max(floor);
+        let qp = self.q0 * (self.q0 / (i * self.h)).powf(self.p - S::ONE);
+        qp + self.gamma * (temperature_k - self.t0)
+    }
+
+    /// Polarization constant `K` (V) at a temperature (K), (56).
+    pub fn polarization_v(&self, temperature_k: S) -> S {
+        self.k0 * (self.alpha * (S::ONE / temperature_k - S::ONE / self.t0)).exp()
+    }
+
+    /// Internal resistance `R` (Ω) at a temperature (K), (59).
+    pub fn resistance_ohm(&self, temperature_k: S) -> S {
+        self.r0 * (self.beta * (S::ONE / temperature_k - S::ONE / self.t0)).exp()
+    }
+
+    /// `Eq` (55) without the singularity checks, for a `q` the caller keeps below `Q`.
+    pub fn equilibrium_v(&self, q_ah: S, max_capacity_ah: S, temperature_k: S) -> S {
+        let k = self.polarization_v(temperature_k);
+        self.e0 - k * max_capacity_ah / (max_capacity_ah - q_ah) + self.a * (-self.b * q_ah).exp()
+            - self.c * q_ah
+    }
+
+    /// Terminal voltage `V = Eq − R·I` (54), V, at capacity used `q_ah` (A·h), discharge
+    /// current `current_a` (A, ≥ 0) and temperature `temperature_k` (K).
+    pub fn voltage_v(&self, q_ah: S, current_a: S, temperature_k: S) -> Result<S, BatteryError> {
+        let q = finite(q_ah, "capacity_used_ah")?;
+        let i = finite(current_a, "current_a")?;
+        let t = finite(temperature_k, "temperature_k")?;
+        if i < S::ZERO {
+            return Err(BatteryError::NegativeCurrent { current_a: real(i) });
+        }
+        if q < S::ZERO {
+            return Err(BatteryError::NegativeCapacityUsed {
+                capacity_used_ah: real(q),
+            });
+        }
+        if t <= S::ZERO {
+            return Err(BatteryError::InvalidParameter {
+                field: "temperature_k",
+                value: real(t),
+                min: 0.0,
+                max: Real::INFINITY,
+            });
+        }
+        let qmax = self.max_capacity_ah(i, t);
+        if !qmax.is_finite() || qmax <= S::ZERO {
+            return Err(BatteryError::NoCapacity {
+                capacity_ah: real(qmax),
+            });
+        }
+        if qmax - q <= qmax * S::of(EXHAUSTED_FRACTION) {
+            return Err(BatteryError::Exhausted {
+                capacity_used_ah: real(q),
+                max_capacity_ah: real(qmax),
+            });
+        }
+        let v = self.equilibrium_v(q, qmax, t) - self.resistance_ohm(t) * i;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(BatteryError::NonFiniteResult)
+        }
+    }
+}

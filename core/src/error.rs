@@ -1,0 +1,288 @@
+//! Small `Copy` error enums, one per operation family. Each says what was wrong and,
+//! where a value was out of range, the value and the range allowed.
+
+use crate::Real;
+use core::fmt;
+
+/// Which axis of a table a lookup failed on. Callers that know what the axis means
+/// (airspeed, rotational speed, …) translate this into their own, named error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AxisId {
+    X,
+    Y,
+}
+
+/// Building or querying a gridded table.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TableError {
+    /// An axis needs at least two points.
+    TooFewPoints { len: usize },
+    /// More points than the table's fixed capacity.
+    CapacityExceeded { len: usize, capacity: usize },
+    /// An axis point or table value is NaN or infinite.
+    NonFinite { index: usize },
+    /// Axis points must be strictly increasing.
+    NotIncreasing { index: usize },
+    /// The values do not match the axis lengths.
+    ShapeMismatch { expected: usize, found: usize },
+    /// A query outside the axis range: tables never extrapolate.
+    OutOfDomain {
+        axis: AxisId,
+        value: Real,
+        min: Real,
+        max: Real,
+    },
+    /// A query value is NaN or infinite.
+    NonFiniteQuery { axis: AxisId },
+    /// An inverse lookup needs strictly monotone values along the row.
+    NotMonotone,
+    /// The target of an inverse lookup lies outside the row's values.
+    TargetOutOfRange { target: Real, min: Real, max: Real },
+}
+
+impl fmt::Display for TableError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::TooFewPoints { len } => write!(f, "an axis needs at least 2 points, got {len}"),
+            Self::CapacityExceeded { len, capacity } => {
+                write!(f, "{len} points exceed the table capacity of {capacity}")
+            }
+            Self::NonFinite { index } => write!(f, "value at index {index} is not finite"),
+            Self::NotIncreasing { index } => {
+                write!(f, "axis is not strictly increasing at index {index}")
+            }
+            Self::ShapeMismatch { expected, found } => {
+                write!(f, "expected {expected} values, found {found}")
+            }
+            Self::OutOfDomain {
+                axis,
+                value,
+                min,
+                max,
+            } => write!(
+                f,
+                "{axis:?} = {value} is outside the table's range [{min}, {max}] (no extrapolation)"
+            ),
+            Self::NonFiniteQuery { axis } => write!(f, "query on axis {axis:?} is not finite"),
+            Self::NotMonotone => f.write_str("row is not strictly monotone: cannot invert"),
+            Self::TargetOutOfRange { target, min, max } => {
+                write!(
+                    f,
+                    "target {target} is outside the row's values [{min}, {max}]"
+                )
+            }
+        }
+    }
+}
+
+impl core::error::Error for TableError {}
+
+/// Decoding or encoding a bundle envelope.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BundleError {
+    /// Fewer bytes than the envelope's fixed header and checksum.
+    Truncated { needed: usize, available: usize },
+    /// The input does not start with the bundle magic bytes.
+    BadMagic,
+    /// A bundle written by another format version.
+    UnsupportedVersion { found: u16, supported: u16 },
+    /// The bundle holds another kind of payload than the one asked for.
+    WrongKind { found: u16, expected: u16 },
+    /// The CRC-32 over header and payload does not match: the bundle is corrupt.
+    ChecksumMismatch { stored: u32, computed: u32 },
+    /// Bytes after the checksum.
+    TrailingBytes { extra: usize },
+    /// The payload passed the checksum but is not a valid value of its kind.
+    Payload,
+    /// The output buffer is too small to encode into.
+    BufferTooSmall,
+}
+
+impl fmt::Display for BundleError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::Truncated { needed, available } => {
+                write!(f, "bundle truncated: needs {needed} bytes, has {available}")
+            }
+            Self::BadMagic => f.write_str("not a tailless bundle (bad magic bytes)"),
+            Self::UnsupportedVersion { found, supported } => write!(
+                f,
+                "bundle format version {found} is not supported (this build reads version {supported}); regenerate it"
+            ),
+            Self::WrongKind { found, expected } => {
+                write!(
+                    f,
+                    "bundle holds payload kind {found}, expected kind {expected}"
+                )
+            }
+            Self::ChecksumMismatch { stored, computed } => write!(
+                f,
+                "bundle is corrupt: CRC-32 {computed:#010x} does not match the stored {stored:#010x}"
+            ),
+            Self::TrailingBytes { extra } => write!(f, "{extra} unexpected bytes after the bundle"),
+            Self::Payload => f.write_str("bundle payload does not decode as its declared kind"),
+            Self::BufferTooSmall => f.write_str("output buffer too small for the bundle"),
+        }
+    }
+}
+
+impl core::error::Error for BundleError {}
+
+/// The standard atmosphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AtmosphereError {
+    /// Altitude (geopotential, m) outside the modelled layers.
+    AltitudeOutOfRange {
+        altitude_m: Real,
+        min_m: Real,
+        max_m: Real,
+    },
+    /// Sea-level temperature offset (K) outside the allowed range.
+    TemperatureOffsetOutOfRange {
+        offset_k: Real,
+        min_k: Real,
+        max_k: Real,
+    },
+    /// An input is NaN or infinite.
+    NonFinite { field: &'static str },
+}
+
+impl fmt::Display for AtmosphereError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::AltitudeOutOfRange {
+                altitude_m,
+                min_m,
+                max_m,
+            } => write!(
+                f,
+                "altitude {altitude_m} m is outside the atmosphere model's range [{min_m}, {max_m}] m"
+            ),
+            Self::TemperatureOffsetOutOfRange {
+                offset_k,
+                min_k,
+                max_k,
+            } => write!(
+                f,
+                "temperature offset {offset_k} K is outside the allowed range [{min_k}, {max_k}] K"
+            ),
+            Self::NonFinite { field } => write!(f, "{field} is not a finite number"),
+        }
+    }
+}
+
+impl core::error::Error for AtmosphereError {}
+
+/// A bracketed root search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SolveError {
+    /// The function has the same sign at both ends of the bracket.
+    NotBracketed,
+    /// The iteration cap was reached before the tolerance.
+    NotConverged { iterations: u32 },
+    /// The function returned NaN or infinity inside the bracket.
+    NonFinite,
+}
+
+impl fmt::Display for SolveError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::NotBracketed => f.write_str("no sign change in the search interval"),
+            Self::NotConverged { iterations } => {
+                write!(f, "did not converge in {iterations} iterations")
+            }
+            Self::NonFinite => f.write_str("function not finite inside the search interval"),
+        }
+    }
+}
+
+impl core::error::Error for SolveError {}
+
+/// Building or evaluating a battery cell or pack.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BatteryError {
+    /// A cell parameter outside its allowed range.
+    InvalidParameter {
+        field: &'static str,
+        value: Real,
+        min: Real,
+        max: Real,
+    },
+    /// An input (current, capacity used, temperature, voltage) is NaN or infinite.
+    NonFiniteInput { field: &'static str },
+    /// Discharge current (A) is negative: the model covers discharge only.
+    NegativeCurrent { current_a: Real },
+    /// Capacity used (A·h) is negative.
+    NegativeCapacityUsed { capacity_used_ah: Real },
+    /// Capacity used has reached the cell's maximum capacity at this current and
+    /// temperature: the polarization term is singular there.
+    Exhausted {
+        capacity_used_ah: Real,
+        max_capacity_ah: Real,
+    },
+    /// Temperature and Peukert effects leave no capacity at all.
+    NoCapacity { capacity_ah: Real },
+    /// At this current the cell is below its cutoff voltage even when full.
+    BelowCutoffWhenFull { voltage_v: Real, cutoff_v: Real },
+    /// Ageing has used up the cell's whole rated capacity.
+    WornOut,
+    /// A computed voltage is not finite (the inputs sit on a singular point).
+    NonFiniteResult,
+    /// An internal root search failed.
+    Solve(SolveError),
+}
+
+impl fmt::Display for BatteryError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::InvalidParameter {
+                field,
+                value,
+                min,
+                max,
+            } => {
+                write!(
+                    f,
+                    "cell parameter {field} = {value} is outside [{min}, {max}]"
+                )
+            }
+            Self::NonFiniteInput { field } => write!(f, "{field} is not a finite number"),
+            Self::NegativeCurrent { current_a } => write!(
+                f,
+                "current {current_a} A is negative: the cell model covers discharge (current >= 0) only"
+            ),
+            Self::NegativeCapacityUsed { capacity_used_ah } => {
+                write!(f, "capacity used {capacity_used_ah} Ah is negative")
+            }
+            Self::Exhausted {
+                capacity_used_ah,
+                max_capacity_ah,
+            } => write!(
+                f,
+                "capacity used {capacity_used_ah} Ah reaches the cell's maximum {max_capacity_ah} Ah at this current and temperature"
+            ),
+            Self::NoCapacity { capacity_ah } => write!(
+                f,
+                "temperature and current leave a cell capacity of {capacity_ah} Ah: nothing to discharge"
+            ),
+            Self::BelowCutoffWhenFull {
+                voltage_v,
+                cutoff_v,
+            } => write!(
+                f,
+                "at this current the full cell gives {voltage_v} V, already below its cutoff {cutoff_v} V"
+            ),
+            Self::WornOut => f.write_str("ageing derate leaves no rated capacity"),
+            Self::NonFiniteResult => f.write_str("cell voltage is not finite at these inputs"),
+            Self::Solve(e) => write!(f, "cell inverse: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for BatteryError {}
+
+impl From<SolveError> for BatteryError {
+    fn from(e: SolveError) -> Self {
+        Self::Solve(e)
+    }
+}

@@ -1,0 +1,125 @@
+//! The scalar type and the only caller of `libm`.
+//!
+//! All transcendentals go through `libm` (never the platform's) so that every target
+//! computes the same bits for the same inputs.
+
+/// The scalar used throughout the core's public API.
+#[cfg(not(feature = "f64"))]
+pub type Real = f32;
+/// The scalar used throughout the core's public API.
+#[cfg(feature = "f64")]
+pub type Real = f64;
+
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A floating-point scalar the model kernels are generic over, so that the host can run
+/// the very same equations in `f64` (e.g. inside a least-squares fit) while the public
+/// API stays on [`Real`].
+pub trait Scalar:
+    Copy
+    + PartialOrd
+    + core::fmt::Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    const ZERO: Self;
+    const ONE: Self;
+    /// Lossy conversion from an `f64` literal or value (rounds to nearest).
+    fn of(v: f64) -> Self;
+    fn to_f64(self) -> f64;
+    fn exp(self) -> Self;
+    fn ln(self) -> Self;
+    fn powf(self, e: Self) -> Self;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    fn is_finite(self) -> bool;
+    fn max(self, o: Self) -> Self {
+        if o > self { o } else { self }
+    }
+    fn min(self, o: Self) -> Self {
+        if o < self { o } else { self }
+    }
+}
+
+impl Scalar for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    #[inline]
+    fn of(v: f64) -> Self {
+        v as f32
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        libm::expf(self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        libm::logf(self)
+    }
+    #[inline]
+    fn powf(self, e: Self) -> Self {
+        libm::powf(self, e)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        libm::sqrtf(self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        libm::fabsf(self)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+}
+
+impl Scalar for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    #[inline]
+    fn of(v: f64) -> Self {
+        v
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline]
+    fn exp(self) -> Self {
+        libm::exp(self)
+    }
+    #[inline]
+    fn ln(self) -> Self {
+        libm::log(self)
+    }
+    #[inline]
+    fn powf(self, e: Self) -> Self {
+        libm::pow(self, e)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        libm::sqrt(self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        libm::fabs(self)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+}
+
+/// `Real` from an `f64` constant.
+#[inline]
+pub fn r(v: f64) -> Real {
+    Real::of(v)
+}

@@ -1,0 +1,120 @@
+use super::axis::Axis;
+use crate::Real;
+use crate::error::{AxisId, TableError};
+use heapless::Vec;
+use serde::{Deserialize, Serialize};
+
+/// `y(x)` sampled on an axis of at most `N` points; linear between points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RawGrid1<N>")]
+pub struct Grid1<const N: usize> {
+    x: Axis<N>,
+    y: Vec<Real, N>,
+}
+
+#[derive(Deserialize)]
+struct RawGrid1<const N: usize> {
+    x: Axis<N>,
+    y: Vec<Real, N>,
+}
+
+impl<const N: usize> TryFrom<RawGrid1<N>> for Grid1<N> {
+    type Error = TableError;
+    fn try_from(raw: RawGrid1<N>) -> Result<Self, TableError> {
+        Self::from_axis(raw.x, &raw.y)
+    }
+}
+
+impl<const N: usize> Grid1<N> {
+    pub fn try_new(x: &[Real], y: &[Real]) -> Result<Self, TableError> {
+        Self::from_axis(Axis::try_new(x)?, y)
+    }
+
+    pub fn from_axis(x: Axis<N>, y: &[Real]) -> Result<Self, TableError> {
+        if y.len() != x.len() {
+            return Err(TableError::ShapeMismatch {
+                expected: x.len(),
+                found: y.len(),
+            });
+        }
+        if let Some(index) = y.iter().position(|v| !v.is_finite()) {
+            return Err(TableError::NonFinite { index });
+        }
+        let y = Vec::from_slice(y).map_err(|_| TableError::CapacityExceeded {
+            len: y.len(),
+            capacity: N,
+        })?;
+        Ok(Self { x, y })
+    }
+
+    pub fn axis(&self) -> &Axis<N> {
+        &self.x
+    }
+
+    pub fn values(&self) -> &[Real] {
+        &self.y
+    }
+
+    /// Linear interpolation; `x` outside the axis is an error.
+    pub fn interpolate(&self, x: Real) -> Result<Real, TableError> {
+        let cell = self.x.locate(x, AxisId::X)?;
+        let (y0, y1) = pair(&self.y, cell.index)?;
+        Ok(y0 + cell.fraction * (y1 - y0))
+    }
+
+    /// The `x` at which the (strictly monotone) values reach `y`.
+    pub fn inverse(&self, y: Real) -> Result<Real, TableError> {
+        invert_row(self.x.points(), &self.y, y)
+    }
+}
+
+/// Values at `i` and `i + 1`.
+pub(super) fn pair(v: &[Real], i: usize) -> Result<(Real, Real), TableError> {
+    match (v.get(i), v.get(i + 1)) {
+        (Some(&a), Some(&b)) => Ok((a, b)),
+        _ => Err(TableError::ShapeMismatch {
+            expected: i + 2,
+            found: v.len(),
+        }),
+    }
+}
+
+/// Solves `x` for `row(x) = target` on a piecewise-linear, strictly monotone row.
+pub(super) fn invert_row(xs: &[Real], row: &[Real], target: Real) -> Result<Real, TableError> {
+    if !target.is_finite() {
+        return Err(TableError::NonFiniteQuery { axis: AxisId::Y });
+    }
+    let (first, last) = match (row.first(), row.last()) {
+        (Some(&a), Some(&b)) if row.len() == xs.len() && row.len() >= 2 => (a, b),
+        _ => {
+            return Err(TableError::ShapeMismatch {
+                expected: xs.len(),
+                found: row.len(),
+            });
+        }
+    };
+    let increasing = last > first;
+    if row.windows(2).any(|w| match w {
+        [a, b] => (b > a) != increasing || a == b,
+        _ => true,
+    }) {
+        return Err(TableError::NotMonotone);
+    }
+    let (min, max) = if increasing {
+        (first, last)
+    } else {
+        (last, first)
+    };
+    if target < min || target > max {
+        return Err(TableError::TargetOutOfRange { target, min, max });
+    }
+    let upper = if increasing {
+        row.partition_point(|&v| v <= target)
+    } else {
+        row.partition_point(|&v| v >= target)
+    };
+    let i = upper.max(1).min(row.len() - 1) - 1;
+    let (y0, y1) = pair(row, i)?;
+    let (x0, x1) = pair(xs, i)?;
+    Ok(x0 + (target - y0) / (y1 - y0) * (x1 - x0))
+}

@@ -1,0 +1,17 @@
+//! The core's integration tests: one binary, one module per model.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+
+mod atmosphere;
+mod battery;
+mod bundle;
+mod table;
+
+use tailless_core::Real;
+
+/// Relative closeness with a stated tolerance.
+#[track_caller]
+pub fn assert_rel(actual: Real, expected: f64, rel_tol: f64) {
+    let a = f64::from(actual);
+    let err = ((a - expected) / expected).abs();
+    assert!(err <= rel_tol, "got {a}, expected {expected} (relative error {err:.2e} > {rel_tol:.1e})");
+}
