@@ -1,0 +1,96 @@
+//! Cell TOML files (`tables/cells/*.toml`): a name, where the numbers come from, and the
+//! `[params]` table of [`CellParams`] — the same names `battery fit` prints.
+
+use anyhow::{Context, Result, anyhow};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use tailless_core::battery::{Cell, CellParams};
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellFile {
+    pub name: String,
+    #[serde(default)]
+    pub chemistry: String,
+    /// Where the numbers come from (paper, data set, fit command).
+    #[serde(default)]
+    pub source: String,
+    pub params: CellParams,
+}
+
+/// Cells shipped with tailless, usable by name wherever a cell file is asked for.
+pub const BUILTIN: [(&str, &str); 3] = [
+    ("generic-li-ion", include_str!("../../../tables/cells/generic-li-ion.toml")),
+    ("lipo-enertech-2280", include_str!("../../../tables/cells/lipo-enertech-2280.toml")),
+    ("molicel-p42a", include_str!("../../../tables/cells/molicel-p42a.toml")),
+];
+
+/// The cell `battery curve` uses when none is named.
+pub const DEFAULT_CELL: &str = "lipo-enertech-2280";
+
+impl CellFile {
+    pub fn parse(text: &str, origin: &str) -> Result<Self> {
+        let f: CellFile = toml::from_str(text).with_context(|| format!("cell file {origin}"))?;
+        Cell::new(f.params).map_err(|e| anyhow!("cell file {origin}: {e}"))?;
+        Ok(f)
+    }
+
+    /// A path to a TOML file, or the name of a built-in cell.
+    pub fn load(spec: &str) -> Result<Self> {
+        if let Some((name, text)) = BUILTIN.iter().find(|(n, _)| *n == spec) {
+            return Self::parse(text, &format!("(built-in {name})"));
+        }
+        let path = Path::new(spec);
+        let text = std::fs::read_to_string(path).with_context(|| {
+            let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
+            format!("cannot read cell file '{spec}' (built-in cells: {})", names.join(", "))
+        })?;
+        Self::parse(&text, spec)
+    }
+
+    pub fn cell(&self) -> Result<Cell> {
+        Cell::new(self.params).map_err(|e| anyhow!("cell {}: {e}", self.name))
+    }
+
+    /// TOML text, with `comment` lines (provenance) above it.
+    pub fn to_toml(&self, comment: &str) -> Result<String> {
+        let mut out = String::new();
+        for line in comment.lines() {
+            out.push_str("# ");
+            out.push_str(line);
+            out.push('\n');
+        }
+        out.push_str(&toml::to_string(self)?);
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_builtin_cell_parses_and_validates() {
+        for (name, _) in BUILTIN {
+            let f = CellFile::load(name).unwrap();
+            f.cell().unwrap();
+            assert!(!f.source.is_empty(), "{name} must say where its numbers come from");
+        }
+    }
+
+    #[test]
+    fn the_generic_cell_file_is_the_core_preset() {
+        let f = CellFile::load("generic-li-ion").unwrap();
+        assert_eq!(f.params, tailless_core::battery::presets::generic_li_ion());
+    }
+
+    #[test]
+    fn bad_files_name_the_field() {
+        let text = BUILTIN[0].1.replace("k0_v = ", "k0_v = -1.0 #");
+        let e = format!("{:#}", CellFile::parse(&text, "x.toml").unwrap_err());
+        assert!(e.contains("x.toml") && e.contains("k0_v = -1"), "{e}");
+        let text = BUILTIN[0].1.replace("e0_v", "e0_volts");
+        let e = format!("{:#}", CellFile::parse(&text, "x.toml").unwrap_err());
+        assert!(e.contains("e0_volts"), "{e}");
+    }
+}

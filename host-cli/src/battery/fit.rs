@@ -1,0 +1,344 @@
+//! Least-squares fit of the cell model to measured discharges (Levenberg–Marquardt).
+//!
+//! The fit runs the core's own equations ([`Coefficients`]) in `f64`: voltage residuals
+//! scaled by a noise of [`SIGMA_V`], with two parameters that only discharges at two or
+//! more distinct currents can decide:
+//! - resistance: at one current `E0` and `R·I` are one number, so `R0` is held at its
+//!   prior — the datasheet value (`--resistance`) or estimate (60) from the C rating
+//!   (`--c-rating`). With several currents it is fitted, and the prior stays as a weak
+//!   penalty on `ln R0`;
+//! - Peukert: at one current `p` only trades against `Q0`, so it is held at 1 (or
+//!   `--peukert`). With several currents it is fitted, weakly pulled towards 1.
+//!
+//! Scores ([`score`]) use the validated core cell on [`Real`], as a mission would.
+
+use super::discharge::Discharge;
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use serde::Serialize;
+use tailless_core::Real;
+use tailless_core::battery::{Cell, CellParams, Coefficients};
+
+/// Voltage noise the residuals are scaled by, V.
+pub const SIGMA_V: f64 = 0.005;
+/// Fit points per file: files are thinned evenly to at most this many.
+const FIT_POINTS: usize = 400;
+/// Two files are at different currents when their mean currents differ by this ratio.
+const DISTINCT_CURRENT_RATIO: f64 = 1.2;
+
+#[derive(Debug, Clone, Default)]
+pub struct FitOptions {
+    /// Nominal capacity, A·h: what "1C" means and the start of the capacity fit.
+    pub nominal_capacity_ah: Option<f64>,
+    pub cutoff_v: Option<f64>,
+    /// Maximum continuous C rating, 1/h (for estimate (60) and the cell file).
+    pub c_rating_per_h: Option<f64>,
+    /// Datasheet internal resistance, Ω: the resistance prior when given.
+    pub resistance_ohm: Option<f64>,
+    /// Fix the Peukert exponent instead of fitting it.
+    pub peukert_p: Option<f64>,
+}
+
+/// C rating assumed for estimate (60) when none is given, 1/h.
+pub const DEFAULT_C_RATING: f64 = 5.0;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Prior {
+    /// "datasheet" or "estimate (60)".
+    pub source: &'static str,
+    pub r0_ohm: f64,
+    /// Standard deviation of ln R0 around the prior.
+    pub sigma_ln: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct FileScore {
+    pub path: String,
+    pub points: usize,
+    pub rms_mv: f64,
+    pub max_mv: f64,
+    /// Points the model cannot reach: its capacity ends before the data's.
+    pub beyond_model_points: usize,
+    pub mean_current_a: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct FitReport {
+    pub params: CellParams,
+    pub files: Vec<FileScore>,
+    pub resistance_prior: Prior,
+    /// Distinct discharge currents in the data; below 2, `r0_ohm` and `peukert_p` come
+    /// from their priors.
+    pub distinct_currents: usize,
+    pub evaluations: usize,
+    pub termination: String,
+}
+
+/// How θ maps to coefficients: `[E0, ln K0, ln A, ln B, ln C, ln Q0]`, then `ln R0`
+/// unless the resistance is fixed, then `s` with `p = 1 + s²` unless `p` is fixed.
+#[derive(Debug, Clone)]
+struct Problem<'a> {
+    files: Vec<(&'a Discharge, Vec<usize>, f64)>,
+    theta: DVector<f64>,
+    fixed_r: Option<f64>,
+    fixed_p: Option<f64>,
+    prior_ln_r: f64,
+    prior_sigma_ln_r: f64,
+    t0: f64,
+}
+
+const SIGMA_P: f64 = 0.05;
+
+impl Problem<'_> {
+    fn ln_r(&self, th: &DVector<f64>) -> f64 {
+        self.fixed_r.map_or_else(|| th[6], f64::ln)
+    }
+
+    fn s_index(&self) -> usize {
+        if self.fixed_r.is_some() { 6 } else { 7 }
+    }
+
+    fn coefficients(&self, th: &DVector<f64>) -> Coefficients<f64> {
+        let p = self.fixed_p.unwrap_or_else(|| 1.0 + th[self.s_index()].powi(2));
+        Coefficients {
+            e0: th[0],
+            k0: th[1].exp(),
+            a: th[2].exp(),
+            b: th[3].exp(),
+            c: th[4].exp(),
+            r0: self.ln_r(th).exp(),
+            q0: th[5].exp(),
+            p,
+            h: 1.0,
+            t0: self.t0,
+            alpha: 0.0,
+            beta: 0.0,
+            gamma: 0.0,
+        }
+    }
+
+    fn residuals_at(&self, th: &DVector<f64>) -> DVector<f64> {
+        let c = self.coefficients(th);
+        let mut r = Vec::new();
+        for (d, idx, w) in &self.files {
+            for &k in idx {
+                let (q, i, t) = (d.capacity_ah[k], d.current_a[k], d.temperature_k[k]);
+                let qmax = c.max_capacity_ah(i, t);
+                // Beyond the model's capacity the equations are singular: evaluate at a
+                // clamp and add a penalty that grows with the overshoot, so the
+                // objective stays continuous and pushes the capacity out.
+                let q_clamp = 0.999 * qmax;
+                let (qe, penalty) = if q > q_clamp { (q_clamp, 10.0 * (q - q_clamp) / qmax) } else { (q, 0.0) };
+                let v = c.equilibrium_v(qe, qmax, t) - c.resistance_ohm(t) * i;
+                r.push(w * (v - penalty - d.voltage_v[k]) / SIGMA_V);
+            }
+        }
+        if self.fixed_r.is_none() {
+            r.push((th[6] - self.prior_ln_r) / self.prior_sigma_ln_r);
+        }
+        if self.fixed_p.is_none() {
+            r.push(th[self.s_index()].powi(2) / SIGMA_P);
+        }
+        DVector::from_vec(r.into_iter().map(|x| if x.is_finite() { x } else { 1e6 }).collect())
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.theta.copy_from(x);
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.theta.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        Some(self.residuals_at(&self.theta))
+    }
+
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let n = self.theta.len();
+        let m = self.residuals_at(&self.theta).len();
+        let mut jac = DMatrix::zeros(m, n);
+        for j in 0..n {
+            let h = 1e-6 * self.theta[j].abs().max(1.0);
+            let mut plus = self.theta.clone();
+            plus[j] += h;
+            let mut minus = self.theta.clone();
+            minus[j] -= h;
+            let col = (self.residuals_at(&plus) - self.residuals_at(&minus)) / (2.0 * h);
+            jac.set_column(j, &col);
+        }
+        Some(jac)
+    }
+}
+
+fn thin(n: usize) -> Vec<usize> {
+    if n <= FIT_POINTS {
+        return (0..n).collect();
+    }
+    (0..FIT_POINTS).map(|k| k * (n - 1) / (FIT_POINTS - 1)).collect()
+}
+
+fn distinct_currents(files: &[Discharge]) -> usize {
+    let mut means: Vec<f64> = files.iter().map(Discharge::mean_current_a).collect();
+    means.sort_by(f64::total_cmp);
+    let mut count = 0;
+    let mut last = f64::NEG_INFINITY;
+    for m in means {
+        if m > last * DISTINCT_CURRENT_RATIO || count == 0 {
+            count += 1;
+            last = m;
+        }
+    }
+    count
+}
+
+/// Fits one cell to all `files` at once.
+pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> {
+    anyhow::ensure!(!files.is_empty(), "no discharge files to fit");
+    let lowest = files
+        .iter()
+        .min_by(|a, b| a.mean_current_a().total_cmp(&b.mean_current_a()))
+        .ok_or_else(|| anyhow::anyhow!("no discharge files"))?;
+    let q_data = lowest.total_capacity_ah();
+    anyhow::ensure!(q_data > 0.0, "{}: no charge was drawn", lowest.path.display());
+    let q_start = opts.nominal_capacity_ah.unwrap_or(q_data).max(q_data) * 1.02;
+    let v_min = files.iter().flat_map(|d| d.voltage_v.iter().copied()).fold(f64::INFINITY, f64::min);
+    let cutoff = opts.cutoff_v.unwrap_or((v_min * 100.0).floor() / 100.0);
+    let c_rating = opts.c_rating_per_h.unwrap_or(DEFAULT_C_RATING);
+    let mid = lowest.len() / 2;
+    let v_mid = lowest.voltage_v[mid];
+    let i_low = lowest.mean_current_a();
+    let t0 = files.iter().map(|d| d.temperature_k.iter().sum::<f64>() / d.len() as f64).sum::<f64>()
+        / files.len() as f64;
+    let e0_guess = v_mid + 0.05;
+    let prior = match opts.resistance_ohm {
+        Some(r) => Prior { source: "datasheet", r0_ohm: r, sigma_ln: 1.5f64.ln() },
+        None => Prior {
+            source: "estimate (60)",
+            r0_ohm: ((e0_guess - cutoff) / (q_start * c_rating)).max(1e-4),
+            sigma_ln: 2.0f64.ln(),
+        },
+    };
+    let n_currents = distinct_currents(files);
+    let one_current = n_currents < 2;
+    let fixed_r = one_current.then_some(prior.r0_ohm);
+    let fixed_p = opts.peukert_p.or(one_current.then_some(1.0));
+    let v0 = lowest.voltage_v[0];
+    let a_guess = (v0 - lowest.voltage_v[lowest.len() / 10]).max(0.02);
+    let weights: Vec<f64> = {
+        let sizes: Vec<usize> = files.iter().map(|d| thin(d.len()).len()).collect();
+        let mean = sizes.iter().sum::<usize>() as f64 / sizes.len() as f64;
+        sizes.iter().map(|&n| (mean / n as f64).sqrt()).collect()
+    };
+    let base = Problem {
+        files: files.iter().zip(&weights).map(|(d, &w)| (d, thin(d.len()), w)).collect(),
+        theta: DVector::zeros(0),
+        fixed_r,
+        fixed_p,
+        prior_ln_r: prior.r0_ohm.ln(),
+        prior_sigma_ln_r: prior.sigma_ln,
+        t0,
+    };
+    let mut best: Option<(Problem, f64, usize, String)> = None;
+    let mut evaluations = 0;
+    // Multi-start over the exponential zone's width: the one shape parameter LM
+    // tends to get stuck on.
+    for bq in [10.0, 30.0, 100.0] {
+        let mut p = base.clone();
+        let mut th = vec![
+            e0_guess + prior.r0_ohm * i_low,
+            0.02f64.ln(),
+            a_guess.ln(),
+            (bq / q_start).ln(),
+            (0.05 / q_start).ln(),
+            q_start.ln(),
+        ];
+        if fixed_r.is_none() {
+            th.push(prior.r0_ohm.ln());
+        }
+        if fixed_p.is_none() {
+            th.push(0.1);
+        }
+        p.theta = DVector::from_vec(th);
+        let (p, report) = LevenbergMarquardt::new().with_patience(200).minimize(p);
+        evaluations += report.number_of_evaluations;
+        let obj = report.objective_function;
+        if obj.is_finite() && best.as_ref().is_none_or(|b| obj < b.1) {
+            best = Some((p, obj, report.number_of_evaluations, format!("{:?}", report.termination)));
+        }
+    }
+    let (p, _, _, termination) = best.ok_or_else(|| anyhow::anyhow!("the fit diverged from every start"))?;
+    let c = p.coefficients(&p.theta);
+    let params = CellParams {
+        e0_v: c.e0 as Real,
+        cutoff_v: cutoff as Real,
+        capacity_ah: c.q0 as Real,
+        k0_v: c.k0 as Real,
+        a_v: c.a as Real,
+        b_per_ah: c.b as Real,
+        c_v_per_ah: c.c as Real,
+        r0_ohm: Some(c.r0 as Real),
+        c_rating_per_h: c_rating as Real,
+        peukert_p: c.p as Real,
+        rated_time_h: 1.0,
+        reference_temperature_k: t0 as Real,
+        alpha_k: 0.0,
+        beta_k: 0.0,
+        gamma_ah_per_k: 0.0,
+        nominal_v: None,
+        mass_kg: None,
+        specific_energy_wh_per_kg: None,
+        capacity_loss_per_cycle: 0.0,
+        cycles: 0.0,
+    };
+    let cell = Cell::new(params).map_err(|e| anyhow::anyhow!("the fitted cell is not valid: {e}"))?;
+    Ok(FitReport {
+        params,
+        files: files.iter().map(|d| score(&cell, d)).collect(),
+        resistance_prior: prior,
+        distinct_currents: n_currents,
+        evaluations,
+        termination,
+    })
+}
+
+/// The model's voltage at every sample of `d` (None where the model's capacity has ended).
+pub fn predict(cell: &Cell, d: &Discharge) -> Vec<Option<f64>> {
+    (0..d.len())
+        .map(|k| {
+            cell.voltage_v(d.capacity_ah[k] as Real, d.current_a[k] as Real, d.temperature_k[k] as Real)
+                .ok()
+                .map(f64::from)
+        })
+        .collect()
+}
+
+/// RMS and maximum voltage error of `cell` against every sample of `d`, mV.
+pub fn score(cell: &Cell, d: &Discharge) -> FileScore {
+    let pred = predict(cell, d);
+    let mut sum = 0.0;
+    let mut max: f64 = 0.0;
+    let mut n = 0;
+    for (p, v) in pred.iter().zip(&d.voltage_v) {
+        if let Some(p) = p {
+            let e = (p - v) * 1000.0;
+            sum += e * e;
+            max = max.max(e.abs());
+            n += 1;
+        }
+    }
+    FileScore {
+        path: d.path.display().to_string(),
+        points: d.len(),
+        rms_mv: if n > 0 { (sum / n as f64).sqrt() } else { f64::NAN },
+        max_mv: max,
+        beyond_model_points: d.len() - n,
+        mean_current_a: d.mean_current_a(),
+    }
+}

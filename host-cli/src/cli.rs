@@ -1,0 +1,148 @@
+//! The command line (clap derive). Quantities take the units users think in; see
+//! [`crate::units`] for what each accepts.
+
+use crate::battery::cellfile::DEFAULT_CELL;
+use crate::units::{self, Current};
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Debug, Parser)]
+#[command(name = "tailless", version, about = "Design and fly small electric flying wings.")]
+pub struct Cli {
+    /// Print one JSON object on stdout instead of text.
+    #[arg(long, global = true)]
+    pub json: bool,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// The standard atmosphere at an altitude.
+    Atmosphere(AtmosphereArgs),
+    /// Battery cells: discharge curves, state of charge, fitting to measured logs.
+    #[command(subcommand)]
+    Battery(BatteryCommand),
+}
+
+#[derive(Debug, Args)]
+pub struct AtmosphereArgs {
+    /// Geopotential altitude (m, ft, km; bare number: m).
+    #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
+    pub altitude: f64,
+    /// Sea-level temperature above standard (K, C, F; bare number: K).
+    #[arg(long, default_value = "0", value_parser = units::temperature_delta_k, allow_hyphen_values = true)]
+    pub temperature_offset: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct CellArg {
+    /// Cell TOML file, or a built-in cell: generic-li-ion, lipo-enertech-2280, molicel-p42a.
+    #[arg(long, default_value = DEFAULT_CELL)]
+    pub cell: String,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum BatteryCommand {
+    /// Constant-current discharge curves of a cell, to its cutoff.
+    Curve(CurveArgs),
+    /// Capacity used and state of charge from a measured voltage and current.
+    Soc(SocArgs),
+    /// How well a cell predicts measured discharges (CSV logs).
+    Check(CheckArgs),
+    /// Fit cell parameters to measured discharges (CSV logs), all files at once.
+    Fit(FitArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct CurveArgs {
+    #[command(flatten)]
+    pub cell: CellArg,
+    /// Discharge current(s): A, mA, or C-rate ("2C"); repeat or separate by commas.
+    #[arg(long, default_value = "1C", value_parser = units::current, value_delimiter = ',', num_args = 1..)]
+    pub current: Vec<Current>,
+    /// Cell temperature (C, K, F; bare number: °C).
+    #[arg(long, default_value = "25C", value_parser = units::temperature_k, allow_hyphen_values = true)]
+    pub temperature: f64,
+    /// Points per curve.
+    #[arg(long, default_value_t = 101, value_parser = clap::value_parser!(u32).range(2..=100_000))]
+    pub points: u32,
+    /// Write the curves as CSV (current_a,capacity_ah,voltage_v).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write a plot of the curves.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct SocArgs {
+    #[command(flatten)]
+    pub cell: CellArg,
+    /// Measured cell terminal voltage (V, mV).
+    #[arg(long, value_parser = units::voltage_v)]
+    pub voltage: f64,
+    /// Cell current while measuring: A, mA or C-rate.
+    #[arg(long, value_parser = units::current)]
+    pub current: Current,
+    /// Cell temperature (C, K, F; bare number: °C).
+    #[arg(long, default_value = "25C", value_parser = units::temperature_k, allow_hyphen_values = true)]
+    pub temperature: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    pub cell: CellArg,
+    /// Discharge logs: CSV with header time_s,current_a,voltage_v,temperature_c.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Write a plot of the model against the data.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct FitArgs {
+    /// Discharge logs of one cell type: CSV with header time_s,current_a,voltage_v,temperature_c.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Nominal capacity (Ah, mAh): the start of the capacity fit.
+    #[arg(long, value_parser = units::capacity_ah)]
+    pub nominal_capacity: Option<f64>,
+    /// Cutoff voltage (V, mV); default: the lowest voltage in the logs.
+    #[arg(long, value_parser = units::voltage_v)]
+    pub cutoff: Option<f64>,
+    /// Maximum continuous discharge rate from the datasheet, 1/h ("10" or "10C").
+    #[arg(long, value_parser = c_rating)]
+    pub c_rating: Option<f64>,
+    /// Datasheet internal resistance (ohm, mohm): the resistance prior.
+    #[arg(long, value_parser = units::resistance_ohm)]
+    pub resistance: Option<f64>,
+    /// Fix the Peukert exponent instead of fitting it.
+    #[arg(long)]
+    pub peukert: Option<f64>,
+    /// Cell mass for the fitted cell file (kg, g, lb, oz).
+    #[arg(long, value_parser = units::mass_kg)]
+    pub mass: Option<f64>,
+    /// Write the fitted cell as a cell TOML file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Name for the fitted cell.
+    #[arg(long, default_value = "fitted cell")]
+    pub name: String,
+    /// Chemistry for the fitted cell file.
+    #[arg(long, default_value = "li-ion")]
+    pub chemistry: String,
+    /// Write a plot of the fit against the data.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// A line for the cell file's header comment (where the logs come from); repeatable.
+    #[arg(long)]
+    pub note: Vec<String>,
+}
+
+fn c_rating(s: &str) -> Result<f64, String> {
+    let v: f64 = s.trim().trim_end_matches(['C', 'c']).trim().parse().map_err(|_| format!("'{s}' is not a C rating such as 10 or 10C"))?;
+    if v > 0.0 && v.is_finite() { Ok(v) } else { Err(format!("C rating '{s}' must be positive")) }
+}

@@ -1,0 +1,263 @@
+use super::{js, real};
+use crate::battery::cellfile::CellFile;
+use crate::battery::discharge::Discharge;
+use crate::battery::fit::{self, FitOptions, FileScore};
+use crate::cli::{CheckArgs, CurveArgs, FitArgs, SocArgs};
+use crate::output::{Output, write_atomic};
+use crate::plot::{Chart, Style};
+use anyhow::{Context, Result};
+use serde_json::json;
+use std::fmt::Write;
+use std::path::PathBuf;
+use tailless_core::battery::{Cell, CellParams, Saturation};
+
+struct Curve {
+    current_a: f64,
+    capacity_ah: Vec<f64>,
+    voltage_v: Vec<f64>,
+    capacity_to_cutoff_ah: f64,
+    energy_wh: f64,
+}
+
+fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) -> Result<Curve> {
+    let (i, t) = (real(current_a), real(temperature_k));
+    let q_end = cell.capacity_to_cutoff_ah(i, t).with_context(|| format!("discharge at {current_a} A"))?;
+    let energy_wh = js(cell.energy_to_cutoff_wh(i, t)?);
+    let mut capacity_ah = Vec::new();
+    let mut voltage_v = Vec::new();
+    for k in 0..points {
+        let q = q_end * k as tailless_core::Real / (points - 1) as tailless_core::Real;
+        capacity_ah.push(js(q));
+        voltage_v.push(js(cell.voltage_v(q.min(q_end), i, t)?));
+    }
+    Ok(Curve { current_a, capacity_ah, voltage_v, capacity_to_cutoff_ah: js(q_end), energy_wh })
+}
+
+pub fn curve(a: &CurveArgs) -> Result<Output> {
+    let file = CellFile::load(&a.cell.cell)?;
+    let cell = file.cell()?;
+    let q0 = f64::from(cell.rated_capacity_ah());
+    let curves: Vec<Curve> = a
+        .current
+        .iter()
+        .map(|c| curve_at(&cell, c.amperes(q0), a.temperature, a.points))
+        .collect::<Result<_>>()?;
+    let first = &curves[0];
+    let mut text = format!(
+        "{} ({}), {:.3} Ah rated, cutoff {:.2} V, at {:.1} °C\n\n  current (A)   C-rate   to cutoff (Ah)   energy (Wh)   mean voltage (V)\n",
+        file.name,
+        file.chemistry,
+        q0,
+        cell.cutoff_v(),
+        a.temperature - 273.15
+    );
+    for c in &curves {
+        let _ = writeln!(
+            text,
+            "  {:>11.3}   {:>6.2}   {:>14.4}   {:>11.4}   {:>16.4}",
+            c.current_a,
+            c.current_a / q0,
+            c.capacity_to_cutoff_ah,
+            c.energy_wh,
+            c.energy_wh / c.capacity_to_cutoff_ah
+        );
+    }
+    if let Some(path) = &a.csv {
+        let mut csv = String::from("current_a,capacity_ah,voltage_v\n");
+        for c in &curves {
+            for (q, v) in c.capacity_ah.iter().zip(&c.voltage_v) {
+                let _ = writeln!(csv, "{},{q},{v}", c.current_a);
+            }
+        }
+        write_atomic(path, csv.as_bytes())?;
+        let _ = writeln!(text, "\nwrote {}", path.display());
+    }
+    if let Some(path) = &a.svg {
+        let mut chart = Chart::new(
+            &format!("{}: discharge at {:.0} °C", file.name, a.temperature - 273.15),
+            "Capacity used (A·h)",
+            "Cell voltage (V)",
+        );
+        for (k, c) in curves.iter().enumerate() {
+            let pts = c.capacity_ah.iter().copied().zip(c.voltage_v.iter().copied()).collect();
+            chart.add(format!("{:.2} A ({:.2}C): {:.3} Ah, {:.2} Wh", c.current_a, c.current_a / q0, c.capacity_to_cutoff_ah, c.energy_wh), pts, Style::Line, k);
+        }
+        write_atomic(path, chart.to_svg().as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    let curve_json = |c: &Curve| {
+        json!({
+            "current_a": c.current_a,
+            "capacity_ah": c.capacity_ah,
+            "voltage_v": c.voltage_v,
+            "capacity_to_cutoff_ah": c.capacity_to_cutoff_ah,
+            "energy_wh": c.energy_wh,
+        })
+    };
+    let mut json = curve_json(first);
+    json["cell"] = json!(file.name);
+    json["temperature_k"] = json!(a.temperature);
+    json["curves"] = curves.iter().map(curve_json).collect();
+    Ok(Output { json, text })
+}
+
+pub fn soc(a: &SocArgs) -> Result<Output> {
+    let file = CellFile::load(&a.cell.cell)?;
+    let cell = file.cell()?;
+    let i = a.current.amperes(f64::from(cell.rated_capacity_ah()));
+    let est = cell.capacity_used_from_voltage(real(a.voltage), real(i), real(a.temperature))?;
+    let saturation = match est.saturation {
+        Saturation::None => "none",
+        Saturation::Full => "full",
+        Saturation::Empty => "empty",
+    };
+    let note = match est.saturation {
+        Saturation::None => "",
+        Saturation::Full => " (voltage above the full cell's: reported full)",
+        Saturation::Empty => " (voltage below the model's usable range: reported empty)",
+    };
+    let text = format!(
+        "{}: {:.3} V at {:.3} A, {:.1} °C\ncapacity used    {:.4} Ah\nstate of charge  {:.1} %{note}\n",
+        file.name,
+        a.voltage,
+        i,
+        a.temperature - 273.15,
+        est.capacity_used_ah,
+        100.0 * est.state_of_charge
+    );
+    let json = json!({
+        "capacity_used_ah": js(est.capacity_used_ah),
+        "state_of_charge": js(est.state_of_charge),
+        "saturation": saturation,
+    });
+    Ok(Output { json, text })
+}
+
+fn read_all(paths: &[PathBuf]) -> Result<Vec<Discharge>> {
+    paths.iter().map(|p| Ok(Discharge::read(p)?)).collect()
+}
+
+fn scores_text(scores: &[FileScore]) -> String {
+    let mut t = String::from("  file                                      points   mean I (A)   rms (mV)   max (mV)   beyond model\n");
+    for s in scores {
+        let _ = writeln!(
+            t,
+            "  {:<40}  {:>6}   {:>10.3}   {:>8.1}   {:>8.1}   {:>12}",
+            s.path, s.points, s.mean_current_a, s.rms_mv, s.max_mv, s.beyond_model_points
+        );
+    }
+    t
+}
+
+fn scores_json(scores: &[FileScore]) -> serde_json::Value {
+    scores
+        .iter()
+        .map(|s| {
+            json!({
+                "path": s.path,
+                "points": s.points,
+                "rms_mv": s.rms_mv,
+                "max_mv": s.max_mv,
+                "beyond_model_points": s.beyond_model_points,
+                "mean_current_a": s.mean_current_a,
+            })
+        })
+        .collect()
+}
+
+fn comparison_svg(title: &str, cell: &Cell, files: &[Discharge]) -> String {
+    let mut chart = Chart::new(title, "Capacity used (A·h)", "Cell voltage (V)");
+    for (k, d) in files.iter().enumerate() {
+        let name = d.path.file_name().map_or_else(|| d.path.display().to_string(), |n| n.to_string_lossy().into_owned());
+        let measured = d.capacity_ah.iter().copied().zip(d.voltage_v.iter().copied()).collect();
+        chart.add(format!("{name} (measured, {:.2} A)", d.mean_current_a()), measured, Style::Markers, k);
+        let model: Vec<(f64, f64)> = d
+            .capacity_ah
+            .iter()
+            .zip(fit::predict(cell, d))
+            .filter_map(|(&q, v)| v.map(|v| (q, v)))
+            .collect();
+        chart.add(format!("{name} (model)"), model, Style::Line, k);
+    }
+    chart.to_svg()
+}
+
+pub fn check(a: &CheckArgs) -> Result<Output> {
+    let file = CellFile::load(&a.cell.cell)?;
+    let cell = file.cell()?;
+    let files = read_all(&a.files)?;
+    let scores: Vec<FileScore> = files.iter().map(|d| fit::score(&cell, d)).collect();
+    let mut text = format!("{} against {} discharge log(s)\n{}", file.name, files.len(), scores_text(&scores));
+    if let Some(path) = &a.svg {
+        write_atomic(path, comparison_svg(&format!("{}: model against measured discharges", file.name), &cell, &files).as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    Ok(Output { json: json!({ "files": scores_json(&scores) }), text })
+}
+
+pub fn fit(a: &FitArgs) -> Result<Output> {
+    let files = read_all(&a.files)?;
+    let opts = FitOptions {
+        nominal_capacity_ah: a.nominal_capacity,
+        cutoff_v: a.cutoff,
+        c_rating_per_h: a.c_rating,
+        resistance_ohm: a.resistance,
+        peukert_p: a.peukert,
+    };
+    let report = fit::fit(&files, &opts)?;
+    let cell = Cell::new(report.params).map_err(anyhow::Error::msg)?;
+    let prior = &report.resistance_prior;
+    let identified = report.distinct_currents >= 2;
+    let p_held = report.params.peukert_p;
+    let resistance_note = if identified {
+        format!("r0_ohm fitted from {} distinct currents", report.distinct_currents)
+    } else {
+        format!(
+            "one discharge current: r0_ohm held at its prior, {} = {:.4} ohm, and peukert_p at {}",
+            prior.source, prior.r0_ohm, p_held
+        )
+    };
+    let p = &report.params;
+    let mut text = format!(
+        "fitted {} log(s): E0 {:.4} V, K0 {:.5} V, A {:.4} V, B {:.3} /Ah, C {:.5} V/Ah, R0 {:.4} ohm, Q0 {:.4} Ah, p {:.4}, cutoff {:.2} V\n{resistance_note}\n{}",
+        files.len(),
+        p.e0_v,
+        p.k0_v,
+        p.a_v,
+        p.b_per_ah,
+        p.c_v_per_ah,
+        cell.r0_ohm(),
+        p.capacity_ah,
+        p.peukert_p,
+        p.cutoff_v,
+        scores_text(&report.files)
+    );
+    if let Some(path) = &a.out {
+        let names: Vec<String> = a.files.iter().map(|f| f.display().to_string()).collect();
+        let rms: Vec<String> = report.files.iter().map(|s| format!("{:.1}", s.rms_mv)).collect();
+        let source = format!(
+            "tailless battery fit {} ({resistance_note}; rms {} mV)",
+            names.join(" "),
+            rms.join("/")
+        );
+        let params = CellParams { mass_kg: a.mass.map(real), ..report.params };
+        let cf = CellFile { name: a.name.clone(), chemistry: a.chemistry.clone(), source, params };
+        let mut comment = a.note.join("\n");
+        comment.push_str("\nFitted by `tailless battery fit`; temperature terms (alpha_k, beta_k, gamma_ah_per_k)\nare not fitted when the logs are all at one temperature.");
+        write_atomic(path, cf.to_toml(comment.trim_start())?.as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &a.svg {
+        write_atomic(path, comparison_svg(&format!("{}: fit against measured discharges", a.name), &cell, &files).as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    let json = json!({
+        "params": report.params,
+        "files": scores_json(&report.files),
+        "resistance_prior": prior,
+        "distinct_currents": report.distinct_currents,
+        "evaluations": report.evaluations,
+        "termination": report.termination,
+    });
+    Ok(Output { json, text })
+}

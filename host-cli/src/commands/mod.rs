@@ -1,0 +1,29 @@
+//! One module per command; each returns an [`Output`].
+
+mod atmosphere;
+mod battery;
+
+use crate::cli::{BatteryCommand, Command};
+use crate::output::Output;
+use anyhow::Result;
+
+pub fn run(command: &Command) -> Result<Output> {
+    match command {
+        Command::Atmosphere(a) => atmosphere::run(a),
+        Command::Battery(BatteryCommand::Curve(a)) => battery::curve(a),
+        Command::Battery(BatteryCommand::Soc(a)) => battery::soc(a),
+        Command::Battery(BatteryCommand::Check(a)) => battery::check(a),
+        Command::Battery(BatteryCommand::Fit(a)) => battery::fit(a),
+    }
+}
+
+/// A core scalar from a host `f64` (the CLI parses in f64, the core computes in `Real`).
+fn real(v: f64) -> tailless_core::Real {
+    v as tailless_core::Real
+}
+
+/// A core scalar as the JSON number a person would write: an `f32` widened to `f64`
+/// prints as 304.79998779296875; its shortest decimal, 304.8, is the same `f32`.
+fn js(v: tailless_core::Real) -> f64 {
+    format!("{v}").parse().unwrap_or(f64::NAN)
+}

@@ -1,0 +1,11 @@
+//! The `tailless` command-line tool: everything around the core that needs a host —
+//! files, external programs, fitting, plots.
+
+pub mod battery;
+pub mod cli;
+pub mod commands;
+pub mod output;
+pub mod plot;
+pub mod units;
+
+pub use commands::run;

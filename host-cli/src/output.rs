@@ -1,0 +1,37 @@
+//! What a command produces: one JSON object for machines and text for people.
+
+use anyhow::{Context, Result};
+use std::io::Write;
+use std::path::Path;
+
+#[derive(Debug)]
+pub struct Output {
+    pub json: serde_json::Value,
+    pub text: String,
+}
+
+impl Output {
+    pub fn print(&self, json: bool) -> Result<()> {
+        let mut out = std::io::stdout().lock();
+        if json {
+            serde_json::to_writer(&mut out, &self.json)?;
+            writeln!(out)?;
+        } else {
+            write!(out, "{}", self.text)?;
+        }
+        Ok(())
+    }
+}
+
+/// Writes `contents` to `path` through a temporary file in the same directory and a
+/// rename, so a reader never sees a half-written file and a failure leaves the old one.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().with_context(|| format!("{} is not a file path", path.display()))?;
+    let tmp = dir.join(format!(".{}.tmp-{}", name.to_string_lossy(), std::process::id()));
+    let result = std::fs::write(&tmp, contents).and_then(|()| std::fs::rename(&tmp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.with_context(|| format!("cannot write {}", path.display()))
+}

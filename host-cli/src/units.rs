@@ -1,0 +1,174 @@
+//! Quantities as users type them ("1000ft", "25 °C", "2C", "3000mAh") into SI.
+//!
+//! Each parser knows the units of one kind of quantity, so "2C" is a C-rate where a
+//! current is expected and degrees Celsius where a temperature is.
+
+/// Splits "12.5 ft" into (12.5, "ft").
+fn split(s: &str) -> Result<(f64, String), String> {
+    let t = s.trim();
+    let end = t
+        .char_indices()
+        .find(|&(i, c)| {
+            !(c.is_ascii_digit() || c == '.' || c == '+' || c == '-'
+                || ((c == 'e' || c == 'E') && t[i + c.len_utf8()..].starts_with(|n: char| n.is_ascii_digit() || n == '-' || n == '+')))
+        })
+        .map_or(t.len(), |(i, _)| i);
+    let (num, unit) = t.split_at(end);
+    let value: f64 = num.parse().map_err(|_| format!("'{s}' does not start with a number"))?;
+    if !value.is_finite() {
+        return Err(format!("'{s}' is not a finite number"));
+    }
+    Ok((value, unit.trim().to_string()))
+}
+
+fn unknown(s: &str, allowed: &str) -> String {
+    format!("'{s}' has an unknown unit; use one of: {allowed}")
+}
+
+/// Length or altitude in metres: m, km, ft, in, cm, mm (bare number: m).
+pub fn length_m(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    let f = match u.as_str() {
+        "" | "m" => 1.0,
+        "km" => 1000.0,
+        "ft" | "'" => 0.3048,
+        "in" | "\"" => 0.0254,
+        "cm" => 0.01,
+        "mm" => 0.001,
+        _ => return Err(unknown(s, "m, km, ft, in, cm, mm")),
+    };
+    Ok(v * f)
+}
+
+/// Absolute temperature in kelvin from C, °C, degC, K, F, °F (bare number: °C).
+pub fn temperature_k(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    let k = match u.as_str() {
+        "" | "C" | "°C" | "degC" | "c" => v + 273.15,
+        "K" | "k" => v,
+        "F" | "°F" | "degF" | "f" => (v - 32.0) * 5.0 / 9.0 + 273.15,
+        _ => return Err(unknown(s, "C, °C, K, F")),
+    };
+    if k <= 0.0 {
+        return Err(format!("'{s}' is below absolute zero"));
+    }
+    Ok(k)
+}
+
+/// Temperature difference in kelvin from K, C, °C, F, °F (bare number: K).
+pub fn temperature_delta_k(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    match u.as_str() {
+        "" | "K" | "C" | "°C" | "degC" => Ok(v),
+        "F" | "°F" | "degF" => Ok(v * 5.0 / 9.0),
+        _ => Err(unknown(s, "K, C, F")),
+    }
+}
+
+/// A discharge current: in amperes, or a C-rate that needs the cell's capacity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Current {
+    Amperes(f64),
+    CRate(f64),
+}
+
+impl Current {
+    /// Amperes, given the rated capacity (A·h) a C-rate refers to.
+    pub fn amperes(self, capacity_ah: f64) -> f64 {
+        match self {
+            Current::Amperes(a) => a,
+            Current::CRate(c) => c * capacity_ah,
+        }
+    }
+}
+
+/// Current from A, mA or C (a C-rate, multiples of the rated capacity per hour); bare: A.
+pub fn current(s: &str) -> Result<Current, String> {
+    let (v, u) = split(s)?;
+    match u.as_str() {
+        "" | "A" | "a" => Ok(Current::Amperes(v)),
+        "mA" => Ok(Current::Amperes(v / 1000.0)),
+        "C" | "c" => Ok(Current::CRate(v)),
+        _ => Err(unknown(s, "A, mA, C (C-rate)")),
+    }
+}
+
+/// Capacity in A·h from Ah, mAh, As/C (coulomb); bare: A·h.
+pub fn capacity_ah(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    match u.as_str() {
+        "" | "Ah" | "A·h" | "Ah." => Ok(v),
+        "mAh" | "mA·h" => Ok(v / 1000.0),
+        "As" | "coulomb" => Ok(v / 3600.0),
+        _ => Err(unknown(s, "Ah, mAh")),
+    }
+}
+
+/// Voltage in volts from V, mV; bare: V.
+pub fn voltage_v(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    match u.as_str() {
+        "" | "V" | "v" => Ok(v),
+        "mV" => Ok(v / 1000.0),
+        _ => Err(unknown(s, "V, mV")),
+    }
+}
+
+/// Resistance in ohms from ohm, Ω, mohm, mΩ; bare: Ω.
+pub fn resistance_ohm(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    match u.as_str() {
+        "" | "ohm" | "Ω" => Ok(v),
+        "mohm" | "mΩ" | "milliohm" => Ok(v / 1000.0),
+        _ => Err(unknown(s, "ohm, mohm")),
+    }
+}
+
+/// Mass in kilograms from kg, g, lb, oz; bare: kg.
+pub fn mass_kg(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    let f = match u.as_str() {
+        "" | "kg" => 1.0,
+        "g" => 0.001,
+        "lb" | "lbs" => 0.453_592_37,
+        "oz" => 0.028_349_523_125,
+        _ => return Err(unknown(s, "kg, g, lb, oz")),
+    };
+    Ok(v * f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn conversions() {
+        assert_eq!(length_m("1000ft").unwrap(), 304.8);
+        assert_eq!(length_m("1000 ft").unwrap(), 304.8);
+        assert_eq!(length_m("12in").unwrap(), 0.3048);
+        assert_eq!(length_m("-50").unwrap(), -50.0);
+        assert_eq!(length_m("1.5e3 m").unwrap(), 1500.0);
+        assert!((temperature_k("25C").unwrap() - 298.15).abs() < 1e-12);
+        assert!((temperature_k("77F").unwrap() - 298.15).abs() < 1e-12);
+        assert_eq!(temperature_k("300K").unwrap(), 300.0);
+        assert_eq!(temperature_delta_k("18F").unwrap(), 10.0);
+        assert_eq!(temperature_delta_k("-10").unwrap(), -10.0);
+        assert_eq!(current("2C").unwrap(), Current::CRate(2.0));
+        assert_eq!(current("2.5").unwrap(), Current::Amperes(2.5));
+        assert_eq!(current("500mA").unwrap(), Current::Amperes(0.5));
+        assert_eq!(capacity_ah("3000mAh").unwrap(), 3.0);
+        assert_eq!(voltage_v("2500mV").unwrap(), 2.5);
+        assert_eq!(resistance_ohm("25mohm").unwrap(), 0.025);
+        assert_eq!(mass_kg("70g").unwrap(), 0.07);
+        assert_eq!(mass_kg("1lb").unwrap(), 0.453_592_37);
+    }
+
+    #[test]
+    fn errors_name_the_input_and_the_units() {
+        let e = length_m("10 parsecs").unwrap_err();
+        assert!(e.contains("10 parsecs") && e.contains("ft"), "{e}");
+        assert!(temperature_k("-300C").unwrap_err().contains("absolute zero"));
+        assert!(current("abc").unwrap_err().contains("number"));
+        assert!(length_m("nan").is_err());
+    }
+}
