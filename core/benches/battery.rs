@@ -1,1 +1,76 @@
-fn main() {}
+//! Hot paths of the battery and atmosphere models: what a mission step or an
+//! autopilot's endurance estimate calls every cycle.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+// Compiled with Real = f32 and with Real = f64: each cast is needed in one of the two.
+#![allow(clippy::unnecessary_cast, clippy::useless_conversion)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+use tailless_core::Real;
+use tailless_core::atmosphere::air;
+use tailless_core::battery::{Cell, CellParams, presets};
+use tailless_core::table::Grid2;
+
+fn lipo() -> Cell {
+    // The shipped lipo-enertech-2280 fit (tables/cells/), Peukert on.
+    Cell::new(CellParams {
+        e0_v: 3.774_12,
+        cutoff_v: 3.0,
+        capacity_ah: 2.369_143,
+        k0_v: 0.020_150_444,
+        a_v: 0.478_408_93,
+        b_per_ah: 1.420_696_4,
+        c_v_per_ah: 0.034_697_767,
+        r0_ohm: Some(0.058_251_54),
+        c_rating_per_h: 2.0,
+        peukert_p: 1.018_732_9,
+        ..presets::generic_li_ion()
+    })
+    .unwrap()
+}
+
+fn battery(c: &mut Criterion) {
+    let cell = lipo();
+    let t = 298.15 as Real;
+    c.bench_function("cell voltage", |b| {
+        b.iter(|| {
+            cell.voltage_v(black_box(1.2), black_box(2.28), black_box(t))
+                .unwrap()
+        })
+    });
+    let v = cell.voltage_v(1.2, 2.28, t).unwrap();
+    c.bench_function("cell inverse (capacity used from voltage)", |b| {
+        b.iter(|| {
+            cell.capacity_used_from_voltage(black_box(v), black_box(2.28), black_box(t))
+                .unwrap()
+        })
+    });
+    c.bench_function("cell capacity to cutoff", |b| {
+        b.iter(|| {
+            cell.capacity_to_cutoff_ah(black_box(2.28), black_box(t))
+                .unwrap()
+        })
+    });
+}
+
+fn atmosphere_and_tables(c: &mut Criterion) {
+    c.bench_function("atmosphere", |b| {
+        b.iter(|| air(black_box(1234.5), black_box(10.0)).unwrap())
+    });
+    let xs: Vec<Real> = (0..20).map(|i| i as Real * 1.5).collect();
+    let ys: Vec<Real> = (0..15).map(|j| 2000.0 + j as Real * 500.0).collect();
+    let z: Vec<Real> = xs
+        .iter()
+        .flat_map(|&x| ys.iter().map(move |&y| y * y * 1e-6 - x * 0.1))
+        .collect();
+    let g = Grid2::<32, 32>::try_new(&xs, &ys, &z).unwrap();
+    c.bench_function("grid2 20x15 bilinear", |b| {
+        b.iter(|| g.interpolate(black_box(13.3), black_box(5100.0)).unwrap())
+    });
+    c.bench_function("grid2 20x15 inverse_y", |b| {
+        b.iter(|| g.inverse_y(black_box(13.3), black_box(20.0)).unwrap())
+    });
+}
+
+criterion_group!(benches, battery, atmosphere_and_tables);
+criterion_main!(benches);

@@ -77,7 +77,10 @@ where
         // bisection, so the bracket at least halves every two steps.
         force_bisect = !bisect && width > half * width_before;
     }
-    Err(SolveError::NotConverged { iterations: max_iter }.into())
+    Err(SolveError::NotConverged {
+        iterations: max_iter,
+    }
+    .into())
 }
 
 #[cfg(test)]

@@ -7,7 +7,11 @@ use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Debug, Parser)]
-#[command(name = "tailless", version, about = "Design and fly small electric flying wings.")]
+#[command(
+    name = "tailless",
+    version,
+    about = "Design and fly small electric flying wings."
+)]
 pub struct Cli {
     /// Print one JSON object on stdout instead of text.
     #[arg(long, global = true)]
@@ -17,6 +21,7 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once per run; boxing buys nothing
 pub enum Command {
     /// The standard atmosphere at an altitude.
     Atmosphere(AtmosphereArgs),
@@ -143,6 +148,15 @@ pub struct FitArgs {
 }
 
 fn c_rating(s: &str) -> Result<f64, String> {
-    let v: f64 = s.trim().trim_end_matches(['C', 'c']).trim().parse().map_err(|_| format!("'{s}' is not a C rating such as 10 or 10C"))?;
-    if v > 0.0 && v.is_finite() { Ok(v) } else { Err(format!("C rating '{s}' must be positive")) }
+    let v: f64 = s
+        .trim()
+        .trim_end_matches(['C', 'c'])
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a C rating such as 10 or 10C"))?;
+    if v > 0.0 && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("C rating '{s}' must be positive"))
+    }
 }

@@ -9,12 +9,19 @@ fn split(s: &str) -> Result<(f64, String), String> {
     let end = t
         .char_indices()
         .find(|&(i, c)| {
-            !(c.is_ascii_digit() || c == '.' || c == '+' || c == '-'
-                || ((c == 'e' || c == 'E') && t[i + c.len_utf8()..].starts_with(|n: char| n.is_ascii_digit() || n == '-' || n == '+')))
+            !(c.is_ascii_digit()
+                || c == '.'
+                || c == '+'
+                || c == '-'
+                || ((c == 'e' || c == 'E')
+                    && t[i + c.len_utf8()..]
+                        .starts_with(|n: char| n.is_ascii_digit() || n == '-' || n == '+')))
         })
         .map_or(t.len(), |(i, _)| i);
     let (num, unit) = t.split_at(end);
-    let value: f64 = num.parse().map_err(|_| format!("'{s}' does not start with a number"))?;
+    let value: f64 = num
+        .parse()
+        .map_err(|_| format!("'{s}' does not start with a number"))?;
     if !value.is_finite() {
         return Err(format!("'{s}' is not a finite number"));
     }
@@ -145,7 +152,7 @@ mod tests {
     fn conversions() {
         assert_eq!(length_m("1000ft").unwrap(), 304.8);
         assert_eq!(length_m("1000 ft").unwrap(), 304.8);
-        assert_eq!(length_m("12in").unwrap(), 0.3048);
+        assert!((length_m("12in").unwrap() - 0.3048).abs() < 1e-15);
         assert_eq!(length_m("-50").unwrap(), -50.0);
         assert_eq!(length_m("1.5e3 m").unwrap(), 1500.0);
         assert!((temperature_k("25C").unwrap() - 298.15).abs() < 1e-12);
@@ -167,7 +174,11 @@ mod tests {
     fn errors_name_the_input_and_the_units() {
         let e = length_m("10 parsecs").unwrap_err();
         assert!(e.contains("10 parsecs") && e.contains("ft"), "{e}");
-        assert!(temperature_k("-300C").unwrap_err().contains("absolute zero"));
+        assert!(
+            temperature_k("-300C")
+                .unwrap_err()
+                .contains("absolute zero")
+        );
         assert!(current("abc").unwrap_err().contains("number"));
         assert!(length_m("nan").is_err());
     }

@@ -50,11 +50,28 @@ fn temperature_offset_keeps_pressure_and_recomputes_density() {
 
 #[test]
 fn outside_the_model_is_an_error() {
-    assert!(matches!(air(47_001.0, 0.0), Err(AtmosphereError::AltitudeOutOfRange { .. })));
-    assert!(matches!(air(-1_001.0, 0.0), Err(AtmosphereError::AltitudeOutOfRange { .. })));
-    assert!(matches!(air(f32::NAN as _, 0.0), Err(AtmosphereError::NonFinite { field: "altitude_m" })));
-    assert!(matches!(air(0.0, f32::INFINITY as _), Err(AtmosphereError::NonFinite { .. })));
-    assert!(matches!(air(0.0, 150.0), Err(AtmosphereError::TemperatureOffsetOutOfRange { .. })));
+    assert!(matches!(
+        air(47_001.0, 0.0),
+        Err(AtmosphereError::AltitudeOutOfRange { .. })
+    ));
+    assert!(matches!(
+        air(-1_001.0, 0.0),
+        Err(AtmosphereError::AltitudeOutOfRange { .. })
+    ));
+    assert!(matches!(
+        air(f32::NAN as _, 0.0),
+        Err(AtmosphereError::NonFinite {
+            field: "altitude_m"
+        })
+    ));
+    assert!(matches!(
+        air(0.0, f32::INFINITY as _),
+        Err(AtmosphereError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        air(0.0, 150.0),
+        Err(AtmosphereError::TemperatureOffsetOutOfRange { .. })
+    ));
 }
 
 proptest! {

@@ -20,28 +20,48 @@ fn hand_worked_voltages_of_the_generic_cell() {
 
 #[test]
 fn peukert_law_and_its_low_current_floor() {
-    let cell = Cell::new(CellParams { capacity_ah: 2.0, peukert_p: 1.1, ..presets::generic_li_ion() }).unwrap();
+    let cell = Cell::new(CellParams {
+        capacity_ah: 2.0,
+        peukert_p: 1.1,
+        ..presets::generic_li_ion()
+    })
+    .unwrap();
     // Qp = Q0^p/(I·H)^(p−1): 2^1.1/4^0.1 at 2C, 2·2^0.1 at 0.5C, and 0.05C's value below it.
     assert_rel(cell.max_capacity_ah(4.0, T25).unwrap(), 1.866_066, 2e-6);
     assert_rel(cell.max_capacity_ah(1.0, T25).unwrap(), 2.143_547, 2e-6);
     assert_rel(cell.max_capacity_ah(0.01, T25).unwrap(), 2.698_566, 2e-6);
-    assert_eq!(cell.max_capacity_ah(0.0, T25).unwrap(), cell.max_capacity_ah(0.1, T25).unwrap());
+    assert_eq!(
+        cell.max_capacity_ah(0.0, T25).unwrap(),
+        cell.max_capacity_ah(0.1, T25).unwrap()
+    );
 }
 
 #[test]
 fn temperature_terms() {
-    let p = CellParams { alpha_k: 3000.0, beta_k: 2000.0, gamma_ah_per_k: 0.01, ..presets::generic_li_ion() };
+    let p = CellParams {
+        alpha_k: 3000.0,
+        beta_k: 2000.0,
+        gamma_ah_per_k: 0.01,
+        ..presets::generic_li_ion()
+    };
     let c = Cell::new(p).unwrap();
     // At 0 °C: K ×2.5116, R ×exp(2000·(1/273.15 − 1/298.15)), Q = 1 − 0.01·25 = 0.75 A·h.
     assert_rel(c.max_capacity_ah(1.0, 273.15).unwrap(), 0.75, 1e-5);
     assert_rel(c.voltage_v(0.3, 1.0, 273.15).unwrap(), 3.694_168_5, 2e-6);
     // At the reference temperature the terms vanish.
-    assert_eq!(c.voltage_v(0.3, 1.0, T25).unwrap(), generic().voltage_v(0.3, 1.0, T25).unwrap());
+    assert_eq!(
+        c.voltage_v(0.3, 1.0, T25).unwrap(),
+        generic().voltage_v(0.3, 1.0, T25).unwrap()
+    );
 }
 
 #[test]
 fn resistance_and_mass_estimates() {
-    let c = Cell::new(CellParams { r0_ohm: None, ..presets::generic_li_ion() }).unwrap();
+    let c = Cell::new(CellParams {
+        r0_ohm: None,
+        ..presets::generic_li_ion()
+    })
+    .unwrap();
     // (60): (E0 − Vco)/(Q0·Crate) = (3.7348 − 2.75)/(1·2).
     assert_rel(c.r0_ohm(), 0.4924, 1e-6);
     // (29): 1 A·h · 3.6 V / 150 W·h/kg.
@@ -50,12 +70,20 @@ fn resistance_and_mass_estimates() {
 
 #[test]
 fn ageing_derates_capacity_and_c_rating() {
-    let p = CellParams { capacity_loss_per_cycle: 0.001, cycles: 100.0, ..presets::generic_li_ion() };
+    let p = CellParams {
+        capacity_loss_per_cycle: 0.001,
+        cycles: 100.0,
+        ..presets::generic_li_ion()
+    };
     let c = Cell::new(p).unwrap();
     assert_rel(c.rated_capacity_ah(), 0.9, 1e-6);
     assert_rel(c.max_current_a(), 0.9 * 0.9 * 2.0, 1e-6);
     assert_rel(c.r0_ohm(), 0.09 / 0.81, 1e-6);
-    let worn = CellParams { capacity_loss_per_cycle: 0.01, cycles: 100.0, ..presets::generic_li_ion() };
+    let worn = CellParams {
+        capacity_loss_per_cycle: 0.01,
+        cycles: 100.0,
+        ..presets::generic_li_ion()
+    };
     assert_eq!(Cell::new(worn), Err(BatteryError::WornOut));
 }
 
@@ -79,8 +107,17 @@ fn datasheet_extraction_reproduces_its_points() {
     // The exponential zone ends within A·e^(−3) of the datasheet point.
     let v_exp = c.voltage_v(0.2, 2.3, T25).unwrap();
     assert!((v_exp - 3.95).abs() < 0.2 * 0.06, "{v_exp}");
-    let bad = DatasheetCurve { exp_end_ah: 2.1, ..d };
-    assert!(matches!(bad.to_params(), Err(BatteryError::InvalidParameter { field: "exp_end_ah", .. })));
+    let bad = DatasheetCurve {
+        exp_end_ah: 2.1,
+        ..d
+    };
+    assert!(matches!(
+        bad.to_params(),
+        Err(BatteryError::InvalidParameter {
+            field: "exp_end_ah",
+            ..
+        })
+    ));
 }
 
 #[test]
@@ -93,42 +130,99 @@ fn cutoff_capacity_and_energy() {
     let n = 20_000;
     let mut e = 0.0f64;
     for k in 0..n {
-        let (a, b) = (q as f64 * k as f64 / n as f64, q as f64 * (k + 1) as f64 / n as f64);
+        let (a, b) = (
+            q as f64 * k as f64 / n as f64,
+            q as f64 * (k + 1) as f64 / n as f64,
+        );
         let va = c.voltage_v(a as Real, 1.0, T25).unwrap() as f64;
         let vb = c.voltage_v(b as Real, 1.0, T25).unwrap() as f64;
         e += 0.5 * (va + vb) * (b - a);
     }
     assert_rel(c.energy_to_cutoff_wh(1.0, T25).unwrap(), e, 2e-4);
     // A current so high the full cell is under cutoff.
-    assert!(matches!(c.capacity_to_cutoff_ah(20.0, T25), Err(BatteryError::BelowCutoffWhenFull { .. })));
+    assert!(matches!(
+        c.capacity_to_cutoff_ah(20.0, T25),
+        Err(BatteryError::BelowCutoffWhenFull { .. })
+    ));
 }
 
 #[test]
 fn singular_and_invalid_inputs_are_errors() {
     let c = generic();
-    assert!(matches!(c.voltage_v(1.0, 1.0, T25), Err(BatteryError::Exhausted { .. })));
-    assert!(matches!(c.voltage_v(2.0, 1.0, T25), Err(BatteryError::Exhausted { .. })));
-    assert!(matches!(c.voltage_v(Real::NAN, 1.0, T25), Err(BatteryError::NonFiniteInput { field: "capacity_used_ah" })));
-    assert!(matches!(c.voltage_v(0.1, Real::INFINITY, T25), Err(BatteryError::NonFiniteInput { field: "current_a" })));
-    assert!(matches!(c.voltage_v(0.1, -1.0, T25), Err(BatteryError::NegativeCurrent { .. })));
-    assert!(matches!(c.voltage_v(-0.1, 1.0, T25), Err(BatteryError::NegativeCapacityUsed { .. })));
-    assert!(matches!(c.voltage_v(0.1, 1.0, 0.0), Err(BatteryError::InvalidParameter { field: "temperature_k", .. })));
+    assert!(matches!(
+        c.voltage_v(1.0, 1.0, T25),
+        Err(BatteryError::Exhausted { .. })
+    ));
+    assert!(matches!(
+        c.voltage_v(2.0, 1.0, T25),
+        Err(BatteryError::Exhausted { .. })
+    ));
+    assert!(matches!(
+        c.voltage_v(Real::NAN, 1.0, T25),
+        Err(BatteryError::NonFiniteInput {
+            field: "capacity_used_ah"
+        })
+    ));
+    assert!(matches!(
+        c.voltage_v(0.1, Real::INFINITY, T25),
+        Err(BatteryError::NonFiniteInput { field: "current_a" })
+    ));
+    assert!(matches!(
+        c.voltage_v(0.1, -1.0, T25),
+        Err(BatteryError::NegativeCurrent { .. })
+    ));
+    assert!(matches!(
+        c.voltage_v(-0.1, 1.0, T25),
+        Err(BatteryError::NegativeCapacityUsed { .. })
+    ));
+    assert!(matches!(
+        c.voltage_v(0.1, 1.0, 0.0),
+        Err(BatteryError::InvalidParameter {
+            field: "temperature_k",
+            ..
+        })
+    ));
     // Zero current is a rest voltage, finite.
     assert!(c.voltage_v(0.5, 0.0, T25).unwrap().is_finite());
     // A capacity that temperature drives to zero.
-    let cold = Cell::new(CellParams { gamma_ah_per_k: 0.05, ..presets::generic_li_ion() }).unwrap();
-    assert!(matches!(cold.voltage_v(0.0, 1.0, 273.15), Err(BatteryError::NoCapacity { .. })));
-    let bad = CellParams { cutoff_v: 5.0, ..presets::generic_li_ion() };
-    assert!(matches!(Cell::new(bad), Err(BatteryError::InvalidParameter { field: "cutoff_v", .. })));
-    let bad = CellParams { k0_v: -0.1, ..presets::generic_li_ion() };
-    assert!(matches!(Cell::new(bad), Err(BatteryError::InvalidParameter { field: "k0_v", .. })));
+    let cold = Cell::new(CellParams {
+        gamma_ah_per_k: 0.05,
+        ..presets::generic_li_ion()
+    })
+    .unwrap();
+    assert!(matches!(
+        cold.voltage_v(0.0, 1.0, 273.15),
+        Err(BatteryError::NoCapacity { .. })
+    ));
+    let bad = CellParams {
+        cutoff_v: 5.0,
+        ..presets::generic_li_ion()
+    };
+    assert!(matches!(
+        Cell::new(bad),
+        Err(BatteryError::InvalidParameter {
+            field: "cutoff_v",
+            ..
+        })
+    ));
+    let bad = CellParams {
+        k0_v: -0.1,
+        ..presets::generic_li_ion()
+    };
+    assert!(matches!(
+        Cell::new(bad),
+        Err(BatteryError::InvalidParameter { field: "k0_v", .. })
+    ));
 }
 
 #[test]
 fn inverse_saturates_at_both_ends() {
     let c = generic();
     let full = c.capacity_used_from_voltage(4.3, 1.0, T25).unwrap();
-    assert_eq!((full.capacity_used_ah, full.state_of_charge, full.saturation), (0.0, 1.0, Saturation::Full));
+    assert_eq!(
+        (full.capacity_used_ah, full.state_of_charge, full.saturation),
+        (0.0, 1.0, Saturation::Full)
+    );
     let empty = c.capacity_used_from_voltage(-100.0, 1.0, T25).unwrap();
     assert_eq!(empty.saturation, Saturation::Empty);
     assert!(c.capacity_used_from_voltage(Real::NAN, 1.0, T25).is_err());
@@ -138,27 +232,42 @@ fn inverse_saturates_at_both_ends() {
 fn pack_scales_voltage_current_and_capacity() {
     let cell = generic();
     let pack = Pack::new(cell, 5, 4).unwrap();
-    assert_eq!(pack.voltage_v(2.0, 4.0, T25).unwrap(), 5.0 * cell.voltage_v(0.5, 1.0, T25).unwrap());
-    assert_eq!(pack.capacity_to_cutoff_ah(4.0, T25).unwrap(), 4.0 * cell.capacity_to_cutoff_ah(1.0, T25).unwrap());
-    let est = pack.capacity_used_from_voltage(5.0 * 3.7, 4.0, T25).unwrap();
+    assert_eq!(
+        pack.voltage_v(2.0, 4.0, T25).unwrap(),
+        5.0 * cell.voltage_v(0.5, 1.0, T25).unwrap()
+    );
+    assert_eq!(
+        pack.capacity_to_cutoff_ah(4.0, T25).unwrap(),
+        4.0 * cell.capacity_to_cutoff_ah(1.0, T25).unwrap()
+    );
+    let est = pack
+        .capacity_used_from_voltage(5.0 * 3.7, 4.0, T25)
+        .unwrap();
     let cell_est = cell.capacity_used_from_voltage(3.7, 1.0, T25).unwrap();
     assert_eq!(est.capacity_used_ah, 4.0 * cell_est.capacity_used_ah);
     assert!(Pack::new(cell, 0, 1).is_err());
 }
 
 fn arb_cell() -> impl Strategy<Value = Cell> {
-    (0.5f64..10.0, 1.0f64..1.15, 0.0f64..0.05, 0.001f64..0.1, 0.0f64..0.02).prop_map(|(q, p, k, r, c)| {
-        Cell::new(CellParams {
-            capacity_ah: q as Real,
-            peukert_p: p as Real,
-            k0_v: k as Real,
-            r0_ohm: Some(r as Real),
-            c_v_per_ah: c as Real,
-            b_per_ah: (3.5 / q) as Real,
-            ..presets::generic_li_ion()
+    (
+        0.5f64..10.0,
+        1.0f64..1.15,
+        0.0f64..0.05,
+        0.001f64..0.1,
+        0.0f64..0.02,
+    )
+        .prop_map(|(q, p, k, r, c)| {
+            Cell::new(CellParams {
+                capacity_ah: q as Real,
+                peukert_p: p as Real,
+                k0_v: k as Real,
+                r0_ohm: Some(r as Real),
+                c_v_per_ah: c as Real,
+                b_per_ah: (3.5 / q) as Real,
+                ..presets::generic_li_ion()
+            })
+            .unwrap()
         })
-        .unwrap()
-    })
 }
 
 proptest! {

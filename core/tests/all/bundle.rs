@@ -25,7 +25,10 @@ fn header_layout_is_fixed() {
     let bytes = cell_bundle();
     let n = bytes.len() - HEADER_LEN - 4;
     assert_eq!(&bytes[..8], &[b'T', b'L', b'L', b'S', 1, 0, 1, 0]);
-    assert_eq!(u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize, n);
+    assert_eq!(
+        u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
+        n
+    );
     let crc = u32::from_le_bytes(bytes[bytes.len() - 4..].try_into().unwrap());
     assert_eq!(crc, crc32(&bytes[..bytes.len() - 4]));
 }
@@ -39,29 +42,56 @@ fn distinct_errors_for_each_failure() {
 
     let mut newer = good.clone();
     newer[4] = 2;
-    assert_eq!(decode::<CellParams>(&newer), Err(BundleError::UnsupportedVersion { found: 2, supported: 1 }));
+    assert_eq!(
+        decode::<CellParams>(&newer),
+        Err(BundleError::UnsupportedVersion {
+            found: 2,
+            supported: 1
+        })
+    );
 
     let truncated = &good[..good.len() - 1];
-    assert!(matches!(decode::<CellParams>(truncated), Err(BundleError::Truncated { .. })));
-    assert!(matches!(decode::<CellParams>(&good[..5]), Err(BundleError::Truncated { .. })));
-    assert!(matches!(decode::<CellParams>(&[]), Err(BundleError::Truncated { .. })));
+    assert!(matches!(
+        decode::<CellParams>(truncated),
+        Err(BundleError::Truncated { .. })
+    ));
+    assert!(matches!(
+        decode::<CellParams>(&good[..5]),
+        Err(BundleError::Truncated { .. })
+    ));
+    assert!(matches!(
+        decode::<CellParams>(&[]),
+        Err(BundleError::Truncated { .. })
+    ));
 
     let mut long = good.clone();
     long.push(0);
-    assert_eq!(decode::<CellParams>(&long), Err(BundleError::TrailingBytes { extra: 1 }));
+    assert_eq!(
+        decode::<CellParams>(&long),
+        Err(BundleError::TrailingBytes { extra: 1 })
+    );
 
     let mut flipped = good.clone();
     flipped[HEADER_LEN + 3] ^= 0x10;
-    assert!(matches!(decode::<CellParams>(&flipped), Err(BundleError::ChecksumMismatch { .. })));
+    assert!(matches!(
+        decode::<CellParams>(&flipped),
+        Err(BundleError::ChecksumMismatch { .. })
+    ));
 
     // A grid decoded from a cell bundle: the kind tag catches it before postcard would.
     assert_eq!(
         decode::<Tagged>(&good),
-        Err(BundleError::WrongKind { found: 1, expected: 77 })
+        Err(BundleError::WrongKind {
+            found: 1,
+            expected: 77
+        })
     );
 
     let mut buf = [0u8; 8];
-    assert_eq!(encode(&presets::generic_li_ion(), &mut buf), Err(BundleError::BufferTooSmall));
+    assert_eq!(
+        encode(&presets::generic_li_ion(), &mut buf),
+        Err(BundleError::BufferTooSmall)
+    );
 }
 
 #[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -1,5 +1,13 @@
 //! The core's integration tests: one binary, one module per model.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing, clippy::panic)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::indexing_slicing,
+    // Compiled with Real = f32 and with Real = f64: each cast is needed in one of the two.
+    clippy::unnecessary_cast,
+    clippy::useless_conversion,
+    clippy::panic
+)]
 
 mod atmosphere;
 mod battery;
@@ -13,5 +21,8 @@ use tailless_core::Real;
 pub fn assert_rel(actual: Real, expected: f64, rel_tol: f64) {
     let a = f64::from(actual);
     let err = ((a - expected) / expected).abs();
-    assert!(err <= rel_tol, "got {a}, expected {expected} (relative error {err:.2e} > {rel_tol:.1e})");
+    assert!(
+        err <= rel_tol,
+        "got {a}, expected {expected} (relative error {err:.2e} > {rel_tol:.1e})"
+    );
 }

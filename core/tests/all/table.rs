@@ -5,13 +5,28 @@ use tailless_core::table::{Axis, Grid1, Grid2};
 
 #[test]
 fn axis_rejects_bad_points() {
-    assert_eq!(Axis::<4>::try_new(&[1.0]), Err(TableError::TooFewPoints { len: 1 }));
-    assert_eq!(Axis::<4>::try_new(&[0.0, 1.0, 1.0]), Err(TableError::NotIncreasing { index: 2 }));
-    assert_eq!(Axis::<4>::try_new(&[0.0, 2.0, 1.0]), Err(TableError::NotIncreasing { index: 2 }));
-    assert_eq!(Axis::<4>::try_new(&[0.0, f32::NAN as _]), Err(TableError::NonFinite { index: 1 }));
+    assert_eq!(
+        Axis::<4>::try_new(&[1.0]),
+        Err(TableError::TooFewPoints { len: 1 })
+    );
+    assert_eq!(
+        Axis::<4>::try_new(&[0.0, 1.0, 1.0]),
+        Err(TableError::NotIncreasing { index: 2 })
+    );
+    assert_eq!(
+        Axis::<4>::try_new(&[0.0, 2.0, 1.0]),
+        Err(TableError::NotIncreasing { index: 2 })
+    );
+    assert_eq!(
+        Axis::<4>::try_new(&[0.0, f32::NAN as _]),
+        Err(TableError::NonFinite { index: 1 })
+    );
     assert_eq!(
         Axis::<2>::try_new(&[0.0, 1.0, 2.0]),
-        Err(TableError::CapacityExceeded { len: 3, capacity: 2 })
+        Err(TableError::CapacityExceeded {
+            len: 3,
+            capacity: 2
+        })
     );
 }
 
@@ -25,9 +40,17 @@ fn linear_interpolation_hits_points_and_midpoints() {
     assert_eq!(g.interpolate(3.0).unwrap(), 0.0);
     assert_eq!(
         g.interpolate(3.5),
-        Err(TableError::OutOfDomain { axis: AxisId::X, value: 3.5, min: 0.0, max: 3.0 })
+        Err(TableError::OutOfDomain {
+            axis: AxisId::X,
+            value: 3.5,
+            min: 0.0,
+            max: 3.0
+        })
     );
-    assert_eq!(g.interpolate(f32::NAN as _), Err(TableError::NonFiniteQuery { axis: AxisId::X }));
+    assert_eq!(
+        g.interpolate(f32::NAN as _),
+        Err(TableError::NonFiniteQuery { axis: AxisId::X })
+    );
 }
 
 #[test]
@@ -36,7 +59,14 @@ fn inverse_on_monotone_rows_only() {
     assert_eq!(up.inverse(3.0).unwrap(), 2.0);
     assert_eq!(up.inverse(0.0).unwrap(), 0.0);
     assert_eq!(up.inverse(4.0).unwrap(), 3.0);
-    assert_eq!(up.inverse(5.0), Err(TableError::TargetOutOfRange { target: 5.0, min: 0.0, max: 4.0 }));
+    assert_eq!(
+        up.inverse(5.0),
+        Err(TableError::TargetOutOfRange {
+            target: 5.0,
+            min: 0.0,
+            max: 4.0
+        })
+    );
     let down = Grid1::<8>::try_new(&[0.0, 1.0, 2.0], &[9.0, 5.0, 1.0]).unwrap();
     assert_eq!(down.inverse(7.0).unwrap(), 0.5);
     let bump = Grid1::<8>::try_new(&[0.0, 1.0, 2.0], &[0.0, 5.0, 1.0]).unwrap();
@@ -47,11 +77,23 @@ fn inverse_on_monotone_rows_only() {
 
 #[test]
 fn shape_and_value_checks() {
-    assert_eq!(Grid1::<8>::try_new(&[0.0, 1.0], &[1.0]), Err(TableError::ShapeMismatch { expected: 2, found: 1 }));
-    assert_eq!(Grid1::<8>::try_new(&[0.0, 1.0], &[1.0, f32::INFINITY as _]), Err(TableError::NonFinite { index: 1 }));
+    assert_eq!(
+        Grid1::<8>::try_new(&[0.0, 1.0], &[1.0]),
+        Err(TableError::ShapeMismatch {
+            expected: 2,
+            found: 1
+        })
+    );
+    assert_eq!(
+        Grid1::<8>::try_new(&[0.0, 1.0], &[1.0, f32::INFINITY as _]),
+        Err(TableError::NonFinite { index: 1 })
+    );
     assert_eq!(
         Grid2::<4, 4>::try_new(&[0.0, 1.0], &[0.0, 1.0], &[0.0; 3]),
-        Err(TableError::ShapeMismatch { expected: 4, found: 3 })
+        Err(TableError::ShapeMismatch {
+            expected: 4,
+            found: 3
+        })
     );
 }
 
@@ -73,10 +115,25 @@ fn bilinear_interpolation_is_exact_on_a_bilinear_field() {
     let g = bilinear_field();
     for (x, y) in [(0.0, -1.0), (0.5, 0.5), (3.3, 1.7), (4.0, 2.0), (1.0, 0.0)] {
         let expected = 2.0 * x + 3.0 * y + x * y;
-        assert!((g.interpolate(x, y).unwrap() - expected).abs() < 1e-5, "{x} {y}");
+        assert!(
+            (g.interpolate(x, y).unwrap() - expected).abs() < 1e-5,
+            "{x} {y}"
+        );
     }
-    assert!(matches!(g.interpolate(4.1, 0.0), Err(TableError::OutOfDomain { axis: AxisId::X, .. })));
-    assert!(matches!(g.interpolate(1.0, 2.1), Err(TableError::OutOfDomain { axis: AxisId::Y, .. })));
+    assert!(matches!(
+        g.interpolate(4.1, 0.0),
+        Err(TableError::OutOfDomain {
+            axis: AxisId::X,
+            ..
+        })
+    ));
+    assert!(matches!(
+        g.interpolate(1.0, 2.1),
+        Err(TableError::OutOfDomain {
+            axis: AxisId::Y,
+            ..
+        })
+    ));
 }
 
 #[test]

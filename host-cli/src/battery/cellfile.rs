@@ -20,9 +20,18 @@ pub struct CellFile {
 
 /// Cells shipped with tailless, usable by name wherever a cell file is asked for.
 pub const BUILTIN: [(&str, &str); 3] = [
-    ("generic-li-ion", include_str!("../../../tables/cells/generic-li-ion.toml")),
-    ("lipo-enertech-2280", include_str!("../../../tables/cells/lipo-enertech-2280.toml")),
-    ("molicel-p42a", include_str!("../../../tables/cells/molicel-p42a.toml")),
+    (
+        "generic-li-ion",
+        include_str!("../../../tables/cells/generic-li-ion.toml"),
+    ),
+    (
+        "lipo-enertech-2280",
+        include_str!("../../../tables/cells/lipo-enertech-2280.toml"),
+    ),
+    (
+        "molicel-p42a",
+        include_str!("../../../tables/cells/molicel-p42a.toml"),
+    ),
 ];
 
 /// The cell `battery curve` uses when none is named.
@@ -43,7 +52,10 @@ impl CellFile {
         let path = Path::new(spec);
         let text = std::fs::read_to_string(path).with_context(|| {
             let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-            format!("cannot read cell file '{spec}' (built-in cells: {})", names.join(", "))
+            format!(
+                "cannot read cell file '{spec}' (built-in cells: {})",
+                names.join(", ")
+            )
         })?;
         Self::parse(&text, spec)
     }
@@ -74,7 +86,10 @@ mod tests {
         for (name, _) in BUILTIN {
             let f = CellFile::load(name).unwrap();
             f.cell().unwrap();
-            assert!(!f.source.is_empty(), "{name} must say where its numbers come from");
+            assert!(
+                !f.source.is_empty(),
+                "{name} must say where its numbers come from"
+            );
         }
     }
 

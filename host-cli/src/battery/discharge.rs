@@ -7,9 +7,16 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum DischargeError {
     #[error("{path}: {source}")]
-    Io { path: String, source: std::io::Error },
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
     #[error("{path}:{line}: {msg}")]
-    Bad { path: String, line: usize, msg: String },
+    Bad {
+        path: String,
+        line: usize,
+        msg: String,
+    },
 }
 
 /// One measured discharge, with the capacity used integrated from the current.
@@ -28,25 +35,39 @@ const COLUMNS: [&str; 4] = ["time_s", "current_a", "voltage_v", "temperature_c"]
 
 impl Discharge {
     pub fn read(path: &Path) -> Result<Self, DischargeError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| DischargeError::Io { path: path.display().to_string(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| DischargeError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
         Self::parse(&text, path)
     }
 
     pub fn parse(text: &str, path: &Path) -> Result<Self, DischargeError> {
         let name = path.display().to_string();
-        let bad = |line: usize, msg: String| DischargeError::Bad { path: name.clone(), line, msg };
+        let bad = |line: usize, msg: String| DischargeError::Bad {
+            path: name.clone(),
+            line,
+            msg,
+        };
         let mut lines = text
             .lines()
             .enumerate()
             .map(|(i, l)| (i + 1, l.trim()))
             .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
-        let (hline, header) = lines.next().ok_or_else(|| bad(1, "no header line".into()))?;
+        let (hline, header) = lines
+            .next()
+            .ok_or_else(|| bad(1, "no header line".into()))?;
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
         let mut idx = [0usize; 4];
         for (k, col) in COLUMNS.iter().enumerate() {
             idx[k] = names.iter().position(|n| n == col).ok_or_else(|| {
-                bad(hline, format!("missing column '{col}' (the header needs {})", COLUMNS.join(",")))
+                bad(
+                    hline,
+                    format!(
+                        "missing column '{col}' (the header needs {})",
+                        COLUMNS.join(",")
+                    ),
+                )
             })?;
         }
         let mut d = Discharge {
@@ -62,28 +83,50 @@ impl Discharge {
             let mut v = [0.0f64; 4];
             for (k, &i) in idx.iter().enumerate() {
                 let raw = fields.get(i).ok_or_else(|| {
-                    bad(line, format!("{} fields, column '{}' is number {}", fields.len(), COLUMNS[k], i + 1))
+                    bad(
+                        line,
+                        format!(
+                            "{} fields, column '{}' is number {}",
+                            fields.len(),
+                            COLUMNS[k],
+                            i + 1
+                        ),
+                    )
                 })?;
                 v[k] = raw
                     .parse::<f64>()
                     .ok()
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| bad(line, format!("{} = '{raw}' is not a number", COLUMNS[k])))?;
+                    .ok_or_else(|| {
+                        bad(line, format!("{} = '{raw}' is not a number", COLUMNS[k]))
+                    })?;
             }
             let [t, i, u, temp_c] = v;
             if let Some(&prev) = d.time_s.last()
                 && t <= prev
             {
-                return Err(bad(line, format!("time_s = {t} does not increase (previous {prev})")));
+                return Err(bad(
+                    line,
+                    format!("time_s = {t} does not increase (previous {prev})"),
+                ));
             }
             if i < 0.0 {
-                return Err(bad(line, format!("current_a = {i} is negative: logs hold discharges, current positive")));
+                return Err(bad(
+                    line,
+                    format!("current_a = {i} is negative: logs hold discharges, current positive"),
+                ));
             }
             if !(0.0..=10.0).contains(&u) {
-                return Err(bad(line, format!("voltage_v = {u} is outside a cell's range [0, 10] V")));
+                return Err(bad(
+                    line,
+                    format!("voltage_v = {u} is outside a cell's range [0, 10] V"),
+                ));
             }
             if !(-60.0..=100.0).contains(&temp_c) {
-                return Err(bad(line, format!("temperature_c = {temp_c} is outside [-60, 100] °C")));
+                return Err(bad(
+                    line,
+                    format!("temperature_c = {temp_c} is outside [-60, 100] °C"),
+                ));
             }
             let q = match (d.time_s.last(), d.current_a.last(), d.capacity_ah.last()) {
                 (Some(&t0), Some(&i0), Some(&q0)) => q0 + 0.5 * (i0 + i) * (t - t0) / 3600.0,
@@ -103,6 +146,11 @@ impl Discharge {
 
     pub fn len(&self) -> usize {
         self.time_s.len()
+    }
+
+    /// Never true for a parsed log, which has at least two rows.
+    pub fn is_empty(&self) -> bool {
+        self.time_s.is_empty()
     }
 
     /// Mean of the discharge current, A.
@@ -134,15 +182,34 @@ mod tests {
 
     #[test]
     fn errors_name_file_and_line() {
-        let e = parse("time_s,current_a,voltage_v\n0,1,4\n").unwrap_err().to_string();
-        assert!(e.starts_with("log.csv:1:") && e.contains("temperature_c"), "{e}");
-        let e = parse("# c\ntime_s,current_a,voltage_v,temperature_c\n0,1,4,25\n1,1,four,25\n").unwrap_err().to_string();
-        assert!(e.starts_with("log.csv:4:") && e.contains("voltage_v = 'four'"), "{e}");
-        let e = parse("time_s,current_a,voltage_v,temperature_c\n0,1,4,25\n0,1,4,25\n").unwrap_err().to_string();
-        assert!(e.starts_with("log.csv:3:") && e.contains("does not increase"), "{e}");
-        let e = parse("time_s,current_a,voltage_v,temperature_c\n0,1,4,25\n1,-1,4,25\n").unwrap_err().to_string();
+        let e = parse("time_s,current_a,voltage_v\n0,1,4\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("log.csv:1:") && e.contains("temperature_c"),
+            "{e}"
+        );
+        let e = parse("# c\ntime_s,current_a,voltage_v,temperature_c\n0,1,4,25\n1,1,four,25\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("log.csv:4:") && e.contains("voltage_v = 'four'"),
+            "{e}"
+        );
+        let e = parse("time_s,current_a,voltage_v,temperature_c\n0,1,4,25\n0,1,4,25\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("log.csv:3:") && e.contains("does not increase"),
+            "{e}"
+        );
+        let e = parse("time_s,current_a,voltage_v,temperature_c\n0,1,4,25\n1,-1,4,25\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("negative"), "{e}");
-        let e = parse("time_s,current_a,voltage_v,temperature_c\n0,1\n").unwrap_err().to_string();
+        let e = parse("time_s,current_a,voltage_v,temperature_c\n0,1\n")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("log.csv:2:"), "{e}");
     }
 }

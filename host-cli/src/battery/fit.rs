@@ -18,6 +18,7 @@ use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use serde::Serialize;
 use tailless_core::Real;
 use tailless_core::battery::{Cell, CellParams, Coefficients};
+use tailless_core::math::Scalar;
 
 /// Voltage noise the residuals are scaled by, V.
 pub const SIGMA_V: f64 = 0.005;
@@ -99,7 +100,9 @@ impl Problem<'_> {
     }
 
     fn coefficients(&self, th: &DVector<f64>) -> Coefficients<f64> {
-        let p = self.fixed_p.unwrap_or_else(|| 1.0 + th[self.s_index()].powi(2));
+        let p = self
+            .fixed_p
+            .unwrap_or_else(|| 1.0 + th[self.s_index()].powi(2));
         Coefficients {
             e0: th[0],
             k0: th[1].exp(),
@@ -128,7 +131,11 @@ impl Problem<'_> {
                 // clamp and add a penalty that grows with the overshoot, so the
                 // objective stays continuous and pushes the capacity out.
                 let q_clamp = 0.999 * qmax;
-                let (qe, penalty) = if q > q_clamp { (q_clamp, 10.0 * (q - q_clamp) / qmax) } else { (q, 0.0) };
+                let (qe, penalty) = if q > q_clamp {
+                    (q_clamp, 10.0 * (q - q_clamp) / qmax)
+                } else {
+                    (q, 0.0)
+                };
                 let v = c.equilibrium_v(qe, qmax, t) - c.resistance_ohm(t) * i;
                 r.push(w * (v - penalty - d.voltage_v[k]) / SIGMA_V);
             }
@@ -139,7 +146,11 @@ impl Problem<'_> {
         if self.fixed_p.is_none() {
             r.push(th[self.s_index()].powi(2) / SIGMA_P);
         }
-        DVector::from_vec(r.into_iter().map(|x| if x.is_finite() { x } else { 1e6 }).collect())
+        DVector::from_vec(
+            r.into_iter()
+                .map(|x| if x.is_finite() { x } else { 1e6 })
+                .collect(),
+        )
     }
 }
 
@@ -181,7 +192,9 @@ fn thin(n: usize) -> Vec<usize> {
     if n <= FIT_POINTS {
         return (0..n).collect();
     }
-    (0..FIT_POINTS).map(|k| k * (n - 1) / (FIT_POINTS - 1)).collect()
+    (0..FIT_POINTS)
+        .map(|k| k * (n - 1) / (FIT_POINTS - 1))
+        .collect()
 }
 
 fn distinct_currents(files: &[Discharge]) -> usize {
@@ -206,19 +219,33 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         .min_by(|a, b| a.mean_current_a().total_cmp(&b.mean_current_a()))
         .ok_or_else(|| anyhow::anyhow!("no discharge files"))?;
     let q_data = lowest.total_capacity_ah();
-    anyhow::ensure!(q_data > 0.0, "{}: no charge was drawn", lowest.path.display());
+    anyhow::ensure!(
+        q_data > 0.0,
+        "{}: no charge was drawn",
+        lowest.path.display()
+    );
     let q_start = opts.nominal_capacity_ah.unwrap_or(q_data).max(q_data) * 1.02;
-    let v_min = files.iter().flat_map(|d| d.voltage_v.iter().copied()).fold(f64::INFINITY, f64::min);
+    let v_min = files
+        .iter()
+        .flat_map(|d| d.voltage_v.iter().copied())
+        .fold(f64::INFINITY, f64::min);
     let cutoff = opts.cutoff_v.unwrap_or((v_min * 100.0).floor() / 100.0);
     let c_rating = opts.c_rating_per_h.unwrap_or(DEFAULT_C_RATING);
     let mid = lowest.len() / 2;
     let v_mid = lowest.voltage_v[mid];
     let i_low = lowest.mean_current_a();
-    let t0 = files.iter().map(|d| d.temperature_k.iter().sum::<f64>() / d.len() as f64).sum::<f64>()
+    let t0 = files
+        .iter()
+        .map(|d| d.temperature_k.iter().sum::<f64>() / d.len() as f64)
+        .sum::<f64>()
         / files.len() as f64;
     let e0_guess = v_mid + 0.05;
     let prior = match opts.resistance_ohm {
-        Some(r) => Prior { source: "datasheet", r0_ohm: r, sigma_ln: 1.5f64.ln() },
+        Some(r) => Prior {
+            source: "datasheet",
+            r0_ohm: r,
+            sigma_ln: 1.5f64.ln(),
+        },
         None => Prior {
             source: "estimate (60)",
             r0_ohm: ((e0_guess - cutoff) / (q_start * c_rating)).max(1e-4),
@@ -237,7 +264,11 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         sizes.iter().map(|&n| (mean / n as f64).sqrt()).collect()
     };
     let base = Problem {
-        files: files.iter().zip(&weights).map(|(d, &w)| (d, thin(d.len()), w)).collect(),
+        files: files
+            .iter()
+            .zip(&weights)
+            .map(|(d, &w)| (d, thin(d.len()), w))
+            .collect(),
         theta: DVector::zeros(0),
         fixed_r,
         fixed_p,
@@ -270,24 +301,30 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         evaluations += report.number_of_evaluations;
         let obj = report.objective_function;
         if obj.is_finite() && best.as_ref().is_none_or(|b| obj < b.1) {
-            best = Some((p, obj, report.number_of_evaluations, format!("{:?}", report.termination)));
+            best = Some((
+                p,
+                obj,
+                report.number_of_evaluations,
+                format!("{:?}", report.termination),
+            ));
         }
     }
-    let (p, _, _, termination) = best.ok_or_else(|| anyhow::anyhow!("the fit diverged from every start"))?;
+    let (p, _, _, termination) =
+        best.ok_or_else(|| anyhow::anyhow!("the fit diverged from every start"))?;
     let c = p.coefficients(&p.theta);
     let params = CellParams {
-        e0_v: c.e0 as Real,
-        cutoff_v: cutoff as Real,
-        capacity_ah: c.q0 as Real,
-        k0_v: c.k0 as Real,
-        a_v: c.a as Real,
-        b_per_ah: c.b as Real,
-        c_v_per_ah: c.c as Real,
-        r0_ohm: Some(c.r0 as Real),
-        c_rating_per_h: c_rating as Real,
-        peukert_p: c.p as Real,
+        e0_v: Real::of(c.e0),
+        cutoff_v: Real::of(cutoff),
+        capacity_ah: Real::of(c.q0),
+        k0_v: Real::of(c.k0),
+        a_v: Real::of(c.a),
+        b_per_ah: Real::of(c.b),
+        c_v_per_ah: Real::of(c.c),
+        r0_ohm: Some(Real::of(c.r0)),
+        c_rating_per_h: Real::of(c_rating),
+        peukert_p: Real::of(c.p),
         rated_time_h: 1.0,
-        reference_temperature_k: t0 as Real,
+        reference_temperature_k: Real::of(t0),
         alpha_k: 0.0,
         beta_k: 0.0,
         gamma_ah_per_k: 0.0,
@@ -297,7 +334,8 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         capacity_loss_per_cycle: 0.0,
         cycles: 0.0,
     };
-    let cell = Cell::new(params).map_err(|e| anyhow::anyhow!("the fitted cell is not valid: {e}"))?;
+    let cell =
+        Cell::new(params).map_err(|e| anyhow::anyhow!("the fitted cell is not valid: {e}"))?;
     Ok(FitReport {
         params,
         files: files.iter().map(|d| score(&cell, d)).collect(),
@@ -312,9 +350,13 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
 pub fn predict(cell: &Cell, d: &Discharge) -> Vec<Option<f64>> {
     (0..d.len())
         .map(|k| {
-            cell.voltage_v(d.capacity_ah[k] as Real, d.current_a[k] as Real, d.temperature_k[k] as Real)
-                .ok()
-                .map(f64::from)
+            cell.voltage_v(
+                Real::of(d.capacity_ah[k]),
+                Real::of(d.current_a[k]),
+                Real::of(d.temperature_k[k]),
+            )
+            .ok()
+            .map(Scalar::to_f64)
         })
         .collect()
 }
@@ -336,7 +378,11 @@ pub fn score(cell: &Cell, d: &Discharge) -> FileScore {
     FileScore {
         path: d.path.display().to_string(),
         points: d.len(),
-        rms_mv: if n > 0 { (sum / n as f64).sqrt() } else { f64::NAN },
+        rms_mv: if n > 0 {
+            (sum / n as f64).sqrt()
+        } else {
+            f64::NAN
+        },
         max_mv: max,
         beyond_model_points: d.len() - n,
         mean_current_a: d.mean_current_a(),

@@ -4,6 +4,7 @@ use crate::output::Output;
 use anyhow::Result;
 use serde_json::json;
 use tailless_core::atmosphere;
+use tailless_core::math::Scalar;
 
 pub fn run(a: &AtmosphereArgs) -> Result<Output> {
     let air = atmosphere::air(real(a.altitude), real(a.temperature_offset))?;
@@ -25,9 +26,9 @@ pub fn run(a: &AtmosphereArgs) -> Result<Output> {
          kinematic viscosity {:>12.4e} m²/s\n\
          speed of sound      {:>12.2} m/s\n",
         air.altitude_m,
-        f64::from(air.altitude_m) / 0.3048,
+        Scalar::to_f64(air.altitude_m) / 0.3048,
         air.temperature_k,
-        f64::from(air.temperature_k) - 273.15,
+        Scalar::to_f64(air.temperature_k) - 273.15,
         air.pressure_pa,
         air.density_kg_m3,
         air.viscosity_pa_s,

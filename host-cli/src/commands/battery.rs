@@ -1,7 +1,7 @@
 use super::{js, real};
 use crate::battery::cellfile::CellFile;
 use crate::battery::discharge::Discharge;
-use crate::battery::fit::{self, FitOptions, FileScore};
+use crate::battery::fit::{self, FileScore, FitOptions};
 use crate::cli::{CheckArgs, CurveArgs, FitArgs, SocArgs};
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style};
@@ -10,6 +10,7 @@ use serde_json::json;
 use std::fmt::Write;
 use std::path::PathBuf;
 use tailless_core::battery::{Cell, CellParams, Saturation};
+use tailless_core::math::Scalar;
 
 struct Curve {
     current_a: f64,
@@ -21,7 +22,9 @@ struct Curve {
 
 fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) -> Result<Curve> {
     let (i, t) = (real(current_a), real(temperature_k));
-    let q_end = cell.capacity_to_cutoff_ah(i, t).with_context(|| format!("discharge at {current_a} A"))?;
+    let q_end = cell
+        .capacity_to_cutoff_ah(i, t)
+        .with_context(|| format!("discharge at {current_a} A"))?;
     let energy_wh = js(cell.energy_to_cutoff_wh(i, t)?);
     let mut capacity_ah = Vec::new();
     let mut voltage_v = Vec::new();
@@ -30,13 +33,19 @@ fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) -> Res
         capacity_ah.push(js(q));
         voltage_v.push(js(cell.voltage_v(q.min(q_end), i, t)?));
     }
-    Ok(Curve { current_a, capacity_ah, voltage_v, capacity_to_cutoff_ah: js(q_end), energy_wh })
+    Ok(Curve {
+        current_a,
+        capacity_ah,
+        voltage_v,
+        capacity_to_cutoff_ah: js(q_end),
+        energy_wh,
+    })
 }
 
 pub fn curve(a: &CurveArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
-    let q0 = f64::from(cell.rated_capacity_ah());
+    let q0 = Scalar::to_f64(cell.rated_capacity_ah());
     let curves: Vec<Curve> = a
         .current
         .iter()
@@ -74,13 +83,33 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
     }
     if let Some(path) = &a.svg {
         let mut chart = Chart::new(
-            &format!("{}: discharge at {:.0} °C", file.name, a.temperature - 273.15),
+            &format!(
+                "{}: discharge at {:.0} °C",
+                file.name,
+                a.temperature - 273.15
+            ),
             "Capacity used (A·h)",
             "Cell voltage (V)",
         );
         for (k, c) in curves.iter().enumerate() {
-            let pts = c.capacity_ah.iter().copied().zip(c.voltage_v.iter().copied()).collect();
-            chart.add(format!("{:.2} A ({:.2}C): {:.3} Ah, {:.2} Wh", c.current_a, c.current_a / q0, c.capacity_to_cutoff_ah, c.energy_wh), pts, Style::Line, k);
+            let pts = c
+                .capacity_ah
+                .iter()
+                .copied()
+                .zip(c.voltage_v.iter().copied())
+                .collect();
+            chart.add(
+                format!(
+                    "{:.2} A ({:.2}C): {:.3} Ah, {:.2} Wh",
+                    c.current_a,
+                    c.current_a / q0,
+                    c.capacity_to_cutoff_ah,
+                    c.energy_wh
+                ),
+                pts,
+                Style::Line,
+                k,
+            );
         }
         write_atomic(path, chart.to_svg().as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
@@ -104,7 +133,7 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
 pub fn soc(a: &SocArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
-    let i = a.current.amperes(f64::from(cell.rated_capacity_ah()));
+    let i = a.current.amperes(Scalar::to_f64(cell.rated_capacity_ah()));
     let est = cell.capacity_used_from_voltage(real(a.voltage), real(i), real(a.temperature))?;
     let saturation = match est.saturation {
         Saturation::None => "none",
@@ -138,7 +167,9 @@ fn read_all(paths: &[PathBuf]) -> Result<Vec<Discharge>> {
 }
 
 fn scores_text(scores: &[FileScore]) -> String {
-    let mut t = String::from("  file                                      points   mean I (A)   rms (mV)   max (mV)   beyond model\n");
+    let mut t = String::from(
+        "  file                                      points   mean I (A)   rms (mV)   max (mV)   beyond model\n",
+    );
     for s in scores {
         let _ = writeln!(
             t,
@@ -168,9 +199,22 @@ fn scores_json(scores: &[FileScore]) -> serde_json::Value {
 fn comparison_svg(title: &str, cell: &Cell, files: &[Discharge]) -> String {
     let mut chart = Chart::new(title, "Capacity used (A·h)", "Cell voltage (V)");
     for (k, d) in files.iter().enumerate() {
-        let name = d.path.file_name().map_or_else(|| d.path.display().to_string(), |n| n.to_string_lossy().into_owned());
-        let measured = d.capacity_ah.iter().copied().zip(d.voltage_v.iter().copied()).collect();
-        chart.add(format!("{name} (measured, {:.2} A)", d.mean_current_a()), measured, Style::Markers, k);
+        let name = d.path.file_name().map_or_else(
+            || d.path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let measured = d
+            .capacity_ah
+            .iter()
+            .copied()
+            .zip(d.voltage_v.iter().copied())
+            .collect();
+        chart.add(
+            format!("{name} (measured, {:.2} A)", d.mean_current_a()),
+            measured,
+            Style::Markers,
+            k,
+        );
         let model: Vec<(f64, f64)> = d
             .capacity_ah
             .iter()
@@ -187,12 +231,28 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
     let cell = file.cell()?;
     let files = read_all(&a.files)?;
     let scores: Vec<FileScore> = files.iter().map(|d| fit::score(&cell, d)).collect();
-    let mut text = format!("{} against {} discharge log(s)\n{}", file.name, files.len(), scores_text(&scores));
+    let mut text = format!(
+        "{} against {} discharge log(s)\n{}",
+        file.name,
+        files.len(),
+        scores_text(&scores)
+    );
     if let Some(path) = &a.svg {
-        write_atomic(path, comparison_svg(&format!("{}: model against measured discharges", file.name), &cell, &files).as_bytes())?;
+        write_atomic(
+            path,
+            comparison_svg(
+                &format!("{}: model against measured discharges", file.name),
+                &cell,
+                &files,
+            )
+            .as_bytes(),
+        )?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
-    Ok(Output { json: json!({ "files": scores_json(&scores) }), text })
+    Ok(Output {
+        json: json!({ "files": scores_json(&scores) }),
+        text,
+    })
 }
 
 pub fn fit(a: &FitArgs) -> Result<Output> {
@@ -210,7 +270,10 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
     let identified = report.distinct_currents >= 2;
     let p_held = report.params.peukert_p;
     let resistance_note = if identified {
-        format!("r0_ohm fitted from {} distinct currents", report.distinct_currents)
+        format!(
+            "r0_ohm fitted from {} distinct currents",
+            report.distinct_currents
+        )
     } else {
         format!(
             "one discharge current: r0_ohm held at its prior, {} = {:.4} ohm, and peukert_p at {}",
@@ -234,21 +297,41 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
     );
     if let Some(path) = &a.out {
         let names: Vec<String> = a.files.iter().map(|f| f.display().to_string()).collect();
-        let rms: Vec<String> = report.files.iter().map(|s| format!("{:.1}", s.rms_mv)).collect();
+        let rms: Vec<String> = report
+            .files
+            .iter()
+            .map(|s| format!("{:.1}", s.rms_mv))
+            .collect();
         let source = format!(
             "tailless battery fit {} ({resistance_note}; rms {} mV)",
             names.join(" "),
             rms.join("/")
         );
-        let params = CellParams { mass_kg: a.mass.map(real), ..report.params };
-        let cf = CellFile { name: a.name.clone(), chemistry: a.chemistry.clone(), source, params };
+        let params = CellParams {
+            mass_kg: a.mass.map(real),
+            ..report.params
+        };
+        let cf = CellFile {
+            name: a.name.clone(),
+            chemistry: a.chemistry.clone(),
+            source,
+            params,
+        };
         let mut comment = a.note.join("\n");
         comment.push_str("\nFitted by `tailless battery fit`; temperature terms (alpha_k, beta_k, gamma_ah_per_k)\nare not fitted when the logs are all at one temperature.");
         write_atomic(path, cf.to_toml(comment.trim_start())?.as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &a.svg {
-        write_atomic(path, comparison_svg(&format!("{}: fit against measured discharges", a.name), &cell, &files).as_bytes())?;
+        write_atomic(
+            path,
+            comparison_svg(
+                &format!("{}: fit against measured discharges", a.name),
+                &cell,
+                &files,
+            )
+            .as_bytes(),
+        )?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     let json = json!({

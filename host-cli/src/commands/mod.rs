@@ -19,7 +19,7 @@ pub fn run(command: &Command) -> Result<Output> {
 
 /// A core scalar from a host `f64` (the CLI parses in f64, the core computes in `Real`).
 fn real(v: f64) -> tailless_core::Real {
-    v as tailless_core::Real
+    tailless_core::math::Scalar::of(v)
 }
 
 /// A core scalar as the JSON number a person would write: an `f32` widened to `f64`

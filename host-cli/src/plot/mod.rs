@@ -3,7 +3,9 @@
 
 use std::fmt::Write;
 
-const PALETTE: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+const PALETTE: [&str; 8] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+];
 const W: f64 = 860.0;
 const H: f64 = 520.0;
 const LEFT: f64 = 80.0;
@@ -42,32 +44,66 @@ pub fn ticks(lo: f64, hi: f64, n: usize) -> (f64, f64, f64) {
     let span = (hi - lo).abs().max(1e-12);
     let raw = span / n as f64;
     let mag = 10f64.powf(raw.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * mag).find(|s| span / s <= n as f64).unwrap_or(10.0 * mag);
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| span / s <= n as f64)
+        .unwrap_or(10.0 * mag);
     ((lo / step).floor() * step, (hi / step).ceil() * step, step)
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 fn fmt_tick(v: f64, step: f64) -> String {
-    let decimals = if step >= 1.0 { 0 } else { (-step.log10().floor()) as usize };
+    let decimals = if step >= 1.0 {
+        0
+    } else {
+        (-step.log10().floor()) as usize
+    };
     format!("{v:.decimals$}")
 }
 
 impl Chart {
     pub fn new(title: &str, x_label: &str, y_label: &str) -> Self {
-        Self { title: title.into(), x_label: x_label.into(), y_label: y_label.into(), series: vec![] }
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series: vec![],
+        }
     }
 
-    pub fn add(&mut self, label: impl Into<String>, points: Vec<(f64, f64)>, style: Style, color: usize) {
-        let points = points.into_iter().filter(|(x, y)| x.is_finite() && y.is_finite()).collect();
-        self.series.push(Series { label: label.into(), points, style, color });
+    pub fn add(
+        &mut self,
+        label: impl Into<String>,
+        points: Vec<(f64, f64)>,
+        style: Style,
+        color: usize,
+    ) {
+        let points = points
+            .into_iter()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        self.series.push(Series {
+            label: label.into(),
+            points,
+            style,
+            color,
+        });
     }
 
     pub fn to_svg(&self) -> String {
         let all = self.series.iter().flat_map(|s| s.points.iter());
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         for &(x, y) in all {
             x0 = x0.min(x);
             x1 = x1.max(x);
@@ -89,24 +125,57 @@ impl Chart {
             r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="Helvetica, Arial, sans-serif" font-size="13">"#
         );
         let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
-        let _ = writeln!(s, r#"<text x="{}" y="28" text-anchor="middle" font-size="16" font-weight="bold">{}</text>"#, W / 2.0, esc(&self.title));
+        let _ = writeln!(
+            s,
+            r#"<text x="{}" y="28" text-anchor="middle" font-size="16" font-weight="bold">{}</text>"#,
+            W / 2.0,
+            esc(&self.title)
+        );
         // Grid and tick labels.
         let mut x = x0;
         while x <= x1 + xs * 1e-9 {
             let gx = px(x);
-            let _ = writeln!(s, r##"<line x1="{gx:.1}" y1="{TOP}" x2="{gx:.1}" y2="{:.1}" stroke="#e6e6e6"/>"##, TOP + ph);
-            let _ = writeln!(s, r#"<text x="{gx:.1}" y="{:.1}" text-anchor="middle">{}</text>"#, TOP + ph + 18.0, fmt_tick(x, xs));
+            let _ = writeln!(
+                s,
+                r##"<line x1="{gx:.1}" y1="{TOP}" x2="{gx:.1}" y2="{:.1}" stroke="#e6e6e6"/>"##,
+                TOP + ph
+            );
+            let _ = writeln!(
+                s,
+                r#"<text x="{gx:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+                TOP + ph + 18.0,
+                fmt_tick(x, xs)
+            );
             x += xs;
         }
         let mut y = y0;
         while y <= y1 + ys * 1e-9 {
             let gy = py(y);
-            let _ = writeln!(s, r##"<line x1="{LEFT}" y1="{gy:.1}" x2="{:.1}" y2="{gy:.1}" stroke="#e6e6e6"/>"##, LEFT + pw);
-            let _ = writeln!(s, r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#, LEFT - 6.0, gy + 4.0, fmt_tick(y, ys));
+            let _ = writeln!(
+                s,
+                r##"<line x1="{LEFT}" y1="{gy:.1}" x2="{:.1}" y2="{gy:.1}" stroke="#e6e6e6"/>"##,
+                LEFT + pw
+            );
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
+                LEFT - 6.0,
+                gy + 4.0,
+                fmt_tick(y, ys)
+            );
             y += ys;
         }
-        let _ = writeln!(s, r##"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="#333333"/>"##);
-        let _ = writeln!(s, r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#, LEFT + pw / 2.0, H - 16.0, esc(&self.x_label));
+        let _ = writeln!(
+            s,
+            r##"<rect x="{LEFT}" y="{TOP}" width="{pw}" height="{ph}" fill="none" stroke="#333333"/>"##
+        );
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+            LEFT + pw / 2.0,
+            H - 16.0,
+            esc(&self.x_label)
+        );
         let _ = writeln!(
             s,
             r#"<text x="18" y="{:.1}" text-anchor="middle" transform="rotate(-90 18 {:.1})">{}</text>"#,
@@ -118,15 +187,32 @@ impl Chart {
             let color = PALETTE[series.color % PALETTE.len()];
             match series.style {
                 Style::Line | Style::Dashed => {
-                    let pts: Vec<String> = series.points.iter().map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y))).collect();
-                    let dash = if series.style == Style::Dashed { r#" stroke-dasharray="6 4""# } else { "" };
-                    let _ = writeln!(s, r#"<polyline fill="none" stroke="{color}" stroke-width="2"{dash} points="{}"/>"#, pts.join(" "));
+                    let pts: Vec<String> = series
+                        .points
+                        .iter()
+                        .map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y)))
+                        .collect();
+                    let dash = if series.style == Style::Dashed {
+                        r#" stroke-dasharray="6 4""#
+                    } else {
+                        ""
+                    };
+                    let _ = writeln!(
+                        s,
+                        r#"<polyline fill="none" stroke="{color}" stroke-width="2"{dash} points="{}"/>"#,
+                        pts.join(" ")
+                    );
                 }
                 Style::Markers => {
                     let n = series.points.len();
                     let stride = n.div_ceil(MAX_MARKERS).max(1);
                     for &(x, y) in series.points.iter().step_by(stride) {
-                        let _ = writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="2.6" fill="{color}" fill-opacity="0.45"/>"#, px(x), py(y));
+                        let _ = writeln!(
+                            s,
+                            r#"<circle cx="{:.1}" cy="{:.1}" r="2.6" fill="{color}" fill-opacity="0.45"/>"#,
+                            px(x),
+                            py(y)
+                        );
                     }
                 }
             }
@@ -145,14 +231,34 @@ impl Chart {
             let color = PALETTE[series.color % PALETTE.len()];
             match series.style {
                 Style::Markers => {
-                    let _ = writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="3.5" fill="{color}" fill-opacity="0.6"/>"#, lx + 12.0, ly - 4.0);
+                    let _ = writeln!(
+                        s,
+                        r#"<circle cx="{:.1}" cy="{:.1}" r="3.5" fill="{color}" fill-opacity="0.6"/>"#,
+                        lx + 12.0,
+                        ly - 4.0
+                    );
                 }
                 Style::Line | Style::Dashed => {
-                    let dash = if series.style == Style::Dashed { r#" stroke-dasharray="6 4""# } else { "" };
-                    let _ = writeln!(s, r#"<line x1="{lx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{color}" stroke-width="2"{dash}/>"#, ly - 4.0, lx + 24.0, ly - 4.0);
+                    let dash = if series.style == Style::Dashed {
+                        r#" stroke-dasharray="6 4""#
+                    } else {
+                        ""
+                    };
+                    let _ = writeln!(
+                        s,
+                        r#"<line x1="{lx:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{color}" stroke-width="2"{dash}/>"#,
+                        ly - 4.0,
+                        lx + 24.0,
+                        ly - 4.0
+                    );
                 }
             }
-            let _ = writeln!(s, r#"<text x="{:.1}" y="{ly:.1}">{}</text>"#, lx + 32.0, esc(&series.label));
+            let _ = writeln!(
+                s,
+                r#"<text x="{:.1}" y="{ly:.1}">{}</text>"#,
+                lx + 32.0,
+                esc(&series.label)
+            );
             ly += 18.0;
         }
         s.push_str("</svg>\n");
@@ -175,12 +281,30 @@ mod tests {
     #[test]
     fn svg_has_axes_labels_and_legend() {
         let mut c = Chart::new("T <1>", "Capacity used (A·h)", "Voltage (V)");
-        c.add("model", vec![(0.0, 4.1), (1.0, 3.7), (2.0, 3.0)], Style::Line, 0);
-        c.add("data", vec![(0.0, 4.0), (f64::NAN, 1.0), (2.0, 3.1)], Style::Markers, 0);
+        c.add(
+            "model",
+            vec![(0.0, 4.1), (1.0, 3.7), (2.0, 3.0)],
+            Style::Line,
+            0,
+        );
+        c.add(
+            "data",
+            vec![(0.0, 4.0), (f64::NAN, 1.0), (2.0, 3.1)],
+            Style::Markers,
+            0,
+        );
         let svg = c.to_svg();
         assert!(svg.starts_with("<svg") && svg.ends_with("</svg>\n"));
-        assert!(svg.contains("T &lt;1&gt;") && svg.contains("Capacity used (A·h)") && svg.contains("Voltage (V)"));
+        assert!(
+            svg.contains("T &lt;1&gt;")
+                && svg.contains("Capacity used (A·h)")
+                && svg.contains("Voltage (V)")
+        );
         assert!(svg.contains(">model</text>") && svg.contains(">data</text>"));
-        assert_eq!(svg.matches("<circle").count(), 2 + 1, "two finite data points and one legend marker");
+        assert_eq!(
+            svg.matches("<circle").count(),
+            2 + 1,
+            "two finite data points and one legend marker"
+        );
     }
 }

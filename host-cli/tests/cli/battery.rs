@@ -1,0 +1,220 @@
+use super::*;
+
+fn fix(name: &str) -> String {
+    fixture(&format!("battery/{name}")).display().to_string()
+}
+
+#[test]
+fn default_curve_runs_and_writes_csv_and_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("c.csv");
+    let svg = dir.path().join("c.svg");
+    let v = json(&[
+        "battery",
+        "curve",
+        "--current",
+        "1C,2C",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    let q = v["capacity_ah"].as_array().unwrap();
+    let u = v["voltage_v"].as_array().unwrap();
+    assert_eq!((q.len(), u.len()), (101, 101));
+    assert_eq!(v["curves"].as_array().unwrap().len(), 2);
+    // The last point is the cutoff; energy is about capacity × mean voltage.
+    assert!((u[100].as_f64().unwrap() - 3.0).abs() < 2e-3);
+    let (cap, e) = (f(&v, "capacity_to_cutoff_ah"), f(&v, "energy_wh"));
+    assert!(
+        cap > 2.2 && cap < 2.4 && e / cap > 3.5 && e / cap < 3.8,
+        "{cap} {e}"
+    );
+    // Higher current, less capacity.
+    assert!(f(&v["curves"][1], "capacity_to_cutoff_ah") < cap);
+    let csv = std::fs::read_to_string(csv).unwrap();
+    assert!(csv.starts_with("current_a,capacity_ah,voltage_v\n") && csv.lines().count() == 203);
+    let svg = std::fs::read_to_string(svg).unwrap();
+    assert!(
+        svg.contains("Capacity used (A·h)")
+            && svg.contains("Cell voltage (V)")
+            && svg.contains("2.00C")
+    );
+}
+
+#[test]
+fn soc_inverts_the_curve() {
+    let v = json(&[
+        "battery",
+        "curve",
+        "--cell",
+        "molicel-p42a",
+        "--current",
+        "4.2A",
+    ]);
+    let (q, u) = (
+        v["capacity_ah"][40].as_f64().unwrap(),
+        v["voltage_v"][40].as_f64().unwrap(),
+    );
+    let s = json(&[
+        "battery",
+        "soc",
+        "--cell",
+        "molicel-p42a",
+        "--voltage",
+        &u.to_string(),
+        "--current",
+        "4.2",
+    ]);
+    assert!((f(&s, "capacity_used_ah") - q).abs() < 2e-3, "{s} vs {q}");
+    assert_eq!(s["saturation"], "none");
+    let full = json(&[
+        "battery",
+        "soc",
+        "--cell",
+        "molicel-p42a",
+        "--voltage",
+        "4.3V",
+        "--current",
+        "1A",
+    ]);
+    assert_eq!(
+        (f(&full, "state_of_charge"), &full["saturation"]),
+        (1.0, &Value::from("full"))
+    );
+}
+
+#[test]
+fn fit_on_two_rates_then_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cell.toml");
+    let v = json(&[
+        "battery",
+        "fit",
+        &fix("enertech_1C.csv"),
+        &fix("enertech_2C.csv"),
+        "--nominal-capacity",
+        "2280mAh",
+        "--cutoff",
+        "3V",
+        "--c-rating",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(v["distinct_currents"], 2);
+    for file in v["files"].as_array().unwrap() {
+        assert!(file["points"].as_u64().unwrap() > 1000);
+        assert!(f(file, "rms_mv") < 15.0, "{file}");
+        assert_eq!(file["beyond_model_points"], 0);
+    }
+    // The printed params carry the cell TOML's names, and the written file loads.
+    let toml_text = std::fs::read_to_string(&out).unwrap();
+    let written: toml::Table = toml::from_str(&toml_text).unwrap();
+    let params = written["params"].as_table().unwrap();
+    for key in v["params"].as_object().unwrap().keys() {
+        if !v["params"][key].is_null() {
+            assert!(params.contains_key(key), "{key} missing from the cell file");
+        }
+    }
+    let check = json(&[
+        "battery",
+        "check",
+        "--cell",
+        out.to_str().unwrap(),
+        &fix("enertech_1C.csv"),
+    ]);
+    assert!((f(&check["files"][0], "rms_mv") - f(&v["files"][0], "rms_mv")).abs() < 0.05);
+}
+
+#[test]
+fn a_one_rate_fit_holds_resistance_at_its_prior_and_predicts_the_other() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cell.toml");
+    let v = json(&[
+        "battery",
+        "fit",
+        &fix("enertech_1C.csv"),
+        "--nominal-capacity",
+        "2.28Ah",
+        "--cutoff",
+        "3.0",
+        "--c-rating",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(v["distinct_currents"], 1);
+    // (60): (E0 − Vco)/(Q0·Crate), with E0 estimated from the mid-discharge voltage.
+    let prior = f(&v["resistance_prior"], "r0_ohm");
+    assert_eq!(v["resistance_prior"]["source"], "estimate (60)");
+    assert!((f(&v["params"], "r0_ohm") - prior).abs() < 1e-6 && (0.04..0.08).contains(&prior));
+    assert!(f(&v["files"][0], "rms_mv") < 8.0);
+    let check = json(&[
+        "battery",
+        "check",
+        "--cell",
+        out.to_str().unwrap(),
+        &fix("enertech_2C.csv"),
+    ]);
+    let rms = f(&check["files"][0], "rms_mv");
+    assert!(
+        rms < 40.0,
+        "prediction of the 2C discharge from the 1C fit: {rms} mV"
+    );
+}
+
+#[test]
+fn bad_logs_name_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(
+        &bad,
+        "# x\ntime_s,current_a,voltage_v,temperature_c\n0,1,4.1,25\n1,1,oops,25\n",
+    )
+    .unwrap();
+    let e = fails(&["battery", "check", bad.to_str().unwrap()]);
+    assert!(e.contains("bad.csv:4") && e.contains("oops"), "{e}");
+    std::fs::write(&bad, "time_s,current_a,voltage_v\n0,1,4.1\n").unwrap();
+    let e = fails(&["battery", "fit", bad.to_str().unwrap()]);
+    assert!(
+        e.contains("bad.csv:1") && e.contains("temperature_c"),
+        "{e}"
+    );
+    let e = fails(&["battery", "check", "no-such.csv"]);
+    assert!(e.contains("no-such.csv"), "{e}");
+}
+
+#[test]
+fn bad_cells_are_rejected_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let cell = dir.path().join("cell.toml");
+    let text = include_str!("../../../tables/cells/generic-li-ion.toml")
+        .replace("cutoff_v = 2.75", "cutoff_v = 9.0");
+    std::fs::write(&cell, text).unwrap();
+    let svg = dir.path().join("never.svg");
+    let e = fails(&[
+        "battery",
+        "curve",
+        "--cell",
+        cell.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(e.contains("cutoff_v = 9") && e.contains("cell.toml"), "{e}");
+    assert!(!svg.exists());
+    let e = fails(&["battery", "curve", "--cell", "no-such-cell"]);
+    assert!(
+        e.contains("generic-li-ion"),
+        "lists the built-in cells: {e}"
+    );
+    let e = fails(&[
+        "battery",
+        "curve",
+        "--cell",
+        "generic-li-ion",
+        "--current",
+        "50A",
+    ]);
+    assert!(e.contains("below its cutoff"), "{e}");
+}

@@ -1,0 +1,49 @@
+//! The `tailless` binary as a user runs it: one integration-test binary.
+
+use assert_cmd::Command;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+fn tailless() -> Command {
+    Command::cargo_bin("tailless").unwrap()
+}
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
+/// Runs with `--json`, expects success, returns the one JSON object on stdout.
+fn json(args: &[&str]) -> Value {
+    let out = tailless().args(args).arg("--json").output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        text.trim().lines().count(),
+        1,
+        "one JSON object on one line"
+    );
+    serde_json::from_str(&text).unwrap()
+}
+
+/// Runs, expects failure, returns stderr.
+fn fails(args: &[&str]) -> String {
+    let out = tailless().args(args).output().unwrap();
+    assert!(!out.status.success(), "{args:?} should fail");
+    assert!(out.stdout.is_empty(), "errors go to stderr only");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+fn f(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} missing in {v}"))
+}
+
+mod atmosphere;
+mod battery;
