@@ -52,7 +52,11 @@ fn exercise(bytes: &[u8]) {
 fuzz_target!(|data: &[u8]| {
     match data.split_first() {
         Some((&tag, rest)) if tag & 1 == 1 => {
-            let kind = if tag & 2 == 0 { CellParams::KIND } else { Map::KIND };
+            let kind = if tag & 2 == 0 {
+                CellParams::KIND
+            } else {
+                Map::KIND
+            };
             exercise(&wrap(kind, rest));
         }
         _ => exercise(data),
