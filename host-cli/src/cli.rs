@@ -105,6 +105,9 @@ pub struct CheckArgs {
     /// Write a plot of the model against the data.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// Write every sample with the model's voltage and the error, as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -142,6 +145,9 @@ pub struct FitArgs {
     /// Write a plot of the fit against the data.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// Write every sample with the fitted model's voltage and the error, as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
     /// A line for the cell file's header comment (where the logs come from); repeatable.
     #[arg(long)]
     pub note: Vec<String>,

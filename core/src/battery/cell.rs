@@ -29,8 +29,12 @@ pub struct CellParams {
     /// estimated from the C rating by (60).
     #[serde(default)]
     pub r0_ohm: Option<Real>,
-    /// Maximum continuous discharge rate (the "C rating"), 1/h.
+    /// Maximum continuous discharge rate (the "C rating"), 1/h, of the nominal capacity.
     pub c_rating_per_h: Real,
+    /// Nominal (datasheet) capacity, A·h: what a C-rate refers to. `Q0` when absent; a
+    /// fitted `Q0` is the model's maximum capacity, a little above the datasheet's.
+    #[serde(default)]
+    pub nominal_capacity_ah: Option<Real>,
     /// Peukert exponent `p` (1 = no Peukert effect).
     #[serde(default = "one")]
     pub peukert_p: Real,
@@ -106,6 +110,8 @@ pub struct Cell {
     params: CellParams,
     coeffs: Coefficients<Real>,
     c_rating_per_h: Real,
+    /// Ageing's fraction of the rated capacity left.
+    derate: Real,
 }
 
 /// Iteration cap of the inverse and cutoff searches; Illinois converges in about ten.
@@ -158,6 +164,9 @@ impl Cell {
             0.1,
         )?;
         let cycles = check("cycles", p.cycles, 0.0, 1e6)?;
+        if let Some(q) = p.nominal_capacity_ah {
+            check("nominal_capacity_ah", q, 1e-4, 1000.0)?;
+        }
         if let Some(v) = p.nominal_v {
             check("nominal_v", v, cutoff, 10.0)?;
         }
@@ -178,7 +187,10 @@ impl Cell {
             // A given resistance grows as the cell ages the way estimate (60) does.
             Some(r) => check("r0_ohm", r, 1e-6, 100.0)? / (derate * derate),
             // (60): at its rated maximum current the full cell sags from E0 to cutoff.
-            None => (e0 - cutoff) / (q0 * c_rating_per_h),
+            None => {
+                let nominal = p.nominal_capacity_ah.unwrap_or(q0_rated) * derate;
+                (e0 - cutoff) / (nominal * c_rating_per_h)
+            }
         };
         let coeffs = Coefficients {
             e0,
@@ -199,6 +211,7 @@ impl Cell {
             params,
             coeffs,
             c_rating_per_h,
+            derate,
         })
     }
 
@@ -219,9 +232,16 @@ impl Cell {
         self.coeffs.q0
     }
 
+    /// Nominal capacity after ageing, A·h: the capacity a C-rate refers to.
+    pub fn nominal_capacity_ah(&self) -> Real {
+        self.params
+            .nominal_capacity_ah
+            .map_or(self.coeffs.q0, |q| q * self.derate)
+    }
+
     /// Maximum continuous discharge current after ageing, A.
     pub fn max_current_a(&self) -> Real {
-        self.c_rating_per_h * self.coeffs.q0
+        self.c_rating_per_h * self.nominal_capacity_ah()
     }
 
     /// Internal resistance at the reference temperature (given, or from (60)), Ω.

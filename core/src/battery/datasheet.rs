@@ -84,6 +84,7 @@ impl DatasheetCurve {
             c_v_per_ah: 0.0,
             r0_ohm: Some(d.resistance_ohm),
             c_rating_per_h: d.c_rating_per_h,
+            nominal_capacity_ah: None,
             peukert_p: 1.0,
             rated_time_h: 1.0,
             reference_temperature_k: 298.15,

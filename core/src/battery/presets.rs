@@ -20,6 +20,7 @@ pub const fn generic_li_ion() -> CellParams {
         c_v_per_ah: 0.0,
         r0_ohm: Some(0.09),
         c_rating_per_h: 2.0,
+        nominal_capacity_ah: None,
         peukert_p: 1.0,
         rated_time_h: 1.0,
         reference_temperature_k: 298.15,

@@ -248,7 +248,9 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         },
         None => Prior {
             source: "estimate (60)",
-            r0_ohm: ((e0_guess - cutoff) / (q_start * c_rating)).max(1e-4),
+            r0_ohm: ((e0_guess - cutoff)
+                / (opts.nominal_capacity_ah.unwrap_or(q_start) * c_rating))
+                .max(1e-4),
             sigma_ln: 2.0f64.ln(),
         },
     };
@@ -322,6 +324,7 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         c_v_per_ah: Real::of(c.c),
         r0_ohm: Some(Real::of(c.r0)),
         c_rating_per_h: Real::of(c_rating),
+        nominal_capacity_ah: opts.nominal_capacity_ah.map(Real::of),
         peukert_p: Real::of(c.p),
         rated_time_h: 1.0,
         reference_temperature_k: Real::of(t0),

@@ -45,15 +45,29 @@ fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) -> Res
 pub fn curve(a: &CurveArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
-    let q0 = Scalar::to_f64(cell.rated_capacity_ah());
+    let q0 = Scalar::to_f64(cell.nominal_capacity_ah());
     let curves: Vec<Curve> = a
         .current
         .iter()
         .map(|c| curve_at(&cell, c.amperes(q0), a.temperature, a.points))
         .collect::<Result<_>>()?;
     let first = &curves[0];
+    let pr = &file.params;
+    let mut warnings: Vec<String> = Vec::new();
+    if pr.alpha_k == 0.0
+        && pr.beta_k == 0.0
+        && pr.gamma_ah_per_k == 0.0
+        && (a.temperature - pr.reference_temperature_k.to_f64()).abs() > 0.5
+    {
+        warnings.push(format!(
+            "cell {} has no temperature terms (alpha_k, beta_k, gamma_ah_per_k are 0): {:.1} °C discharges as {:.1} °C",
+            file.name,
+            a.temperature - 273.15,
+            pr.reference_temperature_k.to_f64() - 273.15
+        ));
+    }
     let mut text = format!(
-        "{} ({}), {:.3} Ah rated, cutoff {:.2} V, at {:.1} °C\n\n  current (A)   C-rate   to cutoff (Ah)   energy (Wh)   mean voltage (V)\n",
+        "{} ({}), {:.3} Ah nominal, cutoff {:.2} V, at {:.1} °C\n\n  current (A)   C-rate   to cutoff (Ah)   energy (Wh)   mean voltage (V)\n",
         file.name,
         file.chemistry,
         q0,
@@ -127,13 +141,19 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
     json["cell"] = json!(file.name);
     json["temperature_k"] = json!(a.temperature);
     json["curves"] = curves.iter().map(curve_json).collect();
+    json["warnings"] = json!(warnings);
+    for w in &warnings {
+        let _ = writeln!(text, "note: {w}");
+    }
     Ok(Output { json, text })
 }
 
 pub fn soc(a: &SocArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
-    let i = a.current.amperes(Scalar::to_f64(cell.rated_capacity_ah()));
+    let i = a
+        .current
+        .amperes(Scalar::to_f64(cell.nominal_capacity_ah()));
     let est = cell.capacity_used_from_voltage(real(a.voltage), real(i), real(a.temperature))?;
     let saturation = match est.saturation {
         Saturation::None => "none",
@@ -196,6 +216,31 @@ fn scores_json(scores: &[FileScore]) -> serde_json::Value {
         .collect()
 }
 
+/// Every sample of every file beside the model's voltage, for a person to inspect.
+fn residuals_csv(cell: &Cell, files: &[Discharge]) -> String {
+    let mut out = String::from("path,time_s,current_a,capacity_ah,voltage_v,model_v,error_mv\n");
+    for d in files {
+        for (k, model) in fit::predict(cell, d).into_iter().enumerate() {
+            let (m, e) = model.map_or((String::new(), String::new()), |m| {
+                (
+                    format!("{m}"),
+                    format!("{:.3}", (m - d.voltage_v[k]) * 1000.0),
+                )
+            });
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{m},{e}",
+                d.path.display(),
+                d.time_s[k],
+                d.current_a[k],
+                d.capacity_ah[k],
+                d.voltage_v[k]
+            );
+        }
+    }
+    out
+}
+
 fn comparison_svg(title: &str, cell: &Cell, files: &[Discharge]) -> String {
     let mut chart = Chart::new(title, "Capacity used (A·h)", "Cell voltage (V)");
     for (k, d) in files.iter().enumerate() {
@@ -247,6 +292,10 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
             )
             .as_bytes(),
         )?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &a.csv {
+        write_atomic(path, residuals_csv(&cell, &files).as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     Ok(Output {
@@ -332,6 +381,10 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
             )
             .as_bytes(),
         )?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &a.csv {
+        write_atomic(path, residuals_csv(&cell, &files).as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     let json = json!({

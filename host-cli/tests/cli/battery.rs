@@ -117,14 +117,21 @@ fn fit_on_two_rates_then_check() {
             assert!(params.contains_key(key), "{key} missing from the cell file");
         }
     }
+    let res = dir.path().join("res.csv");
     let check = json(&[
         "battery",
         "check",
         "--cell",
         out.to_str().unwrap(),
         &fix("enertech_1C.csv"),
+        "--csv",
+        res.to_str().unwrap(),
     ]);
     assert!((f(&check["files"][0], "rms_mv") - f(&v["files"][0], "rms_mv")).abs() < 0.05);
+    let res = std::fs::read_to_string(res).unwrap();
+    assert!(res.starts_with("path,time_s,current_a,capacity_ah,voltage_v,model_v,error_mv\n"));
+    let points = check["files"][0]["points"].as_u64().unwrap() as usize;
+    assert_eq!(res.lines().count(), 1 + points);
 }
 
 #[test]
