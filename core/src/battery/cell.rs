@@ -1,4 +1,4 @@
-use super::model::{Coefficients, EXHAUSTED_FRACTION};
+use super::model::Coefficients;
 use crate::Real;
 use crate::error::BatteryError;
 use crate::solve::find_root;
@@ -280,37 +280,31 @@ impl Cell {
         Ok(self.coeffs.max_capacity_ah(current_a, temperature_k))
     }
 
-    /// The last capacity the voltage equations may be evaluated at, A·h.
-    fn usable_end_ah(&self, current_a: Real, temperature_k: Real) -> Result<Real, BatteryError> {
-        let q = self.max_capacity_ah(current_a, temperature_k)?;
-        Ok(q * (1.0 - 2.0 * EXHAUSTED_FRACTION as Real))
-    }
-
     /// Capacity (A·h) delivered at a constant current (A) and temperature (K) before the
-    /// voltage falls to `cutoff_fraction × cutoff` (1.0 for the cell's own cutoff).
+    /// terminal voltage falls to `end_voltage_v` (V), e.g. the cutoff or a multiple of it.
     pub fn capacity_to_voltage_ah(
         &self,
         end_voltage_v: Real,
         current_a: Real,
         temperature_k: Real,
     ) -> Result<Real, BatteryError> {
-        let full = self.voltage_v(0.0, current_a, temperature_k)?;
+        let op = self.coeffs.at(current_a, temperature_k)?;
+        let full = op.voltage_v(0.0)?;
         if full <= end_voltage_v {
             return Err(BatteryError::BelowCutoffWhenFull {
                 voltage_v: full,
                 cutoff_v: end_voltage_v,
             });
         }
-        let end = self.usable_end_ah(current_a, temperature_k)?;
-        if self.voltage_v(end, current_a, temperature_k)? > end_voltage_v {
+        let end = op.usable_end_ah();
+        if op.voltage_v(end)? > end_voltage_v {
             return Ok(end);
         }
-        let tol = end * 1e-6;
         find_root(
-            |q| Ok(self.voltage_v(q, current_a, temperature_k)? - end_voltage_v),
+            |q| Ok(op.voltage_v(q)? - end_voltage_v),
             0.0,
             end,
-            tol,
+            end * 1e-6,
             MAX_ITER,
         )
     }
@@ -333,6 +327,7 @@ impl Cell {
     ) -> Result<Real, BatteryError> {
         const N: u32 = 128;
         let q_end = self.capacity_to_cutoff_ah(current_a, temperature_k)?;
+        let op = self.coeffs.at(current_a, temperature_k)?;
         let dq = q_end / N as Real;
         let mut sum = 0.0;
         for k in 0..=N {
@@ -344,7 +339,7 @@ impl Cell {
                 2.0
             };
             let q = (k as Real * dq).min(q_end);
-            sum += w * self.voltage_v(q, current_a, temperature_k)?;
+            sum += w * op.voltage_v(q)?;
         }
         Ok(sum * dq / 3.0)
     }
@@ -361,15 +356,16 @@ impl Cell {
         if !voltage_v.is_finite() {
             return Err(BatteryError::NonFiniteInput { field: "voltage_v" });
         }
-        let full = self.voltage_v(0.0, current_a, temperature_k)?;
-        let end = self.usable_end_ah(current_a, temperature_k)?;
+        let op = self.coeffs.at(current_a, temperature_k)?;
+        let full = op.voltage_v(0.0)?;
+        let end = op.usable_end_ah();
         let (q, saturation) = if voltage_v >= full {
             (0.0, Saturation::Full)
-        } else if voltage_v <= self.voltage_v(end, current_a, temperature_k)? {
+        } else if voltage_v <= op.voltage_v(end)? {
             (end, Saturation::Empty)
         } else {
             let q = find_root::<Real, BatteryError, _>(
-                |q| Ok(self.voltage_v(q, current_a, temperature_k)? - voltage_v),
+                |q| Ok(op.voltage_v(q)? - voltage_v),
                 0.0,
                 end,
                 end * 1e-6,

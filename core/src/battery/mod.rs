@@ -13,7 +13,7 @@ pub mod presets;
 
 pub use cell::{Cell, CellParams, Saturation, SocEstimate};
 pub use datasheet::DatasheetCurve;
-pub use model::Coefficients;
+pub use model::{Coefficients, OperatingPoint};
 pub use pack::Pack;
 
 /// 0 °C in kelvin.

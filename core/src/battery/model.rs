@@ -48,6 +48,16 @@ fn real<S: Scalar>(v: S) -> Real {
     Real::of(v.to_f64())
 }
 
+/// `value·exp(k·(1/T − 1/T0))`; exactly `value` when `k` is 0 (most cells), without
+/// spending an exponential on it.
+fn arrhenius<S: Scalar>(value: S, k: S, t: S, t0: S) -> S {
+    if k == S::ZERO {
+        value
+    } else {
+        value * (k * (S::ONE / t - S::ONE / t0)).exp()
+    }
+}
+
 fn finite<S: Scalar>(v: S, field: &'static str) -> Result<S, BatteryError> {
     if v.is_finite() {
         Ok(v)
@@ -67,18 +77,22 @@ impl<S: Scalar> Coefficients<S> {
     pub fn max_capacity_ah(&self, current_a: S, temperature_k: S) -> S {
         let floor = self.rated_current_a() * S::of(PEUKERT_MIN_C_RATE);
         let i = current_a.max(floor);
-        let qp = self.q0 * (self.q0 / (i * self.h)).powf(self.p - S::ONE);
+        let qp = if self.p == S::ONE {
+            self.q0
+        } else {
+            self.q0 * (self.q0 / (i * self.h)).powf(self.p - S::ONE)
+        };
         qp + self.gamma * (temperature_k - self.t0)
     }
 
     /// Polarization constant `K` (V) at a temperature (K), (56).
     pub fn polarization_v(&self, temperature_k: S) -> S {
-        self.k0 * (self.alpha * (S::ONE / temperature_k - S::ONE / self.t0)).exp()
+        arrhenius(self.k0, self.alpha, temperature_k, self.t0)
     }
 
     /// Internal resistance `R` (Ω) at a temperature (K), (59).
     pub fn resistance_ohm(&self, temperature_k: S) -> S {
-        self.r0 * (self.beta * (S::ONE / temperature_k - S::ONE / self.t0)).exp()
+        arrhenius(self.r0, self.beta, temperature_k, self.t0)
     }
 
     /// `Eq` (55) without the singularity checks, for a `q` the caller keeps below `Q`.
@@ -91,16 +105,17 @@ impl<S: Scalar> Coefficients<S> {
     /// Terminal voltage `V = Eq − R·I` (54), V, at capacity used `q_ah` (A·h), discharge
     /// current `current_a` (A, ≥ 0) and temperature `temperature_k` (K).
     pub fn voltage_v(&self, q_ah: S, current_a: S, temperature_k: S) -> Result<S, BatteryError> {
-        let q = finite(q_ah, "capacity_used_ah")?;
+        self.at(current_a, temperature_k)?.voltage_v(q_ah)
+    }
+
+    /// The cell at one current (A, ≥ 0) and temperature (K): everything in (54)–(59)
+    /// that does not depend on the capacity used, evaluated once. Searches along the
+    /// discharge curve (cutoff, inverse) then cost one exponential per step.
+    pub fn at(&self, current_a: S, temperature_k: S) -> Result<OperatingPoint<S>, BatteryError> {
         let i = finite(current_a, "current_a")?;
         let t = finite(temperature_k, "temperature_k")?;
         if i < S::ZERO {
             return Err(BatteryError::NegativeCurrent { current_a: real(i) });
-        }
-        if q < S::ZERO {
-            return Err(BatteryError::NegativeCapacityUsed {
-                capacity_used_ah: real(q),
-            });
         }
         if t <= S::ZERO {
             return Err(BatteryError::InvalidParameter {
@@ -116,13 +131,54 @@ impl<S: Scalar> Coefficients<S> {
                 capacity_ah: real(qmax),
             });
         }
+        Ok(OperatingPoint {
+            offset_v: self.e0 - self.resistance_ohm(t) * i,
+            k_v: self.polarization_v(t),
+            a: self.a,
+            b: self.b,
+            c: self.c,
+            max_capacity_ah: qmax,
+        })
+    }
+}
+
+/// The cell at a fixed current and temperature; see [`Coefficients::at`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OperatingPoint<S> {
+    /// `E0 − R·I`, V.
+    offset_v: S,
+    /// Polarization `K` at the temperature, V.
+    k_v: S,
+    a: S,
+    b: S,
+    c: S,
+    /// Maximum capacity `Q` at this current and temperature, A·h.
+    pub max_capacity_ah: S,
+}
+
+impl<S: Scalar> OperatingPoint<S> {
+    /// The last capacity used (A·h) the equations are evaluated at: just short of `Q`.
+    pub fn usable_end_ah(&self) -> S {
+        self.max_capacity_ah * (S::ONE - S::of(2.0 * EXHAUSTED_FRACTION))
+    }
+
+    /// Terminal voltage (V) at capacity used `q_ah` (A·h).
+    pub fn voltage_v(&self, q_ah: S) -> Result<S, BatteryError> {
+        let q = finite(q_ah, "capacity_used_ah")?;
+        if q < S::ZERO {
+            return Err(BatteryError::NegativeCapacityUsed {
+                capacity_used_ah: real(q),
+            });
+        }
+        let qmax = self.max_capacity_ah;
         if qmax - q <= qmax * S::of(EXHAUSTED_FRACTION) {
             return Err(BatteryError::Exhausted {
                 capacity_used_ah: real(q),
                 max_capacity_ah: real(qmax),
             });
         }
-        let v = self.equilibrium_v(q, qmax, t) - self.resistance_ohm(t) * i;
+        let v = self.offset_v - self.k_v * qmax / (qmax - q) + self.a * (-self.b * q).exp()
+            - self.c * q;
         if v.is_finite() {
             Ok(v)
         } else {

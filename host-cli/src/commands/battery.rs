@@ -29,7 +29,9 @@ fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) -> Res
     let mut capacity_ah = Vec::new();
     let mut voltage_v = Vec::new();
     for k in 0..points {
-        let q = q_end * k as tailless_core::Real / (points - 1) as tailless_core::Real;
+        // Denser towards the end, where the voltage falls off the knee.
+        let s = k as tailless_core::Real / (points - 1) as tailless_core::Real;
+        let q = q_end * (0.3 * s + 0.7 * (1.0 - (1.0 - s) * (1.0 - s)));
         capacity_ah.push(js(q));
         voltage_v.push(js(cell.voltage_v(q.min(q_end), i, t)?));
     }
