@@ -78,6 +78,45 @@ fn room_k() -> Real {
     298.15
 }
 
+impl CellParams {
+    /// A cell from the terms every cell needs, with every optional term at its
+    /// neutral default: no linear slope, resistance from (60), no Peukert, temperature or
+    /// ageing effect, 1 h rated time, 25 °C reference, no mass data.
+    pub const fn basic(
+        e0_v: Real,
+        cutoff_v: Real,
+        capacity_ah: Real,
+        k0_v: Real,
+        a_v: Real,
+        b_per_ah: Real,
+        c_rating_per_h: Real,
+    ) -> Self {
+        Self {
+            e0_v,
+            cutoff_v,
+            capacity_ah,
+            k0_v,
+            a_v,
+            b_per_ah,
+            c_v_per_ah: 0.0,
+            r0_ohm: None,
+            c_rating_per_h,
+            nominal_capacity_ah: None,
+            peukert_p: 1.0,
+            rated_time_h: 1.0,
+            reference_temperature_k: 298.15,
+            alpha_k: 0.0,
+            beta_k: 0.0,
+            gamma_ah_per_k: 0.0,
+            nominal_v: None,
+            mass_kg: None,
+            specific_energy_wh_per_kg: None,
+            capacity_loss_per_cycle: 0.0,
+            cycles: 0.0,
+        }
+    }
+}
+
 impl BundleKind for CellParams {
     const KIND: u16 = 1;
 }

@@ -75,27 +75,8 @@ impl DatasheetCurve {
         }
         let e0 = d.full_v + k + d.resistance_ohm * d.current_a - a;
         Ok(CellParams {
-            e0_v: e0,
-            cutoff_v: d.cutoff_v,
-            capacity_ah: d.capacity_ah,
-            k0_v: k,
-            a_v: a,
-            b_per_ah: b,
-            c_v_per_ah: 0.0,
             r0_ohm: Some(d.resistance_ohm),
-            c_rating_per_h: d.c_rating_per_h,
-            nominal_capacity_ah: None,
-            peukert_p: 1.0,
-            rated_time_h: 1.0,
-            reference_temperature_k: 298.15,
-            alpha_k: 0.0,
-            beta_k: 0.0,
-            gamma_ah_per_k: 0.0,
-            nominal_v: None,
-            mass_kg: None,
-            specific_energy_wh_per_kg: None,
-            capacity_loss_per_cycle: 0.0,
-            cycles: 0.0,
+            ..CellParams::basic(e0, d.cutoff_v, d.capacity_ah, k, a, b, d.c_rating_per_h)
         })
     }
 }

@@ -315,27 +315,20 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         best.ok_or_else(|| anyhow::anyhow!("the fit diverged from every start"))?;
     let c = p.coefficients(&p.theta);
     let params = CellParams {
-        e0_v: Real::of(c.e0),
-        cutoff_v: Real::of(cutoff),
-        capacity_ah: Real::of(c.q0),
-        k0_v: Real::of(c.k0),
-        a_v: Real::of(c.a),
-        b_per_ah: Real::of(c.b),
         c_v_per_ah: Real::of(c.c),
         r0_ohm: Some(Real::of(c.r0)),
-        c_rating_per_h: Real::of(c_rating),
         nominal_capacity_ah: opts.nominal_capacity_ah.map(Real::of),
         peukert_p: Real::of(c.p),
-        rated_time_h: 1.0,
         reference_temperature_k: Real::of(t0),
-        alpha_k: 0.0,
-        beta_k: 0.0,
-        gamma_ah_per_k: 0.0,
-        nominal_v: None,
-        mass_kg: None,
-        specific_energy_wh_per_kg: None,
-        capacity_loss_per_cycle: 0.0,
-        cycles: 0.0,
+        ..CellParams::basic(
+            Real::of(c.e0),
+            Real::of(cutoff),
+            Real::of(c.q0),
+            Real::of(c.k0),
+            Real::of(c.a),
+            Real::of(c.b),
+            Real::of(c_rating),
+        )
     };
     let cell =
         Cell::new(params).map_err(|e| anyhow::anyhow!("the fitted cell is not valid: {e}"))?;

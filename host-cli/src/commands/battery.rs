@@ -8,7 +8,7 @@ use crate::plot::{Chart, Style};
 use anyhow::{Context, Result};
 use serde_json::json;
 use std::fmt::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use tailless_core::battery::{Cell, CellParams, Saturation};
 use tailless_core::math::Scalar;
 
@@ -243,6 +243,26 @@ fn residuals_csv(cell: &Cell, files: &[Discharge]) -> String {
     out
 }
 
+/// The optional plot and per-sample CSV of a model against measured discharges.
+fn write_comparison(
+    text: &mut String,
+    title: &str,
+    cell: &Cell,
+    files: &[Discharge],
+    svg: Option<&Path>,
+    csv: Option<&Path>,
+) -> Result<()> {
+    if let Some(path) = svg {
+        write_atomic(path, comparison_svg(title, cell, files).as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = csv {
+        write_atomic(path, residuals_csv(cell, files).as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    Ok(())
+}
+
 fn comparison_svg(title: &str, cell: &Cell, files: &[Discharge]) -> String {
     let mut chart = Chart::new(title, "Capacity used (A·h)", "Cell voltage (V)");
     for (k, d) in files.iter().enumerate() {
@@ -284,22 +304,15 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
         files.len(),
         scores_text(&scores)
     );
-    if let Some(path) = &a.svg {
-        write_atomic(
-            path,
-            comparison_svg(
-                &format!("{}: model against measured discharges", file.name),
-                &cell,
-                &files,
-            )
-            .as_bytes(),
-        )?;
-        let _ = writeln!(text, "wrote {}", path.display());
-    }
-    if let Some(path) = &a.csv {
-        write_atomic(path, residuals_csv(&cell, &files).as_bytes())?;
-        let _ = writeln!(text, "wrote {}", path.display());
-    }
+    let title = format!("{}: model against measured discharges", file.name);
+    write_comparison(
+        &mut text,
+        &title,
+        &cell,
+        &files,
+        a.svg.as_deref(),
+        a.csv.as_deref(),
+    )?;
     Ok(Output {
         json: json!({ "files": scores_json(&scores) }),
         text,
@@ -373,22 +386,15 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
         write_atomic(path, cf.to_toml(comment.trim_start())?.as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
-    if let Some(path) = &a.svg {
-        write_atomic(
-            path,
-            comparison_svg(
-                &format!("{}: fit against measured discharges", a.name),
-                &cell,
-                &files,
-            )
-            .as_bytes(),
-        )?;
-        let _ = writeln!(text, "wrote {}", path.display());
-    }
-    if let Some(path) = &a.csv {
-        write_atomic(path, residuals_csv(&cell, &files).as_bytes())?;
-        let _ = writeln!(text, "wrote {}", path.display());
-    }
+    let title = format!("{}: fit against measured discharges", a.name);
+    write_comparison(
+        &mut text,
+        &title,
+        &cell,
+        &files,
+        a.svg.as_deref(),
+        a.csv.as_deref(),
+    )?;
     let json = json!({
         "params": report.params,
         "files": scores_json(&report.files),
