@@ -125,9 +125,9 @@ pub fn air(altitude_m: Real, temperature_offset_k: Real) -> Result<Air, Atmosphe
     let lapse = Real::of(layer.lapse_k_m);
     let t_std = tb + lapse * dh;
     let ratio = if layer.lapse_k_m == 0.0 {
-        (-g0 * dh / (r * tb)).exp()
+        Scalar::exp(-g0 * dh / (r * tb))
     } else {
-        (t_std / tb).powf(-g0 / (r * lapse))
+        Scalar::powf(t_std / tb, -g0 / (r * lapse))
     };
     let pressure_pa = Real::of(layer.base_p_pa) * ratio;
     let temperature_k = t_std + temperature_offset_k;
@@ -140,7 +140,7 @@ pub fn air(altitude_m: Real, temperature_offset_k: Real) -> Result<Air, Atmosphe
         density_kg_m3,
         viscosity_pa_s,
         kinematic_viscosity_m2_s: viscosity_pa_s / density_kg_m3,
-        speed_of_sound_m_s: (Real::of(GAMMA_AIR) * r * temperature_k).sqrt(),
+        speed_of_sound_m_s: Scalar::sqrt(Real::of(GAMMA_AIR) * r * temperature_k),
     })
 }
 
@@ -148,6 +148,6 @@ pub fn air(altitude_m: Real, temperature_offset_k: Real) -> Result<Air, Atmosphe
 pub fn sutherland(temperature_k: Real) -> Real {
     let tref = Real::of(SUTHERLAND_TREF_K);
     let s = Real::of(SUTHERLAND_S_K);
-    Real::of(SUTHERLAND_MU0_PA_S) * (temperature_k / tref).powf(1.5) * (tref + s)
+    Real::of(SUTHERLAND_MU0_PA_S) * Scalar::powf(temperature_k / tref, 1.5) * (tref + s)
         / (temperature_k + s)
 }

@@ -286,3 +286,135 @@ impl From<SolveError> for BatteryError {
         Self::Solve(e)
     }
 }
+
+/// Building a drive component or solving the propulsion circuit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PropulsionError {
+    /// A component parameter outside its allowed range.
+    InvalidParameter {
+        field: &'static str,
+        value: Real,
+        min: Real,
+        max: Real,
+    },
+    /// A query outside the propeller map: the axis ("airspeed_m_s", "rpm",
+    /// "advance_ratio"), the value and the map's range. Maps never extrapolate.
+    OffMap {
+        axis: &'static str,
+        value: Real,
+        min: Real,
+        max: Real,
+    },
+    /// The prescribed thrust (N, per drive) is outside what the map gives at this airspeed.
+    ThrustOffMap {
+        thrust_n: Real,
+        min_n: Real,
+        max_n: Real,
+    },
+    /// The prescribed throttle is outside what the map reaches at this airspeed.
+    ThrottleOffMap {
+        throttle: Real,
+        min: Real,
+        max: Real,
+    },
+    /// The motor needs more voltage than the ESC has: throttle above 1.
+    ThrottleAboveOne { throttle: Real },
+    /// The requested throttle is not in [0, 1].
+    ThrottleOutOfRange { throttle: Real },
+    /// The battery cannot deliver the electrical power the drives need at any current.
+    PowerUnavailable { required_w: Real },
+    /// The cells would sag below their cutoff voltage.
+    BelowCutoff {
+        cell_voltage_v: Real,
+        cutoff_v: Real,
+    },
+    /// The ESC efficiency model left (0, 1] at this operating point.
+    EscEfficiencyOutOfRange { efficiency: Real },
+    /// The propeller map holds no usable data (bad table).
+    Table(TableError),
+    /// The battery model failed at the circuit's operating point.
+    Battery(BatteryError),
+    /// An internal root search failed.
+    Solve(SolveError),
+}
+
+impl fmt::Display for PropulsionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::InvalidParameter {
+                field,
+                value,
+                min,
+                max,
+            } => {
+                write!(f, "{field} = {value} is outside [{min}, {max}]")
+            }
+            Self::OffMap {
+                axis,
+                value,
+                min,
+                max,
+            } => write!(
+                f,
+                "{axis} = {value} is outside the propeller map's range [{min}, {max}] (no extrapolation)"
+            ),
+            Self::ThrustOffMap {
+                thrust_n,
+                min_n,
+                max_n,
+            } => write!(
+                f,
+                "thrust {thrust_n} N per drive is outside what the propeller map gives at this airspeed, [{min_n}, {max_n}] N"
+            ),
+            Self::ThrottleOffMap { throttle, min, max } => write!(
+                f,
+                "throttle {throttle} is outside what the propeller map reaches at this airspeed, [{min}, {max}]"
+            ),
+            Self::ThrottleAboveOne { throttle } => write!(
+                f,
+                "the motor needs throttle {throttle} > 1: the battery voltage is too low for this thrust"
+            ),
+            Self::ThrottleOutOfRange { throttle } => {
+                write!(f, "throttle {throttle} is outside [0, 1]")
+            }
+            Self::PowerUnavailable { required_w } => write!(
+                f,
+                "the battery cannot supply {required_w} W to the drives at any current"
+            ),
+            Self::BelowCutoff {
+                cell_voltage_v,
+                cutoff_v,
+            } => write!(
+                f,
+                "the cells would sag to {cell_voltage_v} V, below their cutoff {cutoff_v} V"
+            ),
+            Self::EscEfficiencyOutOfRange { efficiency } => write!(
+                f,
+                "the ESC efficiency model gives {efficiency}, outside (0, 1], at this operating point"
+            ),
+            Self::Table(e) => write!(f, "propeller map: {e}"),
+            Self::Battery(e) => write!(f, "battery: {e}"),
+            Self::Solve(e) => write!(f, "propulsion circuit: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for PropulsionError {}
+
+impl From<BatteryError> for PropulsionError {
+    fn from(e: BatteryError) -> Self {
+        Self::Battery(e)
+    }
+}
+
+impl From<SolveError> for PropulsionError {
+    fn from(e: SolveError) -> Self {
+        Self::Solve(e)
+    }
+}
+
+impl From<TableError> for PropulsionError {
+    fn from(e: TableError) -> Self {
+        Self::Table(e)
+    }
+}

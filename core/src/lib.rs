@@ -33,8 +33,11 @@ pub mod atmosphere;
 pub mod battery;
 pub mod error;
 pub mod math;
+pub mod propulsion;
 pub mod solve;
 pub mod table;
 
-pub use error::{AtmosphereError, BatteryError, BundleError, SolveError, TableError};
+pub use error::{
+    AtmosphereError, BatteryError, BundleError, PropulsionError, SolveError, TableError,
+};
 pub use math::Real;

@@ -8,7 +8,8 @@ use crate::math::Scalar;
 /// Illinois false position (superlinear on smooth functions) safeguarded by bisection
 /// whenever a step would leave the bracket or the bracket stops shrinking fast enough,
 /// so convergence is guaranteed for any continuous `f`. Stops when the bracket is
-/// narrower than `x_tol`, at an exact zero, or after `max_iter` evaluations (an error).
+/// narrower than `x_tol` or than the float spacing, at an exact zero, or after
+/// `max_iter` evaluations (an error).
 pub fn find_root<S, E, F>(mut f: F, lo: S, hi: S, x_tol: S, max_iter: u32) -> Result<S, E>
 where
     S: Scalar,
@@ -46,6 +47,10 @@ where
         let bisect = force_bisect || !c.is_finite() || c <= lo || c >= hi;
         if bisect {
             c = half * (lo + hi);
+            // The bracket is down to adjacent floats: no tolerance finer than this exists.
+            if c <= lo || c >= hi {
+                return Ok(if f_lo.abs() < f_hi.abs() { lo } else { hi });
+            }
         }
         let fc = f(c)?;
         if !fc.is_finite() {
@@ -115,6 +120,13 @@ mod tests {
         );
         let r = find_root::<f64, SolveError, _>(|x| Ok(x * x * x - 0.3), 0.0, 1.0, 0.0, 3);
         assert_eq!(r, Err(SolveError::NotConverged { iterations: 3 }));
+    }
+
+    #[test]
+    fn stops_at_float_resolution() {
+        // A tolerance below f32 spacing at 9000 still terminates, at the nearest float.
+        let r = find_root::<f32, SolveError, _>(|x| Ok(x - 9_000.000_3), 8000.0, 9500.0, 1e-9, 100);
+        assert!((r.unwrap() - 9000.0).abs() <= 0.001);
     }
 
     #[test]

@@ -12,6 +12,7 @@
 mod atmosphere;
 mod battery;
 mod bundle;
+mod propulsion;
 mod table;
 
 use tailless_core::Real;

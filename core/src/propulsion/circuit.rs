@@ -1,0 +1,390 @@
+//! The propulsion circuit (MODELS §4, thesis 7.8): one pack feeding `drives` identical
+//! drives and a secondary load.
+//!
+//! Thrust-prescribed: the propeller map gives speed and torque for the thrust, the
+//! gearbox and motor give the motor's electrical power `Pel`, and the ESC current `x`
+//! solves the thesis's fixed point (30)–(33) written as one residual
+//! `g(x) = VESC(x)·x·ηESC(x) − Pel`, with `VESC = Vpack(Isec + n·x) − x·(Rw + RESC)`.
+//! `g(0) = −Pel < 0`, and `g` rises while the pack can still give more power; from the
+//! thesis's own first guess `x0 = Pel/Vpack(Isec)` the bracket is widened geometrically
+//! until `g ≥ 0` (the root on the rising branch, the physical one) or until `g` turns
+//! down below zero (the pack cannot deliver `Pel` at any current). A bracketed
+//! Illinois search then converges for every operating point, where the plain fixed
+//! point can oscillate or diverge near the power limit.
+//!
+//! Throttle-prescribed: a bracketed root on thrust between the map's lowest and highest
+//! speed at the airspeed, of `δ(T) − δtarget`.
+
+use super::{Esc, Gearbox, Motor, PropellerMap, PropellerPoint, Wire, rad_s_to_rpm};
+use crate::Real;
+use crate::battery::Pack;
+use crate::error::{BatteryError, PropulsionError};
+use crate::solve::find_root;
+
+/// One wire–ESC–motor–gearbox–propeller chain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drive {
+    pub wire: Wire,
+    pub esc: Esc,
+    pub motor: Motor,
+    pub gearbox: Gearbox,
+    pub propeller: PropellerMap,
+}
+
+/// The pack, `drives` identical drives in parallel, and a secondary (avionics, payload) load.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Powertrain {
+    pub pack: Pack,
+    pub drive: Drive,
+    pub drives: u8,
+    /// Secondary current drawn straight from the pack, A.
+    pub secondary_current_a: Real,
+}
+
+/// Where the circuit operates.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conditions {
+    pub airspeed_m_s: Real,
+    pub density_kg_m3: Real,
+    /// Pack capacity already used, A·h.
+    pub capacity_used_ah: Real,
+    /// Cell (= ambient) temperature, K.
+    pub temperature_k: Real,
+}
+
+/// Ratings the operating point exceeds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct RatingFlags {
+    pub motor_current: bool,
+    pub esc_current: bool,
+    pub wire_ampacity: bool,
+    pub cell_c_rate: bool,
+}
+
+impl RatingFlags {
+    pub fn any(&self) -> bool {
+        self.motor_current || self.esc_current || self.wire_ampacity || self.cell_c_rate
+    }
+}
+
+/// Every stage of the circuit at one operating point. Currents, voltages, speeds and
+/// torques of the drive components are per drive; thrust, powers and losses are totals.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CircuitState {
+    pub pack_current_a: Real,
+    pub pack_voltage_v: Real,
+    pub cell_current_a: Real,
+    pub cell_voltage_v: Real,
+    pub secondary_current_a: Real,
+    pub esc_current_a: Real,
+    /// ESC voltage after the wire and ESC resistances (33), V.
+    pub esc_voltage_v: Real,
+    pub esc_efficiency: Real,
+    /// `Vm/VESC` (32).
+    pub throttle: Real,
+    pub motor_current_a: Real,
+    pub motor_voltage_v: Real,
+    pub motor_efficiency: Real,
+    pub motor_speed_rad_s: Real,
+    pub motor_rpm: Real,
+    pub motor_torque_nm: Real,
+    pub prop_rpm: Real,
+    pub prop_speed_rad_s: Real,
+    pub prop_torque_nm: Real,
+    pub prop_efficiency: Real,
+    pub advance_ratio: Real,
+    /// Total thrust of all drives, N.
+    pub thrust_n: Real,
+    pub thrust_per_drive_n: Real,
+    /// Propeller shaft power, all drives, W.
+    pub shaft_power_w: Real,
+    /// Power leaving the pack terminals (drives and secondary load), W.
+    pub electrical_power_w: Real,
+    /// Losses, all drives, W: the pack's voltage sag × current, wires, ESCs (resistance
+    /// and switching), motors, gearboxes.
+    pub battery_loss_w: Real,
+    pub wire_loss_w: Real,
+    pub esc_loss_w: Real,
+    pub motor_loss_w: Real,
+    pub gearbox_loss_w: Real,
+    pub exceeded: RatingFlags,
+    /// Battery-model evaluations the solve took.
+    pub evaluations: u32,
+}
+
+/// The circuit at a trial ESC current.
+#[derive(Debug, Clone, Copy)]
+struct Trial {
+    pack_current_a: Real,
+    pack_voltage_v: Real,
+    wire_ohm: Real,
+    esc_voltage_v: Real,
+    throttle: Real,
+    esc_efficiency: Real,
+    /// `VESC·x·η − Pel`, W.
+    residual_w: Real,
+}
+
+/// Geometric widening of the current bracket, and how often.
+const WIDEN: Real = 1.25;
+const MAX_WIDEN: u32 = 80;
+const MAX_ITER: u32 = 80;
+/// Throttle slack for rounding at full throttle.
+const THROTTLE_SLACK: Real = 1e-4;
+
+impl Powertrain {
+    pub fn new(
+        pack: Pack,
+        drive: Drive,
+        drives: u8,
+        secondary_current_a: Real,
+    ) -> Result<Self, PropulsionError> {
+        super::check("drives", Real::from(drives), 1.0, 16.0)?;
+        super::check("secondary_current_a", secondary_current_a, 0.0, 1000.0)?;
+        Ok(Self {
+            pack,
+            drive,
+            drives,
+            secondary_current_a,
+        })
+    }
+
+    fn trial(
+        &self,
+        x: Real,
+        pel: Real,
+        motor_voltage_v: Real,
+        c: &Conditions,
+    ) -> Result<Trial, PropulsionError> {
+        let d = &self.drive;
+        let pack_current_a = self.secondary_current_a + Real::from(self.drives) * x;
+        let pack_voltage_v =
+            self.pack
+                .voltage_v(c.capacity_used_ah, pack_current_a, c.temperature_k)?;
+        let wire_ohm = d.wire.resistance_ohm(x, c.temperature_k);
+        let esc_voltage_v = pack_voltage_v - x * (wire_ohm + d.esc.resistance_ohm);
+        if esc_voltage_v <= 0.0 {
+            return Err(PropulsionError::PowerUnavailable {
+                required_w: pel * Real::from(self.drives),
+            });
+        }
+        let throttle = motor_voltage_v / esc_voltage_v;
+        let esc_efficiency = d.esc.efficiency_at(throttle, esc_voltage_v, x)?;
+        Ok(Trial {
+            pack_current_a,
+            pack_voltage_v,
+            wire_ohm,
+            esc_voltage_v,
+            throttle,
+            esc_efficiency,
+            residual_w: esc_voltage_v * x * esc_efficiency - pel,
+        })
+    }
+
+    /// The circuit for a total thrust (N) without the throttle and cutoff checks.
+    fn solve_thrust_unchecked(
+        &self,
+        thrust_n: Real,
+        c: &Conditions,
+    ) -> Result<CircuitState, PropulsionError> {
+        let n = Real::from(self.drives);
+        let per_drive = thrust_n / n;
+        let prop =
+            self.drive
+                .propeller
+                .speed_for_thrust(c.airspeed_m_s, per_drive, c.density_kg_m3)?;
+        self.solve_at(prop, c)
+    }
+
+    fn solve_at(
+        &self,
+        prop: PropellerPoint,
+        c: &Conditions,
+    ) -> Result<CircuitState, PropulsionError> {
+        let n = Real::from(self.drives);
+        let d = &self.drive;
+        let (wm, qm) = d.gearbox.motor_side(prop.speed_rad_s, prop.torque_nm);
+        let m = d.motor.operate(wm, qm)?;
+        let pel = m.electrical_power_w;
+        let required_w = pel * n;
+        let unavailable = |e: PropulsionError| match e {
+            PropulsionError::Battery(
+                BatteryError::Exhausted { .. } | BatteryError::NoCapacity { .. },
+            ) => PropulsionError::PowerUnavailable { required_w },
+            other => other,
+        };
+        let mut evaluations = 0u32;
+        let mut eval = |x: Real| {
+            evaluations += 1;
+            self.trial(x, pel, m.voltage_v, c).map_err(unavailable)
+        };
+        let x = if pel <= 0.0 {
+            0.0
+        } else {
+            // Step 1 of the thesis: x0 = Pel / Vpack(Isec).
+            let v_idle = self.pack.voltage_v(
+                c.capacity_used_ah,
+                self.secondary_current_a,
+                c.temperature_k,
+            )?;
+            let mut hi = (pel / v_idle).max(1e-6);
+            let mut lo = 0.0;
+            let mut g_prev = -pel;
+            let mut found = false;
+            for _ in 0..MAX_WIDEN {
+                let g = eval(hi)?.residual_w;
+                if g >= 0.0 {
+                    found = true;
+                    break;
+                }
+                if g < g_prev {
+                    // Past the pack's maximum power without reaching Pel.
+                    return Err(PropulsionError::PowerUnavailable { required_w });
+                }
+                g_prev = g;
+                lo = hi;
+                hi *= WIDEN;
+            }
+            if !found {
+                return Err(PropulsionError::PowerUnavailable { required_w });
+            }
+            find_root::<Real, PropulsionError, _>(
+                |x| Ok(eval(x)?.residual_w),
+                lo,
+                hi,
+                hi * 1e-6,
+                MAX_ITER,
+            )?
+        };
+        let t = self.trial(x, pel, m.voltage_v, c).map_err(unavailable)?;
+        evaluations += 1;
+        let ns = Real::from(self.pack.series());
+        let cell_current_a = self.pack.cell_current_a(t.pack_current_a);
+        let cell = self.pack.cell();
+        let v_rest = self
+            .pack
+            .voltage_v(c.capacity_used_ah, 0.0, c.temperature_k)?;
+        let (wp, qp) = (prop.speed_rad_s, prop.torque_nm);
+        let motor_shaft = m.shaft_power_w;
+        Ok(CircuitState {
+            pack_current_a: t.pack_current_a,
+            pack_voltage_v: t.pack_voltage_v,
+            cell_current_a,
+            cell_voltage_v: t.pack_voltage_v / ns,
+            secondary_current_a: self.secondary_current_a,
+            esc_current_a: x,
+            esc_voltage_v: t.esc_voltage_v,
+            esc_efficiency: t.esc_efficiency,
+            throttle: t.throttle,
+            motor_current_a: m.current_a,
+            motor_voltage_v: m.voltage_v,
+            motor_efficiency: m.efficiency,
+            motor_speed_rad_s: wm,
+            motor_rpm: rad_s_to_rpm(wm),
+            motor_torque_nm: qm,
+            prop_rpm: prop.rpm,
+            prop_speed_rad_s: wp,
+            prop_torque_nm: qp,
+            prop_efficiency: prop.efficiency,
+            advance_ratio: prop.advance_ratio,
+            thrust_n: prop.thrust_n * n,
+            thrust_per_drive_n: prop.thrust_n,
+            shaft_power_w: wp * qp * n,
+            electrical_power_w: t.pack_voltage_v * t.pack_current_a,
+            battery_loss_w: (v_rest - t.pack_voltage_v) * t.pack_current_a,
+            wire_loss_w: n * x * x * t.wire_ohm,
+            esc_loss_w: n
+                * (x * x * d.esc.resistance_ohm + t.esc_voltage_v * x * (1.0 - t.esc_efficiency)),
+            motor_loss_w: n * (pel - motor_shaft),
+            gearbox_loss_w: n * (motor_shaft - wp * qp),
+            exceeded: RatingFlags {
+                motor_current: m.current_a > d.motor.max_current_a,
+                esc_current: x > d.esc.max_current_a,
+                wire_ampacity: x > d.wire.ampacity_a,
+                cell_c_rate: cell_current_a > cell.max_current_a(),
+            },
+            evaluations,
+        })
+    }
+
+    fn checked(&self, s: CircuitState) -> Result<CircuitState, PropulsionError> {
+        let cutoff_v = self.pack.cell().cutoff_v();
+        if s.cell_voltage_v < cutoff_v {
+            return Err(PropulsionError::BelowCutoff {
+                cell_voltage_v: s.cell_voltage_v,
+                cutoff_v,
+            });
+        }
+        if s.throttle > 1.0 + THROTTLE_SLACK {
+            return Err(PropulsionError::ThrottleAboveOne {
+                throttle: s.throttle,
+            });
+        }
+        Ok(s)
+    }
+
+    /// The circuit state that gives a total thrust (N) at the conditions.
+    pub fn solve_thrust(
+        &self,
+        thrust_n: Real,
+        c: &Conditions,
+    ) -> Result<CircuitState, PropulsionError> {
+        self.checked(self.solve_thrust_unchecked(thrust_n, c)?)
+    }
+
+    /// The throttle (32) of a total thrust, for the throttle search: above-one throttles
+    /// and an exhausted pack read as "more than any target".
+    fn throttle_of(&self, thrust_n: Real, c: &Conditions) -> Result<Real, PropulsionError> {
+        match self.solve_thrust_unchecked(thrust_n, c) {
+            Ok(s) if s.cell_voltage_v < self.pack.cell().cutoff_v() => Ok(2.0),
+            Ok(s) => Ok(s.throttle),
+            Err(PropulsionError::PowerUnavailable { .. }) => Ok(2.0),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The circuit state at a throttle in [0, 1]: root on thrust.
+    pub fn solve_throttle(
+        &self,
+        throttle: Real,
+        c: &Conditions,
+    ) -> Result<CircuitState, PropulsionError> {
+        if !(0.0..=1.0).contains(&throttle) {
+            return Err(PropulsionError::ThrottleOutOfRange { throttle });
+        }
+        let n = Real::from(self.drives);
+        let map = &self.drive.propeller;
+        let rpm_lo = map.lowest_rpm_at(c.airspeed_m_s)?;
+        let (_, rpm_hi) = map.rpm_range();
+        let t_lo = (map.point(c.airspeed_m_s, rpm_lo, c.density_kg_m3)?.thrust_n * n).max(0.0);
+        let t_hi = map.point(c.airspeed_m_s, rpm_hi, c.density_kg_m3)?.thrust_n * n;
+        let d_lo = self.throttle_of(t_lo, c)?;
+        let d_hi = self.throttle_of(t_hi, c)?;
+        if d_lo > throttle || d_hi < throttle {
+            return Err(PropulsionError::ThrottleOffMap {
+                throttle,
+                min: d_lo,
+                max: d_hi.min(1.0),
+            });
+        }
+        let t = find_root::<Real, PropulsionError, _>(
+            |t| Ok(self.throttle_of(t, c)? - throttle),
+            t_lo,
+            t_hi,
+            (t_hi - t_lo) * 1e-6,
+            MAX_ITER,
+        )?;
+        self.solve_thrust(t, c)
+    }
+
+    /// Full throttle at zero airspeed: the static bench test.
+    pub fn static_full_throttle(&self, c: &Conditions) -> Result<CircuitState, PropulsionError> {
+        self.solve_throttle(
+            1.0,
+            &Conditions {
+                airspeed_m_s: 0.0,
+                ..*c
+            },
+        )
+    }
+}
