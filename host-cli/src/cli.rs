@@ -28,6 +28,74 @@ pub enum Command {
     /// Battery cells: discharge curves, state of charge, fitting to measured logs.
     #[command(subcommand)]
     Battery(BatteryCommand),
+    /// The battery-to-propeller circuit at one operating point, or swept.
+    Propulsion(PropulsionArgs),
+}
+
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct PropulsionArgs {
+    #[command(subcommand)]
+    pub sweep: Option<PropulsionCommand>,
+    #[command(flatten)]
+    pub point: PointArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum PropulsionCommand {
+    /// Sweep airspeed (at a throttle) or throttle (at an airspeed): CSV and SVG.
+    Sweep(SweepArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct FlightArgs {
+    /// Drive file (TOML): pack, wire, ESC, motor, gearbox, propeller
+    /// (example: tables/itu-tailless/drive.toml).
+    #[arg(long)]
+    pub drive: Option<PathBuf>,
+    /// Geopotential altitude (m, ft, km).
+    #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
+    pub altitude: f64,
+    /// Ambient (and cell) temperature (C, K, F); default: the standard atmosphere's.
+    #[arg(long, value_parser = units::temperature_k, allow_hyphen_values = true)]
+    pub temperature: Option<f64>,
+    /// Pack capacity already used (Ah, mAh).
+    #[arg(long, default_value = "0", value_parser = units::capacity_ah)]
+    pub capacity_used: f64,
+}
+
+#[derive(Debug, Args)]
+#[group(id = "prescribed", required = false, multiple = false)]
+pub struct PointArgs {
+    #[command(flatten)]
+    pub flight: FlightArgs,
+    /// Total thrust of all drives (N, lbf, kgf, gf).
+    #[arg(long, value_parser = units::force_n, group = "prescribed")]
+    pub thrust: Option<f64>,
+    /// Throttle in [0, 1].
+    #[arg(long, group = "prescribed")]
+    pub throttle: Option<f64>,
+    /// True airspeed (m/s, ft/s, kt, km/h, mph).
+    #[arg(long, default_value = "0", value_parser = units::speed_m_s)]
+    pub airspeed: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub flight: FlightArgs,
+    /// Airspeeds `a..b:step` (m/s unless a unit is given), or one airspeed when sweeping throttle.
+    #[arg(long, default_value = "0..30:2")]
+    pub airspeed: String,
+    /// Throttle `a..b:step`, or one throttle when sweeping airspeed.
+    #[arg(long, default_value = "1")]
+    pub throttle: String,
+    /// Write the sweep as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write thrust, current and efficiency against the swept variable as SVG.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -42,7 +110,8 @@ pub struct AtmosphereArgs {
 
 #[derive(Debug, Args)]
 pub struct CellArg {
-    /// Cell TOML file, or a built-in cell: generic-li-ion, lipo-enertech-2280, molicel-p42a.
+    /// Cell TOML file, or a built-in cell: generic-li-ion, lipo-enertech-2280, molicel-p42a,
+    /// li-ion-8000-16c.
     #[arg(long, default_value = DEFAULT_CELL)]
     pub cell: String,
 }

@@ -6,6 +6,7 @@ pub mod cli;
 pub mod commands;
 pub mod output;
 pub mod plot;
+pub mod propulsion;
 pub mod units;
 
 pub use commands::run;

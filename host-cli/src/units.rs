@@ -144,6 +144,54 @@ pub fn mass_kg(s: &str) -> Result<f64, String> {
     Ok(v * f)
 }
 
+/// Speed in m/s from m/s, ft/s, kt, km/h, mph; bare: m/s.
+pub fn speed_m_s(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    let f = match u.as_str() {
+        "" | "m/s" => 1.0,
+        "ft/s" | "fps" => 0.3048,
+        "kt" | "kn" | "knots" => 1852.0 / 3600.0,
+        "km/h" | "kph" => 1.0 / 3.6,
+        "mph" => 0.447_04,
+        _ => return Err(unknown(s, "m/s, ft/s, kt, km/h, mph")),
+    };
+    Ok(v * f)
+}
+
+/// Force in newtons from N, lbf, kgf, gf (grams of thrust); bare: N.
+pub fn force_n(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    let f = match u.as_str() {
+        "" | "N" => 1.0,
+        "lbf" | "lb" => 4.448_221_615_260_5,
+        "kgf" | "kg" => 9.806_65,
+        "gf" | "g" => 0.009_806_65,
+        _ => return Err(unknown(s, "N, lbf, kgf, gf")),
+    };
+    Ok(v * f)
+}
+
+/// A sweep `a..b:step` of a quantity parsed by `one` (each part may carry a unit).
+pub fn range(s: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>, String> {
+    let (span, step) = s
+        .split_once(':')
+        .ok_or_else(|| format!("'{s}' is not a range like 0..30:2"))?;
+    let (a, b) = span
+        .split_once("..")
+        .ok_or_else(|| format!("'{s}' is not a range like 0..30:2"))?;
+    let (a, b, step) = (one(a)?, one(b)?, one(step)?);
+    if step <= 0.0 || b < a {
+        return Err(format!(
+            "range '{s}' needs a positive step and an end not below its start"
+        ));
+    }
+    let n = ((b - a) / step + 1e-9).floor() as usize;
+    if n > 10_000 {
+        return Err(format!("range '{s}' has more than 10000 points"));
+    }
+    Ok((0..=n).map(|k| a + step * k as f64).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,6 +215,18 @@ mod tests {
         assert_eq!(voltage_v("2500mV").unwrap(), 2.5);
         assert_eq!(resistance_ohm("25mohm").unwrap(), 0.025);
         assert_eq!(mass_kg("70g").unwrap(), 0.07);
+        assert!((speed_m_s("65ft/s").unwrap() - 19.812).abs() < 1e-12);
+        assert!((force_n("1lbf").unwrap() - 4.448_221_615_260_5).abs() < 1e-12);
+        assert_eq!(
+            range("0..30:10", speed_m_s).unwrap(),
+            vec![0.0, 10.0, 20.0, 30.0]
+        );
+        assert_eq!(
+            range("0.2..1:0.2", |s| s.parse().map_err(|_| String::new()))
+                .unwrap()
+                .len(),
+            5
+        );
         assert_eq!(mass_kg("1lb").unwrap(), 0.453_592_37);
     }
 

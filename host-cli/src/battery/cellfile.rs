@@ -19,7 +19,7 @@ pub struct CellFile {
 }
 
 /// Cells shipped with tailless, usable by name wherever a cell file is asked for.
-pub const BUILTIN: [(&str, &str); 3] = [
+pub const BUILTIN: [(&str, &str); 4] = [
     (
         "generic-li-ion",
         include_str!("../../../tables/cells/generic-li-ion.toml"),
@@ -31,6 +31,10 @@ pub const BUILTIN: [(&str, &str); 3] = [
     (
         "molicel-p42a",
         include_str!("../../../tables/cells/molicel-p42a.toml"),
+    ),
+    (
+        "li-ion-8000-16c",
+        include_str!("../../../tables/cells/li-ion-8000-16c.toml"),
     ),
 ];
 

@@ -2,8 +2,9 @@
 
 mod atmosphere;
 mod battery;
+mod propulsion;
 
-use crate::cli::{BatteryCommand, Command};
+use crate::cli::{BatteryCommand, Command, PropulsionCommand};
 use crate::output::Output;
 use anyhow::Result;
 
@@ -14,6 +15,10 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Battery(BatteryCommand::Soc(a)) => battery::soc(a),
         Command::Battery(BatteryCommand::Check(a)) => battery::check(a),
         Command::Battery(BatteryCommand::Fit(a)) => battery::fit(a),
+        Command::Propulsion(a) => match &a.sweep {
+            Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),
+            None => propulsion::point(&a.point),
+        },
     }
 }
 

@@ -97,6 +97,17 @@ impl Chart {
     }
 
     pub fn to_svg(&self) -> String {
+        let mut s = format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="Helvetica, Arial, sans-serif" font-size="13">"#
+        );
+        s.push('\n');
+        s.push_str(&self.body());
+        s.push_str("</svg>\n");
+        s
+    }
+
+    /// The chart's elements, for a `W × H` box at the origin.
+    fn body(&self) -> String {
         let all = self.series.iter().flat_map(|s| s.points.iter());
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
@@ -120,10 +131,6 @@ impl Chart {
         let px = |x: f64| LEFT + (x - x0) / (x1 - x0) * pw;
         let py = |y: f64| TOP + (1.0 - (y - y0) / (y1 - y0)) * ph;
         let mut s = String::new();
-        let _ = writeln!(
-            s,
-            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="Helvetica, Arial, sans-serif" font-size="13">"#
-        );
         let _ = writeln!(s, r##"<rect width="100%" height="100%" fill="#ffffff"/>"##);
         let _ = writeln!(
             s,
@@ -261,9 +268,24 @@ impl Chart {
             );
             ly += 18.0;
         }
-        s.push_str("</svg>\n");
         s
     }
+}
+
+/// Charts one above the other in one SVG.
+pub fn stack(charts: &[Chart]) -> String {
+    let h = H * charts.len() as f64;
+    let mut s = format!(
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{h}" viewBox="0 0 {W} {h}" font-family="Helvetica, Arial, sans-serif" font-size="13">"#
+    );
+    s.push('\n');
+    for (k, c) in charts.iter().enumerate() {
+        let _ = writeln!(s, r#"<g transform="translate(0 {})">"#, H * k as f64);
+        s.push_str(&c.body());
+        s.push_str("</g>\n");
+    }
+    s.push_str("</svg>\n");
+    s
 }
 
 #[cfg(test)]

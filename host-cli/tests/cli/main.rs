@@ -47,3 +47,4 @@ fn f(v: &Value, key: &str) -> f64 {
 
 mod atmosphere;
 mod battery;
+mod propulsion;

@@ -1,0 +1,292 @@
+//! Drive files (`drive.toml`): the battery pack, the wire–ESC–motor–gearbox–propeller
+//! chain, how many drives, and the secondary load. Every field names its unit; paths
+//! are relative to the drive file. See `tables/itu-tailless/drive.toml` for an example
+//! with every field explained.
+
+use super::propmap::{self, Coverage, Measured};
+use crate::battery::cellfile::CellFile;
+use anyhow::{Context, Result, anyhow, bail};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use tailless_core::Real;
+use tailless_core::battery::Pack;
+use tailless_core::math::Scalar;
+use tailless_core::propulsion::{
+    Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain, Wire, esc_resistance_from_rating_ohm,
+};
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveFile {
+    /// Identical drives in parallel on the pack.
+    #[serde(default = "one_u8")]
+    pub drives: u8,
+    /// Avionics and payload current straight from the pack, A.
+    #[serde(default)]
+    pub secondary_current_a: f64,
+    pub battery: BatterySpec,
+    pub motor: MotorSpec,
+    pub esc: EscSpec,
+    pub wire: WireSpec,
+    #[serde(default)]
+    pub gearbox: GearboxSpec,
+    pub propeller: PropellerSpec,
+}
+
+fn one_u8() -> u8 {
+    1
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BatterySpec {
+    /// A cell TOML file (relative to the drive file) or a built-in cell name.
+    pub cell: String,
+    pub series: u16,
+    pub parallel: u16,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorSpec {
+    pub kv_rpm_per_v: f64,
+    pub max_current_a: f64,
+    pub resistance_ohm: f64,
+    pub no_load_current_a: f64,
+    #[serde(default)]
+    pub resistance_r2_ohm_per_a2: f64,
+    #[serde(default)]
+    pub no_load_i1_a_s_per_rad: f64,
+    #[serde(default)]
+    pub no_load_i2_a_s2_per_rad2: f64,
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThrottleEfficiency {
+    pub a1_per_v: f64,
+    pub a0: f64,
+    pub b_per_a: f64,
+    pub c1_per_v: f64,
+    pub c0: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EscSpec {
+    pub max_current_a: f64,
+    /// Constant efficiency in (0, 1]; or give `[esc.throttle_efficiency]` instead.
+    #[serde(default)]
+    pub efficiency: Option<f64>,
+    #[serde(default)]
+    pub throttle_efficiency: Option<ThrottleEfficiency>,
+    /// Series resistance, Ω; from the rating (21) when absent.
+    #[serde(default)]
+    pub resistance_ohm: Option<f64>,
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireSpec {
+    /// Total conductor length, both leads, m.
+    pub length_m: f64,
+    /// Conductor diameter, m; or give `ampacity_a` and the diameter follows from (25).
+    #[serde(default)]
+    pub diameter_m: Option<f64>,
+    #[serde(default)]
+    pub ampacity_a: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GearboxSpec {
+    #[serde(default = "one")]
+    pub ratio: f64,
+    #[serde(default = "one")]
+    pub efficiency: f64,
+}
+
+impl Default for GearboxSpec {
+    fn default() -> Self {
+        Self {
+            ratio: 1.0,
+            efficiency: 1.0,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PropellerSpec {
+    /// "apc-per3", "uiuc" or "csv" (airspeed_m_s,rpm,thrust_n,torque_nm).
+    pub format: String,
+    /// Data files, relative to the drive file.
+    pub files: Vec<String>,
+    /// Diameter, m: required for "csv"; for the others it overrides the file's, applying
+    /// its coefficients at this diameter.
+    #[serde(default)]
+    pub diameter_m: Option<f64>,
+    /// Air density the "csv" data were measured at, kg/m³.
+    #[serde(default)]
+    pub density_kg_m3: Option<f64>,
+    #[serde(default)]
+    pub rpm_min: Option<f64>,
+    #[serde(default)]
+    pub rpm_max: Option<f64>,
+}
+
+/// A drive file, loaded.
+#[derive(Debug, Clone)]
+pub struct LoadedDrive {
+    pub powertrain: Powertrain,
+    pub cell_name: String,
+    pub coverage: Coverage,
+}
+
+fn field(name: &str, e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow!("{name}: {e}")
+}
+
+impl PropellerSpec {
+    pub fn measured(&self, dir: &Path) -> Result<Measured> {
+        let paths: Vec<PathBuf> = self.files.iter().map(|f| dir.join(f)).collect();
+        let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+        let mut m = match self.format.as_str() {
+            "apc-per3" => {
+                let [p] = refs.as_slice() else {
+                    bail!("propeller.files: apc-per3 takes one file")
+                };
+                propmap::read_apc_per3(p)?
+            }
+            "uiuc" => propmap::read_uiuc(&refs)?,
+            "csv" => {
+                let [p] = refs.as_slice() else {
+                    bail!("propeller.files: csv takes one file")
+                };
+                let d = self.diameter_m.ok_or_else(|| {
+                    anyhow!("propeller.diameter_m is required for format \"csv\"")
+                })?;
+                return Ok(
+                    propmap::read_csv_grid(p, d, self.density_kg_m3.unwrap_or(1.225))?.rpm_between(
+                        self.rpm_min.unwrap_or(0.0),
+                        self.rpm_max.unwrap_or(f64::INFINITY),
+                    ),
+                );
+            }
+            other => bail!("propeller.format = \"{other}\": use \"apc-per3\", \"uiuc\" or \"csv\""),
+        };
+        if let Some(d) = self.diameter_m {
+            m = m.at_diameter(d);
+        }
+        Ok(m.rpm_between(
+            self.rpm_min.unwrap_or(0.0),
+            self.rpm_max.unwrap_or(f64::INFINITY),
+        ))
+    }
+}
+
+impl DriveFile {
+    pub fn load(path: &Path) -> Result<LoadedDrive> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read drive file {}", path.display()))?;
+        let file: DriveFile =
+            toml::from_str(&text).with_context(|| format!("drive file {}", path.display()))?;
+        file.build(path.parent().unwrap_or(Path::new(".")))
+            .with_context(|| format!("drive file {}", path.display()))
+    }
+
+    pub fn build(&self, dir: &Path) -> Result<LoadedDrive> {
+        let cell_spec = dir.join(&self.battery.cell);
+        let cell_file = if cell_spec.exists() {
+            CellFile::load(&cell_spec.display().to_string())?
+        } else {
+            CellFile::load(&self.battery.cell)?
+        };
+        let pack = Pack::new(
+            cell_file.cell()?,
+            self.battery.series,
+            self.battery.parallel,
+        )
+        .map_err(|e| field("battery", e))?;
+        let m = &self.motor;
+        let motor = Motor {
+            resistance_r2_ohm_per_a2: Real::of(m.resistance_r2_ohm_per_a2),
+            no_load_i1_a_s_per_rad: Real::of(m.no_load_i1_a_s_per_rad),
+            no_load_i2_a_s2_per_rad2: Real::of(m.no_load_i2_a_s2_per_rad2),
+            ..Motor::first_order(
+                Real::of(m.kv_rpm_per_v),
+                Real::of(m.resistance_ohm),
+                Real::of(m.no_load_current_a),
+                Real::of(m.max_current_a),
+            )
+            .map_err(|e| field("motor", e))?
+        }
+        .validated()
+        .map_err(|e| field("motor", e))?;
+        let e = &self.esc;
+        let efficiency = match (e.efficiency, &e.throttle_efficiency) {
+            (Some(eta), None) => EscEfficiency::Constant(Real::of(eta)),
+            (None, Some(t)) => EscEfficiency::Throttle {
+                a1_per_v: Real::of(t.a1_per_v),
+                a0: Real::of(t.a0),
+                b_per_a: Real::of(t.b_per_a),
+                c1_per_v: Real::of(t.c1_per_v),
+                c0: Real::of(t.c0),
+            },
+            (None, None) => EscEfficiency::Constant(1.0),
+            (Some(_), Some(_)) => {
+                bail!("esc: give efficiency or [esc.throttle_efficiency], not both")
+            }
+        };
+        let imax = Real::of(e.max_current_a);
+        let esc = Esc {
+            efficiency,
+            resistance_ohm: e
+                .resistance_ohm
+                .map_or_else(|| esc_resistance_from_rating_ohm(imax), Real::of),
+            max_current_a: imax,
+        }
+        .validated()
+        .map_err(|e| field("esc", e))?;
+        let w = &self.wire;
+        let diameter = match (w.diameter_m, w.ampacity_a) {
+            (Some(d), _) => Real::of(d),
+            (None, Some(a)) => Wire::diameter_from_ampacity_m(Real::of(a)),
+            (None, None) => bail!("wire: give diameter_m or ampacity_a"),
+        };
+        let mut wire =
+            Wire::copper(Real::of(w.length_m), diameter).map_err(|e| field("wire", e))?;
+        if let Some(a) = w.ampacity_a {
+            wire.ampacity_a = Real::of(a);
+        }
+        let gearbox = Gearbox::new(
+            Real::of(self.gearbox.ratio),
+            Real::of(self.gearbox.efficiency),
+        )
+        .map_err(|e| field("gearbox", e))?;
+        let (propeller, coverage) = self.propeller.measured(dir)?.to_map()?;
+        let drive = Drive {
+            wire,
+            esc,
+            motor,
+            gearbox,
+            propeller,
+        };
+        let powertrain =
+            Powertrain::new(pack, drive, self.drives, Real::of(self.secondary_current_a))
+                .map_err(|e| field("drive", e))?;
+        Ok(LoadedDrive {
+            powertrain,
+            cell_name: cell_file.name,
+            coverage,
+        })
+    }
+}

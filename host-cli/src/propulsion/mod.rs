@@ -1,0 +1,4 @@
+//! Host-side propulsion: drive files and propeller data importers.
+
+pub mod drive;
+pub mod propmap;

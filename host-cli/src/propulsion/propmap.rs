@@ -1,0 +1,396 @@
+//! Propeller data as users have it, into the core's [`PropellerMap`]:
+//! UIUC propeller-database files, APC `PER3_*.dat` performance files and a plain CSV
+//! grid `airspeed_m_s,rpm,thrust_n,torque_nm`. Every format becomes sweeps of
+//! (J, CT, CP) at one RPM, then one map on a common J axis (no extrapolation: the axis
+//! spans only the J range every sweep covers).
+
+use anyhow::{Context, Result, anyhow, bail};
+use std::path::Path;
+use tailless_core::Real;
+use tailless_core::math::Scalar;
+use tailless_core::propulsion::{MAP_ADVANCE_RATIOS, MAP_SPEEDS, PropellerMap};
+
+/// (J, CT, CP) measured or computed at one rotational speed.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    pub rpm: f64,
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+/// Propeller data before it becomes a map.
+#[derive(Debug, Clone)]
+pub struct Measured {
+    pub diameter_m: f64,
+    pub sweeps: Vec<Sweep>,
+    /// Rows dropped and why (e.g. APC's `-NaN` rows).
+    pub notes: Vec<String>,
+}
+
+/// What a map covers, for the user to read.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Coverage {
+    pub rpms: Vec<f64>,
+    /// Per sweep, the J range of the data.
+    pub advance_ratio_ranges: Vec<(f64, f64)>,
+    /// The J axis of the map: the range every sweep covers.
+    pub advance_ratio_axis: (f64, f64),
+    pub notes: Vec<String>,
+}
+
+fn bad(path: &Path, line: usize, msg: impl std::fmt::Display) -> anyhow::Error {
+    anyhow!("{}:{line}: {msg}", path.display())
+}
+
+fn numbers(path: &Path, line: usize, text: &str, n: usize) -> Result<Vec<f64>> {
+    let v: Result<Vec<f64>, _> = text.split_whitespace().map(str::parse::<f64>).collect();
+    let v = v.map_err(|_| {
+        bad(
+            path,
+            line,
+            format!("expected {n} numbers, got '{}'", text.trim()),
+        )
+    })?;
+    if v.len() != n {
+        return Err(bad(
+            path,
+            line,
+            format!("expected {n} numbers, got {}", v.len()),
+        ));
+    }
+    Ok(v)
+}
+
+/// Diameter (m) from a name like `apce_11x7`, `PER3_11x7E` or `10x4.7SF`: the number before `x`.
+pub fn diameter_from_name(name: &str) -> Option<f64> {
+    let stem = name.rsplit('/').next()?;
+    let x = stem.find('x')?;
+    let digits: String = stem[..x]
+        .chars()
+        .rev()
+        .take_while(|c| c.is_ascii_digit() || *c == '.')
+        .collect();
+    let inches: f64 = digits.chars().rev().collect::<String>().parse().ok()?;
+    Some(inches * 0.0254)
+}
+
+/// UIUC files of one propeller: `*_static_*.txt` (`RPM CT CP`) and forward-flight
+/// `*_<rpm>.txt` (`J CT CP eta`). Forward-flight files within 3 % in RPM are one sweep;
+/// the static data give each sweep its J = 0 point.
+pub fn read_uiuc(files: &[&Path]) -> Result<Measured> {
+    let mut statics: Vec<(f64, f64, f64)> = vec![];
+    let mut flights: Vec<Sweep> = vec![];
+    let mut diameter = None;
+    for &path in files {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        diameter = diameter.or_else(|| diameter_from_name(&name));
+        let mut lines = text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or_else(|| bad(path, 1, "empty file"))?;
+        let cols: Vec<&str> = header.split_whitespace().collect();
+        if cols == ["RPM", "CT", "CP"] {
+            for (i, l) in lines {
+                let v = numbers(path, i + 1, l, 3)?;
+                statics.push((v[0], v[1], v[2]));
+            }
+        } else if cols == ["J", "CT", "CP", "eta"] {
+            let rpm: f64 = name
+                .rsplit('_')
+                .next()
+                .and_then(|s| s.parse().ok())
+                .ok_or_else(|| bad(path, 1, "a forward-flight file's name must end in _<rpm>"))?;
+            let mut points = vec![];
+            for (i, l) in lines {
+                let v = numbers(path, i + 1, l, 4)?;
+                points.push((v[0], v[1], v[2]));
+            }
+            flights.push(Sweep { rpm, points });
+        } else if cols.first() == Some(&"r/R") {
+            continue; // a geometry file: not performance data
+        } else {
+            bail!(
+                "{}:1: not a UIUC performance file (header '{}')",
+                path.display(),
+                header.trim()
+            );
+        }
+    }
+    let diameter_m =
+        diameter.ok_or_else(|| anyhow!("cannot tell the diameter from the file names; give it"))?;
+    statics.sort_by(|a, b| a.0.total_cmp(&b.0));
+    flights.sort_by(|a, b| a.rpm.total_cmp(&b.rpm));
+    let mut merged: Vec<Sweep> = vec![];
+    for f in flights {
+        match merged.last_mut() {
+            Some(last) if (f.rpm - last.rpm).abs() <= 0.03 * last.rpm => {
+                let n = last.points.len() as f64;
+                let m = f.points.len() as f64;
+                last.rpm = (last.rpm * n + f.rpm * m) / (n + m);
+                last.points.extend(f.points);
+            }
+            _ => merged.push(f),
+        }
+    }
+    let mut notes = vec![];
+    for s in &mut merged {
+        match interpolate_static(&statics, s.rpm) {
+            Some((ct, cp)) => s.points.push((0.0, ct, cp)),
+            None => notes.push(format!(
+                "no static data at {:.0} RPM: that sweep starts at its first measured J",
+                s.rpm
+            )),
+        }
+    }
+    if merged.is_empty() {
+        bail!("no forward-flight files among the UIUC files given");
+    }
+    Ok(Measured {
+        diameter_m,
+        sweeps: merged,
+        notes,
+    })
+}
+
+fn interpolate_static(statics: &[(f64, f64, f64)], rpm: f64) -> Option<(f64, f64)> {
+    let i = statics
+        .windows(2)
+        .position(|w| w[0].0 <= rpm && rpm <= w[1].0)?;
+    let (a, b) = (statics[i], statics[i + 1]);
+    let t = if b.0 > a.0 {
+        (rpm - a.0) / (b.0 - a.0)
+    } else {
+        0.0
+    };
+    Some((a.1 + t * (b.1 - a.1), a.2 + t * (b.2 - a.2)))
+}
+
+/// An APC `PER3_*.dat` file: one block per RPM (`PROP RPM = n`), rows of
+/// `V(mph) J Pe Ct Cp PWR Torque Thrust`. J is recomputed from V (printed with more
+/// digits than J); rows with APC's `-NaN` are dropped and counted.
+pub fn read_apc_per3(path: &Path) -> Result<Measured> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let diameter_m = text
+        .split_whitespace()
+        .next()
+        .and_then(diameter_from_name)
+        .or_else(|| diameter_from_name(&name))
+        .ok_or_else(|| {
+            bad(
+                path,
+                1,
+                "cannot tell the diameter from the header or the file name",
+            )
+        })?;
+    let mut sweeps: Vec<Sweep> = vec![];
+    let mut nan_rows = 0;
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if let Some(rest) = t.strip_prefix("PROP RPM =") {
+            let rpm: f64 = rest
+                .trim()
+                .parse()
+                .map_err(|_| bad(path, i + 1, format!("bad RPM '{}'", rest.trim())))?;
+            sweeps.push(Sweep {
+                rpm,
+                points: vec![],
+            });
+            continue;
+        }
+        let Some(sweep) = sweeps.last_mut() else {
+            continue;
+        };
+        if t.is_empty() || !t.starts_with(|c: char| c.is_ascii_digit() || c == '-' || c == '.') {
+            continue;
+        }
+        if t.contains("NaN") {
+            nan_rows += 1;
+            continue;
+        }
+        let v = numbers(path, i + 1, t, 8)?;
+        let n = sweep.rpm / 60.0;
+        let j = v[0] * 0.447_04 / (n * diameter_m);
+        sweep.points.push((j, v[3], v[4]));
+    }
+    if sweeps.is_empty() {
+        bail!(
+            "{}: no 'PROP RPM =' blocks: not an APC PER3 file",
+            path.display()
+        );
+    }
+    let notes = if nan_rows > 0 {
+        vec![format!("{nan_rows} rows with -NaN dropped")]
+    } else {
+        vec![]
+    };
+    Ok(Measured {
+        diameter_m,
+        sweeps,
+        notes,
+    })
+}
+
+/// A CSV grid `airspeed_m_s,rpm,thrust_n,torque_nm` (any order, `#` comments) measured
+/// at `density_kg_m3`, for a propeller of `diameter_m`.
+pub fn read_csv_grid(path: &Path, diameter_m: f64, density_kg_m3: f64) -> Result<Measured> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
+    let (hl, header) = lines.next().ok_or_else(|| bad(path, 1, "no header"))?;
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let col = |c: &str| {
+        names.iter().position(|n| *n == c).ok_or_else(|| {
+            bad(
+                path,
+                hl + 1,
+                format!("missing column '{c}' (header needs airspeed_m_s,rpm,thrust_n,torque_nm)"),
+            )
+        })
+    };
+    let idx = [
+        col("airspeed_m_s")?,
+        col("rpm")?,
+        col("thrust_n")?,
+        col("torque_nm")?,
+    ];
+    let mut sweeps: Vec<Sweep> = vec![];
+    for (i, l) in lines {
+        let f: Vec<&str> = l.split(',').map(str::trim).collect();
+        let mut v = [0.0; 4];
+        for (k, &c) in idx.iter().enumerate() {
+            v[k] = f
+                .get(c)
+                .and_then(|s| s.parse::<f64>().ok())
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| bad(path, i + 1, format!("field {} is not a number", c + 1)))?;
+        }
+        let [vel, rpm, thrust, torque] = v;
+        if rpm <= 0.0 || vel < 0.0 {
+            return Err(bad(
+                path,
+                i + 1,
+                "rpm must be positive and airspeed_m_s not negative",
+            ));
+        }
+        let n = rpm / 60.0;
+        let ct = thrust / (density_kg_m3 * n * n * diameter_m.powi(4));
+        let cp = 2.0 * std::f64::consts::PI * torque / (density_kg_m3 * n * n * diameter_m.powi(5));
+        let j = vel / (n * diameter_m);
+        match sweeps.iter_mut().find(|s| (s.rpm - rpm).abs() < 1e-9) {
+            Some(s) => s.points.push((j, ct, cp)),
+            None => sweeps.push(Sweep {
+                rpm,
+                points: vec![(j, ct, cp)],
+            }),
+        }
+    }
+    if sweeps.is_empty() {
+        bail!("{}: no data rows", path.display());
+    }
+    Ok(Measured {
+        diameter_m,
+        sweeps,
+        notes: vec![],
+    })
+}
+
+fn interp(points: &[(f64, f64, f64)], j: f64) -> Option<(f64, f64)> {
+    let i = points.windows(2).position(|w| w[0].0 <= j && j <= w[1].0)?;
+    let (a, b) = (points[i], points[i + 1]);
+    let t = if b.0 > a.0 {
+        (j - a.0) / (b.0 - a.0)
+    } else {
+        0.0
+    };
+    Some((a.1 + t * (b.1 - a.1), a.2 + t * (b.2 - a.2)))
+}
+
+impl Measured {
+    /// The data at another diameter (m), same coefficients: geometric similarity.
+    pub fn at_diameter(mut self, diameter_m: f64) -> Self {
+        self.notes.push(format!(
+            "coefficients of a {:.1} in propeller applied at {:.1} in (geometric similarity)",
+            self.diameter_m / 0.0254,
+            diameter_m / 0.0254
+        ));
+        self.diameter_m = diameter_m;
+        self
+    }
+
+    /// Keeps the sweeps between two speeds (RPM).
+    pub fn rpm_between(mut self, lo: f64, hi: f64) -> Self {
+        self.sweeps.retain(|s| s.rpm >= lo && s.rpm <= hi);
+        self
+    }
+
+    /// Resamples onto a common J axis and builds the core map.
+    pub fn to_map(&self) -> Result<(PropellerMap, Coverage)> {
+        let mut sweeps: Vec<Sweep> = self.sweeps.clone();
+        for s in &mut sweeps {
+            s.points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            s.points.dedup_by(|b, a| (a.0 - b.0).abs() < 1e-9);
+            if s.points.len() < 2 {
+                bail!("the sweep at {:.0} RPM has fewer than 2 points", s.rpm);
+            }
+        }
+        sweeps.sort_by(|a, b| a.rpm.total_cmp(&b.rpm));
+        if sweeps.len() > MAP_SPEEDS {
+            let n = sweeps.len();
+            sweeps = (0..MAP_SPEEDS)
+                .map(|k| sweeps[k * (n - 1) / (MAP_SPEEDS - 1)].clone())
+                .collect();
+        }
+        if sweeps.len() < 2 {
+            bail!(
+                "a map needs sweeps at 2 or more speeds, got {}",
+                sweeps.len()
+            );
+        }
+        let ranges: Vec<(f64, f64)> = sweeps
+            .iter()
+            .map(|s| (s.points[0].0, s.points[s.points.len() - 1].0))
+            .collect();
+        let j_lo = ranges.iter().map(|r| r.0).fold(f64::NEG_INFINITY, f64::max);
+        let j_hi = ranges.iter().map(|r| r.1).fold(f64::INFINITY, f64::min);
+        if j_hi <= j_lo {
+            bail!("the sweeps share no advance-ratio range (common [{j_lo:.3}, {j_hi:.3}])");
+        }
+        let nj = (((j_hi - j_lo) / 0.025).ceil() as usize + 1).clamp(2, MAP_ADVANCE_RATIOS);
+        let js: Vec<f64> = (0..nj)
+            .map(|k| j_lo + (j_hi - j_lo) * k as f64 / (nj - 1) as f64)
+            .collect();
+        let (mut ct, mut cp) = (vec![], vec![]);
+        for &j in &js {
+            for s in &sweeps {
+                let (t, p) = interp(&s.points, j.clamp(j_lo, j_hi))
+                    .ok_or_else(|| anyhow!("J {j} outside the sweep at {} RPM", s.rpm))?;
+                ct.push(Real::of(t));
+                cp.push(Real::of(p));
+            }
+        }
+        let j_axis: Vec<Real> = js.iter().map(|&j| Real::of(j)).collect();
+        let rpm_axis: Vec<Real> = sweeps.iter().map(|s| Real::of(s.rpm)).collect();
+        let map = PropellerMap::new(Real::of(self.diameter_m), &j_axis, &rpm_axis, &ct, &cp)
+            .map_err(|e| anyhow!("propeller map: {e}"))?;
+        let coverage = Coverage {
+            rpms: sweeps.iter().map(|s| s.rpm).collect(),
+            advance_ratio_ranges: ranges,
+            advance_ratio_axis: (j_lo, j_hi),
+            notes: self.notes.clone(),
+        };
+        Ok((map, coverage))
+    }
+}
