@@ -45,6 +45,8 @@ pub struct PropulsionArgs {
 pub enum PropulsionCommand {
     /// Sweep airspeed (at a throttle) or throttle (at an airspeed): CSV and SVG.
     Sweep(SweepArgs),
+    /// The reduced-order component models: coefficients, valid ranges, R².
+    Regressions,
 }
 
 #[derive(Debug, Args)]

@@ -17,6 +17,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Battery(BatteryCommand::Fit(a)) => battery::fit(a),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),
+            Some(PropulsionCommand::Regressions) => propulsion::regressions(),
             None => propulsion::point(&a.point),
         },
     }

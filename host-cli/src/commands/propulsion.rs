@@ -128,7 +128,8 @@ pub fn point(a: &PointArgs) -> Result<Output> {
         (None, Some(d)) => p.solve_throttle(real(d), &c)?,
         _ => bail!("give --thrust or --throttle"),
     };
-    let warn = warnings(&s, &st.drive);
+    let mut warn = warnings(&s, &st.drive);
+    warn.extend(st.drive.notes.iter().cloned());
     let mut obj = state_json(&s);
     obj.insert("airspeed_m_s".into(), json!(a.airspeed));
     obj.insert("altitude_m".into(), json!(st.altitude_m));
@@ -136,6 +137,7 @@ pub fn point(a: &PointArgs) -> Result<Output> {
     obj.insert("temperature_k".into(), json!(js(real(st.temperature_k))));
     obj.insert("capacity_used_ah".into(), json!(st.capacity_used_ah));
     obj.insert("warnings".into(), json!(warn));
+    obj.insert("propeller_map".into(), coverage_json(&st.drive));
     let mut text = format!(
         "{} drive(s), {}S{}P {}, at {:.1} m/s, {:.0} m, {:.1} °C, {:.2} Ah used\n",
         p.drives,
@@ -183,6 +185,7 @@ pub fn point(a: &PointArgs) -> Result<Output> {
         "  losses (W)      battery {:.1}, wires {:.1}, ESC {:.1}, motor {:.1}, gearbox {:.1}",
         s.battery_loss_w, s.wire_loss_w, s.esc_loss_w, s.motor_loss_w, s.gearbox_loss_w
     );
+    let _ = writeln!(text, "{}", coverage_text(&st.drive));
     for w in &warn {
         let _ = writeln!(text, "warning: {w}");
     }
@@ -220,10 +223,11 @@ pub fn sweep(a: &SweepArgs) -> Result<Output> {
         }
     }
     let mut text = format!(
-        "swept {} points of {x_name}: {} solved, {} skipped\n",
+        "swept {} points of {x_name}: {} solved, {} skipped\n{}\n",
         xs.len(),
         rows.len(),
-        skipped.len()
+        skipped.len(),
+        coverage_text(&st.drive)
     );
     for s in &skipped {
         let _ = writeln!(
@@ -303,8 +307,32 @@ pub fn sweep(a: &SweepArgs) -> Result<Output> {
         "swept": x_name,
         "points": rows.iter().map(|(x, s)| { let mut o = state_json(s); o.insert(x_name.into(), json!(x)); Value::Object(o) }).collect::<Vec<_>>(),
         "skipped": skipped,
+        "propeller_map": coverage_json(&st.drive),
     });
     Ok(Output { json, text })
+}
+
+/// What the propeller map covers: its speeds and advance ratios.
+fn coverage_json(d: &LoadedDrive) -> Value {
+    let c = &d.coverage;
+    json!({
+        "diameter_m": js(d.powertrain.drive.propeller.diameter_m()),
+        "rpms": c.rpms,
+        "advance_ratio_axis": [c.advance_ratio_axis.0, c.advance_ratio_axis.1],
+        "advance_ratio_ranges": c.advance_ratio_ranges,
+    })
+}
+
+fn coverage_text(d: &LoadedDrive) -> String {
+    let c = &d.coverage;
+    let rpms: Vec<String> = c.rpms.iter().map(|r| format!("{r:.0}")).collect();
+    format!(
+        "  propeller map   {:.3} m, RPM {}, J {:.3}..{:.3}",
+        d.powertrain.drive.propeller.diameter_m(),
+        rpms.join(" "),
+        c.advance_ratio_axis.0,
+        c.advance_ratio_axis.1
+    )
 }
 
 fn parse_list(s: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>> {
@@ -313,4 +341,41 @@ fn parse_list(s: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>>
     } else {
         Ok(vec![one(s).map_err(anyhow::Error::msg)?])
     }
+}
+
+pub fn regressions() -> Result<Output> {
+    use crate::propulsion::regress;
+    let fits = [
+        regress::motor_resistance()?,
+        regress::motor_no_load_current()?,
+    ];
+    let mut text = String::new();
+    for f in &fits {
+        let terms: Vec<String> = f
+            .inputs
+            .iter()
+            .zip(&f.coefficients[1..])
+            .map(|(n, c)| format!("{n}^{c:.4}"))
+            .collect();
+        let _ = writeln!(
+            text,
+            "{}: {} = {:.5} · {}\n  R² {:.3} on {} training rows, {} on {} held out; source {}",
+            f.name,
+            f.output,
+            f.coefficients[0].exp(),
+            terms.join(" · "),
+            f.r2_train,
+            f.train_points,
+            f.r2_test.map_or("n/a".to_string(), |r| format!("{r:.3}")),
+            f.test_points,
+            f.source
+        );
+        for (n, (lo, hi)) in f.inputs.iter().zip(&f.ranges) {
+            let _ = writeln!(text, "  valid for {n} in [{lo}, {hi}]");
+        }
+    }
+    Ok(Output {
+        json: json!({ "regressions": fits }),
+        text,
+    })
 }

@@ -4,6 +4,7 @@
 //! with every field explained.
 
 use super::propmap::{self, Coverage, Measured};
+use super::regress;
 use crate::battery::cellfile::CellFile;
 use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
@@ -55,8 +56,13 @@ pub struct BatterySpec {
 pub struct MotorSpec {
     pub kv_rpm_per_v: f64,
     pub max_current_a: f64,
-    pub resistance_ohm: f64,
-    pub no_load_current_a: f64,
+    /// Winding resistance, Ω; when absent, estimated from Kv and `mass_kg` by the
+    /// reduced-order regression (`tailless propulsion regressions`).
+    #[serde(default)]
+    pub resistance_ohm: Option<f64>,
+    /// No-load current, A; when absent, estimated from Kv (T-Motor U7 class).
+    #[serde(default)]
+    pub no_load_current_a: Option<f64>,
     #[serde(default)]
     pub resistance_r2_ohm_per_a2: f64,
     #[serde(default)]
@@ -149,6 +155,8 @@ pub struct LoadedDrive {
     pub powertrain: Powertrain,
     pub cell_name: String,
     pub coverage: Coverage,
+    /// Estimates made for missing fields, and their range warnings.
+    pub notes: Vec<String>,
 }
 
 fn field(name: &str, e: impl std::fmt::Display) -> anyhow::Error {
@@ -217,14 +225,40 @@ impl DriveFile {
         )
         .map_err(|e| field("battery", e))?;
         let m = &self.motor;
+        let mut notes = vec![];
+        let resistance = match (m.resistance_ohm, m.mass_kg) {
+            (Some(r), _) => r,
+            (None, Some(mass)) => {
+                let (r, w) = regress::motor_resistance()?.predict(&[m.kv_rpm_per_v, mass]);
+                notes.push(format!(
+                    "motor.resistance_ohm estimated from Kv and mass: {r:.4} ohm"
+                ));
+                notes.extend(w);
+                r
+            }
+            (None, None) => {
+                bail!("motor: give resistance_ohm, or mass_kg to estimate it from Kv and mass")
+            }
+        };
+        let no_load = match m.no_load_current_a {
+            Some(i) => i,
+            None => {
+                let (i, w) = regress::motor_no_load_current()?.predict(&[m.kv_rpm_per_v]);
+                notes.push(format!(
+                    "motor.no_load_current_a estimated from Kv (T-Motor U7 class): {i:.3} A"
+                ));
+                notes.extend(w);
+                i
+            }
+        };
         let motor = Motor {
             resistance_r2_ohm_per_a2: Real::of(m.resistance_r2_ohm_per_a2),
             no_load_i1_a_s_per_rad: Real::of(m.no_load_i1_a_s_per_rad),
             no_load_i2_a_s2_per_rad2: Real::of(m.no_load_i2_a_s2_per_rad2),
             ..Motor::first_order(
                 Real::of(m.kv_rpm_per_v),
-                Real::of(m.resistance_ohm),
-                Real::of(m.no_load_current_a),
+                Real::of(resistance),
+                Real::of(no_load),
                 Real::of(m.max_current_a),
             )
             .map_err(|e| field("motor", e))?
@@ -283,10 +317,12 @@ impl DriveFile {
         let powertrain =
             Powertrain::new(pack, drive, self.drives, Real::of(self.secondary_current_a))
                 .map_err(|e| field("drive", e))?;
+        notes.extend(coverage.notes.iter().cloned());
         Ok(LoadedDrive {
             powertrain,
             cell_name: cell_file.name,
             coverage,
+            notes,
         })
     }
 }
