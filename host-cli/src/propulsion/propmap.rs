@@ -42,7 +42,10 @@ fn bad(path: &Path, line: usize, msg: impl std::fmt::Display) -> anyhow::Error {
 }
 
 fn numbers(path: &Path, line: usize, text: &str, n: usize) -> Result<Vec<f64>> {
-    let v: Result<Vec<f64>, _> = text.split_whitespace().map(str::parse::<f64>).collect();
+    let v: Result<Vec<f64>, _> = text
+        .split_whitespace()
+        .map(|w| w.parse::<f64>().ok().filter(|x| x.is_finite()).ok_or(()))
+        .collect();
     let v = v.map_err(|_| {
         bad(
             path,
@@ -77,12 +80,26 @@ pub fn diameter_from_name(name: &str) -> Option<f64> {
 /// `*_<rpm>.txt` (`J CT CP eta`). Forward-flight files within 3 % in RPM are one sweep;
 /// the static data give each sweep its J = 0 point.
 pub fn read_uiuc(files: &[&Path]) -> Result<Measured> {
+    let texts: Vec<(String, &Path)> = files
+        .iter()
+        .map(|&p| {
+            Ok((
+                std::fs::read_to_string(p)
+                    .with_context(|| format!("cannot read {}", p.display()))?,
+                p,
+            ))
+        })
+        .collect::<Result<_>>()?;
+    let refs: Vec<(&str, &Path)> = texts.iter().map(|(t, p)| (t.as_str(), *p)).collect();
+    parse_uiuc(&refs)
+}
+
+/// [`read_uiuc`] on texts already read, each with the path that names it.
+pub fn parse_uiuc(files: &[(&str, &Path)]) -> Result<Measured> {
     let mut statics: Vec<(f64, f64, f64)> = vec![];
     let mut flights: Vec<Sweep> = vec![];
     let mut diameter = None;
-    for &path in files {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+    for &(text, path) in files {
         let name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -176,6 +193,11 @@ fn interpolate_static(statics: &[(f64, f64, f64)], rpm: f64) -> Option<(f64, f64
 pub fn read_apc_per3(path: &Path) -> Result<Measured> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    parse_apc_per3(&text, path)
+}
+
+/// [`read_apc_per3`] on text already read; `path` names it in errors.
+pub fn parse_apc_per3(text: &str, path: &Path) -> Result<Measured> {
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -245,6 +267,16 @@ pub fn read_apc_per3(path: &Path) -> Result<Measured> {
 pub fn read_csv_grid(path: &Path, diameter_m: f64, density_kg_m3: f64) -> Result<Measured> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    parse_csv_grid(&text, path, diameter_m, density_kg_m3)
+}
+
+/// [`read_csv_grid`] on text already read; `path` names it in errors.
+pub fn parse_csv_grid(
+    text: &str,
+    path: &Path,
+    diameter_m: f64,
+    density_kg_m3: f64,
+) -> Result<Measured> {
     let mut lines = text
         .lines()
         .enumerate()
@@ -368,7 +400,8 @@ impl Measured {
         if j_hi <= j_lo {
             bail!("the sweeps share no advance-ratio range (common [{j_lo:.3}, {j_hi:.3}])");
         }
-        let nj = (((j_hi - j_lo) / 0.025).ceil() as usize + 1).clamp(2, MAP_ADVANCE_RATIOS);
+        let nj =
+            (((j_hi - j_lo) / 0.025).ceil().min(1e6) as usize + 1).clamp(2, MAP_ADVANCE_RATIOS);
         let js: Vec<f64> = (0..nj)
             .map(|k| j_lo + (j_hi - j_lo) * k as f64 / (nj - 1) as f64)
             .collect();

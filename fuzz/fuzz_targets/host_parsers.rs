@@ -1,0 +1,50 @@
+//! Every parser of outside input on the host — discharge logs, propeller files (APC
+//! PER3, UIUC, CSV grids, then the map built from them), cell and drive TOML — must
+//! answer any text with a value or an error, never a panic. The first byte picks the parser.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use std::path::Path;
+use tailless::battery::cellfile::CellFile;
+use tailless::battery::discharge::Discharge;
+use tailless::propulsion::drive::DriveFile;
+use tailless::propulsion::propmap;
+
+fuzz_target!(|data: &[u8]| {
+    let Some((&which, rest)) = data.split_first() else {
+        return;
+    };
+    let text = String::from_utf8_lossy(rest);
+    let map = |m: anyhow::Result<propmap::Measured>| {
+        if let Ok(m) = m {
+            let _ = m.to_map();
+        }
+    };
+    match which % 6 {
+        0 => {
+            let _ = Discharge::parse(&text, Path::new("log.csv"));
+        }
+        1 => map(propmap::parse_apc_per3(&text, Path::new("PER3_11x7E.dat"))),
+        2 => map(propmap::parse_csv_grid(
+            &text,
+            Path::new("grid.csv"),
+            0.3,
+            1.225,
+        )),
+        3 => {
+            let (a, b) = text.split_at_checked(text.len() / 2).unwrap_or((&text, ""));
+            map(propmap::parse_uiuc(&[
+                (a, Path::new("apce_11x7_static_kt0534.txt")),
+                (b, Path::new("apce_11x7_kt0535_3003.txt")),
+            ]))
+        }
+        4 => {
+            let _ = CellFile::parse(&text, "cell.toml");
+        }
+        _ => {
+            if let Ok(d) = toml::from_str::<DriveFile>(&text) {
+                let _ = d.build(Path::new("/nonexistent"));
+            }
+        }
+    }
+});
