@@ -2,7 +2,11 @@
 //! autopilot's endurance estimate calls every cycle.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 // Compiled with Real = f32 and with Real = f64: each cast is needed in one of the two.
-#![allow(clippy::unnecessary_cast, clippy::useless_conversion)]
+#![allow(
+    clippy::unnecessary_cast,
+    clippy::useless_conversion,
+    clippy::disallowed_methods
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;

@@ -418,3 +418,151 @@ impl From<TableError> for PropulsionError {
         Self::Table(e)
     }
 }
+
+/// Aerodynamics, point performance and missions.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum FlightError {
+    /// A parameter or input outside its allowed range.
+    InvalidParameter {
+        field: &'static str,
+        value: Real,
+        min: Real,
+        max: Real,
+    },
+    /// The lift coefficient needed (CL) exceeds CLmax: below stall speed.
+    Stall {
+        cl: Real,
+        cl_max: Real,
+    },
+    /// Thrust is less than drag at every climb angle.
+    CannotClimb {
+        excess_thrust_n: Real,
+    },
+    /// Thrust exceeds weight plus drag: the steady climb would be vertical.
+    Vertical,
+    /// The turn's two given quantities are inconsistent (e.g. load factor below 1).
+    ImpossibleTurn,
+    /// No speed in the searched range satisfies the condition (e.g. max speed below stall).
+    NoSolution,
+    /// A mission segment starts at another altitude than the previous one ended at.
+    AltitudeDiscontinuity {
+        segment: usize,
+        expected_m: Real,
+        found_m: Real,
+    },
+    /// A launch sank more than allowed below its start.
+    LaunchSink {
+        segment: usize,
+        sink_m: Real,
+    },
+    /// A segment did not reach its end within its time limit.
+    SegmentTimeout {
+        segment: usize,
+    },
+    /// The payload to drop is not on board.
+    UnknownPayload {
+        segment: usize,
+    },
+    /// The mission holds more segments, or the vehicle more payloads, than fit.
+    CapacityExceeded,
+    Table(TableError),
+    Propulsion(PropulsionError),
+    Atmosphere(AtmosphereError),
+    Solve(SolveError),
+}
+
+impl fmt::Display for FlightError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Self::InvalidParameter {
+                field,
+                value,
+                min,
+                max,
+            } => {
+                write!(f, "{field} = {value} is outside [{min}, {max}]")
+            }
+            Self::Stall { cl, cl_max } => {
+                write!(
+                    f,
+                    "the lift coefficient needed, {cl}, exceeds CLmax {cl_max}: below stall speed"
+                )
+            }
+            Self::CannotClimb { excess_thrust_n } => write!(
+                f,
+                "cannot climb: thrust minus drag is {excess_thrust_n} N at zero climb angle"
+            ),
+            Self::Vertical => {
+                f.write_str("thrust exceeds weight: the steady climb would be vertical")
+            }
+            Self::ImpossibleTurn => f.write_str(
+                "the turn's two given quantities are inconsistent (load factor must exceed 1)",
+            ),
+            Self::NoSolution => {
+                f.write_str("no speed in the searched range satisfies the condition")
+            }
+            Self::AltitudeDiscontinuity {
+                segment,
+                expected_m,
+                found_m,
+            } => write!(
+                f,
+                "segment {segment} starts at {found_m} m but the previous one ended at {expected_m} m"
+            ),
+            Self::LaunchSink { segment, sink_m } => {
+                write!(
+                    f,
+                    "segment {segment}: the launch sank {sink_m} m, more than allowed"
+                )
+            }
+            Self::SegmentTimeout { segment } => {
+                write!(
+                    f,
+                    "segment {segment} did not reach its end within its time limit"
+                )
+            }
+            Self::UnknownPayload { segment } => {
+                write!(f, "segment {segment} drops a payload that is not on board")
+            }
+            Self::CapacityExceeded => {
+                f.write_str("more segments or payloads than the fixed capacity")
+            }
+            Self::Table(e) => write!(f, "aerodynamic table: {e}"),
+            Self::Propulsion(e) => write!(f, "{e}"),
+            Self::Atmosphere(e) => write!(f, "{e}"),
+            Self::Solve(e) => write!(f, "performance: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for FlightError {}
+
+impl From<TableError> for FlightError {
+    fn from(e: TableError) -> Self {
+        Self::Table(e)
+    }
+}
+
+impl From<PropulsionError> for FlightError {
+    fn from(e: PropulsionError) -> Self {
+        Self::Propulsion(e)
+    }
+}
+
+impl From<AtmosphereError> for FlightError {
+    fn from(e: AtmosphereError) -> Self {
+        Self::Atmosphere(e)
+    }
+}
+
+impl From<SolveError> for FlightError {
+    fn from(e: SolveError) -> Self {
+        Self::Solve(e)
+    }
+}
+
+impl From<BatteryError> for FlightError {
+    fn from(e: BatteryError) -> Self {
+        Self::Propulsion(PropulsionError::Battery(e))
+    }
+}

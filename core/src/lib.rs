@@ -29,15 +29,19 @@
 //! the battery model is written. Every name or doc line says its unit.
 #![no_std]
 
+pub mod aero;
 pub mod atmosphere;
 pub mod battery;
 pub mod error;
 pub mod math;
+pub mod performance;
 pub mod propulsion;
 pub mod solve;
 pub mod table;
+pub mod vehicle;
 
 pub use error::{
-    AtmosphereError, BatteryError, BundleError, PropulsionError, SolveError, TableError,
+    AtmosphereError, BatteryError, BundleError, FlightError, PropulsionError, SolveError,
+    TableError,
 };
 pub use math::Real;

@@ -34,6 +34,9 @@ pub trait Scalar:
     fn ln(self) -> Self;
     fn powf(self, e: Self) -> Self;
     fn sqrt(self) -> Self;
+    fn sin(self) -> Self;
+    fn cos(self) -> Self;
+    fn atan2(self, x: Self) -> Self;
     fn abs(self) -> Self;
     fn is_finite(self) -> bool;
     fn max(self, o: Self) -> Self {
@@ -72,6 +75,18 @@ impl Scalar for f32 {
         libm::sqrtf(self)
     }
     #[inline]
+    fn sin(self) -> Self {
+        libm::sinf(self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        libm::cosf(self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2f(self, x)
+    }
+    #[inline]
     fn abs(self) -> Self {
         libm::fabsf(self)
     }
@@ -107,6 +122,18 @@ impl Scalar for f64 {
     #[inline]
     fn sqrt(self) -> Self {
         libm::sqrt(self)
+    }
+    #[inline]
+    fn sin(self) -> Self {
+        libm::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> Self {
+        libm::cos(self)
+    }
+    #[inline]
+    fn atan2(self, x: Self) -> Self {
+        libm::atan2(self, x)
     }
     #[inline]
     fn abs(self) -> Self {

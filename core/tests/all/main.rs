@@ -6,12 +6,14 @@
     // Compiled with Real = f32 and with Real = f64: each cast is needed in one of the two.
     clippy::unnecessary_cast,
     clippy::useless_conversion,
+    clippy::disallowed_methods,
     clippy::panic
 )]
 
 mod atmosphere;
 mod battery;
 mod bundle;
+mod performance;
 mod propulsion;
 mod table;
 

@@ -230,7 +230,7 @@ fn infeasible_points_are_distinct_errors() {
     ));
 }
 
-fn itu_like() -> Powertrain {
+pub fn itu_like() -> Powertrain {
     // 5S4P of the generic Li-ion scaled to 8 A·h, 16C, with temperature terms.
     let cell = Cell::new(CellParams {
         capacity_ah: 8.0,
