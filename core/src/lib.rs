@@ -34,6 +34,7 @@ pub mod atmosphere;
 pub mod battery;
 pub mod error;
 pub mod math;
+pub mod mission;
 pub mod performance;
 pub mod propulsion;
 pub mod solve;

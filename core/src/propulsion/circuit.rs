@@ -12,8 +12,8 @@
 //! Illinois search then converges for every operating point, where the plain fixed
 //! point can oscillate or diverge near the power limit.
 //!
-//! Throttle-prescribed: a bracketed root on thrust between the map's lowest and highest
-//! speed at the airspeed, of `δ(T) − δtarget`.
+//! Throttle-prescribed: a bracketed root on propeller speed of `δ(n) − δtarget`, between
+//! the lowest speed the map covers with non-negative thrust and its highest.
 
 use super::{Esc, Gearbox, Motor, PropellerMap, PropellerPoint, Wire, rad_s_to_rpm};
 use crate::Real;
@@ -332,10 +332,14 @@ impl Powertrain {
         self.checked(self.solve_thrust_unchecked(thrust_n, c)?)
     }
 
-    /// The throttle (32) of a total thrust, for the throttle search: above-one throttles
-    /// and an exhausted pack read as "more than any target".
-    fn throttle_of(&self, thrust_n: Real, c: &Conditions) -> Result<Real, PropulsionError> {
-        match self.solve_thrust_unchecked(thrust_n, c) {
+    /// The throttle (32) at a propeller speed (RPM), for the throttle search: throttles
+    /// above one and an exhausted pack read as "more than any target" (2).
+    fn throttle_at(&self, rpm: Real, c: &Conditions) -> Result<Real, PropulsionError> {
+        let prop = self
+            .drive
+            .propeller
+            .point(c.airspeed_m_s, rpm, c.density_kg_m3)?;
+        match self.solve_at(prop, c) {
             Ok(s) if s.cell_voltage_v < self.pack.cell().cutoff_v() => Ok(2.0),
             Ok(s) => Ok(s.throttle),
             Err(PropulsionError::PowerUnavailable { .. }) => Ok(2.0),
@@ -343,7 +347,9 @@ impl Powertrain {
         }
     }
 
-    /// The circuit state at a throttle in [0, 1]: root on thrust.
+    /// The circuit state at a throttle in [0, 1]. The throttle rises with propeller speed
+    /// (more motor voltage, more current, less ESC voltage), so the root is bracketed on
+    /// speed between the lowest the map covers with non-negative thrust and its highest.
     pub fn solve_throttle(
         &self,
         throttle: Real,
@@ -352,14 +358,17 @@ impl Powertrain {
         if !(0.0..=1.0).contains(&throttle) {
             return Err(PropulsionError::ThrottleOutOfRange { throttle });
         }
-        let n = Real::from(self.drives);
         let map = &self.drive.propeller;
-        let rpm_lo = map.lowest_rpm_at(c.airspeed_m_s)?;
+        let mut rpm_lo = map.lowest_rpm_at(c.airspeed_m_s)?;
         let (_, rpm_hi) = map.rpm_range();
-        let t_lo = (map.point(c.airspeed_m_s, rpm_lo, c.density_kg_m3)?.thrust_n * n).max(0.0);
-        let t_hi = map.point(c.airspeed_m_s, rpm_hi, c.density_kg_m3)?.thrust_n * n;
-        let d_lo = self.throttle_of(t_lo, c)?;
-        let d_hi = self.throttle_of(t_hi, c)?;
+        if map.point(c.airspeed_m_s, rpm_lo, c.density_kg_m3)?.thrust_n < 0.0 {
+            // Windmilling at the map's lowest speed: start where the thrust is zero.
+            rpm_lo = map
+                .speed_for_thrust(c.airspeed_m_s, 0.0, c.density_kg_m3)?
+                .rpm;
+        }
+        let d_lo = self.throttle_at(rpm_lo, c)?;
+        let d_hi = self.throttle_at(rpm_hi, c)?;
         if d_lo > throttle || d_hi < throttle {
             return Err(PropulsionError::ThrottleOffMap {
                 throttle,
@@ -367,14 +376,25 @@ impl Powertrain {
                 max: d_hi.min(1.0),
             });
         }
-        let t = find_root::<Real, PropulsionError, _>(
-            |t| Ok(self.throttle_of(t, c)? - throttle),
-            t_lo,
-            t_hi,
-            (t_hi - t_lo) * 1e-6,
+        let rpm = find_root::<Real, PropulsionError, _>(
+            |r| Ok(self.throttle_at(r, c)? - throttle),
+            rpm_lo,
+            rpm_hi,
+            (rpm_hi - rpm_lo) * 1e-6,
             MAX_ITER,
         )?;
-        self.solve_thrust(t, c)
+        let prop = map.point(c.airspeed_m_s, rpm, c.density_kg_m3)?;
+        self.checked(self.solve_at(prop, c)?)
+    }
+
+    /// The circuit for a propeller operating point already known (e.g. a whole loiter at
+    /// one thrust and airspeed: only the battery changes from step to step).
+    pub fn solve_propeller_point(
+        &self,
+        prop: PropellerPoint,
+        c: &Conditions,
+    ) -> Result<CircuitState, PropulsionError> {
+        self.checked(self.solve_at(prop, c)?)
     }
 
     /// Full throttle at zero airspeed: the static bench test.

@@ -13,6 +13,7 @@
 mod atmosphere;
 mod battery;
 mod bundle;
+mod mission;
 mod performance;
 mod propulsion;
 mod table;

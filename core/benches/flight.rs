@@ -1,5 +1,7 @@
-//! The propulsion circuit solves a mission step calls: thrust-prescribed (cruise,
-//! loiter) and throttle-prescribed (climb, acceleration).
+//! What a mission costs: the propulsion circuit solves every step calls
+//! (thrust-prescribed for cruise and loiter, throttle-prescribed for climbs), and the
+//! whole ITU-like mission (hand launch, climb to 1000 ft, loiter at 65 ft/s until the
+//! cells reach 1.05 × cutoff).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 // Compiled with Real = f32 and with Real = f64: each cast is needed in one of the two.
 #![allow(clippy::unnecessary_cast)]
@@ -7,16 +9,21 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tailless_core::Real;
+use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar};
 use tailless_core::battery::{Cell, CellParams, Pack, presets};
+use tailless_core::mission::{
+    Mission, MissionSettings, NullRecorder, Segment, SegmentKind, SpeedChoice, run,
+};
 use tailless_core::propulsion::{
     Conditions, Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain, PropellerMap, Wire,
     esc_resistance_from_rating_ohm,
 };
+use tailless_core::vehicle::Vehicle;
 
-/// The ITU-like drive: 5S4P 8 A·h, 465 Kv, a 12 in map of 17 J × 8 RPM.
+/// The ITU-like drive: 5S4P 8 A·h, 465 Kv, a 12 in map of 17 J × 11 RPM.
 fn powertrain() -> Powertrain {
     let j: Vec<Real> = (0..=16).map(|k| k as Real * 0.05).collect();
-    let rpm: Vec<Real> = (2..=9).map(|k| k as Real * 1000.0).collect();
+    let rpm: Vec<Real> = (2..=12).map(|k| k as Real * 1000.0).collect();
     let (mut ct, mut cp) = (vec![], vec![]);
     for &jj in &j {
         for _ in &rpm {
@@ -71,5 +78,60 @@ fn solves(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, solves);
+fn mission(c: &mut Criterion) {
+    let v = Vehicle {
+        mass_kg: 7.573,
+        reference_area_m2: 0.7605,
+        span_m: 2.6,
+        mac_m: 0.3,
+        aero: Aerodynamics {
+            stick_fixed: QuadraticPolar {
+                cd0_a: 0.02,
+                cd0_b: 0.0,
+                k1: 0.0,
+                k2: 0.045,
+            },
+            cl_max: ClMax::Constant(1.1),
+            trimmed: None,
+        },
+        powertrain: powertrain(),
+        payloads: heapless::Vec::new(),
+    };
+    let mut segments = heapless::Vec::new();
+    for kind in [
+        SegmentKind::Launch {
+            energy_j: 400.0,
+            angle_rad: 0.17,
+            throttle: 1.0,
+            max_sink_m: 5.0,
+        },
+        SegmentKind::Climb {
+            to_altitude_m: 304.8,
+            speed: SpeedChoice::Fixed(15.0),
+            throttle: 1.0,
+        },
+        SegmentKind::LoiterUntilDischarged {
+            cutoff_multiple: 1.05,
+            speed: SpeedChoice::Fixed(19.812),
+            max_duration_s: 40_000.0,
+        },
+    ] {
+        segments
+            .push(Segment {
+                kind,
+                start_altitude_m: None,
+                drop_payload: None,
+            })
+            .unwrap();
+    }
+    let m = Mission {
+        segments,
+        settings: MissionSettings::default(),
+    };
+    c.bench_function("mission_itu", |b| {
+        b.iter(|| run(black_box(&v), black_box(&m), &mut NullRecorder).unwrap())
+    });
+}
+
+criterion_group!(benches, solves, mission);
 criterion_main!(benches);

@@ -1,0 +1,712 @@
+use super::recorder::{Recorder, Step};
+use super::segment::{
+    EndReason, MAX_SEGMENTS, Segment, SegmentKind, SegmentSummary, SpeedChoice, Summary,
+};
+use crate::Real;
+use crate::error::{FlightError, PropulsionError};
+use crate::math::Scalar;
+use crate::performance::{self as perf, Flight, G, TurnSpec};
+use crate::propulsion::{CircuitState, Conditions, PropellerPoint};
+use crate::solve::find_root;
+use crate::vehicle::Vehicle;
+use heapless::Vec;
+
+/// Conditions and step sizes for a whole mission.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MissionSettings {
+    /// Horizontal wind, m/s, positive against the direction of flight.
+    pub headwind_m_s: Real,
+    pub temperature_offset_k: Real,
+    pub cd0_increment: Real,
+    pub start_altitude_m: Real,
+    /// Pack capacity used at the start, A·h.
+    pub start_capacity_used_ah: Real,
+    /// RK4 step of level segments (cruise, loiter, turn), s.
+    pub level_step_s: Real,
+    /// RK4 step of climbs and glides, s.
+    pub climb_step_s: Real,
+    /// RK4 step of launches, accelerations and ground rolls, s.
+    pub dynamic_step_s: Real,
+}
+
+impl Default for MissionSettings {
+    fn default() -> Self {
+        Self {
+            headwind_m_s: 0.0,
+            temperature_offset_k: 0.0,
+            cd0_increment: 0.0,
+            start_altitude_m: 0.0,
+            start_capacity_used_ah: 0.0,
+            level_step_s: 120.0,
+            climb_step_s: 30.0,
+            dynamic_step_s: 0.1,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mission {
+    pub segments: Vec<Segment, MAX_SEGMENTS>,
+    pub settings: MissionSettings,
+}
+
+/// Steps a segment may take before it is declared stuck.
+const MAX_STEPS: u32 = 200_000;
+
+/// The integrated quantities: capacity used (A·h), altitude (m), air and ground
+/// distance (m), pack energy (W·h).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Y {
+    q: Real,
+    h: Real,
+    x_air: Real,
+    x_ground: Real,
+    e: Real,
+}
+
+impl Y {
+    fn plus(self, k: &Y, s: Real) -> Y {
+        Y {
+            q: self.q + s * k.q,
+            h: self.h + s * k.h,
+            x_air: self.x_air + s * k.x_air,
+            x_ground: self.x_ground + s * k.x_ground,
+            e: self.e + s * k.e,
+        }
+    }
+}
+
+/// What one evaluation of a quasi-steady segment's rates also tells the recorder.
+#[derive(Debug, Clone, Copy)]
+struct Info {
+    airspeed: Real,
+    gamma: Real,
+    cl: Real,
+    cd: Real,
+    pack_current: Real,
+    cell_voltage: Real,
+    throttle: Real,
+    circuit: Option<CircuitState>,
+}
+
+struct Ctx<'a, R: Recorder> {
+    v: &'a Vehicle,
+    s: MissionSettings,
+    rec: &'a mut R,
+    segment: usize,
+    mass: Real,
+    t: Real,
+    y: Y,
+    min_cell_v: Real,
+    max_current: Real,
+}
+
+impl<R: Recorder> Ctx<'_, R> {
+    fn flight(&self, h: Real, q: Real) -> Flight {
+        Flight {
+            altitude_m: h,
+            temperature_offset_k: self.s.temperature_offset_k,
+            capacity_used_ah: q,
+            mass_kg: self.mass,
+            cd0_increment: self.s.cd0_increment,
+        }
+    }
+
+    fn record(&mut self, i: &Info) {
+        self.min_cell_v = self.min_cell_v.min(i.cell_voltage);
+        self.max_current = self.max_current.max(i.pack_current);
+        self.rec.record(&Step {
+            segment: self.segment,
+            time_s: self.t,
+            altitude_m: self.y.h,
+            airspeed_m_s: i.airspeed,
+            air_distance_m: self.y.x_air,
+            ground_distance_m: self.y.x_ground,
+            capacity_used_ah: self.y.q,
+            energy_wh: self.y.e,
+            gamma_rad: i.gamma,
+            cl: i.cl,
+            cd: i.cd,
+            pack_current_a: i.pack_current,
+            cell_voltage_v: i.cell_voltage,
+            throttle: i.throttle,
+            circuit: i.circuit,
+        });
+    }
+
+    fn speed(&self, c: SpeedChoice) -> Result<Real, FlightError> {
+        let f = self.flight(self.y.h, self.y.q);
+        match c {
+            SpeedChoice::Fixed(v) => Ok(v),
+            SpeedChoice::MinPower => perf::min_power_speed_m_s(self.v, &f),
+            SpeedChoice::MinThrust => perf::min_thrust_speed_m_s(self.v, &f),
+        }
+    }
+
+    /// Level flight at a speed from the current state: the propeller point it holds.
+    fn level(&self, speed: Real) -> Result<Quasi, FlightError> {
+        let f = self.flight(self.y.h, self.y.q);
+        let s = perf::steady_level(self.v, &f, speed)?;
+        let air = f.air()?;
+        let per_drive = s.aero.drag_n / Real::from(self.v.powertrain.drives);
+        let prop = self.v.powertrain.drive.propeller.speed_for_thrust(
+            speed,
+            per_drive,
+            air.density_kg_m3,
+        )?;
+        Ok(Quasi::Level {
+            speed,
+            prop,
+            cl: s.aero.cl,
+            cd: s.aero.cd,
+        })
+    }
+
+    /// The drive off: only the secondary load, at the pack's voltage.
+    fn idle(&self, h: Real, q: Real) -> Result<(Real, Real), FlightError> {
+        let pt = &self.v.powertrain;
+        let air = self.flight(h, q).air()?;
+        let i = pt.secondary_current_a;
+        let vp = pt.pack.voltage_v(q, i, air.temperature_k)?;
+        Ok((i, vp))
+    }
+}
+
+fn from_circuit(c: &CircuitState, airspeed: Real, gamma: Real, cl: Real, cd: Real) -> Info {
+    Info {
+        airspeed,
+        gamma,
+        cl,
+        cd,
+        pack_current: c.pack_current_a,
+        cell_voltage: c.cell_voltage_v,
+        throttle: c.throttle,
+        circuit: Some(*c),
+    }
+}
+
+/// Rates of the quasi-steady segments.
+#[derive(Debug, Clone, Copy)]
+enum Quasi {
+    /// Level flight keeps altitude, mass and speed, so thrust and the propeller's
+    /// operating point stay put: only the battery side of the circuit is solved per step.
+    Level {
+        speed: Real,
+        prop: PropellerPoint,
+        cl: Real,
+        cd: Real,
+    },
+    Turn {
+        spec: TurnSpec,
+    },
+    Climb {
+        speed: Real,
+        throttle: Real,
+    },
+    Glide {
+        speed: Real,
+    },
+}
+
+fn rates<R: Recorder>(c: &Ctx<'_, R>, kind: Quasi, y: &Y) -> Result<(Y, Info), FlightError> {
+    let f = c.flight(y.h, y.q);
+    let wind = c.s.headwind_m_s;
+    let (i, vp, dh, vh, info) = match kind {
+        Quasi::Level {
+            speed,
+            prop,
+            cl,
+            cd,
+        } => {
+            let air = f.air()?;
+            let cond = Conditions {
+                airspeed_m_s: speed,
+                density_kg_m3: air.density_kg_m3,
+                capacity_used_ah: y.q,
+                temperature_k: air.temperature_k,
+            };
+            let circuit = c.v.powertrain.solve_propeller_point(prop, &cond)?;
+            let info = from_circuit(&circuit, speed, 0.0, cl, cd);
+            (
+                circuit.pack_current_a,
+                circuit.pack_voltage_v,
+                0.0,
+                speed,
+                info,
+            )
+        }
+        Quasi::Turn { spec } => {
+            let s = perf::steady_turn(c.v, &f, spec)?;
+            let speed = s.turn.airspeed_m_s;
+            let info = from_circuit(&s.circuit, speed, 0.0, s.aero.cl, s.aero.cd);
+            (
+                s.circuit.pack_current_a,
+                s.circuit.pack_voltage_v,
+                0.0,
+                speed,
+                info,
+            )
+        }
+        Quasi::Climb { speed, throttle } => {
+            let s = perf::steady_climb(c.v, &f, speed, throttle)?;
+            let info = from_circuit(&s.circuit, speed, s.gamma_rad, s.aero.cl, s.aero.cd);
+            (
+                s.circuit.pack_current_a,
+                s.circuit.pack_voltage_v,
+                s.rate_of_climb_m_s,
+                speed * Scalar::cos(s.gamma_rad),
+                info,
+            )
+        }
+        Quasi::Glide { speed } => {
+            let g = perf::glide(c.v, &f, speed)?;
+            let (i, vp) = c.idle(y.h, y.q)?;
+            let ns = Real::from(c.v.powertrain.pack.series());
+            let info = Info {
+                airspeed: speed,
+                gamma: g.gamma_rad,
+                cl: g.aero.cl,
+                cd: g.aero.cd,
+                pack_current: i,
+                cell_voltage: vp / ns,
+                throttle: 0.0,
+                circuit: None,
+            };
+            (
+                i,
+                vp,
+                -g.sink_rate_m_s,
+                speed * Scalar::cos(g.gamma_rad),
+                info,
+            )
+        }
+    };
+    let dy = Y {
+        q: i / 3600.0,
+        h: dh,
+        x_air: vh,
+        x_ground: vh - wind,
+        e: vp * i / 3600.0,
+    };
+    Ok((dy, info))
+}
+
+/// One RK4 step of length `dt` from `y`, given the rates `k1` at `y`.
+fn rk4<R: Recorder>(
+    c: &Ctx<'_, R>,
+    kind: Quasi,
+    y: &Y,
+    k1: &Y,
+    dt: Real,
+) -> Result<Y, FlightError> {
+    let (k2, _) = rates(c, kind, &y.plus(k1, dt / 2.0))?;
+    let (k3, _) = rates(c, kind, &y.plus(&k2, dt / 2.0))?;
+    let (k4, _) = rates(c, kind, &y.plus(&k3, dt))?;
+    // y + dt/6·(k1 + 2·k2 + 2·k3 + k4)
+    let sum = k1.plus(&k2, 2.0).plus(&k3, 2.0).plus(&k4, 1.0);
+    let out = y.plus(&sum, dt / 6.0);
+    Ok(out)
+}
+
+/// Where a quasi-steady segment ends: `g ≥ 0` means done.
+#[derive(Debug, Clone, Copy)]
+enum End {
+    Time(Real),
+    GroundDistance(Real),
+    AltitudeAbove(Real),
+    AltitudeBelow(Real),
+    /// Cell voltage at or below this (V); an infeasible circuit also ends the segment.
+    CellVoltage(Real),
+}
+
+fn end_value(end: End, t: Real, y: &Y, info: Option<&Info>) -> Real {
+    match end {
+        End::Time(t_end) => t - t_end,
+        End::GroundDistance(x) => y.x_ground - x,
+        End::AltitudeAbove(h) => y.h - h,
+        End::AltitudeBelow(h) => h - y.h,
+        End::CellVoltage(v) => info.map_or(1.0, |i| v - i.cell_voltage),
+    }
+}
+
+/// Feasibility errors that mean "the pack is done", the natural end of a discharge.
+fn pack_done(e: &FlightError) -> bool {
+    matches!(
+        e,
+        FlightError::Propulsion(
+            PropulsionError::BelowCutoff { .. }
+                | PropulsionError::PowerUnavailable { .. }
+                | PropulsionError::ThrottleAboveOne { .. }
+                | PropulsionError::Battery(_)
+        )
+    )
+}
+
+fn quasi_steady<R: Recorder>(
+    c: &mut Ctx<'_, R>,
+    kind: Quasi,
+    end: End,
+    dt: Real,
+    reason: EndReason,
+    limit_s: Real,
+) -> Result<EndReason, FlightError> {
+    let voltage_end = matches!(end, End::CellVoltage(_));
+    let t_limit = c.t + limit_s;
+    let (mut k1, mut info) = rates(c, kind, &c.y)?;
+    c.record(&info);
+    if end_value(end, c.t, &c.y, Some(&info)) >= 0.0 {
+        return Ok(reason);
+    }
+    for _ in 0..MAX_STEPS {
+        if c.t >= t_limit {
+            return if voltage_end {
+                Ok(EndReason::Duration)
+            } else {
+                Err(FlightError::SegmentTimeout { segment: c.segment })
+            };
+        }
+        let step = dt.min(t_limit - c.t).max(1e-3);
+        // A step whose stages leave the feasible region ends a discharge; elsewhere it is an error.
+        let trial = rk4(c, kind, &c.y, &k1, step).and_then(|y1| Ok((y1, rates(c, kind, &y1)?)));
+        let done_in_step = match &trial {
+            Ok((y1, (_, i1))) => end_value(end, c.t + step, y1, Some(i1)) >= 0.0,
+            Err(e) if voltage_end && pack_done(e) => true,
+            Err(e) => return Err(*e),
+        };
+        if !done_in_step {
+            if let Ok((y1, (k, i))) = trial {
+                c.t += step;
+                c.y = y1;
+                k1 = k;
+                info = i;
+                c.record(&info);
+            }
+            continue;
+        }
+        // Land on the end: the step length where the end condition is met.
+        let (t0, y0, k0) = (c.t, c.y, k1);
+        let g = |h: Real| -> Result<Real, FlightError> {
+            match rk4(c, kind, &y0, &k0, h).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
+                Ok((y1, (_, i1))) => Ok(end_value(end, t0 + h, &y1, Some(&i1))),
+                Err(e) if voltage_end && pack_done(&e) => Ok(1.0),
+                Err(e) => Err(e),
+            }
+        };
+        let g0 = end_value(end, t0, &y0, Some(&info));
+        let h = if g0 >= 0.0 {
+            0.0
+        } else {
+            find_root::<Real, FlightError, _>(g, 0.0, step, (step * 1e-5).max(1e-3), 80)?
+        };
+        // The root may sit a hair past a feasibility edge: step back until feasible.
+        let mut h_ok = h;
+        for _ in 0..40 {
+            match rk4(c, kind, &y0, &k0, h_ok).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
+                Ok((y1, (_, i1))) => {
+                    c.t = t0 + h_ok;
+                    c.y = y1;
+                    c.record(&i1);
+                    // Stopped by infeasibility before the voltage target: say so.
+                    let short = end_value(end, c.t, &c.y, Some(&i1)) < -1e-3;
+                    return Ok(if voltage_end && short {
+                        EndReason::PowerLimit
+                    } else {
+                        reason
+                    });
+                }
+                Err(e) if voltage_end && pack_done(&e) => h_ok *= 0.999,
+                Err(e) => return Err(e),
+            }
+        }
+        return Ok(reason);
+    }
+    Err(FlightError::SegmentTimeout { segment: c.segment })
+}
+
+/// Accelerations (m/s²) of the launch dynamics (79)(80) at CLmax and a throttle, with
+/// what the recorder sees.
+fn launch_forces<R: Recorder>(
+    c: &Ctx<'_, R>,
+    vh: Real,
+    vv: Real,
+    h: Real,
+    q: Real,
+    throttle: Real,
+) -> Result<(Real, Real, Info), FlightError> {
+    let f = c.flight(h, q);
+    let air = f.air()?;
+    let speed = Scalar::sqrt(vh * vh + vv * vv);
+    let gamma = Scalar::atan2(vv, vh);
+    let cl = c.v.aero.cl_max(air.kinematic_viscosity_m2_s)?;
+    let qs = 0.5 * air.density_kg_m3 * speed * speed * c.v.reference_area_m2;
+    let re = speed * c.v.mac_m / air.kinematic_viscosity_m2_s;
+    let cd = c.v.aero.cd(cl, re, false)? + f.cd0_increment;
+    let cond = Conditions {
+        airspeed_m_s: speed,
+        density_kg_m3: air.density_kg_m3,
+        capacity_used_ah: q,
+        temperature_k: air.temperature_k,
+    };
+    let circuit = c.v.powertrain.solve_throttle(throttle, &cond)?;
+    let (lift, drag, thrust, w) = (qs * cl, qs * cd, circuit.thrust_n, c.mass * G);
+    let (sin, cos) = (Scalar::sin(gamma), Scalar::cos(gamma));
+    let ah = ((thrust - drag) * cos - lift * sin) / c.mass;
+    let av = (lift * cos - w + (thrust - drag) * sin) / c.mass;
+    let info = Info {
+        airspeed: speed,
+        gamma,
+        cl,
+        cd,
+        pack_current: circuit.pack_current_a,
+        cell_voltage: circuit.cell_voltage_v,
+        throttle,
+        circuit: Some(circuit),
+    };
+    Ok((ah, av, info))
+}
+
+/// Launch: `v = √(2e/m)` at an angle, then the point-mass dynamics at CLmax and a
+/// constant throttle (Heun's method, second order), until the vehicle climbs at or above
+/// its start altitude; sinking more than `max_sink` is an error.
+fn launch<R: Recorder>(
+    c: &mut Ctx<'_, R>,
+    energy_j: Real,
+    angle: Real,
+    throttle: Real,
+    max_sink: Real,
+) -> Result<EndReason, FlightError> {
+    let v0 = Scalar::sqrt(2.0 * energy_j / c.mass);
+    let wind = c.s.headwind_m_s;
+    // Launch speed is relative to the ground; the air moves against the flight at `wind`.
+    let (mut vh, mut vv) = (v0 * Scalar::cos(angle) + wind, v0 * Scalar::sin(angle));
+    let h0 = c.y.h;
+    let dt = c.s.dynamic_step_s;
+    let mut t_run = 0.0;
+    for _ in 0..MAX_STEPS {
+        let (ah, av, info) = launch_forces(c, vh, vv, c.y.h, c.y.q, throttle)?;
+        c.record(&info);
+        if t_run > 0.0 && av > 0.0 && c.y.h >= h0 {
+            return Ok(EndReason::Airborne);
+        }
+        if h0 - c.y.h > max_sink {
+            return Err(FlightError::LaunchSink {
+                segment: c.segment,
+                sink_m: h0 - c.y.h,
+            });
+        }
+        let i1 = info.pack_current;
+        let p1 = info
+            .circuit
+            .map_or(0.0, |s| s.pack_voltage_v * s.pack_current_a);
+        // Heun: predict with the start's rates, correct with the mean of both ends.
+        let (vh_p, vv_p) = (vh + ah * dt, vv + av * dt);
+        let (h_p, q_p) = (c.y.h + vv * dt, c.y.q + i1 * dt / 3600.0);
+        let (ah2, av2, info2) = launch_forces(c, vh_p, vv_p, h_p, q_p, throttle)?;
+        let (vh1, vv1) = (vh + 0.5 * (ah + ah2) * dt, vv + 0.5 * (av + av2) * dt);
+        let p2 = info2
+            .circuit
+            .map_or(0.0, |s| s.pack_voltage_v * s.pack_current_a);
+        c.y.h += 0.5 * (vv + vv_p) * dt;
+        c.y.x_air += 0.5 * (vh + vh_p) * dt;
+        c.y.x_ground += (0.5 * (vh + vh_p) - wind) * dt;
+        c.y.q += 0.5 * (i1 + info2.pack_current) * dt / 3600.0;
+        c.y.e += 0.5 * (p1 + p2) * dt / 3600.0;
+        vh = vh1;
+        vv = vv1;
+        c.t += dt;
+        t_run += dt;
+    }
+    Err(FlightError::SegmentTimeout { segment: c.segment })
+}
+
+/// Flies the mission; every step goes to `rec`.
+pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary, FlightError> {
+    let s = m.settings;
+    let mut c = Ctx {
+        v,
+        s,
+        rec,
+        segment: 0,
+        mass: v.mass_kg,
+        t: 0.0,
+        y: Y {
+            q: s.start_capacity_used_ah,
+            h: s.start_altitude_m,
+            x_air: 0.0,
+            x_ground: 0.0,
+            e: 0.0,
+        },
+        min_cell_v: Real::INFINITY,
+        max_current: 0.0,
+    };
+    let mut dropped = [false; crate::vehicle::MAX_PAYLOADS];
+    let mut segments = Vec::new();
+    let mut time_to_climb = 0.0;
+    let mut climbing = true;
+    for (k, seg) in m.segments.iter().enumerate() {
+        c.segment = k;
+        if let Some(h) = seg.start_altitude_m
+            && (h - c.y.h).abs() > 1.0
+        {
+            return Err(FlightError::AltitudeDiscontinuity {
+                segment: k,
+                expected_m: c.y.h,
+                found_m: h,
+            });
+        }
+        if let Some(name) = &seg.drop_payload {
+            let i = v
+                .payload_index(name)
+                .ok_or(FlightError::UnknownPayload { segment: k })?;
+            if let (Some(done), Some(p)) = (dropped.get_mut(i), v.payloads.get(i))
+                && !*done
+            {
+                *done = true;
+                c.mass -= p.mass_kg;
+            }
+        }
+        let (t0, y0) = (c.t, c.y);
+        let reason = match seg.kind {
+            SegmentKind::Launch {
+                energy_j,
+                angle_rad,
+                throttle,
+                max_sink_m,
+            } => launch(&mut c, energy_j, angle_rad, throttle, max_sink_m)?,
+            SegmentKind::Climb {
+                to_altitude_m,
+                speed,
+                throttle,
+            } => {
+                let speed = c.speed(speed)?;
+                let dt = s.climb_step_s;
+                quasi_steady(
+                    &mut c,
+                    Quasi::Climb { speed, throttle },
+                    End::AltitudeAbove(to_altitude_m),
+                    dt,
+                    EndReason::Altitude,
+                    86_400.0,
+                )?
+            }
+            SegmentKind::Glide {
+                to_altitude_m,
+                speed,
+            } => {
+                let speed = c.speed(speed)?;
+                quasi_steady(
+                    &mut c,
+                    Quasi::Glide { speed },
+                    End::AltitudeBelow(to_altitude_m),
+                    s.climb_step_s,
+                    EndReason::Altitude,
+                    86_400.0,
+                )?
+            }
+            SegmentKind::Cruise { distance_m, speed } => {
+                let speed = c.speed(speed)?;
+                let x_end = c.y.x_ground + distance_m;
+                let level = c.level(speed)?;
+                quasi_steady(
+                    &mut c,
+                    level,
+                    End::GroundDistance(x_end),
+                    s.level_step_s,
+                    EndReason::Distance,
+                    86_400.0,
+                )?
+            }
+            SegmentKind::Loiter { duration_s, speed } => {
+                let speed = c.speed(speed)?;
+                let t_end = c.t + duration_s;
+                let level = c.level(speed)?;
+                quasi_steady(
+                    &mut c,
+                    level,
+                    End::Time(t_end),
+                    s.level_step_s,
+                    EndReason::Duration,
+                    duration_s * 1.01 + 1.0,
+                )?
+            }
+            SegmentKind::LoiterUntilDischarged {
+                cutoff_multiple,
+                speed,
+                max_duration_s,
+            } => {
+                let speed = c.speed(speed)?;
+                let v_end = cutoff_multiple * v.powertrain.pack.cell().cutoff_v();
+                let level = c.level(speed)?;
+                quasi_steady(
+                    &mut c,
+                    level,
+                    End::CellVoltage(v_end),
+                    s.level_step_s,
+                    EndReason::CellVoltage,
+                    max_duration_s,
+                )?
+            }
+            SegmentKind::Turn {
+                angle_rad,
+                speed,
+                load_factor,
+            } => {
+                let speed = c.speed(speed)?;
+                let spec = TurnSpec::SpeedLoad {
+                    airspeed_m_s: speed,
+                    load_factor,
+                };
+                let turn = spec.resolve()?;
+                let duration = angle_rad / turn.rate_rad_s;
+                let t_end = c.t + duration;
+                quasi_steady(
+                    &mut c,
+                    Quasi::Turn { spec },
+                    End::Time(t_end),
+                    (duration / 8.0).min(s.level_step_s),
+                    EndReason::TurnComplete,
+                    duration * 1.01 + 1.0,
+                )?
+            }
+            SegmentKind::Accelerate { .. }
+            | SegmentKind::Takeoff { .. }
+            | SegmentKind::Landing { .. } => {
+                return Err(FlightError::InvalidParameter {
+                    field: "segment kind (not yet implemented)",
+                    value: k as Real,
+                    min: 0.0,
+                    max: 0.0,
+                });
+            }
+        };
+        let is_climb = matches!(
+            seg.kind,
+            SegmentKind::Launch { .. } | SegmentKind::Climb { .. } | SegmentKind::Takeoff { .. }
+        );
+        if climbing && is_climb {
+            time_to_climb = c.t;
+        } else {
+            climbing = false;
+        }
+        segments
+            .push(SegmentSummary {
+                kind: seg.kind,
+                duration_s: c.t - t0,
+                distance_m: c.y.x_ground - y0.x_ground,
+                air_distance_m: c.y.x_air - y0.x_air,
+                energy_wh: c.y.e - y0.e,
+                end_reason: reason,
+                altitude_end_m: c.y.h,
+                capacity_used_end_ah: c.y.q,
+            })
+            .map_err(|_| FlightError::CapacityExceeded)?;
+    }
+    Ok(Summary {
+        total_time_s: c.t,
+        energy_wh: c.y.e,
+        min_cell_voltage_v: c.min_cell_v,
+        max_pack_current_a: c.max_current,
+        time_to_climb_s: time_to_climb,
+        segments,
+    })
+}

@@ -1,0 +1,350 @@
+use super::assert_rel;
+use super::performance::{sea_level, wing};
+use proptest::prelude::*;
+use tailless_core::mission::{
+    EndReason, Mission, MissionSettings, NullRecorder, Recorder, Segment, SegmentKind, SpeedChoice,
+    Step, run,
+};
+use tailless_core::performance::{glide, min_thrust_speed_m_s};
+use tailless_core::vehicle::Payload;
+use tailless_core::{FlightError, Real};
+
+fn seg(kind: SegmentKind) -> Segment {
+    Segment {
+        kind,
+        start_altitude_m: None,
+        drop_payload: None,
+    }
+}
+
+/// The ITU mission shape: hand launch, climb to 1000 ft, loiter at 65 ft/s to 1.05 × cutoff.
+fn itu_mission(settings: MissionSettings) -> Mission {
+    let mut segments = heapless::Vec::new();
+    for k in [
+        SegmentKind::Launch {
+            energy_j: 400.0,
+            angle_rad: 0.17,
+            throttle: 1.0,
+            max_sink_m: 5.0,
+        },
+        SegmentKind::Climb {
+            to_altitude_m: 304.8,
+            speed: SpeedChoice::Fixed(15.0),
+            throttle: 1.0,
+        },
+        SegmentKind::LoiterUntilDischarged {
+            cutoff_multiple: 1.05,
+            speed: SpeedChoice::Fixed(19.812),
+            max_duration_s: 40_000.0,
+        },
+    ] {
+        segments.push(seg(k)).unwrap();
+    }
+    Mission { segments, settings }
+}
+
+#[derive(Default)]
+struct Keep(Vec<Step>);
+impl Recorder for Keep {
+    fn record(&mut self, s: &Step) {
+        self.0.push(*s);
+    }
+}
+
+#[test]
+fn the_itu_mission_flies_and_adds_up() {
+    let v = wing();
+    let mut rec = Keep::default();
+    let s = run(&v, &itu_mission(MissionSettings::default()), &mut rec).unwrap();
+    let reasons: Vec<EndReason> = s.segments.iter().map(|x| x.end_reason).collect();
+    assert_eq!(reasons[..2], [EndReason::Airborne, EndReason::Altitude]);
+    // This drive runs out of voltage for 19.8 m/s (throttle 1) just before 1.05 × cutoff.
+    assert!(
+        matches!(reasons[2], EndReason::CellVoltage | EndReason::PowerLimit),
+        "{reasons:?}"
+    );
+    let total: Real = s.segments.iter().map(|x| x.duration_s).sum();
+    assert_rel(s.total_time_s, f64::from(total), 1e-5);
+    assert_rel(s.segments[1].altitude_end_m, 304.8, 1e-4);
+    // The loiter ends at 1.05 × 2.75 V per cell, or at throttle 1 above it.
+    let last = rec.0.last().unwrap();
+    if reasons[2] == EndReason::CellVoltage {
+        assert_rel(last.cell_voltage_v, 1.05 * 2.75, 2e-3);
+    } else {
+        assert!(
+            last.throttle > 0.999 && last.cell_voltage_v > 1.05 * 2.75,
+            "{last:?}"
+        );
+    }
+    assert!(s.min_cell_voltage_v >= 1.05 * 2.75 - 0.01);
+    assert!(s.total_time_s > 3600.0, "{}", s.total_time_s);
+    assert!(
+        s.time_to_climb_s > 30.0
+            && s.time_to_climb_s < s.segments[0].duration_s + s.segments[1].duration_s + 1e-3
+    );
+    // Steps are in time order and the recorded energy grows.
+    assert!(
+        rec.0
+            .windows(2)
+            .all(|w| w[1].time_s >= w[0].time_s && w[1].energy_wh >= w[0].energy_wh)
+    );
+}
+
+#[test]
+fn integration_error_against_a_fine_step_reference() {
+    let v = wing();
+    let coarse = run(
+        &v,
+        &itu_mission(MissionSettings::default()),
+        &mut NullRecorder,
+    )
+    .unwrap();
+    let fine = MissionSettings {
+        level_step_s: 1.0,
+        climb_step_s: 0.5,
+        dynamic_step_s: 0.005,
+        ..MissionSettings::default()
+    };
+    let reference = run(&v, &itu_mission(fine), &mut NullRecorder).unwrap();
+    let rel = ((coarse.total_time_s - reference.total_time_s) / reference.total_time_s).abs();
+    assert!(
+        rel < 0.005,
+        "endurance {} vs reference {}: {rel:.2e}",
+        coarse.total_time_s,
+        reference.total_time_s
+    );
+}
+
+#[test]
+fn glide_segment_matches_the_glide_ratio() {
+    let v = wing();
+    let f = sea_level(&v);
+    let vbg = min_thrust_speed_m_s(&v, &f).unwrap();
+    let mut segments = heapless::Vec::new();
+    segments
+        .push(seg(SegmentKind::Glide {
+            to_altitude_m: 0.0,
+            speed: SpeedChoice::MinThrust,
+        }))
+        .unwrap();
+    let m = Mission {
+        segments,
+        settings: MissionSettings {
+            start_altitude_m: 300.0,
+            ..MissionSettings::default()
+        },
+    };
+    let s = run(&v, &m, &mut NullRecorder).unwrap();
+    let g0 = glide(&v, &f, vbg).unwrap();
+    // Density changes over 300 m; the glide ratio barely does: distance ≈ 300·L/D.
+    assert_rel(
+        s.segments[0].air_distance_m,
+        f64::from(300.0 * g0.glide_ratio),
+        5e-3,
+    );
+    assert_eq!(s.segments[0].end_reason, EndReason::Altitude);
+}
+
+#[test]
+fn wind_changes_ground_distance_not_air_distance() {
+    let v = wing();
+    let loiter = |wind: Real| {
+        let mut segments = heapless::Vec::new();
+        segments
+            .push(seg(SegmentKind::Loiter {
+                duration_s: 600.0,
+                speed: SpeedChoice::Fixed(20.0),
+            }))
+            .unwrap();
+        run(
+            &v,
+            &Mission {
+                segments,
+                settings: MissionSettings {
+                    headwind_m_s: wind,
+                    ..MissionSettings::default()
+                },
+            },
+            &mut NullRecorder,
+        )
+        .unwrap()
+    };
+    let (calm, windy) = (loiter(0.0), loiter(5.0));
+    assert_rel(
+        windy.segments[0].air_distance_m,
+        f64::from(calm.segments[0].air_distance_m),
+        1e-5,
+    );
+    assert_rel(calm.segments[0].air_distance_m, 12_000.0, 1e-4);
+    assert_rel(windy.segments[0].distance_m, 12_000.0 - 3000.0, 1e-4);
+    assert_rel(windy.segments[0].duration_s, 600.0, 1e-5);
+}
+
+#[test]
+fn cruise_against_wind_takes_longer() {
+    let v = wing();
+    let cruise = |wind: Real| {
+        let mut segments = heapless::Vec::new();
+        segments
+            .push(seg(SegmentKind::Cruise {
+                distance_m: 10_000.0,
+                speed: SpeedChoice::Fixed(20.0),
+            }))
+            .unwrap();
+        run(
+            &v,
+            &Mission {
+                segments,
+                settings: MissionSettings {
+                    headwind_m_s: wind,
+                    ..MissionSettings::default()
+                },
+            },
+            &mut NullRecorder,
+        )
+        .unwrap()
+    };
+    assert_rel(cruise(0.0).segments[0].duration_s, 500.0, 1e-4);
+    assert_rel(cruise(4.0).segments[0].duration_s, 625.0, 1e-4);
+}
+
+#[test]
+fn errors_name_the_segment() {
+    let v = wing();
+    let mut segments = heapless::Vec::new();
+    segments
+        .push(seg(SegmentKind::Loiter {
+            duration_s: 60.0,
+            speed: SpeedChoice::Fixed(20.0),
+        }))
+        .unwrap();
+    segments
+        .push(Segment {
+            start_altitude_m: Some(300.0),
+            ..seg(SegmentKind::Loiter {
+                duration_s: 60.0,
+                speed: SpeedChoice::Fixed(20.0),
+            })
+        })
+        .unwrap();
+    let m = Mission {
+        segments,
+        settings: MissionSettings::default(),
+    };
+    assert_eq!(
+        run(&v, &m, &mut NullRecorder).unwrap_err(),
+        FlightError::AltitudeDiscontinuity {
+            segment: 1,
+            expected_m: 0.0,
+            found_m: 300.0
+        }
+    );
+    let mut segments = heapless::Vec::new();
+    segments
+        .push(Segment {
+            drop_payload: Some(heapless::String::try_from("camera").unwrap()),
+            ..seg(SegmentKind::Loiter {
+                duration_s: 60.0,
+                speed: SpeedChoice::Fixed(20.0),
+            })
+        })
+        .unwrap();
+    let m = Mission {
+        segments,
+        settings: MissionSettings::default(),
+    };
+    assert_eq!(
+        run(&v, &m, &mut NullRecorder).unwrap_err(),
+        FlightError::UnknownPayload { segment: 0 }
+    );
+}
+
+#[test]
+fn dropping_payload_lowers_the_current() {
+    let mut v = wing();
+    v.payloads
+        .push(Payload {
+            name: heapless::String::try_from("camera").unwrap(),
+            mass_kg: 1.0,
+        })
+        .unwrap();
+    let mut segments = heapless::Vec::new();
+    segments
+        .push(seg(SegmentKind::Loiter {
+            duration_s: 60.0,
+            speed: SpeedChoice::Fixed(20.0),
+        }))
+        .unwrap();
+    segments
+        .push(Segment {
+            drop_payload: Some(heapless::String::try_from("camera").unwrap()),
+            ..seg(SegmentKind::Loiter {
+                duration_s: 60.0,
+                speed: SpeedChoice::Fixed(20.0),
+            })
+        })
+        .unwrap();
+    let m = Mission {
+        segments,
+        settings: MissionSettings::default(),
+    };
+    let mut rec = Keep::default();
+    run(&v, &m, &mut rec).unwrap();
+    let first = rec
+        .0
+        .iter()
+        .find(|s| s.segment == 0)
+        .unwrap()
+        .pack_current_a;
+    let second = rec
+        .0
+        .iter()
+        .find(|s| s.segment == 1)
+        .unwrap()
+        .pack_current_a;
+    assert!(second < first, "{second} vs {first}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+    /// Heavier → shorter loiter until discharged.
+    #[test]
+    fn heavier_loiters_shorter(extra in 0.3f64..2.0) {
+        let mut v = wing();
+        let loiter = |v: &tailless_core::vehicle::Vehicle| {
+            let mut segments = heapless::Vec::new();
+            segments.push(seg(SegmentKind::LoiterUntilDischarged { cutoff_multiple: 1.05, speed: SpeedChoice::Fixed(20.0), max_duration_s: 40_000.0 })).unwrap();
+            run(v, &Mission { segments, settings: MissionSettings::default() }, &mut NullRecorder).unwrap().total_time_s
+        };
+        let light = loiter(&v);
+        v.mass_kg += extra as Real;
+        prop_assert!(loiter(&v) < light);
+    }
+}
+
+#[test]
+#[ignore = "prints the figures for the closing note"]
+fn print_itu_figures() {
+    let v = wing();
+    let coarse = run(
+        &v,
+        &itu_mission(MissionSettings::default()),
+        &mut NullRecorder,
+    )
+    .unwrap();
+    let fine = MissionSettings {
+        level_step_s: 1.0,
+        climb_step_s: 0.5,
+        dynamic_step_s: 0.005,
+        ..MissionSettings::default()
+    };
+    let reference = run(&v, &itu_mission(fine), &mut NullRecorder).unwrap();
+    let mut rec = Keep::default();
+    run(&v, &itu_mission(MissionSettings::default()), &mut rec).unwrap();
+    println!(
+        "coarse {:?}\nreference {:?}\nsteps {}",
+        coarse,
+        reference.total_time_s,
+        rec.0.len()
+    );
+}
