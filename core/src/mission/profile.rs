@@ -519,6 +519,184 @@ fn launch<R: Recorder>(
     Err(FlightError::SegmentTimeout { segment: c.segment })
 }
 
+/// Level or ground acceleration `dv/dt` (m/s²) at an airspeed, with the recorder's view.
+/// `ground` = (CL on the ground, friction coefficient, ground-effect factor on K2).
+fn along<R: Recorder>(
+    c: &Ctx<'_, R>,
+    speed: Real,
+    q: Real,
+    throttle: Option<Real>,
+    ground: Option<(Real, Real, Real)>,
+) -> Result<(Real, Info), FlightError> {
+    let f = c.flight(c.y.h, q);
+    let air = f.air()?;
+    let w = c.mass * G;
+    let qs = 0.5 * air.density_kg_m3 * speed * speed * c.v.reference_area_m2;
+    let re = (speed * c.v.mac_m / air.kinematic_viscosity_m2_s).max(1.0);
+    let p = &c.v.aero.stick_fixed;
+    let (cl, cd, friction_n) = match ground {
+        Some((cl, mu, k_ge)) => {
+            let cd = p.cd0(re) + f.cd0_increment + p.k1 * cl + k_ge * p.k2 * cl * cl;
+            (cl, cd, mu * (w - qs * cl).max(0.0))
+        }
+        None => {
+            let cl = w / qs.max(1e-6);
+            (cl, c.v.aero.cd(cl, re, false)? + f.cd0_increment, 0.0)
+        }
+    };
+    let (thrust, info) = match throttle {
+        Some(d) => {
+            let cond = Conditions {
+                airspeed_m_s: speed,
+                density_kg_m3: air.density_kg_m3,
+                capacity_used_ah: q,
+                temperature_k: air.temperature_k,
+            };
+            let s = c.v.powertrain.solve_throttle(d, &cond)?;
+            (s.thrust_n, from_circuit(&s, speed, 0.0, cl, cd))
+        }
+        None => {
+            let (i, vp) = c.idle(c.y.h, q)?;
+            let ns = Real::from(c.v.powertrain.pack.series());
+            (
+                0.0,
+                Info {
+                    airspeed: speed,
+                    gamma: 0.0,
+                    cl,
+                    cd,
+                    pack_current: i,
+                    cell_voltage: vp / ns,
+                    throttle: 0.0,
+                    circuit: None,
+                },
+            )
+        }
+    };
+    Ok(((thrust - qs * cd - friction_n) / c.mass, info))
+}
+
+fn pack_power(i: &Info) -> Real {
+    i.circuit.map_or(i.cell_voltage * i.pack_current, |s| {
+        s.pack_voltage_v * s.pack_current_a
+    })
+}
+
+/// Integrates `dv/dt` along the ground or in level flight (Heun) from airspeed `v`:
+/// to a target speed, to zero ground speed (`stop`), or until thrust meets drag. The
+/// last step is shortened to land on the target.
+fn roll<R: Recorder>(
+    c: &mut Ctx<'_, R>,
+    mut v: Real,
+    throttle: Option<Real>,
+    ground: Option<(Real, Real, Real)>,
+    target: Option<Real>,
+    stop: bool,
+    limit_s: Real,
+) -> Result<(Real, EndReason), FlightError> {
+    let wind = c.s.headwind_m_s;
+    let dt = c.s.dynamic_step_s;
+    let t_end = c.t + limit_s;
+    let goal = if stop { Some(wind) } else { target };
+    while c.t < t_end {
+        let (a1, i1) = along(c, v, c.y.q, throttle, ground)?;
+        c.record(&i1);
+        if goal.is_none() && a1 < 1e-3 {
+            return Ok((v, EndReason::MaxSpeed));
+        }
+        let mut h = dt;
+        let v_pred = v + a1 * h;
+        let mut last = false;
+        if let Some(g) = goal
+            && (v_pred - g) * (v - g) <= 0.0
+            && v_pred != v
+        {
+            h *= ((g - v) / (v_pred - v)).clamp(0.0, 1.0);
+            last = true;
+        }
+        let q_pred = c.y.q + i1.pack_current * h / 3600.0;
+        let (a2, i2) = along(c, (v + a1 * h).max(0.0), q_pred, throttle, ground)?;
+        let v1 = v + 0.5 * (a1 + a2) * h;
+        c.y.x_air += 0.5 * (v + v1) * h;
+        c.y.x_ground += (0.5 * (v + v1) - wind) * h;
+        c.y.q += 0.5 * (i1.pack_current + i2.pack_current) * h / 3600.0;
+        c.y.e += 0.5 * (pack_power(&i1) + pack_power(&i2)) * h / 3600.0;
+        c.t += h;
+        v = if last { goal.unwrap_or(v1) } else { v1 };
+        if last {
+            c.record(&i2);
+            return Ok((
+                v,
+                if stop {
+                    EndReason::Stopped
+                } else {
+                    EndReason::Speed
+                },
+            ));
+        }
+    }
+    Err(FlightError::SegmentTimeout { segment: c.segment })
+}
+
+/// Raymer's ground-effect factor on the induced drag, `(16h/b)²/(1 + (16h/b)²)`.
+fn ground_effect(wing_height_m: Real, span_m: Real) -> Real {
+    let r = 16.0 * wing_height_m / span_m;
+    r * r / (1.0 + r * r)
+}
+
+/// Adds `time` s of steady flight at `info`'s current, covering `horizontal` m of air.
+fn coast<R: Recorder>(c: &mut Ctx<'_, R>, time: Real, horizontal: Real, climb: Real, info: &Info) {
+    c.t += time;
+    c.y.h += climb;
+    c.y.x_air += horizontal;
+    c.y.x_ground += horizontal - c.s.headwind_m_s * time;
+    c.y.q += info.pack_current * time / 3600.0;
+    c.y.e += pack_power(info) * time / 3600.0;
+    c.record(info);
+}
+
+/// Raymer's takeoff: ground roll to 1.1 V_stall, rotation, a transition arc at n = 1.2
+/// and 1.15 V_stall (`R = V²/(0.2·g)`), then the climb over the obstacle.
+fn takeoff<R: Recorder>(
+    c: &mut Ctx<'_, R>,
+    throttle: Real,
+    ground_cl: Real,
+    mu: Real,
+    wing_height: Real,
+    rotation_s: Real,
+    obstacle: Real,
+) -> Result<EndReason, FlightError> {
+    let f = c.flight(c.y.h, c.y.q);
+    let v_stall = perf::stall_speed_m_s(c.v, &f)?;
+    let k_ge = ground_effect(wing_height, c.v.span_m);
+    let start = c.s.headwind_m_s.max(0.0);
+    let (v_to, _) = roll(
+        c,
+        start,
+        Some(throttle),
+        Some((ground_cl, mu, k_ge)),
+        Some(1.1 * v_stall),
+        false,
+        600.0,
+    )?;
+    let (_, ir) = along(c, v_to, c.y.q, Some(throttle), Some((ground_cl, 0.0, k_ge)))?;
+    coast(c, rotation_s, v_to * rotation_s, 0.0, &ir);
+    let v_tr = 1.15 * v_stall;
+    let f = c.flight(c.y.h, c.y.q);
+    let climb = perf::steady_climb(c.v, &f, v_tr, throttle)?;
+    let gamma = climb.gamma_rad;
+    let radius = v_tr * v_tr / (0.2 * G);
+    let h_tr = radius * (1.0 - Scalar::cos(gamma));
+    let horizontal = if h_tr >= obstacle {
+        Scalar::sqrt(radius * radius - (radius - obstacle) * (radius - obstacle))
+    } else {
+        radius * Scalar::sin(gamma) + (obstacle - h_tr) * Scalar::cos(gamma) / Scalar::sin(gamma)
+    };
+    let info = from_circuit(&climb.circuit, v_tr, gamma, climb.aero.cl, climb.aero.cd);
+    coast(c, horizontal / v_tr, horizontal, obstacle, &info);
+    Ok(EndReason::Airborne)
+}
+
 /// Flies the mission; every step goes to `rec`.
 pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary, FlightError> {
     let s = m.settings;
@@ -543,6 +721,8 @@ pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary,
     let mut segments = Vec::new();
     let mut time_to_climb = 0.0;
     let mut climbing = true;
+    // The airspeed an acceleration starts from: where the previous one ended.
+    let mut last_speed: Option<Real> = None;
     for (k, seg) in m.segments.iter().enumerate() {
         c.segment = k;
         if let Some(h) = seg.start_altitude_m
@@ -668,15 +848,59 @@ pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary,
                     duration * 1.01 + 1.0,
                 )?
             }
-            SegmentKind::Accelerate { .. }
-            | SegmentKind::Takeoff { .. }
-            | SegmentKind::Landing { .. } => {
-                return Err(FlightError::InvalidParameter {
-                    field: "segment kind (not yet implemented)",
-                    value: k as Real,
-                    min: 0.0,
-                    max: 0.0,
-                });
+            SegmentKind::Accelerate {
+                to_speed_m_s,
+                throttle,
+            } => {
+                let start = c.speed(SpeedChoice::MinThrust).unwrap_or(1.0);
+                let v0 = last_speed.unwrap_or(start);
+                let (v1, reason) = roll(
+                    &mut c,
+                    v0,
+                    Some(throttle),
+                    None,
+                    to_speed_m_s,
+                    false,
+                    3600.0,
+                )?;
+                last_speed = Some(v1);
+                reason
+            }
+            SegmentKind::Takeoff {
+                throttle,
+                ground_cl,
+                rolling_friction,
+                wing_height_m,
+                rotation_s,
+                obstacle_m,
+            } => takeoff(
+                &mut c,
+                throttle,
+                ground_cl,
+                rolling_friction,
+                wing_height_m,
+                rotation_s,
+                obstacle_m,
+            )?,
+            SegmentKind::Landing {
+                ground_cl,
+                braking_friction,
+                free_roll_s,
+            } => {
+                let f = c.flight(c.y.h, c.y.q);
+                let v_td = 1.15 * perf::stall_speed_m_s(v, &f)?;
+                let (_, i) = along(&c, v_td, c.y.q, None, Some((ground_cl, 0.0, 1.0)))?;
+                coast(&mut c, free_roll_s, v_td * free_roll_s, 0.0, &i);
+                roll(
+                    &mut c,
+                    v_td,
+                    None,
+                    Some((ground_cl, braking_friction, 1.0)),
+                    None,
+                    true,
+                    600.0,
+                )?
+                .1
             }
         };
         let is_climb = matches!(
