@@ -16,9 +16,25 @@ where
     E: From<SolveError>,
     F: FnMut(S) -> Result<S, E>,
 {
-    let (a, b) = (lo, hi);
-    let fa = f(a)?;
-    let fb = f(b)?;
+    let fa = f(lo)?;
+    let fb = f(hi)?;
+    find_root_from(f, (lo, fa), (hi, fb), x_tol, max_iter)
+}
+
+/// [`find_root`] when `f` at both ends of the bracket is already known (saves two
+/// evaluations where each one is expensive, e.g. an integration step).
+pub fn find_root_from<S, E, F>(
+    mut f: F,
+    (a, fa): (S, S),
+    (b, fb): (S, S),
+    x_tol: S,
+    max_iter: u32,
+) -> Result<S, E>
+where
+    S: Scalar,
+    E: From<SolveError>,
+    F: FnMut(S) -> Result<S, E>,
+{
     if !fa.is_finite() || !fb.is_finite() {
         return Err(SolveError::NonFinite.into());
     }

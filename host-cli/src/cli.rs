@@ -30,6 +30,72 @@ pub enum Command {
     Battery(BatteryCommand),
     /// The battery-to-propeller circuit at one operating point, or swept.
     Propulsion(PropulsionArgs),
+    /// Fly a mission: segments in order, every step recorded.
+    Mission(MissionArgs),
+    /// Point performance: maximum speed, climb, ceiling, stall, Breguet.
+    #[command(subcommand)]
+    Performance(PerformanceCommand),
+}
+
+#[derive(Debug, Args)]
+pub struct MissionArgs {
+    /// Vehicle file (TOML), e.g. tables/itu-tailless/vehicle.toml.
+    #[arg(long)]
+    pub vehicle: PathBuf,
+    /// Mission file (TOML), e.g. tables/itu-tailless/mission.toml.
+    #[arg(long)]
+    pub mission: PathBuf,
+    /// Write every step as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write altitude, airspeed, cell voltage, pack current and capacity against time.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PerfArgs {
+    /// Vehicle file (TOML).
+    #[arg(long)]
+    pub vehicle: PathBuf,
+    /// Geopotential altitude (m, ft, km).
+    #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
+    pub altitude: f64,
+    /// Sea-level temperature above standard (K, C, F).
+    #[arg(long, default_value = "0", value_parser = units::temperature_delta_k, allow_hyphen_values = true)]
+    pub temperature_offset: f64,
+    /// Pack capacity already used (Ah, mAh).
+    #[arg(long, default_value = "0", value_parser = units::capacity_ah)]
+    pub capacity_used: f64,
+    /// Throttle in [0, 1] (max-speed, climb, ceiling).
+    #[arg(long, default_value_t = 1.0)]
+    pub throttle: f64,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum PerformanceCommand {
+    /// Maximum level speed at a throttle, with the thrust required and available curves.
+    MaxSpeed(PerfArgs),
+    /// Steady climb at an airspeed and throttle (default airspeed: minimum power).
+    Climb {
+        #[command(flatten)]
+        common: PerfArgs,
+        /// True airspeed (m/s, ft/s, kt, km/h, mph).
+        #[arg(long, value_parser = units::speed_m_s)]
+        airspeed: Option<f64>,
+    },
+    /// Service ceiling: where the best climb rate at a throttle falls to 100 ft/min.
+    Ceiling(PerfArgs),
+    /// Stall, minimum-power and minimum-thrust speeds.
+    Stall(PerfArgs),
+    /// Electric Breguet endurance and range, with the optimal battery fractions.
+    Breguet {
+        #[command(flatten)]
+        common: PerfArgs,
+        /// Fraction of the pack's energy used.
+        #[arg(long, default_value_t = 0.8)]
+        usable: f64,
+    },
 }
 
 #[derive(Debug, Args)]

@@ -4,6 +4,7 @@
 pub mod battery;
 pub mod cli;
 pub mod commands;
+pub mod flight;
 pub mod output;
 pub mod plot;
 pub mod propulsion;

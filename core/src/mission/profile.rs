@@ -7,7 +7,7 @@ use crate::error::{FlightError, PropulsionError};
 use crate::math::Scalar;
 use crate::performance::{self as perf, Flight, G, TurnSpec};
 use crate::propulsion::{CircuitState, Conditions, PropellerPoint};
-use crate::solve::find_root;
+use crate::solve::find_root_from;
 use crate::vehicle::Vehicle;
 use heapless::Vec;
 
@@ -37,9 +37,9 @@ impl Default for MissionSettings {
             cd0_increment: 0.0,
             start_altitude_m: 0.0,
             start_capacity_used_ah: 0.0,
-            level_step_s: 120.0,
-            climb_step_s: 30.0,
-            dynamic_step_s: 0.1,
+            level_step_s: 300.0,
+            climb_step_s: 60.0,
+            dynamic_step_s: 0.25,
         }
     }
 }
@@ -368,11 +368,13 @@ fn quasi_steady<R: Recorder>(
         let step = dt.min(t_limit - c.t).max(1e-3);
         // A step whose stages leave the feasible region ends a discharge; elsewhere it is an error.
         let trial = rk4(c, kind, &c.y, &k1, step).and_then(|y1| Ok((y1, rates(c, kind, &y1)?)));
-        let done_in_step = match &trial {
-            Ok((y1, (_, i1))) => end_value(end, c.t + step, y1, Some(i1)) >= 0.0,
-            Err(e) if voltage_end && pack_done(e) => true,
+        // The end condition at the full step's end: ≥ 0 when the segment ends within it.
+        let g_step = match &trial {
+            Ok((y1, (_, i1))) => end_value(end, c.t + step, y1, Some(i1)),
+            Err(e) if voltage_end && pack_done(e) => 1.0,
             Err(e) => return Err(*e),
         };
+        let done_in_step = g_step >= 0.0;
         if !done_in_step {
             if let Ok((y1, (k, i))) = trial {
                 c.t += step;
@@ -396,7 +398,9 @@ fn quasi_steady<R: Recorder>(
         let h = if g0 >= 0.0 {
             0.0
         } else {
-            find_root::<Real, FlightError, _>(g, 0.0, step, (step * 1e-5).max(1e-3), 80)?
+            // 10 ms on the end time: far below any step, and the altitude, distance and
+            // time ends are nearly linear in it, so the search takes few RK4 trials.
+            find_root_from::<Real, FlightError, _>(g, (0.0, g0), (step, g_step), 0.01, 80)?
         };
         // The root may sit a hair past a feasibility edge: step back until feasible.
         let mut h_ok = h;

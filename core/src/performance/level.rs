@@ -70,10 +70,13 @@ fn polar_point_speed(
     let speed = |cl: Real| {
         Scalar::sqrt(2.0 * f.weight_n() / (air.density_kg_m3 * v.reference_area_m2 * cl))
     };
-    let mut cl = cl_of(p, p.cd0(1e6) + f.cd0_increment).min(cl_max);
+    // A polar point beyond CLmax is flown at CLmax; a hair below, so that rounding
+    // cannot tip the point into a stall error.
+    let cl_cap = cl_max * 0.999;
+    let mut cl = cl_of(p, p.cd0(1e6) + f.cd0_increment).min(cl_cap);
     for _ in 0..8 {
         let re = speed(cl) * v.mac_m / air.kinematic_viscosity_m2_s;
-        cl = cl_of(p, p.cd0(re) + f.cd0_increment).min(cl_max);
+        cl = cl_of(p, p.cd0(re) + f.cd0_increment).min(cl_cap);
     }
     Ok(speed(cl))
 }

@@ -380,7 +380,7 @@ impl Powertrain {
             |r| Ok(self.throttle_at(r, c)? - throttle),
             rpm_lo,
             rpm_hi,
-            (rpm_hi - rpm_lo) * 1e-6,
+            (rpm_hi - rpm_lo) * 2e-5,
             MAX_ITER,
         )?;
         let prop = map.point(c.airspeed_m_s, rpm, c.density_kg_m3)?;

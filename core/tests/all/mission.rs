@@ -357,12 +357,26 @@ fn one(kind: SegmentKind, settings: MissionSettings) -> tailless_core::mission::
 
 #[test]
 fn acceleration_ends_at_its_target_or_at_max_speed() {
-    let to = one(SegmentKind::Accelerate { to_speed_m_s: Some(22.0), throttle: 0.9 }, MissionSettings::default());
+    let to = one(
+        SegmentKind::Accelerate {
+            to_speed_m_s: Some(22.0),
+            throttle: 0.9,
+        },
+        MissionSettings::default(),
+    );
     assert_eq!(to.segments[0].end_reason, EndReason::Speed);
-    let free = one(SegmentKind::Accelerate { to_speed_m_s: None, throttle: 0.9 }, MissionSettings::default());
+    let free = one(
+        SegmentKind::Accelerate {
+            to_speed_m_s: None,
+            throttle: 0.9,
+        },
+        MissionSettings::default(),
+    );
     assert_eq!(free.segments[0].end_reason, EndReason::MaxSpeed);
     let v = wing();
-    let vmax = tailless_core::performance::max_speed(&v, &sea_level(&v), 0.9).unwrap().airspeed_m_s;
+    let vmax = tailless_core::performance::max_speed(&v, &sea_level(&v), 0.9)
+        .unwrap()
+        .airspeed_m_s;
     // Air distance over time is the mean speed: between the start and the maximum.
     let mean = free.segments[0].air_distance_m / free.segments[0].duration_s;
     assert!(mean < vmax && mean > 0.7 * vmax, "{mean} vs {vmax}");
@@ -373,21 +387,42 @@ fn landing_roll_is_bounded_by_friction_alone() {
     let v = wing();
     let f = sea_level(&v);
     let v_td = 1.15 * tailless_core::performance::stall_speed_m_s(&v, &f).unwrap();
-    let s = one(SegmentKind::Landing { ground_cl: 0.0, braking_friction: 0.4, free_roll_s: 1.0 }, MissionSettings::default());
+    let s = one(
+        SegmentKind::Landing {
+            ground_cl: 0.0,
+            braking_friction: 0.4,
+            free_roll_s: 1.0,
+        },
+        MissionSettings::default(),
+    );
     assert_eq!(s.segments[0].end_reason, EndReason::Stopped);
     // Free roll v·1 s, then braking: friction alone would stop in v²/(2·μ·g); drag helps.
     let braking = s.segments[0].distance_m - v_td;
     let friction_only = v_td * v_td / (2.0 * 0.4 * 9.806_65);
-    assert!(braking < friction_only && braking > 0.8 * friction_only, "{braking} vs {friction_only}");
+    assert!(
+        braking < friction_only && braking > 0.8 * friction_only,
+        "{braking} vs {friction_only}"
+    );
 }
 
 #[test]
 fn takeoff_clears_the_obstacle() {
     let s = one(
-        SegmentKind::Takeoff { throttle: 1.0, ground_cl: 0.3, rolling_friction: 0.04, wing_height_m: 0.3, rotation_s: 1.0, obstacle_m: 10.0 },
+        SegmentKind::Takeoff {
+            throttle: 1.0,
+            ground_cl: 0.3,
+            rolling_friction: 0.04,
+            wing_height_m: 0.3,
+            rotation_s: 1.0,
+            obstacle_m: 10.0,
+        },
         MissionSettings::default(),
     );
     assert_eq!(s.segments[0].end_reason, EndReason::Airborne);
     assert_rel(s.segments[0].altitude_end_m, 10.0, 1e-5);
-    assert!(s.segments[0].distance_m > 10.0 && s.segments[0].distance_m < 500.0, "{}", s.segments[0].distance_m);
+    assert!(
+        s.segments[0].distance_m > 10.0 && s.segments[0].distance_m < 500.0,
+        "{}",
+        s.segments[0].distance_m
+    );
 }

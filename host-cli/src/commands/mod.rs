@@ -2,6 +2,7 @@
 
 mod atmosphere;
 mod battery;
+mod flight;
 mod propulsion;
 
 use crate::cli::{BatteryCommand, Command, PropulsionCommand};
@@ -15,6 +16,8 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Battery(BatteryCommand::Soc(a)) => battery::soc(a),
         Command::Battery(BatteryCommand::Check(a)) => battery::check(a),
         Command::Battery(BatteryCommand::Fit(a)) => battery::fit(a),
+        Command::Mission(a) => flight::mission(a),
+        Command::Performance(p) => flight::performance(p),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),
             Some(PropulsionCommand::Regressions) => propulsion::regressions(),

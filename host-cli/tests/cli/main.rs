@@ -47,4 +47,5 @@ fn f(v: &Value, key: &str) -> f64 {
 
 mod atmosphere;
 mod battery;
+mod mission;
 mod propulsion;

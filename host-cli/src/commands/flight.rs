@@ -1,0 +1,353 @@
+use super::{js, real};
+use crate::cli::{MissionArgs, PerfArgs, PerformanceCommand};
+use crate::flight::missionfile;
+use crate::flight::vehicle::{LoadedVehicle, VehicleFile};
+use crate::output::{Output, write_atomic};
+use crate::plot::{Chart, Style, stack};
+use anyhow::{Result, anyhow};
+use serde_json::{Value, json};
+use std::fmt::Write;
+use tailless_core::Real;
+use tailless_core::math::Scalar;
+use tailless_core::mission::{Recorder, Step, run};
+use tailless_core::performance::{self as perf, Flight};
+
+#[derive(Default)]
+struct Keep(Vec<Step>);
+
+impl Recorder for Keep {
+    fn record(&mut self, s: &Step) {
+        self.0.push(*s);
+    }
+}
+
+pub fn mission(a: &MissionArgs) -> Result<Output> {
+    let lv = VehicleFile::load(&a.vehicle)?;
+    let m = missionfile::load(&a.mission)?;
+    let mut rec = Keep::default();
+    let s = run(&lv.vehicle, &m, &mut rec)
+        .map_err(|e| anyhow!("mission {}: {e}", a.mission.display()))?;
+    let segments: Vec<Value> = s
+        .segments
+        .iter()
+        .map(|g| {
+            json!({
+                "kind": g.kind.name(),
+                "duration_s": js(g.duration_s),
+                "distance_m": js(g.distance_m),
+                "air_distance_m": js(g.air_distance_m),
+                "energy_wh": js(g.energy_wh),
+                "end_reason": g.end_reason.name(),
+                "altitude_end_m": js(g.altitude_end_m),
+                "capacity_used_end_ah": js(g.capacity_used_end_ah),
+            })
+        })
+        .collect();
+    let mut text = format!(
+        "{}: {} segments, {:.1} min ({:.0} s), {:.1} Wh, min cell {:.3} V, max pack {:.1} A, time to climb {:.0} s\n\n  segment                    duration (s)  ground (m)   energy (Wh)  end            altitude (m)  used (Ah)\n",
+        lv.name,
+        s.segments.len(),
+        s.total_time_s / 60.0,
+        s.total_time_s,
+        s.energy_wh,
+        s.min_cell_voltage_v,
+        s.max_pack_current_a,
+        s.time_to_climb_s
+    );
+    for g in &s.segments {
+        let _ = writeln!(
+            text,
+            "  {:<25} {:>12.1} {:>11.0} {:>13.2}  {:<14} {:>12.1} {:>10.3}",
+            g.kind.name(),
+            g.duration_s,
+            g.distance_m,
+            g.energy_wh,
+            g.end_reason.name(),
+            g.altitude_end_m,
+            g.capacity_used_end_ah
+        );
+    }
+    if let Some(path) = &a.csv {
+        let mut csv = String::from(
+            "segment,time_s,altitude_m,airspeed_m_s,air_distance_m,ground_distance_m,capacity_used_ah,energy_wh,gamma_rad,cl,cd,pack_current_a,cell_voltage_v,throttle\n",
+        );
+        for p in &rec.0 {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                p.segment,
+                js(p.time_s),
+                js(p.altitude_m),
+                js(p.airspeed_m_s),
+                js(p.air_distance_m),
+                js(p.ground_distance_m),
+                js(p.capacity_used_ah),
+                js(p.energy_wh),
+                js(p.gamma_rad),
+                js(p.cl),
+                js(p.cd),
+                js(p.pack_current_a),
+                js(p.cell_voltage_v),
+                js(p.throttle)
+            );
+        }
+        write_atomic(path, csv.as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &a.svg {
+        let series = |f: fn(&Step) -> f64| -> Vec<(f64, f64)> {
+            rec.0
+                .iter()
+                .map(|p| (p.time_s.to_f64() / 60.0, f(p)))
+                .collect()
+        };
+        let panel = |title: &str, y: &str, pts: Vec<(f64, f64)>, color: usize| {
+            let mut c = Chart::new(title, "Time (min)", y);
+            c.add(title, pts, Style::Line, color);
+            c
+        };
+        let charts = [
+            panel(
+                "Altitude",
+                "Altitude (m)",
+                series(|p| p.altitude_m.to_f64()),
+                0,
+            ),
+            panel(
+                "Airspeed",
+                "Airspeed (m/s)",
+                series(|p| p.airspeed_m_s.to_f64()),
+                1,
+            ),
+            panel(
+                "Cell voltage",
+                "Cell voltage (V)",
+                series(|p| p.cell_voltage_v.to_f64()),
+                2,
+            ),
+            panel(
+                "Pack current",
+                "Pack current (A)",
+                series(|p| p.pack_current_a.to_f64()),
+                3,
+            ),
+            panel(
+                "Capacity used",
+                "Capacity used (A·h)",
+                series(|p| p.capacity_used_ah.to_f64()),
+                4,
+            ),
+        ];
+        write_atomic(path, stack(&charts).as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    let json = json!({
+        "total_time_s": js(s.total_time_s),
+        "energy_wh": js(s.energy_wh),
+        "min_cell_voltage_v": js(s.min_cell_voltage_v),
+        "max_pack_current_a": js(s.max_pack_current_a),
+        "time_to_climb_s": js(s.time_to_climb_s),
+        "steps": rec.0.len(),
+        "segments": segments,
+    });
+    Ok(Output { json, text })
+}
+
+fn flight(lv: &LoadedVehicle, a: &PerfArgs) -> Flight {
+    Flight {
+        altitude_m: real(a.altitude),
+        temperature_offset_k: real(a.temperature_offset),
+        capacity_used_ah: real(a.capacity_used),
+        mass_kg: lv.vehicle.mass_kg,
+        cd0_increment: 0.0,
+    }
+}
+
+fn throttle(a: &PerfArgs) -> Result<Real> {
+    if (0.0..=1.0).contains(&a.throttle) {
+        Ok(real(a.throttle))
+    } else {
+        Err(anyhow!("--throttle {} is outside [0, 1]", a.throttle))
+    }
+}
+
+pub fn performance(p: &PerformanceCommand) -> Result<Output> {
+    match p {
+        PerformanceCommand::MaxSpeed(a) => {
+            let lv = VehicleFile::load(&a.vehicle)?;
+            let f = flight(&lv, a);
+            let d = throttle(a)?;
+            let s = perf::max_speed(&lv.vehicle, &f, d)?;
+            let v_stall = perf::stall_speed_m_s(&lv.vehicle, &f)?;
+            let mut curve = vec![];
+            let top = s.airspeed_m_s * 1.1;
+            for k in 0..=24 {
+                let v = v_stall * 1.02 + (top - v_stall * 1.02) * k as Real / 24.0;
+                let req = perf::thrust_required_n(&lv.vehicle, &f, v).ok().map(js);
+                let avail = perf::thrust_available_n(&lv.vehicle, &f, v, d).ok().map(js);
+                curve.push(json!({ "airspeed_m_s": js(v), "thrust_required_n": req, "thrust_available_n": avail }));
+            }
+            let text = format!(
+                "maximum level speed at throttle {:.2}: {:.2} m/s ({:.1} ft/s), {:.2} N, pack {:.2} A\n",
+                a.throttle,
+                s.airspeed_m_s,
+                s.airspeed_m_s / 0.3048,
+                s.aero.drag_n,
+                s.circuit.pack_current_a
+            );
+            let json = json!({
+                "max_speed_m_s": js(s.airspeed_m_s),
+                "drag_n": js(s.aero.drag_n),
+                "pack_current_a": js(s.circuit.pack_current_a),
+                "curve": curve,
+            });
+            Ok(Output { json, text })
+        }
+        PerformanceCommand::Climb {
+            common: a,
+            airspeed,
+        } => {
+            let lv = VehicleFile::load(&a.vehicle)?;
+            let f = flight(&lv, a);
+            let d = throttle(a)?;
+            let v = match airspeed {
+                Some(v) => real(*v),
+                None => perf::min_power_speed_m_s(&lv.vehicle, &f)?,
+            };
+            let c = perf::steady_climb(&lv.vehicle, &f, v, d)?;
+            let text = format!(
+                "steady climb at {:.2} m/s, throttle {:.2}: {:.2} m/s ({:.0} ft/min), γ {:.2}°, pack {:.2} A\n",
+                v,
+                a.throttle,
+                c.rate_of_climb_m_s,
+                c.rate_of_climb_m_s / 0.3048 * 60.0,
+                c.gamma_rad.to_f64().to_degrees(),
+                c.circuit.pack_current_a
+            );
+            let json = json!({
+                "airspeed_m_s": js(v),
+                "rate_of_climb_m_s": js(c.rate_of_climb_m_s),
+                "gamma_deg": c.gamma_rad.to_f64().to_degrees(),
+                "pack_current_a": js(c.circuit.pack_current_a),
+                "thrust_n": js(c.circuit.thrust_n),
+            });
+            Ok(Output { json, text })
+        }
+        PerformanceCommand::Ceiling(a) => {
+            let lv = VehicleFile::load(&a.vehicle)?;
+            let f = flight(&lv, a);
+            let d = throttle(a)?;
+            const TOP_M: Real = 10_000.0;
+            let h = perf::ceiling_m(&lv.vehicle, &f, d, 0.508, TOP_M)?;
+            let above = h >= TOP_M;
+            let text = if above {
+                format!(
+                    "service ceiling at throttle {:.2}: at or above the {TOP_M:.0} m search limit\n",
+                    a.throttle
+                )
+            } else {
+                format!(
+                    "service ceiling at throttle {:.2}: {:.0} m ({:.0} ft)\n",
+                    a.throttle,
+                    h,
+                    h / 0.3048
+                )
+            };
+            let json = json!({ "ceiling_m": js(h), "at_search_limit": above, "min_rate_of_climb_m_s": 0.508 });
+            Ok(Output { json, text })
+        }
+        PerformanceCommand::Stall(a) => {
+            let lv = VehicleFile::load(&a.vehicle)?;
+            let f = flight(&lv, a);
+            let vs = perf::stall_speed_m_s(&lv.vehicle, &f)?;
+            let vp = perf::min_power_speed_m_s(&lv.vehicle, &f)?;
+            let vt = perf::min_thrust_speed_m_s(&lv.vehicle, &f)?;
+            let air = f.air()?;
+            let clmax = lv.vehicle.aero.cl_max(air.kinematic_viscosity_m2_s)?;
+            let text = format!(
+                "stall {:.2} m/s (CLmax {:.3}); minimum power {:.2} m/s; minimum thrust {:.2} m/s\n",
+                vs, clmax, vp, vt
+            );
+            let json = json!({
+                "stall_speed_m_s": js(vs),
+                "clmax": js(clmax),
+                "min_power_speed_m_s": js(vp),
+                "min_thrust_speed_m_s": js(vt),
+            });
+            Ok(Output { json, text })
+        }
+        PerformanceCommand::Breguet { common: a, usable } => {
+            let lv = VehicleFile::load(&a.vehicle)?;
+            let f = flight(&lv, a);
+            let v = &lv.vehicle;
+            let pack = &v.powertrain.pack;
+            let battery_kg = pack.mass_kg().ok_or_else(|| anyhow!("the cell has no mass_kg or specific_energy_wh_per_kg: Breguet needs the battery mass"))?;
+            let q = pack.cell().rated_capacity_ah() * Real::from(pack.parallel());
+            let e_wh = pack
+                .cell()
+                .energy_to_cutoff_wh(pack.cell().rated_capacity_ah(), 298.15)?
+                * Real::from(pack.series())
+                * Real::from(pack.parallel());
+            let esp = e_wh / battery_kg;
+            let point = |speed: Real| -> Result<(Real, Real, Real)> {
+                let s = perf::steady_level(v, &f, speed)?;
+                let eta = s.circuit.thrust_n * speed / s.circuit.electrical_power_w;
+                Ok((s.aero.cl, s.aero.cd, eta))
+            };
+            let air = f.air()?;
+            let vp = perf::min_power_speed_m_s(v, &f)?;
+            let vt = perf::min_thrust_speed_m_s(v, &f)?;
+            let (clp, cdp, etap) = point(vp)?;
+            let (clt, cdt, etat) = point(vt)?;
+            let us = real(*usable);
+            let end = perf::breguet(
+                esp,
+                us,
+                etap,
+                clp,
+                cdp,
+                air.density_kg_m3,
+                v.reference_area_m2,
+                f.mass_kg,
+                battery_kg,
+            )?;
+            let rng = perf::breguet(
+                esp,
+                us,
+                etat,
+                clt,
+                cdt,
+                air.density_kg_m3,
+                v.reference_area_m2,
+                f.mass_kg,
+                battery_kg,
+            )?;
+            let text = format!(
+                "battery {:.2} kg, {:.0} Wh ({:.0} Wh/kg, {:.1} Ah), usable {:.0} %\nendurance {:.0} min at {:.2} m/s (η {:.3}); range {:.1} km at {:.2} m/s (η {:.3})\noptimal battery fraction: {:.3} for endurance, → 1 for range (fixed non-battery weight)\n",
+                battery_kg,
+                e_wh,
+                esp,
+                q,
+                100.0 * us,
+                end.endurance_s / 60.0,
+                vp,
+                etap,
+                rng.range_m / 1000.0,
+                vt,
+                etat,
+                end.endurance_optimal_battery_fraction
+            );
+            let json = json!({
+                "endurance_s": js(end.endurance_s),
+                "endurance_speed_m_s": js(vp),
+                "range_m": js(rng.range_m),
+                "range_speed_m_s": js(vt),
+                "battery_mass_kg": js(battery_kg),
+                "specific_energy_wh_per_kg": js(esp),
+                "endurance_optimal_battery_fraction": js(end.endurance_optimal_battery_fraction),
+                "range_optimal_battery_fraction": js(rng.range_optimal_battery_fraction),
+            });
+            Ok(Output { json, text })
+        }
+    }
+}

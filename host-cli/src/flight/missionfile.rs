@@ -1,0 +1,273 @@
+//! Mission files (`mission.toml`): `[settings]` and `[[segment]]` tables. Quantities take
+//! units as text ("1000 ft", "65 ft/s", "10 deg", "30 min") or SI numbers; speeds may be
+//! "min_power" or "min_thrust".
+
+use crate::units;
+use anyhow::{Result, anyhow, bail};
+use std::path::Path;
+use tailless_core::Real;
+use tailless_core::math::Scalar;
+use tailless_core::mission::{Mission, MissionSettings, Segment, SegmentKind, SpeedChoice};
+use toml::{Table, Value};
+
+struct Fields<'a> {
+    t: &'a Table,
+    at: String,
+}
+
+impl Fields<'_> {
+    fn err(&self, key: &str, msg: impl std::fmt::Display) -> anyhow::Error {
+        anyhow!("{}: {key}: {msg}", self.at)
+    }
+
+    fn quantity(&self, key: &str, parse: fn(&str) -> Result<f64, String>) -> Result<Option<f64>> {
+        match self.t.get(key) {
+            None => Ok(None),
+            Some(Value::Integer(i)) => Ok(Some(*i as f64)),
+            Some(Value::Float(f)) => Ok(Some(*f)),
+            Some(Value::String(s)) => parse(s).map(Some).map_err(|e| self.err(key, e)),
+            Some(v) => Err(self.err(
+                key,
+                format!("expected a number or a quantity with units, got {v}"),
+            )),
+        }
+    }
+
+    fn need(&self, key: &str, parse: fn(&str) -> Result<f64, String>) -> Result<f64> {
+        self.quantity(key, parse)?
+            .ok_or_else(|| self.err(key, "missing"))
+    }
+
+    fn number(&self, key: &str, default: Option<f64>, min: f64, max: f64) -> Result<f64> {
+        let v = match (
+            self.quantity(key, |s| s.trim().parse::<f64>().map_err(|e| e.to_string()))?,
+            default,
+        ) {
+            (Some(v), _) => v,
+            (None, Some(d)) => d,
+            (None, None) => return Err(self.err(key, "missing")),
+        };
+        if !(min..=max).contains(&v) {
+            return Err(self.err(key, format!("{v} is outside [{min}, {max}]")));
+        }
+        Ok(v)
+    }
+
+    fn speed(&self) -> Result<SpeedChoice> {
+        match self.t.get("speed") {
+            Some(Value::String(s)) if s == "min_power" => Ok(SpeedChoice::MinPower),
+            Some(Value::String(s)) if s == "min_thrust" => Ok(SpeedChoice::MinThrust),
+            _ => Ok(SpeedChoice::Fixed(Real::of(
+                self.need("speed", units::speed_m_s)?,
+            ))),
+        }
+    }
+}
+
+fn angle_rad(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let (num, f) = if let Some(n) = t.strip_suffix("deg").or_else(|| t.strip_suffix('°')) {
+        (n, std::f64::consts::PI / 180.0)
+    } else if let Some(n) = t.strip_suffix("rad") {
+        (n, 1.0)
+    } else {
+        (t, std::f64::consts::PI / 180.0)
+    };
+    num.trim()
+        .parse::<f64>()
+        .map(|v| v * f)
+        .map_err(|_| format!("'{s}' is not an angle (deg or rad; bare: deg)"))
+}
+
+fn duration_s(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    for (suffix, f) in [("min", 60.0), ("h", 3600.0), ("s", 1.0)] {
+        if let Some(n) = t.strip_suffix(suffix) {
+            return n
+                .trim()
+                .parse::<f64>()
+                .map(|v| v * f)
+                .map_err(|_| format!("'{s}' is not a duration"));
+        }
+    }
+    t.parse::<f64>()
+        .map_err(|_| format!("'{s}' is not a duration (s, min, h)"))
+}
+
+fn energy_j(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let (n, f) = if let Some(n) = t.strip_suffix("kJ") {
+        (n, 1000.0)
+    } else {
+        (t.strip_suffix('J').unwrap_or(t), 1.0)
+    };
+    n.trim()
+        .parse::<f64>()
+        .map(|v| v * f)
+        .map_err(|_| format!("'{s}' is not an energy (J, kJ)"))
+}
+
+pub fn parse(text: &str, origin: &Path) -> Result<Mission> {
+    let table: Table =
+        toml::from_str(text).map_err(|e| anyhow!("mission file {}: {e}", origin.display()))?;
+    for key in table.keys() {
+        if key != "settings" && key != "segment" {
+            bail!(
+                "mission file {}: unknown table '{key}' (use [settings] and [[segment]])",
+                origin.display()
+            );
+        }
+    }
+    let empty = Table::new();
+    let st = match table.get("settings") {
+        Some(Value::Table(t)) => t,
+        None => &empty,
+        Some(_) => bail!(
+            "mission file {}: settings must be a table",
+            origin.display()
+        ),
+    };
+    let f = Fields {
+        t: st,
+        at: format!("{} [settings]", origin.display()),
+    };
+    let d = MissionSettings::default();
+    let settings = MissionSettings {
+        headwind_m_s: Real::of(f.quantity("headwind", units::speed_m_s)?.unwrap_or(0.0)),
+        temperature_offset_k: Real::of(
+            f.quantity("temperature_offset", units::temperature_delta_k)?
+                .unwrap_or(0.0),
+        ),
+        cd0_increment: Real::of(f.number("cd0_increment", Some(0.0), 0.0, 1.0)?),
+        start_altitude_m: Real::of(
+            f.quantity("start_altitude", units::length_m)?
+                .unwrap_or(0.0),
+        ),
+        start_capacity_used_ah: Real::of(
+            f.quantity("start_capacity_used", units::capacity_ah)?
+                .unwrap_or(0.0),
+        ),
+        level_step_s: Real::of(f.number(
+            "level_step_s",
+            Some(d.level_step_s.to_f64()),
+            0.01,
+            3600.0,
+        )?),
+        climb_step_s: Real::of(f.number(
+            "climb_step_s",
+            Some(d.climb_step_s.to_f64()),
+            0.01,
+            600.0,
+        )?),
+        dynamic_step_s: Real::of(f.number(
+            "dynamic_step_s",
+            Some(d.dynamic_step_s.to_f64()),
+            1e-4,
+            1.0,
+        )?),
+    };
+    let segs = match table.get("segment") {
+        Some(Value::Array(a)) => a,
+        _ => bail!("mission file {}: no [[segment]] tables", origin.display()),
+    };
+    let mut segments = heapless::Vec::new();
+    for (k, s) in segs.iter().enumerate() {
+        let Value::Table(t) = s else {
+            bail!(
+                "mission file {}: segment {k} is not a table",
+                origin.display()
+            )
+        };
+        let kind_name = t.get("kind").and_then(Value::as_str).unwrap_or("");
+        let f = Fields {
+            t,
+            at: format!("{} segment {k} ({kind_name})", origin.display()),
+        };
+        let r = |v: f64| Real::of(v);
+        let kind = match kind_name {
+            "launch" => SegmentKind::Launch {
+                energy_j: r(f.need("energy", energy_j)?),
+                angle_rad: r(f.quantity("angle", angle_rad)?.unwrap_or(0.0)),
+                throttle: r(f.number("throttle", Some(1.0), 0.0, 1.0)?),
+                max_sink_m: r(f.quantity("max_sink", units::length_m)?.unwrap_or(5.0)),
+            },
+            "takeoff" => SegmentKind::Takeoff {
+                throttle: r(f.number("throttle", Some(1.0), 0.0, 1.0)?),
+                ground_cl: r(f.number("ground_cl", Some(0.3), -1.0, 3.0)?),
+                rolling_friction: r(f.number("rolling_friction", Some(0.04), 0.0, 1.0)?),
+                wing_height_m: r(f.quantity("wing_height", units::length_m)?.unwrap_or(0.3)),
+                rotation_s: r(f.quantity("rotation", duration_s)?.unwrap_or(1.0)),
+                obstacle_m: r(f.quantity("obstacle", units::length_m)?.unwrap_or(10.7)),
+            },
+            "climb" => SegmentKind::Climb {
+                to_altitude_m: r(f.need("to_altitude", units::length_m)?),
+                speed: f.speed()?,
+                throttle: r(f.number("throttle", Some(1.0), 0.0, 1.0)?),
+            },
+            "accelerate" => SegmentKind::Accelerate {
+                to_speed_m_s: f.quantity("to_speed", units::speed_m_s)?.map(r),
+                throttle: r(f.number("throttle", Some(1.0), 0.0, 1.0)?),
+            },
+            "turn" => SegmentKind::Turn {
+                angle_rad: r(f.need("angle", angle_rad)?),
+                speed: f.speed()?,
+                load_factor: r(f.number("load_factor", None, 1.0001, 10.0)?),
+            },
+            "cruise" => SegmentKind::Cruise {
+                distance_m: r(f.need("distance", units::length_m)?),
+                speed: f.speed()?,
+            },
+            "loiter" => SegmentKind::Loiter {
+                duration_s: r(f.need("duration", duration_s)?),
+                speed: f.speed()?,
+            },
+            "loiter_until_discharged" => SegmentKind::LoiterUntilDischarged {
+                cutoff_multiple: r(f.number("cutoff_multiple", Some(1.0), 1.0, 2.0)?),
+                speed: f.speed()?,
+                max_duration_s: r(f.quantity("max_duration", duration_s)?.unwrap_or(86_400.0)),
+            },
+            "glide" => SegmentKind::Glide {
+                to_altitude_m: r(f.need("to_altitude", units::length_m)?),
+                speed: f.speed()?,
+            },
+            "landing" => SegmentKind::Landing {
+                ground_cl: r(f.number("ground_cl", Some(0.3), -1.0, 3.0)?),
+                braking_friction: r(f.number("braking_friction", Some(0.3), 0.0, 1.0)?),
+                free_roll_s: r(f.quantity("free_roll", duration_s)?.unwrap_or(1.0)),
+            },
+            other => bail!(
+                "{}: kind = '{other}': use launch, takeoff, climb, accelerate, turn, cruise, loiter, loiter_until_discharged, glide or landing",
+                f.at
+            ),
+        };
+        let drop_payload = match t.get("drop_payload") {
+            Some(Value::String(s)) => Some(
+                heapless::String::try_from(s.as_str())
+                    .map_err(|_| f.err("drop_payload", "longer than 24 bytes"))?,
+            ),
+            None => None,
+            Some(_) => return Err(f.err("drop_payload", "must be a payload name")),
+        };
+        let start_altitude_m = f.quantity("start_altitude", units::length_m)?.map(r);
+        segments
+            .push(Segment {
+                kind,
+                start_altitude_m,
+                drop_payload,
+            })
+            .map_err(|_| {
+                anyhow!(
+                    "mission file {}: more than {} segments",
+                    origin.display(),
+                    tailless_core::mission::MAX_SEGMENTS
+                )
+            })?;
+    }
+    Ok(Mission { segments, settings })
+}
+
+pub fn load(path: &Path) -> Result<Mission> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| anyhow!("cannot read mission file {}: {e}", path.display()))?;
+    parse(&text, path)
+}

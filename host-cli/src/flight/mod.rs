@@ -1,0 +1,4 @@
+//! Host-side flight: vehicle and mission files.
+
+pub mod missionfile;
+pub mod vehicle;

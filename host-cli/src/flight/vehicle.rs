@@ -1,0 +1,108 @@
+//! Vehicle files (`vehicle.toml`): mass, reference geometry, the analytic polar (or, once
+//! the table pipeline writes them, tables), payloads, and the drive file by path.
+
+use crate::propulsion::drive::{DriveFile, LoadedDrive};
+use anyhow::{Context, Result, anyhow};
+use serde::Deserialize;
+use std::path::Path;
+use tailless_core::Real;
+use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar};
+use tailless_core::math::Scalar;
+use tailless_core::vehicle::{Payload, Vehicle};
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleFile {
+    pub name: String,
+    /// Take-off mass with every payload, kg.
+    pub mass_kg: f64,
+    pub reference_area_m2: f64,
+    pub span_m: f64,
+    /// Mean aerodynamic chord, m.
+    pub mac_m: f64,
+    /// The drive file, relative to this file.
+    pub drive: String,
+    pub aero: AeroSpec,
+    #[serde(default)]
+    pub payloads: Vec<PayloadSpec>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AeroSpec {
+    /// `CD0 = cd0_a · Re^cd0_b`, Re on the MAC.
+    pub cd0_a: f64,
+    #[serde(default)]
+    pub cd0_b: f64,
+    #[serde(default)]
+    pub k1: f64,
+    pub k2: f64,
+    pub cl_max: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    pub name: String,
+    pub mass_kg: f64,
+}
+
+#[derive(Debug, Clone)]
+pub struct LoadedVehicle {
+    pub name: String,
+    pub vehicle: Vehicle,
+    pub drive: LoadedDrive,
+}
+
+impl VehicleFile {
+    pub fn load(path: &Path) -> Result<LoadedVehicle> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read vehicle file {}", path.display()))?;
+        let f: VehicleFile =
+            toml::from_str(&text).with_context(|| format!("vehicle file {}", path.display()))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let drive = DriveFile::load(&dir.join(&f.drive))?;
+        let mut payloads = heapless::Vec::new();
+        for p in &f.payloads {
+            let name = heapless::String::try_from(p.name.as_str())
+                .map_err(|_| anyhow!("payload name '{}' is longer than 24 bytes", p.name))?;
+            payloads
+                .push(Payload {
+                    name,
+                    mass_kg: Real::of(p.mass_kg),
+                })
+                .map_err(|_| {
+                    anyhow!(
+                        "more than {} payloads",
+                        tailless_core::vehicle::MAX_PAYLOADS
+                    )
+                })?;
+        }
+        let a = &f.aero;
+        let vehicle = Vehicle {
+            mass_kg: Real::of(f.mass_kg),
+            reference_area_m2: Real::of(f.reference_area_m2),
+            span_m: Real::of(f.span_m),
+            mac_m: Real::of(f.mac_m),
+            aero: Aerodynamics {
+                stick_fixed: QuadraticPolar {
+                    cd0_a: Real::of(a.cd0_a),
+                    cd0_b: Real::of(a.cd0_b),
+                    k1: Real::of(a.k1),
+                    k2: Real::of(a.k2),
+                },
+                cl_max: ClMax::Constant(Real::of(a.cl_max)),
+                trimmed: None,
+            },
+            powertrain: drive.powertrain.clone(),
+            payloads,
+        }
+        .validated()
+        .map_err(|e| anyhow!("vehicle file {}: {e}", path.display()))?;
+        Ok(LoadedVehicle {
+            name: f.name,
+            vehicle,
+            drive,
+        })
+    }
+}

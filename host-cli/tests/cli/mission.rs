@@ -1,0 +1,176 @@
+use super::*;
+use tailless::flight::{missionfile, vehicle::VehicleFile};
+use tailless_core::mission::{MissionSettings, NullRecorder, run};
+
+fn itu(file: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tables/itu-tailless")
+        .join(file)
+        .display()
+        .to_string()
+}
+
+#[test]
+fn the_itu_mission_prints_its_summary_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, svg) = (dir.path().join("m.csv"), dir.path().join("m.svg"));
+    let v = json(&[
+        "mission",
+        "--vehicle",
+        &itu("vehicle.toml"),
+        "--mission",
+        &itu("mission.toml"),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    for key in [
+        "total_time_s",
+        "energy_wh",
+        "min_cell_voltage_v",
+        "max_pack_current_a",
+    ] {
+        assert!(v[key].is_number(), "{key}: {v}");
+    }
+    let segs = v["segments"].as_array().unwrap();
+    let kinds: Vec<&str> = segs.iter().map(|s| s["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["launch", "climb", "loiter_until_discharged"]);
+    for s in segs {
+        for key in [
+            "duration_s",
+            "distance_m",
+            "altitude_end_m",
+            "capacity_used_end_ah",
+        ] {
+            assert!(s[key].is_number(), "{key}: {s}");
+        }
+        assert!(s["end_reason"].is_string());
+    }
+    assert!((f(&segs[1], "altitude_end_m") - 304.8).abs() < 0.05);
+    assert!(f(&v, "total_time_s") > 3600.0);
+    assert_eq!(
+        std::fs::read_to_string(csv).unwrap().lines().count() as u64,
+        v["steps"].as_u64().unwrap() + 1
+    );
+    let svg = std::fs::read_to_string(svg).unwrap();
+    for label in [
+        "Altitude (m)",
+        "Airspeed (m/s)",
+        "Cell voltage (V)",
+        "Pack current (A)",
+        "Capacity used (A·h)",
+    ] {
+        assert!(svg.contains(label), "{label}");
+    }
+}
+
+#[test]
+fn itu_endurance_is_within_half_a_percent_of_a_tiny_step_reference() {
+    let v = VehicleFile::load(Path::new(&itu("vehicle.toml"))).unwrap();
+    let m = missionfile::load(Path::new(&itu("mission.toml"))).unwrap();
+    let default = run(&v.vehicle, &m, &mut NullRecorder).unwrap().total_time_s;
+    let mut fine = m.clone();
+    fine.settings = MissionSettings {
+        level_step_s: 1.0,
+        climb_step_s: 0.5,
+        dynamic_step_s: 0.005,
+        ..m.settings
+    };
+    let reference = run(&v.vehicle, &fine, &mut NullRecorder)
+        .unwrap()
+        .total_time_s;
+    let rel = ((default - reference) / reference).abs();
+    eprintln!("ITU endurance {default} s, reference {reference} s, relative {rel:.2e}");
+    assert!(rel < 0.005, "{default} s vs {reference} s: {rel:.2e}");
+}
+
+#[test]
+fn mission_file_errors_name_segment_and_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    std::fs::write(
+        &m,
+        "[[segment]]\nkind = \"climb\"\nto_altitude = \"1000 furlongs\"\nspeed = 15\n",
+    )
+    .unwrap();
+    let e = fails(&[
+        "mission",
+        "--vehicle",
+        &itu("vehicle.toml"),
+        "--mission",
+        m.to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("segment 0 (climb)") && e.contains("to_altitude") && e.contains("furlongs"),
+        "{e}"
+    );
+    std::fs::write(&m, "[[segment]]\nkind = \"hover\"\n").unwrap();
+    let e = fails(&[
+        "mission",
+        "--vehicle",
+        &itu("vehicle.toml"),
+        "--mission",
+        m.to_str().unwrap(),
+    ]);
+    assert!(e.contains("hover") && e.contains("loiter"), "{e}");
+    std::fs::write(&m, "[[segment]]\nkind = \"loiter\"\nduration = \"1 min\"\nspeed = 20\n[[segment]]\nkind = \"cruise\"\ndistance = \"1 km\"\nspeed = 20\nstart_altitude = \"100 m\"\n").unwrap();
+    let e = fails(&[
+        "mission",
+        "--vehicle",
+        &itu("vehicle.toml"),
+        "--mission",
+        m.to_str().unwrap(),
+    ]);
+    assert!(e.contains("segment 1 starts at 100 m"), "{e}");
+}
+
+#[test]
+fn performance_commands() {
+    let veh = itu("vehicle.toml");
+    let stall = json(&["performance", "stall", "--vehicle", &veh]);
+    // √(2·7.573·9.80665/(1.225·0.7605·0.85)) = 13.70 m/s.
+    assert!(
+        (f(&stall, "stall_speed_m_s") - 13.70).abs() < 0.01,
+        "{stall}"
+    );
+    let max = json(&[
+        "performance",
+        "max-speed",
+        "--vehicle",
+        &veh,
+        "--altitude",
+        "1000ft",
+    ]);
+    assert!(f(&max, "max_speed_m_s") > 20.0);
+    let climb = json(&[
+        "performance",
+        "climb",
+        "--vehicle",
+        &veh,
+        "--airspeed",
+        "55ft/s",
+        "--throttle",
+        "0.8",
+    ]);
+    assert!(f(&climb, "rate_of_climb_m_s") > 0.5);
+    let ceiling = json(&[
+        "performance",
+        "ceiling",
+        "--vehicle",
+        &veh,
+        "--throttle",
+        "0.7",
+    ]);
+    assert!(f(&ceiling, "ceiling_m") > 1000.0);
+    let b = json(&[
+        "performance",
+        "breguet",
+        "--vehicle",
+        &veh,
+        "--altitude",
+        "1000ft",
+    ]);
+    assert!((f(&b, "endurance_optimal_battery_fraction") - 2.0 / 3.0).abs() < 1e-6);
+    assert!(f(&b, "endurance_s") > 3600.0 && f(&b, "range_m") > 50_000.0);
+}
