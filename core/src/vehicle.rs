@@ -3,15 +3,18 @@
 
 use crate::Real;
 use crate::aero::Aerodynamics;
+use crate::battery::{Cell, CellParams, Pack};
 use crate::error::FlightError;
-use crate::propulsion::Powertrain;
+use crate::propulsion::{Drive, Esc, Gearbox, Motor, Powertrain, PropellerMap, Wire};
+use crate::table::bundle::BundleKind;
 use heapless::{String, Vec};
+use serde::{Deserialize, Serialize};
 
 /// Droppable payloads a vehicle can carry at most.
 pub const MAX_PAYLOADS: usize = 8;
 
 /// A named mass a mission segment can drop.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Payload {
     pub name: String<24>,
     pub mass_kg: Real,
@@ -21,6 +24,9 @@ pub struct Payload {
 pub struct Vehicle {
     /// Take-off mass including every payload, kg.
     pub mass_kg: Real,
+    /// Centre of gravity in the body frame (x aft, y starboard, z up from the root
+    /// leading edge), m.
+    pub cg_m: [Real; 3],
     /// Reference (planform) area, m².
     pub reference_area_m2: Real,
     pub span_m: Real,
@@ -70,5 +76,84 @@ impl Vehicle {
     /// Index of the payload with this name.
     pub fn payload_index(&self, name: &str) -> Option<usize> {
         self.payloads.iter().position(|p| p.name.as_str() == name)
+    }
+}
+
+/// Everything a vehicle is made of, as it travels in a bundle (kind 3): the cell's
+/// parameters rather than the validated cell, so decoding re-validates everything.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VehicleSpec {
+    pub mass_kg: Real,
+    pub cg_m: [Real; 3],
+    pub reference_area_m2: Real,
+    pub span_m: Real,
+    pub mac_m: Real,
+    pub aero: Aerodynamics,
+    pub cell: CellParams,
+    pub series: u16,
+    pub parallel: u16,
+    pub wire: Wire,
+    pub esc: Esc,
+    pub motor: Motor,
+    pub gearbox: Gearbox,
+    pub propeller: PropellerMap,
+    pub drives: u8,
+    pub secondary_current_a: Real,
+    pub payloads: Vec<Payload, MAX_PAYLOADS>,
+}
+
+impl BundleKind for VehicleSpec {
+    const KIND: u16 = 3;
+}
+
+impl VehicleSpec {
+    /// The spec of a vehicle (for writing a bundle).
+    pub fn of(v: &Vehicle) -> Self {
+        let pt = &v.powertrain;
+        let d = &pt.drive;
+        Self {
+            mass_kg: v.mass_kg,
+            cg_m: v.cg_m,
+            reference_area_m2: v.reference_area_m2,
+            span_m: v.span_m,
+            mac_m: v.mac_m,
+            aero: v.aero.clone(),
+            cell: *pt.pack.cell().params(),
+            series: pt.pack.series(),
+            parallel: pt.pack.parallel(),
+            wire: d.wire,
+            esc: d.esc,
+            motor: d.motor,
+            gearbox: d.gearbox,
+            propeller: d.propeller.clone(),
+            drives: pt.drives,
+            secondary_current_a: pt.secondary_current_a,
+            payloads: v.payloads.clone(),
+        }
+    }
+
+    /// Validates every part and assembles the vehicle.
+    pub fn build(&self) -> Result<Vehicle, FlightError> {
+        let cell = Cell::new(self.cell)?;
+        let pack = Pack::new(cell, self.series, self.parallel)?;
+        let drive = Drive {
+            wire: self.wire.validated()?,
+            esc: self.esc.validated()?,
+            motor: self.motor.validated()?,
+            gearbox: Gearbox::new(self.gearbox.ratio, self.gearbox.efficiency)?,
+            propeller: self.propeller.clone(),
+        };
+        let powertrain = Powertrain::new(pack, drive, self.drives, self.secondary_current_a)?;
+        Vehicle {
+            mass_kg: self.mass_kg,
+            cg_m: self.cg_m,
+            reference_area_m2: self.reference_area_m2,
+            span_m: self.span_m,
+            mac_m: self.mac_m,
+            aero: self.aero.clone(),
+            powertrain,
+            payloads: self.payloads.clone(),
+        }
+        .validated()
     }
 }

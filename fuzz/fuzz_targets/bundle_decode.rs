@@ -8,6 +8,7 @@ use libfuzzer_sys::fuzz_target;
 use tailless_core::battery::{Cell, CellParams};
 use tailless_core::table::bundle::{self, BundleKind, FORMAT_VERSION, MAGIC, decode, encode};
 use tailless_core::table::{Grid2, crc32};
+use tailless_core::vehicle::VehicleSpec;
 
 #[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Map(Grid2<16, 16>);
@@ -42,6 +43,10 @@ fn exercise(bytes: &[u8]) {
         let m = encode(&again, &mut b).expect("re-encodes");
         assert_eq!(&a[..n], &b[..m]);
     }
+    if let Ok(spec) = decode::<VehicleSpec>(bytes) {
+        // Decoding checks the encoding; building re-validates every part.
+        let _ = spec.build();
+    }
     if let Ok(map) = decode::<Map>(bytes) {
         let (x, y) = (map.0.x_axis().min(), map.0.y_axis().max());
         let _ = map.0.interpolate(x, y);
@@ -52,10 +57,10 @@ fn exercise(bytes: &[u8]) {
 fuzz_target!(|data: &[u8]| {
     match data.split_first() {
         Some((&tag, rest)) if tag & 1 == 1 => {
-            let kind = if tag & 2 == 0 {
-                CellParams::KIND
-            } else {
-                Map::KIND
+            let kind = match (tag >> 1) % 3 {
+                0 => CellParams::KIND,
+                1 => Map::KIND,
+                _ => VehicleSpec::KIND,
             };
             exercise(&wrap(kind, rest));
         }

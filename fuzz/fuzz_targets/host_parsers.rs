@@ -1,5 +1,5 @@
 //! Every parser of outside input on the host — discharge logs, propeller files (APC
-//! PER3, UIUC, CSV grids, then the map built from them), cell and drive TOML — must
+//! PER3, UIUC, CSV grids, then the map built from them), cell, drive and mission TOML — must
 //! answer any text with a value or an error, never a panic. The first byte picks the parser.
 #![no_main]
 
@@ -7,6 +7,7 @@ use libfuzzer_sys::fuzz_target;
 use std::path::Path;
 use tailless::battery::cellfile::CellFile;
 use tailless::battery::discharge::Discharge;
+use tailless::flight::missionfile;
 use tailless::propulsion::drive::DriveFile;
 use tailless::propulsion::propmap;
 
@@ -20,7 +21,7 @@ fuzz_target!(|data: &[u8]| {
             let _ = m.to_map();
         }
     };
-    match which % 6 {
+    match which % 7 {
         0 => {
             let _ = Discharge::parse(&text, Path::new("log.csv"));
         }
@@ -40,6 +41,9 @@ fuzz_target!(|data: &[u8]| {
         }
         4 => {
             let _ = CellFile::parse(&text, "cell.toml");
+        }
+        6 => {
+            let _ = missionfile::parse(&text, Path::new("mission.toml"));
         }
         _ => {
             if let Ok(d) = toml::from_str::<DriveFile>(&text) {

@@ -32,14 +32,26 @@ pub enum Command {
     Propulsion(PropulsionArgs),
     /// Fly a mission: segments in order, every step recorded.
     Mission(MissionArgs),
+    /// Write a vehicle as the bundle the core (wasm, firmware) reads.
+    Bundle(BundleArgs),
     /// Point performance: maximum speed, climb, ceiling, stall, Breguet.
     #[command(subcommand)]
     Performance(PerformanceCommand),
 }
 
 #[derive(Debug, Args)]
+pub struct BundleArgs {
+    /// Vehicle file (TOML).
+    #[arg(long)]
+    pub vehicle: PathBuf,
+    /// Output bundle.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+#[derive(Debug, Args)]
 pub struct MissionArgs {
-    /// Vehicle file (TOML), e.g. tables/itu-tailless/vehicle.toml.
+    /// Vehicle file (TOML) or bundle (.bin), e.g. tables/itu-tailless/vehicle.toml.
     #[arg(long)]
     pub vehicle: PathBuf,
     /// Mission file (TOML), e.g. tables/itu-tailless/mission.toml.

@@ -62,6 +62,9 @@ struct Y {
     x_air: Real,
     x_ground: Real,
     e: Real,
+    /// Heading turned since the segment started, rad (turns only: straight segments fly
+    /// into the headwind, as MODELS §9 defines it).
+    psi: Real,
 }
 
 impl Y {
@@ -72,6 +75,7 @@ impl Y {
             x_air: self.x_air + s * k.x_air,
             x_ground: self.x_ground + s * k.x_ground,
             e: self.e + s * k.e,
+            psi: self.psi + s * k.psi,
         }
     }
 }
@@ -281,12 +285,24 @@ fn rates<R: Recorder>(c: &Ctx<'_, R>, kind: Quasi, y: &Y) -> Result<(Y, Info), F
             )
         }
     };
+    let (x_ground, psi) = match kind {
+        // The wind is fixed to the earth: in a turn the ground speed is
+        // |V·(cos ψ, sin ψ) − (w, 0)|, the heading ψ advancing at the turn rate.
+        Quasi::Turn { spec } => {
+            let rate = spec.resolve()?.rate_rad_s;
+            let (cos, sin) = (Scalar::cos(y.psi), Scalar::sin(y.psi));
+            let (gx, gy) = (vh * cos - wind, vh * sin);
+            (Scalar::sqrt(gx * gx + gy * gy), rate)
+        }
+        _ => (vh - wind, 0.0),
+    };
     let dy = Y {
         q: i / 3600.0,
         h: dh,
         x_air: vh,
-        x_ground: vh - wind,
+        x_ground,
         e: vp * i / 3600.0,
+        psi,
     };
     Ok((dy, info))
 }
@@ -717,6 +733,7 @@ pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary,
             x_air: 0.0,
             x_ground: 0.0,
             e: 0.0,
+            psi: 0.0,
         },
         min_cell_v: Real::INFINITY,
         max_current: 0.0,
@@ -749,6 +766,7 @@ pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary,
                 c.mass -= p.mass_kg;
             }
         }
+        c.y.psi = 0.0;
         let (t0, y0) = (c.t, c.y);
         let reason = match seg.kind {
             SegmentKind::Launch {

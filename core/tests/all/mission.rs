@@ -426,3 +426,60 @@ fn takeoff_clears_the_obstacle() {
         s.segments[0].distance_m
     );
 }
+
+#[test]
+fn a_full_turn_in_wind() {
+    // 360° at 20 m/s and n = 1.2: ω = g·√(1.44 − 1)/20 = 0.325257 rad/s, t = 2π/ω = 19.3175 s.
+    let calm = one(
+        SegmentKind::Turn {
+            angle_rad: core::f64::consts::TAU as Real,
+            speed: SpeedChoice::Fixed(20.0),
+            load_factor: 1.2,
+        },
+        MissionSettings::default(),
+    );
+    assert_rel(calm.segments[0].duration_s, 19.3175, 1e-4);
+    assert_rel(calm.segments[0].air_distance_m, 20.0 * 19.3175, 1e-4);
+    assert_eq!(calm.segments[0].end_reason, EndReason::TurnComplete);
+    // With 5 m/s of wind the ground track over a full circle is ∫|V·e(ψ) − w| dt:
+    // (V/ω)·4(1 + w/V)·E(k), k² = 4·(w/V)/(1 + w/V)², a complete elliptic integral.
+    // Worked: w/V = 0.25 → k² = 0.64, E(0.8) = 1.276350, ground = 61.4906·5·1.276350 = 392.41 m.
+    let windy = one(
+        SegmentKind::Turn {
+            angle_rad: core::f64::consts::TAU as Real,
+            speed: SpeedChoice::Fixed(20.0),
+            load_factor: 1.2,
+        },
+        MissionSettings {
+            headwind_m_s: 5.0,
+            ..MissionSettings::default()
+        },
+    );
+    assert_rel(
+        windy.segments[0].air_distance_m,
+        f64::from(calm.segments[0].air_distance_m),
+        1e-5,
+    );
+    assert_rel(windy.segments[0].distance_m, 392.41, 2e-3);
+}
+
+#[test]
+fn a_vehicle_travels_in_a_bundle() {
+    use tailless_core::table::bundle::{decode, encode};
+    use tailless_core::vehicle::VehicleSpec;
+    let v = wing();
+    let spec = VehicleSpec::of(&v);
+    let mut buf = vec![0u8; 32 * 1024];
+    let n = encode(&spec, &mut buf).unwrap();
+    let back: VehicleSpec = decode(&buf[..n]).unwrap();
+    assert_eq!(back, spec);
+    let rebuilt = back.build().unwrap();
+    let m = itu_mission(MissionSettings::default());
+    let a = run(&v, &m, &mut NullRecorder).unwrap();
+    let b = run(&rebuilt, &m, &mut NullRecorder).unwrap();
+    assert_eq!(a.total_time_s.to_bits(), b.total_time_s.to_bits());
+    // A corrupted cell inside an intact envelope is caught when the vehicle is built.
+    let mut bad = back.clone();
+    bad.cell.cutoff_v = 9.0;
+    assert!(bad.build().is_err());
+}

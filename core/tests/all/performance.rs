@@ -17,6 +17,7 @@ pub fn wing() -> Vehicle {
         reference_area_m2: 0.7605,
         span_m: 2.6,
         mac_m: 0.3,
+        cg_m: [0.25, 0.0, 0.0],
         aero: Aerodynamics {
             stick_fixed: QuadraticPolar {
                 cd0_a: 0.02,

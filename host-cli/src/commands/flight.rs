@@ -1,5 +1,5 @@
 use super::{js, real};
-use crate::cli::{MissionArgs, PerfArgs, PerformanceCommand};
+use crate::cli::{BundleArgs, MissionArgs, PerfArgs, PerformanceCommand};
 use crate::flight::missionfile;
 use crate::flight::vehicle::{LoadedVehicle, VehicleFile};
 use crate::output::{Output, write_atomic};
@@ -350,4 +350,23 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
             Ok(Output { json, text })
         }
     }
+}
+
+pub fn bundle(a: &BundleArgs) -> Result<Output> {
+    use tailless_core::table::bundle::{BundleKind, FORMAT_VERSION, encode};
+    use tailless_core::vehicle::VehicleSpec;
+    let lv = VehicleFile::load(&a.vehicle)?;
+    let spec = VehicleSpec::of(&lv.vehicle);
+    let mut buf = vec![0u8; 1 << 20];
+    let n = encode(&spec, &mut buf).map_err(|e| anyhow!("{e}"))?;
+    buf.truncate(n);
+    write_atomic(&a.output, &buf)?;
+    let crc = u32::from_le_bytes([buf[n - 4], buf[n - 3], buf[n - 2], buf[n - 1]]);
+    let text = format!(
+        "wrote {} ({n} bytes, vehicle bundle kind {}, format {FORMAT_VERSION}, CRC-32 {crc:#010x})\n",
+        a.output.display(),
+        VehicleSpec::KIND
+    );
+    let json = json!({ "path": a.output.display().to_string(), "bytes": n, "kind": VehicleSpec::KIND, "format_version": FORMAT_VERSION, "crc32": crc });
+    Ok(Output { json, text })
 }

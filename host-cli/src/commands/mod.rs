@@ -17,6 +17,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Battery(BatteryCommand::Check(a)) => battery::check(a),
         Command::Battery(BatteryCommand::Fit(a)) => battery::fit(a),
         Command::Mission(a) => flight::mission(a),
+        Command::Bundle(a) => flight::bundle(a),
         Command::Performance(p) => flight::performance(p),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),

@@ -1,14 +1,15 @@
 //! Vehicle files (`vehicle.toml`): mass, reference geometry, the analytic polar (or, once
 //! the table pipeline writes them, tables), payloads, and the drive file by path.
 
-use crate::propulsion::drive::{DriveFile, LoadedDrive};
+use crate::propulsion::drive::DriveFile;
 use anyhow::{Context, Result, anyhow};
 use serde::Deserialize;
 use std::path::Path;
 use tailless_core::Real;
 use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar};
 use tailless_core::math::Scalar;
-use tailless_core::vehicle::{Payload, Vehicle};
+use tailless_core::table::bundle::decode;
+use tailless_core::vehicle::{Payload, Vehicle, VehicleSpec};
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -20,6 +21,10 @@ pub struct VehicleFile {
     pub span_m: f64,
     /// Mean aerodynamic chord, m.
     pub mac_m: f64,
+    /// Centre of gravity, body frame (x aft, y starboard, z up from the root leading
+    /// edge), m.
+    #[serde(default)]
+    pub cg_m: [f64; 3],
     /// The drive file, relative to this file.
     pub drive: String,
     pub aero: AeroSpec,
@@ -51,11 +56,24 @@ pub struct PayloadSpec {
 pub struct LoadedVehicle {
     pub name: String,
     pub vehicle: Vehicle,
-    pub drive: LoadedDrive,
 }
 
 impl VehicleFile {
+    /// A vehicle TOML file, or a vehicle bundle (`.bin`, as `tailless bundle` writes).
     pub fn load(path: &Path) -> Result<LoadedVehicle> {
+        if path.extension().is_some_and(|e| e == "bin") {
+            let bytes = std::fs::read(path)
+                .with_context(|| format!("cannot read vehicle bundle {}", path.display()))?;
+            let spec: VehicleSpec =
+                decode(&bytes).map_err(|e| anyhow!("vehicle bundle {}: {e}", path.display()))?;
+            let vehicle = spec
+                .build()
+                .map_err(|e| anyhow!("vehicle bundle {}: {e}", path.display()))?;
+            let name = path
+                .file_stem()
+                .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+            return Ok(LoadedVehicle { name, vehicle });
+        }
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read vehicle file {}", path.display()))?;
         let f: VehicleFile =
@@ -84,6 +102,11 @@ impl VehicleFile {
             reference_area_m2: Real::of(f.reference_area_m2),
             span_m: Real::of(f.span_m),
             mac_m: Real::of(f.mac_m),
+            cg_m: [
+                Real::of(f.cg_m[0]),
+                Real::of(f.cg_m[1]),
+                Real::of(f.cg_m[2]),
+            ],
             aero: Aerodynamics {
                 stick_fixed: QuadraticPolar {
                     cd0_a: Real::of(a.cd0_a),
@@ -94,7 +117,7 @@ impl VehicleFile {
                 cl_max: ClMax::Constant(Real::of(a.cl_max)),
                 trimmed: None,
             },
-            powertrain: drive.powertrain.clone(),
+            powertrain: drive.powertrain,
             payloads,
         }
         .validated()
@@ -102,7 +125,6 @@ impl VehicleFile {
         Ok(LoadedVehicle {
             name: f.name,
             vehicle,
-            drive,
         })
     }
 }

@@ -174,3 +174,47 @@ fn performance_commands() {
     assert!((f(&b, "endurance_optimal_battery_fraction") - 2.0 / 3.0).abs() < 1e-6);
     assert!(f(&b, "endurance_s") > 3600.0 && f(&b, "range_m") > 50_000.0);
 }
+
+#[test]
+fn a_vehicle_bundle_flies_the_same_mission() {
+    let dir = tempfile::tempdir().unwrap();
+    let bin = dir.path().join("itu.bin");
+    let b = json(&[
+        "bundle",
+        "--vehicle",
+        &itu("vehicle.toml"),
+        "-o",
+        bin.to_str().unwrap(),
+    ]);
+    assert_eq!(b["kind"], 3);
+    assert_eq!(
+        b["bytes"].as_u64().unwrap() as usize,
+        std::fs::metadata(&bin).unwrap().len() as usize
+    );
+    let from_toml = json(&[
+        "mission",
+        "--vehicle",
+        &itu("vehicle.toml"),
+        "--mission",
+        &itu("mission.toml"),
+    ]);
+    let from_bundle = json(&[
+        "mission",
+        "--vehicle",
+        bin.to_str().unwrap(),
+        "--mission",
+        &itu("mission.toml"),
+    ]);
+    assert_eq!(from_toml["total_time_s"], from_bundle["total_time_s"]);
+    let mut bytes = std::fs::read(&bin).unwrap();
+    bytes[40] ^= 1;
+    std::fs::write(&bin, bytes).unwrap();
+    let e = fails(&[
+        "mission",
+        "--vehicle",
+        bin.to_str().unwrap(),
+        "--mission",
+        &itu("mission.toml"),
+    ]);
+    assert!(e.contains("corrupt"), "{e}");
+}
