@@ -483,3 +483,28 @@ fn a_vehicle_travels_in_a_bundle() {
     bad.cell.cutoff_v = 9.0;
     assert!(bad.build().is_err());
 }
+
+#[test]
+fn a_weak_launch_sinks_into_an_error() {
+    let mut segments = heapless::Vec::new();
+    segments
+        .push(seg(SegmentKind::Launch {
+            energy_j: 60.0,
+            angle_rad: 0.0,
+            throttle: 0.5,
+            max_sink_m: 2.0,
+        }))
+        .unwrap();
+    let m = Mission {
+        segments,
+        settings: MissionSettings {
+            start_altitude_m: 10.0,
+            ..MissionSettings::default()
+        },
+    };
+    let e = run(&wing(), &m, &mut NullRecorder).unwrap_err();
+    assert!(
+        matches!(e, FlightError::LaunchSink { segment: 0, .. }),
+        "{e}"
+    );
+}
