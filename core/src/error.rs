@@ -537,6 +537,27 @@ impl fmt::Display for FlightError {
 
 impl core::error::Error for FlightError {}
 
+impl FlightError {
+    /// `value` if it is finite and in `[min, max]`, else the error naming `field`.
+    pub(crate) fn check(
+        field: &'static str,
+        value: Real,
+        min: Real,
+        max: Real,
+    ) -> Result<Real, Self> {
+        if value.is_finite() && value >= min && value <= max {
+            Ok(value)
+        } else {
+            Err(Self::InvalidParameter {
+                field,
+                value,
+                min,
+                max,
+            })
+        }
+    }
+}
+
 impl From<TableError> for FlightError {
     fn from(e: TableError) -> Self {
         Self::Table(e)

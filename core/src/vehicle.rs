@@ -45,14 +45,7 @@ impl Vehicle {
             ("span_m", self.span_m, 0.01, 100.0),
             ("mac_m", self.mac_m, 1e-3, 20.0),
         ] {
-            if !(value.is_finite() && value >= min && value <= max) {
-                return Err(FlightError::InvalidParameter {
-                    field,
-                    value,
-                    min,
-                    max,
-                });
-            }
+            FlightError::check(field, value, min, max)?;
         }
         let payload: Real = self.payloads.iter().map(|p| p.mass_kg).sum();
         if !(payload >= 0.0 && payload < self.mass_kg) {

@@ -79,14 +79,7 @@ impl Aerodynamics {
             ("aero.k1", p.k1, -1.0, 1.0),
             ("aero.k2", p.k2, 1e-4, 10.0),
         ] {
-            if !(value.is_finite() && value >= min && value <= max) {
-                return Err(FlightError::InvalidParameter {
-                    field,
-                    value,
-                    min,
-                    max,
-                });
-            }
+            FlightError::check(field, value, min, max)?;
         }
         if let ClMax::Constant(c) = self.cl_max
             && !(c.is_finite() && c > 0.05 && c < 5.0)
