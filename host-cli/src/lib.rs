@@ -4,7 +4,9 @@
 pub mod battery;
 pub mod cli;
 pub mod commands;
+pub mod fields;
 pub mod flight;
+pub mod geometry;
 pub mod output;
 pub mod plot;
 pub mod propulsion;

@@ -171,6 +171,29 @@ pub fn force_n(s: &str) -> Result<f64, String> {
     Ok(v * f)
 }
 
+/// Area in m² from m^2, ft^2, in^2, cm^2 (also m², ft², sq ft); bare: m².
+pub fn area_m2(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    let f = match u.as_str() {
+        "" | "m^2" | "m²" | "m2" => 1.0,
+        "ft^2" | "ft²" | "ft2" | "sq ft" => 0.3048 * 0.3048,
+        "in^2" | "in²" | "in2" | "sq in" => 0.0254 * 0.0254,
+        "cm^2" | "cm²" | "cm2" => 1e-4,
+        _ => return Err(unknown(s, "m^2, ft^2, in^2, cm^2")),
+    };
+    Ok(v * f)
+}
+
+/// Angle in radians from deg, °, rad; bare: degrees.
+pub fn angle_rad(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    match u.as_str() {
+        "" | "deg" | "°" | "degrees" => Ok(v.to_radians()),
+        "rad" => Ok(v),
+        _ => Err(unknown(s, "deg, rad")),
+    }
+}
+
 /// A sweep `a..b:step` of a quantity parsed by `one` (each part may carry a unit).
 pub fn range(s: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>, String> {
     let (span, step) = s
@@ -215,6 +238,8 @@ mod tests {
         assert_eq!(voltage_v("2500mV").unwrap(), 2.5);
         assert_eq!(resistance_ohm("25mohm").unwrap(), 0.025);
         assert_eq!(mass_kg("70g").unwrap(), 0.07);
+        assert!((area_m2("8.186 ft^2").unwrap() - 0.760_504).abs() < 1e-6);
+        assert!((angle_rad("15 deg").unwrap() - 0.261_799_4).abs() < 1e-7);
         assert!((speed_m_s("65ft/s").unwrap() - 19.812).abs() < 1e-12);
         assert!((force_n("1lbf").unwrap() - 4.448_221_615_260_5).abs() < 1e-12);
         assert_eq!(

@@ -2,82 +2,14 @@
 //! units as text ("1000 ft", "65 ft/s", "10 deg", "30 min") or SI numbers; speeds may be
 //! "min_power" or "min_thrust".
 
+use crate::fields::Fields;
 use crate::units;
 use anyhow::{Result, anyhow, bail};
 use std::path::Path;
 use tailless_core::Real;
 use tailless_core::math::Scalar;
-use tailless_core::mission::{Mission, MissionSettings, Segment, SegmentKind, SpeedChoice};
+use tailless_core::mission::{Mission, MissionSettings, Segment, SegmentKind};
 use toml::{Table, Value};
-
-struct Fields<'a> {
-    t: &'a Table,
-    at: String,
-}
-
-impl Fields<'_> {
-    fn err(&self, key: &str, msg: impl std::fmt::Display) -> anyhow::Error {
-        anyhow!("{}: {key}: {msg}", self.at)
-    }
-
-    fn quantity(&self, key: &str, parse: fn(&str) -> Result<f64, String>) -> Result<Option<f64>> {
-        match self.t.get(key) {
-            None => Ok(None),
-            Some(Value::Integer(i)) => Ok(Some(*i as f64)),
-            Some(Value::Float(f)) => Ok(Some(*f)),
-            Some(Value::String(s)) => parse(s).map(Some).map_err(|e| self.err(key, e)),
-            Some(v) => Err(self.err(
-                key,
-                format!("expected a number or a quantity with units, got {v}"),
-            )),
-        }
-    }
-
-    fn need(&self, key: &str, parse: fn(&str) -> Result<f64, String>) -> Result<f64> {
-        self.quantity(key, parse)?
-            .ok_or_else(|| self.err(key, "missing"))
-    }
-
-    fn number(&self, key: &str, default: Option<f64>, min: f64, max: f64) -> Result<f64> {
-        let v = match (
-            self.quantity(key, |s| s.trim().parse::<f64>().map_err(|e| e.to_string()))?,
-            default,
-        ) {
-            (Some(v), _) => v,
-            (None, Some(d)) => d,
-            (None, None) => return Err(self.err(key, "missing")),
-        };
-        if !(min..=max).contains(&v) {
-            return Err(self.err(key, format!("{v} is outside [{min}, {max}]")));
-        }
-        Ok(v)
-    }
-
-    fn speed(&self) -> Result<SpeedChoice> {
-        match self.t.get("speed") {
-            Some(Value::String(s)) if s == "min_power" => Ok(SpeedChoice::MinPower),
-            Some(Value::String(s)) if s == "min_thrust" => Ok(SpeedChoice::MinThrust),
-            _ => Ok(SpeedChoice::Fixed(Real::of(
-                self.need("speed", units::speed_m_s)?,
-            ))),
-        }
-    }
-}
-
-fn angle_rad(s: &str) -> Result<f64, String> {
-    let t = s.trim();
-    let (num, f) = if let Some(n) = t.strip_suffix("deg").or_else(|| t.strip_suffix('°')) {
-        (n, std::f64::consts::PI / 180.0)
-    } else if let Some(n) = t.strip_suffix("rad") {
-        (n, 1.0)
-    } else {
-        (t, std::f64::consts::PI / 180.0)
-    };
-    num.trim()
-        .parse::<f64>()
-        .map(|v| v * f)
-        .map_err(|_| format!("'{s}' is not an angle (deg or rad; bare: deg)"))
-}
 
 fn duration_s(s: &str) -> Result<f64, String> {
     let t = s.trim();
@@ -187,7 +119,7 @@ pub fn parse(text: &str, origin: &Path) -> Result<Mission> {
         let kind = match kind_name {
             "launch" => SegmentKind::Launch {
                 energy_j: r(f.need("energy", energy_j)?),
-                angle_rad: r(f.quantity("angle", angle_rad)?.unwrap_or(0.0)),
+                angle_rad: r(f.quantity("angle", units::angle_rad)?.unwrap_or(0.0)),
                 throttle: r(f.number("throttle", Some(1.0), 0.0, 1.0)?),
                 max_sink_m: r(f.quantity("max_sink", units::length_m)?.unwrap_or(5.0)),
             },
@@ -209,7 +141,7 @@ pub fn parse(text: &str, origin: &Path) -> Result<Mission> {
                 throttle: r(f.number("throttle", Some(1.0), 0.0, 1.0)?),
             },
             "turn" => SegmentKind::Turn {
-                angle_rad: r(f.need("angle", angle_rad)?),
+                angle_rad: r(f.need("angle", units::angle_rad)?),
                 speed: f.speed()?,
                 load_factor: r(f.number("load_factor", None, 1.0001, 10.0)?),
             },
