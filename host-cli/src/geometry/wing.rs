@@ -146,7 +146,7 @@ impl Wing {
                 ("dihedral", d.dihedral_rad, 60.0),
                 ("twist", d.twist_rad, 30.0),
             ] {
-                if !(a.abs() < lim.to_radians()) {
+                if a.is_nan() || a.abs() >= lim.to_radians() {
                     bail!(
                         "{at}.{name} = {:.3} deg: allowed within ±{lim} deg",
                         a.to_degrees()
