@@ -32,11 +32,22 @@ pub enum Command {
     Propulsion(PropulsionArgs),
     /// Fly a mission: segments in order, every step recorded.
     Mission(MissionArgs),
+    /// The wing's geometry from an aircraft file: area, span, MAC, centroid, C-point.
+    Geometry(GeometryArgs),
     /// Write a vehicle as the bundle the core (wasm, firmware) reads.
     Bundle(BundleArgs),
     /// Point performance: maximum speed, climb, ceiling, stall, Breguet.
     #[command(subcommand)]
     Performance(PerformanceCommand),
+}
+
+#[derive(Debug, Args)]
+pub struct GeometryArgs {
+    /// Aircraft file (TOML), e.g. tables/itu-tailless/aircraft.toml.
+    pub aircraft: PathBuf,
+    /// Write overhead and front views.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

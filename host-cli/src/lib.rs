@@ -4,6 +4,7 @@
 pub mod battery;
 pub mod cli;
 pub mod commands;
+pub mod definition;
 pub mod fields;
 pub mod flight;
 pub mod geometry;

@@ -3,6 +3,7 @@
 mod atmosphere;
 mod battery;
 mod flight;
+mod geometry;
 mod propulsion;
 
 use crate::cli::{BatteryCommand, Command, PropulsionCommand};
@@ -18,6 +19,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Battery(BatteryCommand::Fit(a)) => battery::fit(a),
         Command::Mission(a) => flight::mission(a),
         Command::Bundle(a) => flight::bundle(a),
+        Command::Geometry(a) => geometry::run(a),
         Command::Performance(p) => flight::performance(p),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),

@@ -1,6 +1,8 @@
 //! SVG charts written directly: no font files or rendering libraries, so output is the
 //! same on every machine and can be snapshot-tested.
 
+pub mod drawing;
+
 use std::fmt::Write;
 
 const PALETTE: [&str; 8] = [

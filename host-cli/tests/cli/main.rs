@@ -47,5 +47,6 @@ fn f(v: &Value, key: &str) -> f64 {
 
 mod atmosphere;
 mod battery;
+mod geometry;
 mod mission;
 mod propulsion;
