@@ -34,6 +34,8 @@ pub enum Command {
     Mission(MissionArgs),
     /// The wing's geometry from an aircraft file: area, span, MAC, centroid, C-point.
     Geometry(GeometryArgs),
+    /// The mass table of an aircraft file: total, CG, inertia; AVL .mass export.
+    Mass(MassArgs),
     /// Write a vehicle as the bundle the core (wasm, firmware) reads.
     Bundle(BundleArgs),
     /// Point performance: maximum speed, climb, ceiling, stall, Breguet.
@@ -46,6 +48,21 @@ pub struct GeometryArgs {
     /// Aircraft file (TOML), e.g. tables/itu-tailless/aircraft.toml.
     pub aircraft: PathBuf,
     /// Write overhead and front views.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct MassArgs {
+    /// Aircraft file (TOML).
+    pub aircraft: PathBuf,
+    /// Leave out every component marked payload.
+    #[arg(long)]
+    pub without_payload: bool,
+    /// Write the mass table as an AVL .mass file.
+    #[arg(long)]
+    pub avl: Option<PathBuf>,
+    /// Write an overhead mass-distribution plot (circles by mass, CG marked).
     #[arg(long)]
     pub svg: Option<PathBuf>,
 }

@@ -8,6 +8,7 @@ pub mod definition;
 pub mod fields;
 pub mod flight;
 pub mod geometry;
+pub mod mass;
 pub mod output;
 pub mod plot;
 pub mod propulsion;

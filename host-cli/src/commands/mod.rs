@@ -4,6 +4,7 @@ mod atmosphere;
 mod battery;
 mod flight;
 mod geometry;
+mod mass;
 mod propulsion;
 
 use crate::cli::{BatteryCommand, Command, PropulsionCommand};
@@ -20,6 +21,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Mission(a) => flight::mission(a),
         Command::Bundle(a) => flight::bundle(a),
         Command::Geometry(a) => geometry::run(a),
+        Command::Mass(a) => mass::run(a),
         Command::Performance(p) => flight::performance(p),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),

@@ -262,7 +262,7 @@ impl Aircraft {
             Some(_) => Some(wf.number("target_aspect_ratio", None, 0.5, 50.0)?),
         };
         if let Some(s) = target_area
-            && s <= 0.0
+            && (s.is_nan() || s <= 0.0)
         {
             return Err(wf.err("target_area", format!("{s} m² must be positive")));
         }
@@ -280,7 +280,7 @@ impl Aircraft {
                 at: cat.clone(),
             };
             let mass = f.need("mass", units::mass_kg)?;
-            if mass < 0.0 {
+            if mass.is_nan() || mass < 0.0 {
                 return Err(f.err("mass", format!("{mass} kg must not be negative")));
             }
             let inertia = match c.get("inertia") {

@@ -4,6 +4,13 @@ use std::fmt::Write;
 
 #[derive(Debug, Clone)]
 pub enum Shape {
+    /// A disc of a radius in drawing units (m), e.g. a mass scaled to its circle.
+    Disc {
+        at: (f64, f64),
+        radius: f64,
+        color: &'static str,
+        label: String,
+    },
     Polygon {
         points: Vec<(f64, f64)>,
         stroke: &'static str,
@@ -48,6 +55,10 @@ impl Drawing {
             Shape::Polygon { points, .. } => points.clone(),
             Shape::Line { from, to, .. } => vec![*from, *to],
             Shape::Marker { at, .. } => vec![*at],
+            Shape::Disc { at, radius, .. } => vec![
+                (at.0 - radius, at.1 - radius),
+                (at.0 + radius, at.1 + radius),
+            ],
         });
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
@@ -146,6 +157,26 @@ impl Drawing {
                             esc(label)
                         );
                     }
+                }
+                Shape::Disc {
+                    at,
+                    radius,
+                    color,
+                    label,
+                } => {
+                    let (x, y) = (px(at.0), py(at.1));
+                    let r = radius * scale;
+                    let _ = writeln!(
+                        s,
+                        r#"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="{color}" fill-opacity="0.35" stroke="{color}"/>"#
+                    );
+                    let _ = writeln!(
+                        s,
+                        r#"<text x="{:.1}" y="{:.1}" fill="{color}">{}</text>"#,
+                        x + r + 4.0,
+                        y + 4.0,
+                        esc(label)
+                    );
                 }
                 Shape::Marker { at, color, label } => {
                     let (x, y) = (px(at.0), py(at.1));

@@ -76,3 +76,26 @@ fn definition_errors_name_the_field() {
     ]);
     assert!(e.contains("unknown field 'twist_pivott'"), "{e}");
 }
+
+#[test]
+fn the_itu_mass_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let avl = dir.path().join("itu.mass");
+    let v = json(&["mass", &itu_aircraft(), "--avl", avl.to_str().unwrap()]);
+    assert!((f(&v, "mass_kg") - 7.573).abs() < 1e-9);
+    // The CG the file places for a 10 % margin to AVL's neutral point, 0.196565 m.
+    let cg = v["cg_m"].as_array().unwrap();
+    assert!((cg[0].as_f64().unwrap() - 0.196_565).abs() < 5e-4, "{cg:?}");
+    assert!(cg[1].as_f64().unwrap().abs() < 1e-12, "symmetric");
+    let j = &v["inertia_kg_m2"];
+    // Roll and yaw inertias dominate a flying wing; Iyy is the small one.
+    assert!(j[0][0].as_f64().unwrap() > j[1][1].as_f64().unwrap());
+    assert!(j[2][2].as_f64().unwrap() > j[0][0].as_f64().unwrap());
+    let text = std::fs::read_to_string(avl).unwrap();
+    assert!(
+        text.contains("Lunit = 1.0 m")
+            && text.contains("! structure")
+            && text.contains("! battery")
+    );
+    assert_eq!(v["components"].as_array().unwrap().len(), 8, "seven components and the structure");
+}
