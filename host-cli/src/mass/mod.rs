@@ -147,7 +147,7 @@ pub fn mass_table(ac: &Aircraft) -> Result<Vec<Component>> {
                 format!("{:.1} % of the total", 100.0 * mf),
             ),
         };
-        if !(m >= 0.0) {
+        if m.is_nan() || m < 0.0 {
             bail!("structure mass {m} kg is negative");
         }
         items.push(structure_component(&ac.wing, m, &how));
@@ -252,11 +252,8 @@ mod tests {
             ),
         ]);
         let whole = cuboid_inertia(2.0, [0.6, 0.1, 0.05]);
-        for i in 0..3 {
-            assert!(
-                (halves.inertia_kg_m2[i][i] - whole[i][i]).abs() < 1e-12,
-                "{i}"
-            );
+        for (i, row) in whole.iter().enumerate() {
+            assert!((halves.inertia_kg_m2[i][i] - row[i]).abs() < 1e-12, "{i}");
         }
     }
 

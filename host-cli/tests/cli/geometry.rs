@@ -97,5 +97,9 @@ fn the_itu_mass_table() {
             && text.contains("! structure")
             && text.contains("! battery")
     );
-    assert_eq!(v["components"].as_array().unwrap().len(), 8, "seven components and the structure");
+    assert_eq!(
+        v["components"].as_array().unwrap().len(),
+        8,
+        "seven components and the structure"
+    );
 }
