@@ -10,6 +10,7 @@ pub mod flight;
 pub mod geometry;
 pub mod mass;
 pub mod output;
+pub mod packing;
 pub mod plot;
 pub mod propulsion;
 pub mod units;

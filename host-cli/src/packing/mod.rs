@@ -1,0 +1,3 @@
+//! Battery-cell packing (MODELS §7).
+
+pub mod section;
