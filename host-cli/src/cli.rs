@@ -36,6 +36,8 @@ pub enum Command {
     Geometry(GeometryArgs),
     /// The mass table of an aircraft file: total, CG, inertia; AVL .mass export.
     Mass(MassArgs),
+    /// Pack the battery cells into the wing's packing regions.
+    Pack(PackArgs),
     /// Write a vehicle as the bundle the core (wasm, firmware) reads.
     Bundle(BundleArgs),
     /// Point performance: maximum speed, climb, ceiling, stall, Breguet.
@@ -63,6 +65,15 @@ pub struct MassArgs {
     #[arg(long)]
     pub avl: Option<PathBuf>,
     /// Write an overhead mass-distribution plot (circles by mass, CG marked).
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PackArgs {
+    /// Aircraft file (TOML) with [packing] and [cell].
+    pub aircraft: PathBuf,
+    /// Write the planform with the regions' cells.
     #[arg(long)]
     pub svg: Option<PathBuf>,
 }

@@ -5,6 +5,7 @@ mod battery;
 mod flight;
 mod geometry;
 mod mass;
+mod pack;
 mod propulsion;
 
 use crate::cli::{BatteryCommand, Command, PropulsionCommand};
@@ -22,6 +23,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Bundle(a) => flight::bundle(a),
         Command::Geometry(a) => geometry::run(a),
         Command::Mass(a) => mass::run(a),
+        Command::Pack(a) => pack::run(a),
         Command::Performance(p) => flight::performance(p),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),

@@ -6,6 +6,7 @@
 use crate::fields::Fields;
 use crate::geometry::airfoil::Airfoil;
 use crate::geometry::wing::{Control, ControlKind, SectionDef, Wing};
+use crate::packing::wing::{CellShape, Region};
 use crate::units;
 use anyhow::{Result, anyhow, bail};
 use std::path::{Path, PathBuf};
@@ -47,6 +48,29 @@ pub struct Aircraft {
     pub structure: Option<Structure>,
     pub drive: Option<PathBuf>,
     pub mission: Option<PathBuf>,
+    pub packing: Option<Packing>,
+}
+
+/// Where and how the battery cells are packed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Packing {
+    pub cell: CellShape,
+    /// Chords given to the packer are scaled by this (skin and structure thickness).
+    pub shrink: f64,
+    /// The total cell count is cut (aft cells first) to a multiple of this: the series count.
+    pub series_multiple: usize,
+    /// A component the packed cells stand in for (removed from the mass table).
+    pub replaces: Option<String>,
+    pub regions: Vec<PackRegion>,
+}
+
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct PackRegion {
+    pub region: Region,
+    pub mirror: bool,
+    /// Cells per region, both sides together when mirrored.
+    pub min_cells: usize,
+    pub max_cells: Option<usize>,
 }
 
 fn tables<'a>(t: &'a Table, key: &str, at: &str) -> Result<Vec<&'a Table>> {
@@ -341,6 +365,11 @@ impl Aircraft {
         };
         let path_of =
             |key: &str| -> Result<Option<PathBuf>> { Ok(string(&top, key)?.map(|p| dir.join(p))) };
+        let packing = match (root.get("packing"), root.get("cell")) {
+            (None, None) => None,
+            (Some(Value::Table(pt)), Some(Value::Table(ct))) => Some(parse_packing(pt, ct, &at)?),
+            _ => bail!("{at}: packing needs both a [packing] and a [cell] table"),
+        };
         Ok(Self {
             name,
             dir: dir.to_path_buf(),
@@ -349,6 +378,92 @@ impl Aircraft {
             structure,
             drive: path_of("drive")?,
             mission: path_of("mission")?,
+            packing,
         })
     }
+}
+
+fn parse_packing(pt: &Table, ct: &Table, at: &str) -> Result<Packing> {
+    let cat = format!("{at} [cell]");
+    only(ct, &cat, &["length", "width", "height", "mass"])?;
+    let cf = Fields { t: ct, at: cat };
+    let cell = CellShape {
+        length_m: cf.need("length", units::length_m)?,
+        width_m: cf.need("width", units::length_m)?,
+        height_m: cf.need("height", units::length_m)?,
+        mass_kg: cf.need("mass", units::mass_kg)?,
+    };
+    for (name, v) in [
+        ("length", cell.length_m),
+        ("width", cell.width_m),
+        ("height", cell.height_m),
+    ] {
+        if v.is_nan() || v <= 0.0 || v > 1.0 {
+            return Err(cf.err(name, format!("{v} m must be in (0, 1] m")));
+        }
+    }
+    let pat = format!("{at} [packing]");
+    only(
+        pt,
+        &pat,
+        &["shrink", "series_multiple", "replaces", "region"],
+    )?;
+    let pf = Fields {
+        t: pt,
+        at: pat.clone(),
+    };
+    let mut regions = vec![];
+    for (k, r) in tables(pt, "region", &pat)?.into_iter().enumerate() {
+        let rat = format!("{pat} region[{k}]");
+        only(
+            r,
+            &rat,
+            &[
+                "name",
+                "section",
+                "fore_inboard",
+                "fore_outboard",
+                "aft_inboard",
+                "aft_outboard",
+                "span_start",
+                "span_end",
+                "mirror",
+                "min_cells",
+                "max_cells",
+            ],
+        )?;
+        let f = Fields {
+            t: r,
+            at: rat.clone(),
+        };
+        let max = match r.get("max_cells") {
+            None => None,
+            Some(_) => Some(f.number("max_cells", None, 0.0, 1e5)? as usize),
+        };
+        regions.push(PackRegion {
+            region: Region {
+                name: string(&f, "name")?.unwrap_or_else(|| format!("region {k}")),
+                section: f.number("section", Some(0.0), 0.0, 100.0)? as usize,
+                fore_inboard: f.number("fore_inboard", None, 0.0, 1.0)?,
+                fore_outboard: f.number("fore_outboard", None, 0.0, 1.0)?,
+                aft_inboard: f.number("aft_inboard", None, 0.0, 1.0)?,
+                aft_outboard: f.number("aft_outboard", None, 0.0, 1.0)?,
+                span_start: f.number("span_start", Some(0.0), 0.0, 1.0)?,
+                span_end: f.number("span_end", Some(1.0), 0.0, 1.0)?,
+            },
+            mirror: !matches!(r.get("mirror"), Some(Value::Boolean(false))),
+            min_cells: f.number("min_cells", Some(0.0), 0.0, 1e5)? as usize,
+            max_cells: max,
+        });
+    }
+    if regions.is_empty() {
+        bail!("{pat}: no [[packing.region]]");
+    }
+    Ok(Packing {
+        cell,
+        shrink: pf.number("shrink", Some(1.0), 0.5, 1.0)?,
+        series_multiple: pf.number("series_multiple", Some(1.0), 1.0, 1000.0)? as usize,
+        replaces: string(&pf, "replaces")?,
+        regions,
+    })
 }

@@ -124,9 +124,20 @@ pub fn structure_component(wing: &Wing, mass_kg: f64, description: &str) -> Comp
     }
 }
 
-/// The aircraft's components plus its structure (when the file gives a mode).
+/// The aircraft's components, its packed cells and its structure (when the file gives a
+/// mode; a mass fraction is of everything else, cells included).
 pub fn mass_table(ac: &Aircraft) -> Result<Vec<Component>> {
     let mut items = ac.components.clone();
+    // Packed cells stand in for the component they replace, each with its own inertia.
+    if let Some(p) = &ac.packing {
+        if let Some(name) = &p.replaces {
+            remove(&mut items, name);
+        }
+        let cells = crate::packing::pack_aircraft(ac, p)?;
+        for (k, c) in cells.iter().enumerate() {
+            items.push(crate::packing::cell_component(k, c, p.cell.mass_kg));
+        }
+    }
     let others: f64 = items.iter().map(|c| c.mass_kg).sum();
     if let Some(s) = &ac.structure {
         let (m, how) = match s {

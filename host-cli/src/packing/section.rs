@@ -57,8 +57,24 @@ pub struct Rect {
     pub z1: f64,
 }
 
-/// Cells in one column of width `dh` and cell height `dv` standing on [x − dh, x].
+impl Contour {
+    /// The chordwise range where both surfaces are defined.
+    pub fn range(&self) -> (f64, f64) {
+        let lo = self.upper[0].0.max(self.lower[0].0);
+        let hi = self.upper[self.upper.len() - 1]
+            .0
+            .min(self.lower[self.lower.len() - 1].0);
+        (lo, hi)
+    }
+}
+
+/// Cells in one column of width `dh` and cell height `dv` standing on [x − dh, x]; none
+/// where the column leaves the contour's chordwise range (nothing is there to hold them).
 fn column(c: &Contour, x: f64, dh: f64, dv: f64) -> (usize, f64) {
+    let (lo, hi) = c.range();
+    if x - dh < lo - 1e-12 || x > hi + 1e-12 {
+        return (0, 0.0);
+    }
     let (bot, top) = c.gap(x - dh, x);
     let n = if top > bot {
         ((top - bot) / dv + 1e-9).floor() as usize
@@ -143,7 +159,13 @@ pub fn pack(c: &Contour, x_fore: f64, x_aft: f64, w: f64, h: f64) -> Vec<Rect> {
 /// Every cell inside the contour and no two overlapping (touching allowed): the checker
 /// the tests run on every packing. Returns the first violation.
 pub fn check(c: &Contour, cells: &[Rect], tol: f64) -> Result<(), String> {
+    let (lo, hi) = c.range();
     for (i, r) in cells.iter().enumerate() {
+        if r.x0 < lo - tol || r.x1 > hi + tol {
+            return Err(format!(
+                "cell {i} {r:?} extends beyond the contour's chord range [{lo}, {hi}]"
+            ));
+        }
         let (bot, top) = c.gap(r.x0, r.x1);
         if r.z0 < bot - tol || r.z1 > top + tol {
             return Err(format!("cell {i} {r:?} leaves the contour ({bot}..{top})"));
@@ -198,6 +220,10 @@ mod tests {
         assert_eq!(pack(&boxed(0.10, 0.05), 0.0, 0.10, 0.04, 0.03).len(), 3);
         // A region shorter than either side holds nothing.
         assert!(pack(&boxed(0.1, 0.05), 0.0, 0.01, 0.04, 0.03).is_empty());
+        // A region reaching ahead of the contour packs only where the contour is.
+        let p = pack(&boxed(0.1, 0.05), -0.05, 0.1, 0.02, 0.02);
+        check(&boxed(0.1, 0.05), &p, 1e-9).unwrap();
+        assert_eq!(p.len(), 10);
     }
 
     #[test]

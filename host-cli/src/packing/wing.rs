@@ -373,6 +373,25 @@ mod tests {
     }
 
     #[test]
+    fn the_itu_packing_passes_the_checker() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../tables/itu-tailless/aircraft.toml");
+        let ac = Aircraft::load(&path).unwrap();
+        let p = ac.packing.clone().unwrap();
+        let cells = crate::packing::pack_aircraft(&ac, &p).unwrap();
+        assert_eq!(cells.len(), 20);
+        for c in &cells {
+            let n = [c.axes[0][0], c.axes[0][1]];
+            for q in corners(c) {
+                assert!(
+                    inside(&ac.wing, q, n, p.shrink, 1e-4),
+                    "corner {q:?} outside"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn bad_regions_are_rejected() {
         let wing = itu();
         let mut r = Region {

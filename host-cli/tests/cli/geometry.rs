@@ -93,13 +93,30 @@ fn the_itu_mass_table() {
     assert!(j[2][2].as_f64().unwrap() > j[0][0].as_f64().unwrap());
     let text = std::fs::read_to_string(avl).unwrap();
     assert!(
-        text.contains("Lunit = 1.0 m")
-            && text.contains("! structure")
-            && text.contains("! battery")
+        text.contains("Lunit = 1.0 m") && text.contains("! structure") && text.contains("! cell 0")
     );
-    assert_eq!(
-        v["components"].as_array().unwrap().len(),
-        8,
-        "seven components and the structure"
+    // Six components and the ballast, the 20 packed cells in place of "battery", the structure.
+    assert_eq!(v["components"].as_array().unwrap().len(), 7 + 20 + 1);
+}
+
+#[test]
+fn the_itu_cells_pack_inside_the_wing() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("p.svg");
+    let v = json(&["pack", &itu_aircraft(), "--svg", svg.to_str().unwrap()]);
+    assert_eq!(v["count"], 20, "5S4P");
+    assert!((f(&v, "mass_kg") - 20.0 * 0.192).abs() < 1e-9);
+    assert!(v["elapsed_ms"].is_number());
+    let cells = v["cells"].as_array().unwrap();
+    // Mirrored: the cells' CG is on the centre line.
+    assert!(v["cg_m"][1].as_f64().unwrap().abs() < 1e-9);
+    for c in cells {
+        assert_eq!(c["dims_m"].as_array().unwrap().len(), 3);
+        assert_eq!(c["region"], "inner");
+    }
+    assert!(
+        std::fs::read_to_string(svg)
+            .unwrap()
+            .contains("20 cells packed")
     );
 }

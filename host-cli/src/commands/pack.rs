@@ -1,0 +1,81 @@
+use super::geometry::drawing;
+use crate::cli::PackArgs;
+use crate::definition::Aircraft;
+use crate::mass::properties;
+use crate::output::{Output, write_atomic};
+use crate::packing::{cell_component, pack_aircraft, wing::corners};
+use crate::plot::drawing::Shape;
+use anyhow::{Result, anyhow};
+use serde_json::json;
+use std::fmt::Write;
+
+pub fn run(a: &PackArgs) -> Result<Output> {
+    let ac = Aircraft::load(&a.aircraft)?;
+    let p = ac.packing.as_ref().ok_or_else(|| {
+        anyhow!(
+            "{}: no [packing] and [cell] tables to pack with",
+            a.aircraft.display()
+        )
+    })?;
+    let start = std::time::Instant::now();
+    let cells = pack_aircraft(&ac, p)?;
+    let elapsed_ms = start.elapsed().as_secs_f64() * 1000.0;
+    let comps: Vec<_> = cells
+        .iter()
+        .enumerate()
+        .map(|(k, c)| cell_component(k, c, p.cell.mass_kg))
+        .collect();
+    let props = properties(&comps);
+    let mut text = format!(
+        "{}: {} cells of {:.0}×{:.0}×{:.0} mm, {:.3} kg, CG ({:.4}, {:.4}, {:.4}) m, packed in {elapsed_ms:.2} ms\n",
+        ac.name,
+        cells.len(),
+        p.cell.length_m * 1e3,
+        p.cell.width_m * 1e3,
+        p.cell.height_m * 1e3,
+        props.mass_kg,
+        props.cg_m[0],
+        props.cg_m[1],
+        props.cg_m[2]
+    );
+    for r in &p.regions {
+        let n = cells.iter().filter(|c| c.region == r.region.name).count();
+        let _ = writeln!(
+            text,
+            "  region {:<12} {n} cells{}",
+            r.region.name,
+            if r.mirror { " (both sides)" } else { "" }
+        );
+    }
+    if let Some(path) = &a.svg {
+        let mut d = drawing(
+            &ac.name,
+            &ac.wing,
+            &[("cells' CG", props.cg_m[0], "#d62728")],
+        );
+        d.title = format!("{}: {} cells packed", ac.name, cells.len());
+        for c in &cells {
+            // The footprint: the bottom four corners, projected on the planform.
+            let cs = corners(c);
+            let foot: Vec<(f64, f64)> = [0usize, 2, 6, 4]
+                .iter()
+                .map(|&i| (cs[i][1], cs[i][0]))
+                .collect();
+            d.shapes.push(Shape::Polygon {
+                points: foot,
+                stroke: "#7a2f0b",
+                fill: "#e9a06b",
+            });
+        }
+        write_atomic(path, d.to_svg().as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    let json = json!({
+        "count": cells.len(),
+        "cells": cells.iter().map(|c| json!({ "region": c.region, "center_m": c.center_m, "dims_m": c.dims_m, "axes": c.axes })).collect::<Vec<_>>(),
+        "cg_m": props.cg_m,
+        "mass_kg": props.mass_kg,
+        "elapsed_ms": elapsed_ms,
+    });
+    Ok(Output { json, text })
+}
