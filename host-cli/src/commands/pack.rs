@@ -3,7 +3,10 @@ use crate::cli::PackArgs;
 use crate::definition::Aircraft;
 use crate::mass::properties;
 use crate::output::{Output, write_atomic};
-use crate::packing::{cell_component, pack_aircraft, wing::corners};
+use crate::packing::{
+    cell_component, pack_aircraft,
+    wing::{corners, region_slabs},
+};
 use crate::plot::drawing::Shape;
 use anyhow::{Result, anyhow};
 use serde_json::json;
@@ -66,6 +69,58 @@ pub fn run(a: &PackArgs) -> Result<Output> {
                 stroke: "#7a2f0b",
                 fill: "#e9a06b",
             });
+        }
+        for r in &p.regions {
+            let (frame, slabs) = region_slabs(&ac.wing, &r.region, &p.cell, p.shrink)?;
+            for side in [1.0, -1.0] {
+                let pts = frame.corners.iter().map(|c| (side * c[1], c[0])).collect();
+                d.shapes.push(Shape::Polygon {
+                    points: pts,
+                    stroke: "#2c7a2c",
+                    fill: "none",
+                });
+            }
+            // The middle slab's cut, three times enlarged, below the views.
+            if let (Some(sl), true) = (slabs.get(slabs.len() / 2), r == &p.regions[0]) {
+                const K: f64 = 3.0;
+                let span = ac.wing.span_m();
+                let base = ac
+                    .wing
+                    .sections
+                    .iter()
+                    .map(|s| s.tip_le[0] + s.tip_chord_m)
+                    .fold(0.0, f64::max)
+                    + 0.32 * span;
+                let u_mid = 0.5 * (sl.u_fore + sl.u_aft);
+                let map = |u: f64, z: f64| (K * (u - u_mid), base - K * z);
+                let mut outline: Vec<(f64, f64)> =
+                    sl.contour.upper.iter().map(|&(u, z)| map(u, z)).collect();
+                outline.extend(sl.contour.lower.iter().rev().map(|&(u, z)| map(u, z)));
+                d.shapes.push(Shape::Polygon {
+                    points: outline,
+                    stroke: "#1f3a5f",
+                    fill: "#dbe7f3",
+                });
+                for q in &sl.rects {
+                    let pts = vec![
+                        map(q.x0, q.z0),
+                        map(q.x1, q.z0),
+                        map(q.x1, q.z1),
+                        map(q.x0, q.z1),
+                    ];
+                    d.shapes.push(Shape::Polygon {
+                        points: pts,
+                        stroke: "#7a2f0b",
+                        fill: "#e9a06b",
+                    });
+                }
+                let (_, z_top) = sl.contour.gap(u_mid, u_mid);
+                d.shapes.push(Shape::Marker {
+                    at: map(sl.u_aft, z_top),
+                    color: "#1f3a5f",
+                    label: format!("chordwise cut through region {} (×3)", r.region.name),
+                });
+            }
         }
         write_atomic(path, d.to_svg().as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());

@@ -149,6 +149,27 @@ fn intersect(a: &Contour, b: &Contour) -> Contour {
     Contour { upper, lower }
 }
 
+/// One slab of a region: where its inboard face stands, the contour both faces share
+/// (u along the cut, z up), the region's bounds in u, and the 2D packing of the cut.
+#[derive(Debug, Clone)]
+pub struct Slab {
+    pub p0: [f64; 2],
+    pub contour: Contour,
+    pub u_fore: f64,
+    pub u_aft: f64,
+    pub rects: Vec<super::section::Rect>,
+}
+
+/// A region's frame: the slab direction `n` (along the aft bound, inboard), the cut
+/// direction `t` (aft), the region's corners (fore/aft, inboard/outboard) in x–y.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame {
+    pub n: [f64; 2],
+    pub t: [f64; 2],
+    pub corners: [[f64; 2]; 4],
+    pub y_range: (f64, f64),
+}
+
 /// Packs one region of `wing` (starboard side) with `cell`, chords shrunk by `shrink`.
 pub fn pack_region(
     wing: &Wing,
@@ -156,6 +177,47 @@ pub fn pack_region(
     cell: &CellShape,
     shrink: f64,
 ) -> Result<Vec<PackedCell>> {
+    let (f, slabs) = region_slabs(wing, r, cell, shrink)?;
+    let (n, t, l) = (f.n, f.t, cell.length_m);
+    let (y_lo, y_hi) = f.y_range;
+    let mut cells = vec![];
+    for sl in slabs {
+        let p0 = sl.p0;
+        for rect in sl.rects {
+            let u = 0.5 * (rect.x0 + rect.x1);
+            let z = 0.5 * (rect.z0 + rect.z1);
+            let center = [
+                p0[0] + u * t[0] - 0.5 * l * n[0],
+                p0[1] + u * t[1] - 0.5 * l * n[1],
+                z,
+            ];
+            let du = rect.x1 - rect.x0;
+            let dims = [l, du, rect.z1 - rect.z0];
+            // Drop cells whose footprint leaves the region's spanwise bounds.
+            let ys = [-0.5, 0.5]
+                .into_iter()
+                .flat_map(|a| [-0.5, 0.5].map(move |b| center[1] + a * l * n[1] + b * du * t[1]));
+            if ys.into_iter().any(|y| y < y_lo - 1e-9 || y > y_hi + 1e-9) {
+                continue;
+            }
+            cells.push(PackedCell {
+                region: r.name.clone(),
+                center_m: center,
+                dims_m: dims,
+                axes: [[n[0], n[1], 0.0], [t[0], t[1], 0.0], [0.0, 0.0, 1.0]],
+            });
+        }
+    }
+    Ok(cells)
+}
+
+/// The slabs of a region, each with its cut and 2D packing (for the packer and plots).
+pub fn region_slabs(
+    wing: &Wing,
+    r: &Region,
+    cell: &CellShape,
+    shrink: f64,
+) -> Result<(Frame, Vec<Slab>)> {
     let Some(s) = wing.sections.get(r.section) else {
         bail!(
             "packing region '{}': section {} does not exist (the wing has {})",
@@ -219,8 +281,14 @@ pub fn pack_region(
         let q = [a[0] + tau * d[0], a[1] + tau * d[1]];
         dot2([q[0] - p[0], q[1] - p[1]], t)
     };
-    let mut cells = vec![];
+    let frame = Frame {
+        n,
+        t,
+        corners: [fi, fo, ao, ai],
+        y_range: (y_lo, y_hi),
+    };
     let l = cell.length_m;
+    let mut slabs = vec![];
     let mut k = 0;
     while (k as f64 + 1.0) * l <= len + 1e-12 && k < 10_000 {
         // The slab between the faces at k·l and (k + 1)·l from the inboard aft corner.
@@ -231,38 +299,22 @@ pub fn pack_region(
         else {
             continue;
         };
-        let both = intersect(&c0, &c1);
-        if both.upper.len() < 2 {
+        let contour = intersect(&c0, &c1);
+        if contour.upper.len() < 2 {
             continue;
         }
         let u_fore = bound(p0, fi, fo).max(bound(p1, fi, fo));
         let u_aft = bound(p0, ai, ao).min(bound(p1, ai, ao));
-        for rect in pack(&both, u_fore, u_aft, cell.width_m, cell.height_m) {
-            let u = 0.5 * (rect.x0 + rect.x1);
-            let z = 0.5 * (rect.z0 + rect.z1);
-            let center = [
-                p0[0] + u * t[0] - 0.5 * l * n[0],
-                p0[1] + u * t[1] - 0.5 * l * n[1],
-                z,
-            ];
-            let du = rect.x1 - rect.x0;
-            let dims = [l, du, rect.z1 - rect.z0];
-            // Drop cells whose footprint leaves the region's spanwise bounds.
-            let ys = [-0.5, 0.5]
-                .into_iter()
-                .flat_map(|a| [-0.5, 0.5].map(move |b| center[1] + a * l * n[1] + b * du * t[1]));
-            if ys.into_iter().any(|y| y < y_lo - 1e-9 || y > y_hi + 1e-9) {
-                continue;
-            }
-            cells.push(PackedCell {
-                region: r.name.clone(),
-                center_m: center,
-                dims_m: dims,
-                axes: [[n[0], n[1], 0.0], [t[0], t[1], 0.0], [0.0, 0.0, 1.0]],
-            });
-        }
+        let rects = pack(&contour, u_fore, u_aft, cell.width_m, cell.height_m);
+        slabs.push(Slab {
+            p0,
+            contour,
+            u_fore,
+            u_aft,
+            rects,
+        });
     }
-    Ok(cells)
+    Ok((frame, slabs))
 }
 
 /// The corners of a packed cell, body frame.
