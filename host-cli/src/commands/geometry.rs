@@ -119,7 +119,18 @@ pub fn run(a: &GeometryArgs) -> Result<Output> {
         p.volume_m3 * 1000.0
     );
     if let Some(path) = &a.svg {
-        write_atomic(path, drawing(&ac.name, &ac.wing, &[]).to_svg().as_bytes())?;
+        // The CG from the mass table when the file has one; the neutral point comes from
+        // AVL (`tailless aero`), the C-point stands for it here.
+        let items = crate::mass::mass_table(&ac)?;
+        let marks: Vec<(&str, f64, &'static str)> = if items.iter().any(|c| c.cg_m.is_some()) {
+            vec![("CG", crate::mass::properties(&items).cg_m[0], "#d62728")]
+        } else {
+            vec![]
+        };
+        write_atomic(
+            path,
+            drawing(&ac.name, &ac.wing, &marks).to_svg().as_bytes(),
+        )?;
         text.push_str(&format!("wrote {}\n", path.display()));
     }
     let sections: Vec<_> = ac

@@ -444,6 +444,73 @@ mod tests {
     }
 
     #[test]
+    fn reverse_taper_and_twist_within_a_slab_stay_inside() {
+        // A section that grows outboard (taper 1.6) with 6° of twist: the cells of each
+        // slab must fit the smaller of its two faces, which the checker verifies.
+        let af = crate::geometry::airfoil::Airfoil::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../tables/itu-tailless/mh78.dat"),
+        )
+        .unwrap();
+        let wing = Wing::build(vec![crate::geometry::wing::SectionDef {
+            root_chord_m: Some(0.25),
+            span_m: 0.8,
+            taper: 1.6,
+            sweep_rad: (-5f64).to_radians(),
+            dihedral_rad: 3f64.to_radians(),
+            twist_rad: 6f64.to_radians(),
+            twist_pivot: 0.25,
+            root_airfoil: af.clone(),
+            tip_airfoil: af,
+            controls: vec![],
+        }])
+        .unwrap();
+        let region = Region {
+            name: "r".into(),
+            section: 0,
+            fore_inboard: 0.05,
+            fore_outboard: 0.05,
+            aft_inboard: 0.8,
+            aft_outboard: 0.8,
+            span_start: 0.0,
+            span_end: 1.0,
+        };
+        let cell = CellShape {
+            length_m: 0.06,
+            width_m: 0.025,
+            height_m: 0.012,
+            mass_kg: 0.03,
+        };
+        let cells = pack_region(&wing, &region, &cell, 1.0).unwrap();
+        assert!(cells.len() >= 10, "{}", cells.len());
+        for c in &cells {
+            let n = [c.axes[0][0], c.axes[0][1]];
+            for q in corners(c) {
+                assert!(inside(&wing, q, n, 1.0, 1e-4), "corner {q:?} outside");
+            }
+        }
+    }
+
+    #[test]
+    fn too_few_cells_is_an_error() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../tables/itu-tailless/aircraft.toml");
+        let ac = Aircraft::load(&path).unwrap();
+        let mut p = ac.packing.clone().unwrap();
+        p.regions[0].min_cells = 500;
+        let e = crate::packing::pack_aircraft(&ac, &p)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("fewer than its min_cells = 500"), "{e}");
+        // The series multiple cuts the aftmost cells: 20 → 15 when max is 16 (8 per side).
+        p.regions[0].min_cells = 0;
+        p.regions[0].max_cells = Some(16);
+        let cells = crate::packing::pack_aircraft(&ac, &p).unwrap();
+        assert_eq!(cells.len() % 5, 0);
+        assert!(cells.len() <= 16);
+    }
+
+    #[test]
     fn bad_regions_are_rejected() {
         let wing = itu();
         let mut r = Region {
