@@ -1,5 +1,5 @@
 //! Every parser of outside input on the host — discharge logs, propeller files (APC
-//! PER3, UIUC, CSV grids, then the map built from them), cell, drive and mission TOML — must
+//! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and aircraft TOML — must
 //! answer any text with a value or an error, never a panic. The first byte picks the parser.
 #![no_main]
 
@@ -7,6 +7,7 @@ use libfuzzer_sys::fuzz_target;
 use std::path::Path;
 use tailless::battery::cellfile::CellFile;
 use tailless::battery::discharge::Discharge;
+use tailless::definition::Aircraft;
 use tailless::flight::missionfile;
 use tailless::propulsion::drive::DriveFile;
 use tailless::propulsion::propmap;
@@ -21,7 +22,7 @@ fuzz_target!(|data: &[u8]| {
             let _ = m.to_map();
         }
     };
-    match which % 7 {
+    match which % 8 {
         0 => {
             let _ = Discharge::parse(&text, Path::new("log.csv"));
         }
@@ -44,6 +45,13 @@ fuzz_target!(|data: &[u8]| {
         }
         6 => {
             let _ = missionfile::parse(&text, Path::new("mission.toml"));
+        }
+        7 => {
+            if let Ok(ac) =
+                Aircraft::parse(&text, Path::new("/nonexistent"), Path::new("aircraft.toml"))
+            {
+                let _ = ac.wing.planform();
+            }
         }
         _ => {
             if let Ok(d) = toml::from_str::<DriveFile>(&text) {
