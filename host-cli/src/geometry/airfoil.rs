@@ -35,6 +35,18 @@ fn pairs(path: &Path, lines: &[(usize, &str)]) -> Result<Vec<(f64, f64)>> {
         .collect()
 }
 
+/// Linear interpolation on a polyline sorted by x, clamped to its ends.
+pub fn interp(pts: &[(f64, f64)], x: f64) -> f64 {
+    let x = x.clamp(pts[0].0, pts[pts.len() - 1].0);
+    let i = pts.partition_point(|p| p.0 <= x).clamp(1, pts.len() - 1);
+    let (a, b) = (pts[i - 1], pts[i]);
+    if b.0 > a.0 {
+        a.1 + (x - a.0) / (b.0 - a.0) * (b.1 - a.1)
+    } else {
+        a.1
+    }
+}
+
 /// Sorted by x, duplicates dropped: the form the interpolation needs.
 fn surface(mut pts: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     pts.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -111,23 +123,12 @@ impl Airfoil {
         Self::parse(&text, path)
     }
 
-    fn interp(pts: &[(f64, f64)], x: f64) -> f64 {
-        let x = x.clamp(pts[0].0, pts[pts.len() - 1].0);
-        let i = pts.partition_point(|p| p.0 <= x).clamp(1, pts.len() - 1);
-        let (a, b) = (pts[i - 1], pts[i]);
-        if b.0 > a.0 {
-            a.1 + (x - a.0) / (b.0 - a.0) * (b.1 - a.1)
-        } else {
-            a.1
-        }
-    }
-
     pub fn upper_at(&self, x: f64) -> f64 {
-        Self::interp(&self.upper, x)
+        interp(&self.upper, x)
     }
 
     pub fn lower_at(&self, x: f64) -> f64 {
-        Self::interp(&self.lower, x)
+        interp(&self.lower, x)
     }
 
     pub fn thickness_at(&self, x: f64) -> f64 {

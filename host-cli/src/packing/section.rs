@@ -14,16 +14,7 @@ pub struct Contour {
     pub lower: Vec<(f64, f64)>,
 }
 
-fn interp(pts: &[(f64, f64)], x: f64) -> f64 {
-    let x = x.clamp(pts[0].0, pts[pts.len() - 1].0);
-    let i = pts.partition_point(|p| p.0 <= x).clamp(1, pts.len() - 1);
-    let (a, b) = (pts[i - 1], pts[i]);
-    if b.0 > a.0 {
-        a.1 + (x - a.0) / (b.0 - a.0) * (b.1 - a.1)
-    } else {
-        a.1
-    }
-}
+use crate::geometry::airfoil::interp;
 
 /// The extreme of a polyline over [a, b]: its ends and every vertex between them (exact
 /// for a piecewise-linear contour, convex or not).

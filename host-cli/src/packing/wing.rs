@@ -42,6 +42,12 @@ pub struct PackedCell {
     pub axes: [[f64; 3]; 3],
 }
 
+/// The in-cut direction for a slab direction `n` (x–y): perpendicular to it, pointing aft.
+fn cut_direction(n: [f64; 2]) -> [f64; 2] {
+    let t = [n[1], -n[0]];
+    if t[0] < 0.0 { [-t[0], -t[1]] } else { t }
+}
+
 fn dot2(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[0] + a[1] * b[1]
 }
@@ -264,12 +270,7 @@ pub fn region_slabs(
     );
     let len = ((ai[0] - ao[0]).powi(2) + (ai[1] - ao[1]).powi(2)).sqrt();
     let n = [(ai[0] - ao[0]) / len, (ai[1] - ao[1]) / len];
-    let t = if n[1] >= 0.0 {
-        [n[1], -n[0]]
-    } else {
-        [-n[1], n[0]]
-    };
-    let t = if t[0] < 0.0 { [-t[0], -t[1]] } else { t };
+    let t = cut_direction(n);
     let fs: Vec<f64> = (0..=60)
         .map(|k| 0.5 * (1.0 - (std::f64::consts::PI * k as f64 / 60.0).cos()))
         .collect();
@@ -336,12 +337,7 @@ pub fn corners(c: &PackedCell) -> Vec<[f64; 3]> {
 /// Whether a body-frame point lies inside the (shrunk) wing: the vertical cut through
 /// it, normal to `n`, must have it between the lower and upper surfaces.
 pub fn inside(wing: &Wing, point: [f64; 3], n: [f64; 2], shrink: f64, tol: f64) -> bool {
-    let t = if n[1] >= 0.0 {
-        [n[1], -n[0]]
-    } else {
-        [-n[1], n[0]]
-    };
-    let t = if t[0] < 0.0 { [-t[0], -t[1]] } else { t };
+    let t = cut_direction(n);
     let fs: Vec<f64> = (0..=200)
         .map(|k| 0.5 * (1.0 - (std::f64::consts::PI * k as f64 / 200.0).cos()))
         .collect();
