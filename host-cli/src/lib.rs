@@ -12,6 +12,7 @@ pub mod mass;
 pub mod output;
 pub mod packing;
 pub mod plot;
+pub mod prop;
 pub mod propulsion;
 pub mod units;
 
