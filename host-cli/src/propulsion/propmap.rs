@@ -156,7 +156,7 @@ pub fn parse_uiuc(files: &[(&str, &Path)]) -> Result<Measured> {
     }
     let mut notes = vec![];
     for s in &mut merged {
-        match interpolate_static(&statics, s.rpm) {
+        match interp(&statics, s.rpm) {
             Some((ct, cp)) => s.points.push((0.0, ct, cp)),
             None => notes.push(format!(
                 "no static data at {:.0} RPM: that sweep starts at its first measured J",
@@ -172,19 +172,6 @@ pub fn parse_uiuc(files: &[(&str, &Path)]) -> Result<Measured> {
         sweeps: merged,
         notes,
     })
-}
-
-fn interpolate_static(statics: &[(f64, f64, f64)], rpm: f64) -> Option<(f64, f64)> {
-    let i = statics
-        .windows(2)
-        .position(|w| w[0].0 <= rpm && rpm <= w[1].0)?;
-    let (a, b) = (statics[i], statics[i + 1]);
-    let t = if b.0 > a.0 {
-        (rpm - a.0) / (b.0 - a.0)
-    } else {
-        0.0
-    };
-    Some((a.1 + t * (b.1 - a.1), a.2 + t * (b.2 - a.2)))
 }
 
 /// An APC `PER3_*.dat` file: one block per RPM (`PROP RPM = n`), rows of
@@ -339,6 +326,7 @@ pub fn parse_csv_grid(
     })
 }
 
+/// Both values of (x, a, b) rows (sorted by x) at `x`, linearly; None outside the rows.
 fn interp(points: &[(f64, f64, f64)], j: f64) -> Option<(f64, f64)> {
     let i = points.windows(2).position(|w| w[0].0 <= j && j <= w[1].0)?;
     let (a, b) = (points[i], points[i + 1]);
