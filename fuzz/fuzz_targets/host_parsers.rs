@@ -30,8 +30,8 @@ fuzz_target!(|data: &[u8]| {
         2 => map(propmap::parse_csv_grid(
             &text,
             Path::new("grid.csv"),
-            0.3,
-            1.225,
+            None,
+            None,
         )),
         3 => {
             let (a, b) = text.split_at_checked(text.len() / 2).unwrap_or((&text, ""));

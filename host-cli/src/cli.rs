@@ -30,6 +30,9 @@ pub enum Command {
     Battery(BatteryCommand),
     /// The battery-to-propeller circuit at one operating point, or swept.
     Propulsion(PropulsionArgs),
+    /// Propellers from their geometry: one point, a map, checks against data.
+    #[command(subcommand)]
+    Prop(PropCommand),
     /// Fly a mission: segments in order, every step recorded.
     Mission(MissionArgs),
     /// The wing's geometry from an aircraft file: area, span, MAC, centroid, C-point.
@@ -353,4 +356,141 @@ fn c_rating(s: &str) -> Result<f64, String> {
     } else {
         Err(format!("C rating '{s}' must be positive"))
     }
+}
+
+#[derive(Debug, Subcommand)]
+pub enum PropCommand {
+    /// Thrust, torque, power and efficiency at one airspeed and RPM.
+    Point(PropPointArgs),
+    /// A map over RPM × airspeed (or × advance ratio) as CSV, with CT/CP/η plots.
+    Map(PropMapArgs),
+    /// The solver against UIUC wind-tunnel files and APC PER3 tables: error per RPM.
+    Check(PropCheckArgs),
+    /// The blade geometry (measured or parametric) and its XROTOR deck.
+    Geometry(PropGeometryArgs),
+    /// The parametric propeller's regressions: coefficients and R² per style, mass laws.
+    Regressions,
+}
+
+/// Which propeller, in what air, solved by what.
+#[derive(Debug, Args)]
+pub struct PropellerArgs {
+    /// Measured geometry: UIUC `*_geom.txt`, APC `*-PERF.PE0` or an XROTOR deck (`.xrotor`).
+    #[arg(long, conflicts_with_all = ["pitch", "solidity_scale"])]
+    pub geometry: Option<PathBuf>,
+    /// Diameter (in, m, mm): the parametric propeller's, or a UIUC geometry's whose name
+    /// does not say it.
+    #[arg(long, value_parser = units::length_m)]
+    pub diameter: Option<f64>,
+    /// Pitch (in, m, mm) of the parametric propeller.
+    #[arg(long, value_parser = units::length_m, requires = "diameter")]
+    pub pitch: Option<f64>,
+    /// Number of blades (parametric).
+    #[arg(long, default_value = "2")]
+    pub blades: u32,
+    /// Blade style: apce (APC thin electric, the default) or apcsf (APC slow flyer). The
+    /// parametric geometry follows its measured shapes; with --geometry it picks the
+    /// section model (default: from the file name's prefix).
+    #[arg(long)]
+    pub style: Option<String>,
+    /// Hub radius (in, m, mm); default 15 % of the tip radius.
+    #[arg(long, value_parser = units::length_m)]
+    pub hub_radius: Option<f64>,
+    /// Chord multiplier on the style's chord distribution.
+    #[arg(long)]
+    pub solidity_scale: Option<f64>,
+    /// Blade material for the mass estimate: plastic, nylon, carbon, wood.
+    #[arg(long, default_value = "plastic")]
+    pub material: String,
+    /// Blade section parameters (TOML with the fields of `prop geometry --json`'s
+    /// `section`); default: the style's (Clark Y, thesis Table 15).
+    #[arg(long)]
+    pub section: Option<PathBuf>,
+    /// Geopotential altitude (m, ft, km) of the standard atmosphere.
+    #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
+    pub altitude: f64,
+    /// Sea-level temperature above standard (K, C, F; bare number: K).
+    #[arg(long, default_value = "0", value_parser = units::temperature_delta_k, allow_hyphen_values = true)]
+    pub temperature_offset: f64,
+    /// Run the real XROTOR at this path (default: `xrotor` on PATH if there is one,
+    /// else the native solver).
+    #[arg(long)]
+    pub xrotor: Option<PathBuf>,
+    /// Use the native solver even when `xrotor` is on PATH.
+    #[arg(long, conflicts_with = "xrotor")]
+    pub native: bool,
+    /// Longest an XROTOR session may run, s.
+    #[arg(long, default_value = "300")]
+    pub xrotor_timeout: f64,
+    /// Where XROTOR's deck, scripts and outputs are kept (default: beside the output,
+    /// or ./xrotor-run).
+    #[arg(long)]
+    pub work_dir: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PropPointArgs {
+    #[command(flatten)]
+    pub propeller: PropellerArgs,
+    /// Rotational speed, RPM.
+    #[arg(long)]
+    pub rpm: f64,
+    /// True airspeed (m/s, ft/s, kt, km/h, mph).
+    #[arg(long, default_value = "0", value_parser = units::speed_m_s)]
+    pub airspeed: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct PropMapArgs {
+    #[command(flatten)]
+    pub propeller: PropellerArgs,
+    /// Speeds `a..b:step`, RPM.
+    #[arg(long, default_value = "2000..9000:500")]
+    pub rpm: String,
+    /// Airspeeds `a..b:step` (m/s unless a unit is given).
+    #[arg(long, conflicts_with = "advance_ratio")]
+    pub airspeed: Option<String>,
+    /// Advance ratios `a..b:step` instead of airspeeds: the same J range at every RPM,
+    /// which is what a map for the core wants.
+    #[arg(long)]
+    pub advance_ratio: Option<String>,
+    /// The map CSV (airspeed_m_s,rpm,thrust_n,torque_nm,…), as drive files read it.
+    #[arg(long, short = 'o')]
+    pub out: PathBuf,
+    /// CT, CP and η against J for several RPMs, as SVG.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// UIUC performance files to overlay on the plot, with the solver at their RPMs.
+    #[arg(long, num_args = 1..)]
+    pub measured: Vec<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PropCheckArgs {
+    #[command(flatten)]
+    pub propeller: PropellerArgs,
+    /// UIUC performance files (`*_<rpm>.txt`, `*_static_*.txt`).
+    #[arg(long, num_args = 1..)]
+    pub measured: Vec<PathBuf>,
+    /// APC PER3 performance files.
+    #[arg(long, num_args = 1..)]
+    pub apc: Vec<PathBuf>,
+    /// RPM band of the PER3 blocks compared, `a..b`.
+    #[arg(long, default_value = "2000..10000")]
+    pub apc_rpm: String,
+    /// CT and CP against J, measured and computed, as SVG.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PropGeometryArgs {
+    #[command(flatten)]
+    pub propeller: PropellerArgs,
+    /// Write the XROTOR deck for this blade here.
+    #[arg(long)]
+    pub deck: Option<PathBuf>,
+    /// c/R and β against r/R as SVG.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
 }

@@ -6,9 +6,10 @@ mod flight;
 mod geometry;
 mod mass;
 mod pack;
+mod prop;
 mod propulsion;
 
-use crate::cli::{BatteryCommand, Command, PropulsionCommand};
+use crate::cli::{BatteryCommand, Command, PropCommand, PropulsionCommand};
 use crate::output::Output;
 use anyhow::Result;
 
@@ -25,6 +26,11 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Mass(a) => mass::run(a),
         Command::Pack(a) => pack::run(a),
         Command::Performance(p) => flight::performance(p),
+        Command::Prop(PropCommand::Point(a)) => prop::point(a),
+        Command::Prop(PropCommand::Map(a)) => prop::map(a),
+        Command::Prop(PropCommand::Check(a)) => prop::check(a),
+        Command::Prop(PropCommand::Geometry(a)) => prop::geometry(a),
+        Command::Prop(PropCommand::Regressions) => prop::regressions(),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),
             Some(PropulsionCommand::Regressions) => propulsion::regressions(),

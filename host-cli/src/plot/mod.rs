@@ -218,7 +218,7 @@ impl Chart {
                     for &(x, y) in series.points.iter().step_by(stride) {
                         let _ = writeln!(
                             s,
-                            r#"<circle cx="{:.1}" cy="{:.1}" r="2.6" fill="{color}" fill-opacity="0.45"/>"#,
+                            r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{color}" fill-opacity="0.7"/>"#,
                             px(x),
                             py(y)
                         );
@@ -226,15 +226,44 @@ impl Chart {
                 }
             }
         }
-        // Legend, top right inside the plot.
-        let lx = LEFT + pw - 300.0;
-        let mut ly = TOP + 14.0;
+        // Legend inside the plot, in the corner that hides the fewest data points
+        // (vertices and segment midpoints), top right when they tie.
+        let box_h = self.series.len() as f64 * 18.0 + 8.0;
+        let corners = [
+            (LEFT + pw - 300.0, TOP + 4.0),
+            (LEFT + 14.0, TOP + 4.0),
+            (LEFT + pw - 300.0, TOP + ph - 4.0 - box_h),
+            (LEFT + 14.0, TOP + ph - 4.0 - box_h),
+        ];
+        let hidden = |&(bx, by): &(f64, f64)| {
+            let inside = |x: f64, y: f64| {
+                let (gx, gy) = (px(x), py(y));
+                gx >= bx - 6.0 && gx <= bx + 286.0 && gy >= by && gy <= by + box_h
+            };
+            self.series
+                .iter()
+                .map(|sr| {
+                    let mids = sr
+                        .points
+                        .windows(2)
+                        .filter(|w| inside(0.5 * (w[0].0 + w[1].0), 0.5 * (w[0].1 + w[1].1)))
+                        .count();
+                    sr.points.iter().filter(|p| inside(p.0, p.1)).count() + mids
+                })
+                .sum::<usize>()
+        };
+        let (lx, top) = corners
+            .iter()
+            .min_by_key(|c| hidden(c))
+            .copied()
+            .unwrap_or(corners[0]);
+        let mut ly = top + 10.0;
         let _ = writeln!(
             s,
             r##"<rect x="{:.1}" y="{:.1}" width="292" height="{:.1}" fill="#ffffff" fill-opacity="0.85" stroke="#999999"/>"##,
             lx - 6.0,
-            TOP + 4.0,
-            self.series.len() as f64 * 18.0 + 8.0
+            top,
+            box_h
         );
         for series in &self.series {
             let color = PALETTE[series.color % PALETTE.len()];
@@ -242,7 +271,7 @@ impl Chart {
                 Style::Markers => {
                     let _ = writeln!(
                         s,
-                        r#"<circle cx="{:.1}" cy="{:.1}" r="3.5" fill="{color}" fill-opacity="0.6"/>"#,
+                        r#"<circle cx="{:.1}" cy="{:.1}" r="3.5" fill="{color}" fill-opacity="0.8"/>"#,
                         lx + 12.0,
                         ly - 4.0
                     );

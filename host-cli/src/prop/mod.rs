@@ -1,4 +1,11 @@
-//! Propellers from their geometry (issue 6, in progress): the native blade-element/vortex
-//! solver.
+//! Propellers from their geometry: blade geometry (measured or parametric), the section
+//! model, the native blade-element/vortex solver, the XROTOR driver, maps and checks
+//! against data.
 
 pub mod bemt;
+pub mod compare;
+pub mod geometry;
+pub mod map;
+pub mod parametric;
+pub mod section;
+pub mod xrotor;

@@ -136,11 +136,12 @@ pub struct PropellerSpec {
     pub format: String,
     /// Data files, relative to the drive file.
     pub files: Vec<String>,
-    /// Diameter, m: required for "csv"; for the others it overrides the file's, applying
-    /// its coefficients at this diameter.
+    /// Diameter, m: for "csv", needed unless the file has a `# diameter_m = …` line; for
+    /// the others it overrides the file's, applying its coefficients at this diameter.
     #[serde(default)]
     pub diameter_m: Option<f64>,
-    /// Air density the "csv" data were measured at, kg/m³.
+    /// Air density the "csv" data were measured at, kg/m³ (default: the file's
+    /// `# density_kg_m3 = …` line, else 1.225).
     #[serde(default)]
     pub density_kg_m3: Option<f64>,
     #[serde(default)]
@@ -179,11 +180,8 @@ impl PropellerSpec {
                 let [p] = refs.as_slice() else {
                     bail!("propeller.files: csv takes one file")
                 };
-                let d = self.diameter_m.ok_or_else(|| {
-                    anyhow!("propeller.diameter_m is required for format \"csv\"")
-                })?;
                 return Ok(
-                    propmap::read_csv_grid(p, d, self.density_kg_m3.unwrap_or(1.225))?.rpm_between(
+                    propmap::read_csv_grid(p, self.diameter_m, self.density_kg_m3)?.rpm_between(
                         self.rpm_min.unwrap_or(0.0),
                         self.rpm_max.unwrap_or(f64::INFINITY),
                     ),

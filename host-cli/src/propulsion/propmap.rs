@@ -250,20 +250,51 @@ pub fn parse_apc_per3(text: &str, path: &Path) -> Result<Measured> {
 }
 
 /// A CSV grid `airspeed_m_s,rpm,thrust_n,torque_nm` (any order, `#` comments) measured
-/// at `density_kg_m3`, for a propeller of `diameter_m`.
-pub fn read_csv_grid(path: &Path, diameter_m: f64, density_kg_m3: f64) -> Result<Measured> {
+/// at `density_kg_m3`, for a propeller of `diameter_m`. Either may be left to the file's
+/// own `# diameter_m = …` / `# density_kg_m3 = …` comment lines (`tailless prop map`
+/// writes them); a value given here wins.
+pub fn read_csv_grid(
+    path: &Path,
+    diameter_m: Option<f64>,
+    density_kg_m3: Option<f64>,
+) -> Result<Measured> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     parse_csv_grid(&text, path, diameter_m, density_kg_m3)
+}
+
+/// A `# key = value` comment line's value.
+fn comment_value(text: &str, key: &str) -> Option<f64> {
+    text.lines().find_map(|l| {
+        let rest = l.trim().strip_prefix('#')?.trim().strip_prefix(key)?;
+        rest.trim().strip_prefix('=')?.trim().parse().ok()
+    })
 }
 
 /// [`read_csv_grid`] on text already read; `path` names it in errors.
 pub fn parse_csv_grid(
     text: &str,
     path: &Path,
-    diameter_m: f64,
-    density_kg_m3: f64,
+    diameter_m: Option<f64>,
+    density_kg_m3: Option<f64>,
 ) -> Result<Measured> {
+    let diameter_m = diameter_m
+        .or_else(|| comment_value(text, "diameter_m"))
+        .ok_or_else(|| {
+            anyhow!(
+                "{}: no diameter: give propeller.diameter_m or a '# diameter_m = …' line",
+                path.display()
+            )
+        })?;
+    let density_kg_m3 = density_kg_m3
+        .or_else(|| comment_value(text, "density_kg_m3"))
+        .unwrap_or(1.225);
+    if !(diameter_m > 0.0 && diameter_m < 10.0 && density_kg_m3 > 0.0 && density_kg_m3 < 2.0) {
+        bail!(
+            "{}: diameter_m {diameter_m} must be in (0, 10) and density_kg_m3 {density_kg_m3} in (0, 2)",
+            path.display()
+        );
+    }
     let mut lines = text
         .lines()
         .enumerate()

@@ -76,7 +76,7 @@ fn malformed_propeller_files_name_file_and_line() {
     std::fs::write(&grid, "airspeed_m_s,rpm,thrust_n\n0,3000,5\n").unwrap();
     let e = format!(
         "{:#}",
-        propmap::read_csv_grid(&grid, 0.3, 1.225).unwrap_err()
+        propmap::read_csv_grid(&grid, Some(0.3), Some(1.225)).unwrap_err()
     );
     assert!(e.contains("grid.csv:1") && e.contains("torque_nm"), "{e}");
 }
@@ -96,7 +96,7 @@ fn csv_grid_converts_to_coefficients() {
         }
     }
     std::fs::write(&grid, text).unwrap();
-    let (map, cov) = propmap::read_csv_grid(&grid, 0.3, 1.225)
+    let (map, cov) = propmap::read_csv_grid(&grid, Some(0.3), Some(1.225))
         .unwrap()
         .to_map()
         .unwrap();
