@@ -7,7 +7,7 @@ use crate::prop::bemt::{Air, Performance, Rotor};
 use crate::prop::compare::{self, Errors, Reference};
 use crate::prop::geometry::{Geometry, read_geometry};
 use crate::prop::map::{self, Solver};
-use crate::prop::parametric::{Parametric, Regressions, section_for_style};
+use crate::prop::parametric::{Parametric, Regressions, measured_of_style, section_for_style};
 use crate::prop::section::SectionModel;
 use crate::prop::xrotor::{self, Xrotor};
 use crate::units;
@@ -443,9 +443,31 @@ pub fn check(a: &PropCheckArgs) -> Result<Output> {
     let paths: Vec<&Path> = a.measured.iter().map(PathBuf::as_path).collect();
     let mut refs = compare::read_uiuc_references(&paths)?;
     let n_uiuc = refs.len();
+    let mut per3: Vec<Vec<Reference>> = vec![];
     for p in &a.apc {
-        refs.extend(compare::per3_references(p, band.0, band.1)?);
+        let blocks = compare::per3_references(p, band.0, band.1)?;
+        refs.extend(blocks.iter().cloned());
+        // All blocks, for APC's own prediction against the measurements.
+        per3.push(compare::per3_references(p, 0.0, f64::INFINITY)?);
     }
+    // Data against data: APC's PER3 prediction at each UIUC point, so the solver's
+    // distance from PER3 can be read against PER3's own distance from the wind tunnel.
+    let apc_vs_uiuc: Vec<Errors> = per3
+        .iter()
+        .flat_map(|blocks| {
+            refs[..n_uiuc].iter().map(move |r| {
+                let c: Vec<Option<(f64, f64)>> = r
+                    .points
+                    .iter()
+                    .zip(&r.rpms)
+                    .map(|(p, &rpm)| compare::per3_at(blocks, p.0, rpm))
+                    .collect();
+                let mut e = compare::errors(r, &c);
+                e.source = format!("PER3 vs {}", r.source);
+                e
+            })
+        })
+        .collect();
     let d = st.rotor.geometry.diameter_m();
     let mut rows: Vec<Errors> = vec![];
     for r in &refs {
@@ -504,8 +526,31 @@ pub fn check(a: &PropCheckArgs) -> Result<Output> {
             100.0 * e.cp_max_rel
         );
     }
-    let (su, sa) = (summary(uiuc), summary(apc));
-    for (name, s, n) in [("UIUC", &su, uiuc.len()), ("APC PER3", &sa, apc.len())] {
+    for e in &apc_vs_uiuc {
+        let _ = writeln!(
+            text,
+            "{:<34} {:>6.0} {:>4} {:>5.2}–{:<5.2}  {:>5.1}/{:>5.1} %  {:>5.1}/{:>5.1} %",
+            e.source,
+            e.rpm,
+            e.points,
+            e.j_min,
+            e.j_max,
+            100.0 * e.ct_mean_rel,
+            100.0 * e.ct_max_rel,
+            100.0 * e.cp_mean_rel,
+            100.0 * e.cp_max_rel
+        );
+    }
+    let (su, sa, sx) = (summary(uiuc), summary(apc), summary(&apc_vs_uiuc));
+    for (name, s, n) in [
+        ("solver vs UIUC", &su, uiuc.len()),
+        ("solver vs APC PER3", &sa, apc.len()),
+        (
+            "APC PER3 vs UIUC (data against data)",
+            &sx,
+            apc_vs_uiuc.len(),
+        ),
+    ] {
         if n > 0 {
             let _ = writeln!(
                 text,
@@ -526,7 +571,8 @@ pub fn check(a: &PropCheckArgs) -> Result<Output> {
     }
     let json = json!({
         "propeller": st.source, "solver": st.solver.name(), "ct_floor": compare::CT_FLOOR,
-        "rows": rows, "uiuc": su, "apc": sa, "warnings": st.warnings,
+        "rows": rows, "uiuc": su, "apc": sa,
+        "apc_vs_uiuc_rows": apc_vs_uiuc, "apc_vs_uiuc": sx, "warnings": st.warnings,
     });
     Ok(Output { json, text })
 }
@@ -556,6 +602,23 @@ pub fn geometry(a: &PropGeometryArgs) -> Result<Output> {
             Style::Line,
             0,
         );
+        if a.propeller.geometry.is_none() {
+            let style = a.propeller.style.as_deref().unwrap_or("apce");
+            for (k, (name, st)) in measured_of_style(style).into_iter().enumerate() {
+                c.add(
+                    name.clone(),
+                    st.iter().map(|s| (s.0, s.1)).collect(),
+                    Style::Markers,
+                    k + 1,
+                );
+                b.add(
+                    name,
+                    st.iter().map(|s| (s.0, s.2)).collect(),
+                    Style::Markers,
+                    k + 1,
+                );
+            }
+        }
         write_atomic(svg, stack(&[c, b]).as_bytes())?;
     }
     let mut text = format!(

@@ -187,3 +187,70 @@ pub fn errors(reference: &Reference, computed: &[Option<(f64, f64)>]) -> Errors 
         ct_mean_abs: mean(&ct_abs),
     }
 }
+
+/// (CT, CP) of APC's PER3 blocks at (J, RPM): linear in J within the two blocks that
+/// bracket the RPM, then linear in RPM; None outside them.
+pub fn per3_at(blocks: &[Reference], j: f64, rpm: f64) -> Option<(f64, f64)> {
+    let at = |b: &Reference| {
+        let i = b
+            .points
+            .windows(2)
+            .position(|w| w[0].0 <= j && j <= w[1].0)?;
+        let (p, q) = (b.points[i], b.points[i + 1]);
+        let t = if q.0 > p.0 {
+            (j - p.0) / (q.0 - p.0)
+        } else {
+            0.0
+        };
+        Some((p.1 + t * (q.1 - p.1), p.2 + t * (q.2 - p.2)))
+    };
+    let lo = blocks
+        .iter()
+        .filter(|b| b.rpm <= rpm)
+        .max_by(|a, b| a.rpm.total_cmp(&b.rpm))?;
+    let hi = blocks
+        .iter()
+        .filter(|b| b.rpm >= rpm)
+        .min_by(|a, b| a.rpm.total_cmp(&b.rpm))?;
+    let (a, b) = (at(lo)?, at(hi)?);
+    let t = if hi.rpm > lo.rpm {
+        (rpm - lo.rpm) / (hi.rpm - lo.rpm)
+    } else {
+        0.0
+    };
+    Some((a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn per3_interpolates_between_blocks_and_refuses_outside() {
+        let block = |rpm: f64, ct: f64| Reference {
+            source: "x".into(),
+            rpm,
+            points: vec![(0.0, ct, 0.05), (0.5, ct - 0.05, 0.04)],
+            rpms: vec![rpm; 2],
+        };
+        let blocks = [block(4000.0, 0.10), block(6000.0, 0.12)];
+        let (ct, cp) = per3_at(&blocks, 0.25, 5000.0).unwrap();
+        assert!((ct - 0.085).abs() < 1e-12 && (cp - 0.045).abs() < 1e-12);
+        assert_eq!(per3_at(&blocks, 0.6, 5000.0), None);
+        assert_eq!(per3_at(&blocks, 0.2, 7000.0), None);
+    }
+
+    #[test]
+    fn errors_leave_out_near_windmill_points_and_skipped_ones() {
+        let r = Reference {
+            source: "x".into(),
+            rpm: 5000.0,
+            points: vec![(0.1, 0.10, 0.05), (0.5, 0.05, 0.04), (0.8, 0.01, 0.02)],
+            rpms: vec![5000.0; 3],
+        };
+        let e = errors(&r, &[Some((0.11, 0.05)), None, Some((0.0, 0.03))]);
+        assert_eq!((e.points, e.skipped, e.ct_points_left_out), (2, 1, 1));
+        assert!((e.ct_mean_rel - 0.1).abs() < 1e-12);
+        assert!((e.cp_max_rel - 0.5).abs() < 1e-12);
+    }
+}

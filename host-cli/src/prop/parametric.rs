@@ -59,8 +59,11 @@ pub const MATERIALS: [(&str, f64); 4] = [
     ("wood", 650.0),
 ];
 
-/// A measured blade: name, diameter (in), pitch (in), stations (r/R, c/R, β°).
-type MeasuredProp = (String, f64, f64, Vec<(f64, f64, f64)>);
+/// Blade stations (r/R, c/R, β°).
+pub type Stations = Vec<(f64, f64, f64)>;
+
+/// A measured blade: name, diameter (in), pitch (in), stations.
+type MeasuredProp = (String, f64, f64, Stations);
 
 /// One style's fitted blade shape.
 #[derive(Debug, Clone, Serialize)]
@@ -206,6 +209,15 @@ fn station_rows(text: &str) -> Vec<(f64, f64, f64)> {
                 .collect();
             (v.len() == 3).then(|| (v[0], v[1], v[2]))
         })
+        .collect()
+}
+
+/// The measured blades a style was fitted on: (name, stations (r/R, c/R, β°)).
+pub fn measured_of_style(style: &str) -> Vec<(String, Stations)> {
+    UIUC_GEOMETRIES
+        .iter()
+        .filter(|g| g.0 == style)
+        .map(|&(s, d, p, text)| (format!("{s}_{d}x{p} (UIUC)"), station_rows(text)))
         .collect()
 }
 
