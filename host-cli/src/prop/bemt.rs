@@ -65,6 +65,51 @@ impl Air {
     }
 }
 
+/// The root of `g` in a sign-changing bracket: regula falsi with Illinois' halving of the
+/// stale end, so it keeps the bracket (robust) yet converges superlinearly (fast).
+fn illinois(
+    g: &impl Fn(f64) -> f64,
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+) -> f64 {
+    let mut side = 0i8;
+    for _ in 0..80 {
+        let c = if fb != fa {
+            b - fb * (b - a) / (fb - fa)
+        } else {
+            0.5 * (a + b)
+        };
+        let c = if c > a.min(b) && c < a.max(b) {
+            c
+        } else {
+            0.5 * (a + b)
+        };
+        let fc = g(c);
+        if fc == 0.0 || (b - a).abs() < 1e-12 {
+            return c;
+        }
+        if (fc > 0.0) == (fb > 0.0) {
+            b = c;
+            fb = fc;
+            if side == -1 {
+                fa *= 0.5;
+            }
+            side = -1;
+        } else {
+            a = c;
+            fa = fc;
+            if side == 1 {
+                fb *= 0.5;
+            }
+            side = 1;
+        }
+        if (b - a).abs() < 1e-11 {
+            break;
+        }
+    }
+    0.5 * (a + b)
+}
+
 /// Number of blade elements: XROTOR's default re-spline count.
 pub const ELEMENTS: usize = 30;
 
@@ -168,27 +213,13 @@ impl Rotor {
         } else {
             psi0 - PI / 2.0
         };
-        const SCAN: usize = 80;
+        const SCAN: usize = 24;
         let (mut lo, mut glo) = (psi0, g0);
         for k in 1..=SCAN {
             let hi = psi0 + (end - psi0) * k as f64 / SCAN as f64;
             let ghi = g(hi);
             if ghi.is_finite() && (ghi > 0.0) != (glo > 0.0) {
-                let (mut a, mut fa, mut bb) = (lo, glo, hi);
-                for _ in 0..60 {
-                    let m = 0.5 * (a + bb);
-                    let fm = g(m);
-                    if (fm > 0.0) == (fa > 0.0) {
-                        a = m;
-                        fa = fm;
-                    } else {
-                        bb = m;
-                    }
-                    if (bb - a).abs() < 1e-12 {
-                        break;
-                    }
-                }
-                return Some(0.5 * (a + bb));
+                return Some(illinois(&g, (lo, glo), (hi, ghi)));
             }
             lo = hi;
             glo = ghi;

@@ -49,4 +49,5 @@ mod atmosphere;
 mod battery;
 mod geometry;
 mod mission;
+mod prop;
 mod propulsion;

@@ -1,0 +1,369 @@
+use super::*;
+use tailless::propulsion::propmap;
+
+fn data(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tables/propellers")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn uiuc_files(prefix: &str) -> Vec<String> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/propellers");
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let n = p.file_name().unwrap().to_string_lossy().into_owned();
+            n.starts_with(prefix) && n.ends_with(".txt") && !n.contains("geom")
+        })
+        .map(|p| p.display().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn point_reports_consistent_loads_and_coefficients() {
+    let v = json(&[
+        "prop",
+        "point",
+        "--diameter",
+        "12in",
+        "--pitch",
+        "8in",
+        "--rpm",
+        "6000",
+        "--airspeed",
+        "15",
+        "--native",
+    ]);
+    for key in [
+        "thrust_n",
+        "torque_nm",
+        "power_w",
+        "efficiency",
+        "ct",
+        "cp",
+        "j",
+    ] {
+        assert!(v[key].is_number(), "{key} in {v}");
+    }
+    let (t, q, p) = (f(&v, "thrust_n"), f(&v, "torque_nm"), f(&v, "power_w"));
+    let omega = 6000.0 * std::f64::consts::PI / 30.0;
+    assert!((p - q * omega).abs() < 1e-9 * p);
+    let (n, d, rho) = (100.0, 0.3048f64, f(&v, "density_kg_m3"));
+    assert!((f(&v, "ct") - t / (rho * n * n * d.powi(4))).abs() < 1e-12);
+    assert!((f(&v, "j") - 15.0 / (n * d)).abs() < 1e-12);
+    // A 12×8 at 6000 RPM and 15 m/s: 4–8 N and 70–90 % efficiency is the right class.
+    assert!(
+        (4.0..8.0).contains(&t) && (0.7..0.9).contains(&f(&v, "efficiency")),
+        "{v}"
+    );
+}
+
+#[test]
+fn map_csv_reads_back_as_a_drive_map_and_matches_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("map.csv");
+    let svg = dir.path().join("map.svg");
+    let geom = data("apce_11x7_geom.txt");
+    let measured = data("apce_11x7_kt0538_4997.txt");
+    let v = json(&[
+        "prop",
+        "map",
+        "--geometry",
+        &geom,
+        "--rpm",
+        "3000..6000:1000",
+        "--advance-ratio",
+        "0..0.8:0.1",
+        "-o",
+        csv.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+        "--measured",
+        &measured,
+        "--native",
+    ]);
+    assert_eq!(v["points"], 36);
+    assert_eq!(v["skipped"].as_array().unwrap().len(), 0);
+    // The CSV's own comment lines carry diameter and density.
+    let m = propmap::read_csv_grid(&csv, None, None).unwrap();
+    assert!((m.diameter_m - 0.2794).abs() < 1e-9);
+    let (map, cov) = m.to_map().unwrap();
+    assert_eq!(cov.rpms.len(), 4);
+    assert!((cov.advance_ratio_axis.1 - 0.8).abs() < 1e-6);
+    let p = json(&[
+        "prop",
+        "point",
+        "--geometry",
+        &geom,
+        "--rpm",
+        "5000",
+        "--airspeed",
+        "11.641667",
+        "--native",
+    ]);
+    let at = map
+        .point(
+            tailless_core::math::Scalar::of(11.641667),
+            tailless_core::math::Scalar::of(5000.0),
+            tailless_core::math::Scalar::of(1.225),
+        )
+        .unwrap();
+    let mt = tailless_core::math::Scalar::to_f64(at.thrust_n);
+    // The core resamples the 0.1-spaced J sweep onto its own axis (0.8/31 apart), so a
+    // query at the data node J = 0.5 interpolates across it: 1.6e-3 measured.
+    assert!((mt / f(&p, "thrust_n") - 1.0).abs() < 3e-3, "{mt} vs {p}");
+    let plot = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        plot.contains("apce_11x7_kt0538_4997 measured") && plot.contains("computed at 4997 RPM")
+    );
+}
+
+#[test]
+fn check_against_uiuc_meets_the_ten_percent_goal_for_the_apc_electric() {
+    let mut args = vec![
+        "prop".to_string(),
+        "check".into(),
+        "--geometry".into(),
+        data("apce_11x7_geom.txt"),
+        "--native".into(),
+        "--measured".into(),
+    ];
+    args.extend(uiuc_files("apce_11x7_"));
+    args.push("--apc".into());
+    args.push(data("PER3_11x7E.dat"));
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let v = json(&refs);
+    let uiuc = &v["uiuc"];
+    // Measured: 9.9 % and 7.0 % (8 files: 7 forward-flight runs and the static run).
+    assert_eq!(uiuc["files"], 8);
+    assert!(
+        f(uiuc, "ct_mean_rel") < 0.11 && f(uiuc, "cp_mean_rel") < 0.09,
+        "{uiuc}"
+    );
+    // APC's own PER3 prediction is further from the tunnel than the solver is.
+    assert!(f(&v["apc_vs_uiuc"], "ct_mean_rel") > f(uiuc, "ct_mean_rel"));
+    assert_eq!(v["apc"]["files"], 9);
+}
+
+#[test]
+fn parametric_slow_flyer_checks_with_its_section() {
+    let mut args = vec![
+        "prop".to_string(),
+        "check".into(),
+        "--diameter".into(),
+        "10in".into(),
+        "--pitch".into(),
+        "4.7in".into(),
+        "--style".into(),
+        "apcsf".into(),
+        "--native".into(),
+        "--measured".into(),
+    ];
+    args.extend(uiuc_files("apcsf_10x4.7_"));
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let v = json(&refs);
+    assert!(f(&v["uiuc"], "ct_mean_rel") < 0.10, "{}", v["uiuc"]);
+}
+
+#[test]
+fn geometry_writes_a_deck_xrotor_and_the_reader_accept() {
+    let dir = tempfile::tempdir().unwrap();
+    let deck = dir.path().join("p.xrotor");
+    let v = json(&[
+        "prop",
+        "geometry",
+        "--geometry",
+        &data("11x7E-PERF.PE0"),
+        "--deck",
+        deck.to_str().unwrap(),
+    ]);
+    assert_eq!(v["geometry"]["blades"], 2);
+    assert!((f(&v, "pitch_at_75_percent_m") / 0.0254 - 7.0).abs() < 0.05);
+    let back = json(&[
+        "prop",
+        "point",
+        "--geometry",
+        deck.to_str().unwrap(),
+        "--rpm",
+        "5000",
+        "--airspeed",
+        "10",
+        "--native",
+    ]);
+    let direct = json(&[
+        "prop",
+        "point",
+        "--geometry",
+        &data("11x7E-PERF.PE0"),
+        "--rpm",
+        "5000",
+        "--airspeed",
+        "10",
+        "--native",
+    ]);
+    assert!((f(&back, "ct") / f(&direct, "ct") - 1.0).abs() < 1e-3);
+}
+
+/// A stand-in `xrotor`: answers every `writ FILE` with the fixture's converged output,
+/// or with the fixture's NOT CONVERGED output when the airspeed is the static token.
+fn fake_xrotor(dir: &Path, delay_s: u32) -> PathBuf {
+    let exe = dir.join("xrotor");
+    let script = format!(
+        "#!/bin/sh\nsleep {delay_s}\nv=\nwhile read -r cmd arg; do\n  case \"$cmd\" in\n    velo) v=\"$arg\";;\n    writ) if [ \"$v\" = \"0.01\" ]; then cp '{}' \"$arg\"; else cp '{}' \"$arg\"; fi;;\n    quit) exit 0;;\n  esac\ndone\n",
+        fixture("xrotor/static_v0_attempt_rpm6000.txt").display(),
+        fixture("xrotor/op_v10_rpm5000.txt").display()
+    );
+    std::fs::write(&exe, script).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+    exe
+}
+
+#[test]
+fn xrotor_session_results_retries_and_kept_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = fake_xrotor(dir.path(), 0);
+    let deck = fixture("xrotor/itu_prop_12x8.xrotor");
+    let work = dir.path().join("work");
+    let v = json(&[
+        "prop",
+        "point",
+        "--geometry",
+        deck.to_str().unwrap(),
+        "--rpm",
+        "5000",
+        "--airspeed",
+        "10",
+        "--xrotor",
+        exe.to_str().unwrap(),
+        "--work-dir",
+        work.to_str().unwrap(),
+    ]);
+    assert_eq!(v["solver"], "XROTOR");
+    assert_eq!(f(&v, "ct"), 0.07311);
+    for kept in [
+        "prop.xrotor",
+        "run_stdin.txt",
+        "run_stdout.txt",
+        "run_0000.txt",
+    ] {
+        assert!(work.join(kept).exists(), "{kept} kept");
+    }
+    let stdin = std::fs::read_to_string(work.join("run_stdin.txt")).unwrap();
+    assert!(stdin.starts_with("load prop.xrotor\n\noper\nvelo 10\nrpm 5000\nwrit run_0000.txt"));
+    // A map in one session: the static point fails twice and is reported, not fatal.
+    let csv = dir.path().join("m.csv");
+    let m = json(&[
+        "prop",
+        "map",
+        "--geometry",
+        deck.to_str().unwrap(),
+        "--rpm",
+        "5000",
+        "--airspeed",
+        "0..10:10",
+        "-o",
+        csv.to_str().unwrap(),
+        "--xrotor",
+        exe.to_str().unwrap(),
+    ]);
+    assert_eq!(m["points"], 1);
+    let skipped = m["skipped"].as_array().unwrap();
+    assert_eq!(skipped.len(), 1);
+    assert_eq!(f(&skipped[0], "airspeed_m_s"), 0.0);
+    assert!(dir.path().join("m.xrotor-run/retry_stdin.txt").exists());
+}
+
+#[test]
+fn xrotor_that_hangs_is_stopped_by_the_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = fake_xrotor(dir.path(), 30);
+    let deck = fixture("xrotor/itu_prop_12x8.xrotor");
+    let started = std::time::Instant::now();
+    let e = fails(&[
+        "prop",
+        "point",
+        "--geometry",
+        deck.to_str().unwrap(),
+        "--rpm",
+        "5000",
+        "--airspeed",
+        "10",
+        "--xrotor",
+        exe.to_str().unwrap(),
+        "--xrotor-timeout",
+        "0.5",
+        "--work-dir",
+        dir.path().join("w").to_str().unwrap(),
+    ]);
+    assert!(e.contains("did not finish within"), "{e}");
+    assert!(started.elapsed().as_secs() < 20);
+}
+
+#[test]
+fn bad_propeller_input_is_named() {
+    let e = fails(&["prop", "point", "--rpm", "5000"]);
+    assert!(e.contains("--diameter and --pitch"), "{e}");
+    let e = fails(&[
+        "prop",
+        "point",
+        "--diameter",
+        "12in",
+        "--pitch",
+        "8in",
+        "--rpm",
+        "-5",
+    ]);
+    assert!(e.contains("--rpm"), "{e}");
+    let e = fails(&[
+        "prop",
+        "point",
+        "--diameter",
+        "12in",
+        "--pitch",
+        "8in",
+        "--rpm",
+        "5000",
+        "--style",
+        "mas",
+    ]);
+    assert!(e.contains("style 'mas'") && e.contains("apce"), "{e}");
+    let e = fails(&[
+        "prop",
+        "point",
+        "--diameter",
+        "12in",
+        "--pitch",
+        "30in",
+        "--rpm",
+        "5000",
+    ]);
+    assert!(e.contains("pitch/diameter 2.500"), "{e}");
+    let e = fails(&[
+        "prop",
+        "point",
+        "--geometry",
+        &data("apce_11x7_geom.txt"),
+        "--pitch",
+        "8in",
+        "--rpm",
+        "5000",
+    ]);
+    assert!(e.contains("--pitch"), "{e}");
+    let e = fails(&[
+        "prop",
+        "map",
+        "--diameter",
+        "12in",
+        "--pitch",
+        "8in",
+        "-o",
+        "/tmp/x.csv",
+    ]);
+    assert!(e.contains("--advance-ratio"), "{e}");
+}
