@@ -1,6 +1,8 @@
 //! Every parser of outside input on the host — discharge logs, propeller files (APC
-//! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and aircraft TOML — must
-//! answer any text with a value or an error, never a panic. The first byte picks the parser.
+//! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and aircraft
+//! TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on what they
+//! give) and XROTOR output — must answer any text with a value or an error, never a
+//! panic. The first byte picks the parser.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -9,8 +11,21 @@ use tailless::battery::cellfile::CellFile;
 use tailless::battery::discharge::Discharge;
 use tailless::definition::Aircraft;
 use tailless::flight::missionfile;
+use tailless::prop::bemt::{Air, Rotor};
+use tailless::prop::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
+use tailless::prop::section::SectionModel;
+use tailless::prop::{compare, xrotor};
 use tailless::propulsion::drive::DriveFile;
 use tailless::propulsion::propmap;
+
+/// A geometry that validates must also solve: one point, static and in flight.
+fn blade(g: anyhow::Result<Geometry>) {
+    if let Ok(g) = g.and_then(Geometry::validated) {
+        let r = Rotor::new(g, SectionModel::default());
+        let _ = r.point(0.0, 5000.0, &Air::SEA_LEVEL);
+        let _ = r.point(15.0, 5000.0, &Air::SEA_LEVEL);
+    }
+}
 
 fuzz_target!(|data: &[u8]| {
     let Some((&which, rest)) = data.split_first() else {
@@ -22,7 +37,7 @@ fuzz_target!(|data: &[u8]| {
             let _ = m.to_map();
         }
     };
-    match which % 8 {
+    match which % 12 {
         0 => {
             let _ = Discharge::parse(&text, Path::new("log.csv"));
         }
@@ -52,6 +67,13 @@ fuzz_target!(|data: &[u8]| {
             {
                 let _ = ac.wing.planform();
             }
+        }
+        8 => blade(parse_uiuc_geometry(&text, "apce_11x7_geom.txt", 0.2794)),
+        9 => blade(parse_pe0(&text, "11x7E-PERF.PE0")),
+        10 => blade(xrotor::parse_deck(&text, "p.xrotor").map(|(g, _, _)| g)),
+        11 => {
+            let _ = xrotor::parse_operating_point(&text, 0.3048);
+            let _ = compare::parse_uiuc_reference(&text, "apce_11x7_kt0538_4997.txt");
         }
         _ => {
             if let Ok(d) = toml::from_str::<DriveFile>(&text) {
