@@ -331,4 +331,61 @@ mod tests {
             last = t;
         }
     }
+
+    mod properties {
+        use super::super::super::parametric::{Parametric, Regressions, section_for_style};
+        use super::*;
+        use proptest::prelude::*;
+
+        fn rotor(d_in: f64, pd: f64, blades: u32, style: &str) -> Rotor {
+            let prop = Parametric {
+                diameter_m: d_in * 0.0254,
+                pitch_m: pd * d_in * 0.0254,
+                blades,
+                hub_radius_m: 0.075 * d_in * 0.0254,
+                style: style.into(),
+                solidity_scale: 1.0,
+                material: "plastic".into(),
+            };
+            let fits = Regressions::fit().unwrap();
+            Rotor::new(prop.geometry(&fits).unwrap().0, section_for_style(style))
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig::with_cases(48))]
+
+            /// Over the parametric family (6–20 in, P/D 0.4–1.0, 2–4 blades) and the
+            /// propeller's thrusting range (J up to 0.8·P/D; these blades stop thrusting near
+            /// 1.2·P/D): every element
+            /// solves, the loads are finite, power is absorbed, thrust grows with speed and
+            /// (unless the blade is mostly stalled) falls with airspeed.
+            #[test]
+            fn loads_are_solved_finite_and_monotone(
+                d in 6.0f64..20.0,
+                pd in 0.4f64..1.0,
+                blades in 2u32..=4,
+                sf in proptest::bool::ANY,
+                rpm in 2000.0f64..10000.0,
+                jf in 0.0f64..0.8,
+            ) {
+                let style = if sf { "apcsf" } else { "apce" };
+                let r = rotor(d, pd, blades, style);
+                let n = rpm / 60.0;
+                let v = jf * pd * n * d * 0.0254;
+                let p = r.point(v, rpm, &Air::SEA_LEVEL);
+                prop_assert_eq!(p.unsolved_elements, 0);
+                prop_assert!(p.thrust_n.is_finite() && p.power_w.is_finite());
+                prop_assert!(p.power_w > 0.0, "{:?}", p);
+                // A mostly stalled blade can gain thrust as inflow unstalls it (high pitch
+                // near static); elsewhere more airspeed means less thrust.
+                let faster_air = r.point(v + 1.0, rpm, &Air::SEA_LEVEL);
+                if p.stalled_elements < ELEMENTS / 2 {
+                    prop_assert!(faster_air.thrust_n < p.thrust_n, "{:?} vs {:?}", faster_air, p);
+                }
+                let faster_prop = r.point(v, rpm * 1.1, &Air::SEA_LEVEL);
+                prop_assert!(faster_prop.thrust_n > p.thrust_n, "{:?} vs {:?}", faster_prop, p);
+                prop_assert!(p.efficiency >= 0.0 && p.efficiency < 1.0);
+            }
+        }
+    }
 }
