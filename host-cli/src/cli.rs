@@ -406,6 +406,9 @@ pub struct PropellerArgs {
     /// `section`); default: the style's (Clark Y, thesis Table 15).
     #[arg(long)]
     pub section: Option<PathBuf>,
+    /// Xfoil polars (PACC files) of the blade airfoil: the section model is fitted to them.
+    #[arg(long, num_args = 1.., conflicts_with = "section")]
+    pub polar: Vec<PathBuf>,
     /// Geopotential altitude (m, ft, km) of the standard atmosphere.
     #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
     pub altitude: f64,

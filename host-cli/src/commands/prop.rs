@@ -8,6 +8,7 @@ use crate::prop::compare::{self, Errors, Reference};
 use crate::prop::geometry::{Geometry, read_geometry};
 use crate::prop::map::{self, Solver};
 use crate::prop::parametric::{Parametric, Regressions, measured_of_style, section_for_style};
+use crate::prop::polar;
 use crate::prop::section::SectionModel;
 use crate::prop::xrotor::{self, Xrotor};
 use crate::units;
@@ -101,6 +102,26 @@ fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
         }
     };
     let section = match (&a.section, deck_section) {
+        _ if !a.polar.is_empty() => {
+            let polars = a
+                .polar
+                .iter()
+                .map(|p| {
+                    let text = std::fs::read_to_string(p)
+                        .with_context(|| format!("cannot read polar {}", p.display()))?;
+                    polar::parse_pacc(&text, &p.display().to_string())
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let fit = polar::fit(&polars)?;
+            warnings.push(format!(
+                "section fitted to {} Xfoil polar(s): cl rms {:.3}, cd rms {:.1} % over α −2°…8°",
+                polars.len(),
+                fit.cl_rms,
+                100.0 * fit.cd_rms_rel
+            ));
+            warnings.extend(fit.notes);
+            fit.section
+        }
         (Some(p), _) => read_section(p)?,
         (None, Some(s)) => s,
         (None, None) => section_for_style(&style_of(a, &geometry.name)),

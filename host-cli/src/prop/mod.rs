@@ -7,5 +7,6 @@ pub mod compare;
 pub mod geometry;
 pub mod map;
 pub mod parametric;
+pub mod polar;
 pub mod section;
 pub mod xrotor;

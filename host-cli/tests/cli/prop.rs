@@ -367,3 +367,30 @@ fn bad_propeller_input_is_named() {
     ]);
     assert!(e.contains("--advance-ratio"), "{e}");
 }
+
+#[test]
+fn section_from_an_xfoil_polar() {
+    let polar = fixture("xfoil/clarky_re200k.pol");
+    let v = json(&[
+        "prop",
+        "geometry",
+        "--diameter",
+        "12in",
+        "--pitch",
+        "8in",
+        "--polar",
+        polar.to_str().unwrap(),
+    ]);
+    // Xfoil's Clark Y at Re 2e5 lifts more at α = 0 than Table 15's estimate (0.2907).
+    assert!(
+        (f(&v["section"], "cl0") - 0.42).abs() < 0.03,
+        "{}",
+        v["section"]
+    );
+    assert_eq!(f(&v["section"], "re_ref"), 200_000.0);
+    let notes = v["warnings"].to_string();
+    assert!(
+        notes.contains("Xfoil polar") && notes.contains("REexp kept"),
+        "{notes}"
+    );
+}

@@ -1,0 +1,284 @@
+//! Blade sections from Xfoil: read PACC polar files and fit the section model of
+//! MODELS §3 (52)(53) to them, the way the thesis estimated its Clark Y constants
+//! (A.3.2) but automatically and for any airfoil.
+//!
+//! Lift: a straight line through α ∈ [−2°, 8°] (the thesis's interval). Drag: the
+//! quadratic `cd = CDmin + CD2·(cl − CLCDmin)²` through the same points. CLmax is the
+//! polar's largest cl; CLmin its smallest if the polar reaches negative stall, else the
+//! Table 15 value. With polars at two or more Reynolds numbers, REexp is the slope of
+//! ln CDmin against ln Re; with one, Table 15's.
+
+use super::section::SectionModel;
+use anyhow::{Result, anyhow, bail};
+use serde::Serialize;
+
+/// One Xfoil polar: α (deg), cl, cd, cm rows at one Reynolds and Mach number.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Polar {
+    pub name: String,
+    pub reynolds: f64,
+    pub mach: f64,
+    pub rows: Vec<(f64, f64, f64, f64)>,
+}
+
+/// Xfoil's `PACC` output. Its `Re = 0.200 e 6` puts a space inside the number.
+pub fn parse_pacc(text: &str, source: &str) -> Result<Polar> {
+    let mut name = String::new();
+    let (mut re, mut mach): (Option<f64>, Option<f64>) = (None, None);
+    let mut rows = vec![];
+    let mut in_table = false;
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if let Some(n) = t.strip_prefix("Calculated polar for:") {
+            name = n.trim().to_string();
+        } else if t.starts_with("Mach =") && t.contains("Re =") {
+            let first = |key: &str| -> Option<&str> {
+                t[t.find(key)? + key.len()..].split_whitespace().next()
+            };
+            mach = first("Mach =").and_then(|m| m.parse().ok());
+            // Everything between "Re =" and "Ncrit", spaces dropped: "0.200e6".
+            re = t.find("Re =").and_then(|i| {
+                let rest = &t[i + 4..];
+                let end = rest.find("Ncrit").unwrap_or(rest.len());
+                rest[..end]
+                    .split_whitespace()
+                    .collect::<String>()
+                    .parse::<f64>()
+                    .ok()
+            });
+        } else if t.starts_with("------") {
+            in_table = true;
+        } else if in_table && !t.is_empty() {
+            let v: Vec<f64> = t
+                .split_whitespace()
+                .map(|w| w.parse::<f64>().ok().filter(|x| x.is_finite()))
+                .collect::<Option<_>>()
+                .ok_or_else(|| anyhow!("{source}:{}: not a polar row: '{t}'", i + 1))?;
+            if v.len() < 5 {
+                bail!(
+                    "{source}:{}: a polar row has alpha CL CD CDp CM …, got {} numbers",
+                    i + 1,
+                    v.len()
+                );
+            }
+            rows.push((v[0], v[1], v[2], v[4]));
+        }
+    }
+    let reynolds = re.ok_or_else(|| anyhow!("{source}: no 'Re =' in the header"))?;
+    if !(reynolds > 0.0 && reynolds < 1e9) {
+        bail!("{source}: Reynolds number {reynolds} outside (0, 1e9)");
+    }
+    if rows.len() < 4 {
+        bail!(
+            "{source}: {} polar rows; the fit needs 4 or more",
+            rows.len()
+        );
+    }
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(Polar {
+        name,
+        reynolds,
+        mach: mach.unwrap_or(0.0),
+        rows,
+    })
+}
+
+/// How well the fitted section reproduces its polars.
+#[derive(Debug, Clone, Serialize)]
+pub struct PolarFit {
+    pub section: SectionModel,
+    /// Over the fitted α range: rms error of cl and rms relative error of cd.
+    pub cl_rms: f64,
+    pub cd_rms_rel: f64,
+    pub notes: Vec<String>,
+}
+
+fn linear_range(p: &Polar) -> Vec<(f64, f64, f64, f64)> {
+    p.rows
+        .iter()
+        .copied()
+        .filter(|r| (-2.0..=8.0).contains(&r.0))
+        .collect()
+}
+
+/// Fits the section model to one or more polars of one airfoil.
+pub fn fit(polars: &[Polar]) -> Result<PolarFit> {
+    let table15 = SectionModel::default();
+    let mut notes = vec![];
+    let (mut cl0s, mut slopes, mut cdmins, mut cd2s, mut clcds) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    let (mut clmaxs, mut clmins) = (vec![], vec![]);
+    for p in polars {
+        let pts = linear_range(p);
+        if pts.len() < 4 {
+            bail!(
+                "polar at Re {:.0}: {} points within α −2°…8°; the fit needs 4",
+                p.reynolds,
+                pts.len()
+            );
+        }
+        let n = pts.len() as f64;
+        let (ma, mc) = (
+            pts.iter().map(|r| r.0.to_radians()).sum::<f64>() / n,
+            pts.iter().map(|r| r.1).sum::<f64>() / n,
+        );
+        let sxy: f64 = pts
+            .iter()
+            .map(|r| (r.0.to_radians() - ma) * (r.1 - mc))
+            .sum();
+        let sxx: f64 = pts.iter().map(|r| (r.0.to_radians() - ma).powi(2)).sum();
+        let slope = sxy / sxx;
+        slopes.push(slope);
+        cl0s.push(mc - slope * ma);
+        // cd = a + b·cl + c·cl², normal equations.
+        let mut m = nalgebra::Matrix3::<f64>::zeros();
+        let mut y = nalgebra::Vector3::<f64>::zeros();
+        for r in &pts {
+            let phi = nalgebra::Vector3::new(1.0, r.1, r.1 * r.1);
+            m += phi * phi.transpose();
+            y += phi * r.2;
+        }
+        let abc = m
+            .lu()
+            .solve(&y)
+            .ok_or_else(|| anyhow!("polar at Re {:.0}: drag fit is singular", p.reynolds))?;
+        let (a, b, c) = (abc[0], abc[1], abc[2]);
+        if c <= 0.0 {
+            bail!(
+                "polar at Re {:.0}: cd does not grow on both sides of its minimum in α −2°…8°",
+                p.reynolds
+            );
+        }
+        cd2s.push(c);
+        clcds.push(-b / (2.0 * c));
+        cdmins.push(a - b * b / (4.0 * c));
+        clmaxs.push(p.rows.iter().map(|r| r.1).fold(f64::NEG_INFINITY, f64::max));
+        let (imin, clmin) = p
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (i, r.1))
+            .fold((0, f64::INFINITY), |m, x| if x.1 < m.1 { x } else { m });
+        if imin > 0 {
+            clmins.push(clmin);
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let re_ref = (polars.iter().map(|p| p.reynolds.ln()).sum::<f64>() / polars.len() as f64).exp();
+    let re_exp = if polars.len() >= 2 {
+        let xs: Vec<f64> = polars.iter().map(|p| p.reynolds.ln()).collect();
+        let ys: Vec<f64> = cdmins.iter().map(|c| c.ln()).collect();
+        let (mx, my) = (mean(&xs), mean(&ys));
+        let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
+        if sxx > 1e-6 {
+            xs.iter()
+                .zip(&ys)
+                .map(|(x, y)| (x - mx) * (y - my))
+                .sum::<f64>()
+                / sxx
+        } else {
+            table15.re_exp
+        }
+    } else {
+        notes.push(format!(
+            "one Reynolds number: REexp kept at Table 15's {}",
+            table15.re_exp
+        ));
+        table15.re_exp
+    };
+    let cl_min = if clmins.is_empty() {
+        notes.push(format!(
+            "the polars do not reach negative stall: CLmin kept at Table 15's {}",
+            table15.cl_min
+        ));
+        table15.cl_min
+    } else {
+        mean(&clmins)
+    };
+    let section = SectionModel {
+        cl0: mean(&cl0s),
+        cl_alpha_per_rad: mean(&slopes),
+        cl_max: mean(&clmaxs),
+        cl_min,
+        cd_min: (cdmins
+            .iter()
+            .zip(polars)
+            .map(|(c, p)| c.ln() - re_exp * (p.reynolds / re_ref).ln())
+            .sum::<f64>()
+            / polars.len() as f64)
+            .exp(),
+        cd2: mean(&cd2s),
+        cl_cd_min: mean(&clcds),
+        re_ref,
+        re_exp,
+        ..table15
+    };
+    let (mut e_cl, mut e_cd, mut n) = (0.0, 0.0, 0.0);
+    for p in polars {
+        for r in linear_range(p) {
+            let c = section.at(r.0.to_radians(), p.reynolds, p.mach);
+            e_cl += (c.cl - r.1).powi(2);
+            e_cd += ((c.cd - r.2) / r.2).powi(2);
+            n += 1.0;
+        }
+    }
+    Ok(PolarFit {
+        section,
+        cl_rms: (e_cl / n).sqrt(),
+        cd_rms_rel: (e_cd / n).sqrt(),
+        notes,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CLARKY: &str = include_str!("../../tests/fixtures/xfoil/clarky_re200k.pol");
+
+    #[test]
+    fn reads_the_xfoil_fixture() {
+        let p = parse_pacc(CLARKY, "clarky_re200k.pol").unwrap();
+        assert_eq!(p.name, "CLARK Y AIRFOIL");
+        assert_eq!(p.reynolds, 200_000.0);
+        assert_eq!(p.mach, 0.0);
+        // −4 … 14 in 0.5° steps is 37 rows; Xfoil did not converge at −3°, so 36.
+        assert_eq!(p.rows.len(), 36);
+        assert_eq!(p.rows[0], (-4.0, -0.0521, 0.01837, -0.0908));
+    }
+
+    #[test]
+    fn fitted_clark_y_reproduces_its_polar() {
+        let p = parse_pacc(CLARKY, "clarky_re200k.pol").unwrap();
+        let f = fit(&[p]).unwrap();
+        let s = f.section;
+        // By hand from the rows: cl rises 0.1742 → 1.1919 from −2° to 8°, 0.1018/deg.
+        assert!(
+            (s.cl_alpha_per_rad.to_radians() - 0.1018).abs() < 0.003,
+            "{s:?}"
+        );
+        assert!((s.cl0 - 0.42).abs() < 0.03, "{}", s.cl0);
+        assert_eq!(s.cl_max, 1.3968);
+        assert!(s.cd_min > 0.009 && s.cd_min < 0.0105, "{}", s.cd_min);
+        assert!(f.cl_rms < 0.03 && f.cd_rms_rel < 0.08, "{f:?}");
+        assert_eq!(
+            f.notes.len(),
+            2,
+            "REexp and CLmin from Table 15: {:?}",
+            f.notes
+        );
+    }
+
+    #[test]
+    fn bad_polars_are_named() {
+        assert!(
+            parse_pacc("nothing here", "x.pol")
+                .unwrap_err()
+                .to_string()
+                .contains("Re =")
+        );
+        let cut: String = CLARKY.lines().take(14).collect::<Vec<_>>().join("\n");
+        let e = parse_pacc(&cut, "x.pol").unwrap_err().to_string();
+        assert!(e.contains("polar rows"), "{e}");
+    }
+}
