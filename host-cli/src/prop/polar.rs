@@ -164,7 +164,10 @@ pub fn fit(polars: &[Polar]) -> Result<PolarFit> {
         }
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let re_ref = (polars.iter().map(|p| p.reynolds.ln()).sum::<f64>() / polars.len() as f64).exp();
+    let re_ref = match polars {
+        [one] => one.reynolds,
+        _ => (polars.iter().map(|p| p.reynolds.ln()).sum::<f64>() / polars.len() as f64).exp(),
+    };
     let re_exp = if polars.len() >= 2 {
         let xs: Vec<f64> = polars.iter().map(|p| p.reynolds.ln()).collect();
         let ys: Vec<f64> = cdmins.iter().map(|c| c.ln()).collect();
