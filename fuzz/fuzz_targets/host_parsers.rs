@@ -1,7 +1,7 @@
 //! Every parser of outside input on the host — discharge logs, propeller files (APC
 //! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and aircraft
 //! TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on what they
-//! give) and XROTOR output — must answer any text with a value or an error, never a
+//! give), XROTOR output and Xfoil polars — must answer any text with a value or an error, never a
 //! panic. The first byte picks the parser.
 #![no_main]
 
@@ -14,7 +14,7 @@ use tailless::flight::missionfile;
 use tailless::prop::bemt::{Air, Rotor};
 use tailless::prop::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
 use tailless::prop::section::SectionModel;
-use tailless::prop::{compare, xrotor};
+use tailless::prop::{compare, polar, xrotor};
 use tailless::propulsion::drive::DriveFile;
 use tailless::propulsion::propmap;
 
@@ -74,6 +74,9 @@ fuzz_target!(|data: &[u8]| {
         11 => {
             let _ = xrotor::parse_operating_point(&text, 0.3048);
             let _ = compare::parse_uiuc_reference(&text, "apce_11x7_kt0538_4997.txt");
+            if let Ok(p) = polar::parse_pacc(&text, "x.pol") {
+                let _ = polar::fit(&[p]);
+            }
         }
         _ => {
             if let Ok(d) = toml::from_str::<DriveFile>(&text) {
