@@ -14,7 +14,8 @@ use tailless::flight::missionfile;
 use tailless::prop::bemt::{Air, Rotor};
 use tailless::prop::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
 use tailless::prop::section::SectionModel;
-use tailless::prop::{compare, polar, xrotor};
+use tailless::prop::{compare, polar};
+use tailless::tools::xrotor;
 use tailless::propulsion::drive::DriveFile;
 use tailless::propulsion::propmap;
 

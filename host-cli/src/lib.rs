@@ -14,6 +14,7 @@ pub mod packing;
 pub mod plot;
 pub mod prop;
 pub mod propulsion;
+pub mod tools;
 pub mod units;
 
 pub use commands::run;

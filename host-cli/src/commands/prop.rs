@@ -10,7 +10,7 @@ use crate::prop::map::{self, Solver};
 use crate::prop::parametric::{Parametric, Regressions, measured_of_style, section_for_style};
 use crate::prop::polar;
 use crate::prop::section::SectionModel;
-use crate::prop::xrotor::{self, Xrotor};
+use crate::tools::xrotor::{self, Xrotor};
 use crate::units;
 use anyhow::{Context, Result, anyhow, bail};
 use serde_json::{Value, json};

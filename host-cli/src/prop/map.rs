@@ -3,7 +3,7 @@
 //! drive files read (`airspeed_m_s,rpm,thrust_n,torque_nm`, plus coefficients).
 
 use super::bemt::{Air, Performance, Rotor};
-use super::xrotor::Xrotor;
+use crate::tools::xrotor::Xrotor;
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;

@@ -9,4 +9,3 @@ pub mod map;
 pub mod parametric;
 pub mod polar;
 pub mod section;
-pub mod xrotor;

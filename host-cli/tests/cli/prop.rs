@@ -250,6 +250,7 @@ fn xrotor_session_results_retries_and_kept_files() {
         "prop.xrotor",
         "run_stdin.txt",
         "run_stdout.txt",
+        "run_stderr.txt",
         "run_0000.txt",
     ] {
         assert!(work.join(kept).exists(), "{kept} kept");

@@ -8,15 +8,14 @@
 //! `NaN` fields, or no file) is retried once in a second session, approached from the
 //! other end of its speed sweep; if it fails again it is skipped and reported.
 
-use super::bemt::{Air, Performance};
-use super::geometry::Geometry;
-use super::section::SectionModel;
+use super::Program;
+use crate::prop::bemt::{Air, Performance};
+use crate::prop::geometry::Geometry;
+use crate::prop::section::SectionModel;
 use anyhow::{Context, Result, anyhow, bail};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// The airspeed (m/s) XROTOR is given for a static point.
 pub const STATIC_AIRSPEED_M_S: f64 = 0.01;
@@ -42,10 +41,7 @@ pub struct Run {
 
 /// Finds `xrotor` on PATH.
 pub fn on_path() -> Option<PathBuf> {
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|d| d.join("xrotor"))
-        .find(|p| p.is_file())
+    super::on_path("xrotor")
 }
 
 /// The XROTOR 7.x deck for a blade, one aero section, in `air`, with the design point
@@ -324,37 +320,13 @@ impl Xrotor {
             );
         }
         script.push_str("\nquit\n");
-        std::fs::write(dir.join(format!("{tag}_stdin.txt")), &script)?;
-        let stdout = std::fs::File::create(dir.join(format!("{tag}_stdout.txt")))?;
-        let mut child = Command::new(&self.executable)
-            .current_dir(dir)
-            .stdin(Stdio::piped())
-            .stdout(stdout)
-            .stderr(Stdio::null())
-            .spawn()
-            .with_context(|| format!("cannot start {}", self.executable.display()))?;
-        if let Some(mut stdin) = child.stdin.take() {
-            // XROTOR may exit before reading everything; a broken pipe then is not an error.
-            let _ = stdin.write_all(script.as_bytes());
-        }
-        let start = Instant::now();
-        loop {
-            if child.try_wait()?.is_some() {
-                break;
-            }
-            if start.elapsed() > self.timeout {
-                let _ = child.kill();
-                let _ = child.wait();
-                bail!(
-                    "{} did not finish within {:.0} s ({} points); its files are in {}",
-                    self.executable.display(),
-                    self.timeout.as_secs_f64(),
-                    order.len(),
-                    dir.display()
-                );
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        let program = Program {
+            name: "XROTOR",
+            executable: self.executable.clone(),
+            wrapper: vec![],
+            timeout: self.timeout,
+        };
+        program.session(dir, tag, &script)?;
         let mut out = vec![None; points.len()];
         for &i in order {
             let path = dir.join(format!("{tag}_{i:04}.txt"));
@@ -416,7 +388,7 @@ mod tests {
     fn native_solver_agrees_with_xrotor_at_the_fixture_point() {
         // Same deck, same air: XROTOR 7.55 printed Ct 0.07311, Cp 0.04319 at 10 m/s, 5000 RPM.
         let (g, s, air) = parse_deck(DECK, "x").unwrap();
-        let p = super::super::bemt::Rotor::new(g, s).point(10.0, 5000.0, &air);
+        let p = crate::prop::bemt::Rotor::new(g, s).point(10.0, 5000.0, &air);
         let (et, ep) = (p.ct / 0.07311 - 1.0, p.cp / 0.04319 - 1.0);
         assert!(
             et.abs() < 0.05 && ep.abs() < 0.05,

@@ -1,0 +1,110 @@
+//! External programs (XROTOR now; Xfoil and AVL next): found on PATH or configured, run
+//! as one scripted session each with a timeout, and every file of the run — the stdin
+//! script, stdout, stderr and whatever the program writes — kept in a work directory for
+//! inspection. Parsers of their output are pure functions of text, next to each driver.
+
+pub mod xrotor;
+
+use anyhow::{Context, Result, bail};
+use std::ffi::OsString;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A program to drive: its executable, a wrapper to run it under (e.g. `xvfb-run -a`),
+/// and how long one session may take.
+#[derive(Debug, Clone)]
+pub struct Program {
+    pub name: &'static str,
+    pub executable: PathBuf,
+    pub wrapper: Vec<OsString>,
+    pub timeout: Duration,
+}
+
+/// What a finished session left behind.
+#[derive(Debug, Clone)]
+pub struct Session {
+    pub stdout_path: PathBuf,
+    pub stderr_path: PathBuf,
+    /// Exit code (None when killed by a signal).
+    pub exit_code: Option<i32>,
+}
+
+/// The first `name` executable on PATH.
+pub fn on_path(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
+}
+
+/// The last `n` lines of a file, for error messages.
+fn tail(path: &Path, n: usize) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().collect();
+    lines[lines.len().saturating_sub(n)..].join("\n")
+}
+
+impl Program {
+    /// Feeds `script` to the program's stdin, in `dir`, keeping `{tag}_stdin.txt`,
+    /// `{tag}_stdout.txt` and `{tag}_stderr.txt` there. Past the timeout the program is
+    /// killed and the error says so, with the end of its stderr.
+    pub fn session(&self, dir: &Path, tag: &str, script: &str) -> Result<Session> {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        std::fs::write(dir.join(format!("{tag}_stdin.txt")), script)?;
+        let stdout_path = dir.join(format!("{tag}_stdout.txt"));
+        let stderr_path = dir.join(format!("{tag}_stderr.txt"));
+        let (exe, args): (&std::ffi::OsStr, Vec<&std::ffi::OsStr>) =
+            match self.wrapper.split_first() {
+                Some((w, rest)) => (
+                    w.as_os_str(),
+                    rest.iter()
+                        .map(OsString::as_os_str)
+                        .chain([self.executable.as_os_str()])
+                        .collect(),
+                ),
+                None => (self.executable.as_os_str(), vec![]),
+            };
+        let mut child = Command::new(exe)
+            .args(args)
+            .current_dir(dir)
+            .stdin(Stdio::piped())
+            .stdout(std::fs::File::create(&stdout_path)?)
+            .stderr(std::fs::File::create(&stderr_path)?)
+            .spawn()
+            .with_context(|| {
+                format!("cannot start {} ({})", self.name, self.executable.display())
+            })?;
+        if let Some(mut stdin) = child.stdin.take() {
+            // A program may exit before reading everything: a broken pipe is not an error.
+            let _ = stdin.write_all(script.as_bytes());
+        }
+        let start = Instant::now();
+        let status = loop {
+            if let Some(status) = child.try_wait()? {
+                break status;
+            }
+            if start.elapsed() > self.timeout {
+                let _ = child.kill();
+                let _ = child.wait();
+                bail!(
+                    "{} did not finish within {:.1} s; its files are in {}{}",
+                    self.name,
+                    self.timeout.as_secs_f64(),
+                    dir.display(),
+                    match tail(&stderr_path, 5) {
+                        t if t.is_empty() => String::new(),
+                        t => format!("; stderr ends:\n{t}"),
+                    }
+                );
+            }
+            std::thread::sleep(Duration::from_millis(10));
+        };
+        Ok(Session {
+            stdout_path,
+            stderr_path,
+            exit_code: status.code(),
+        })
+    }
+}
