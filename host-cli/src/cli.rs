@@ -399,6 +399,10 @@ pub struct PropellerArgs {
     /// Chord multiplier on the style's chord distribution.
     #[arg(long)]
     pub solidity_scale: Option<f64>,
+    /// Fit the parametric regressions without these measured propellers (e.g. apce_11x7),
+    /// to check the parametric model on a propeller it has not seen.
+    #[arg(long, num_args = 1.., requires = "pitch")]
+    pub hold_out: Vec<String>,
     /// Blade material for the mass estimate: plastic, nylon, carbon, wood.
     #[arg(long, default_value = "plastic")]
     pub material: String,

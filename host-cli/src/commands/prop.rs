@@ -89,15 +89,19 @@ fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
                 solidity_scale: a.solidity_scale.unwrap_or(1.0),
                 material: a.material.clone(),
             };
-            let (g, w) = prop.geometry(&Regressions::fit()?)?;
+            let held: Vec<&str> = a.hold_out.iter().map(String::as_str).collect();
+            let (g, w) = prop.geometry(&Regressions::fit_excluding(&held)?)?;
             warnings.extend(w);
-            let src = format!(
+            let mut src = format!(
                 "parametric {:.3} × {:.3} in, {} blades, style {}",
                 d / INCH,
                 p / INCH,
                 a.blades,
                 prop.style
             );
+            if !held.is_empty() {
+                let _ = write!(src, " (fitted without {})", held.join(", "));
+            }
             (g, None, src)
         }
     };
