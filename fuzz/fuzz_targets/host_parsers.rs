@@ -15,9 +15,9 @@ use tailless::prop::bemt::{Air, Rotor};
 use tailless::prop::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
 use tailless::prop::section::SectionModel;
 use tailless::prop::{compare, polar};
-use tailless::tools::xrotor;
 use tailless::propulsion::drive::DriveFile;
 use tailless::propulsion::propmap;
+use tailless::tools::xrotor;
 
 /// A geometry that validates must also solve: one point, static and in flight.
 fn blade(g: anyhow::Result<Geometry>) {
