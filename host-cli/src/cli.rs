@@ -30,6 +30,8 @@ pub enum Command {
     Battery(BatteryCommand),
     /// The battery-to-propeller circuit at one operating point, or swept.
     Propulsion(PropulsionArgs),
+    /// Airfoil polars from Xfoil: cl, cd, cm against α per Reynolds number, with fits.
+    Polar(PolarArgs),
     /// Propellers from their geometry: one point, a map, checks against data.
     #[command(subcommand)]
     Prop(PropCommand),
@@ -498,6 +500,38 @@ pub struct PropGeometryArgs {
     #[arg(long)]
     pub deck: Option<PathBuf>,
     /// c/R and β against r/R as SVG.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PolarArgs {
+    /// Airfoil coordinates (Selig or Lednicer .dat).
+    pub airfoil: PathBuf,
+    /// Reynolds numbers, comma-separated (e.g. 1e5,2e5,4e5).
+    #[arg(long, value_delimiter = ',', default_value = "200000")]
+    pub re: Vec<f64>,
+    /// Angles of attack `a..b:step`, degrees.
+    #[arg(long, default_value = "-4..14:0.5", allow_hyphen_values = true)]
+    pub alpha: String,
+    #[arg(long, default_value = "0")]
+    pub mach: f64,
+    /// e^N transition amplification (9: a clean wind tunnel).
+    #[arg(long, default_value = "9")]
+    pub ncrit: f64,
+    /// The xfoil executable (default: `xfoil` on PATH).
+    #[arg(long)]
+    pub xfoil: Option<PathBuf>,
+    /// Longest one Xfoil session may run, s.
+    #[arg(long, default_value = "120")]
+    pub timeout: f64,
+    /// Where each polar's script, output and PACC file are kept (default ./xfoil-run).
+    #[arg(long, default_value = "xfoil-run")]
+    pub work_dir: PathBuf,
+    /// All polars as one CSV (re,alpha_deg,cl,cd,cm).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// cl–α, cd–cl and cm–α per Reynolds number, as SVG.
     #[arg(long)]
     pub svg: Option<PathBuf>,
 }

@@ -1,6 +1,7 @@
 //! The `tailless` command-line tool: everything around the core that needs a host —
 //! files, external programs, fitting, plots.
 
+pub mod aero;
 pub mod battery;
 pub mod cli;
 pub mod commands;

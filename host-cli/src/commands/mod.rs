@@ -6,6 +6,7 @@ mod flight;
 mod geometry;
 mod mass;
 mod pack;
+mod polar;
 mod prop;
 mod propulsion;
 
@@ -26,6 +27,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Mass(a) => mass::run(a),
         Command::Pack(a) => pack::run(a),
         Command::Performance(p) => flight::performance(p),
+        Command::Polar(a) => polar::run(a),
         Command::Prop(PropCommand::Point(a)) => prop::point(a),
         Command::Prop(PropCommand::Map(a)) => prop::map(a),
         Command::Prop(PropCommand::Check(a)) => prop::check(a),

@@ -49,5 +49,6 @@ mod atmosphere;
 mod battery;
 mod geometry;
 mod mission;
+mod polar;
 mod prop;
 mod propulsion;

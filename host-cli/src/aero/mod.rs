@@ -1,0 +1,4 @@
+//! Aerodynamics on the host: airfoil polars (Xfoil), the vehicle's (AVL), parasite drag
+//! and stall — what `tailless tables` turns into the core's aerodynamic tables.
+
+pub mod polar;

@@ -1,0 +1,132 @@
+//! `tailless polar AIRFOIL`: Xfoil polars at several Reynolds numbers, in parallel.
+
+use crate::cli::PolarArgs;
+use crate::output::{Output, write_atomic};
+use crate::plot::{Chart, Style, stack};
+use crate::tools::xfoil::{PolarRequest, Xfoil};
+use crate::units;
+use anyhow::{Result, anyhow, bail};
+use rayon::prelude::*;
+use serde_json::json;
+use std::fmt::Write as _;
+use std::time::Duration;
+
+pub fn run(a: &PolarArgs) -> Result<Output> {
+    let alphas = units::range(&a.alpha, |s| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("'{s}' is not an angle in degrees"))
+    })
+    .map_err(|e| anyhow!("--alpha: {e}"))?;
+    if a.re.is_empty() {
+        bail!("--re: give one or more Reynolds numbers");
+    }
+    if !(a.timeout > 0.0 && a.timeout <= 3600.0) {
+        bail!("--timeout {} s outside (0, 3600]", a.timeout);
+    }
+    let xfoil = Xfoil::find(a.xfoil.clone(), Duration::from_secs_f64(a.timeout))?;
+    let runs: Vec<_> =
+        a.re.par_iter()
+            .map(|&re| {
+                let req = PolarRequest {
+                    reynolds: re,
+                    mach: a.mach,
+                    ncrit: a.ncrit,
+                    alphas_deg: alphas.clone(),
+                };
+                xfoil.polar(&a.airfoil, &req, &a.work_dir.join(format!("re{re:.0}")))
+            })
+            .collect::<Result<_>>()?;
+    let mut text = format!(
+        "{} (Xfoil, Ncrit {}, M {})\n",
+        a.airfoil.display(),
+        a.ncrit,
+        a.mach
+    );
+    let mut polars = vec![];
+    let (mut cl_a, mut cd_cl, mut cm_a) = (
+        Chart::new("Lift", "α (deg)", "cl"),
+        Chart::new("Drag polar", "cl", "cd"),
+        Chart::new("Pitching moment", "α (deg)", "cm"),
+    );
+    let mut csv = String::from("re,alpha_deg,cl,cd,cm\n");
+    for (k, r) in runs.iter().enumerate() {
+        let p = &r.polar;
+        let fits = p.fits().ok();
+        let _ = write!(
+            text,
+            "  Re {:>9.0}: {} of {} points",
+            p.reynolds,
+            p.rows.len(),
+            alphas.len()
+        );
+        match &fits {
+            Some(f) => {
+                let _ = writeln!(
+                    text,
+                    "; clmax {:.3} at {:.1}°, cl = {:.4}·α + {:.3}, cd = {:.5} {:+.5}·cl {:+.5}·cl², best cl/cd {:.1} at cl {:.2}",
+                    f.cl_max,
+                    f.alpha_cl_max_deg,
+                    f.lift_slope_per_deg,
+                    f.cl_at_zero_alpha,
+                    f.cd0,
+                    f.k1,
+                    f.k2,
+                    f.best_cl_cd.3,
+                    f.best_cl_cd.1
+                );
+            }
+            None => {
+                let _ = writeln!(text, "; too few points for the fits");
+            }
+        }
+        if !r.skipped_alphas_deg.is_empty() {
+            let _ = writeln!(
+                text,
+                "    not converged (skipped): α {:?}",
+                r.skipped_alphas_deg
+            );
+        }
+        let label = format!("Re {:.0}", p.reynolds);
+        cl_a.add(
+            label.clone(),
+            p.rows.iter().map(|r| (r.0, r.1)).collect(),
+            Style::Line,
+            k,
+        );
+        cd_cl.add(
+            label.clone(),
+            p.rows.iter().map(|r| (r.1, r.2)).collect(),
+            Style::Line,
+            k,
+        );
+        cm_a.add(
+            label,
+            p.rows.iter().map(|r| (r.0, r.3)).collect(),
+            Style::Line,
+            k,
+        );
+        for row in &p.rows {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{}",
+                p.reynolds, row.0, row.1, row.2, row.3
+            );
+        }
+        polars.push(json!({
+            "reynolds": p.reynolds, "mach": p.mach, "rows": p.rows, "fits": fits,
+            "skipped_alpha_deg": r.skipped_alphas_deg, "work_dir": r.work_dir,
+        }));
+    }
+    if let Some(path) = &a.csv {
+        write_atomic(path, csv.as_bytes())?;
+    }
+    if let Some(path) = &a.svg {
+        write_atomic(path, stack(&[cl_a, cd_cl, cm_a]).as_bytes())?;
+        let _ = writeln!(text, "plot: {}", path.display());
+    }
+    Ok(Output {
+        json: json!({ "airfoil": a.airfoil, "ncrit": a.ncrit, "polars": polars }),
+        text,
+    })
+}
