@@ -30,6 +30,8 @@ pub enum Command {
     Battery(BatteryCommand),
     /// The battery-to-propeller circuit at one operating point, or swept.
     Propulsion(PropulsionArgs),
+    /// The aircraft in AVL: trimmed level flight or stick fixed, with stability.
+    Aero(AeroArgs),
     /// Airfoil polars from Xfoil: cl, cd, cm against α per Reynolds number, with fits.
     Polar(PolarArgs),
     /// Propellers from their geometry: one point, a map, checks against data.
@@ -534,4 +536,31 @@ pub struct PolarArgs {
     /// cl–α, cd–cl and cm–α per Reynolds number, as SVG.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct AeroArgs {
+    /// Aircraft file (TOML), e.g. tables/itu-tailless/aircraft.toml.
+    pub aircraft: PathBuf,
+    /// Trim level flight (pitch by elevon, roll by aileron); otherwise stick fixed at --alpha.
+    #[arg(long)]
+    pub trim: bool,
+    /// True airspeed (m/s, ft/s, kt, km/h, mph).
+    #[arg(long, default_value = "20", value_parser = units::speed_m_s)]
+    pub airspeed: f64,
+    /// Geopotential altitude (m, ft, km).
+    #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
+    pub altitude: f64,
+    /// Angle of attack for the stick-fixed case (deg, rad).
+    #[arg(long, default_value = "0", value_parser = units::angle_rad, allow_hyphen_values = true)]
+    pub alpha: f64,
+    /// Python with optvl (default: python3 on PATH).
+    #[arg(long)]
+    pub python: Option<PathBuf>,
+    /// Longest one AVL process may run, s.
+    #[arg(long, default_value = "120")]
+    pub timeout: f64,
+    /// Where the deck, mass file, request and reply are kept.
+    #[arg(long, default_value = "aero-run")]
+    pub work_dir: PathBuf,
 }

@@ -2,3 +2,4 @@
 //! and stall — what `tailless tables` turns into the core's aerodynamic tables.
 
 pub mod polar;
+pub mod vlm;

@@ -1,5 +1,6 @@
 //! One module per command; each returns an [`Output`].
 
+mod aero;
 mod atmosphere;
 mod battery;
 mod flight;
@@ -27,6 +28,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Mass(a) => mass::run(a),
         Command::Pack(a) => pack::run(a),
         Command::Performance(p) => flight::performance(p),
+        Command::Aero(a) => aero::run(a),
         Command::Polar(a) => polar::run(a),
         Command::Prop(PropCommand::Point(a)) => prop::point(a),
         Command::Prop(PropCommand::Map(a)) => prop::map(a),

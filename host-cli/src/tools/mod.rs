@@ -3,6 +3,7 @@
 //! script, stdout, stderr and whatever the program writes — kept in a work directory for
 //! inspection. Parsers of their output are pure functions of text, next to each driver.
 
+pub mod avl;
 pub mod xfoil;
 pub mod xrotor;
 

@@ -45,6 +45,7 @@ fn f(v: &Value, key: &str) -> f64 {
         .unwrap_or_else(|| panic!("{key} missing in {v}"))
 }
 
+mod aero;
 mod atmosphere;
 mod battery;
 mod geometry;

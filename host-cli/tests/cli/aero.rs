@@ -1,0 +1,125 @@
+use super::polar::have;
+use super::*;
+use tailless::tools::avl::{Backend, Case, parse};
+
+fn optvl() -> bool {
+    if !have("python3") {
+        return false;
+    }
+    let ok = std::process::Command::new("python3")
+        .args(["-c", "import optvl"])
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        assert!(
+            std::env::var_os("TAILLESS_REQUIRE_TOOLS").is_none(),
+            "optvl is required (TAILLESS_REQUIRE_TOOLS) but does not import"
+        );
+        eprintln!("optvl not installed: test skipped");
+    }
+    ok
+}
+
+#[test]
+fn optvl_reproduces_the_avl_executable_on_the_fixture_deck() {
+    if !optvl() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for f in ["itu_tailless.avl", "itu_tailless.mass", "mh78.dat"] {
+        std::fs::copy(fixture(&format!("avl/{f}")), dir.path().join(f)).unwrap();
+    }
+    let backend = Backend::find(None, std::time::Duration::from_secs(60)).unwrap();
+    // The fixture's case: trimmed at V 25 m/s, ρ 1.19, CL 0.2627.
+    let batch = backend
+        .run(
+            dir.path(),
+            "itu_tailless.avl",
+            Some("itu_tailless.mass"),
+            &[Case::trim("fixture", 25.0, 1.19, 0.2627, true)],
+        )
+        .unwrap();
+    let s = batch.results[0].as_ref().unwrap();
+    let exe =
+        parse::total_forces(&std::fs::read_to_string(fixture("avl/trim_V25_ft.txt")).unwrap())
+            .unwrap();
+    let (_, xnp) =
+        parse::stability(&std::fs::read_to_string(fixture("avl/trim_V25_st.txt")).unwrap())
+            .unwrap();
+    assert!(
+        (s.alpha_deg - exe.alpha_deg).abs() < 2e-4,
+        "{} vs {}",
+        s.alpha_deg,
+        exe.alpha_deg
+    );
+    assert!((s.controls["elevon"] - exe.controls["elevon"]).abs() < 2e-4);
+    assert!(
+        (s.cdff - exe.cdff).abs() < 1e-6,
+        "{} vs {}",
+        s.cdff,
+        exe.cdff
+    );
+    assert!((s.xnp_m - xnp).abs() < 1e-5);
+    // Modes: roll, short period and phugoid agree (the Dutch roll does not, see README).
+    let eig =
+        parse::eigenvalues(&std::fs::read_to_string(fixture("avl/trim_V25_eig.txt")).unwrap())
+            .unwrap();
+    let close = |a: (f64, f64)| {
+        s.eigenvalues.iter().any(|b| {
+            (a.0 - b.0).abs() < 0.05 * a.0.abs().max(0.01) + 0.01
+                && (a.1 - b.1).abs() < 0.02 * a.1.abs() + 0.01
+        })
+    };
+    for mode in [eig[0], eig[1], eig[6]] {
+        assert!(close(mode), "mode {mode:?} not in {:?}", s.eigenvalues);
+    }
+}
+
+#[test]
+fn trimmed_itu_aircraft_from_its_definition() {
+    if !optvl() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let ac = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/itu-tailless/aircraft.toml");
+    let v = json(&[
+        "aero",
+        ac.to_str().unwrap(),
+        "--trim",
+        "--airspeed",
+        "65ft/s",
+        "--altitude",
+        "1000ft",
+        "--work-dir",
+        dir.path().to_str().unwrap(),
+    ]);
+    for key in [
+        "alpha_deg",
+        "elevon_deg",
+        "cl",
+        "cdi",
+        "cm",
+        "xnp_m",
+        "static_margin",
+    ] {
+        assert!(v[key].is_number(), "{key} in {v}");
+    }
+    assert!(v["eigenvalues"].as_array().unwrap().len() >= 8);
+    // Level flight: CL = W/(qS) with 7.573 kg at 19.81 m/s, ρ 1.1896: 0.418.
+    assert!((f(&v, "cl") - 0.418).abs() < 0.002, "{v}");
+    assert!(f(&v, "cm").abs() < 1e-6);
+    // Our deck of the same wing puts the neutral point where AVL 3.40 did on the
+    // fixture's hand-written deck (0.2271 m) within 2 mm, and so the margin near 10 %.
+    assert!((f(&v, "xnp_m") - 0.2271).abs() < 0.002, "{v}");
+    assert!((f(&v, "static_margin") - 0.10).abs() < 0.01);
+    // Stable modes only: every real part negative.
+    for e in v["eigenvalues"].as_array().unwrap() {
+        assert!(e[0].as_f64().unwrap() < 0.0, "{e}");
+    }
+    let deck = std::fs::read_to_string(dir.path().join("aircraft.avl")).unwrap();
+    assert!(deck.contains("YDUPLICATE") && deck.contains("elevon  1.0  0.7500"));
+    assert!(
+        deck.matches("aileron").count() == 2,
+        "elevon as elevon + aileron at both ends"
+    );
+}
