@@ -76,6 +76,9 @@ pub fn parse_pacc(text: &str, source: &str) -> Result<Polar> {
     })
 }
 
+/// A polar row: α (deg), cl, cd, cm.
+pub type Row = (f64, f64, f64, f64);
+
 /// The fits of MODELS §8 on one polar.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Fits {
@@ -129,7 +132,7 @@ impl Polar {
             .lu()
             .solve(&y)
             .ok_or_else(|| anyhow!("polar at Re {:.0}: drag fit is singular", self.reynolds))?;
-        let max_by = |f: &dyn Fn(&(f64, f64, f64, f64)) -> f64| {
+        let max_by = |f: &dyn Fn(&Row) -> f64| {
             self.rows
                 .iter()
                 .filter(|r| r.2 > 0.0 && r.1 > 0.0)

@@ -24,10 +24,10 @@ pub fn pairs(text: &str) -> BTreeMap<String, f64> {
                     c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'E' | 'e' | 'D' | 'd')
                 })
                 .collect();
-            if let Ok(v) = num.replace(['D', 'd'], "E").parse::<f64>() {
-                if !key.is_empty() {
-                    out.entry(key).or_insert(v);
-                }
+            if let Ok(v) = num.replace(['D', 'd'], "E").parse::<f64>()
+                && !key.is_empty()
+            {
+                out.entry(key).or_insert(v);
             }
             rest = &after[num.len().min(after.len())..];
         }
@@ -58,18 +58,14 @@ pub fn total_forces(text: &str) -> Result<TotalForces> {
     let mut controls = BTreeMap::new();
     for line in text.lines() {
         let t = line.trim();
-        if t.matches('=').count() == 1 {
-            if let Some((name, v)) = t.split_once('=') {
-                let name = name.trim();
-                if !name.is_empty()
-                    && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
-                    && name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
-                {
-                    if let Ok(v) = v.trim().parse::<f64>() {
-                        controls.entry(name.to_string()).or_insert(v);
-                    }
-                }
-            }
+        let Some((name, v)) = t.split_once('=').filter(|_| t.matches('=').count() == 1) else {
+            continue;
+        };
+        let name = name.trim();
+        let is_control_name = name.chars().next().is_some_and(|c| c.is_ascii_lowercase())
+            && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+        if let (true, Ok(v)) = (is_control_name, v.trim().parse::<f64>()) {
+            controls.entry(name.to_string()).or_insert(v);
         }
     }
     Ok(TotalForces {
