@@ -30,6 +30,10 @@ pub enum Command {
     Battery(BatteryCommand),
     /// The battery-to-propeller circuit at one operating point, or swept.
     Propulsion(PropulsionArgs),
+    /// The whole chain (Xfoil, parasite drag, AVL, stall, drive) into the core's bundle.
+    Tables(TablesArgs),
+    /// Stall speed and CLmax at an altitude (Xfoil clmax, trimmed AVL; cached).
+    Stall(StallArgs),
     /// The aircraft in AVL: trimmed level flight or stick fixed, with stability.
     Aero(AeroArgs),
     /// Airfoil polars from Xfoil: cl, cd, cm against α per Reynolds number, with fits.
@@ -563,4 +567,50 @@ pub struct AeroArgs {
     /// Where the deck, mass file, request and reply are kept.
     #[arg(long, default_value = "aero-run")]
     pub work_dir: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct TablesArgs {
+    /// Aircraft file (TOML), e.g. tables/itu-tailless/aircraft.toml.
+    pub aircraft: PathBuf,
+    /// Output directory: bundle.bin, bundle.json, provenance.toml, tables.svg (and the
+    /// cache/ and work/ the external runs keep).
+    #[arg(long, short = 'o')]
+    pub out: PathBuf,
+    /// Altitude (m, ft) whose air the trimmed CD table's parasite drag is evaluated in.
+    #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
+    pub reference_altitude: f64,
+    /// Laminar fraction of the wing's chord for skin friction, 0..1.
+    #[arg(long, default_value = "0.5")]
+    pub laminar_fraction: f64,
+    /// Parasite drag not on the wing (pod, motor, gaps), referred to the wing area.
+    #[arg(long, default_value = "0.005")]
+    pub extra_cd0: f64,
+    /// The xfoil executable (default: `xfoil` on PATH).
+    #[arg(long)]
+    pub xfoil: Option<PathBuf>,
+    /// Python with optvl for AVL (default: python3 on PATH).
+    #[arg(long)]
+    pub python: Option<PathBuf>,
+    /// Longest one external session may run, s.
+    #[arg(long, default_value = "300")]
+    pub timeout: f64,
+}
+
+#[derive(Debug, Args)]
+pub struct StallArgs {
+    /// Aircraft file (TOML).
+    pub aircraft: PathBuf,
+    /// Geopotential altitude (m, ft, km).
+    #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
+    pub altitude: f64,
+    /// Where the runs and their cache are kept (as `tables -o` would).
+    #[arg(long, default_value = "tables-run")]
+    pub work_dir: PathBuf,
+    #[arg(long)]
+    pub xfoil: Option<PathBuf>,
+    #[arg(long)]
+    pub python: Option<PathBuf>,
+    #[arg(long, default_value = "300")]
+    pub timeout: f64,
 }

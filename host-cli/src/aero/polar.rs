@@ -3,10 +3,10 @@
 //! cl/cd and cl^1.5/cd.
 
 use anyhow::{Result, anyhow, bail};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One Xfoil polar: α (deg), cl, cd, cm rows at one Reynolds and Mach number.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Polar {
     pub name: String,
     pub reynolds: f64,

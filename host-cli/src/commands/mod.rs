@@ -10,6 +10,7 @@ mod pack;
 mod polar;
 mod prop;
 mod propulsion;
+mod tables;
 
 use crate::cli::{BatteryCommand, Command, PropCommand, PropulsionCommand};
 use crate::output::Output;
@@ -29,6 +30,8 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Pack(a) => pack::run(a),
         Command::Performance(p) => flight::performance(p),
         Command::Aero(a) => aero::run(a),
+        Command::Tables(a) => tables::run(a),
+        Command::Stall(a) => tables::stall(a),
         Command::Polar(a) => polar::run(a),
         Command::Prop(PropCommand::Point(a)) => prop::point(a),
         Command::Prop(PropCommand::Map(a)) => prop::map(a),

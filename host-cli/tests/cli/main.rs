@@ -53,3 +53,4 @@ mod mission;
 mod polar;
 mod prop;
 mod propulsion;
+mod tables;

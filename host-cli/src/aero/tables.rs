@@ -1,0 +1,250 @@
+//! The aerodynamic tables of one aircraft, from the real programs: Xfoil clmax of the
+//! section airfoils, the parasite buildup, AVL stick-fixed and trimmed sweeps, and stall
+//! (MODELS §8): the CL at which the largest strip cl of the trimmed wing reaches the
+//! sections' clmax at that flight's Reynolds number, at several altitudes, tabulated
+//! against kinematic viscosity.
+//!
+//! AVL is incompressible and linear: a trimmed solution's strip cl and elevon depend on
+//! CL alone, not on the speed. So one trimmed sweep over CL serves every altitude, and
+//! stall is found on it without further AVL runs.
+
+use super::parasite::{Buildup, Cd0Fit};
+use super::polar::Fits;
+use crate::tools::avl::Solution;
+use anyhow::{Result, bail};
+use serde::Serialize;
+
+pub const G: f64 = 9.80665;
+
+/// Section clmax against Reynolds number (the minimum over the root airfoils).
+#[derive(Debug, Clone, Serialize)]
+pub struct ClmaxCurve {
+    /// (Re, clmax), Re increasing.
+    pub points: Vec<(f64, f64)>,
+    /// Reynolds numbers at which Xfoil gave no usable polar (clmax 1.0 there, per MODELS).
+    pub failed: Vec<f64>,
+}
+
+impl ClmaxCurve {
+    pub fn from_fits(per_re: &[(f64, Vec<Option<Fits>>)]) -> Self {
+        let mut points = vec![];
+        let mut failed = vec![];
+        for (re, fits) in per_re {
+            let v: Vec<f64> = fits.iter().flatten().map(|f| f.cl_max).collect();
+            if v.len() == fits.len() && !v.is_empty() {
+                points.push((*re, v.iter().copied().fold(f64::INFINITY, f64::min)));
+            } else {
+                failed.push(*re);
+                points.push((*re, 1.0));
+            }
+        }
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        ClmaxCurve { points, failed }
+    }
+
+    /// clmax at a Reynolds number, linear in ln Re, held at the ends.
+    pub fn at(&self, re: f64) -> f64 {
+        let p = &self.points;
+        match p.iter().position(|q| q.0 >= re) {
+            None => p.last().map_or(1.0, |q| q.1),
+            Some(0) => p[0].1,
+            Some(i) => {
+                let (a, b) = (p[i - 1], p[i]);
+                let t = (re.ln() - a.0.ln()) / (b.0.ln() - a.0.ln());
+                a.1 + t * (b.1 - a.1)
+            }
+        }
+    }
+}
+
+/// A trimmed level-flight point: CL, α (deg), elevon (deg), CDi, Cm, largest strip cl.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TrimPoint {
+    pub cl: f64,
+    pub alpha_deg: f64,
+    pub elevon_deg: f64,
+    pub cdi: f64,
+    pub cm: f64,
+    pub max_strip_cl: f64,
+}
+
+impl TrimPoint {
+    pub fn of(s: &Solution) -> Self {
+        TrimPoint {
+            cl: s.cl,
+            alpha_deg: s.alpha_deg,
+            elevon_deg: s.controls.get("elevon").copied().unwrap_or(0.0),
+            cdi: s.cdi,
+            cm: s.cm,
+            max_strip_cl: s
+                .strips
+                .iter()
+                .map(|t| t.2)
+                .fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+/// Stall at one altitude.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stall {
+    pub altitude_m: f64,
+    pub kinematic_viscosity_m2_s: f64,
+    pub cl_max: f64,
+    pub stall_speed_m_s: f64,
+    pub reynolds: f64,
+    /// "trimmed" (the strip-cl crossing) or "stick-fixed" (the fallback (39)).
+    pub method: &'static str,
+}
+
+/// Air at one altitude: density (kg/m³) and kinematic viscosity (m²/s).
+#[derive(Debug, Clone, Copy)]
+pub struct AirAt {
+    pub altitude_m: f64,
+    pub density: f64,
+    pub nu: f64,
+}
+
+/// The CL where `max_strip_cl(CL) − clmax(Re(CL))` changes sign, linearly between the
+/// two sweep points that bracket it.
+pub fn stall_on(
+    sweep: &[TrimPoint],
+    clmax: &ClmaxCurve,
+    weight_n: f64,
+    area: f64,
+    mac: f64,
+    air: AirAt,
+    method: &'static str,
+) -> Option<Stall> {
+    let speed = |cl: f64| (2.0 * weight_n / (air.density * area * cl)).sqrt();
+    let margin = |p: &TrimPoint| p.max_strip_cl - clmax.at(speed(p.cl) * mac / air.nu);
+    let w = sweep
+        .windows(2)
+        .find(|w| margin(&w[0]) < 0.0 && margin(&w[1]) >= 0.0)?;
+    let (m0, m1) = (margin(&w[0]), margin(&w[1]));
+    let t = -m0 / (m1 - m0);
+    let cl = w[0].cl + t * (w[1].cl - w[0].cl);
+    let v = speed(cl);
+    Some(Stall {
+        altitude_m: air.altitude_m,
+        kinematic_viscosity_m2_s: air.nu,
+        cl_max: cl,
+        stall_speed_m_s: v,
+        reynolds: v * mac / air.nu,
+        method,
+    })
+}
+
+/// `CDi = c0 + k1·CL + k2·CL²` over a stick-fixed sweep: the vehicle's induced polar.
+pub fn induced_polar(points: &[(f64, f64)]) -> Result<(f64, f64, f64)> {
+    if points.len() < 3 {
+        bail!("the induced polar needs 3 or more solved AVL cases");
+    }
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut y = nalgebra::Vector3::<f64>::zeros();
+    for &(cl, cdi) in points {
+        let phi = nalgebra::Vector3::new(1.0, cl, cl * cl);
+        m += phi * phi.transpose();
+        y += phi * cdi;
+    }
+    let c = m
+        .lu()
+        .solve(&y)
+        .ok_or_else(|| anyhow::anyhow!("the induced-polar fit is singular"))?;
+    Ok((c[0], c[1], c[2]))
+}
+
+/// Everything the tables hold, for the readable twin and the plots.
+#[derive(Debug, Clone, Serialize)]
+pub struct AeroTables {
+    pub clmax: ClmaxCurve,
+    pub parasite: Buildup,
+    pub cd0_fit: Cd0Fit,
+    /// (c0, k1, k2) of the stick-fixed induced polar.
+    pub induced: (f64, f64, f64),
+    pub trimmed: Vec<TrimPoint>,
+    /// Altitude (m) the trimmed table's total CD is evaluated at (its CD0's Reynolds number).
+    pub trimmed_reference_altitude_m: f64,
+    pub trimmed_cd: Vec<f64>,
+    pub stall: Vec<Stall>,
+    pub skipped_cases: Vec<String>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clmax_curve_interpolates_in_log_re_and_takes_the_minimum() {
+        let fit = |c: f64| Fits {
+            reynolds: 0.0,
+            cl_max: c,
+            alpha_cl_max_deg: 12.0,
+            lift_slope_per_deg: 0.1,
+            cl_at_zero_alpha: 0.3,
+            cd0: 0.01,
+            k1: 0.0,
+            k2: 0.01,
+            best_cl_cd: (0.0, 0.0, 0.0, 0.0),
+            best_cl15_cd: (0.0, 0.0, 0.0, 0.0),
+        };
+        let c = ClmaxCurve::from_fits(&[
+            (1e5, vec![Some(fit(1.2)), Some(fit(1.0))]),
+            (4e5, vec![Some(fit(1.4)), Some(fit(1.3))]),
+            (1e6, vec![None, Some(fit(1.5))]),
+        ]);
+        assert_eq!(c.failed, vec![1e6]);
+        assert_eq!(c.at(1e5), 1.0);
+        assert!((c.at(2e5) - 1.15).abs() < 1e-12, "{}", c.at(2e5));
+        assert_eq!(c.at(5e4), 1.0);
+    }
+
+    #[test]
+    fn stall_where_the_strips_reach_clmax() {
+        // Strip cl 1.1 × CL; clmax 1.1 everywhere: stall at CL 1.0.
+        let sweep: Vec<TrimPoint> = (1..=12)
+            .map(|k| {
+                let cl = 0.1 * k as f64;
+                TrimPoint {
+                    cl,
+                    alpha_deg: 0.0,
+                    elevon_deg: 0.0,
+                    cdi: 0.0,
+                    cm: 0.0,
+                    max_strip_cl: 1.1 * cl,
+                }
+            })
+            .collect();
+        let clmax = ClmaxCurve {
+            points: vec![(1e5, 1.1), (1e6, 1.1)],
+            failed: vec![],
+        };
+        let air = AirAt {
+            altitude_m: 0.0,
+            density: 1.225,
+            nu: 1.46e-5,
+        };
+        let s = stall_on(&sweep, &clmax, 7.573 * G, 0.7605, 0.308, air, "trimmed").unwrap();
+        assert!((s.cl_max - 1.0).abs() < 1e-9);
+        // V = √(2W/(ρ S CL)) = √(2·74.27/(1.225·0.7605·1.0)) = 12.63 m/s.
+        assert!(
+            (s.stall_speed_m_s - 12.63).abs() < 0.01,
+            "{}",
+            s.stall_speed_m_s
+        );
+    }
+
+    #[test]
+    fn induced_polar_recovers_a_parabola() {
+        let pts: Vec<(f64, f64)> = (0..8)
+            .map(|k| {
+                let cl = 0.1 * k as f64;
+                (cl, 0.0001 + 0.002 * cl + 0.04 * cl * cl)
+            })
+            .collect();
+        let (c0, k1, k2) = induced_polar(&pts).unwrap();
+        assert!(
+            (c0 - 0.0001).abs() < 1e-9 && (k1 - 0.002).abs() < 1e-9 && (k2 - 0.04).abs() < 1e-9
+        );
+    }
+}

@@ -1,0 +1,96 @@
+use super::polar::have;
+use super::*;
+
+fn itu() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/itu-tailless")
+}
+
+#[test]
+fn committed_bundle_flies_the_mission_without_external_programs() {
+    let dir = itu();
+    let v = json(&[
+        "mission",
+        "--vehicle",
+        dir.join("bundle.bin").to_str().unwrap(),
+        "--mission",
+        dir.join("mission.toml").to_str().unwrap(),
+    ]);
+    let t = f(&v, "total_time_s");
+    // 16 717 s on the committed bundle (the hand-made analytic polar gives 16 049 s).
+    assert!((t - 16717.0).abs() < 60.0, "{t}");
+    let twin: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("bundle.json")).unwrap()).unwrap();
+    let h = &twin["headline"];
+    assert!((f(h, "xnp_m") - 0.2268).abs() < 1e-3);
+    assert!((f(h, "static_margin") - 0.098).abs() < 0.005);
+    let prov = std::fs::read_to_string(dir.join("provenance.toml")).unwrap();
+    assert!(prov.contains("avl = \"optvl") && prov.contains("[inputs]"));
+}
+
+#[test]
+fn tables_reproduce_the_committed_bundle_then_hit_the_cache() {
+    if !have("xfoil") || !have("python3") {
+        return;
+    }
+    let out = tempfile::tempdir().unwrap();
+    let ac = itu().join("aircraft.toml");
+    let cold = json(&[
+        "tables",
+        ac.to_str().unwrap(),
+        "-o",
+        out.path().to_str().unwrap(),
+    ]);
+    assert_eq!(cold["cache_hits"], 0);
+    let committed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(itu().join("bundle.json")).unwrap()).unwrap();
+    let (h, c) = (&cold["headline"], &committed["headline"]);
+    for key in ["xnp_m", "static_margin", "cd0_a", "cd0_b", "k2"] {
+        assert!(
+            (f(h, key) / f(c, key) - 1.0).abs() < 1e-6,
+            "{key}: {} vs {}",
+            h[key],
+            c[key]
+        );
+    }
+    let (s, sc) = (&h["sea_level_stall"], &c["sea_level_stall"]);
+    assert!((f(s, "cl_max") - f(sc, "cl_max")).abs() < 1e-6);
+    // Nothing changed: every external run comes from the cache.
+    let started = std::time::Instant::now();
+    let warm = json(&[
+        "tables",
+        ac.to_str().unwrap(),
+        "-o",
+        out.path().to_str().unwrap(),
+    ]);
+    assert_eq!(warm["cache_hits"], warm["external_runs"]);
+    assert!(started.elapsed().as_secs_f64() < 1.0);
+    let stall = json(&[
+        "stall",
+        ac.to_str().unwrap(),
+        "--altitude",
+        "0",
+        "--work-dir",
+        out.path().to_str().unwrap(),
+    ]);
+    assert!((f(&stall, "clmax") - f(sc, "cl_max")).abs() < 1e-9);
+    assert!((f(&stall, "stall_speed_m_s") - f(sc, "stall_speed_m_s")).abs() < 1e-9);
+}
+
+#[test]
+fn a_failed_run_leaves_the_old_bundle() {
+    let out = tempfile::tempdir().unwrap();
+    std::fs::write(out.path().join("bundle.bin"), b"old").unwrap();
+    let e = fails(&[
+        "tables",
+        itu().join("aircraft.toml").to_str().unwrap(),
+        "-o",
+        out.path().to_str().unwrap(),
+        "--xfoil",
+        "/nonexistent/xfoil",
+    ]);
+    assert!(e.contains("Xfoil"), "{e}");
+    assert_eq!(
+        std::fs::read(out.path().join("bundle.bin")).unwrap(),
+        b"old"
+    );
+}

@@ -1,0 +1,75 @@
+"""tailless's bridge to AVL through optvl (the real AVL Fortran with a Python API).
+
+Reads one JSON request on stdin, runs every case in this one process on the same .avl
+and .mass files an `avl` executable would read, and prints one JSON object on stdout.
+A case that fails says why in its "error" field; the others still run.
+"""
+import json
+import math
+import sys
+
+
+def finite(x):
+    x = float(x)
+    if not math.isfinite(x):
+        raise ValueError("non-finite result (not converged)")
+    return x
+
+
+def main():
+    req = json.load(sys.stdin)
+    import optvl
+    from optvl import OVLSolver
+
+    solver = OVLSolver(geo_file=req["geometry"], mass_file=req.get("mass"))
+    controls = list(solver.get_control_names())
+    out = {"optvl_version": getattr(optvl, "__version__", "unknown"), "controls": controls, "cases": []}
+    for case in req["cases"]:
+        try:
+            solver.set_trim_condition("velocity", float(case["velocity"]))
+            solver.set_trim_condition("dens", float(case["density"]))
+            if case["kind"] == "trim":
+                solver.set_constraint("alpha", "CL", float(case["cl"]))
+                if "elevon" in controls:
+                    solver.set_constraint("elevon", "Cm", 0.0)
+                if "aileron" in controls:
+                    solver.set_constraint("aileron", "Cl", 0.0)
+            else:
+                solver.set_constraint("alpha", "alpha", float(case["alpha_deg"]))
+                for name in controls:
+                    solver.set_constraint(name, name, float(case.get("controls", {}).get(name, 0.0)))
+            solver.execute_run()
+            f = solver.get_total_forces()
+            d = solver.get_stab_derivs()
+            c = solver.get_control_stab_derivs()
+            strips = []
+            for surf, s in solver.get_strip_forces().items():
+                if "YDUP" in surf:
+                    continue
+                for y, ch, cl in zip(s["Y LE"], s["chord"], s["CL"]):
+                    strips.append([float(y), float(ch), float(cl)])
+            res = {
+                "name": case.get("name", ""),
+                "alpha_deg": finite(solver.get_variable("alpha")),
+                "cl": finite(f["CL"]),
+                "cdi": finite(f["CDi"]),
+                "cdff": finite(f["CDff"]),
+                "cm": finite(f["Cm"]),
+                "e": finite(f.get("e", 0.0)) if math.isfinite(float(f.get("e", 0.0))) else 0.0,
+                "controls": {n: finite(solver.get_control_deflection(n)) for n in controls},
+                "xnp_m": finite(d["neutral point"]),
+                "static_margin": finite(d["static margin"]),
+                "derivatives": {k: float(v) for k, v in list(d.items()) + list(c.items()) if math.isfinite(float(v))},
+                "strips": strips,
+            }
+            if case.get("eigen"):
+                solver.execute_eigen_mode_calc()
+                res["eigenvalues"] = [[float(z.real), float(z.imag)] for z in solver.get_eigenvalues()]
+            out["cases"].append(res)
+        except Exception as e:  # one case's failure is reported, not fatal
+            out["cases"].append({"name": case.get("name", ""), "error": str(e)})
+    json.dump(out, sys.stdout)
+
+
+if __name__ == "__main__":
+    main()
