@@ -88,6 +88,8 @@ pub enum BundleError {
     UnsupportedVersion { found: u16, supported: u16 },
     /// The bundle holds another kind of payload than the one asked for.
     WrongKind { found: u16, expected: u16 },
+    /// Written by a core of another scalar width (f32 vs the `f64` feature).
+    ScalarWidth { found_bits: u8, expected_bits: u8 },
     /// The CRC-32 over header and payload does not match: the bundle is corrupt.
     ChecksumMismatch { stored: u32, computed: u32 },
     /// Bytes after the checksum.
@@ -108,6 +110,13 @@ impl fmt::Display for BundleError {
             Self::UnsupportedVersion { found, supported } => write!(
                 f,
                 "bundle format version {found} is not supported (this build reads version {supported}); regenerate it"
+            ),
+            Self::ScalarWidth {
+                found_bits,
+                expected_bits,
+            } => write!(
+                f,
+                "bundle was written by a {found_bits}-bit core and this core is {expected_bits}-bit: write it again with a core of this width"
             ),
             Self::WrongKind { found, expected } => {
                 write!(

@@ -555,6 +555,12 @@ pub struct AeroArgs {
     /// Geopotential altitude (m, ft, km).
     #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
     pub altitude: f64,
+    /// Bank angle of a trimmed turn (deg, rad): CL = W/(q·S·cos φ), yaw balanced by sideslip.
+    #[arg(long, default_value = "0", value_parser = units::angle_rad, allow_hyphen_values = true, requires = "trim")]
+    pub bank: f64,
+    /// Flight-path angle of a trimmed steady climb (deg, rad): CL = W·cos γ/(q·S).
+    #[arg(long, default_value = "0", value_parser = units::angle_rad, allow_hyphen_values = true, requires = "trim")]
+    pub climb_angle: f64,
     /// Angle of attack for the stick-fixed case (deg, rad).
     #[arg(long, default_value = "0", value_parser = units::angle_rad, allow_hyphen_values = true)]
     pub alpha: f64,

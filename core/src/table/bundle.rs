@@ -24,6 +24,22 @@ pub const FORMAT_VERSION: u16 = 1;
 pub const HEADER_LEN: usize = 12;
 pub const CRC_LEN: usize = 4;
 
+/// Set in the kind field when the payload's scalars are `f64` (the `f64` feature): an
+/// f32 core and an f64 core lay payloads out differently, so each refuses the other's.
+pub const F64_KIND_FLAG: u16 = 0x8000;
+
+/// This core's scalar-width flag.
+const WIDTH_FLAG: u16 = if cfg!(feature = "f64") {
+    F64_KIND_FLAG
+} else {
+    0
+};
+
+/// Scalar width in bits for a width flag.
+const fn bits(flag: u16) -> u8 {
+    if flag == 0 { 32 } else { 64 }
+}
+
 /// A type that can travel as a bundle payload, with its kind tag.
 pub trait BundleKind {
     const KIND: u16;
@@ -45,7 +61,7 @@ pub fn encode<T: Serialize + BundleKind>(value: &T, buf: &mut [u8]) -> Result<us
     let mut h = [0u8; HEADER_LEN];
     h[..4].copy_from_slice(&MAGIC);
     h[4..6].copy_from_slice(&FORMAT_VERSION.to_le_bytes());
-    h[6..8].copy_from_slice(&T::KIND.to_le_bytes());
+    h[6..8].copy_from_slice(&(T::KIND | WIDTH_FLAG).to_le_bytes());
     h[8..12].copy_from_slice(&len.to_le_bytes());
     header.copy_from_slice(&h);
     let total = HEADER_LEN + n;
@@ -124,9 +140,17 @@ pub fn open(bytes: &[u8]) -> Result<(Header, &[u8]), BundleError> {
 /// Checks the envelope and decodes its payload as `T`.
 pub fn decode<'a, T: Deserialize<'a> + BundleKind>(bytes: &'a [u8]) -> Result<T, BundleError> {
     let (header, payload) = open(bytes)?;
-    if header.kind != T::KIND {
+    let width = header.kind & F64_KIND_FLAG;
+    if width != WIDTH_FLAG {
+        return Err(BundleError::ScalarWidth {
+            found_bits: bits(width),
+            expected_bits: bits(WIDTH_FLAG),
+        });
+    }
+    let kind = header.kind & !F64_KIND_FLAG;
+    if kind != T::KIND {
         return Err(BundleError::WrongKind {
-            found: header.kind,
+            found: kind,
             expected: T::KIND,
         });
     }

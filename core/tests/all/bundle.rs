@@ -24,7 +24,9 @@ fn header_layout_is_fixed() {
     // Snapshot of the envelope layout: magic, version 1, kind 1, payload length, CRC.
     let bytes = cell_bundle();
     let n = bytes.len() - HEADER_LEN - 4;
-    assert_eq!(&bytes[..8], &[b'T', b'L', b'L', b'S', 1, 0, 1, 0]);
+    // Kind 1, with the high bit set when the scalars are f64.
+    let kind_hi = if cfg!(feature = "f64") { 0x80 } else { 0 };
+    assert_eq!(&bytes[..8], &[b'T', b'L', b'L', b'S', 1, 0, 1, kind_hi]);
     assert_eq!(
         u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
         n
@@ -127,4 +129,27 @@ proptest! {
         bytes[pos] ^= 1 << bit;
         prop_assert!(decode::<CellParams>(&bytes).is_err());
     }
+}
+
+#[test]
+fn a_bundle_of_the_other_scalar_width_is_refused_by_name() {
+    // The same bundle with the width bit flipped (and its CRC made good again): what a
+    // core built with the other scalar width would have written.
+    let mut bytes = cell_bundle();
+    bytes[7] ^= 0x80;
+    let n = bytes.len() - 4;
+    let crc = crc32(&bytes[..n]);
+    bytes[n..].copy_from_slice(&crc.to_le_bytes());
+    let (ours, theirs) = if cfg!(feature = "f64") {
+        (64, 32)
+    } else {
+        (32, 64)
+    };
+    assert_eq!(
+        decode::<CellParams>(&bytes),
+        Err(BundleError::ScalarWidth {
+            found_bits: theirs,
+            expected_bits: ours
+        })
+    );
 }

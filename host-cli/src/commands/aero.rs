@@ -24,9 +24,15 @@ pub fn run(a: &AeroArgs) -> Result<Output> {
     let air = Air::standard(a.altitude, 0.0)?;
     let prep = prepare(&ac, &a.work_dir, air.density_kg_m3)?;
     let q = 0.5 * air.density_kg_m3 * a.airspeed * a.airspeed;
-    let cl_level = prep.mass.mass_kg * G / (q * prep.planform.area_m2);
+    if !(a.bank.abs() < 80f64.to_radians()) || !(a.climb_angle.abs() < 60f64.to_radians()) {
+        bail!("--bank must be within ±80° and --climb-angle within ±60°");
+    }
+    let cl_trim =
+        prep.mass.mass_kg * G * a.climb_angle.cos() / (q * prep.planform.area_m2 * a.bank.cos());
     let case = if a.trim {
-        Case::trim("level", a.airspeed, air.density_kg_m3, cl_level, true)
+        let mut c = Case::trim("trim", a.airspeed, air.density_kg_m3, cl_trim, true);
+        c.bank_deg = a.bank.to_degrees();
+        c
     } else {
         let mut c = Case::alpha(
             "stick fixed",
@@ -57,10 +63,14 @@ pub fn run(a: &AeroArgs) -> Result<Output> {
         "{} in AVL ({}), {} at {:.2} m/s, {:.0} m (ρ {:.4} kg/m³); files in {}\n",
         ac.name,
         batch.backend,
-        if a.trim {
-            "trimmed level flight"
-        } else {
-            "stick fixed"
+        match (a.trim, a.bank != 0.0 || a.climb_angle != 0.0) {
+            (false, _) => "stick fixed".to_string(),
+            (true, false) => "trimmed level flight".to_string(),
+            (true, true) => format!(
+                "trimmed, bank {:.1}°, climb {:.1}°",
+                a.bank.to_degrees(),
+                a.climb_angle.to_degrees()
+            ),
         },
         a.airspeed,
         a.altitude,
@@ -89,7 +99,8 @@ pub fn run(a: &AeroArgs) -> Result<Output> {
         let _ = writeln!(text, "  eigenvalue {re:.4} {im:+.4}i 1/s");
     }
     let json = json!({
-        "alpha_deg": s.alpha_deg, "elevon_deg": elevon, "cl": s.cl, "cdi": s.cdi, "cdff": s.cdff,
+        "alpha_deg": s.alpha_deg, "beta_deg": s.beta_deg, "elevon_deg": elevon,
+        "aileron_deg": s.controls.get("aileron"), "cl": s.cl, "cdi": s.cdi, "cdff": s.cdff,
         "cm": s.cm, "e": s.e, "xnp_m": s.xnp_m, "cg_m": prep.mass.cg_m, "static_margin": margin,
         "controls_deg": s.controls, "eigenvalues": s.eigenvalues, "derivatives": s.derivatives,
         "strips": s.strips, "max_strip_cl": max_strip_cl, "backend": batch.backend,

@@ -318,6 +318,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     let avl_key = format!(
         "avl-{}",
         hash(&[
+            crate::tools::avl::BRIDGE,
             &deck_text,
             &mass_text,
             &serde_json::to_string(&cases)?,

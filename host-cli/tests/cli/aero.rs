@@ -123,3 +123,35 @@ fn trimmed_itu_aircraft_from_its_definition() {
         "elevon as elevon + aileron at both ends"
     );
 }
+
+#[test]
+fn banked_turn_and_climb_trim() {
+    if !optvl() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let ac = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/itu-tailless/aircraft.toml");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "aero",
+            ac.to_str().unwrap(),
+            "--trim",
+            "--airspeed",
+            "20",
+            "--work-dir",
+            dir.path().to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        json(&args)
+    };
+    let level = run(&[]);
+    let turn = run(&["--bank", "30deg"]);
+    let climb = run(&["--climb-angle", "10deg"]);
+    // CL carries 1/cos φ in the turn and cos γ in the climb.
+    assert!((f(&turn, "cl") / f(&level, "cl") - 1.0 / 30f64.to_radians().cos()).abs() < 1e-6);
+    assert!((f(&climb, "cl") / f(&level, "cl") - 10f64.to_radians().cos()).abs() < 1e-6);
+    // The turn needs aileron against the roll damping of the outer wing; level flight none.
+    assert!(f(&level, "aileron_deg").abs() < 1e-6);
+    assert!(f(&turn, "aileron_deg").abs() > 0.05, "{turn}");
+    assert!(f(&turn, "alpha_deg") > f(&level, "alpha_deg"));
+}

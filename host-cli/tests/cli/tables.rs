@@ -7,6 +7,18 @@ fn itu() -> PathBuf {
 
 #[test]
 fn committed_bundle_flies_the_mission_without_external_programs() {
+    if std::mem::size_of::<tailless_core::Real>() == 8 {
+        // The committed bundle is the f32 core's; an f64 core refuses it by name.
+        let e = fails(&[
+            "mission",
+            "--vehicle",
+            itu().join("bundle.bin").to_str().unwrap(),
+            "--mission",
+            itu().join("mission.toml").to_str().unwrap(),
+        ]);
+        assert!(e.contains("32-bit core"), "{e}");
+        return;
+    }
     let dir = itu();
     let v = json(&[
         "mission",
@@ -72,8 +84,8 @@ fn tables_reproduce_the_committed_bundle_then_hit_the_cache() {
         "--work-dir",
         out.path().to_str().unwrap(),
     ]);
-    assert!((f(&stall, "clmax") - f(sc, "cl_max")).abs() < 1e-9);
-    assert!((f(&stall, "stall_speed_m_s") - f(sc, "stall_speed_m_s")).abs() < 1e-9);
+    assert!((f(&stall, "clmax") - f(s, "cl_max")).abs() < 1e-9);
+    assert!((f(&stall, "stall_speed_m_s") - f(s, "stall_speed_m_s")).abs() < 1e-9);
 }
 
 #[test]

@@ -14,13 +14,15 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-const BRIDGE: &str = include_str!("optvl_bridge.py");
+/// The bridge script, written beside each deck (and part of every AVL cache key).
+pub const BRIDGE: &str = include_str!("optvl_bridge.py");
 
 /// One flight condition to solve.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Case {
     pub name: String,
-    /// "trim": level flight at `cl`, pitch by the elevon, roll by the aileron;
+    /// "trim": steady flight at `cl` (level, banked by `bank_deg`, or climbing: the CL
+    /// carries W·cosγ/cosφ), pitch by the elevon, roll by the aileron, yaw by sideslip;
     /// "alpha": stick fixed at `alpha_deg` with the controls given.
     pub kind: &'static str,
     pub velocity: f64,
@@ -31,7 +33,14 @@ pub struct Case {
     pub alpha_deg: Option<f64>,
     #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub controls: BTreeMap<String, f64>,
+    /// Bank angle of a trimmed turn, deg (0: wings level).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub bank_deg: f64,
     pub eigen: bool,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Case {
@@ -44,6 +53,7 @@ impl Case {
             cl: Some(cl),
             alpha_deg: None,
             controls: BTreeMap::new(),
+            bank_deg: 0.0,
             eigen,
         }
     }
@@ -57,6 +67,7 @@ impl Case {
             cl: None,
             alpha_deg: Some(alpha_deg),
             controls: BTreeMap::new(),
+            bank_deg: 0.0,
             eigen: false,
         }
     }
@@ -66,6 +77,8 @@ impl Case {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Solution {
     pub alpha_deg: f64,
+    #[serde(default)]
+    pub beta_deg: f64,
     pub cl: f64,
     /// Induced drag from the surface forces, and from the Trefftz plane.
     pub cdi: f64,

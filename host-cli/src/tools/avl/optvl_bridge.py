@@ -29,7 +29,13 @@ def main():
             solver.set_trim_condition("velocity", float(case["velocity"]))
             solver.set_trim_condition("dens", float(case["density"]))
             if case["kind"] == "trim":
+                bank = float(case.get("bank_deg", 0.0))
+                # AVL's C1: level flight, banked; its rates follow from bank, V and g.
+                solver.set_trim_condition("bankAng", bank)
                 solver.set_constraint("alpha", "CL", float(case["cl"]))
+                if bank != 0.0:
+                    # No rudder on a flying wing: yaw is balanced by sideslip.
+                    solver.set_constraint("beta", "Cn", 0.0)
                 if "elevon" in controls:
                     solver.set_constraint("elevon", "Cm", 0.0)
                 if "aileron" in controls:
@@ -50,6 +56,7 @@ def main():
                     strips.append([float(y), float(ch), float(cl)])
             res = {
                 "name": case.get("name", ""),
+                "beta_deg": finite(solver.get_variable("beta")),
                 "alpha_deg": finite(solver.get_variable("alpha")),
                 "cl": finite(f["CL"]),
                 "cdi": finite(f["CDi"]),
