@@ -1,7 +1,7 @@
 //! Every parser of outside input on the host — discharge logs, propeller files (APC
 //! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and aircraft
 //! TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on what they
-//! give), XROTOR output and Xfoil polars — must answer any text with a value or an error, never a
+//! give), XROTOR output, Xfoil polars and AVL's FT/ST/eigenvalue listings — must answer any text with a value or an error, never a
 //! panic. The first byte picks the parser.
 #![no_main]
 
@@ -17,7 +17,7 @@ use tailless::prop::section::SectionModel;
 use tailless::prop::{compare, polar};
 use tailless::propulsion::drive::DriveFile;
 use tailless::propulsion::propmap;
-use tailless::tools::xrotor;
+use tailless::tools::{avl, xrotor};
 
 /// A geometry that validates must also solve: one point, static and in flight.
 fn blade(g: anyhow::Result<Geometry>) {
@@ -38,7 +38,7 @@ fuzz_target!(|data: &[u8]| {
             let _ = m.to_map();
         }
     };
-    match which % 12 {
+    match which % 13 {
         0 => {
             let _ = Discharge::parse(&text, Path::new("log.csv"));
         }
@@ -78,6 +78,11 @@ fuzz_target!(|data: &[u8]| {
             if let Ok(p) = polar::parse_pacc(&text, "x.pol") {
                 let _ = polar::fit(&[p]);
             }
+        }
+        12 => {
+            let _ = avl::parse::total_forces(&text);
+            let _ = avl::parse::stability(&text);
+            let _ = avl::parse::eigenvalues(&text);
         }
         _ => {
             if let Ok(d) = toml::from_str::<DriveFile>(&text) {
