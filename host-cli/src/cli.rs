@@ -564,6 +564,9 @@ pub struct AeroArgs {
     /// Angle of attack for the stick-fixed case (deg, rad).
     #[arg(long, default_value = "0", value_parser = units::angle_rad, allow_hyphen_values = true)]
     pub alpha: f64,
+    /// An AVL executable (default: `avl` on PATH, else optvl).
+    #[arg(long)]
+    pub avl: Option<PathBuf>,
     /// Python with optvl (default: python3 on PATH).
     #[arg(long)]
     pub python: Option<PathBuf>,
@@ -595,6 +598,9 @@ pub struct TablesArgs {
     /// The xfoil executable (default: `xfoil` on PATH).
     #[arg(long)]
     pub xfoil: Option<PathBuf>,
+    /// An AVL executable (default: `avl` on PATH, else optvl).
+    #[arg(long)]
+    pub avl: Option<PathBuf>,
     /// Python with optvl for AVL (default: python3 on PATH).
     #[arg(long)]
     pub python: Option<PathBuf>,
@@ -615,6 +621,9 @@ pub struct StallArgs {
     pub work_dir: PathBuf,
     #[arg(long)]
     pub xfoil: Option<PathBuf>,
+    /// An AVL executable (default: `avl` on PATH, else optvl).
+    #[arg(long)]
+    pub avl: Option<PathBuf>,
     #[arg(long)]
     pub python: Option<PathBuf>,
     #[arg(long, default_value = "300")]

@@ -43,7 +43,11 @@ pub fn run(a: &AeroArgs) -> Result<Output> {
         c.eigen = true;
         c
     };
-    let backend = Backend::find(a.python.clone(), Duration::from_secs_f64(a.timeout))?;
+    let backend = Backend::choose(
+        a.avl.clone(),
+        a.python.clone(),
+        Duration::from_secs_f64(a.timeout),
+    )?;
     let batch = backend.run(&a.work_dir, prep.deck_file, Some(prep.mass_file), &[case])?;
     let s = batch
         .results

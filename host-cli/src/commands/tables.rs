@@ -327,7 +327,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     );
     let mut avl_backend = String::new();
     let solutions: Vec<Result<Solution, String>> = cached(&cache, &avl_key, &mut hits, || {
-        let backend = Backend::find(a.python.clone(), timeout)?;
+        let backend = Backend::choose(a.avl.clone(), a.python.clone(), timeout)?;
         let batch = backend.run(
             &work.join("avl"),
             prep.deck_file,
@@ -703,6 +703,7 @@ pub fn stall(a: &StallArgs) -> Result<Output> {
         laminar_fraction: 0.5,
         extra_cd0: 0.005,
         xfoil: a.xfoil.clone(),
+        avl: a.avl.clone(),
         python: a.python.clone(),
         timeout: a.timeout,
     })?;

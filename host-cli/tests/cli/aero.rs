@@ -155,3 +155,50 @@ fn banked_turn_and_climb_trim() {
     assert!(f(&turn, "aileron_deg").abs() > 0.05, "{turn}");
     assert!(f(&turn, "alpha_deg") > f(&level, "alpha_deg"));
 }
+
+/// A stand-in `avl`: answers `ft`/`st`/`fs` and `MODE`'s `w` with the AVL 3.40 fixture
+/// listings, so the executable backend's script, files and parsing are exercised here.
+fn fake_avl(dir: &Path) -> PathBuf {
+    let exe = dir.join("avl");
+    let fx = |n: &str| fixture(&format!("avl/{n}")).display().to_string();
+    let script = format!(
+        "#!/bin/sh\nwant_eig=\nwhile read -r cmd arg; do\n  if [ -n \"$want_eig\" ]; then cp '{eig}' \"$cmd\"; want_eig=; continue; fi\n  case \"$cmd\" in\n    ft) cp '{ft}' \"$arg\";;\n    st) cp '{st}' \"$arg\";;\n    fs) cp '{fs}' \"$arg\";;\n    w) want_eig=1;;\n    quit) exit 0;;\n  esac\ndone\n",
+        eig = fx("trim_V25_eig.txt"),
+        ft = fx("trim_V25_ft.txt"),
+        st = fx("trim_V25_st.txt"),
+        fs = fx("trim_V25_fs.txt"),
+    );
+    std::fs::write(&exe, script).unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+    exe
+}
+
+#[test]
+fn avl_executable_backend_script_files_and_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = fake_avl(dir.path());
+    let work = dir.path().join("w");
+    let ac = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/itu-tailless/aircraft.toml");
+    let v = json(&[
+        "aero",
+        ac.to_str().unwrap(),
+        "--trim",
+        "--airspeed",
+        "25",
+        "--avl",
+        exe.to_str().unwrap(),
+        "--work-dir",
+        work.to_str().unwrap(),
+    ]);
+    assert!(v["backend"].as_str().unwrap().starts_with("avl executable"));
+    // The listings are the fixture's: the parsed values are its printed ones.
+    assert_eq!(f(&v, "alpha_deg"), 3.3102);
+    assert_eq!(f(&v, "elevon_deg"), 2.72668);
+    assert_eq!(f(&v, "xnp_m"), 0.227136);
+    assert_eq!(v["eigenvalues"].as_array().unwrap().len(), 8);
+    assert_eq!(v["strips"].as_array().unwrap().len(), 26);
+    let stdin = std::fs::read_to_string(work.join("avl_stdin.txt")).unwrap();
+    assert!(stdin.starts_with("load aircraft.avl\nmass aircraft.mass\nmset 0\noper\nc1\nv 25\n"));
+    assert!(stdin.contains("d1 pm 0\nd2 rm 0\nx\nx\n"), "{stdin}");
+}

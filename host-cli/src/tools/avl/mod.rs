@@ -5,6 +5,7 @@
 //! same `.avl` and `.mass` files and answers in JSON.
 
 pub mod deck;
+mod executable;
 pub mod parse;
 
 use super::Program;
@@ -113,6 +114,8 @@ struct BridgeReply {
 /// Which AVL runs the cases.
 #[derive(Debug, Clone)]
 pub enum Backend {
+    /// An `avl` executable, fed OPER commands on stdin; its listings are parsed.
+    Executable(Program),
     /// The optvl package through the bridge, run by this Python.
     Optvl(Program),
 }
@@ -126,8 +129,24 @@ pub struct Batch {
 }
 
 impl Backend {
-    /// The backend available here: optvl under `python3` (an `avl` executable backend is
-    /// not wired yet; its output parsers are in [`parse`]).
+    /// An `avl` executable when given or on PATH, else optvl under `python3`.
+    pub fn choose(
+        avl: Option<PathBuf>,
+        python: Option<PathBuf>,
+        timeout: Duration,
+    ) -> Result<Self> {
+        match avl.or_else(|| super::on_path("avl")) {
+            Some(exe) => Ok(Backend::Executable(Program {
+                name: "AVL",
+                executable: exe,
+                wrapper: vec![],
+                timeout,
+            })),
+            None => Self::find(python, timeout),
+        }
+    }
+
+    /// optvl under `python3` (or the Python given).
     pub fn find(python: Option<PathBuf>, timeout: Duration) -> Result<Self> {
         let py = python
             .or_else(|| super::on_path("python3"))
@@ -143,6 +162,7 @@ impl Backend {
     /// Runs every case on the deck and mass file in `dir` in one process.
     pub fn run(&self, dir: &Path, deck: &str, mass: Option<&str>, cases: &[Case]) -> Result<Batch> {
         match self {
+            Backend::Executable(avl) => executable::run(avl, dir, deck, mass, cases),
             Backend::Optvl(python) => {
                 std::fs::write(dir.join("optvl_bridge.py"), BRIDGE)?;
                 let req = serde_json::json!({ "geometry": deck, "mass": mass, "cases": cases });

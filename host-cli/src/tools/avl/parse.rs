@@ -116,6 +116,35 @@ pub fn eigenvalues(text: &str) -> Result<Vec<(f64, f64)>> {
     Ok(out)
 }
 
+/// The `FS` listing's strips of the first surface: (Yle m, chord m, cl).
+pub fn strips(text: &str) -> Result<Vec<(f64, f64, f64)>> {
+    let mut out = vec![];
+    let mut in_table = false;
+    for line in text.lines() {
+        let t = line.trim();
+        if t.starts_with("j ") && t.contains("Yle") && t.contains("cl ") {
+            if !out.is_empty() {
+                break; // the next surface (the YDUPLICATE image)
+            }
+            in_table = true;
+            continue;
+        }
+        if !in_table {
+            continue;
+        }
+        let v: Option<Vec<f64>> = t.split_whitespace().map(|w| w.parse().ok()).collect();
+        match v {
+            Some(v) if v.len() >= 10 => out.push((v[2], v[4], v[9])),
+            _ if !out.is_empty() => in_table = false,
+            _ => {}
+        }
+    }
+    if out.is_empty() {
+        return Err(anyhow!("AVL FS output: no strip table"));
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,6 +152,15 @@ mod tests {
     const FT: &str = include_str!("../../../tests/fixtures/avl/trim_V25_ft.txt");
     const ST: &str = include_str!("../../../tests/fixtures/avl/trim_V25_st.txt");
     const EIG: &str = include_str!("../../../tests/fixtures/avl/trim_V25_eig.txt");
+    const FS: &str = include_str!("../../../tests/fixtures/avl/trim_V25_fs.txt");
+
+    #[test]
+    fn strips_of_the_first_surface() {
+        let s = strips(FS).unwrap();
+        assert_eq!(s.len(), 26);
+        assert_eq!(s[0], (0.0012, 0.4098, 0.2211));
+        assert!(s.iter().all(|t| t.0 > 0.0), "the starboard wing only");
+    }
 
     #[test]
     fn total_forces_of_the_fixture() {
