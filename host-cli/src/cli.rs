@@ -595,6 +595,13 @@ pub struct TablesArgs {
     /// Parasite drag not on the wing (pod, motor, gaps), referred to the wing area.
     #[arg(long, default_value = "0.005")]
     pub extra_cd0: f64,
+    #[command(flatten)]
+    pub tools: ToolArgs,
+}
+
+/// The external programs the aerodynamic chain runs.
+#[derive(Debug, Clone, Args)]
+pub struct ToolArgs {
     /// The xfoil executable (default: `xfoil` on PATH).
     #[arg(long)]
     pub xfoil: Option<PathBuf>,
@@ -619,13 +626,6 @@ pub struct StallArgs {
     /// Where the runs and their cache are kept (as `tables -o` would).
     #[arg(long, default_value = "tables-run")]
     pub work_dir: PathBuf,
-    #[arg(long)]
-    pub xfoil: Option<PathBuf>,
-    /// An AVL executable (default: `avl` on PATH, else optvl).
-    #[arg(long)]
-    pub avl: Option<PathBuf>,
-    #[arg(long)]
-    pub python: Option<PathBuf>,
-    #[arg(long, default_value = "300")]
-    pub timeout: f64,
+    #[command(flatten)]
+    pub tools: ToolArgs,
 }

@@ -537,34 +537,10 @@ pub fn check(a: &PropCheckArgs) -> Result<Output> {
         "source", "RPM", "n", "J", "CT mean/max", "CP mean/max"
     );
     for e in &rows {
-        let _ = writeln!(
-            text,
-            "{:<34} {:>6.0} {:>4} {:>5.2}–{:<5.2}  {:>5.1}/{:>5.1} %  {:>5.1}/{:>5.1} %",
-            e.source,
-            e.rpm,
-            e.points,
-            e.j_min,
-            e.j_max,
-            100.0 * e.ct_mean_rel,
-            100.0 * e.ct_max_rel,
-            100.0 * e.cp_mean_rel,
-            100.0 * e.cp_max_rel
-        );
+        error_row(&mut text, e);
     }
     for e in &apc_vs_uiuc {
-        let _ = writeln!(
-            text,
-            "{:<34} {:>6.0} {:>4} {:>5.2}–{:<5.2}  {:>5.1}/{:>5.1} %  {:>5.1}/{:>5.1} %",
-            e.source,
-            e.rpm,
-            e.points,
-            e.j_min,
-            e.j_max,
-            100.0 * e.ct_mean_rel,
-            100.0 * e.ct_max_rel,
-            100.0 * e.cp_mean_rel,
-            100.0 * e.cp_max_rel
-        );
+        error_row(&mut text, e);
     }
     let (su, sa, sx) = (summary(uiuc), summary(apc), summary(&apc_vs_uiuc));
     for (name, s, n) in [
@@ -600,6 +576,23 @@ pub fn check(a: &PropCheckArgs) -> Result<Output> {
         "apc_vs_uiuc_rows": apc_vs_uiuc, "apc_vs_uiuc": sx, "warnings": st.warnings,
     });
     Ok(Output { json, text })
+}
+
+/// One line of the error table: source, RPM, points, J range, CT and CP mean/max (%).
+fn error_row(text: &mut String, e: &Errors) {
+    let _ = writeln!(
+        text,
+        "{:<34} {:>6.0} {:>4} {:>5.2}–{:<5.2}  {:>5.1}/{:>5.1} %  {:>5.1}/{:>5.1} %",
+        e.source,
+        e.rpm,
+        e.points,
+        e.j_min,
+        e.j_max,
+        100.0 * e.ct_mean_rel,
+        100.0 * e.ct_max_rel,
+        100.0 * e.cp_mean_rel,
+        100.0 * e.cp_max_rel
+    );
 }
 
 pub fn geometry(a: &PropGeometryArgs) -> Result<Output> {

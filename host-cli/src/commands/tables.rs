@@ -185,7 +185,10 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_prefix("tables");
-    let timeout = Duration::from_secs_f64(a.timeout);
+    if !(a.tools.timeout > 0.0 && a.tools.timeout <= 86_400.0) {
+        bail!("--timeout {} s outside (0, 86400]", a.tools.timeout);
+    }
+    let timeout = Duration::from_secs_f64(a.tools.timeout);
     let reference = air_at(a.reference_altitude)?;
 
     bar.set_message("geometry, packing, mass, decks");
@@ -219,7 +222,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         !cache.join(format!("{key}.json")).exists()
     });
     if need_xfoil {
-        xfoil_used = Some(Xfoil::find(a.xfoil.clone(), timeout)?);
+        xfoil_used = Some(Xfoil::find(a.tools.xfoil.clone(), timeout)?);
     }
     let results: Vec<Result<PolarJob>> = jobs
         .par_iter()
@@ -327,7 +330,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     );
     let mut avl_backend = String::new();
     let solutions: Vec<Result<Solution, String>> = cached(&cache, &avl_key, &mut hits, || {
-        let backend = Backend::choose(a.avl.clone(), a.python.clone(), timeout)?;
+        let backend = Backend::choose(a.tools.avl.clone(), a.tools.python.clone(), timeout)?;
         let batch = backend.run(
             &work.join("avl"),
             prep.deck_file,
@@ -702,10 +705,7 @@ pub fn stall(a: &StallArgs) -> Result<Output> {
         reference_altitude: 0.0,
         laminar_fraction: 0.5,
         extra_cd0: 0.005,
-        xfoil: a.xfoil.clone(),
-        avl: a.avl.clone(),
-        python: a.python.clone(),
-        timeout: a.timeout,
+        tools: a.tools.clone(),
     })?;
     let air = air_at(a.altitude)?;
     let t = &b.tables;

@@ -10,7 +10,7 @@
 
 use super::section::SectionModel;
 pub use crate::aero::polar::{Polar, parse_pacc};
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Result, bail};
 use serde::Serialize;
 
 /// How well the fitted section reproduces its polars.
@@ -39,40 +39,11 @@ pub fn fit(polars: &[Polar]) -> Result<PolarFit> {
         (vec![], vec![], vec![], vec![], vec![]);
     let (mut clmaxs, mut clmins) = (vec![], vec![]);
     for p in polars {
-        let pts = linear_range(p);
-        if pts.len() < 4 {
-            bail!(
-                "polar at Re {:.0}: {} points within α −2°…8°; the fit needs 4",
-                p.reynolds,
-                pts.len()
-            );
-        }
-        let n = pts.len() as f64;
-        let (ma, mc) = (
-            pts.iter().map(|r| r.0.to_radians()).sum::<f64>() / n,
-            pts.iter().map(|r| r.1).sum::<f64>() / n,
-        );
-        let sxy: f64 = pts
-            .iter()
-            .map(|r| (r.0.to_radians() - ma) * (r.1 - mc))
-            .sum();
-        let sxx: f64 = pts.iter().map(|r| (r.0.to_radians() - ma).powi(2)).sum();
-        let slope = sxy / sxx;
-        slopes.push(slope);
-        cl0s.push(mc - slope * ma);
-        // cd = a + b·cl + c·cl², normal equations.
-        let mut m = nalgebra::Matrix3::<f64>::zeros();
-        let mut y = nalgebra::Vector3::<f64>::zeros();
-        for r in &pts {
-            let phi = nalgebra::Vector3::new(1.0, r.1, r.1 * r.1);
-            m += phi * phi.transpose();
-            y += phi * r.2;
-        }
-        let abc = m
-            .lu()
-            .solve(&y)
-            .ok_or_else(|| anyhow!("polar at Re {:.0}: drag fit is singular", p.reynolds))?;
-        let (a, b, c) = (abc[0], abc[1], abc[2]);
+        // The fits of MODELS §8 (the same points), rewritten in the section model's terms.
+        let f = p.fits()?;
+        slopes.push(f.lift_slope_per_deg.to_degrees());
+        cl0s.push(f.cl_at_zero_alpha);
+        let (a, b, c) = (f.cd0, f.k1, f.k2);
         if c <= 0.0 {
             bail!(
                 "polar at Re {:.0}: cd does not grow on both sides of its minimum in α −2°…8°",
