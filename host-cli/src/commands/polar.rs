@@ -1,5 +1,6 @@
 //! `tailless polar AIRFOIL`: Xfoil polars at several Reynolds numbers, in parallel.
 
+use crate::aero::polar::Polar;
 use crate::cli::PolarArgs;
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
@@ -10,6 +11,23 @@ use rayon::prelude::*;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::time::Duration;
+
+/// cl–α, cd–cl and cm–α, one line per polar.
+pub(super) fn polar_charts(title: &str, polars: &[&Polar]) -> [Chart; 3] {
+    let (mut cl_a, mut cd_cl, mut cm_a) = (
+        Chart::new(&format!("Lift — {title}"), "α (deg)", "cl"),
+        Chart::new("Drag polar", "cl", "cd"),
+        Chart::new("Pitching moment", "α (deg)", "cm"),
+    );
+    for (k, p) in polars.iter().enumerate() {
+        let label = format!("Re {:.0}", p.reynolds);
+        let xy = |f: fn(&(f64, f64, f64, f64)) -> (f64, f64)| p.rows.iter().map(f).collect();
+        cl_a.add(label.clone(), xy(|r| (r.0, r.1)), Style::Line, k);
+        cd_cl.add(label.clone(), xy(|r| (r.1, r.2)), Style::Line, k);
+        cm_a.add(label, xy(|r| (r.0, r.3)), Style::Line, k);
+    }
+    [cl_a, cd_cl, cm_a]
+}
 
 pub fn run(a: &PolarArgs) -> Result<Output> {
     let alphas = units::range(&a.alpha, |s| {
@@ -44,13 +62,8 @@ pub fn run(a: &PolarArgs) -> Result<Output> {
         a.mach
     );
     let mut polars = vec![];
-    let (mut cl_a, mut cd_cl, mut cm_a) = (
-        Chart::new("Lift", "α (deg)", "cl"),
-        Chart::new("Drag polar", "cl", "cd"),
-        Chart::new("Pitching moment", "α (deg)", "cm"),
-    );
     let mut csv = String::from("re,alpha_deg,cl,cd,cm\n");
-    for (k, r) in runs.iter().enumerate() {
+    for r in &runs {
         let p = &r.polar;
         let fits = p.fits().ok();
         let _ = write!(
@@ -87,25 +100,6 @@ pub fn run(a: &PolarArgs) -> Result<Output> {
                 r.skipped_alphas_deg
             );
         }
-        let label = format!("Re {:.0}", p.reynolds);
-        cl_a.add(
-            label.clone(),
-            p.rows.iter().map(|r| (r.0, r.1)).collect(),
-            Style::Line,
-            k,
-        );
-        cd_cl.add(
-            label.clone(),
-            p.rows.iter().map(|r| (r.1, r.2)).collect(),
-            Style::Line,
-            k,
-        );
-        cm_a.add(
-            label,
-            p.rows.iter().map(|r| (r.0, r.3)).collect(),
-            Style::Line,
-            k,
-        );
         for row in &p.rows {
             let _ = writeln!(
                 csv,
@@ -122,7 +116,12 @@ pub fn run(a: &PolarArgs) -> Result<Output> {
         write_atomic(path, csv.as_bytes())?;
     }
     if let Some(path) = &a.svg {
-        write_atomic(path, stack(&[cl_a, cd_cl, cm_a]).as_bytes())?;
+        let ps: Vec<&Polar> = runs.iter().map(|r| &r.polar).collect();
+        let name = a
+            .airfoil
+            .file_name()
+            .map_or(String::new(), |n| n.to_string_lossy().into());
+        write_atomic(path, stack(&polar_charts(&name, &ps)).as_bytes())?;
         let _ = writeln!(text, "plot: {}", path.display());
     }
     Ok(Output {

@@ -103,6 +103,7 @@ pub struct Built {
     twin: serde_json::Value,
     headline: serde_json::Value,
     svg: String,
+    polar_svg: String,
     provenance: String,
     hits: usize,
     runs: usize,
@@ -122,6 +123,7 @@ pub fn run(a: &TablesArgs) -> Result<Output> {
     )?;
     write_atomic(&out.join("provenance.toml"), b.provenance.as_bytes())?;
     write_atomic(&out.join("tables.svg"), b.svg.as_bytes())?;
+    write_atomic(&out.join("polars.svg"), b.polar_svg.as_bytes())?;
     let secs = started.elapsed().as_secs_f64();
     let t = &b.tables;
     let n = b.bundle.len();
@@ -508,6 +510,15 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     });
     let twin = json!({ "headline": headline, "tables": tables, "vehicle": spec, "notes": notes });
     let svg = plot(&foils, &polars, &tables, &ac.name);
+    let root: Vec<&Polar> = polars
+        .iter()
+        .filter(|(i, _)| *i == 0)
+        .map(|(_, p)| p)
+        .collect();
+    let polar_svg = stack(&super::polar::polar_charts(
+        foils.first().map_or("", |f| f.0.as_str()),
+        &root,
+    ));
     let provenance = provenance(
         a,
         &ac,
@@ -529,6 +540,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         twin,
         headline,
         svg,
+        polar_svg,
         provenance,
         hits,
         runs: jobs.len() + 1,
@@ -693,7 +705,38 @@ fn plot(
         Style::Markers,
         1,
     );
-    stack(&[cl_a, trim, drag, st])
+    let mut cd0 = Chart::new(
+        "Parasite drag: buildup and CD0 = a·Re^b",
+        "Reynolds number (MAC) / 1e5",
+        "CD0",
+    );
+    cd0.add(
+        "buildup",
+        t.cd0_fit.points.iter().map(|p| (p.0 / 1e5, p.1)).collect(),
+        Style::Markers,
+        0,
+    );
+    cd0.add(
+        format!("fit a {:.4}, b {:.4}", t.cd0_fit.a, t.cd0_fit.b),
+        t.cd0_fit.points.iter().map(|p| (p.0 / 1e5, p.2)).collect(),
+        Style::Line,
+        1,
+    );
+    let mut nu = Chart::new(
+        "CLmax against kinematic viscosity (the core's table)",
+        "ν (1e-5 m²/s)",
+        "CLmax",
+    );
+    nu.add(
+        "CLmax",
+        t.stall
+            .iter()
+            .map(|s| (s.kinematic_viscosity_m2_s * 1e5, s.cl_max))
+            .collect(),
+        Style::Line,
+        0,
+    );
+    stack(&[cl_a, trim, drag, st, cd0, nu])
 }
 
 /// `tailless stall`: the chain's aerodynamic stages (cached in `--work-dir`), then stall
