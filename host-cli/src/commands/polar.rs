@@ -1,6 +1,6 @@
 //! `tailless polar AIRFOIL`: Xfoil polars at several Reynolds numbers, in parallel.
 
-use crate::aero::polar::Polar;
+use crate::aero::polar::{Polar, Row};
 use crate::cli::PolarArgs;
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
@@ -21,7 +21,7 @@ pub(super) fn polar_charts(title: &str, polars: &[&Polar]) -> [Chart; 3] {
     );
     for (k, p) in polars.iter().enumerate() {
         let label = format!("Re {:.0}", p.reynolds);
-        let xy = |f: fn(&(f64, f64, f64, f64)) -> (f64, f64)| p.rows.iter().map(f).collect();
+        let xy = |f: fn(&Row) -> (f64, f64)| p.rows.iter().map(f).collect();
         cl_a.add(label.clone(), xy(|r| (r.0, r.1)), Style::Line, k);
         cd_cl.add(label.clone(), xy(|r| (r.1, r.2)), Style::Line, k);
         cm_a.add(label, xy(|r| (r.0, r.3)), Style::Line, k);

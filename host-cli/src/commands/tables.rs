@@ -89,8 +89,9 @@ fn grid(x: &[f64], y: &[f64], what: &str) -> Result<Grid1<TRIM_POINTS>> {
     Grid1::try_new(&xr, &yr).map_err(|e| anyhow!("{what} table: {e}"))
 }
 
-/// One Xfoil job's outcome: airfoil index, Reynolds number, polar, skipped α, from cache.
-type PolarJob = (usize, f64, Polar, Vec<f64>, bool);
+/// One Xfoil job's outcome: airfoil index, Reynolds number, polar, skipped α, from cache,
+/// and which Xfoil made it.
+type PolarJob = (usize, f64, Polar, Vec<f64>, bool, String);
 
 /// Everything the chain computed, before anything is written.
 pub struct Built {
@@ -215,17 +216,6 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     let jobs: Vec<(usize, f64)> = (0..foils.len())
         .flat_map(|i| POLAR_REYNOLDS.iter().map(move |&re| (i, re)))
         .collect();
-    let mut xfoil_used = None;
-    let need_xfoil = jobs.iter().any(|&(i, re)| {
-        let key = format!(
-            "xfoil-{}",
-            hash(&[&foils[i].1, &re.to_string(), "n9 a-4..18:0.5"])
-        );
-        !cache.join(format!("{key}.json")).exists()
-    });
-    if need_xfoil {
-        xfoil_used = Some(Xfoil::find(a.tools.xfoil.clone(), timeout)?);
-    }
     let results: Vec<Result<PolarJob>> = jobs
         .par_iter()
         .map(|&(i, re)| {
@@ -234,29 +224,31 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
                 hash(&[&foils[i].1, &re.to_string(), "n9 a-4..18:0.5"])
             );
             let mut h = 0;
-            let (polar, skipped): (Polar, Vec<f64>) = cached(&cache, &key, &mut h, || {
-                let x = xfoil_used
-                    .as_ref()
-                    .ok_or_else(|| anyhow!("Xfoil needed but not found"))?;
-                let dir = work.join(format!("xfoil/{}-re{re:.0}", i));
-                std::fs::create_dir_all(&dir)?;
-                let foil = dir.join("input.dat");
-                std::fs::write(&foil, &foils[i].1)?;
-                let r = x.polar(
-                    &foil,
-                    &PolarRequest {
-                        reynolds: re,
-                        mach: 0.0,
-                        ncrit: 9.0,
-                        alphas_deg: alphas.clone(),
-                    },
-                    &dir,
-                )?;
-                Ok((r.polar, r.skipped_alphas_deg))
-            })?;
-            Ok((i, re, polar, skipped, h > 0))
+            // The tool's identity travels with its cached result, for the provenance.
+            let (polar, skipped, tool): (Polar, Vec<f64>, String) =
+                cached(&cache, &key, &mut h, || {
+                    // Found only when a run is needed: a warm cache needs no Xfoil.
+                    let x = Xfoil::find(a.tools.xfoil.clone(), timeout)?;
+                    let dir = work.join(format!("xfoil/{}-re{re:.0}", i));
+                    std::fs::create_dir_all(&dir)?;
+                    let foil = dir.join("input.dat");
+                    std::fs::write(&foil, &foils[i].1)?;
+                    let r = x.polar(
+                        &foil,
+                        &PolarRequest {
+                            reynolds: re,
+                            mach: 0.0,
+                            ncrit: 9.0,
+                            alphas_deg: alphas.clone(),
+                        },
+                        &dir,
+                    )?;
+                    Ok((r.polar, r.skipped_alphas_deg, r.program))
+                })?;
+            Ok((i, re, polar, skipped, h > 0, tool))
         })
         .collect();
+    let mut xfoil_tools: Vec<String> = vec![];
     let mut per_re: Vec<(f64, Vec<Option<Fits>>)> = POLAR_REYNOLDS
         .iter()
         .map(|&re| (re, vec![None; foils.len()]))
@@ -264,7 +256,10 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     let mut polars = vec![];
     let mut notes = vec![];
     for r in results {
-        let (i, re, polar, skipped, hit) = r?;
+        let (i, re, polar, skipped, hit, tool) = r?;
+        if !xfoil_tools.contains(&tool) {
+            xfoil_tools.push(tool);
+        }
         hits += usize::from(hit);
         if !skipped.is_empty() {
             notes.push(format!(
@@ -330,21 +325,17 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
             &prep_airfoils(&work)?
         ])
     );
-    let mut avl_backend = String::new();
-    let solutions: Vec<Result<Solution, String>> = cached(&cache, &avl_key, &mut hits, || {
-        let backend = Backend::choose(a.tools.avl.clone(), a.tools.python.clone(), timeout)?;
-        let batch = backend.run(
-            &work.join("avl"),
-            prep.deck_file,
-            Some(prep.mass_file),
-            &cases,
-        )?;
-        avl_backend = batch.backend.clone();
-        Ok(batch.results)
-    })?;
-    if avl_backend.is_empty() {
-        avl_backend = "cached".into();
-    }
+    let (avl_backend, solutions): (String, Vec<Result<Solution, String>>) =
+        cached(&cache, &avl_key, &mut hits, || {
+            let backend = Backend::choose(a.tools.avl.clone(), a.tools.python.clone(), timeout)?;
+            let batch = backend.run(
+                &work.join("avl"),
+                prep.deck_file,
+                Some(prep.mass_file),
+                &cases,
+            )?;
+            Ok((batch.backend, batch.results))
+        })?;
     let mut skipped_cases = vec![];
     let mut stick = vec![];
     let mut trimmed = vec![];
@@ -526,7 +517,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         &mass_text,
         &drive_path,
         &avl_backend,
-        xfoil_used.as_ref(),
+        &xfoil_tools.join(", "),
     )?;
     bar.inc(1);
     bar.finish_and_clear();
@@ -569,7 +560,7 @@ fn provenance(
     mass: &str,
     drive: &Path,
     avl_backend: &str,
-    xfoil: Option<&Xfoil>,
+    xfoil: &str,
 ) -> Result<String> {
     let drive_text = std::fs::read_to_string(drive)
         .with_context(|| format!("cannot read {}", drive.display()))?;
@@ -588,15 +579,7 @@ fn provenance(
         a.out.display()
     );
     let _ = writeln!(s, "\n[tools]");
-    let _ = writeln!(
-        s,
-        "xfoil = \"{}\"",
-        xfoil.map_or("cached".to_string(), |x| x
-            .program
-            .executable
-            .display()
-            .to_string())
-    );
+    let _ = writeln!(s, "xfoil = \"{xfoil}\"");
     let _ = writeln!(s, "avl = \"{avl_backend}\"");
     let _ = writeln!(s, "\n[inputs]  # FNV-1a 64 of each input");
     let _ = writeln!(

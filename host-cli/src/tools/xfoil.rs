@@ -37,6 +37,8 @@ pub struct PolarRun {
     pub polar: Polar,
     pub skipped_alphas_deg: Vec<f64>,
     pub work_dir: PathBuf,
+    /// The program as its banner names it, and its path: "XFOIL Version 6.99 (/usr/bin/xfoil)".
+    pub program: String,
 }
 
 impl Xfoil {
@@ -95,10 +97,19 @@ impl Xfoil {
         }
         rows.sort_by(|a, b| a.0.total_cmp(&b.0));
         let skipped: Vec<f64> = order.iter().copied().filter(|&a| !have(&rows, a)).collect();
+        let banner = std::fs::read_to_string(dir.join("run_stdout.txt"))
+            .ok()
+            .and_then(|t| {
+                t.lines()
+                    .find(|l| l.contains("XFOIL") && l.contains("Version"))
+                    .map(|l| l.split_whitespace().collect::<Vec<_>>().join(" "))
+            })
+            .unwrap_or_else(|| "XFOIL".into());
         Ok(PolarRun {
             polar: Polar { rows, ..first },
             skipped_alphas_deg: skipped,
             work_dir: dir.to_path_buf(),
+            program: format!("{banner} ({})", self.program.executable.display()),
         })
     }
 
