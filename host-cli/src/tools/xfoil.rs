@@ -13,7 +13,11 @@ use crate::aero::polar::{Polar, parse_pacc};
 use anyhow::{Context, Result, anyhow, bail};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
+
+/// Sessions started by this process, for distinct virtual-display numbers.
+static NEXT_DISPLAY: AtomicU32 = AtomicU32::new(0);
 
 /// Xfoil and how to run it.
 #[derive(Debug, Clone)]
@@ -113,6 +117,30 @@ impl Xfoil {
         })
     }
 
+    /// One session. Under `xvfb-run`, each session probes for a free display from its own
+    /// starting number (so concurrent sessions, in this process or others, do not race
+    /// for the same one), and a session whose virtual display failed to start is run
+    /// once more.
+    fn run(&self, dir: &Path, tag: &str, script: &str) -> Result<super::Session> {
+        if self.program.wrapper.is_empty() {
+            return self.program.session(dir, tag, script);
+        }
+        let mut last = None;
+        for _ in 0..2 {
+            let mut p = self.program.clone();
+            let n = NEXT_DISPLAY.fetch_add(1, Ordering::Relaxed) % 20_000;
+            let start = 100 + (std::process::id() % 500) * 40 + n % 40;
+            p.wrapper.extend(["-n".into(), start.to_string().into()]);
+            let run = p.session(dir, tag, script)?;
+            let stderr = std::fs::read_to_string(&run.stderr_path).unwrap_or_default();
+            if !stderr.contains("Xvfb failed to start") {
+                return Ok(run);
+            }
+            last = Some(run);
+        }
+        last.ok_or_else(|| anyhow!("Xfoil: no session ran"))
+    }
+
     fn header(req: &PolarRequest, polar_file: &str) -> String {
         format!(
             "load airfoil.dat\npane\noper\nvisc {}\nmach {}\nvpar\nn {}\n\niter 200\npacc\n{polar_file}\n\n",
@@ -157,7 +185,7 @@ impl Xfoil {
             }
         }
         s.push_str("pacc\n\nquit\n");
-        let run = self.program.session(dir, tag, &s)?;
+        let run = self.run(dir, tag, &s)?;
         let p = self.read_polar(dir, &file, req)?;
         if p.rows.is_empty() && run.exit_code != Some(0) {
             bail!(
@@ -178,7 +206,7 @@ impl Xfoil {
             let _ = writeln!(s, "init\nalfa {}\nalfa {a}", 0.5 * a);
         }
         s.push_str("pacc\n\nquit\n");
-        self.program.session(dir, "retry", &s)?;
+        self.run(dir, "retry", &s)?;
         let mut p = self.read_polar(dir, file, req)?;
         // The run-up points are not what was asked for.
         p.rows
