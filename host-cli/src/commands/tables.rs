@@ -23,7 +23,7 @@ use crate::tools::avl::deck::selig;
 use crate::tools::avl::{Backend, Case, Solution};
 use crate::tools::xfoil::{PolarRequest, Xfoil};
 use anyhow::{Context, Result, anyhow, bail};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde_json::json;
 use std::fmt::Write as _;
@@ -183,9 +183,13 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     let out = &a.out;
     let work = out.join("work");
     let cache = out.join("cache");
-    let bar = ProgressBar::new(6).with_style(
-        ProgressStyle::with_template("{prefix} [{pos}/{len}] {msg} {elapsed}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    // One line for the stages, and under it one for the stage's own runs.
+    let bars = MultiProgress::new();
+    let bar = bars.add(
+        ProgressBar::new(6).with_style(
+            ProgressStyle::with_template("{prefix} [{pos}/{len}] {msg} {elapsed}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ),
     );
     bar.set_prefix("tables");
     if !(a.tools.timeout > 0.0 && a.tools.timeout <= 86_400.0) {
@@ -216,6 +220,12 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     let jobs: Vec<(usize, f64)> = (0..foils.len())
         .flat_map(|i| POLAR_REYNOLDS.iter().map(move |&re| (i, re)))
         .collect();
+    let runs_bar = bars.add(
+        ProgressBar::new(jobs.len() as u64).with_style(
+            ProgressStyle::with_template("  Xfoil {bar:30} {pos}/{len} polars")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ),
+    );
     let results: Vec<Result<PolarJob>> = jobs
         .par_iter()
         .map(|&(i, re)| {
@@ -245,9 +255,11 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
                     )?;
                     Ok((r.polar, r.skipped_alphas_deg, r.program))
                 })?;
+            runs_bar.inc(1);
             Ok((i, re, polar, skipped, h > 0, tool))
         })
         .collect();
+    runs_bar.finish_and_clear();
     let mut xfoil_tools: Vec<String> = vec![];
     let mut per_re: Vec<(f64, Vec<Option<Fits>>)> = POLAR_REYNOLDS
         .iter()
