@@ -301,7 +301,9 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     // AVL: one process for the stick-fixed sweep, the trimmed sweep and a stability case.
     bar.set_message("AVL sweeps");
     let v_ref = 20.0;
-    let mut cases: Vec<Case> = (0..=16)
+    // Stick fixed to 20°: far enough that the fallback stall is found on nose-heavy wings
+    // whose elevon cannot trim to stall.
+    let mut cases: Vec<Case> = (0..=24)
         .map(|k| {
             let al = -4.0 + k as f64;
             Case::alpha(&format!("alpha {al}"), v_ref, reference.density, al)

@@ -106,3 +106,27 @@ fn a_failed_run_leaves_the_old_bundle() {
         b"old"
     );
 }
+
+#[test]
+fn a_wing_the_elevon_cannot_trim_to_stall_stalls_stick_fixed() {
+    if !have("xfoil") || !have("python3") {
+        return;
+    }
+    let out = tempfile::tempdir().unwrap();
+    let ac = fixture("aircraft/nose_heavy.toml");
+    let v = json(&[
+        "tables",
+        ac.to_str().unwrap(),
+        "-o",
+        out.path().to_str().unwrap(),
+    ]);
+    let s = &v["headline"]["sea_level_stall"];
+    assert_eq!(s["method"], "stick-fixed", "{v}");
+    assert!((0.8..1.5).contains(&f(s, "cl_max")), "{s}");
+    assert!(f(&v["headline"], "static_margin") > 0.15);
+    // AVL sections at the root, the panel break, the elevon's ends (its outer end is the
+    // aileron's inner one) and the tip; the outer ones carry the Clark Y tip airfoil.
+    let deck = std::fs::read_to_string(out.path().join("work/avl/aircraft.avl")).unwrap();
+    assert_eq!(deck.matches("\nSECTION").count(), 5, "{deck}");
+    assert!(deck.contains("af0_MH_78") && deck.contains("af1_CLARK_Y"), "{deck}");
+}
