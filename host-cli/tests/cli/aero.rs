@@ -202,3 +202,27 @@ fn avl_executable_backend_script_files_and_results() {
     assert!(stdin.starts_with("load aircraft.avl\nmass aircraft.mass\nmset 0\noper\nc1\nv 25\n"));
     assert!(stdin.contains("d1 pm 0\nd2 rm 0\nx\nx\n"), "{stdin}");
 }
+
+#[test]
+fn missing_optvl_says_what_to_install() {
+    let dir = tempfile::tempdir().unwrap();
+    let py = dir.path().join("python3");
+    std::fs::write(
+        &py,
+        "#!/bin/sh\necho \"ModuleNotFoundError: No module named 'optvl'\" >&2\nexit 1\n",
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&py, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let ac = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/itu-tailless/aircraft.toml");
+    let e = fails(&[
+        "aero",
+        ac.to_str().unwrap(),
+        "--trim",
+        "--python",
+        py.to_str().unwrap(),
+        "--work-dir",
+        dir.path().join("w").to_str().unwrap(),
+    ]);
+    assert!(e.contains("pip install optvl"), "{e}");
+}

@@ -128,5 +128,8 @@ fn a_wing_the_elevon_cannot_trim_to_stall_stalls_stick_fixed() {
     // aileron's inner one) and the tip; the outer ones carry the Clark Y tip airfoil.
     let deck = std::fs::read_to_string(out.path().join("work/avl/aircraft.avl")).unwrap();
     assert_eq!(deck.matches("\nSECTION").count(), 5, "{deck}");
-    assert!(deck.contains("af0_MH_78") && deck.contains("af1_CLARK_Y"), "{deck}");
+    assert!(
+        deck.contains("af0_MH_78") && deck.contains("af1_CLARK_Y"),
+        "{deck}"
+    );
 }

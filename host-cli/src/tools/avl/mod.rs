@@ -171,6 +171,13 @@ impl Backend {
                 p.executable = PathBuf::from("optvl_bridge.py");
                 let run = p.session(dir, "optvl", &req.to_string())?;
                 let text = std::fs::read_to_string(&run.stdout_path).unwrap_or_default();
+                let stderr = std::fs::read_to_string(&run.stderr_path).unwrap_or_default();
+                if stderr.contains("No module named 'optvl'") {
+                    bail!(
+                        "optvl is not installed for {} (pip install optvl), and no avl executable is on PATH",
+                        python.executable.display()
+                    );
+                }
                 let reply: BridgeReply = serde_json::from_str(&text).with_context(|| {
                     format!(
                         "optvl bridge gave no JSON (exit {:?}); see {}",
