@@ -156,4 +156,32 @@ mod tests {
         assert!(f.max_rel_error < 0.02, "{f:?}");
         assert!(b.fit(&re[..4]).is_err());
     }
+
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        proptest! {
+            /// Over small-UAV wings: CD0 falls with Reynolds number and grows with wetted
+            /// area and thickness; the power law fits the buildup within 5 % across a
+            /// decade of Reynolds number.
+            #[test]
+            fn cd0_is_monotone_and_its_power_law_fits(
+                swet in 2.01f64..2.3,
+                t in 0.06f64..0.2,
+                f in 0.0f64..1.0,
+                extra in 0.0f64..0.02,
+                re in 5e4f64..2e6,
+            ) {
+                let b = Buildup { wetted_area_m2: swet, reference_area_m2: 1.0, thickness_ratio: t, laminar_fraction: f, extra_cd0: extra };
+                prop_assert!(b.cd0(re * 1.1) < b.cd0(re));
+                let wetter = Buildup { wetted_area_m2: swet * 1.05, ..b };
+                let thicker = Buildup { thickness_ratio: t * 1.05, ..b };
+                prop_assert!(wetter.cd0(re) > b.cd0(re) && thicker.cd0(re) > b.cd0(re));
+                let res: Vec<f64> = (0..7).map(|k| 1e5 * 10f64.powf(k as f64 / 6.0)).collect();
+                let fit = b.fit(&res).unwrap();
+                prop_assert!(fit.max_rel_error < 0.05, "{:?}", fit);
+            }
+        }
+    }
 }

@@ -247,4 +247,53 @@ mod tests {
             (c0 - 0.0001).abs() < 1e-9 && (k1 - 0.002).abs() < 1e-9 && (k2 - 0.04).abs() < 1e-9
         );
     }
+
+    mod properties {
+        use super::*;
+        use proptest::prelude::*;
+
+        fn sweep(ratio: f64) -> Vec<TrimPoint> {
+            (1..=30)
+                .map(|k| {
+                    let cl = 0.05 * k as f64;
+                    TrimPoint {
+                        cl,
+                        alpha_deg: 0.0,
+                        elevon_deg: 0.0,
+                        cdi: 0.0,
+                        cm: 0.0,
+                        max_strip_cl: ratio * cl,
+                    }
+                })
+                .collect()
+        }
+
+        proptest! {
+            /// Stall on a sweep: heavier means faster, a better section means a higher
+            /// CLmax, and the stall CL is where the strips meet the section's clmax.
+            #[test]
+            fn stall_moves_the_right_way(
+                mass in 1.0f64..25.0,
+                ratio in 1.0f64..1.3,
+                c1 in 0.8f64..1.2,
+                c2 in 1.2f64..1.5,
+                h in 0.0f64..4000.0,
+            ) {
+                let clmax = ClmaxCurve { points: vec![(1e5, c1), (1e6, c2)], failed: vec![] };
+                let air = AirAt { altitude_m: h, density: 1.225 * (-h / 8500.0).exp(), nu: 1.46e-5 * (h / 7000.0).exp() };
+                let (s, mac) = (0.76, 0.31);
+                let st = |m: f64, c: &ClmaxCurve| stall_on(&sweep(ratio), c, m * G, s, mac, air, "trimmed");
+                // The strips run from below clmax (CL 0.05) to above it (1.5): a crossing
+                // always exists, so every case is tested.
+                let a = st(mass, &clmax);
+                prop_assert!(a.is_some());
+                let Some(a) = a else { return Ok(()) };
+                prop_assert!((ratio * a.cl_max - clmax.at(a.reynolds)).abs() < 0.02);
+                let heavier = st(mass * 1.3, &clmax);
+                prop_assert!(heavier.is_some_and(|b| b.stall_speed_m_s > a.stall_speed_m_s));
+                let better = ClmaxCurve { points: vec![(1e5, c1 + 0.05), (1e6, c2 + 0.05)], failed: vec![] };
+                prop_assert!(st(mass, &better).is_some_and(|b| b.cl_max > a.cl_max));
+            }
+        }
+    }
 }
