@@ -261,6 +261,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         .collect();
     runs_bar.finish_and_clear();
     let mut xfoil_tools: Vec<String> = vec![];
+    let mut section_polars: Vec<serde_json::Value> = vec![];
     let mut per_re: Vec<(f64, Vec<Option<Fits>>)> = POLAR_REYNOLDS
         .iter()
         .map(|&re| (re, vec![None; foils.len()]))
@@ -283,6 +284,10 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         if let Some(slot) = per_re.iter_mut().find(|p| p.0 == re) {
             slot.1[i] = polar.fits().ok();
         }
+        section_polars.push(json!({
+            "airfoil": foils[i].0, "reynolds": re, "fits": polar.fits().ok(),
+            "points": polar.rows.len(), "skipped_alpha_deg": skipped,
+        }));
         polars.push((i, polar));
     }
     let clmax = ClmaxCurve::from_fits(&per_re);
@@ -513,7 +518,15 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         "sea_level_stall": stall.iter().find(|s| s.altitude_m == 0.0),
         "eigenvalues": stability.eigenvalues,
     });
-    let twin = json!({ "headline": headline, "tables": tables, "vehicle": spec, "notes": notes });
+    section_polars.sort_by(|x, y| {
+        (x["airfoil"].as_str(), x["reynolds"].as_f64())
+            .partial_cmp(&(y["airfoil"].as_str(), y["reynolds"].as_f64()))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let twin = json!({
+        "headline": headline, "section_polars": section_polars, "tables": tables,
+        "vehicle": spec, "notes": notes,
+    });
     let svg = plot(&foils, &polars, &tables, &ac.name);
     let root: Vec<&Polar> = polars
         .iter()
