@@ -595,6 +595,10 @@ pub struct TablesArgs {
     /// Parasite drag not on the wing (pod, motor, gaps), referred to the wing area.
     #[arg(long, default_value = "0.005")]
     pub extra_cd0: f64,
+    /// Reynolds number each strip's clmax is read at for stall: the MAC's (MODELS §8) or
+    /// the strip's own chord (tips stall first).
+    #[arg(long, value_enum, default_value = "mac")]
+    pub stall_reynolds: crate::aero::tables::StallReynolds,
     #[command(flatten)]
     pub tools: ToolArgs,
 }
@@ -626,6 +630,9 @@ pub struct StallArgs {
     /// Where the runs and their cache are kept (as `tables -o` would).
     #[arg(long, default_value = "tables-run")]
     pub work_dir: PathBuf,
+    /// Reynolds number each strip's clmax is read at: the MAC's or the strip's own.
+    #[arg(long, value_enum, default_value = "mac")]
+    pub stall_reynolds: crate::aero::tables::StallReynolds,
     #[command(flatten)]
     pub tools: ToolArgs,
 }

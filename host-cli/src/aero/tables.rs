@@ -58,7 +58,7 @@ impl ClmaxCurve {
 }
 
 /// A trimmed level-flight point: CL, α (deg), elevon (deg), CDi, Cm, largest strip cl.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrimPoint {
     pub cl: f64,
     pub alpha_deg: f64,
@@ -66,6 +66,19 @@ pub struct TrimPoint {
     pub cdi: f64,
     pub cm: f64,
     pub max_strip_cl: f64,
+    /// (chord m, cl) of every strip, for stall at each strip's own Reynolds number.
+    #[serde(skip)]
+    pub strips: Vec<(f64, f64)>,
+}
+
+/// Which Reynolds number a strip's clmax is read at.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum StallReynolds {
+    /// The flight's Reynolds number on the MAC, for every strip (MODELS §8).
+    Mac,
+    /// Each strip's own chord: tip strips, at lower Reynolds number, stall first.
+    Strip,
 }
 
 impl TrimPoint {
@@ -81,6 +94,7 @@ impl TrimPoint {
                 .iter()
                 .map(|t| t.2)
                 .fold(f64::NEG_INFINITY, f64::max),
+            strips: s.strips.iter().map(|t| (t.1, t.2)).collect(),
         }
     }
 }
@@ -115,9 +129,17 @@ pub fn stall_on(
     mac: f64,
     air: AirAt,
     method: &'static str,
+    reynolds: StallReynolds,
 ) -> Option<Stall> {
     let speed = |cl: f64| (2.0 * weight_n / (air.density * area * cl)).sqrt();
-    let margin = |p: &TrimPoint| p.max_strip_cl - clmax.at(speed(p.cl) * mac / air.nu);
+    let margin = |p: &TrimPoint| match reynolds {
+        StallReynolds::Strip if !p.strips.is_empty() => p
+            .strips
+            .iter()
+            .map(|&(c, cl)| cl - clmax.at(speed(p.cl) * c / air.nu))
+            .fold(f64::NEG_INFINITY, f64::max),
+        _ => p.max_strip_cl - clmax.at(speed(p.cl) * mac / air.nu),
+    };
     let w = sweep
         .windows(2)
         .find(|w| margin(&w[0]) < 0.0 && margin(&w[1]) >= 0.0)?;
@@ -212,6 +234,7 @@ mod tests {
                     cdi: 0.0,
                     cm: 0.0,
                     max_strip_cl: 1.1 * cl,
+                    strips: vec![],
                 }
             })
             .collect();
@@ -224,7 +247,17 @@ mod tests {
             density: 1.225,
             nu: 1.46e-5,
         };
-        let s = stall_on(&sweep, &clmax, 7.573 * G, 0.7605, 0.308, air, "trimmed").unwrap();
+        let s = stall_on(
+            &sweep,
+            &clmax,
+            7.573 * G,
+            0.7605,
+            0.308,
+            air,
+            "trimmed",
+            StallReynolds::Mac,
+        )
+        .unwrap();
         assert!((s.cl_max - 1.0).abs() < 1e-9);
         // V = √(2W/(ρ S CL)) = √(2·74.27/(1.225·0.7605·1.0)) = 12.63 m/s.
         assert!(
@@ -232,6 +265,40 @@ mod tests {
             "{}",
             s.stall_speed_m_s
         );
+    }
+
+    #[test]
+    fn per_strip_reynolds_lets_a_small_tip_strip_stall_first() {
+        // A root strip (0.4 m, cl = CL) and a tip strip (0.1 m, cl = 0.95·CL); clmax rises
+        // steeply with Re. On the MAC (0.3 m) the root strip decides; on their own chords
+        // the tip, at a quarter of the root's Reynolds number, reaches its clmax first.
+        let sweep: Vec<TrimPoint> = (1..=40)
+            .map(|k| {
+                let cl = 0.04 * k as f64;
+                TrimPoint {
+                    cl,
+                    alpha_deg: 0.0,
+                    elevon_deg: 0.0,
+                    cdi: 0.0,
+                    cm: 0.0,
+                    max_strip_cl: cl,
+                    strips: vec![(0.4, cl), (0.1, 0.95 * cl)],
+                }
+            })
+            .collect();
+        let clmax = ClmaxCurve {
+            points: vec![(5e4, 0.6), (5e5, 1.5)],
+            failed: vec![],
+        };
+        let air = AirAt {
+            altitude_m: 0.0,
+            density: 1.225,
+            nu: 1.46e-5,
+        };
+        let at = |r| stall_on(&sweep, &clmax, 74.27, 0.7605, 0.3, air, "trimmed", r).unwrap();
+        let (mac, strip) = (at(StallReynolds::Mac), at(StallReynolds::Strip));
+        assert!(strip.cl_max < mac.cl_max - 0.05, "{strip:?} vs {mac:?}");
+        assert!(strip.stall_speed_m_s > mac.stall_speed_m_s);
     }
 
     #[test]
@@ -263,6 +330,7 @@ mod tests {
                         cdi: 0.0,
                         cm: 0.0,
                         max_strip_cl: ratio * cl,
+                        strips: vec![],
                     }
                 })
                 .collect()
@@ -282,7 +350,7 @@ mod tests {
                 let clmax = ClmaxCurve { points: vec![(1e5, c1), (1e6, c2)], failed: vec![] };
                 let air = AirAt { altitude_m: h, density: 1.225 * (-h / 8500.0).exp(), nu: 1.46e-5 * (h / 7000.0).exp() };
                 let (s, mac) = (0.76, 0.31);
-                let st = |m: f64, c: &ClmaxCurve| stall_on(&sweep(ratio), c, m * G, s, mac, air, "trimmed");
+                let st = |m: f64, c: &ClmaxCurve| stall_on(&sweep(ratio), c, m * G, s, mac, air, "trimmed", StallReynolds::Mac);
                 // The strips run from below clmax (CL 0.05) to above it (1.5): a crossing
                 // always exists, so every case is tested.
                 let a = st(mass, &clmax);

@@ -390,7 +390,8 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     let mut stall: Vec<Stall> = vec![];
     for &h in &STALL_ALTITUDES_M {
         let air = air_at(h)?;
-        let s = stall_on(&trimmed, &clmax, weight, s_ref, mac, air, "trimmed").or_else(|| {
+        let re = a.stall_reynolds;
+        let s = stall_on(&trimmed, &clmax, weight, s_ref, mac, air, "trimmed", re).or_else(|| {
             stall_on(
                 &stick_points,
                 &clmax,
@@ -399,6 +400,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
                 mac,
                 air,
                 "stick-fixed",
+                re,
             )
         });
         match s {
@@ -633,8 +635,13 @@ fn provenance(
     );
     let _ = writeln!(
         s,
-        "\n[settings]\nreference_altitude_m = {}\nlaminar_fraction = {}\nextra_cd0 = {}\npolar_reynolds = {:?}\nstall_altitudes_m = {:?}",
-        a.reference_altitude, a.laminar_fraction, a.extra_cd0, POLAR_REYNOLDS, STALL_ALTITUDES_M
+        "\n[settings]\nreference_altitude_m = {}\nlaminar_fraction = {}\nextra_cd0 = {}\nstall_reynolds = \"{:?}\"\npolar_reynolds = {:?}\nstall_altitudes_m = {:?}",
+        a.reference_altitude,
+        a.laminar_fraction,
+        a.extra_cd0,
+        a.stall_reynolds,
+        POLAR_REYNOLDS,
+        STALL_ALTITUDES_M
     );
     Ok(s)
 }
@@ -758,6 +765,7 @@ pub fn stall(a: &StallArgs) -> Result<Output> {
         reference_altitude: 0.0,
         laminar_fraction: 0.5,
         extra_cd0: 0.005,
+        stall_reynolds: a.stall_reynolds,
         tools: a.tools.clone(),
     })?;
     let air = air_at(a.altitude)?;
@@ -770,6 +778,7 @@ pub fn stall(a: &StallArgs) -> Result<Output> {
         b.mac_m,
         air,
         "trimmed",
+        a.stall_reynolds,
     )
     .ok_or_else(|| anyhow!("no stall within the trimmed sweep at {} m", a.altitude))?;
     let text = format!(
