@@ -71,6 +71,16 @@ pub struct TrimPoint {
     pub strips: Vec<(f64, f64)>,
 }
 
+/// The aircraft as stall sees it: weight (N), reference area (m²), MAC (m), and where
+/// the strips' clmax is read.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StallWing {
+    pub weight_n: f64,
+    pub area_m2: f64,
+    pub mac_m: f64,
+    pub reynolds: StallReynolds,
+}
+
 /// Which Reynolds number a strip's clmax is read at.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
@@ -124,13 +134,16 @@ pub struct AirAt {
 pub fn stall_on(
     sweep: &[TrimPoint],
     clmax: &ClmaxCurve,
-    weight_n: f64,
-    area: f64,
-    mac: f64,
+    wing: &StallWing,
     air: AirAt,
     method: &'static str,
-    reynolds: StallReynolds,
 ) -> Option<Stall> {
+    let StallWing {
+        weight_n,
+        area_m2: area,
+        mac_m: mac,
+        reynolds,
+    } = *wing;
     let speed = |cl: f64| (2.0 * weight_n / (air.density * area * cl)).sqrt();
     let margin = |p: &TrimPoint| match reynolds {
         StallReynolds::Strip if !p.strips.is_empty() => p
@@ -247,17 +260,13 @@ mod tests {
             density: 1.225,
             nu: 1.46e-5,
         };
-        let s = stall_on(
-            &sweep,
-            &clmax,
-            7.573 * G,
-            0.7605,
-            0.308,
-            air,
-            "trimmed",
-            StallReynolds::Mac,
-        )
-        .unwrap();
+        let wing = StallWing {
+            weight_n: 7.573 * G,
+            area_m2: 0.7605,
+            mac_m: 0.308,
+            reynolds: StallReynolds::Mac,
+        };
+        let s = stall_on(&sweep, &clmax, &wing, air, "trimmed").unwrap();
         assert!((s.cl_max - 1.0).abs() < 1e-9);
         // V = √(2W/(ρ S CL)) = √(2·74.27/(1.225·0.7605·1.0)) = 12.63 m/s.
         assert!(
@@ -295,7 +304,15 @@ mod tests {
             density: 1.225,
             nu: 1.46e-5,
         };
-        let at = |r| stall_on(&sweep, &clmax, 74.27, 0.7605, 0.3, air, "trimmed", r).unwrap();
+        let at = |reynolds| {
+            let wing = StallWing {
+                weight_n: 74.27,
+                area_m2: 0.7605,
+                mac_m: 0.3,
+                reynolds,
+            };
+            stall_on(&sweep, &clmax, &wing, air, "trimmed").unwrap()
+        };
         let (mac, strip) = (at(StallReynolds::Mac), at(StallReynolds::Strip));
         assert!(strip.cl_max < mac.cl_max - 0.05, "{strip:?} vs {mac:?}");
         assert!(strip.stall_speed_m_s > mac.stall_speed_m_s);
@@ -350,7 +367,10 @@ mod tests {
                 let clmax = ClmaxCurve { points: vec![(1e5, c1), (1e6, c2)], failed: vec![] };
                 let air = AirAt { altitude_m: h, density: 1.225 * (-h / 8500.0).exp(), nu: 1.46e-5 * (h / 7000.0).exp() };
                 let (s, mac) = (0.76, 0.31);
-                let st = |m: f64, c: &ClmaxCurve| stall_on(&sweep(ratio), c, m * G, s, mac, air, "trimmed", StallReynolds::Mac);
+                let st = |m: f64, c: &ClmaxCurve| {
+                    let wing = StallWing { weight_n: m * G, area_m2: s, mac_m: mac, reynolds: StallReynolds::Mac };
+                    stall_on(&sweep(ratio), c, &wing, air, "trimmed")
+                };
                 // The strips run from below clmax (CL 0.05) to above it (1.5): a crossing
                 // always exists, so every case is tested.
                 let a = st(mass, &clmax);

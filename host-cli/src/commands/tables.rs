@@ -11,7 +11,7 @@
 use crate::aero::parasite::Buildup;
 use crate::aero::polar::{Fits, Polar};
 use crate::aero::tables::{
-    AeroTables, AirAt, ClmaxCurve, G, Stall, TrimPoint, induced_polar, stall_on,
+    AeroTables, AirAt, ClmaxCurve, G, Stall, StallWing, TrimPoint, induced_polar, stall_on,
 };
 use crate::aero::vlm::prepare;
 use crate::cli::{StallArgs, TablesArgs};
@@ -390,19 +390,14 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     let mut stall: Vec<Stall> = vec![];
     for &h in &STALL_ALTITUDES_M {
         let air = air_at(h)?;
-        let re = a.stall_reynolds;
-        let s = stall_on(&trimmed, &clmax, weight, s_ref, mac, air, "trimmed", re).or_else(|| {
-            stall_on(
-                &stick_points,
-                &clmax,
-                weight,
-                s_ref,
-                mac,
-                air,
-                "stick-fixed",
-                re,
-            )
-        });
+        let wing = StallWing {
+            weight_n: weight,
+            area_m2: s_ref,
+            mac_m: mac,
+            reynolds: a.stall_reynolds,
+        };
+        let s = stall_on(&trimmed, &clmax, &wing, air, "trimmed")
+            .or_else(|| stall_on(&stick_points, &clmax, &wing, air, "stick-fixed"));
         match s {
             Some(s) => stall.push(s),
             None => notes.push(format!(
@@ -770,17 +765,14 @@ pub fn stall(a: &StallArgs) -> Result<Output> {
     })?;
     let air = air_at(a.altitude)?;
     let t = &b.tables;
-    let s = stall_on(
-        &t.trimmed,
-        &t.clmax,
-        b.weight_n,
-        b.reference_area_m2,
-        b.mac_m,
-        air,
-        "trimmed",
-        a.stall_reynolds,
-    )
-    .ok_or_else(|| anyhow!("no stall within the trimmed sweep at {} m", a.altitude))?;
+    let wing = StallWing {
+        weight_n: b.weight_n,
+        area_m2: b.reference_area_m2,
+        mac_m: b.mac_m,
+        reynolds: a.stall_reynolds,
+    };
+    let s = stall_on(&t.trimmed, &t.clmax, &wing, air, "trimmed")
+        .ok_or_else(|| anyhow!("no stall within the trimmed sweep at {} m", a.altitude))?;
     let text = format!(
         "{} at {:.0} m: stall {:.2} m/s, CLmax {:.3} (Re {:.3e}, {})\n",
         b.name, a.altitude, s.stall_speed_m_s, s.cl_max, s.reynolds, s.method
