@@ -7,6 +7,7 @@ pub mod cli;
 pub mod commands;
 pub mod definition;
 pub mod fields;
+pub mod fit;
 pub mod flight;
 pub mod geometry;
 pub mod mass;

@@ -88,21 +88,14 @@ impl Buildup {
         if reynolds.iter().any(|&r| !(r > 1e3 && r < 1e9)) {
             bail!("Reynolds numbers must be within (1e3, 1e9)");
         }
-        let xs: Vec<f64> = reynolds.iter().map(|r| r.ln()).collect();
-        let ys: Vec<f64> = reynolds.iter().map(|&r| self.cd0(r).ln()).collect();
-        let n = xs.len() as f64;
-        let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
-        let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
-        if sxx <= 0.0 {
-            bail!("the CD0 fit needs distinct Reynolds numbers");
-        }
-        let b = xs
+        let logs: Vec<(f64, f64)> = reynolds
             .iter()
-            .zip(&ys)
-            .map(|(x, y)| (x - mx) * (y - my))
-            .sum::<f64>()
-            / sxx;
-        let a = (my - b * mx).exp();
+            .map(|&r| (r.ln(), self.cd0(r).ln()))
+            .collect();
+        let (b, ln_a, _) = crate::fit::line(&logs, 0.0)
+            .ok_or_else(|| anyhow::anyhow!("the CD0 fit needs distinct Reynolds numbers"))?;
+        let a = ln_a.exp();
+        let n = reynolds.len() as f64;
         let points: Vec<(f64, f64, f64)> = reynolds
             .iter()
             .map(|&r| (r, self.cd0(r), a * r.powf(b)))

@@ -113,24 +113,11 @@ impl Polar {
                 pts.len()
             );
         }
-        let n = pts.len() as f64;
-        let (ma, mc) = (
-            pts.iter().map(|r| r.0).sum::<f64>() / n,
-            pts.iter().map(|r| r.1).sum::<f64>() / n,
-        );
-        let sxy: f64 = pts.iter().map(|r| (r.0 - ma) * (r.1 - mc)).sum();
-        let sxx: f64 = pts.iter().map(|r| (r.0 - ma).powi(2)).sum();
-        let slope = sxy / sxx;
-        let mut m = nalgebra::Matrix3::<f64>::zeros();
-        let mut y = nalgebra::Vector3::<f64>::zeros();
-        for r in &pts {
-            let phi = nalgebra::Vector3::new(1.0, r.1, r.1 * r.1);
-            m += phi * phi.transpose();
-            y += phi * r.2;
-        }
-        let c = m
-            .lu()
-            .solve(&y)
+        let lift: Vec<(f64, f64)> = pts.iter().map(|r| (r.0, r.1)).collect();
+        let (slope, cl_at_zero_alpha, _) = crate::fit::line(&lift, 0.0)
+            .ok_or_else(|| anyhow!("polar at Re {:.0}: no α spread to fit", self.reynolds))?;
+        let drag: Vec<(f64, f64)> = pts.iter().map(|r| (r.1, r.2)).collect();
+        let c = crate::fit::quadratic(&drag)
             .ok_or_else(|| anyhow!("polar at Re {:.0}: drag fit is singular", self.reynolds))?;
         let max_by = |f: &dyn Fn(&Row) -> f64| {
             self.rows
@@ -152,7 +139,7 @@ impl Polar {
             cl_max: top.1,
             alpha_cl_max_deg: top.0,
             lift_slope_per_deg: slope,
-            cl_at_zero_alpha: mc - slope * ma,
+            cl_at_zero_alpha,
             cd0: c[0],
             k1: c[1],
             k2: c[2],

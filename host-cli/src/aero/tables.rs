@@ -175,16 +175,7 @@ pub fn induced_polar(points: &[(f64, f64)]) -> Result<(f64, f64, f64)> {
     if points.len() < 3 {
         bail!("the induced polar needs 3 or more solved AVL cases");
     }
-    let mut m = nalgebra::Matrix3::<f64>::zeros();
-    let mut y = nalgebra::Vector3::<f64>::zeros();
-    for &(cl, cdi) in points {
-        let phi = nalgebra::Vector3::new(1.0, cl, cl * cl);
-        m += phi * phi.transpose();
-        y += phi * cdi;
-    }
-    let c = m
-        .lu()
-        .solve(&y)
+    let c = crate::fit::quadratic(points)
         .ok_or_else(|| anyhow::anyhow!("the induced-polar fit is singular"))?;
     Ok((c[0], c[1], c[2]))
 }

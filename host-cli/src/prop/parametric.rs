@@ -277,18 +277,10 @@ fn mass_fits() -> Vec<MassFit> {
         let range = pts.iter().fold((f64::INFINITY, 0.0f64), |r, p| {
             (r.0.min(p.0.exp()), r.1.max(p.0.exp()))
         });
-        if pts.len() >= 2 {
-            let n = pts.len() as f64;
-            let (mx, my) = (
-                pts.iter().map(|p| p.0).sum::<f64>() / n,
-                pts.iter().map(|p| p.1).sum::<f64>() / n,
-            );
-            let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-            let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-            let e = sxy / sxx;
+        if let Some((e, ln_volume_m3, _)) = crate::fit::line(&pts, 0.0) {
             out.push(MassFit {
                 style: style.to_string(),
-                ln_volume_m3: my - e * mx,
+                ln_volume_m3,
                 exponent: e,
                 exponent_fitted: true,
                 diameter_range_in: range,

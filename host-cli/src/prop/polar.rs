@@ -70,19 +70,12 @@ pub fn fit(polars: &[Polar]) -> Result<PolarFit> {
         _ => (polars.iter().map(|p| p.reynolds.ln()).sum::<f64>() / polars.len() as f64).exp(),
     };
     let re_exp = if polars.len() >= 2 {
-        let xs: Vec<f64> = polars.iter().map(|p| p.reynolds.ln()).collect();
-        let ys: Vec<f64> = cdmins.iter().map(|c| c.ln()).collect();
-        let (mx, my) = (mean(&xs), mean(&ys));
-        let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
-        if sxx > 1e-6 {
-            xs.iter()
-                .zip(&ys)
-                .map(|(x, y)| (x - mx) * (y - my))
-                .sum::<f64>()
-                / sxx
-        } else {
-            table15.re_exp
-        }
+        let logs: Vec<(f64, f64)> = polars
+            .iter()
+            .zip(&cdmins)
+            .map(|(p, c)| (p.reynolds.ln(), c.ln()))
+            .collect();
+        crate::fit::line(&logs, 1e-6).map_or(table15.re_exp, |l| l.0)
     } else {
         notes.push(format!(
             "one Reynolds number: REexp kept at Table 15's {}",
