@@ -194,6 +194,15 @@ pub fn angle_rad(s: &str) -> Result<f64, String> {
     }
 }
 
+/// One value, or a sweep `a..b:step`, of a quantity parsed by `one`.
+pub fn values(s: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>, String> {
+    if s.contains("..") {
+        range(s, one)
+    } else {
+        one(s).map(|x| vec![x])
+    }
+}
+
 /// A sweep `a..b:step` of a quantity parsed by `one` (each part may carry a unit).
 pub fn range(s: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>, String> {
     let (span, step) = s

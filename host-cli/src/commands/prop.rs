@@ -241,12 +241,7 @@ pub fn point(a: &PropPointArgs) -> Result<Output> {
 }
 
 fn parse_range(s: &str, what: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>> {
-    let v = if s.contains("..") {
-        units::range(s, one)
-    } else {
-        one(s).map(|x| vec![x])
-    };
-    v.map_err(|e| anyhow!("{what}: {e}"))
+    units::values(s, one).map_err(|e| anyhow!("{what}: {e}"))
 }
 
 fn number(s: &str) -> Result<f64, String> {
@@ -470,10 +465,16 @@ pub fn check(a: &PropCheckArgs) -> Result<Output> {
     let n_uiuc = refs.len();
     let mut per3: Vec<Vec<Reference>> = vec![];
     for p in &a.apc {
-        let blocks = compare::per3_references(p, band.0, band.1)?;
-        refs.extend(blocks.iter().cloned());
-        // All blocks, for APC's own prediction against the measurements.
-        per3.push(compare::per3_references(p, 0.0, f64::INFINITY)?);
+        // All blocks for APC's own prediction against the measurements; the band's for
+        // the solver against APC.
+        let blocks = compare::per3_references(p, 0.0, f64::INFINITY)?;
+        refs.extend(
+            blocks
+                .iter()
+                .filter(|b| b.rpm >= band.0 && b.rpm <= band.1)
+                .cloned(),
+        );
+        per3.push(blocks);
     }
     // Data against data: APC's PER3 prediction at each UIUC point, so the solver's
     // distance from PER3 can be read against PER3's own distance from the wind tunnel.

@@ -336,11 +336,7 @@ fn coverage_text(d: &LoadedDrive) -> String {
 }
 
 fn parse_list(s: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>> {
-    if s.contains("..") {
-        units::range(s, one).map_err(anyhow::Error::msg)
-    } else {
-        Ok(vec![one(s).map_err(anyhow::Error::msg)?])
-    }
+    units::values(s, one).map_err(anyhow::Error::msg)
 }
 
 pub fn regressions() -> Result<Output> {
