@@ -60,21 +60,7 @@ impl Drawing {
                 (at.0 + radius, at.1 + radius),
             ],
         });
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for (x, y) in pts {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        if !x0.is_finite() {
-            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
-        }
+        let (x0, x1, y0, y1) = super::bounds(pts);
         let span = (x1 - x0).max(1e-9);
         let scale = (W - 2.0 * MARGIN) / span;
         let h = ((y1 - y0).max(span * 0.05) * scale + 2.0 * MARGIN + 40.0).max(220.0);
