@@ -33,7 +33,7 @@ use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar, TRIM_POINTS, Trim
 use tailless_core::math::Scalar;
 use tailless_core::table::Grid1;
 use tailless_core::table::bundle::encode;
-use tailless_core::vehicle::{Payload, Vehicle, VehicleSpec};
+use tailless_core::vehicle::{Vehicle, VehicleSpec};
 use tailless_core::{Real, atmosphere};
 
 /// FNV-1a, 64 bit: the cache and provenance key of a text.
@@ -467,17 +467,12 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         .clone()
         .ok_or_else(|| anyhow!("{}: no drive file (drive = \"…\")", a.aircraft.display()))?;
     let drive = DriveFile::load(&drive_path)?;
-    let mut payloads = heapless::Vec::new();
-    for c in ac.components.iter().filter(|c| c.payload) {
-        let name = heapless::String::try_from(c.name.as_str())
-            .map_err(|_| anyhow!("payload name '{}' is longer than 24 bytes", c.name))?;
-        payloads
-            .push(Payload {
-                name,
-                mass_kg: Real::of(c.mass_kg),
-            })
-            .map_err(|_| anyhow!("too many payloads"))?;
-    }
+    let payloads = crate::flight::vehicle::payloads(
+        ac.components
+            .iter()
+            .filter(|c| c.payload)
+            .map(|c| (c.name.as_str(), c.mass_kg)),
+    )?;
     let cg = prep.mass.cg_m;
     let vehicle = Vehicle {
         mass_kg: Real::of(prep.mass.mass_kg),
@@ -524,16 +519,18 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         "headline": headline, "section_polars": section_polars, "tables": tables,
         "vehicle": spec, "notes": notes,
     });
-    let svg = plot(&foils, &polars, &tables, &ac.name);
     let root: Vec<&Polar> = polars
         .iter()
         .filter(|(i, _)| *i == 0)
         .map(|(_, p)| p)
         .collect();
-    let polar_svg = stack(&super::polar::polar_charts(
-        foils.first().map_or("", |f| f.0.as_str()),
-        &root,
-    ));
+    let foil = foils.first().map_or("", |f| f.0.as_str());
+    let [lift, drag, moment] = super::polar::polar_charts(foil, &root);
+    // The root airfoil's lift chart heads tables.svg too.
+    let mut section = lift.clone();
+    section.title = format!("Section polars — {foil}");
+    let polar_svg = stack(&[lift, drag, moment]);
+    let svg = plot(section, &tables, &ac.name);
     let provenance = provenance(
         a,
         &ac,
@@ -641,28 +638,8 @@ fn provenance(
     Ok(s)
 }
 
-fn plot(
-    foils: &[(String, String)],
-    polars: &[(usize, Polar)],
-    t: &AeroTables,
-    name: &str,
-) -> String {
-    let mut cl_a = Chart::new(
-        &format!(
-            "Section polars — {}",
-            foils.first().map_or("", |f| f.0.as_str())
-        ),
-        "α (deg)",
-        "cl",
-    );
-    for (k, (_, p)) in polars.iter().filter(|(i, _)| *i == 0).enumerate() {
-        cl_a.add(
-            format!("Re {:.0}", p.reynolds),
-            p.rows.iter().map(|r| (r.0, r.1)).collect(),
-            Style::Line,
-            k,
-        );
-    }
+/// tables.svg: the section polars' lift chart, then every table.
+fn plot(cl_a: Chart, t: &AeroTables, name: &str) -> String {
     let mut trim = Chart::new(&format!("Trimmed level flight — {name}"), "CL", "deg");
     trim.add(
         "α",

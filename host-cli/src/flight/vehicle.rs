@@ -52,6 +52,28 @@ pub struct PayloadSpec {
     pub mass_kg: f64,
 }
 
+/// The core's payload list from (name, mass kg) pairs, names checked for its 24 bytes.
+pub fn payloads<'a>(
+    items: impl IntoIterator<Item = (&'a str, f64)>,
+) -> Result<heapless::Vec<Payload, { tailless_core::vehicle::MAX_PAYLOADS }>> {
+    let mut out = heapless::Vec::new();
+    for (name, mass_kg) in items {
+        let name = heapless::String::try_from(name)
+            .map_err(|_| anyhow!("payload name '{name}' is longer than 24 bytes"))?;
+        out.push(Payload {
+            name,
+            mass_kg: Real::of(mass_kg),
+        })
+        .map_err(|_| {
+            anyhow!(
+                "more than {} payloads",
+                tailless_core::vehicle::MAX_PAYLOADS
+            )
+        })?;
+    }
+    Ok(out)
+}
+
 #[derive(Debug, Clone)]
 pub struct LoadedVehicle {
     pub name: String,
@@ -80,22 +102,7 @@ impl VehicleFile {
             toml::from_str(&text).with_context(|| format!("vehicle file {}", path.display()))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let drive = DriveFile::load(&dir.join(&f.drive))?;
-        let mut payloads = heapless::Vec::new();
-        for p in &f.payloads {
-            let name = heapless::String::try_from(p.name.as_str())
-                .map_err(|_| anyhow!("payload name '{}' is longer than 24 bytes", p.name))?;
-            payloads
-                .push(Payload {
-                    name,
-                    mass_kg: Real::of(p.mass_kg),
-                })
-                .map_err(|_| {
-                    anyhow!(
-                        "more than {} payloads",
-                        tailless_core::vehicle::MAX_PAYLOADS
-                    )
-                })?;
-        }
+        let payloads = payloads(f.payloads.iter().map(|p| (p.name.as_str(), p.mass_kg)))?;
         let a = &f.aero;
         let vehicle = Vehicle {
             mass_kg: Real::of(f.mass_kg),
