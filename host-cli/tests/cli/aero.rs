@@ -159,7 +159,6 @@ fn banked_turn_and_climb_trim() {
 /// A stand-in `avl`: answers `ft`/`st`/`fs` and `MODE`'s `w` with the AVL 3.40 fixture
 /// listings, so the executable backend's script, files and parsing are exercised here.
 fn fake_avl(dir: &Path) -> PathBuf {
-    let exe = dir.join("avl");
     let fx = |n: &str| fixture(&format!("avl/{n}")).display().to_string();
     let script = format!(
         "#!/bin/sh\nwant_eig=\nwhile read -r cmd arg; do\n  if [ -n \"$want_eig\" ]; then cp '{eig}' \"$cmd\"; want_eig=; continue; fi\n  case \"$cmd\" in\n    ft) cp '{ft}' \"$arg\";;\n    st) cp '{st}' \"$arg\";;\n    fs) cp '{fs}' \"$arg\";;\n    w) want_eig=1;;\n    quit) exit 0;;\n  esac\ndone\n",
@@ -168,10 +167,7 @@ fn fake_avl(dir: &Path) -> PathBuf {
         st = fx("trim_V25_st.txt"),
         fs = fx("trim_V25_fs.txt"),
     );
-    std::fs::write(&exe, script).unwrap();
-    use std::os::unix::fs::PermissionsExt;
-    std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
-    exe
+    stand_in(dir, "avl", &script)
 }
 
 #[test]
@@ -206,14 +202,11 @@ fn avl_executable_backend_script_files_and_results() {
 #[test]
 fn missing_optvl_says_what_to_install() {
     let dir = tempfile::tempdir().unwrap();
-    let py = dir.path().join("python3");
-    std::fs::write(
-        &py,
+    let py = stand_in(
+        dir.path(),
+        "python3",
         "#!/bin/sh\necho \"ModuleNotFoundError: No module named 'optvl'\" >&2\nexit 1\n",
-    )
-    .unwrap();
-    use std::os::unix::fs::PermissionsExt;
-    std::fs::set_permissions(&py, std::fs::Permissions::from_mode(0o755)).unwrap();
+    );
     let ac = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/itu-tailless/aircraft.toml");
     let e = fails(&[
         "aero",

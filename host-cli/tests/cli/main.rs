@@ -39,6 +39,16 @@ fn fails(args: &[&str]) -> String {
     String::from_utf8(out.stderr).unwrap()
 }
 
+/// Writes an executable shell script `name` into `dir`: the stand-ins for external
+/// programs the tests drive.
+fn stand_in(dir: &Path, name: &str, script: &str) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let exe = dir.join(name);
+    std::fs::write(&exe, script).unwrap();
+    std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+    exe
+}
+
 fn f(v: &Value, key: &str) -> f64 {
     v[key]
         .as_f64()

@@ -3,9 +3,7 @@ use super::*;
 /// Real-program tests run where the program is installed; CI installs them and sets
 /// TAILLESS_REQUIRE_TOOLS=1, so there a missing program fails instead of skipping.
 pub fn have(program: &str) -> bool {
-    let found = std::env::var_os("PATH")
-        .map(|p| std::env::split_paths(&p).any(|d| d.join(program).is_file()))
-        .unwrap_or(false);
+    let found = tailless::tools::on_path(program).is_some();
     if !found {
         assert!(
             std::env::var_os("TAILLESS_REQUIRE_TOOLS").is_none(),

@@ -212,16 +212,12 @@ fn geometry_writes_a_deck_xrotor_and_the_reader_accept() {
 /// A stand-in `xrotor`: answers every `writ FILE` with the fixture's converged output,
 /// or with the fixture's NOT CONVERGED output when the airspeed is the static token.
 fn fake_xrotor(dir: &Path, delay_s: u32) -> PathBuf {
-    let exe = dir.join("xrotor");
     let script = format!(
         "#!/bin/sh\nsleep {delay_s}\nv=\nwhile read -r cmd arg; do\n  case \"$cmd\" in\n    velo) v=\"$arg\";;\n    writ) if [ \"$v\" = \"0.01\" ]; then cp '{}' \"$arg\"; else cp '{}' \"$arg\"; fi;;\n    quit) exit 0;;\n  esac\ndone\n",
         fixture("xrotor/static_v0_attempt_rpm6000.txt").display(),
         fixture("xrotor/op_v10_rpm5000.txt").display()
     );
-    std::fs::write(&exe, script).unwrap();
-    use std::os::unix::fs::PermissionsExt;
-    std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
-    exe
+    stand_in(dir, "xrotor", &script)
 }
 
 #[test]
