@@ -136,25 +136,9 @@ fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
         bail!("--xrotor-timeout {} s outside (0, 86400]", a.xrotor_timeout);
     }
     let timeout = Duration::from_secs_f64(a.xrotor_timeout);
-    let solver = match (&a.xrotor, a.native) {
-        (_, true) => Solver::Native,
-        (Some(exe), _) => Solver::Xrotor(
-            Xrotor {
-                executable: exe.clone(),
-                timeout,
-            },
-            work_dir,
-        ),
-        (None, false) => match xrotor::on_path() {
-            Some(exe) => Solver::Xrotor(
-                Xrotor {
-                    executable: exe,
-                    timeout,
-                },
-                work_dir,
-            ),
-            None => Solver::Native,
-        },
+    let solver = match Xrotor::find(a.xrotor.clone(), timeout) {
+        Some(x) if !a.native => Solver::Xrotor(x, work_dir),
+        _ => Solver::Native,
     };
     Ok(Setup {
         rotor: Rotor::new(geometry, section),

@@ -23,8 +23,7 @@ pub const STATIC_AIRSPEED_M_S: f64 = 0.01;
 /// An `xrotor` executable and how long one session may take.
 #[derive(Debug, Clone)]
 pub struct Xrotor {
-    pub executable: PathBuf,
-    pub timeout: Duration,
+    pub program: Program,
 }
 
 /// The outcome of a batch of points.
@@ -39,9 +38,19 @@ pub struct Run {
     pub work_dir: PathBuf,
 }
 
-/// Finds `xrotor` on PATH.
-pub fn on_path() -> Option<PathBuf> {
-    super::on_path("xrotor")
+impl Xrotor {
+    /// The `xrotor` given, else the one on PATH, else None (the native solver stands in).
+    pub fn find(configured: Option<PathBuf>, timeout: Duration) -> Option<Self> {
+        let executable = configured.or_else(|| super::on_path("xrotor"))?;
+        Some(Xrotor {
+            program: Program {
+                name: "XROTOR",
+                executable,
+                wrapper: vec![],
+                timeout,
+            },
+        })
+    }
 }
 
 /// The XROTOR 7.x deck for a blade, one aero section, in `air`, with the design point
@@ -320,13 +329,7 @@ impl Xrotor {
             );
         }
         script.push_str("\nquit\n");
-        let program = Program {
-            name: "XROTOR",
-            executable: self.executable.clone(),
-            wrapper: vec![],
-            timeout: self.timeout,
-        };
-        program.session(dir, tag, &script)?;
+        self.program.session(dir, tag, &script)?;
         let mut out = vec![None; points.len()];
         for &i in order {
             let path = dir.join(format!("{tag}_{i:04}.txt"));
