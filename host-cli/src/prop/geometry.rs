@@ -86,14 +86,6 @@ impl Geometry {
     pub fn pitch_m(&self, x: f64) -> f64 {
         2.0 * std::f64::consts::PI * x * self.radius_m * self.at(x).1.tan()
     }
-
-    /// Every chord times `scale`: the parametric model's solidity scale.
-    pub fn chord_scaled(mut self, scale: f64) -> Self {
-        for s in &mut self.stations {
-            s.1 *= scale;
-        }
-        self
-    }
 }
 
 fn read(path: &Path) -> Result<String> {
