@@ -64,9 +64,10 @@ pub fn run(a: &AeroArgs) -> Result<Output> {
         .map(|t| t.2)
         .fold(f64::NEG_INFINITY, f64::max);
     let mut text = format!(
-        "{} in AVL ({}), {} at {:.2} m/s, {:.0} m (ρ {:.4} kg/m³); files in {}\n",
+        "{} in AVL ({}, precision {}), {} at {:.2} m/s, {:.0} m (ρ {:.4} kg/m³); files in {}\n",
         ac.name,
         batch.backend,
+        batch.precision,
         match (a.trim, a.bank != 0.0 || a.climb_angle != 0.0) {
             (false, _) => "stick fixed".to_string(),
             (true, false) => "trimmed level flight".to_string(),
@@ -95,19 +96,28 @@ pub fn run(a: &AeroArgs) -> Result<Output> {
         s.xnp_m,
         xcg,
         100.0 * margin,
-        s.derivatives.get("dCL/dalpha").copied().unwrap_or(f64::NAN),
-        s.derivatives.get("dCm/dalpha").copied().unwrap_or(f64::NAN),
+        s.derivatives.get("CLa").copied().unwrap_or(f64::NAN),
+        s.derivatives.get("Cma").copied().unwrap_or(f64::NAN),
         max_strip_cl
     );
-    for (re, im) in &s.eigenvalues {
-        let _ = writeln!(text, "  eigenvalue {re:.4} {im:+.4}i 1/s");
+    for m in &s.modes {
+        let _ = write!(
+            text,
+            "  {:<18} {:>9.4} {:+.4}i 1/s, ζ {:.3}",
+            m.name, m.real_per_s, m.imag_per_s, m.damping_ratio
+        );
+        if let Some(p) = m.period_s {
+            let _ = write!(text, ", period {p:.2} s");
+        }
+        let _ = writeln!(text);
     }
     let json = json!({
         "alpha_deg": s.alpha_deg, "beta_deg": s.beta_deg, "elevon_deg": elevon,
         "aileron_deg": s.controls.get("aileron"), "cl": s.cl, "cdi": s.cdi, "cdff": s.cdff,
         "cm": s.cm, "e": s.e, "xnp_m": s.xnp_m, "cg_m": prep.mass.cg_m, "static_margin": margin,
         "controls_deg": s.controls, "eigenvalues": s.eigenvalues, "derivatives": s.derivatives,
-        "strips": s.strips, "max_strip_cl": max_strip_cl, "backend": batch.backend,
+        "modes": s.modes, "strips": s.strips, "max_strip_cl": max_strip_cl,
+        "backend": batch.backend, "precision": batch.precision,
         "airspeed_m_s": a.airspeed, "density_kg_m3": air.density_kg_m3, "work_dir": batch.work_dir,
     });
     Ok(Output { json, text })

@@ -486,26 +486,31 @@ pub fn check(a: &PropCheckArgs) -> Result<Output> {
             Solver::Xrotor(..) => {
                 let pts = compare::operating_points(r, d);
                 let c = map::compute(&st.rotor, &st.air, &st.solver, &pts, false)?;
-                pts.iter()
-                    .map(|&(v, rpm)| {
-                        c.points
-                            .iter()
-                            .find(|p| p.rpm == rpm && (p.airspeed_m_s - v).abs() < 1e-9)
-                            .map(|p| (p.ct, p.cp))
-                    })
+                // By position: a program's printed speed need not equal the one asked.
+                c.per_point
+                    .iter()
+                    .map(|p| p.map(|p| (p.ct, p.cp)))
                     .collect()
             }
         };
         rows.push(compare::errors(r, &computed));
     }
     let summary = |rs: &[Errors]| {
-        let n = rs.len().max(1) as f64;
+        // Over the files that compared anything: a file with no point compared has no
+        // error, not a zero one.
+        let finite = |f: fn(&Errors) -> f64| -> Vec<f64> {
+            rs.iter().map(f).filter(|v| v.is_finite()).collect()
+        };
+        let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+        let max = |v: Vec<f64>| v.into_iter().reduce(f64::max);
         json!({
-            "ct_mean_rel": rs.iter().map(|e| e.ct_mean_rel).filter(|v| v.is_finite()).sum::<f64>() / n,
-            "cp_mean_rel": rs.iter().map(|e| e.cp_mean_rel).filter(|v| v.is_finite()).sum::<f64>() / n,
-            "ct_max_rel": rs.iter().map(|e| e.ct_max_rel).fold(0.0, f64::max),
-            "cp_max_rel": rs.iter().map(|e| e.cp_max_rel).fold(0.0, f64::max),
+            "ct_mean_rel": mean(finite(|e| e.ct_mean_rel)),
+            "cp_mean_rel": mean(finite(|e| e.cp_mean_rel)),
+            "ct_max_rel": max(finite(|e| e.ct_max_rel)),
+            "cp_max_rel": max(finite(|e| e.cp_max_rel)),
             "files": rs.len(),
+            "files_compared": rs.iter().filter(|e| e.points > 0).count(),
+            "points": rs.iter().map(|e| e.points).sum::<usize>(),
         })
     };
     let (uiuc, apc) = rows.split_at(n_uiuc);
@@ -537,12 +542,18 @@ pub fn check(a: &PropCheckArgs) -> Result<Output> {
             apc_vs_uiuc.len(),
         ),
     ] {
+        let pct = |k: &str| {
+            s[k].as_f64()
+                .map_or("—".to_string(), |v| format!("{:.1} %", 100.0 * v))
+        };
         if n > 0 {
             let _ = writeln!(
                 text,
-                "{name}: mean of per-file means CT {:.1} %, CP {:.1} % over {n} files/blocks",
-                100.0 * s["ct_mean_rel"].as_f64().unwrap_or(f64::NAN),
-                100.0 * s["cp_mean_rel"].as_f64().unwrap_or(f64::NAN)
+                "{name}: mean of per-file means CT {}, CP {} over {} of {n} files/blocks ({} points compared)",
+                pct("ct_mean_rel"),
+                pct("cp_mean_rel"),
+                s["files_compared"],
+                s["points"]
             );
         }
     }

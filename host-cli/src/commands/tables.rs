@@ -334,10 +334,15 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         cl_loiter,
         true,
     ));
+    // Which AVL (and its version and settings) is part of the key: one backend's results
+    // are never another's.
+    let backend = Backend::choose(a.tools.avl.clone(), a.tools.python.clone(), timeout)?;
+    let identity = backend.identify(&work.join("avl"), prep.deck_file)?;
     let avl_key = format!(
         "avl-{}",
         hash(&[
             crate::tools::avl::BRIDGE,
+            &identity.key(),
             &deck_text,
             &mass_text,
             &serde_json::to_string(&cases)?,
@@ -346,14 +351,17 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
     );
     let (avl_backend, solutions): (String, Vec<Result<Solution, String>>) =
         cached(&cache, &avl_key, &mut hits, || {
-            let backend = Backend::choose(a.tools.avl.clone(), a.tools.python.clone(), timeout)?;
-            let batch = backend.run(
+            let batch = backend.run_as(
+                &identity,
                 &work.join("avl"),
                 prep.deck_file,
                 Some(prep.mass_file),
                 &cases,
             )?;
-            Ok((batch.backend, batch.results))
+            Ok((
+                format!("{} (precision: {})", batch.backend, batch.precision),
+                batch.results,
+            ))
         })?;
     let mut skipped_cases = vec![];
     let mut stick = vec![];
@@ -367,7 +375,15 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
             Ok(s) => trimmed.push(TrimPoint::of(s)),
         }
     }
-    let stability = stability.ok_or_else(|| anyhow!("AVL: the trimmed stability case failed"))?;
+    let stability = stability.ok_or_else(|| {
+        let why = cases
+            .iter()
+            .zip(&solutions)
+            .find(|(c, _)| c.name == "stability")
+            .and_then(|(_, r)| r.as_ref().err())
+            .map_or("no result", String::as_str);
+        anyhow!("AVL: the trimmed stability case failed: {why}")
+    })?;
     let induced = induced_polar(&stick.iter().map(|s| (s.cl, s.cdi)).collect::<Vec<_>>())?;
     // Trim beyond what the elevon can do is not flight: keep a monotone CL run.
     trimmed.retain(|t| t.elevon_deg.abs() < 25.0);
@@ -502,10 +518,17 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         skipped_cases: skipped_cases.clone(),
     };
     let margin = (stability.xnp_m - cg[0]) / mac;
+    let lateral: serde_json::Map<String, serde_json::Value> =
+        ["CYb", "Clb", "Cnb", "Clp", "Cnp", "Clr", "Cnr"]
+            .iter()
+            .map(|k| (k.to_string(), json!(stability.derivatives.get(*k))))
+            .collect();
     let headline = json!({
         "mass_kg": prep.mass.mass_kg, "cg_m": cg, "xnp_m": stability.xnp_m,
-        "static_margin": margin, "cl_alpha_per_rad": stability.derivatives.get("dCL/dalpha"),
-        "cm_alpha_per_rad": stability.derivatives.get("dCm/dalpha"),
+        "static_margin": margin, "cl_alpha_per_rad": stability.derivatives.get("CLa"),
+        "cm_alpha_per_rad": stability.derivatives.get("Cma"),
+        "lateral_derivatives": lateral,
+        "modes": stability.modes,
         "cd0_a": cd0_fit.a, "cd0_b": cd0_fit.b, "k1": induced.1, "k2": induced.2,
         "sea_level_stall": stall.iter().find(|s| s.altitude_m == 0.0),
         "eigenvalues": stability.eigenvalues,

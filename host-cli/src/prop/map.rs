@@ -33,7 +33,10 @@ pub type Skipped = (f64, f64, String);
 /// Points computed, and what was skipped.
 #[derive(Debug, Clone)]
 pub struct Computed {
+    /// The solved points, in the order asked.
     pub points: Vec<Performance>,
+    /// Per point asked, in order: its result, or None when it was skipped.
+    pub per_point: Vec<Option<Performance>>,
     pub skipped: Vec<Skipped>,
     pub notes: Vec<String>,
 }
@@ -83,7 +86,8 @@ pub fn compute(
         }
     };
     let mut out = vec![];
-    for (p, &(v, rpm)) in results.into_iter().zip(points) {
+    let mut per_point = vec![None; points.len()];
+    for ((p, &(v, rpm)), slot) in results.into_iter().zip(points).zip(&mut per_point) {
         match p {
             Some(p) if p.unsolved_elements > super::bemt::ELEMENTS / 2 => skipped.push((
                 v,
@@ -101,6 +105,7 @@ pub fn compute(
                         p.unsolved_elements
                     ));
                 }
+                *slot = Some(p);
                 out.push(p);
             }
             None => {}
@@ -111,6 +116,7 @@ pub fn compute(
     }
     Ok(Computed {
         points: out,
+        per_point,
         skipped,
         notes,
     })

@@ -1,7 +1,12 @@
-//! External programs (XROTOR now; Xfoil and AVL next): found on PATH or configured, run
-//! as one scripted session each with a timeout, and every file of the run — the stdin
-//! script, stdout, stderr and whatever the program writes — kept in a work directory for
+//! External programs (XROTOR, Xfoil, AVL): found on PATH or configured, run as one
+//! scripted session each with a timeout, and every file of the run — the stdin script,
+//! stdout, stderr and whatever the program writes — kept in a work directory for
 //! inspection. Parsers of their output are pure functions of text, next to each driver.
+//!
+//! A session's exit status is always read: a program that aborted (the stock AVL and
+//! XROTOR do when they cannot open a plot window) is reported with its last words, and
+//! files a previous session left behind are removed first, so an old answer is never read
+//! back as a new one.
 
 pub mod avl;
 pub mod xfoil;
@@ -33,6 +38,67 @@ pub struct Session {
     pub exit_code: Option<i32>,
 }
 
+/// The first commands of a script for the stock AVL and XROTOR: the plotting options
+/// (`PLOP`), the graphics-enable flag toggled off (`G`), back to the main menu. Without it
+/// they open a plot window at XROTOR's `RPM` and AVL's `MODE` → `N`, and abort with
+/// `Cannot open display...aborting` where there is no display; a build without plotting
+/// answers "not recognized" and carries on.
+pub const PLOTTING_OFF: &str = "plop\ng\n\n";
+
+impl Session {
+    /// The exit code as words.
+    pub fn status(&self) -> String {
+        match self.exit_code {
+            Some(c) => format!("status {c}"),
+            None => "a signal".to_string(),
+        }
+    }
+
+    /// None when the program exited 0; else what went wrong, with the last lines it
+    /// printed (stdout, then stderr).
+    pub fn failure(&self, name: &str) -> Option<String> {
+        if self.exit_code == Some(0) {
+            return None;
+        }
+        Some(format!(
+            "{name} exited with {}; it printed last: {}",
+            self.status(),
+            self.last_words()
+        ))
+    }
+
+    /// The last few non-blank lines of stdout and of stderr, on one line.
+    pub fn last_words(&self) -> String {
+        let words: Vec<String> = [&self.stdout_path, &self.stderr_path]
+            .iter()
+            .map(|p| tail(p, 3))
+            .filter(|t| !t.is_empty())
+            .collect();
+        if words.is_empty() {
+            "nothing".to_string()
+        } else {
+            format!("«{}»", words.join(" | "))
+        }
+    }
+}
+
+/// Removes every file in `dir` whose name `stale` accepts: a file left by an earlier
+/// session would be read back as this one's answer, or make the program ask whether to
+/// overwrite it (which eats the next line of the script).
+pub fn remove_stale(dir: &Path, stale: impl Fn(&str) -> bool) -> Result<()> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if stale(&name) && e.path().is_file() {
+            std::fs::remove_file(e.path())
+                .with_context(|| format!("cannot remove the stale {}", e.path().display()))?;
+        }
+    }
+    Ok(())
+}
+
 /// The first `name` executable on PATH.
 pub fn on_path(name: &str) -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;
@@ -41,11 +107,16 @@ pub fn on_path(name: &str) -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
-/// The last `n` lines of a file, for error messages.
+/// The last `n` non-blank lines of a file, trimmed, for error messages.
 fn tail(path: &Path, n: usize) -> String {
-    let text = std::fs::read_to_string(path).unwrap_or_default();
-    let lines: Vec<&str> = text.lines().collect();
-    lines[lines.len().saturating_sub(n)..].join("\n")
+    let text = std::fs::read(path).unwrap_or_default();
+    let text = String::from_utf8_lossy(&text);
+    let lines: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    lines[lines.len().saturating_sub(n)..].join(" / ")
 }
 
 impl Program {

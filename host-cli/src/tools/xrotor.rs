@@ -248,6 +248,16 @@ pub fn parse_operating_point(text: &str, diameter_m: f64) -> Result<Option<Perfo
     }))
 }
 
+/// Whether a `WRIT` file answers the point asked: XROTOR prints the speed to 3 decimals
+/// and the RPM to 3, so anything further off is another point's answer (a stale file).
+fn answers(p: &Performance, airspeed_m_s: f64, rpm: f64) -> bool {
+    (p.airspeed_m_s - airspeed_m_s).abs() <= 6e-4 + 1e-4 * airspeed_m_s
+        && (p.rpm - rpm).abs() <= 6e-4 + 1e-5 * rpm
+}
+
+/// One point's outcome in one session.
+type Outcome = std::result::Result<Performance, String>;
+
 impl Xrotor {
     /// Runs `points` (airspeed m/s, RPM) in one session (plus one retry session for the
     /// points that fail), keeping every file in `work_dir`.
@@ -269,32 +279,46 @@ impl Xrotor {
             });
         std::fs::write(work_dir.join("prop.xrotor"), deck(g, s, air, design))?;
         let order: Vec<usize> = (0..points.len()).collect();
-        let mut results = self.session(g, points, &order, work_dir, "run")?;
-        let failed: Vec<usize> = (0..points.len())
-            .filter(|&i| results[i].is_none())
-            .collect();
+        let (mut results, first_failure) = self.session(g, points, &order, work_dir, "run")?;
+        let failed: Vec<usize> = (0..points.len()).filter(|&i| results[i].is_err()).collect();
         let mut retried = 0;
+        let mut failures: Vec<String> = first_failure.into_iter().collect();
         if !failed.is_empty() {
             let mut again = failed.clone();
             again.reverse();
-            let second = self.session(g, points, &again, work_dir, "retry")?;
+            let (second, why) = self.session(g, points, &again, work_dir, "retry")?;
+            failures.extend(why);
             for &i in &failed {
-                if second[i].is_some() {
-                    retried += 1;
-                    results[i] = second[i];
+                match &second[i] {
+                    Ok(p) => {
+                        retried += 1;
+                        results[i] = Ok(*p);
+                    }
+                    Err(e) => {
+                        if let Err(first) = &results[i] {
+                            results[i] = Err(if first == e {
+                                format!("{e} (twice)")
+                            } else {
+                                format!("{first}; on the retry, {e}")
+                            });
+                        }
+                    }
                 }
             }
         }
-        let skipped = (0..points.len())
-            .filter(|&i| results[i].is_none())
-            .map(|i| {
-                (
-                    points[i].0,
-                    points[i].1,
-                    "did not converge (twice)".to_string(),
-                )
-            })
+        if results.iter().all(Result::is_err) && !failures.is_empty() {
+            bail!(
+                "XROTOR solved no point: {}; its files are in {}",
+                failures.join("; "),
+                work_dir.display()
+            );
+        }
+        let skipped = results
+            .iter()
+            .zip(points)
+            .filter_map(|(r, p)| r.as_ref().err().map(|why| (p.0, p.1, why.clone())))
             .collect();
+        let mut results: Vec<Option<Performance>> = results.into_iter().map(Result::ok).collect();
         // A static point was run at a token airspeed: report it as the V = 0 it stands for.
         for (r, p) in results.iter_mut().zip(points) {
             if let Some(r) = r.as_mut().filter(|_| p.0 < STATIC_AIRSPEED_M_S) {
@@ -311,6 +335,8 @@ impl Xrotor {
         })
     }
 
+    /// One session over `order`: per point its answer or why there is none, and, when the
+    /// program did not exit cleanly, what it said.
     fn session(
         &self,
         g: &Geometry,
@@ -318,8 +344,14 @@ impl Xrotor {
         order: &[usize],
         dir: &Path,
         tag: &str,
-    ) -> Result<Vec<Option<Performance>>> {
-        let mut script = String::from("load prop.xrotor\n\noper\n");
+    ) -> Result<(Vec<Outcome>, Option<String>)> {
+        let prefix = format!("{tag}_");
+        super::remove_stale(dir, |name| {
+            name.strip_prefix(&prefix)
+                .and_then(|rest| rest.strip_suffix(".txt"))
+                .is_some_and(|n| n.bytes().all(|b| b.is_ascii_digit()))
+        })?;
+        let mut script = format!("{}load prop.xrotor\n\noper\n", super::PLOTTING_OFF);
         for &i in order {
             let (v, rpm) = points[i];
             let _ = writeln!(
@@ -329,15 +361,37 @@ impl Xrotor {
             );
         }
         script.push_str("\nquit\n");
-        self.program.session(dir, tag, &script)?;
-        let mut out = vec![None; points.len()];
+        let run = self.program.session(dir, tag, &script)?;
+        let failure = run.failure("XROTOR");
+        let mut out: Vec<Outcome> = vec![Err("not asked".into()); points.len()];
         for &i in order {
+            let (v, rpm) = points[i];
             let path = dir.join(format!("{tag}_{i:04}.txt"));
-            if let Ok(text) = std::fs::read_to_string(&path) {
-                out[i] = parse_operating_point(&text, g.diameter_m())?;
-            }
+            out[i] = match std::fs::read_to_string(&path) {
+                Err(_) => Err(match &failure {
+                    Some(f) => format!("no answer ({f})"),
+                    None => format!("XROTOR wrote no {}", path.display()),
+                }),
+                Ok(text) => match parse_operating_point(&text, g.diameter_m()) {
+                    Err(e) => Err(format!("{}: {e:#}", path.display())),
+                    Ok(None) => Err("did not converge".into()),
+                    Ok(Some(p)) if !answers(&p, v.max(STATIC_AIRSPEED_M_S), rpm) => Err(format!(
+                        "{} answers {} m/s, {} RPM, not the {} m/s, {rpm} RPM asked",
+                        path.display(),
+                        p.airspeed_m_s,
+                        p.rpm,
+                        v.max(STATIC_AIRSPEED_M_S)
+                    )),
+                    // Within the printed digits: the point asked, exactly.
+                    Ok(Some(p)) => Ok(Performance {
+                        airspeed_m_s: v.max(STATIC_AIRSPEED_M_S),
+                        rpm,
+                        ..p
+                    }),
+                },
+            };
         }
-        Ok(out)
+        Ok((out, failure))
     }
 }
 

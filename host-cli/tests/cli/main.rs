@@ -63,4 +63,5 @@ mod mission;
 mod polar;
 mod prop;
 mod propulsion;
+mod stand_ins;
 mod tables;

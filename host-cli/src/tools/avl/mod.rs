@@ -3,9 +3,16 @@
 //! `ST` and eigenvalue listings are parsed by [`parse`]) or, when there is none, the
 //! `optvl` Python package (the same Fortran) through `optvl_bridge.py`, which reads the
 //! same `.avl` and `.mass` files and answers in JSON.
+//!
+//! Both give the same answers in the same form: forces on the trailing vortex legs
+//! included (stock AVL's default, pinned in both), derivatives under one set of names
+//! ([`derivatives`]), eigenvalues named and ordered by mode ([`modes`]). Which backend,
+//! which version and which precision made a result travel with it ([`Identity`]).
 
 pub mod deck;
+pub mod derivatives;
 mod executable;
+pub mod modes;
 pub mod parse;
 
 use super::Program;
@@ -93,8 +100,33 @@ pub struct Solution {
     pub derivatives: BTreeMap<String, f64>,
     /// (y of the strip's leading edge m, chord m, cl) along the starboard wing.
     pub strips: Vec<(f64, f64, f64)>,
+    /// Every eigenvalue (1/s), in the order of `modes` (a pair as +i, then −i).
     #[serde(default)]
     pub eigenvalues: Vec<(f64, f64)>,
+    /// The eigenvalues named by mode: short period, phugoid, roll, spiral, Dutch roll.
+    #[serde(default)]
+    pub modes: Vec<modes::Mode>,
+}
+
+/// One case as the bridge answers it: optvl's own derivative names, and each eigenvalue
+/// with its eigenvector's magnitudes.
+#[derive(Debug, Deserialize)]
+struct BridgeSolution {
+    alpha_deg: f64,
+    #[serde(default)]
+    beta_deg: f64,
+    cl: f64,
+    cdi: f64,
+    cdff: f64,
+    cm: f64,
+    e: f64,
+    controls: BTreeMap<String, f64>,
+    xnp_m: f64,
+    static_margin: f64,
+    derivatives: BTreeMap<String, f64>,
+    strips: Vec<(f64, f64, f64)>,
+    #[serde(default)]
+    eigen: Vec<(f64, f64, [f64; 12])>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -102,14 +134,71 @@ struct BridgeCase {
     #[serde(default)]
     error: Option<String>,
     #[serde(flatten)]
-    solution: Option<Solution>,
+    solution: Option<BridgeSolution>,
 }
 
 #[derive(Debug, Deserialize)]
 struct BridgeReply {
     optvl_version: String,
+    #[serde(default)]
+    trailing_legs: bool,
+    controls: Vec<String>,
     cases: Vec<BridgeCase>,
 }
+
+impl BridgeSolution {
+    fn solution(self, controls: &[String]) -> Solution {
+        let eigs: Vec<modes::Eigen> = self
+            .eigen
+            .iter()
+            .map(|(re, im, mags)| (*re, *im, Some(modes::longitudinal_share(mags))))
+            .collect();
+        let modes = modes::classify(&eigs);
+        Solution {
+            alpha_deg: self.alpha_deg,
+            beta_deg: self.beta_deg,
+            cl: self.cl,
+            cdi: self.cdi,
+            cdff: self.cdff,
+            cm: self.cm,
+            e: self.e,
+            controls: self.controls,
+            xnp_m: self.xnp_m,
+            static_margin: self.static_margin,
+            derivatives: derivatives::from_optvl(&self.derivatives, controls),
+            strips: self.strips,
+            eigenvalues: modes::eigenvalues(&modes),
+            modes,
+        }
+    }
+}
+
+/// Which AVL, of which version and precision, and how it was set: part of every cache
+/// key, so a result is never taken for another backend's.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identity {
+    /// e.g. `AVL 3.40 executable /usr/local/bin/avl` or `optvl 2.5.0 (python3 …)`.
+    pub name: String,
+    /// `double` for optvl; for an executable, what is known of its build.
+    pub precision: &'static str,
+    /// The executable's trailing-leg setting before tailless pins it (None: optvl, or an
+    /// AVL that does not say).
+    pub trailing_legs_default: Option<bool>,
+}
+
+impl Identity {
+    /// The text that enters cache keys.
+    pub fn key(&self) -> String {
+        format!(
+            "{} | {} | trailing legs {:?}",
+            self.name, self.precision, self.trailing_legs_default
+        )
+    }
+}
+
+/// What is known of an executable's precision: its builds are single precision as
+/// shipped, but nothing in its output says so.
+pub const EXECUTABLE_PRECISION: &str = "as built (stock AVL 3.40: single)";
 
 /// Which AVL runs the cases.
 #[derive(Debug, Clone)]
@@ -125,6 +214,7 @@ pub enum Backend {
 pub struct Batch {
     pub results: Vec<Result<Solution, String>>,
     pub backend: String,
+    pub precision: &'static str,
     pub work_dir: PathBuf,
 }
 
@@ -159,10 +249,63 @@ impl Backend {
         }))
     }
 
+    /// Which AVL this is (a short probe session for an executable: its banner and its
+    /// trailing-leg default, on the deck in `dir`; for optvl, its version).
+    pub fn identify(&self, dir: &Path, deck: &str) -> Result<Identity> {
+        match self {
+            Backend::Executable(avl) => executable::identify(avl, dir, deck),
+            Backend::Optvl(python) => {
+                let run = python.session(
+                    dir,
+                    "optvl_probe",
+                    "import optvl\nprint('optvl', getattr(optvl, '__version__', 'unknown'))\n",
+                )?;
+                let out = std::fs::read_to_string(&run.stdout_path).unwrap_or_default();
+                let stderr = std::fs::read_to_string(&run.stderr_path).unwrap_or_default();
+                if stderr.contains("No module named 'optvl'") {
+                    bail!(
+                        "optvl is not installed for {} (pip install optvl), and no avl executable is on PATH",
+                        python.executable.display()
+                    );
+                }
+                let version = out
+                    .lines()
+                    .find_map(|l| l.strip_prefix("optvl "))
+                    .map(str::trim)
+                    .filter(|_| run.exit_code == Some(0))
+                    .ok_or_else(|| {
+                        anyhow!(
+                            "cannot import optvl under {}: {}",
+                            python.executable.display(),
+                            run.last_words()
+                        )
+                    })?;
+                Ok(Identity {
+                    name: format!("optvl {version} ({})", python.executable.display()),
+                    precision: "double",
+                    trailing_legs_default: None,
+                })
+            }
+        }
+    }
+
     /// Runs every case on the deck and mass file in `dir` in one process.
     pub fn run(&self, dir: &Path, deck: &str, mass: Option<&str>, cases: &[Case]) -> Result<Batch> {
+        let id = self.identify(dir, deck)?;
+        self.run_as(&id, dir, deck, mass, cases)
+    }
+
+    /// [`Backend::run`] for a backend already identified.
+    pub fn run_as(
+        &self,
+        id: &Identity,
+        dir: &Path,
+        deck: &str,
+        mass: Option<&str>,
+        cases: &[Case],
+    ) -> Result<Batch> {
         match self {
-            Backend::Executable(avl) => executable::run(avl, dir, deck, mass, cases),
+            Backend::Executable(avl) => executable::run(avl, id, dir, deck, mass, cases),
             Backend::Optvl(python) => {
                 std::fs::write(dir.join("optvl_bridge.py"), BRIDGE)?;
                 let req = serde_json::json!({ "geometry": deck, "mass": mass, "cases": cases });
@@ -171,20 +314,20 @@ impl Backend {
                 p.executable = PathBuf::from("optvl_bridge.py");
                 let run = p.session(dir, "optvl", &req.to_string())?;
                 let text = std::fs::read_to_string(&run.stdout_path).unwrap_or_default();
-                let stderr = std::fs::read_to_string(&run.stderr_path).unwrap_or_default();
-                if stderr.contains("No module named 'optvl'") {
-                    bail!(
-                        "optvl is not installed for {} (pip install optvl), and no avl executable is on PATH",
-                        python.executable.display()
-                    );
-                }
                 let reply: BridgeReply = serde_json::from_str(&text).with_context(|| {
                     format!(
-                        "optvl bridge gave no JSON (exit {:?}); see {}",
-                        run.exit_code,
+                        "optvl bridge gave no JSON (exit {}): {}; see {}",
+                        run.status(),
+                        run.last_words(),
                         run.stderr_path.display()
                     )
                 })?;
+                if let Some(f) = run.failure("the optvl bridge") {
+                    bail!("{f}");
+                }
+                if !reply.trailing_legs {
+                    bail!("optvl did not take LTRFORCE = .TRUE. (forces on the trailing legs)");
+                }
                 if reply.cases.len() != cases.len() {
                     bail!(
                         "optvl bridge answered {} of {} cases",
@@ -192,18 +335,20 @@ impl Backend {
                         cases.len()
                     );
                 }
+                let controls = reply.controls;
                 let results = reply
                     .cases
                     .into_iter()
                     .map(|c| match (c.error, c.solution) {
                         (Some(e), _) => Err(e),
-                        (None, Some(s)) => Ok(s),
+                        (None, Some(s)) => Ok(s.solution(&controls)),
                         (None, None) => Err("no result".into()),
                     })
                     .collect();
                 Ok(Batch {
                     results,
                     backend: format!("optvl {}", reply.optvl_version),
+                    precision: id.precision,
                     work_dir: dir.to_path_buf(),
                 })
             }

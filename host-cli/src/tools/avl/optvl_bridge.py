@@ -3,6 +3,10 @@
 Reads one JSON request on stdin, runs every case in this one process on the same .avl
 and .mass files an `avl` executable would read, and prints one JSON object on stdout.
 A case that fails says why in its "error" field; the others still run.
+
+Forces on the trailing legs of the horseshoe vortices are included, as the stock AVL 3.40
+executable's defaults have it (LTRFORCE = .TRUE.); optvl would leave them out, which
+changes the lateral derivatives (Clb) and the Dutch roll.
 """
 import json
 import math
@@ -22,8 +26,14 @@ def main():
     from optvl import OVLSolver
 
     solver = OVLSolver(geo_file=req["geometry"], mass_file=req.get("mass"))
+    solver.set_avl_fort_arr("PLOT_L", "LTRFORCE", True)
     controls = list(solver.get_control_names())
-    out = {"optvl_version": getattr(optvl, "__version__", "unknown"), "controls": controls, "cases": []}
+    out = {
+        "optvl_version": getattr(optvl, "__version__", "unknown"),
+        "trailing_legs": bool(solver.get_avl_fort_arr("PLOT_L", "LTRFORCE")),
+        "controls": controls,
+        "cases": [],
+    }
     for case in req["cases"]:
         try:
             solver.set_trim_condition("velocity", float(case["velocity"]))
@@ -71,7 +81,14 @@ def main():
             }
             if case.get("eigen"):
                 solver.execute_eigen_mode_calc()
-                res["eigenvalues"] = [[float(z.real), float(z.imag)] for z in solver.get_eigenvalues()]
+                # Each eigenvalue with its vector's magnitudes (AVL's state order
+                # u w q theta v p r phi x y z psi), so modes can be named by their states.
+                vals = solver.get_eigenvalues()
+                vecs = solver.get_eigenvectors()
+                res["eigen"] = [
+                    [float(z.real), float(z.imag), [float(abs(c)) for c in v]]
+                    for z, v in zip(vals, vecs)
+                ]
             out["cases"].append(res)
         except Exception as e:  # one case's failure is reported, not fatal
             out["cases"].append({"name": case.get("name", ""), "error": str(e)})

@@ -116,6 +116,103 @@ pub fn eigenvalues(text: &str) -> Result<Vec<(f64, f64)>> {
     Ok(out)
 }
 
+/// One eigenmode as `MODE` → `N` prints it on stdout: eigenvalue (1/s) and the magnitude
+/// of each eigenvector component, in AVL's state order u w q θ v p r φ x y z ψ.
+pub type ModeVector = (f64, f64, [f64; 12]);
+
+/// Every mode listing on stdout (one per `N`), each mode with its eigenvector: the
+/// `mode k:  re  im` line and the four lines `u : re im  v : re im  x : re im` … under it.
+pub fn mode_vectors(stdout: &str) -> Vec<Vec<ModeVector>> {
+    const ORDER: [&str; 12] = [
+        "u", "w", "q", "the", "v", "p", "r", "phi", "x", "y", "z", "psi",
+    ];
+    let mut listings: Vec<Vec<ModeVector>> = vec![];
+    let mut lines = stdout.lines();
+    while let Some(line) = lines.next() {
+        let t = line.trim();
+        let Some(rest) = t.strip_prefix("mode ") else {
+            continue;
+        };
+        let Some((k, vals)) = rest.split_once(':') else {
+            continue;
+        };
+        let nums: Vec<f64> = vals
+            .split_whitespace()
+            .filter_map(|w| w.parse().ok())
+            .collect();
+        let (Ok(k), [re, im]) = (k.trim().parse::<usize>(), nums.as_slice()) else {
+            continue;
+        };
+        let mut mags = [f64::NAN; 12];
+        for row in lines.by_ref().take(4) {
+            let spaced = row.replace(':', " : ");
+            let toks: Vec<&str> = spaced.split_whitespace().collect();
+            for w in toks.windows(4) {
+                if w[1] != ":" {
+                    continue;
+                }
+                if let (Some(i), Ok(a), Ok(b)) = (
+                    ORDER.iter().position(|n| *n == w[0]),
+                    w[2].parse::<f64>(),
+                    w[3].parse::<f64>(),
+                ) {
+                    mags[i] = a.hypot(b);
+                }
+            }
+        }
+        if mags.iter().any(|m| m.is_nan()) {
+            continue;
+        }
+        if k == 1 || listings.is_empty() {
+            listings.push(vec![]);
+        }
+        if let Some(l) = listings.last_mut() {
+            l.push((*re, *im, mags));
+        }
+    }
+    listings
+}
+
+/// The velocity (m/s) and density (kg/m³) each `C1` setup ended with, one per visit to
+/// the C1 menu, as its last parameter table printed them (4 significant figures).
+pub fn c1_setups(stdout: &str) -> Vec<(f64, f64)> {
+    let value =
+        |t: &str| -> Option<f64> { t.split_once('=')?.1.split_whitespace().next()?.parse().ok() };
+    let mut out = vec![];
+    let (mut inside, mut v, mut rho) = (false, f64::NAN, f64::NAN);
+    for line in stdout.lines() {
+        let t = line.trim();
+        if t.contains("Setup of trimmed run case") {
+            inside = true;
+        } else if inside && t.starts_with('V') && t.contains("velocity") {
+            v = value(t).unwrap_or(f64::NAN);
+        } else if inside && t.starts_with('D') && t.contains("dens") {
+            rho = value(t).unwrap_or(f64::NAN);
+        } else if inside && t.contains("Operation of run case") {
+            out.push((v, rho));
+            (inside, v, rho) = (false, f64::NAN, f64::NAN);
+        }
+    }
+    out
+}
+
+/// The version in AVL's banner (`Athena Vortex Lattice  Program  Version  3.40`).
+pub fn version(stdout: &str) -> Option<String> {
+    let line = stdout.lines().find(|l| l.contains("Vortex Lattice"))?;
+    let (_, v) = line.split_once("Version")?;
+    v.split_whitespace().next().map(str::to_string)
+}
+
+/// The trailing-leg force setting after the last `T` of OPER's options (`Forces on
+/// trailing legs will [not] be included`), if one was printed.
+pub fn trailing_legs(stdout: &str) -> Option<bool> {
+    stdout
+        .lines()
+        .filter(|l| l.contains("Forces on trailing legs"))
+        .last()
+        .map(|l| !l.contains("not"))
+}
+
 /// The `FS` listing's strips of the first surface: (Yle m, chord m, cl).
 pub fn strips(text: &str) -> Result<Vec<(f64, f64, f64)>> {
     let mut out = vec![];
@@ -194,6 +291,45 @@ mod tests {
         assert_eq!(d["Cmq"], -1.617911);
         assert_eq!(d["Cmd01"], -0.010755);
         assert_eq!(d["CDffd01"], 0.000554);
+    }
+
+    /// Stock AVL 3.40's stdout for the ITU batch with plotting off (the trimmed stability
+    /// case at 19.81 m/s, MODE → N), and its aborted twin without a display.
+    const HEADLESS: &str =
+        include_str!("../../../tests/fixtures/avl-sessions/plop-headless_stdout.txt");
+    const ABORTED_TAIL: &str =
+        include_str!("../../../tests/fixtures/avl-sessions/no-display_stdout_tail.txt");
+
+    #[test]
+    fn mode_vectors_of_the_real_session() {
+        let l = mode_vectors(HEADLESS);
+        assert_eq!(l.len(), 1);
+        let m = &l[0];
+        assert_eq!(m.len(), 8);
+        assert_eq!((m[0].0, m[0].1), (-10.9010, 0.0));
+        // Roll: all lateral (v 0.1911, p −0.9851 …), no longitudinal component.
+        assert_eq!(m[0].2[5], 0.9851);
+        assert_eq!(m[0].2[0], 0.0);
+        assert_eq!((m[3].0, m[3].1), (-0.168079e-1, 1.89863));
+        // Phugoid: u = 4.7601 − 6.8439i.
+        assert!((m[6].2[0] - 4.7601f64.hypot(6.8439)).abs() < 1e-12);
+        assert_eq!(m[6].2[11], 0.6014e-6f64.hypot(0.5713e-6));
+    }
+
+    #[test]
+    fn c1_setup_of_the_real_session() {
+        assert_eq!(c1_setups(HEADLESS), [(19.81, 1.19)]);
+        assert_eq!(version(HEADLESS).as_deref(), Some("3.40"));
+        assert_eq!(trailing_legs(HEADLESS), None);
+        assert!(ABORTED_TAIL.contains("Cannot open display"));
+        assert_eq!(
+            trailing_legs("x\n Forces on trailing legs will not be included\n"),
+            Some(false)
+        );
+        assert_eq!(
+            trailing_legs(" Forces on trailing legs will be included"),
+            Some(true)
+        );
     }
 
     #[test]
