@@ -209,15 +209,14 @@ fn geometry_writes_a_deck_xrotor_and_the_reader_accept() {
     assert!((f(&back, "ct") / f(&direct, "ct") - 1.0).abs() < 1e-3);
 }
 
-/// A stand-in `xrotor`: answers every `writ FILE` with the fixture's converged output,
-/// or with the fixture's NOT CONVERGED output when the airspeed is the static token.
 fn fake_xrotor(dir: &Path, delay_s: u32) -> PathBuf {
-    let script = format!(
-        "#!/bin/sh\nsleep {delay_s}\nv=\nwhile read -r cmd arg; do\n  case \"$cmd\" in\n    velo) v=\"$arg\";;\n    writ) if [ \"$v\" = \"0.01\" ]; then cp '{}' \"$arg\"; else cp '{}' \"$arg\"; fi;;\n    quit) exit 0;;\n  esac\ndone\n",
-        fixture("xrotor/static_v0_attempt_rpm6000.txt").display(),
-        fixture("xrotor/op_v10_rpm5000.txt").display()
-    );
-    stand_in(dir, "xrotor", &script)
+    stand_ins::xrotor(
+        dir,
+        stand_ins::Build {
+            delay_s,
+            ..Default::default()
+        },
+    )
 }
 
 #[test]
@@ -252,7 +251,12 @@ fn xrotor_session_results_retries_and_kept_files() {
         assert!(work.join(kept).exists(), "{kept} kept");
     }
     let stdin = std::fs::read_to_string(work.join("run_stdin.txt")).unwrap();
-    assert!(stdin.starts_with("load prop.xrotor\n\noper\nvelo 10\nrpm 5000\nwrit run_0000.txt"));
+    // Plotting off first: the stock program aborts at `rpm` without a display.
+    assert!(
+        stdin.starts_with(
+            "plop\ng\n\nload prop.xrotor\n\noper\nvelo 10\nrpm 5000\nwrit run_0000.txt"
+        )
+    );
     // A map in one session: the static point fails twice and is reported, not fatal.
     let csv = dir.path().join("m.csv");
     let m = json(&[
@@ -390,4 +394,246 @@ fn section_from_an_xfoil_polar() {
         notes.contains("Xfoil polar") && notes.contains("REexp kept"),
         "{notes}"
     );
+}
+
+/// `tailless prop map` of the fixture deck through `exe` into `out` (its work folder is
+/// `out`'s stem + `.xrotor-run`): 5 speeds × 5 RPMs, none static.
+fn xrotor_map(exe: &Path, out: &Path, airspeeds: &str) -> std::process::Output {
+    tailless()
+        .args([
+            "prop",
+            "map",
+            "--geometry",
+            fixture("xrotor/itu_prop_12x8.xrotor").to_str().unwrap(),
+            "--rpm",
+            "3000..7000:1000",
+            "--airspeed",
+            airspeeds,
+            "-o",
+            out.to_str().unwrap(),
+            "--xrotor",
+            exe.to_str().unwrap(),
+            "--json",
+        ])
+        .output()
+        .unwrap()
+}
+
+/// (airspeed m/s, RPM) of every row of a map CSV.
+fn map_rows(csv: &Path) -> Vec<(f64, f64)> {
+    std::fs::read_to_string(csv)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with("airspeed"))
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').take(2).map(|x| x.parse().unwrap()).collect();
+            (v[0], v[1])
+        })
+        .collect()
+}
+
+#[test]
+fn the_xrotor_stand_in_behaves_as_the_recorded_program() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = fake_xrotor(dir.path(), 0);
+    let recorded = std::fs::read_to_string(fixture("xrotor-sessions/map_stdin.txt")).unwrap();
+    // Without a display: one point solved, then the plot window at `rpm` aborts it.
+    let (code, out) = stand_ins::feed(&exe, dir.path(), &recorded);
+    assert_eq!(code, Some(1));
+    assert!(out.trim_end().ends_with("Cannot open display...aborting"));
+    let real = std::fs::read_to_string(fixture("xrotor-sessions/no-display_stdout.txt")).unwrap();
+    assert!(real.trim_end().ends_with("Cannot open display...aborting"));
+    // Plotting off: all 25 points written; run again into the same folder, every `writ`
+    // asks about the existing file and eats the next two lines, as the real one did.
+    let headless = format!("plop\ng\n\n{recorded}");
+    assert_eq!(stand_ins::feed(&exe, dir.path(), &headless).0, Some(0));
+    assert!(dir.path().join("run_0024.txt").exists());
+    let (code, out) = stand_ins::feed(&exe, dir.path(), &headless);
+    assert_eq!(code, Some(0));
+    let real = std::fs::read_to_string(fixture("xrotor-sessions/file-exists_stdout.txt")).unwrap();
+    for text in [&out, &real] {
+        assert_eq!(
+            text.matches("exists.  Overwrite / Append / New file ?")
+                .count(),
+            25
+        );
+        assert_eq!(text.matches("No action taken").count(), 25);
+    }
+}
+
+#[test]
+fn an_xrotor_that_cannot_run_headless_is_reported_with_its_last_words() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = stand_ins::xrotor(
+        dir.path(),
+        stand_ins::Build {
+            plotting_can_be_off: false,
+            ..Default::default()
+        },
+    );
+    let e = fails(&[
+        "prop",
+        "point",
+        "--geometry",
+        fixture("xrotor/itu_prop_12x8.xrotor").to_str().unwrap(),
+        "--rpm",
+        "5000",
+        "--airspeed",
+        "10",
+        "--xrotor",
+        exe.to_str().unwrap(),
+        "--work-dir",
+        dir.path().join("w").to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("exited with status 1") && e.contains("Cannot open display...aborting"),
+        "{e}"
+    );
+    assert!(!e.contains("did not converge"), "{e}");
+    let out = xrotor_map(&exe, &dir.path().join("m.csv"), "5..25:5");
+    assert!(!out.status.success());
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("XROTOR solved no point") && e.contains("Cannot open display"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_rerun_into_the_same_folder_answers_the_new_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = fake_xrotor(dir.path(), 0);
+    let csv = dir.path().join("map_x.csv");
+    let grid = |speeds: &[f64]| -> Vec<(f64, f64)> {
+        (3..=7)
+            .flat_map(|k| speeds.iter().map(move |&v| (v, 1000.0 * k as f64)))
+            .collect()
+    };
+    assert!(xrotor_map(&exe, &csv, "5..25:5").status.success());
+    assert_eq!(map_rows(&csv), grid(&[5.0, 10.0, 15.0, 20.0, 25.0]));
+    // The same folder again, other speeds: every row is the point asked, none an old
+    // file read back, none a copy of its neighbour.
+    let out = xrotor_map(&exe, &csv, "6..26:5");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(map_rows(&csv), grid(&[6.0, 11.0, 16.0, 21.0, 26.0]));
+    let stdout =
+        std::fs::read_to_string(dir.path().join("map_x.xrotor-run/run_stdout.txt")).unwrap();
+    assert!(!stdout.contains("exists"), "no overwrite prompt");
+    // A build that aborts, in a folder full of the last run's answers: an error, not
+    // the old files.
+    std::fs::create_dir(dir.path().join("broken")).unwrap();
+    let broken = stand_ins::xrotor(
+        &dir.path().join("broken"),
+        stand_ins::Build {
+            plotting_can_be_off: false,
+            ..Default::default()
+        },
+    );
+    let out = xrotor_map(&broken, &csv, "5..25:5");
+    assert!(!out.status.success());
+    assert_eq!(
+        map_rows(&csv),
+        grid(&[6.0, 11.0, 16.0, 21.0, 26.0]),
+        "left alone"
+    );
+}
+
+#[test]
+fn an_answer_for_another_point_is_not_taken() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = stand_ins::xrotor(
+        dir.path(),
+        stand_ins::Build {
+            ignores_the_point: true,
+            ..Default::default()
+        },
+    );
+    let e = fails(&[
+        "prop",
+        "point",
+        "--geometry",
+        fixture("xrotor/itu_prop_12x8.xrotor").to_str().unwrap(),
+        "--rpm",
+        "4000",
+        "--airspeed",
+        "12",
+        "--xrotor",
+        exe.to_str().unwrap(),
+        "--work-dir",
+        dir.path().join("w").to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("answers 10 m/s, 5000 RPM, not the 12 m/s, 4000 RPM"),
+        "{e}"
+    );
+}
+
+#[test]
+fn prop_check_through_xrotor_compares_every_measured_point() {
+    let dir = tempfile::tempdir().unwrap();
+    let exe = fake_xrotor(dir.path(), 0);
+    let measured = fixture("propellers/apce_11x7_kt0538_4997.txt");
+    let n_measured = std::fs::read_to_string(&measured)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .count();
+    let v = json(&[
+        "prop",
+        "check",
+        "--geometry",
+        &data("apce_11x7_geom.txt"),
+        "--measured",
+        measured.to_str().unwrap(),
+        "--xrotor",
+        exe.to_str().unwrap(),
+    ]);
+    assert_eq!(v["solver"], "XROTOR");
+    // XROTOR prints the speed to 3 decimals (2.397 for 2.396744…): matched by position.
+    assert_eq!(
+        v["rows"][0]["points"].as_u64(),
+        Some(n_measured as u64),
+        "{v}"
+    );
+    let u = &v["uiuc"];
+    assert_eq!(
+        (u["files"].as_u64(), u["files_compared"].as_u64()),
+        (Some(1), Some(1))
+    );
+    assert!(f(u, "cp_mean_rel") > 0.0, "{u}");
+    // A file that compares nothing counts as none, not as a zero error.
+    let empty = dir.path().join("empty_kt0000_5000.txt");
+    std::fs::write(&empty, "J       CT       CP       eta\n").unwrap();
+    let both = json(&[
+        "prop",
+        "check",
+        "--geometry",
+        &data("apce_11x7_geom.txt"),
+        "--measured",
+        measured.to_str().unwrap(),
+        "--measured",
+        empty.to_str().unwrap(),
+        "--native",
+    ]);
+    let one = json(&[
+        "prop",
+        "check",
+        "--geometry",
+        &data("apce_11x7_geom.txt"),
+        "--measured",
+        measured.to_str().unwrap(),
+        "--native",
+    ]);
+    assert_eq!(
+        both["uiuc"]["files_compared"].as_u64(),
+        Some(1),
+        "{}",
+        both["uiuc"]
+    );
+    assert_eq!(both["uiuc"]["cp_mean_rel"], one["uiuc"]["cp_mean_rel"]);
 }

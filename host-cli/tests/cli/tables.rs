@@ -76,6 +76,33 @@ fn tables_reproduce_the_committed_bundle_then_hit_the_cache() {
     ]);
     assert_eq!(warm["cache_hits"], warm["external_runs"]);
     assert!(started.elapsed().as_secs_f64() < 1.0);
+    // Another AVL into the same folder: the cache holds optvl's answers, which are not
+    // this backend's, so the given executable runs (and its provenance would name it).
+    let bin = tempfile::tempdir().unwrap();
+    let exe = stand_ins::avl(bin.path(), stand_ins::Build::default());
+    let other = tailless()
+        .args([
+            "tables",
+            ac.to_str().unwrap(),
+            "-o",
+            out.path().to_str().unwrap(),
+        ])
+        .args(["--avl", exe.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    let ran = out.path().join("work/avl/avl_stdin.txt");
+    assert!(
+        ran.exists(),
+        "the AVL given was never run: {}",
+        String::from_utf8_lossy(&other.stderr)
+    );
+    if other.status.success() {
+        let v: Value = serde_json::from_slice(&other.stdout).unwrap();
+        assert!(
+            v["cache_hits"].as_u64() < warm["cache_hits"].as_u64(),
+            "{v}"
+        );
+    }
     let stall = json(&[
         "stall",
         ac.to_str().unwrap(),
