@@ -1,7 +1,8 @@
 //! Every parser of outside input on the host — discharge logs, propeller files (APC
 //! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and aircraft
 //! TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on what they
-//! give), XROTOR output, Xfoil polars and AVL's FT/ST/eigenvalue listings — must answer any text with a value or an error, never a
+//! give), XROTOR output, Xfoil polars, AVL's FT/ST/eigenvalue listings and its stdout (mode
+//! vectors, C1 setups) — must answer any text with a value or an error, never a
 //! panic. The first byte picks the parser.
 #![no_main]
 
@@ -83,6 +84,18 @@ fuzz_target!(|data: &[u8]| {
             let _ = avl::parse::total_forces(&text);
             let _ = avl::parse::stability(&text);
             let _ = avl::parse::eigenvalues(&text);
+            // AVL's stdout: MODE → N's eigenvectors, C1 setups, banner, trailing legs;
+            // then the modes named from whatever vectors it gave.
+            for listing in avl::parse::mode_vectors(&text) {
+                let eigs: Vec<avl::modes::Eigen> = listing
+                    .iter()
+                    .map(|(re, im, m)| (*re, *im, Some(avl::modes::longitudinal_share(m))))
+                    .collect();
+                let _ = avl::modes::eigenvalues(&avl::modes::classify(&eigs));
+            }
+            let _ = avl::parse::c1_setups(&text);
+            let _ = avl::parse::version(&text);
+            let _ = avl::parse::trailing_legs(&text);
         }
         _ => {
             if let Ok(d) = toml::from_str::<DriveFile>(&text) {

@@ -7,6 +7,12 @@
 //! at [`STATIC_AIRSPEED_M_S`]. A point that does not converge (a `NOT CONVERGED` banner,
 //! `NaN` fields, or no file) is retried once in a second session, approached from the
 //! other end of its speed sweep; if it fails again it is skipped and reported.
+//!
+//! Each script starts by switching plotting off (stock XROTOR opens a plot window at
+//! every `rpm` and aborts without a display); each session's point files are removed
+//! before it runs (an old one would be read back as the answer, and XROTOR's `File exists`
+//! prompt would eat the next script line); every answer is checked against the speed and
+//! RPM asked; and a session that exits non-zero is reported with what XROTOR printed last.
 
 use super::Program;
 use crate::prop::bemt::{Air, Performance};
@@ -306,6 +312,7 @@ impl Xrotor {
                 }
             }
         }
+        failures.dedup();
         if results.iter().all(Result::is_err) && !failures.is_empty() {
             bail!(
                 "XROTOR solved no point: {}; its files are in {}",

@@ -333,6 +333,8 @@ fn trailing_leg_forces_are_pinned_on_whatever_the_build_defaults_to() {
         dir.path(),
         stand_ins::Build {
             trailing_legs: false,
+            // Without plotting: the trailing legs alone, whatever the display.
+            needs_display: false,
             ..Default::default()
         },
     );

@@ -501,15 +501,34 @@ fn an_xrotor_that_cannot_run_headless_is_reported_with_its_last_words() {
 
 #[test]
 fn a_rerun_into_the_same_folder_answers_the_new_points() {
+    // The stock build (plotting switched off by the script) and one without plotting at
+    // all: the stale files alone, whatever the display.
+    for build in [
+        stand_ins::Build::default(),
+        stand_ins::Build {
+            needs_display: false,
+            ..Default::default()
+        },
+    ] {
+        rerun_into_the_same_folder(build);
+    }
+}
+
+fn rerun_into_the_same_folder(build: stand_ins::Build) {
     let dir = tempfile::tempdir().unwrap();
-    let exe = fake_xrotor(dir.path(), 0);
+    let exe = stand_ins::xrotor(dir.path(), build);
     let csv = dir.path().join("map_x.csv");
     let grid = |speeds: &[f64]| -> Vec<(f64, f64)> {
         (3..=7)
             .flat_map(|k| speeds.iter().map(move |&v| (v, 1000.0 * k as f64)))
             .collect()
     };
-    assert!(xrotor_map(&exe, &csv, "5..25:5").status.success());
+    let first = xrotor_map(&exe, &csv, "5..25:5");
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
     assert_eq!(map_rows(&csv), grid(&[5.0, 10.0, 15.0, 20.0, 25.0]));
     // The same folder again, other speeds: every row is the point asked, none an old
     // file read back, none a copy of its neighbour.
@@ -575,7 +594,14 @@ fn an_answer_for_another_point_is_not_taken() {
 #[test]
 fn prop_check_through_xrotor_compares_every_measured_point() {
     let dir = tempfile::tempdir().unwrap();
-    let exe = fake_xrotor(dir.path(), 0);
+    // A build without plotting: the matching alone, whatever the display.
+    let exe = stand_ins::xrotor(
+        dir.path(),
+        stand_ins::Build {
+            needs_display: false,
+            ..Default::default()
+        },
+    );
     let measured = fixture("propellers/apce_11x7_kt0538_4997.txt");
     let n_measured = std::fs::read_to_string(&measured)
         .unwrap()

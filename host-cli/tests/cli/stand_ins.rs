@@ -26,6 +26,9 @@ pub struct Build {
     /// Whether `plop` → `g` can switch plotting off (a build whose plot library cannot
     /// be told so always needs a display).
     pub plotting_can_be_off: bool,
+    /// False for a build without plotting at all: it never opens a window (and answers
+    /// `plop` with "not recognized").
+    pub needs_display: bool,
     /// AVL only: whether the trailing-leg forces are on at start (stock AVL: on).
     pub trailing_legs: bool,
     /// XROTOR only: answer every point with the fixture's 10 m/s, 5000 RPM, whatever
@@ -38,6 +41,7 @@ impl Default for Build {
         Build {
             delay_s: 0,
             plotting_can_be_off: true,
+            needs_display: true,
             trailing_legs: true,
             ignores_the_point: false,
         }
@@ -46,13 +50,13 @@ impl Default for Build {
 
 /// The shell shared by both: lower-cased command and argument, plotting options.
 const PRELUDE: &str = r#"
-graphics=T
+graphics=$needs
 plop=
 lower() { printf '%s' "$1" | tr 'A-Z' 'a-z'; }
 "#;
 
-fn plop_block(can_be_off: bool) -> &'static str {
-    if can_be_off {
+fn plop_block(b: Build) -> &'static str {
+    if b.plotting_can_be_off && b.needs_display {
         r#"
   if [ -n "$plop" ]; then
     case "$cmd" in
@@ -98,6 +102,7 @@ pub fn xrotor(dir: &Path, b: Build) -> PathBuf {
     let text = format!(
         r#"#!/bin/sh
 sleep {delay}
+needs={needs}
 {PRELUDE}
 write() {{
     {write}
@@ -132,7 +137,8 @@ while IFS= read -r line; do
 done
 "#,
         delay = b.delay_s,
-        plop = plop_block(b.plotting_can_be_off),
+        needs = if b.needs_display { "T" } else { "F" },
+        plop = plop_block(b),
     );
     script(dir, "xrotor", &text)
 }
@@ -143,6 +149,7 @@ pub fn avl(dir: &Path, b: Build) -> PathBuf {
     let text = format!(
         r#"#!/bin/sh
 sleep {delay}
+needs={needs}
 {PRELUDE}
 ltr={ltr}
 menu=top
@@ -200,8 +207,9 @@ while IFS= read -r line; do
 done
 "#,
         delay = b.delay_s,
+        needs = if b.needs_display { "T" } else { "F" },
         ltr = if b.trailing_legs { "T" } else { "F" },
-        plop = plop_block(b.plotting_can_be_off),
+        plop = plop_block(b),
         ft = fx("avl/trim_V25_ft.txt"),
         st = fx("avl/trim_V25_st.txt"),
         st_off = fx("avl-sessions/trim_V25_st_no_trailing_legs.txt"),

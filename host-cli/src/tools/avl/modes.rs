@@ -42,9 +42,12 @@ fn mode(name: &str, re: f64, im: f64) -> Mode {
     }
 }
 
+/// (real, imaginary) parts, 1/s.
+type Root = (f64, f64);
+
 /// Pairs (by their positive member) and real roots of a group, each sorted by |λ|,
 /// largest first.
-fn split(group: &[(f64, f64)]) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+fn split(group: &[Root]) -> (Vec<Root>, Vec<Root>) {
     let by_size = |v: &mut Vec<(f64, f64)>| {
         v.sort_by(|a, b| b.0.hypot(b.1).total_cmp(&a.0.hypot(a.1)));
     };

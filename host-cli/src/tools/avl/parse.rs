@@ -208,8 +208,7 @@ pub fn version(stdout: &str) -> Option<String> {
 pub fn trailing_legs(stdout: &str) -> Option<bool> {
     stdout
         .lines()
-        .filter(|l| l.contains("Forces on trailing legs"))
-        .last()
+        .rfind(|l| l.contains("Forces on trailing legs"))
         .map(|l| !l.contains("not"))
 }
 
