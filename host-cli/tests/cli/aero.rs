@@ -209,6 +209,17 @@ fn aero_with(exe: &Path, work: &Path) -> std::process::Output {
         .unwrap()
 }
 
+/// [`aero_with`], which must succeed: its one JSON object.
+fn aero_json(exe: &Path, work: &Path) -> Value {
+    let out = aero_with(exe, work);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 #[test]
 fn the_avl_stand_in_behaves_as_the_recorded_program() {
     let dir = tempfile::tempdir().unwrap();
@@ -247,13 +258,7 @@ fn avl_executable_backend_runs_headless_and_answers_like_optvl() {
     let dir = tempfile::tempdir().unwrap();
     let exe = stand_ins::avl(dir.path(), stand_ins::Build::default());
     let work = dir.path().join("w");
-    let out = aero_with(&exe, &work);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = aero_json(&exe, &work);
     assert!(
         v["backend"]
             .as_str()
@@ -308,13 +313,7 @@ fn avl_executable_backend_runs_headless_and_answers_like_optvl() {
 #[test]
 fn an_avl_that_cannot_run_headless_is_reported_with_its_last_words() {
     let dir = tempfile::tempdir().unwrap();
-    let exe = stand_ins::avl(
-        dir.path(),
-        stand_ins::Build {
-            plotting_can_be_off: false,
-            ..Default::default()
-        },
-    );
+    let exe = stand_ins::avl(dir.path(), stand_ins::Build::always_plotting());
     let out = aero_with(&exe, &dir.path().join("w"));
     assert!(!out.status.success());
     let e = String::from_utf8_lossy(&out.stderr);
@@ -339,13 +338,7 @@ fn trailing_leg_forces_are_pinned_on_whatever_the_build_defaults_to() {
         },
     );
     let work = dir.path().join("w");
-    let out = aero_with(&exe, &work);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = aero_json(&exe, &work);
     // The stock program's lateral answers, not the −0.014663 of a build without them.
     assert_eq!(f(&v["derivatives"], "Clb"), -0.032558);
     assert_eq!(f(&v["modes"][4], "imag_per_s"), 1.5073797);

@@ -432,6 +432,24 @@ fn map_rows(csv: &Path) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// `tailless prop point` of the fixture deck through `exe`, which must fail: its stderr.
+fn xrotor_point_fails(exe: &Path, rpm: &str, airspeed: &str, work: &Path) -> String {
+    fails(&[
+        "prop",
+        "point",
+        "--geometry",
+        fixture("xrotor/itu_prop_12x8.xrotor").to_str().unwrap(),
+        "--rpm",
+        rpm,
+        "--airspeed",
+        airspeed,
+        "--xrotor",
+        exe.to_str().unwrap(),
+        "--work-dir",
+        work.to_str().unwrap(),
+    ])
+}
+
 #[test]
 fn the_xrotor_stand_in_behaves_as_the_recorded_program() {
     let dir = tempfile::tempdir().unwrap();
@@ -464,27 +482,8 @@ fn the_xrotor_stand_in_behaves_as_the_recorded_program() {
 #[test]
 fn an_xrotor_that_cannot_run_headless_is_reported_with_its_last_words() {
     let dir = tempfile::tempdir().unwrap();
-    let exe = stand_ins::xrotor(
-        dir.path(),
-        stand_ins::Build {
-            plotting_can_be_off: false,
-            ..Default::default()
-        },
-    );
-    let e = fails(&[
-        "prop",
-        "point",
-        "--geometry",
-        fixture("xrotor/itu_prop_12x8.xrotor").to_str().unwrap(),
-        "--rpm",
-        "5000",
-        "--airspeed",
-        "10",
-        "--xrotor",
-        exe.to_str().unwrap(),
-        "--work-dir",
-        dir.path().join("w").to_str().unwrap(),
-    ]);
+    let exe = stand_ins::xrotor(dir.path(), stand_ins::Build::always_plotting());
+    let e = xrotor_point_fails(&exe, "5000", "10", &dir.path().join("w"));
     assert!(
         e.contains("exited with status 1") && e.contains("Cannot open display...aborting"),
         "{e}"
@@ -505,10 +504,7 @@ fn a_rerun_into_the_same_folder_answers_the_new_points() {
     // all: the stale files alone, whatever the display.
     for build in [
         stand_ins::Build::default(),
-        stand_ins::Build {
-            needs_display: false,
-            ..Default::default()
-        },
+        stand_ins::Build::without_plotting(),
     ] {
         rerun_into_the_same_folder(build);
     }
@@ -547,10 +543,7 @@ fn rerun_into_the_same_folder(build: stand_ins::Build) {
     std::fs::create_dir(dir.path().join("broken")).unwrap();
     let broken = stand_ins::xrotor(
         &dir.path().join("broken"),
-        stand_ins::Build {
-            plotting_can_be_off: false,
-            ..Default::default()
-        },
+        stand_ins::Build::always_plotting(),
     );
     let out = xrotor_map(&broken, &csv, "5..25:5");
     assert!(!out.status.success());
@@ -571,20 +564,7 @@ fn an_answer_for_another_point_is_not_taken() {
             ..Default::default()
         },
     );
-    let e = fails(&[
-        "prop",
-        "point",
-        "--geometry",
-        fixture("xrotor/itu_prop_12x8.xrotor").to_str().unwrap(),
-        "--rpm",
-        "4000",
-        "--airspeed",
-        "12",
-        "--xrotor",
-        exe.to_str().unwrap(),
-        "--work-dir",
-        dir.path().join("w").to_str().unwrap(),
-    ]);
+    let e = xrotor_point_fails(&exe, "4000", "12", &dir.path().join("w"));
     assert!(
         e.contains("answers 10 m/s, 5000 RPM, not the 12 m/s, 4000 RPM"),
         "{e}"
@@ -595,30 +575,29 @@ fn an_answer_for_another_point_is_not_taken() {
 fn prop_check_through_xrotor_compares_every_measured_point() {
     let dir = tempfile::tempdir().unwrap();
     // A build without plotting: the matching alone, whatever the display.
-    let exe = stand_ins::xrotor(
-        dir.path(),
-        stand_ins::Build {
-            needs_display: false,
-            ..Default::default()
-        },
-    );
+    let exe = stand_ins::xrotor(dir.path(), stand_ins::Build::without_plotting());
     let measured = fixture("propellers/apce_11x7_kt0538_4997.txt");
+    let apce = data("apce_11x7_geom.txt");
     let n_measured = std::fs::read_to_string(&measured)
         .unwrap()
         .lines()
         .skip(1)
         .filter(|l| !l.trim().is_empty())
         .count();
-    let v = json(&[
-        "prop",
-        "check",
-        "--geometry",
-        &data("apce_11x7_geom.txt"),
-        "--measured",
-        measured.to_str().unwrap(),
-        "--xrotor",
-        exe.to_str().unwrap(),
-    ]);
+    // `prop check` of the UIUC 11×7 geometry against the measured file, and `extra`.
+    let check = |extra: &[&str]| {
+        let mut args = vec![
+            "prop",
+            "check",
+            "--geometry",
+            &apce,
+            "--measured",
+            measured.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        json(&args)
+    };
+    let v = check(&["--xrotor", exe.to_str().unwrap()]);
     assert_eq!(v["solver"], "XROTOR");
     // XROTOR prints the speed to 3 decimals (2.397 for 2.396744…): matched by position.
     assert_eq!(
@@ -635,26 +614,8 @@ fn prop_check_through_xrotor_compares_every_measured_point() {
     // A file that compares nothing counts as none, not as a zero error.
     let empty = dir.path().join("empty_kt0000_5000.txt");
     std::fs::write(&empty, "J       CT       CP       eta\n").unwrap();
-    let both = json(&[
-        "prop",
-        "check",
-        "--geometry",
-        &data("apce_11x7_geom.txt"),
-        "--measured",
-        measured.to_str().unwrap(),
-        "--measured",
-        empty.to_str().unwrap(),
-        "--native",
-    ]);
-    let one = json(&[
-        "prop",
-        "check",
-        "--geometry",
-        &data("apce_11x7_geom.txt"),
-        "--measured",
-        measured.to_str().unwrap(),
-        "--native",
-    ]);
+    let both = check(&["--measured", empty.to_str().unwrap(), "--native"]);
+    let one = check(&["--native"]);
     assert_eq!(
         both["uiuc"]["files_compared"].as_u64(),
         Some(1),

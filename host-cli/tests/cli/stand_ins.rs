@@ -48,6 +48,24 @@ impl Default for Build {
     }
 }
 
+impl Build {
+    /// A build whose plotting cannot be switched off: it always needs a display.
+    pub fn always_plotting() -> Self {
+        Build {
+            plotting_can_be_off: false,
+            ..Default::default()
+        }
+    }
+
+    /// A build without plotting at all: never a window, `plop` not recognized.
+    pub fn without_plotting() -> Self {
+        Build {
+            needs_display: false,
+            ..Default::default()
+        }
+    }
+}
+
 /// The shell shared by both: lower-cased command and argument, plotting options.
 const PRELUDE: &str = r#"
 graphics=$needs
