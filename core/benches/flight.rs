@@ -98,7 +98,7 @@ fn mission(c: &mut Criterion) {
         powertrain: powertrain(),
         payloads: heapless::Vec::new(),
     };
-    let mut segments = heapless::Vec::new();
+    let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     for kind in [
         SegmentKind::Launch {
             energy_j: 400.0,
@@ -125,10 +125,7 @@ fn mission(c: &mut Criterion) {
             })
             .unwrap();
     }
-    let m = Mission {
-        segments,
-        settings: MissionSettings::default(),
-    };
+    let m = Mission::new(&segments, MissionSettings::default()).unwrap();
     c.bench_function("mission_itu", |b| {
         b.iter(|| run(black_box(&v), black_box(&m), &mut NullRecorder).unwrap())
     });

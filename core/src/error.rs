@@ -438,6 +438,19 @@ pub enum FlightError {
         min: Real,
         max: Real,
     },
+    /// A mission segment's field outside its allowed range.
+    InvalidSegment {
+        segment: usize,
+        field: &'static str,
+        value: Real,
+        min: Real,
+        max: Real,
+    },
+    /// An integration step that did not advance the time (a step below the clock's
+    /// resolution): the segment cannot end.
+    TimeStalled {
+        segment: usize,
+    },
     /// The lift coefficient needed (CL) exceeds CLmax: below stall speed.
     Stall {
         cl: Real,
@@ -491,6 +504,20 @@ impl fmt::Display for FlightError {
             } => {
                 write!(f, "{field} = {value} is outside [{min}, {max}]")
             }
+            Self::InvalidSegment {
+                segment,
+                field,
+                value,
+                min,
+                max,
+            } => write!(
+                f,
+                "segment {segment}: {field} = {value} is outside [{min}, {max}]"
+            ),
+            Self::TimeStalled { segment } => write!(
+                f,
+                "segment {segment}: a step did not advance the time (step below the clock's resolution)"
+            ),
             Self::Stall { cl, cl_max } => {
                 write!(
                     f,

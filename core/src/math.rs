@@ -150,3 +150,9 @@ impl Scalar for f64 {
 pub fn r(v: f64) -> Real {
     Real::of(v)
 }
+
+/// A `Real` widened to the f64 of the running sums (exact).
+#[inline]
+pub fn wide(v: Real) -> f64 {
+    v.to_f64()
+}

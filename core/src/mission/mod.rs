@@ -8,11 +8,13 @@
 //! integrate their speeds the same way at a short step. The thesis used explicit Euler;
 //! `tests/all/mission.rs` measures RK4's error against a tiny-step reference.
 
+mod plan;
 mod profile;
 mod recorder;
 mod segment;
 
-pub use profile::{Mission, MissionSettings, run};
+pub use plan::{Mission, MissionSettings};
+pub use profile::run;
 pub use recorder::{NullRecorder, Recorder, Step};
 pub use segment::{
     EndReason, MAX_SEGMENTS, Segment, SegmentKind, SegmentSummary, SpeedChoice, Summary,

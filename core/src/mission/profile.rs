@@ -1,75 +1,47 @@
+use super::plan::{Mission, MissionSettings};
 use super::recorder::{Recorder, Step};
-use super::segment::{
-    EndReason, MAX_SEGMENTS, Segment, SegmentKind, SegmentSummary, SpeedChoice, Summary,
-};
+use super::segment::{EndReason, SegmentKind, SegmentSummary, SpeedChoice, Summary};
 use crate::Real;
 use crate::error::{FlightError, PropulsionError};
-use crate::math::Scalar;
+use crate::math::{Scalar, r, wide};
 use crate::performance::{self as perf, Flight, G, TurnSpec};
 use crate::propulsion::{CircuitState, Conditions, PropellerPoint};
 use crate::solve::find_root_from;
 use crate::vehicle::Vehicle;
 use heapless::Vec;
 
-/// Conditions and step sizes for a whole mission.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MissionSettings {
-    /// Horizontal wind, m/s, positive against the direction of flight.
-    pub headwind_m_s: Real,
-    pub temperature_offset_k: Real,
-    pub cd0_increment: Real,
-    pub start_altitude_m: Real,
-    /// Pack capacity used at the start, A·h.
-    pub start_capacity_used_ah: Real,
-    /// RK4 step of level segments (cruise, loiter, turn), s.
-    pub level_step_s: Real,
-    /// RK4 step of climbs and glides, s.
-    pub climb_step_s: Real,
-    /// RK4 step of launches, accelerations and ground rolls, s.
-    pub dynamic_step_s: Real,
-}
-
-impl Default for MissionSettings {
-    fn default() -> Self {
-        Self {
-            headwind_m_s: 0.0,
-            temperature_offset_k: 0.0,
-            cd0_increment: 0.0,
-            start_altitude_m: 0.0,
-            start_capacity_used_ah: 0.0,
-            level_step_s: 300.0,
-            climb_step_s: 60.0,
-            dynamic_step_s: 0.25,
-        }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub struct Mission {
-    pub segments: Vec<Segment, MAX_SEGMENTS>,
-    pub settings: MissionSettings,
-}
-
 /// Steps a segment may take before it is declared stuck.
 const MAX_STEPS: u32 = 200_000;
 
 /// The integrated quantities: capacity used (A·h), altitude (m), air and ground
-/// distance (m), pack energy (W·h).
+/// distance (m), pack energy (W·h). The running sums are f64 whatever `Real` is: an f32
+/// sum of 0.1 s steps stops advancing long before a 16 000 s loiter ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Y {
-    q: Real,
+    q: f64,
     h: Real,
-    x_air: Real,
-    x_ground: Real,
-    e: Real,
+    x_air: f64,
+    x_ground: f64,
+    e: f64,
     /// Heading turned since the segment started, rad (turns only: straight segments fly
     /// into the headwind, as MODELS §9 defines it).
     psi: Real,
 }
 
-impl Y {
-    fn plus(self, k: &Y, s: Real) -> Y {
-        Y {
+/// Rates of [`Y`] per second, in the model's scalar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Dy {
+    q: Real,
+    h: Real,
+    x_air: Real,
+    x_ground: Real,
+    e: Real,
+    psi: Real,
+}
+
+impl Dy {
+    fn plus(self, k: &Dy, s: Real) -> Dy {
+        Dy {
             q: self.q + s * k.q,
             h: self.h + s * k.h,
             x_air: self.x_air + s * k.x_air,
@@ -77,6 +49,25 @@ impl Y {
             e: self.e + s * k.e,
             psi: self.psi + s * k.psi,
         }
+    }
+}
+
+impl Y {
+    /// `self + s·k`: each increment formed in `Real`, added to the sums in f64.
+    fn plus(self, k: &Dy, s: Real) -> Y {
+        Y {
+            q: self.q + wide(s * k.q),
+            h: self.h + s * k.h,
+            x_air: self.x_air + wide(s * k.x_air),
+            x_ground: self.x_ground + wide(s * k.x_ground),
+            e: self.e + wide(s * k.e),
+            psi: self.psi + s * k.psi,
+        }
+    }
+
+    /// Capacity used, A·h, for the models.
+    fn q_real(&self) -> Real {
+        r(self.q)
     }
 }
 
@@ -99,18 +90,19 @@ struct Ctx<'a, R: Recorder> {
     rec: &'a mut R,
     segment: usize,
     mass: Real,
-    t: Real,
+    /// Mission time, s.
+    t: f64,
     y: Y,
     min_cell_v: Real,
     max_current: Real,
 }
 
 impl<R: Recorder> Ctx<'_, R> {
-    fn flight(&self, h: Real, q: Real) -> Flight {
+    fn flight(&self, h: Real, q: f64) -> Flight {
         Flight {
             altitude_m: h,
             temperature_offset_k: self.s.temperature_offset_k,
-            capacity_used_ah: q,
+            capacity_used_ah: r(q),
             mass_kg: self.mass,
             cd0_increment: self.s.cd0_increment,
         }
@@ -167,11 +159,11 @@ impl<R: Recorder> Ctx<'_, R> {
     }
 
     /// The drive off: only the secondary load, at the pack's voltage.
-    fn idle(&self, h: Real, q: Real) -> Result<(Real, Real), FlightError> {
+    fn idle(&self, h: Real, q: f64) -> Result<(Real, Real), FlightError> {
         let pt = &self.v.powertrain;
         let air = self.flight(h, q).air()?;
         let i = pt.secondary_current_a;
-        let vp = pt.pack.voltage_v(q, i, air.temperature_k)?;
+        let vp = pt.pack.voltage_v(r(q), i, air.temperature_k)?;
         Ok((i, vp))
     }
 }
@@ -212,7 +204,7 @@ enum Quasi {
     },
 }
 
-fn rates<R: Recorder>(c: &Ctx<'_, R>, kind: Quasi, y: &Y) -> Result<(Y, Info), FlightError> {
+fn rates<R: Recorder>(c: &Ctx<'_, R>, kind: Quasi, y: &Y) -> Result<(Dy, Info), FlightError> {
     let f = c.flight(y.h, y.q);
     let wind = c.s.headwind_m_s;
     let (i, vp, dh, vh, info) = match kind {
@@ -226,7 +218,7 @@ fn rates<R: Recorder>(c: &Ctx<'_, R>, kind: Quasi, y: &Y) -> Result<(Y, Info), F
             let cond = Conditions {
                 airspeed_m_s: speed,
                 density_kg_m3: air.density_kg_m3,
-                capacity_used_ah: y.q,
+                capacity_used_ah: y.q_real(),
                 temperature_k: air.temperature_k,
             };
             let circuit = c.v.powertrain.solve_propeller_point(prop, &cond)?;
@@ -296,7 +288,7 @@ fn rates<R: Recorder>(c: &Ctx<'_, R>, kind: Quasi, y: &Y) -> Result<(Y, Info), F
         }
         _ => (vh - wind, 0.0),
     };
-    let dy = Y {
+    let dy = Dy {
         q: i / 3600.0,
         h: dh,
         x_air: vh,
@@ -312,7 +304,7 @@ fn rk4<R: Recorder>(
     c: &Ctx<'_, R>,
     kind: Quasi,
     y: &Y,
-    k1: &Y,
+    k1: &Dy,
     dt: Real,
 ) -> Result<Y, FlightError> {
     let (k2, _) = rates(c, kind, &y.plus(k1, dt / 2.0))?;
@@ -324,21 +316,33 @@ fn rk4<R: Recorder>(
     Ok(out)
 }
 
+/// Moves the clock on by `dt` s; a step too small to move it is an error, not a hang.
+fn advance<R: Recorder>(c: &mut Ctx<'_, R>, dt: Real) -> Result<(), FlightError> {
+    let t1 = c.t + wide(dt);
+    if t1 <= c.t {
+        return Err(FlightError::TimeStalled { segment: c.segment });
+    }
+    c.t = t1;
+    Ok(())
+}
+
 /// Where a quasi-steady segment ends: `g ≥ 0` means done.
 #[derive(Debug, Clone, Copy)]
 enum End {
-    Time(Real),
-    GroundDistance(Real),
+    /// Mission time, s.
+    Time(f64),
+    /// Ground distance from the mission's start, m.
+    GroundDistance(f64),
     AltitudeAbove(Real),
     AltitudeBelow(Real),
     /// Cell voltage at or below this (V); an infeasible circuit also ends the segment.
     CellVoltage(Real),
 }
 
-fn end_value(end: End, t: Real, y: &Y, info: Option<&Info>) -> Real {
+fn end_value(end: End, t: f64, y: &Y, info: Option<&Info>) -> Real {
     match end {
-        End::Time(t_end) => t - t_end,
-        End::GroundDistance(x) => y.x_ground - x,
+        End::Time(t_end) => r(t - t_end),
+        End::GroundDistance(x) => r(y.x_ground - x),
         End::AltitudeAbove(h) => y.h - h,
         End::AltitudeBelow(h) => h - y.h,
         End::CellVoltage(v) => info.map_or(1.0, |i| v - i.cell_voltage),
@@ -367,7 +371,7 @@ fn quasi_steady<R: Recorder>(
     limit_s: Real,
 ) -> Result<EndReason, FlightError> {
     let voltage_end = matches!(end, End::CellVoltage(_));
-    let t_limit = c.t + limit_s;
+    let t_limit = c.t + wide(limit_s);
     let (mut k1, mut info) = rates(c, kind, &c.y)?;
     c.record(&info);
     if end_value(end, c.t, &c.y, Some(&info)) >= 0.0 {
@@ -381,19 +385,19 @@ fn quasi_steady<R: Recorder>(
                 Err(FlightError::SegmentTimeout { segment: c.segment })
             };
         }
-        let step = dt.min(t_limit - c.t).max(1e-3);
+        let step = dt.min(r(t_limit - c.t)).max(1e-3);
         // A step whose stages leave the feasible region ends a discharge; elsewhere it is an error.
         let trial = rk4(c, kind, &c.y, &k1, step).and_then(|y1| Ok((y1, rates(c, kind, &y1)?)));
         // The end condition at the full step's end: ≥ 0 when the segment ends within it.
         let g_step = match &trial {
-            Ok((y1, (_, i1))) => end_value(end, c.t + step, y1, Some(i1)),
+            Ok((y1, (_, i1))) => end_value(end, c.t + wide(step), y1, Some(i1)),
             Err(e) if voltage_end && pack_done(e) => 1.0,
             Err(e) => return Err(*e),
         };
         let done_in_step = g_step >= 0.0;
         if !done_in_step {
             if let Ok((y1, (k, i))) = trial {
-                c.t += step;
+                advance(c, step)?;
                 c.y = y1;
                 k1 = k;
                 info = i;
@@ -405,7 +409,7 @@ fn quasi_steady<R: Recorder>(
         let (t0, y0, k0) = (c.t, c.y, k1);
         let g = |h: Real| -> Result<Real, FlightError> {
             match rk4(c, kind, &y0, &k0, h).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
-                Ok((y1, (_, i1))) => Ok(end_value(end, t0 + h, &y1, Some(&i1))),
+                Ok((y1, (_, i1))) => Ok(end_value(end, t0 + wide(h), &y1, Some(&i1))),
                 Err(e) if voltage_end && pack_done(&e) => Ok(1.0),
                 Err(e) => Err(e),
             }
@@ -423,7 +427,7 @@ fn quasi_steady<R: Recorder>(
         for _ in 0..40 {
             match rk4(c, kind, &y0, &k0, h_ok).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
                 Ok((y1, (_, i1))) => {
-                    c.t = t0 + h_ok;
+                    c.t = t0 + wide(h_ok);
                     c.y = y1;
                     c.record(&i1);
                     // Stopped by infeasibility before the voltage target: say so.
@@ -450,7 +454,7 @@ fn launch_forces<R: Recorder>(
     vh: Real,
     vv: Real,
     h: Real,
-    q: Real,
+    q: f64,
     throttle: Real,
 ) -> Result<(Real, Real, Info), FlightError> {
     let f = c.flight(h, q);
@@ -464,7 +468,7 @@ fn launch_forces<R: Recorder>(
     let cond = Conditions {
         airspeed_m_s: speed,
         density_kg_m3: air.density_kg_m3,
-        capacity_used_ah: q,
+        capacity_used_ah: r(q),
         temperature_k: air.temperature_k,
     };
     let circuit = c.v.powertrain.solve_throttle(throttle, &cond)?;
@@ -485,9 +489,24 @@ fn launch_forces<R: Recorder>(
     Ok((ah, av, info))
 }
 
+/// The state a fraction `phi` of the way from `a` to `b`.
+fn lerp(a: &Y, b: &Y, phi: Real) -> Y {
+    let p = wide(phi);
+    Y {
+        q: a.q + p * (b.q - a.q),
+        h: a.h + phi * (b.h - a.h),
+        x_air: a.x_air + p * (b.x_air - a.x_air),
+        x_ground: a.x_ground + p * (b.x_ground - a.x_ground),
+        e: a.e + p * (b.e - a.e),
+        psi: a.psi + phi * (b.psi - a.psi),
+    }
+}
+
 /// Launch: `v = √(2e/m)` at an angle, then the point-mass dynamics at CLmax and a
 /// constant throttle (Heun's method, second order), until the vehicle climbs at or above
-/// its start altitude; sinking more than `max_sink` is an error.
+/// its start altitude — that end placed inside its step, where the later of the two
+/// conditions (altitude back at the start, vertical acceleration up) is met; sinking more
+/// than `max_sink` is an error.
 fn launch<R: Recorder>(
     c: &mut Ctx<'_, R>,
     energy_j: Real,
@@ -501,39 +520,58 @@ fn launch<R: Recorder>(
     let (mut vh, mut vv) = (v0 * Scalar::cos(angle) + wind, v0 * Scalar::sin(angle));
     let h0 = c.y.h;
     let dt = c.s.dynamic_step_s;
-    let mut t_run = 0.0;
+    let mut t_run: Real = 0.0;
+    // The state at the start of the last step: (time, state, vertical acceleration).
+    let mut prev: Option<(f64, Y, Real)> = None;
     for _ in 0..MAX_STEPS {
         let (ah, av, info) = launch_forces(c, vh, vv, c.y.h, c.y.q, throttle)?;
-        c.record(&info);
         if t_run > 0.0 && av > 0.0 && c.y.h >= h0 {
+            if let Some((t_p, y_p, av_p)) = prev {
+                let frac_h = if y_p.h < h0 && c.y.h > y_p.h {
+                    (h0 - y_p.h) / (c.y.h - y_p.h)
+                } else {
+                    0.0
+                };
+                let frac_a = if av_p <= 0.0 {
+                    -av_p / (av - av_p)
+                } else {
+                    0.0
+                };
+                let phi = frac_h.max(frac_a).clamp(0.0, 1.0);
+                c.t = t_p + wide(phi) * (c.t - t_p);
+                c.y = lerp(&y_p, &c.y, phi);
+            }
+            c.record(&info);
             return Ok(EndReason::Airborne);
         }
+        c.record(&info);
         if h0 - c.y.h > max_sink {
             return Err(FlightError::LaunchSink {
                 segment: c.segment,
                 sink_m: h0 - c.y.h,
             });
         }
+        prev = Some((c.t, c.y, av));
         let i1 = info.pack_current;
         let p1 = info
             .circuit
             .map_or(0.0, |s| s.pack_voltage_v * s.pack_current_a);
         // Heun: predict with the start's rates, correct with the mean of both ends.
         let (vh_p, vv_p) = (vh + ah * dt, vv + av * dt);
-        let (h_p, q_p) = (c.y.h + vv * dt, c.y.q + i1 * dt / 3600.0);
+        let (h_p, q_p) = (c.y.h + vv * dt, c.y.q + wide(i1 * dt / 3600.0));
         let (ah2, av2, info2) = launch_forces(c, vh_p, vv_p, h_p, q_p, throttle)?;
         let (vh1, vv1) = (vh + 0.5 * (ah + ah2) * dt, vv + 0.5 * (av + av2) * dt);
         let p2 = info2
             .circuit
             .map_or(0.0, |s| s.pack_voltage_v * s.pack_current_a);
         c.y.h += 0.5 * (vv + vv_p) * dt;
-        c.y.x_air += 0.5 * (vh + vh_p) * dt;
-        c.y.x_ground += (0.5 * (vh + vh_p) - wind) * dt;
-        c.y.q += 0.5 * (i1 + info2.pack_current) * dt / 3600.0;
-        c.y.e += 0.5 * (p1 + p2) * dt / 3600.0;
+        c.y.x_air += wide(0.5 * (vh + vh_p) * dt);
+        c.y.x_ground += wide((0.5 * (vh + vh_p) - wind) * dt);
+        c.y.q += wide(0.5 * (i1 + info2.pack_current) * dt / 3600.0);
+        c.y.e += wide(0.5 * (p1 + p2) * dt / 3600.0);
         vh = vh1;
         vv = vv1;
-        c.t += dt;
+        advance(c, dt)?;
         t_run += dt;
     }
     Err(FlightError::SegmentTimeout { segment: c.segment })
@@ -544,7 +582,7 @@ fn launch<R: Recorder>(
 fn along<R: Recorder>(
     c: &Ctx<'_, R>,
     speed: Real,
-    q: Real,
+    q: f64,
     throttle: Option<Real>,
     ground: Option<(Real, Real, Real)>,
 ) -> Result<(Real, Info), FlightError> {
@@ -569,7 +607,7 @@ fn along<R: Recorder>(
             let cond = Conditions {
                 airspeed_m_s: speed,
                 density_kg_m3: air.density_kg_m3,
-                capacity_used_ah: q,
+                capacity_used_ah: r(q),
                 temperature_k: air.temperature_k,
             };
             let s = c.v.powertrain.solve_throttle(d, &cond)?;
@@ -616,9 +654,12 @@ fn roll<R: Recorder>(
 ) -> Result<(Real, EndReason), FlightError> {
     let wind = c.s.headwind_m_s;
     let dt = c.s.dynamic_step_s;
-    let t_end = c.t + limit_s;
+    let t_end = c.t + wide(limit_s);
     let goal = if stop { Some(wind) } else { target };
-    while c.t < t_end {
+    for _ in 0..MAX_STEPS {
+        if c.t >= t_end {
+            break;
+        }
         let (a1, i1) = along(c, v, c.y.q, throttle, ground)?;
         c.record(&i1);
         if goal.is_none() && a1 < 1e-3 {
@@ -634,14 +675,18 @@ fn roll<R: Recorder>(
             h *= ((g - v) / (v_pred - v)).clamp(0.0, 1.0);
             last = true;
         }
-        let q_pred = c.y.q + i1.pack_current * h / 3600.0;
+        let q_pred = c.y.q + wide(i1.pack_current * h / 3600.0);
         let (a2, i2) = along(c, (v + a1 * h).max(0.0), q_pred, throttle, ground)?;
         let v1 = v + 0.5 * (a1 + a2) * h;
-        c.y.x_air += 0.5 * (v + v1) * h;
-        c.y.x_ground += (0.5 * (v + v1) - wind) * h;
-        c.y.q += 0.5 * (i1.pack_current + i2.pack_current) * h / 3600.0;
-        c.y.e += 0.5 * (pack_power(&i1) + pack_power(&i2)) * h / 3600.0;
-        c.t += h;
+        c.y.x_air += wide(0.5 * (v + v1) * h);
+        c.y.x_ground += wide((0.5 * (v + v1) - wind) * h);
+        c.y.q += wide(0.5 * (i1.pack_current + i2.pack_current) * h / 3600.0);
+        c.y.e += wide(0.5 * (pack_power(&i1) + pack_power(&i2)) * h / 3600.0);
+        if last {
+            c.t += wide(h);
+        } else {
+            advance(c, h)?;
+        }
         v = if last { goal.unwrap_or(v1) } else { v1 };
         if last {
             c.record(&i2);
@@ -666,12 +711,12 @@ fn ground_effect(wing_height_m: Real, span_m: Real) -> Real {
 
 /// Adds `time` s of steady flight at `info`'s current, covering `horizontal` m of air.
 fn coast<R: Recorder>(c: &mut Ctx<'_, R>, time: Real, horizontal: Real, climb: Real, info: &Info) {
-    c.t += time;
+    c.t += wide(time);
     c.y.h += climb;
-    c.y.x_air += horizontal;
-    c.y.x_ground += horizontal - c.s.headwind_m_s * time;
-    c.y.q += info.pack_current * time / 3600.0;
-    c.y.e += pack_power(info) * time / 3600.0;
+    c.y.x_air += wide(horizontal);
+    c.y.x_ground += wide(horizontal - c.s.headwind_m_s * time);
+    c.y.q += wide(info.pack_current * time / 3600.0);
+    c.y.e += wide(pack_power(info) * time / 3600.0);
     c.record(info);
 }
 
@@ -719,7 +764,7 @@ fn takeoff<R: Recorder>(
 
 /// Flies the mission; every step goes to `rec`.
 pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary, FlightError> {
-    let s = m.settings;
+    let s = *m.settings();
     let mut c = Ctx {
         v,
         s,
@@ -728,7 +773,7 @@ pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary,
         mass: v.mass_kg,
         t: 0.0,
         y: Y {
-            q: s.start_capacity_used_ah,
+            q: wide(s.start_capacity_used_ah),
             h: s.start_altitude_m,
             x_air: 0.0,
             x_ground: 0.0,
@@ -744,7 +789,7 @@ pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary,
     let mut climbing = true;
     // The airspeed an acceleration starts from: where the previous one ended.
     let mut last_speed: Option<Real> = None;
-    for (k, seg) in m.segments.iter().enumerate() {
+    for (k, seg) in m.segments().iter().enumerate() {
         c.segment = k;
         if let Some(h) = seg.start_altitude_m
             && (h - c.y.h).abs() > 1.0
@@ -807,7 +852,7 @@ pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary,
             }
             SegmentKind::Cruise { distance_m, speed } => {
                 let speed = c.speed(speed)?;
-                let x_end = c.y.x_ground + distance_m;
+                let x_end = c.y.x_ground + wide(distance_m);
                 let level = c.level(speed)?;
                 quasi_steady(
                     &mut c,
@@ -820,7 +865,7 @@ pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary,
             }
             SegmentKind::Loiter { duration_s, speed } => {
                 let speed = c.speed(speed)?;
-                let t_end = c.t + duration_s;
+                let t_end = c.t + wide(duration_s);
                 let level = c.level(speed)?;
                 quasi_steady(
                     &mut c,
@@ -860,7 +905,7 @@ pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary,
                 };
                 let turn = spec.resolve()?;
                 let duration = angle_rad / turn.rate_rad_s;
-                let t_end = c.t + duration;
+                let t_end = c.t + wide(duration);
                 quasi_steady(
                     &mut c,
                     Quasi::Turn { spec },

@@ -5,15 +5,18 @@ use crate::propulsion::CircuitState;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step {
     pub segment: usize,
-    pub time_s: Real,
+    /// Mission time, s (running sums are f64 whatever `Real` is).
+    pub time_s: f64,
     pub altitude_m: Real,
     pub airspeed_m_s: Real,
-    pub air_distance_m: Real,
-    pub ground_distance_m: Real,
+    /// Air distance from the mission's start, m.
+    pub air_distance_m: f64,
+    /// Ground distance from the mission's start, m.
+    pub ground_distance_m: f64,
     /// Pack capacity used, A·h.
-    pub capacity_used_ah: Real,
+    pub capacity_used_ah: f64,
     /// Pack energy used, W·h.
-    pub energy_wh: Real,
+    pub energy_wh: f64,
     pub gamma_rad: Real,
     pub cl: Real,
     pub cd: Real,

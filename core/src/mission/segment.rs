@@ -149,24 +149,30 @@ impl EndReason {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SegmentSummary {
     pub kind: SegmentKind,
-    pub duration_s: Real,
+    /// s.
+    pub duration_s: f64,
     /// Ground distance, m.
-    pub distance_m: Real,
-    pub air_distance_m: Real,
-    pub energy_wh: Real,
+    pub distance_m: f64,
+    /// Air distance, m.
+    pub air_distance_m: f64,
+    /// Pack energy used, W·h.
+    pub energy_wh: f64,
     pub end_reason: EndReason,
     pub altitude_end_m: Real,
-    pub capacity_used_end_ah: Real,
+    /// Pack capacity used at the segment's end, A·h.
+    pub capacity_used_end_ah: f64,
 }
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
-    pub total_time_s: Real,
-    pub energy_wh: Real,
+    /// s.
+    pub total_time_s: f64,
+    /// Pack energy used, W·h.
+    pub energy_wh: f64,
     pub min_cell_voltage_v: Real,
     pub max_pack_current_a: Real,
     /// Time from the start to the end of the last launch, takeoff or climb segment that
     /// precedes the first other segment, s.
-    pub time_to_climb_s: Real,
+    pub time_to_climb_s: f64,
     pub segments: Vec<SegmentSummary, MAX_SEGMENTS>,
 }

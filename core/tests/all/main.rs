@@ -18,12 +18,10 @@ mod performance;
 mod propulsion;
 mod table;
 
-use tailless_core::Real;
-
 /// Relative closeness with a stated tolerance.
 #[track_caller]
-pub fn assert_rel(actual: Real, expected: f64, rel_tol: f64) {
-    let a = f64::from(actual);
+pub fn assert_rel(actual: impl Into<f64>, expected: f64, rel_tol: f64) {
+    let a: f64 = actual.into();
     let err = ((a - expected) / expected).abs();
     assert!(
         err <= rel_tol,

@@ -19,7 +19,7 @@ fn seg(kind: SegmentKind) -> Segment {
 
 /// The ITU mission shape: hand launch, climb to 1000 ft, loiter at 65 ft/s to 1.05 × cutoff.
 fn itu_mission(settings: MissionSettings) -> Mission {
-    let mut segments = heapless::Vec::new();
+    let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     for k in [
         SegmentKind::Launch {
             energy_j: 400.0,
@@ -40,7 +40,7 @@ fn itu_mission(settings: MissionSettings) -> Mission {
     ] {
         segments.push(seg(k)).unwrap();
     }
-    Mission { segments, settings }
+    Mission::new(&segments, settings).unwrap()
 }
 
 #[derive(Default)]
@@ -63,8 +63,23 @@ fn the_itu_mission_flies_and_adds_up() {
         matches!(reasons[2], EndReason::CellVoltage | EndReason::PowerLimit),
         "{reasons:?}"
     );
-    let total: Real = s.segments.iter().map(|x| x.duration_s).sum();
-    assert_rel(s.total_time_s, f64::from(total), 1e-5);
+    // The energy summed by the integrators is the pack power integrated over the
+    // recorded steps (trapezoids; the loiter's power changes slowly between its steps).
+    let trapezoids: f64 = rec
+        .0
+        .windows(2)
+        .map(|w| {
+            let p = |s: &Step| {
+                f64::from(
+                    s.circuit
+                        .map_or(0.0, |c| c.pack_voltage_v * c.pack_current_a),
+                )
+            };
+            0.5 * (p(&w[0]) + p(&w[1])) * (w[1].time_s - w[0].time_s) / 3600.0
+        })
+        .sum();
+    assert_rel(trapezoids, s.energy_wh, 5e-3);
+    assert_eq!(rec.0.last().unwrap().time_s, s.total_time_s);
     assert_rel(s.segments[1].altitude_end_m, 304.8, 1e-4);
     // The loiter ends at 1.05 × 2.75 V per cell, or at throttle 1 above it.
     let last = rec.0.last().unwrap();
@@ -107,12 +122,71 @@ fn integration_error_against_a_fine_step_reference() {
     };
     let reference = run(&v, &itu_mission(fine), &mut NullRecorder).unwrap();
     let rel = ((coarse.total_time_s - reference.total_time_s) / reference.total_time_s).abs();
+    eprintln!(
+        "default steps {} s, fine {} s: {rel:.2e}",
+        coarse.total_time_s, reference.total_time_s
+    );
+    // RK4's error at the default 300 s level step; explicit Euler's is about 2e-3.
     assert!(
-        rel < 0.005,
+        rel < 1e-4,
         "endurance {} vs reference {}: {rel:.2e}",
         coarse.total_time_s,
         reference.total_time_s
     );
+}
+
+/// A level loiter of fixed duration at level step `h`: capacity used at its end, A·h.
+fn loiter_capacity(h: Real) -> f64 {
+    let segments = [seg(SegmentKind::Loiter {
+        duration_s: 8_000.0,
+        speed: SpeedChoice::Fixed(19.812),
+    })];
+    let settings = MissionSettings {
+        level_step_s: h,
+        ..MissionSettings::default()
+    };
+    let s = run(
+        &wing(),
+        &Mission::new(&segments, settings).unwrap(),
+        &mut NullRecorder,
+    )
+    .unwrap();
+    s.segments[0].capacity_used_end_ah
+}
+
+#[test]
+fn step_halving_shows_fourth_order_in_the_quasi_steady_segments() {
+    // dq/dt = I(q): the pack current rises as the cells sag, so the capacity a fixed
+    // loiter uses carries the integrator's error. Halving the step divides RK4's error by
+    // 2⁴ = 16 (Euler's by 2, Heun's by 4).
+    let reference = loiter_capacity(5.0);
+    let steps = [2000.0, 1000.0, 500.0];
+    let errors: Vec<f64> = steps
+        .iter()
+        .map(|&h| (loiter_capacity(h) - reference).abs())
+        .collect();
+    // Below this the f32 core's rounding of the rates (6e-8 of 24 A·h) hides the
+    // integrator's error; the f64 core resolves every step.
+    let (floor, pairs) = if std::mem::size_of::<Real>() == 4 {
+        (2e-6, 1)
+    } else {
+        (1e-9, 2)
+    };
+    let orders: Vec<f64> = errors
+        .windows(2)
+        .filter(|e| e[1] > floor)
+        .map(|e| (e[0] / e[1]).log2())
+        .collect();
+    eprintln!(
+        "loiter capacity {reference} A·h; errors {errors:?} at steps {steps:?} s; observed orders {orders:.2?}"
+    );
+    assert!(orders.len() >= pairs, "{errors:?}");
+    for p in &orders {
+        assert!(
+            (3.4..4.6).contains(p),
+            "observed order {p:.2}, errors {errors:?}"
+        );
+    }
 }
 
 #[test]
@@ -120,20 +194,21 @@ fn glide_segment_matches_the_glide_ratio() {
     let v = wing();
     let f = sea_level(&v);
     let vbg = min_thrust_speed_m_s(&v, &f).unwrap();
-    let mut segments = heapless::Vec::new();
+    let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     segments
         .push(seg(SegmentKind::Glide {
             to_altitude_m: 0.0,
             speed: SpeedChoice::MinThrust,
         }))
         .unwrap();
-    let m = Mission {
-        segments,
-        settings: MissionSettings {
+    let m = Mission::new(
+        &segments,
+        MissionSettings {
             start_altitude_m: 300.0,
             ..MissionSettings::default()
         },
-    };
+    )
+    .unwrap();
     let s = run(&v, &m, &mut NullRecorder).unwrap();
     let g0 = glide(&v, &f, vbg).unwrap();
     // Density changes over 300 m; the glide ratio barely does: distance ≈ 300·L/D.
@@ -149,7 +224,7 @@ fn glide_segment_matches_the_glide_ratio() {
 fn wind_changes_ground_distance_not_air_distance() {
     let v = wing();
     let loiter = |wind: Real| {
-        let mut segments = heapless::Vec::new();
+        let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
         segments
             .push(seg(SegmentKind::Loiter {
                 duration_s: 600.0,
@@ -158,13 +233,14 @@ fn wind_changes_ground_distance_not_air_distance() {
             .unwrap();
         run(
             &v,
-            &Mission {
-                segments,
-                settings: MissionSettings {
+            &Mission::new(
+                &segments,
+                MissionSettings {
                     headwind_m_s: wind,
                     ..MissionSettings::default()
                 },
-            },
+            )
+            .unwrap(),
             &mut NullRecorder,
         )
         .unwrap()
@@ -184,7 +260,7 @@ fn wind_changes_ground_distance_not_air_distance() {
 fn cruise_against_wind_takes_longer() {
     let v = wing();
     let cruise = |wind: Real| {
-        let mut segments = heapless::Vec::new();
+        let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
         segments
             .push(seg(SegmentKind::Cruise {
                 distance_m: 10_000.0,
@@ -193,13 +269,14 @@ fn cruise_against_wind_takes_longer() {
             .unwrap();
         run(
             &v,
-            &Mission {
-                segments,
-                settings: MissionSettings {
+            &Mission::new(
+                &segments,
+                MissionSettings {
                     headwind_m_s: wind,
                     ..MissionSettings::default()
                 },
-            },
+            )
+            .unwrap(),
             &mut NullRecorder,
         )
         .unwrap()
@@ -211,7 +288,7 @@ fn cruise_against_wind_takes_longer() {
 #[test]
 fn errors_name_the_segment() {
     let v = wing();
-    let mut segments = heapless::Vec::new();
+    let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     segments
         .push(seg(SegmentKind::Loiter {
             duration_s: 60.0,
@@ -227,10 +304,7 @@ fn errors_name_the_segment() {
             })
         })
         .unwrap();
-    let m = Mission {
-        segments,
-        settings: MissionSettings::default(),
-    };
+    let m = Mission::new(&segments, MissionSettings::default()).unwrap();
     assert_eq!(
         run(&v, &m, &mut NullRecorder).unwrap_err(),
         FlightError::AltitudeDiscontinuity {
@@ -239,7 +313,7 @@ fn errors_name_the_segment() {
             found_m: 300.0
         }
     );
-    let mut segments = heapless::Vec::new();
+    let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     segments
         .push(Segment {
             drop_payload: Some(heapless::String::try_from("camera").unwrap()),
@@ -249,10 +323,7 @@ fn errors_name_the_segment() {
             })
         })
         .unwrap();
-    let m = Mission {
-        segments,
-        settings: MissionSettings::default(),
-    };
+    let m = Mission::new(&segments, MissionSettings::default()).unwrap();
     assert_eq!(
         run(&v, &m, &mut NullRecorder).unwrap_err(),
         FlightError::UnknownPayload { segment: 0 }
@@ -268,7 +339,7 @@ fn dropping_payload_lowers_the_current() {
             mass_kg: 1.0,
         })
         .unwrap();
-    let mut segments = heapless::Vec::new();
+    let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     segments
         .push(seg(SegmentKind::Loiter {
             duration_s: 60.0,
@@ -284,10 +355,7 @@ fn dropping_payload_lowers_the_current() {
             })
         })
         .unwrap();
-    let m = Mission {
-        segments,
-        settings: MissionSettings::default(),
-    };
+    let m = Mission::new(&segments, MissionSettings::default()).unwrap();
     let mut rec = Keep::default();
     run(&v, &m, &mut rec).unwrap();
     let first = rec
@@ -312,9 +380,9 @@ proptest! {
     fn heavier_loiters_shorter(extra in 0.3f64..2.0) {
         let mut v = wing();
         let loiter = |v: &tailless_core::vehicle::Vehicle| {
-            let mut segments = heapless::Vec::new();
+            let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
             segments.push(seg(SegmentKind::LoiterUntilDischarged { cutoff_multiple: 1.05, speed: SpeedChoice::Fixed(20.0), max_duration_s: 40_000.0 })).unwrap();
-            run(v, &Mission { segments, settings: MissionSettings::default() }, &mut NullRecorder).unwrap().total_time_s
+            run(v, &Mission::new(&segments, MissionSettings::default()).unwrap(), &mut NullRecorder).unwrap().total_time_s
         };
         let light = loiter(&v);
         v.mass_kg += extra as Real;
@@ -350,9 +418,14 @@ fn print_itu_figures() {
 }
 
 fn one(kind: SegmentKind, settings: MissionSettings) -> tailless_core::mission::Summary {
-    let mut segments = heapless::Vec::new();
+    let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     segments.push(seg(kind)).unwrap();
-    run(&wing(), &Mission { segments, settings }, &mut NullRecorder).unwrap()
+    run(
+        &wing(),
+        &Mission::new(&segments, settings).unwrap(),
+        &mut NullRecorder,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -379,6 +452,7 @@ fn acceleration_ends_at_its_target_or_at_max_speed() {
         .airspeed_m_s;
     // Air distance over time is the mean speed: between the start and the maximum.
     let mean = free.segments[0].air_distance_m / free.segments[0].duration_s;
+    let vmax = f64::from(vmax);
     assert!(mean < vmax && mean > 0.7 * vmax, "{mean} vs {vmax}");
 }
 
@@ -397,6 +471,7 @@ fn landing_roll_is_bounded_by_friction_alone() {
     );
     assert_eq!(s.segments[0].end_reason, EndReason::Stopped);
     // Free roll v·1 s, then braking: friction alone would stop in v²/(2·μ·g); drag helps.
+    let v_td = f64::from(v_td);
     let braking = s.segments[0].distance_m - v_td;
     let friction_only = v_td * v_td / (2.0 * 0.4 * 9.806_65);
     assert!(
@@ -486,7 +561,7 @@ fn a_vehicle_travels_in_a_bundle() {
 
 #[test]
 fn a_weak_launch_sinks_into_an_error() {
-    let mut segments = heapless::Vec::new();
+    let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     segments
         .push(seg(SegmentKind::Launch {
             energy_j: 60.0,
@@ -495,16 +570,109 @@ fn a_weak_launch_sinks_into_an_error() {
             max_sink_m: 2.0,
         }))
         .unwrap();
-    let m = Mission {
-        segments,
-        settings: MissionSettings {
+    let m = Mission::new(
+        &segments,
+        MissionSettings {
             start_altitude_m: 10.0,
             ..MissionSettings::default()
         },
-    };
+    )
+    .unwrap();
     let e = run(&wing(), &m, &mut NullRecorder).unwrap_err();
     assert!(
         matches!(e, FlightError::LaunchSink { segment: 0, .. }),
         "{e}"
     );
+}
+
+#[test]
+fn settings_and_segments_outside_their_ranges_are_named() {
+    let segments = [seg(SegmentKind::Loiter {
+        duration_s: 600.0,
+        speed: SpeedChoice::Fixed(19.8),
+    })];
+    for (field, value) in [
+        ("dynamic_step_s", 0.0),
+        ("level_step_s", -1.0),
+        ("climb_step_s", Real::NAN),
+    ] {
+        let mut s = MissionSettings::default();
+        match field {
+            "dynamic_step_s" => s.dynamic_step_s = value,
+            "level_step_s" => s.level_step_s = value,
+            _ => s.climb_step_s = value,
+        }
+        let e = Mission::new(&segments, s).unwrap_err();
+        assert!(
+            matches!(e, FlightError::InvalidParameter { field: f, .. } if f == field),
+            "{e:?}"
+        );
+    }
+    let e = Mission::new(
+        &segments,
+        MissionSettings {
+            dynamic_step_s: 0.0,
+            ..MissionSettings::default()
+        },
+    )
+    .unwrap_err();
+    assert_eq!(e.to_string(), "dynamic_step_s = 0 is outside [0.0001, 10]");
+    let bad = [
+        segments[0].clone(),
+        seg(SegmentKind::Climb {
+            to_altitude_m: 300.0,
+            speed: SpeedChoice::MinPower,
+            throttle: 1.5,
+        }),
+    ];
+    let e = Mission::new(&bad, MissionSettings::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "segment 1: throttle = 1.5 is outside [0.000001, 1]"
+    );
+}
+
+/// Launch, climb, a 2 h loiter and a landing at a dynamic step (s): the landing's
+/// (duration s, ground distance m).
+fn landing_after_loiter(dynamic_step_s: Real) -> (f64, f64) {
+    let segments = [
+        seg(SegmentKind::Launch {
+            energy_j: 400.0,
+            angle_rad: 0.17,
+            throttle: 1.0,
+            max_sink_m: 5.0,
+        }),
+        seg(SegmentKind::Loiter {
+            duration_s: 7200.0,
+            speed: SpeedChoice::Fixed(19.812),
+        }),
+        seg(SegmentKind::Landing {
+            ground_cl: 0.3,
+            braking_friction: 0.3,
+            free_roll_s: 1.0,
+        }),
+    ];
+    let settings = MissionSettings {
+        dynamic_step_s,
+        ..MissionSettings::default()
+    };
+    let s = run(
+        &wing(),
+        &Mission::new(&segments, settings).unwrap(),
+        &mut NullRecorder,
+    )
+    .unwrap();
+    (s.segments[2].duration_s, s.segments[2].distance_m)
+}
+
+#[test]
+fn a_tiny_dynamic_step_after_a_long_loiter_still_lands_where_a_coarse_one_does() {
+    // With the clock summed in f32, 7200 s + 1e-4 s rounds back to 7200 s: the landing
+    // roll stopped advancing. Summed in f64 the tiny step agrees with a coarse one.
+    let (t_fine, x_fine) = landing_after_loiter(1e-4);
+    let (t, x) = landing_after_loiter(0.05);
+    eprintln!("landing: {t_fine:.3} s, {x_fine:.2} m at 1e-4 s; {t:.3} s, {x:.2} m at 0.05 s");
+    assert!(t_fine > 3.0, "{t_fine} s");
+    assert_rel(t_fine, t, 0.01);
+    assert_rel(x_fine, x, 0.01);
 }

@@ -33,13 +33,13 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
         .map(|g| {
             json!({
                 "kind": g.kind.name(),
-                "duration_s": js(g.duration_s),
-                "distance_m": js(g.distance_m),
-                "air_distance_m": js(g.air_distance_m),
-                "energy_wh": js(g.energy_wh),
+                "duration_s": g.duration_s,
+                "distance_m": g.distance_m,
+                "air_distance_m": g.air_distance_m,
+                "energy_wh": g.energy_wh,
                 "end_reason": g.end_reason.name(),
                 "altitude_end_m": js(g.altitude_end_m),
-                "capacity_used_end_ah": js(g.capacity_used_end_ah),
+                "capacity_used_end_ah": g.capacity_used_end_ah,
             })
         })
         .collect();
@@ -76,13 +76,13 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
                 csv,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 p.segment,
-                js(p.time_s),
+                p.time_s,
                 js(p.altitude_m),
                 js(p.airspeed_m_s),
-                js(p.air_distance_m),
-                js(p.ground_distance_m),
-                js(p.capacity_used_ah),
-                js(p.energy_wh),
+                p.air_distance_m,
+                p.ground_distance_m,
+                p.capacity_used_ah,
+                p.energy_wh,
                 js(p.gamma_rad),
                 js(p.cl),
                 js(p.cd),
@@ -142,11 +142,11 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
         let _ = writeln!(text, "wrote {}", path.display());
     }
     let json = json!({
-        "total_time_s": js(s.total_time_s),
-        "energy_wh": js(s.energy_wh),
+        "total_time_s": s.total_time_s,
+        "energy_wh": s.energy_wh,
         "min_cell_voltage_v": js(s.min_cell_voltage_v),
         "max_pack_current_a": js(s.max_pack_current_a),
-        "time_to_climb_s": js(s.time_to_climb_s),
+        "time_to_climb_s": s.time_to_climb_s,
         "steps": rec.0.len(),
         "segments": segments,
     });

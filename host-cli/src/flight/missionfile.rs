@@ -102,7 +102,8 @@ pub fn parse(text: &str, origin: &Path) -> Result<Mission> {
         Some(Value::Array(a)) => a,
         _ => bail!("mission file {}: no [[segment]] tables", origin.display()),
     };
-    let mut segments = heapless::Vec::new();
+    let mut segments: heapless::Vec<Segment, { tailless_core::mission::MAX_SEGMENTS }> =
+        heapless::Vec::new();
     for (k, s) in segs.iter().enumerate() {
         let Value::Table(t) = s else {
             bail!(
@@ -195,7 +196,8 @@ pub fn parse(text: &str, origin: &Path) -> Result<Mission> {
                 )
             })?;
     }
-    Ok(Mission { segments, settings })
+    // The core checks every setting and segment field against its range.
+    Mission::new(&segments, settings).map_err(|e| anyhow!("mission file {}: {e}", origin.display()))
 }
 
 pub fn load(path: &Path) -> Result<Mission> {

@@ -66,23 +66,25 @@ fn the_itu_mission_prints_its_summary_and_plots() {
 }
 
 #[test]
-fn itu_endurance_is_within_half_a_percent_of_a_tiny_step_reference() {
+fn itu_endurance_is_within_1e4_of_a_tiny_step_reference() {
     let v = VehicleFile::load(Path::new(&itu("vehicle.toml"))).unwrap();
     let m = missionfile::load(Path::new(&itu("mission.toml"))).unwrap();
     let default = run(&v.vehicle, &m, &mut NullRecorder).unwrap().total_time_s;
-    let mut fine = m.clone();
-    fine.settings = MissionSettings {
-        level_step_s: 1.0,
-        climb_step_s: 0.5,
-        dynamic_step_s: 0.005,
-        ..m.settings
-    };
+    let fine = m
+        .with_settings(MissionSettings {
+            level_step_s: 1.0,
+            climb_step_s: 0.5,
+            dynamic_step_s: 0.005,
+            ..*m.settings()
+        })
+        .unwrap();
     let reference = run(&v.vehicle, &fine, &mut NullRecorder)
         .unwrap()
         .total_time_s;
     let rel = ((default - reference) / reference).abs();
     eprintln!("ITU endurance {default} s, reference {reference} s, relative {rel:.2e}");
-    assert!(rel < 0.005, "{default} s vs {reference} s: {rel:.2e}");
+    // RK4 at the default steps: 1.6e-5; explicit Euler would be about 2e-3.
+    assert!(rel < 1e-4, "{default} s vs {reference} s: {rel:.2e}");
 }
 
 #[test]
@@ -217,4 +219,54 @@ fn a_vehicle_bundle_flies_the_same_mission() {
         &itu("mission.toml"),
     ]);
     assert!(e.contains("corrupt"), "{e}");
+}
+
+#[test]
+fn a_zero_dynamic_step_is_refused_and_a_tiny_one_runs_to_the_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = |step: &str| {
+        let p = dir.path().join(format!("m{step}.toml"));
+        std::fs::write(
+            &p,
+            format!(
+                "[settings]\ndynamic_step_s = {step}\n\n[[segment]]\nkind = \"loiter\"\nspeed = \"65 ft/s\"\nduration = \"2 h\"\n\n[[segment]]\nkind = \"landing\"\n"
+            ),
+        )
+        .unwrap();
+        p
+    };
+    let zero = file("0");
+    let e = fails(&[
+        "mission",
+        "--vehicle",
+        &itu("vehicle.toml"),
+        "--mission",
+        zero.to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("dynamic_step_s") && e.contains("outside [0.0001, 1]"),
+        "{e}"
+    );
+    // 1e-4 s after a 2 h loiter: a clock summed in f32 stops there; this one lands.
+    let started = std::time::Instant::now();
+    let landing = |step: &str| {
+        let tiny = file(step);
+        let v = json(&[
+            "mission",
+            "--vehicle",
+            &itu("vehicle.toml"),
+            "--mission",
+            tiny.to_str().unwrap(),
+        ]);
+        let s = &v["segments"][1];
+        (f(s, "duration_s"), f(s, "distance_m"))
+    };
+    let (t, x) = landing("1e-4");
+    let (t0, x0) = landing("0.05");
+    assert!(started.elapsed().as_secs() < 30);
+    assert!(
+        (t / t0 - 1.0).abs() < 0.01 && (x / x0 - 1.0).abs() < 0.01,
+        "{t} s {x} m vs {t0} s {x0} m"
+    );
+    assert!(t > 3.0, "{t}");
 }
