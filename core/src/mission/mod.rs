@@ -11,11 +11,12 @@
 mod plan;
 mod profile;
 mod recorder;
+mod runner;
 mod segment;
 
 pub use plan::{Mission, MissionSettings};
-pub use profile::run;
 pub use recorder::{NullRecorder, Recorder, Step};
+pub use runner::{MissionRun, Progress, run};
 pub use segment::{
     EndReason, MAX_SEGMENTS, Segment, SegmentKind, SegmentSummary, SpeedChoice, Summary,
 };

@@ -1,6 +1,6 @@
-use super::plan::{Mission, MissionSettings};
+use super::plan::MissionSettings;
 use super::recorder::{Recorder, Step};
-use super::segment::{EndReason, SegmentKind, SegmentSummary, SpeedChoice, Summary};
+use super::segment::{EndReason, SpeedChoice};
 use crate::Real;
 use crate::error::{FlightError, PropulsionError};
 use crate::math::{Scalar, r, wide};
@@ -8,7 +8,6 @@ use crate::performance::{self as perf, Flight, G, TurnSpec};
 use crate::propulsion::{CircuitState, Conditions, PropellerPoint};
 use crate::solve::find_root_from;
 use crate::vehicle::Vehicle;
-use heapless::Vec;
 
 /// Steps a segment may take before it is declared stuck.
 const MAX_STEPS: u32 = 200_000;
@@ -17,15 +16,15 @@ const MAX_STEPS: u32 = 200_000;
 /// distance (m), pack energy (W·h). The running sums are f64 whatever `Real` is: an f32
 /// sum of 0.1 s steps stops advancing long before a 16 000 s loiter ends.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct Y {
-    q: f64,
-    h: Real,
-    x_air: f64,
-    x_ground: f64,
-    e: f64,
+pub(super) struct Y {
+    pub(super) q: f64,
+    pub(super) h: Real,
+    pub(super) x_air: f64,
+    pub(super) x_ground: f64,
+    pub(super) e: f64,
     /// Heading turned since the segment started, rad (turns only: straight segments fly
     /// into the headwind, as MODELS §9 defines it).
-    psi: Real,
+    pub(super) psi: Real,
 }
 
 /// Rates of [`Y`] per second, in the model's scalar.
@@ -84,21 +83,21 @@ struct Info {
     circuit: Option<CircuitState>,
 }
 
-struct Ctx<'a, R: Recorder> {
-    v: &'a Vehicle,
-    s: MissionSettings,
-    rec: &'a mut R,
-    segment: usize,
-    mass: Real,
+pub(super) struct Ctx<'a, R: Recorder> {
+    pub(super) v: &'a Vehicle,
+    pub(super) s: MissionSettings,
+    pub(super) rec: &'a mut R,
+    pub(super) segment: usize,
+    pub(super) mass: Real,
     /// Mission time, s.
-    t: f64,
-    y: Y,
-    min_cell_v: Real,
-    max_current: Real,
+    pub(super) t: f64,
+    pub(super) y: Y,
+    pub(super) min_cell_v: Real,
+    pub(super) max_current: Real,
 }
 
 impl<R: Recorder> Ctx<'_, R> {
-    fn flight(&self, h: Real, q: f64) -> Flight {
+    pub(super) fn flight(&self, h: Real, q: f64) -> Flight {
         Flight {
             altitude_m: h,
             temperature_offset_k: self.s.temperature_offset_k,
@@ -130,7 +129,7 @@ impl<R: Recorder> Ctx<'_, R> {
         });
     }
 
-    fn speed(&self, c: SpeedChoice) -> Result<Real, FlightError> {
+    pub(super) fn speed(&self, c: SpeedChoice) -> Result<Real, FlightError> {
         let f = self.flight(self.y.h, self.y.q);
         match c {
             SpeedChoice::Fixed(v) => Ok(v),
@@ -140,7 +139,7 @@ impl<R: Recorder> Ctx<'_, R> {
     }
 
     /// Level flight at a speed from the current state: the propeller point it holds.
-    fn level(&self, speed: Real) -> Result<Quasi, FlightError> {
+    pub(super) fn level(&self, speed: Real) -> Result<Quasi, FlightError> {
         let f = self.flight(self.y.h, self.y.q);
         let s = perf::steady_level(self.v, &f, speed)?;
         let air = f.air()?;
@@ -183,7 +182,7 @@ fn from_circuit(c: &CircuitState, airspeed: Real, gamma: Real, cl: Real, cd: Rea
 
 /// Rates of the quasi-steady segments.
 #[derive(Debug, Clone, Copy)]
-enum Quasi {
+pub(super) enum Quasi {
     /// Level flight keeps altitude, mass and speed, so thrust and the propeller's
     /// operating point stay put: only the battery side of the circuit is solved per step.
     Level {
@@ -328,7 +327,7 @@ fn advance<R: Recorder>(c: &mut Ctx<'_, R>, dt: Real) -> Result<(), FlightError>
 
 /// Where a quasi-steady segment ends: `g ≥ 0` means done.
 #[derive(Debug, Clone, Copy)]
-enum End {
+pub(super) enum End {
     /// Mission time, s.
     Time(f64),
     /// Ground distance from the mission's start, m.
@@ -362,51 +361,86 @@ fn pack_done(e: &FlightError) -> bool {
     )
 }
 
-fn quasi_steady<R: Recorder>(
-    c: &mut Ctx<'_, R>,
+/// How a segment's integrator answers one step: go on, or done for this reason.
+pub(super) type Next = Option<EndReason>;
+
+/// A quasi-steady segment in flight: RK4 steps until its end, then the last step cut to
+/// land on it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct QuasiRun {
     kind: Quasi,
     end: End,
     dt: Real,
     reason: EndReason,
-    limit_s: Real,
-) -> Result<EndReason, FlightError> {
-    let voltage_end = matches!(end, End::CellVoltage(_));
-    let t_limit = c.t + wide(limit_s);
-    let (mut k1, mut info) = rates(c, kind, &c.y)?;
-    c.record(&info);
-    if end_value(end, c.t, &c.y, Some(&info)) >= 0.0 {
-        return Ok(reason);
+    t_limit: f64,
+    k1: Dy,
+    info: Info,
+    steps: u32,
+}
+
+impl QuasiRun {
+    /// Records the starting state; `Err(reason)` when the segment is over before a step.
+    pub(super) fn start<R: Recorder>(
+        c: &mut Ctx<'_, R>,
+        kind: Quasi,
+        end: End,
+        dt: Real,
+        reason: EndReason,
+        limit_s: Real,
+    ) -> Result<Result<Self, EndReason>, FlightError> {
+        let (k1, info) = rates(c, kind, &c.y)?;
+        c.record(&info);
+        if end_value(end, c.t, &c.y, Some(&info)) >= 0.0 {
+            return Ok(Err(reason));
+        }
+        Ok(Ok(QuasiRun {
+            kind,
+            end,
+            dt,
+            reason,
+            t_limit: c.t + wide(limit_s),
+            k1,
+            info,
+            steps: 0,
+        }))
     }
-    for _ in 0..MAX_STEPS {
-        if c.t >= t_limit {
+
+    pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
+        let (kind, end) = (self.kind, self.end);
+        let voltage_end = matches!(end, End::CellVoltage(_));
+        self.steps += 1;
+        if self.steps > MAX_STEPS {
+            return Err(FlightError::SegmentTimeout { segment: c.segment });
+        }
+        if c.t >= self.t_limit {
             return if voltage_end {
-                Ok(EndReason::Duration)
+                Ok(Some(EndReason::Duration))
             } else {
                 Err(FlightError::SegmentTimeout { segment: c.segment })
             };
         }
-        let step = dt.min(r(t_limit - c.t)).max(1e-3);
+        let step = self.dt.min(r(self.t_limit - c.t)).max(1e-3);
         // A step whose stages leave the feasible region ends a discharge; elsewhere it is an error.
-        let trial = rk4(c, kind, &c.y, &k1, step).and_then(|y1| Ok((y1, rates(c, kind, &y1)?)));
+        let trial =
+            rk4(c, kind, &c.y, &self.k1, step).and_then(|y1| Ok((y1, rates(c, kind, &y1)?)));
         // The end condition at the full step's end: ≥ 0 when the segment ends within it.
         let g_step = match &trial {
             Ok((y1, (_, i1))) => end_value(end, c.t + wide(step), y1, Some(i1)),
             Err(e) if voltage_end && pack_done(e) => 1.0,
             Err(e) => return Err(*e),
         };
-        let done_in_step = g_step >= 0.0;
-        if !done_in_step {
+        if g_step < 0.0 {
             if let Ok((y1, (k, i))) = trial {
                 advance(c, step)?;
                 c.y = y1;
-                k1 = k;
-                info = i;
-                c.record(&info);
+                self.k1 = k;
+                self.info = i;
+                c.record(&i);
             }
-            continue;
+            return Ok(None);
         }
         // Land on the end: the step length where the end condition is met.
-        let (t0, y0, k0) = (c.t, c.y, k1);
+        let (t0, y0, k0) = (c.t, c.y, self.k1);
         let g = |h: Real| -> Result<Real, FlightError> {
             match rk4(c, kind, &y0, &k0, h).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
                 Ok((y1, (_, i1))) => Ok(end_value(end, t0 + wide(h), &y1, Some(&i1))),
@@ -414,7 +448,7 @@ fn quasi_steady<R: Recorder>(
                 Err(e) => Err(e),
             }
         };
-        let g0 = end_value(end, t0, &y0, Some(&info));
+        let g0 = end_value(end, t0, &y0, Some(&self.info));
         let h = if g0 >= 0.0 {
             0.0
         } else {
@@ -432,19 +466,18 @@ fn quasi_steady<R: Recorder>(
                     c.record(&i1);
                     // Stopped by infeasibility before the voltage target: say so.
                     let short = end_value(end, c.t, &c.y, Some(&i1)) < -1e-3;
-                    return Ok(if voltage_end && short {
+                    return Ok(Some(if voltage_end && short {
                         EndReason::PowerLimit
                     } else {
-                        reason
-                    });
+                        self.reason
+                    }));
                 }
                 Err(e) if voltage_end && pack_done(&e) => h_ok *= 0.999,
                 Err(e) => return Err(e),
             }
         }
-        return Ok(reason);
+        Ok(Some(self.reason))
     }
-    Err(FlightError::SegmentTimeout { segment: c.segment })
 }
 
 /// Accelerations (m/s²) of the launch dynamics (79)(80) at CLmax and a throttle, with
@@ -507,51 +540,58 @@ fn lerp(a: &Y, b: &Y, phi: Real) -> Y {
 /// its start altitude — that end placed inside its step, where the later of the two
 /// conditions (altitude back at the start, vertical acceleration up) is met; sinking more
 /// than `max_sink` is an error.
-fn launch<R: Recorder>(
-    c: &mut Ctx<'_, R>,
-    energy_j: Real,
-    angle: Real,
+#[derive(Debug, Clone, Copy)]
+pub(super) struct LaunchRun {
+    vh: Real,
+    vv: Real,
+    h0: Real,
     throttle: Real,
     max_sink: Real,
-) -> Result<EndReason, FlightError> {
-    let v0 = Scalar::sqrt(2.0 * energy_j / c.mass);
-    let wind = c.s.headwind_m_s;
-    // Launch speed is relative to the ground; the air moves against the flight at `wind`.
-    let (mut vh, mut vv) = (v0 * Scalar::cos(angle) + wind, v0 * Scalar::sin(angle));
-    let h0 = c.y.h;
-    let dt = c.s.dynamic_step_s;
-    let mut t_run: Real = 0.0;
-    // The state at the start of the last step: (time, state, vertical acceleration).
-    let mut prev: Option<(f64, Y, Real)> = None;
-    for _ in 0..MAX_STEPS {
-        let (ah, av, info) = launch_forces(c, vh, vv, c.y.h, c.y.q, throttle)?;
-        if t_run > 0.0 && av > 0.0 && c.y.h >= h0 {
-            if let Some((t_p, y_p, av_p)) = prev {
-                let frac_h = if y_p.h < h0 && c.y.h > y_p.h {
-                    (h0 - y_p.h) / (c.y.h - y_p.h)
-                } else {
-                    0.0
-                };
-                let frac_a = if av_p <= 0.0 {
-                    -av_p / (av - av_p)
-                } else {
-                    0.0
-                };
-                let phi = frac_h.max(frac_a).clamp(0.0, 1.0);
-                c.t = t_p + wide(phi) * (c.t - t_p);
-                c.y = lerp(&y_p, &c.y, phi);
-            }
-            c.record(&info);
-            return Ok(EndReason::Airborne);
+    /// Horizontal and vertical acceleration (m/s²) at the current state, and what the
+    /// recorder saw there.
+    at: (Real, Real, Info),
+    steps: u32,
+}
+
+impl LaunchRun {
+    /// The release: speed and angle, the forces there, recorded.
+    pub(super) fn start<R: Recorder>(
+        c: &mut Ctx<'_, R>,
+        energy_j: Real,
+        angle: Real,
+        throttle: Real,
+        max_sink: Real,
+    ) -> Result<Self, FlightError> {
+        let v0 = Scalar::sqrt(2.0 * energy_j / c.mass);
+        // Launch speed is relative to the ground; the air moves against the flight at the
+        // headwind.
+        let (vh, vv) = (
+            v0 * Scalar::cos(angle) + c.s.headwind_m_s,
+            v0 * Scalar::sin(angle),
+        );
+        let at = launch_forces(c, vh, vv, c.y.h, c.y.q, throttle)?;
+        c.record(&at.2);
+        Ok(LaunchRun {
+            vh,
+            vv,
+            h0: c.y.h,
+            throttle,
+            max_sink,
+            at,
+            steps: 0,
+        })
+    }
+
+    /// One Heun step, then the end condition at its end (placed inside the step when met).
+    pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
+        self.steps += 1;
+        if self.steps > MAX_STEPS {
+            return Err(FlightError::SegmentTimeout { segment: c.segment });
         }
-        c.record(&info);
-        if h0 - c.y.h > max_sink {
-            return Err(FlightError::LaunchSink {
-                segment: c.segment,
-                sink_m: h0 - c.y.h,
-            });
-        }
-        prev = Some((c.t, c.y, av));
+        let (vh, vv, h0, throttle) = (self.vh, self.vv, self.h0, self.throttle);
+        let (wind, dt) = (c.s.headwind_m_s, c.s.dynamic_step_s);
+        let (ah, av, info) = self.at;
+        let (t_p, y_p) = (c.t, c.y);
         let i1 = info.pack_current;
         let p1 = info
             .circuit
@@ -560,7 +600,6 @@ fn launch<R: Recorder>(
         let (vh_p, vv_p) = (vh + ah * dt, vv + av * dt);
         let (h_p, q_p) = (c.y.h + vv * dt, c.y.q + wide(i1 * dt / 3600.0));
         let (ah2, av2, info2) = launch_forces(c, vh_p, vv_p, h_p, q_p, throttle)?;
-        let (vh1, vv1) = (vh + 0.5 * (ah + ah2) * dt, vv + 0.5 * (av + av2) * dt);
         let p2 = info2
             .circuit
             .map_or(0.0, |s| s.pack_voltage_v * s.pack_current_a);
@@ -569,12 +608,35 @@ fn launch<R: Recorder>(
         c.y.x_ground += wide((0.5 * (vh + vh_p) - wind) * dt);
         c.y.q += wide(0.5 * (i1 + info2.pack_current) * dt / 3600.0);
         c.y.e += wide(0.5 * (p1 + p2) * dt / 3600.0);
-        vh = vh1;
-        vv = vv1;
+        self.vh = vh + 0.5 * (ah + ah2) * dt;
+        self.vv = vv + 0.5 * (av + av2) * dt;
         advance(c, dt)?;
-        t_run += dt;
+        let at = launch_forces(c, self.vh, self.vv, c.y.h, c.y.q, throttle)?;
+        self.at = at;
+        let (_, av1, info1) = at;
+        if av1 > 0.0 && c.y.h >= h0 {
+            // Where the later of the two conditions was met, linearly inside the step.
+            let frac_h = if y_p.h < h0 && c.y.h > y_p.h {
+                (h0 - y_p.h) / (c.y.h - y_p.h)
+            } else {
+                0.0
+            };
+            let frac_a = if av <= 0.0 { -av / (av1 - av) } else { 0.0 };
+            let phi = frac_h.max(frac_a).clamp(0.0, 1.0);
+            c.t = t_p + wide(phi) * (c.t - t_p);
+            c.y = lerp(&y_p, &c.y, phi);
+            c.record(&info1);
+            return Ok(Some(EndReason::Airborne));
+        }
+        c.record(&info1);
+        if h0 - c.y.h > self.max_sink {
+            return Err(FlightError::LaunchSink {
+                segment: c.segment,
+                sink_m: h0 - c.y.h,
+            });
+        }
+        Ok(None)
     }
-    Err(FlightError::SegmentTimeout { segment: c.segment })
 }
 
 /// Level or ground acceleration `dv/dt` (m/s²) at an airspeed, with the recorder's view.
@@ -640,32 +702,55 @@ fn pack_power(i: &Info) -> Real {
     })
 }
 
-/// Integrates `dv/dt` along the ground or in level flight (Heun) from airspeed `v`:
-/// to a target speed, to zero ground speed (`stop`), or until thrust meets drag. The
-/// last step is shortened to land on the target.
-fn roll<R: Recorder>(
-    c: &mut Ctx<'_, R>,
-    mut v: Real,
+/// Integrates `dv/dt` along the ground or in level flight (Heun) from an airspeed: to a
+/// target speed, to zero ground speed (`stop`), or until thrust meets drag. The last step
+/// is shortened to land on the target.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct RollRun {
+    /// Airspeed now, m/s.
+    pub(super) v: Real,
     throttle: Option<Real>,
     ground: Option<(Real, Real, Real)>,
-    target: Option<Real>,
+    goal: Option<Real>,
     stop: bool,
-    limit_s: Real,
-) -> Result<(Real, EndReason), FlightError> {
-    let wind = c.s.headwind_m_s;
-    let dt = c.s.dynamic_step_s;
-    let t_end = c.t + wide(limit_s);
-    let goal = if stop { Some(wind) } else { target };
-    for _ in 0..MAX_STEPS {
-        if c.t >= t_end {
-            break;
+    t_end: f64,
+    steps: u32,
+}
+
+impl RollRun {
+    pub(super) fn start<R: Recorder>(
+        c: &Ctx<'_, R>,
+        v: Real,
+        throttle: Option<Real>,
+        ground: Option<(Real, Real, Real)>,
+        target: Option<Real>,
+        stop: bool,
+        limit_s: Real,
+    ) -> Self {
+        RollRun {
+            v,
+            throttle,
+            ground,
+            goal: if stop { Some(c.s.headwind_m_s) } else { target },
+            stop,
+            t_end: c.t + wide(limit_s),
+            steps: 0,
         }
+    }
+
+    pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
+        self.steps += 1;
+        if self.steps > MAX_STEPS || c.t >= self.t_end {
+            return Err(FlightError::SegmentTimeout { segment: c.segment });
+        }
+        let (v, throttle, ground, goal) = (self.v, self.throttle, self.ground, self.goal);
+        let wind = c.s.headwind_m_s;
         let (a1, i1) = along(c, v, c.y.q, throttle, ground)?;
         c.record(&i1);
         if goal.is_none() && a1 < 1e-3 {
-            return Ok((v, EndReason::MaxSpeed));
+            return Ok(Some(EndReason::MaxSpeed));
         }
-        let mut h = dt;
+        let mut h = c.s.dynamic_step_s;
         let v_pred = v + a1 * h;
         let mut last = false;
         if let Some(g) = goal
@@ -682,25 +767,20 @@ fn roll<R: Recorder>(
         c.y.x_ground += wide((0.5 * (v + v1) - wind) * h);
         c.y.q += wide(0.5 * (i1.pack_current + i2.pack_current) * h / 3600.0);
         c.y.e += wide(0.5 * (pack_power(&i1) + pack_power(&i2)) * h / 3600.0);
-        if last {
-            c.t += wide(h);
-        } else {
+        if !last {
             advance(c, h)?;
+            self.v = v1;
+            return Ok(None);
         }
-        v = if last { goal.unwrap_or(v1) } else { v1 };
-        if last {
-            c.record(&i2);
-            return Ok((
-                v,
-                if stop {
-                    EndReason::Stopped
-                } else {
-                    EndReason::Speed
-                },
-            ));
-        }
+        c.t += wide(h);
+        self.v = goal.unwrap_or(v1);
+        c.record(&i2);
+        Ok(Some(if self.stop {
+            EndReason::Stopped
+        } else {
+            EndReason::Speed
+        }))
     }
-    Err(FlightError::SegmentTimeout { segment: c.segment })
 }
 
 /// Raymer's ground-effect factor on the induced drag, `(16h/b)²/(1 + (16h/b)²)`.
@@ -722,282 +802,103 @@ fn coast<R: Recorder>(c: &mut Ctx<'_, R>, time: Real, horizontal: Real, climb: R
 
 /// Raymer's takeoff: ground roll to 1.1 V_stall, rotation, a transition arc at n = 1.2
 /// and 1.15 V_stall (`R = V²/(0.2·g)`), then the climb over the obstacle.
-fn takeoff<R: Recorder>(
-    c: &mut Ctx<'_, R>,
+/// Raymer's takeoff after its ground roll to 1.1 V_stall (a [`RollRun`]): rotation, a
+/// transition arc at n = 1.2 and 1.15 V_stall (`R = V²/(0.2·g)`), then the climb over the
+/// obstacle.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Takeoff {
     throttle: Real,
     ground_cl: Real,
-    mu: Real,
-    wing_height: Real,
+    k_ge: Real,
+    v_stall: Real,
     rotation_s: Real,
     obstacle: Real,
-) -> Result<EndReason, FlightError> {
-    let f = c.flight(c.y.h, c.y.q);
-    let v_stall = perf::stall_speed_m_s(c.v, &f)?;
-    let k_ge = ground_effect(wing_height, c.v.span_m);
-    let start = c.s.headwind_m_s.max(0.0);
-    let (v_to, _) = roll(
-        c,
-        start,
-        Some(throttle),
-        Some((ground_cl, mu, k_ge)),
-        Some(1.1 * v_stall),
-        false,
-        600.0,
-    )?;
-    let (_, ir) = along(c, v_to, c.y.q, Some(throttle), Some((ground_cl, 0.0, k_ge)))?;
-    coast(c, rotation_s, v_to * rotation_s, 0.0, &ir);
-    let v_tr = 1.15 * v_stall;
-    let f = c.flight(c.y.h, c.y.q);
-    let climb = perf::steady_climb(c.v, &f, v_tr, throttle)?;
-    let gamma = climb.gamma_rad;
-    let radius = v_tr * v_tr / (0.2 * G);
-    let h_tr = radius * (1.0 - Scalar::cos(gamma));
-    let horizontal = if h_tr >= obstacle {
-        Scalar::sqrt(radius * radius - (radius - obstacle) * (radius - obstacle))
-    } else {
-        radius * Scalar::sin(gamma) + (obstacle - h_tr) * Scalar::cos(gamma) / Scalar::sin(gamma)
-    };
-    let info = from_circuit(&climb.circuit, v_tr, gamma, climb.aero.cl, climb.aero.cd);
-    coast(c, horizontal / v_tr, horizontal, obstacle, &info);
-    Ok(EndReason::Airborne)
 }
 
-/// Flies the mission; every step goes to `rec`.
-pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary, FlightError> {
-    let s = *m.settings();
-    let mut c = Ctx {
-        v,
-        s,
-        rec,
-        segment: 0,
-        mass: v.mass_kg,
-        t: 0.0,
-        y: Y {
-            q: wide(s.start_capacity_used_ah),
-            h: s.start_altitude_m,
-            x_air: 0.0,
-            x_ground: 0.0,
-            e: 0.0,
-            psi: 0.0,
-        },
-        min_cell_v: Real::INFINITY,
-        max_current: 0.0,
-    };
-    let mut dropped = [false; crate::vehicle::MAX_PAYLOADS];
-    let mut segments = Vec::new();
-    let mut time_to_climb = 0.0;
-    let mut climbing = true;
-    // The airspeed an acceleration starts from: where the previous one ended.
-    let mut last_speed: Option<Real> = None;
-    for (k, seg) in m.segments().iter().enumerate() {
-        c.segment = k;
-        if let Some(h) = seg.start_altitude_m
-            && (h - c.y.h).abs() > 1.0
-        {
-            return Err(FlightError::AltitudeDiscontinuity {
-                segment: k,
-                expected_m: c.y.h,
-                found_m: h,
-            });
-        }
-        if let Some(name) = &seg.drop_payload {
-            let i = v
-                .payload_index(name)
-                .ok_or(FlightError::UnknownPayload { segment: k })?;
-            if let (Some(done), Some(p)) = (dropped.get_mut(i), v.payloads.get(i))
-                && !*done
-            {
-                *done = true;
-                c.mass -= p.mass_kg;
-            }
-        }
-        c.y.psi = 0.0;
-        let (t0, y0) = (c.t, c.y);
-        let reason = match seg.kind {
-            SegmentKind::Launch {
-                energy_j,
-                angle_rad,
-                throttle,
-                max_sink_m,
-            } => launch(&mut c, energy_j, angle_rad, throttle, max_sink_m)?,
-            SegmentKind::Climb {
-                to_altitude_m,
-                speed,
-                throttle,
-            } => {
-                let speed = c.speed(speed)?;
-                let dt = s.climb_step_s;
-                quasi_steady(
-                    &mut c,
-                    Quasi::Climb { speed, throttle },
-                    End::AltitudeAbove(to_altitude_m),
-                    dt,
-                    EndReason::Altitude,
-                    86_400.0,
-                )?
-            }
-            SegmentKind::Glide {
-                to_altitude_m,
-                speed,
-            } => {
-                let speed = c.speed(speed)?;
-                quasi_steady(
-                    &mut c,
-                    Quasi::Glide { speed },
-                    End::AltitudeBelow(to_altitude_m),
-                    s.climb_step_s,
-                    EndReason::Altitude,
-                    86_400.0,
-                )?
-            }
-            SegmentKind::Cruise { distance_m, speed } => {
-                let speed = c.speed(speed)?;
-                let x_end = c.y.x_ground + wide(distance_m);
-                let level = c.level(speed)?;
-                quasi_steady(
-                    &mut c,
-                    level,
-                    End::GroundDistance(x_end),
-                    s.level_step_s,
-                    EndReason::Distance,
-                    86_400.0,
-                )?
-            }
-            SegmentKind::Loiter { duration_s, speed } => {
-                let speed = c.speed(speed)?;
-                let t_end = c.t + wide(duration_s);
-                let level = c.level(speed)?;
-                quasi_steady(
-                    &mut c,
-                    level,
-                    End::Time(t_end),
-                    s.level_step_s,
-                    EndReason::Duration,
-                    duration_s * 1.01 + 1.0,
-                )?
-            }
-            SegmentKind::LoiterUntilDischarged {
-                cutoff_multiple,
-                speed,
-                max_duration_s,
-            } => {
-                let speed = c.speed(speed)?;
-                let v_end = cutoff_multiple * v.powertrain.pack.cell().cutoff_v();
-                let level = c.level(speed)?;
-                quasi_steady(
-                    &mut c,
-                    level,
-                    End::CellVoltage(v_end),
-                    s.level_step_s,
-                    EndReason::CellVoltage,
-                    max_duration_s,
-                )?
-            }
-            SegmentKind::Turn {
-                angle_rad,
-                speed,
-                load_factor,
-            } => {
-                let speed = c.speed(speed)?;
-                let spec = TurnSpec::SpeedLoad {
-                    airspeed_m_s: speed,
-                    load_factor,
-                };
-                let turn = spec.resolve()?;
-                let duration = angle_rad / turn.rate_rad_s;
-                let t_end = c.t + wide(duration);
-                quasi_steady(
-                    &mut c,
-                    Quasi::Turn { spec },
-                    End::Time(t_end),
-                    (duration / 8.0).min(s.level_step_s),
-                    EndReason::TurnComplete,
-                    duration * 1.01 + 1.0,
-                )?
-            }
-            SegmentKind::Accelerate {
-                to_speed_m_s,
-                throttle,
-            } => {
-                let start = c.speed(SpeedChoice::MinThrust).unwrap_or(1.0);
-                let v0 = last_speed.unwrap_or(start);
-                let (v1, reason) = roll(
-                    &mut c,
-                    v0,
-                    Some(throttle),
-                    None,
-                    to_speed_m_s,
-                    false,
-                    3600.0,
-                )?;
-                last_speed = Some(v1);
-                reason
-            }
-            SegmentKind::Takeoff {
-                throttle,
-                ground_cl,
-                rolling_friction,
-                wing_height_m,
-                rotation_s,
-                obstacle_m,
-            } => takeoff(
-                &mut c,
-                throttle,
-                ground_cl,
-                rolling_friction,
-                wing_height_m,
-                rotation_s,
-                obstacle_m,
-            )?,
-            SegmentKind::Landing {
-                ground_cl,
-                braking_friction,
-                free_roll_s,
-            } => {
-                let f = c.flight(c.y.h, c.y.q);
-                let v_td = 1.15 * perf::stall_speed_m_s(v, &f)?;
-                let (_, i) = along(&c, v_td, c.y.q, None, Some((ground_cl, 0.0, 1.0)))?;
-                coast(&mut c, free_roll_s, v_td * free_roll_s, 0.0, &i);
-                roll(
-                    &mut c,
-                    v_td,
-                    None,
-                    Some((ground_cl, braking_friction, 1.0)),
-                    None,
-                    true,
-                    600.0,
-                )?
-                .1
-            }
-        };
-        let is_climb = matches!(
-            seg.kind,
-            SegmentKind::Launch { .. } | SegmentKind::Climb { .. } | SegmentKind::Takeoff { .. }
+impl Takeoff {
+    /// The takeoff's parameters and its ground roll.
+    pub(super) fn start<R: Recorder>(
+        c: &Ctx<'_, R>,
+        throttle: Real,
+        ground_cl: Real,
+        mu: Real,
+        wing_height: Real,
+        rotation_s: Real,
+        obstacle: Real,
+    ) -> Result<(Self, RollRun), FlightError> {
+        let f = c.flight(c.y.h, c.y.q);
+        let v_stall = perf::stall_speed_m_s(c.v, &f)?;
+        let k_ge = ground_effect(wing_height, c.v.span_m);
+        let start = c.s.headwind_m_s.max(0.0);
+        let roll = RollRun::start(
+            c,
+            start,
+            Some(throttle),
+            Some((ground_cl, mu, k_ge)),
+            Some(1.1 * v_stall),
+            false,
+            600.0,
         );
-        if climbing && is_climb {
-            time_to_climb = c.t;
-        } else {
-            climbing = false;
-        }
-        segments
-            .push(SegmentSummary {
-                kind: seg.kind,
-                duration_s: c.t - t0,
-                distance_m: c.y.x_ground - y0.x_ground,
-                air_distance_m: c.y.x_air - y0.x_air,
-                energy_wh: c.y.e - y0.e,
-                end_reason: reason,
-                altitude_end_m: c.y.h,
-                capacity_used_end_ah: c.y.q,
-            })
-            .map_err(|_| FlightError::CapacityExceeded)?;
+        Ok((
+            Takeoff {
+                throttle,
+                ground_cl,
+                k_ge,
+                v_stall,
+                rotation_s,
+                obstacle,
+            },
+            roll,
+        ))
     }
-    Ok(Summary {
-        total_time_s: c.t,
-        energy_wh: c.y.e,
-        min_cell_voltage_v: c.min_cell_v,
-        max_pack_current_a: c.max_current,
-        time_to_climb_s: time_to_climb,
-        segments,
-    })
+
+    /// Rotation, transition and the climb over the obstacle, from lift-off speed `v_to`.
+    pub(super) fn finish<R: Recorder>(
+        &self,
+        c: &mut Ctx<'_, R>,
+        v_to: Real,
+    ) -> Result<EndReason, FlightError> {
+        let (throttle, ground_cl, k_ge) = (self.throttle, self.ground_cl, self.k_ge);
+        let (rotation_s, obstacle) = (self.rotation_s, self.obstacle);
+        let (_, ir) = along(c, v_to, c.y.q, Some(throttle), Some((ground_cl, 0.0, k_ge)))?;
+        coast(c, rotation_s, v_to * rotation_s, 0.0, &ir);
+        let v_tr = 1.15 * self.v_stall;
+        let f = c.flight(c.y.h, c.y.q);
+        let climb = perf::steady_climb(c.v, &f, v_tr, throttle)?;
+        let gamma = climb.gamma_rad;
+        let radius = v_tr * v_tr / (0.2 * G);
+        let h_tr = radius * (1.0 - Scalar::cos(gamma));
+        let horizontal = if h_tr >= obstacle {
+            Scalar::sqrt(radius * radius - (radius - obstacle) * (radius - obstacle))
+        } else {
+            radius * Scalar::sin(gamma)
+                + (obstacle - h_tr) * Scalar::cos(gamma) / Scalar::sin(gamma)
+        };
+        let info = from_circuit(&climb.circuit, v_tr, gamma, climb.aero.cl, climb.aero.cd);
+        coast(c, horizontal / v_tr, horizontal, obstacle, &info);
+        Ok(EndReason::Airborne)
+    }
+}
+
+/// Raymer's unpowered landing up to its braking roll: touchdown at 1.15 V_stall and a
+/// free roll for `free_roll_s`; the braking to a stop is the [`RollRun`] returned.
+pub(super) fn landing_start<R: Recorder>(
+    c: &mut Ctx<'_, R>,
+    ground_cl: Real,
+    braking_friction: Real,
+    free_roll_s: Real,
+) -> Result<RollRun, FlightError> {
+    let f = c.flight(c.y.h, c.y.q);
+    let v_td = 1.15 * perf::stall_speed_m_s(c.v, &f)?;
+    let (_, i) = along(c, v_td, c.y.q, None, Some((ground_cl, 0.0, 1.0)))?;
+    coast(c, free_roll_s, v_td * free_roll_s, 0.0, &i);
+    Ok(RollRun::start(
+        c,
+        v_td,
+        None,
+        Some((ground_cl, braking_friction, 1.0)),
+        None,
+        true,
+        600.0,
+    ))
 }

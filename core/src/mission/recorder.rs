@@ -2,7 +2,7 @@ use crate::Real;
 use crate::propulsion::CircuitState;
 
 /// One integration step as the recorder sees it: the state at the step's end.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Step {
     pub segment: usize,
     /// Mission time, s (running sums are f64 whatever `Real` is).

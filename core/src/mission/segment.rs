@@ -5,7 +5,7 @@ use heapless::{String, Vec};
 pub const MAX_SEGMENTS: usize = 16;
 
 /// How a segment picks its airspeed.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub enum SpeedChoice {
     /// True airspeed, m/s.
     Fixed(Real),
@@ -15,7 +15,8 @@ pub enum SpeedChoice {
     MinThrust,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum SegmentKind {
     /// Hand or catapult launch: `v = √(2e/m)` at an angle, CLmax, constant throttle,
     /// until climbing at or above the start altitude.
@@ -111,7 +112,8 @@ pub struct Segment {
 }
 
 /// Why a segment ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum EndReason {
     Altitude,
     Distance,
@@ -146,7 +148,7 @@ impl EndReason {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct SegmentSummary {
     pub kind: SegmentKind,
     /// s.
@@ -163,7 +165,7 @@ pub struct SegmentSummary {
     pub capacity_used_end_ah: f64,
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Summary {
     /// s.
     pub total_time_s: f64,

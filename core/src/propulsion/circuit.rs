@@ -53,7 +53,7 @@ pub struct Conditions {
 }
 
 /// Ratings the operating point exceeds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 pub struct RatingFlags {
     pub motor_current: bool,
     pub esc_current: bool,
@@ -69,7 +69,7 @@ impl RatingFlags {
 
 /// Every stage of the circuit at one operating point. Currents, voltages, speeds and
 /// torques of the drive components are per drive; thrust, powers and losses are totals.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct CircuitState {
     pub pack_current_a: Real,
     pub pack_voltage_v: Real,

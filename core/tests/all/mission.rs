@@ -676,3 +676,69 @@ fn a_tiny_dynamic_step_after_a_long_loiter_still_lands_where_a_coarse_one_does()
     assert_rel(t_fine, t, 0.01);
     assert_rel(x_fine, x, 0.01);
 }
+
+#[test]
+fn a_mission_flown_a_step_at_a_time_is_the_mission_flown_at_once() {
+    let v = wing();
+    let m = itu_mission(MissionSettings::default());
+    let mut whole = Keep::default();
+    let at_once = run(&v, &m, &mut whole).unwrap();
+    // One step per call, as firmware would spread it over ticks, reading the state between.
+    let mut flight = tailless_core::mission::MissionRun::new(&v, &m);
+    let mut streamed = Keep::default();
+    let mut calls = 0;
+    let mut last_t = -1.0;
+    while flight.advance(&mut streamed, 1).unwrap() == tailless_core::mission::Progress::Running {
+        calls += 1;
+        assert!(flight.time_s() >= last_t, "time runs forward");
+        last_t = flight.time_s();
+        assert!(calls < 100_000, "bounded");
+    }
+    assert!(flight.is_finished());
+    assert_eq!(flight.summary(), at_once);
+    assert_eq!(streamed.0, whole.0, "the same steps, bit for bit");
+    // Each call records at most one step's worth (a segment's start records one more).
+    assert!(
+        calls >= whole.0.len() / 2,
+        "{calls} calls for {} steps",
+        whole.0.len()
+    );
+    // Chunks of 7 steps give the same again.
+    let mut chunked = tailless_core::mission::MissionRun::new(&v, &m);
+    let mut chunks = 0;
+    while chunked.advance(&mut NullRecorder, 7).unwrap()
+        == tailless_core::mission::Progress::Running
+    {
+        chunks += 1;
+        assert!(chunks < 100_000);
+    }
+    assert_eq!(chunked.summary(), at_once);
+}
+
+#[test]
+fn a_failed_run_keeps_its_error() {
+    let v = wing();
+    // Too far to fly: the pack is empty before 10 000 km.
+    let segments = [seg(SegmentKind::Cruise {
+        distance_m: 1e7,
+        speed: SpeedChoice::Fixed(19.812),
+    })];
+    let m = Mission::new(&segments, MissionSettings::default()).unwrap();
+    let mut flight = tailless_core::mission::MissionRun::new(&v, &m);
+    let first = flight.advance(&mut NullRecorder, u32::MAX).unwrap_err();
+    assert_eq!(flight.advance(&mut NullRecorder, 1).unwrap_err(), first);
+    assert!(!flight.is_finished());
+}
+
+#[test]
+fn outputs_serialize_for_the_browser() {
+    let v = wing();
+    let mut rec = Keep::default();
+    let s = run(&v, &itu_mission(MissionSettings::default()), &mut rec).unwrap();
+    let json = serde_json::to_value(&s).unwrap();
+    assert_eq!(json["segments"][0]["kind"]["kind"], "launch");
+    assert_eq!(json["segments"][1]["end_reason"], "altitude");
+    assert_eq!(json["total_time_s"].as_f64(), Some(s.total_time_s));
+    let step = serde_json::to_value(rec.0.last().unwrap()).unwrap();
+    assert!(step["circuit"]["pack_current_a"].is_number(), "{step}");
+}

@@ -1,0 +1,467 @@
+//! The mission as a resumable run: [`MissionRun::advance`] flies a bounded number of
+//! integration steps and returns, so a browser can stream a mission into a chart and
+//! firmware can spread one over its ticks; [`run`] is the same loop flown to the end.
+//! The state between calls is small, `Copy` and owned by the caller.
+
+use super::plan::Mission;
+use super::profile::{
+    Ctx, End, LaunchRun, Next, Quasi, QuasiRun, RollRun, Takeoff, Y, landing_start,
+};
+use super::recorder::Recorder;
+use super::segment::{EndReason, MAX_SEGMENTS, SegmentKind, SegmentSummary, SpeedChoice, Summary};
+use crate::Real;
+use crate::error::FlightError;
+use crate::math::wide;
+use crate::performance::TurnSpec;
+use crate::vehicle::{MAX_PAYLOADS, Vehicle};
+use heapless::Vec;
+
+/// Where a run is after a call to [`MissionRun::advance`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub enum Progress {
+    /// More steps to fly.
+    Running,
+    /// Every segment flown: [`MissionRun::summary`] is the mission's.
+    Finished,
+}
+
+/// The integrator a segment is in.
+#[derive(Debug, Clone, Copy)]
+enum Phase {
+    /// The next segment begins (or the mission ends).
+    Begin,
+    Quasi(QuasiRun),
+    Launch(LaunchRun),
+    /// A roll, and what its end speed is for.
+    Roll(RollRun, AfterRoll),
+    Finished,
+    Failed(FlightError),
+}
+
+#[derive(Debug, Clone, Copy)]
+enum AfterRoll {
+    /// An acceleration: the next one starts from this speed.
+    Accelerate,
+    /// A takeoff's ground roll: rotation, transition and obstacle follow.
+    Takeoff(Takeoff),
+    /// A landing's braking roll.
+    Landing,
+}
+
+/// The state the integrators carry from step to step.
+#[derive(Debug, Clone, Copy)]
+struct State {
+    segment: usize,
+    mass: Real,
+    t: f64,
+    y: Y,
+    min_cell_v: Real,
+    max_current: Real,
+}
+
+/// A mission in flight. Holds references to the vehicle and the mission and about
+/// 2 KB of state (the segment summaries so far); nothing else is allocated.
+#[derive(Debug, Clone)]
+pub struct MissionRun<'a> {
+    v: &'a Vehicle,
+    m: &'a Mission,
+    st: State,
+    phase: Phase,
+    /// Time and state at the current segment's start, for its summary.
+    seg_start: (f64, Y),
+    dropped: [bool; MAX_PAYLOADS],
+    /// The airspeed an acceleration starts from: where the previous one ended.
+    last_speed: Option<Real>,
+    climbing: bool,
+    time_to_climb: f64,
+    segments: Vec<SegmentSummary, MAX_SEGMENTS>,
+}
+
+impl<'a> MissionRun<'a> {
+    pub fn new(v: &'a Vehicle, m: &'a Mission) -> Self {
+        let s = m.settings();
+        let y = Y {
+            q: wide(s.start_capacity_used_ah),
+            h: s.start_altitude_m,
+            x_air: 0.0,
+            x_ground: 0.0,
+            e: 0.0,
+            psi: 0.0,
+        };
+        MissionRun {
+            v,
+            m,
+            st: State {
+                segment: 0,
+                mass: v.mass_kg,
+                t: 0.0,
+                y,
+                min_cell_v: Real::INFINITY,
+                max_current: 0.0,
+            },
+            phase: Phase::Begin,
+            seg_start: (0.0, y),
+            dropped: [false; MAX_PAYLOADS],
+            last_speed: None,
+            climbing: true,
+            time_to_climb: 0.0,
+            segments: Vec::new(),
+        }
+    }
+
+    /// Flies at most `max_steps` integration steps (each handed to `rec`), then returns.
+    /// A failed run keeps returning its error.
+    pub fn advance(
+        &mut self,
+        rec: &mut impl Recorder,
+        max_steps: u32,
+    ) -> Result<Progress, FlightError> {
+        let mut c = Ctx {
+            v: self.v,
+            s: *self.m.settings(),
+            rec,
+            segment: self.st.segment,
+            mass: self.st.mass,
+            t: self.st.t,
+            y: self.st.y,
+            min_cell_v: self.st.min_cell_v,
+            max_current: self.st.max_current,
+        };
+        let mut out = Ok(Progress::Running);
+        for _ in 0..max_steps {
+            match self.step(&mut c) {
+                Ok(Progress::Running) => {}
+                Ok(Progress::Finished) => {
+                    out = Ok(Progress::Finished);
+                    break;
+                }
+                Err(e) => {
+                    self.phase = Phase::Failed(e);
+                    out = Err(e);
+                    break;
+                }
+            }
+        }
+        self.st = State {
+            segment: c.segment,
+            mass: c.mass,
+            t: c.t,
+            y: c.y,
+            min_cell_v: c.min_cell_v,
+            max_current: c.max_current,
+        };
+        out
+    }
+
+    /// Whether every segment has been flown.
+    pub fn is_finished(&self) -> bool {
+        matches!(self.phase, Phase::Finished)
+    }
+
+    /// Mission time, s.
+    pub fn time_s(&self) -> f64 {
+        self.st.t
+    }
+
+    /// The segment being flown (the count of segments when finished).
+    pub fn segment(&self) -> usize {
+        self.st.segment
+    }
+
+    /// Altitude, m.
+    pub fn altitude_m(&self) -> Real {
+        self.st.y.h
+    }
+
+    /// Pack capacity used, A·h.
+    pub fn capacity_used_ah(&self) -> f64 {
+        self.st.y.q
+    }
+
+    /// Pack energy used, W·h.
+    pub fn energy_wh(&self) -> f64 {
+        self.st.y.e
+    }
+
+    /// Ground distance from the start, m.
+    pub fn ground_distance_m(&self) -> f64 {
+        self.st.y.x_ground
+    }
+
+    /// The summary of the segments flown so far (the mission's, once finished).
+    pub fn summary(&self) -> Summary {
+        Summary {
+            total_time_s: self.st.t,
+            energy_wh: self.st.y.e,
+            min_cell_voltage_v: self.st.min_cell_v,
+            max_pack_current_a: self.st.max_current,
+            time_to_climb_s: self.time_to_climb,
+            segments: self.segments.clone(),
+        }
+    }
+
+    /// One step of whatever the run is in.
+    fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Progress, FlightError> {
+        let next: Next = match &mut self.phase {
+            Phase::Finished => return Ok(Progress::Finished),
+            Phase::Failed(e) => return Err(*e),
+            Phase::Begin => {
+                if c.segment >= self.m.segments().len() {
+                    self.phase = Phase::Finished;
+                    return Ok(Progress::Finished);
+                }
+                self.begin(c)?
+            }
+            Phase::Quasi(q) => q.step(c)?,
+            Phase::Launch(l) => l.step(c)?,
+            Phase::Roll(roll, after) => match roll.step(c)? {
+                None => None,
+                Some(reason) => {
+                    let v_end = roll.v;
+                    Some(match *after {
+                        AfterRoll::Accelerate => {
+                            self.last_speed = Some(v_end);
+                            reason
+                        }
+                        AfterRoll::Takeoff(t) => t.finish(c, v_end)?,
+                        AfterRoll::Landing => reason,
+                    })
+                }
+            },
+        };
+        if let Some(reason) = next {
+            self.end_segment(c, reason)?;
+        }
+        Ok(Progress::Running)
+    }
+
+    /// Starts segment `c.segment`: its checks, its payload drop, its integrator. Some
+    /// segments are over at once (already at their end).
+    fn begin<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
+        let k = c.segment;
+        let Some(seg) = self.m.segments().get(k) else {
+            return Ok(None);
+        };
+        if let Some(h) = seg.start_altitude_m
+            && (h - c.y.h).abs() > 1.0
+        {
+            return Err(FlightError::AltitudeDiscontinuity {
+                segment: k,
+                expected_m: c.y.h,
+                found_m: h,
+            });
+        }
+        if let Some(name) = &seg.drop_payload {
+            let i = self
+                .v
+                .payload_index(name)
+                .ok_or(FlightError::UnknownPayload { segment: k })?;
+            if let (Some(done), Some(p)) = (self.dropped.get_mut(i), self.v.payloads.get(i))
+                && !*done
+            {
+                *done = true;
+                c.mass -= p.mass_kg;
+            }
+        }
+        c.y.psi = 0.0;
+        self.seg_start = (c.t, c.y);
+        let s = *self.m.settings();
+        let quasi = |q: Result<QuasiRun, EndReason>| match q {
+            Ok(run) => (Phase::Quasi(run), None),
+            Err(reason) => (Phase::Begin, Some(reason)),
+        };
+        let (phase, next) = match seg.kind {
+            SegmentKind::Launch {
+                energy_j,
+                angle_rad,
+                throttle,
+                max_sink_m,
+            } => (
+                Phase::Launch(LaunchRun::start(
+                    c, energy_j, angle_rad, throttle, max_sink_m,
+                )?),
+                None,
+            ),
+            SegmentKind::Climb {
+                to_altitude_m,
+                speed,
+                throttle,
+            } => {
+                let speed = c.speed(speed)?;
+                quasi(QuasiRun::start(
+                    c,
+                    Quasi::Climb { speed, throttle },
+                    End::AltitudeAbove(to_altitude_m),
+                    s.climb_step_s,
+                    EndReason::Altitude,
+                    86_400.0,
+                )?)
+            }
+            SegmentKind::Glide {
+                to_altitude_m,
+                speed,
+            } => {
+                let speed = c.speed(speed)?;
+                quasi(QuasiRun::start(
+                    c,
+                    Quasi::Glide { speed },
+                    End::AltitudeBelow(to_altitude_m),
+                    s.climb_step_s,
+                    EndReason::Altitude,
+                    86_400.0,
+                )?)
+            }
+            SegmentKind::Cruise { distance_m, speed } => {
+                let speed = c.speed(speed)?;
+                let x_end = c.y.x_ground + wide(distance_m);
+                let level = c.level(speed)?;
+                quasi(QuasiRun::start(
+                    c,
+                    level,
+                    End::GroundDistance(x_end),
+                    s.level_step_s,
+                    EndReason::Distance,
+                    86_400.0,
+                )?)
+            }
+            SegmentKind::Loiter { duration_s, speed } => {
+                let speed = c.speed(speed)?;
+                let t_end = c.t + wide(duration_s);
+                let level = c.level(speed)?;
+                quasi(QuasiRun::start(
+                    c,
+                    level,
+                    End::Time(t_end),
+                    s.level_step_s,
+                    EndReason::Duration,
+                    duration_s * 1.01 + 1.0,
+                )?)
+            }
+            SegmentKind::LoiterUntilDischarged {
+                cutoff_multiple,
+                speed,
+                max_duration_s,
+            } => {
+                let speed = c.speed(speed)?;
+                let v_end = cutoff_multiple * self.v.powertrain.pack.cell().cutoff_v();
+                let level = c.level(speed)?;
+                quasi(QuasiRun::start(
+                    c,
+                    level,
+                    End::CellVoltage(v_end),
+                    s.level_step_s,
+                    EndReason::CellVoltage,
+                    max_duration_s,
+                )?)
+            }
+            SegmentKind::Turn {
+                angle_rad,
+                speed,
+                load_factor,
+            } => {
+                let speed = c.speed(speed)?;
+                let spec = TurnSpec::SpeedLoad {
+                    airspeed_m_s: speed,
+                    load_factor,
+                };
+                let turn = spec.resolve()?;
+                let duration = angle_rad / turn.rate_rad_s;
+                let t_end = c.t + wide(duration);
+                quasi(QuasiRun::start(
+                    c,
+                    Quasi::Turn { spec },
+                    End::Time(t_end),
+                    (duration / 8.0).min(s.level_step_s),
+                    EndReason::TurnComplete,
+                    duration * 1.01 + 1.0,
+                )?)
+            }
+            SegmentKind::Accelerate {
+                to_speed_m_s,
+                throttle,
+            } => {
+                let start = c.speed(SpeedChoice::MinThrust).unwrap_or(1.0);
+                let v0 = self.last_speed.unwrap_or(start);
+                let roll = RollRun::start(c, v0, Some(throttle), None, to_speed_m_s, false, 3600.0);
+                (Phase::Roll(roll, AfterRoll::Accelerate), None)
+            }
+            SegmentKind::Takeoff {
+                throttle,
+                ground_cl,
+                rolling_friction,
+                wing_height_m,
+                rotation_s,
+                obstacle_m,
+            } => {
+                let (t, roll) = Takeoff::start(
+                    c,
+                    throttle,
+                    ground_cl,
+                    rolling_friction,
+                    wing_height_m,
+                    rotation_s,
+                    obstacle_m,
+                )?;
+                (Phase::Roll(roll, AfterRoll::Takeoff(t)), None)
+            }
+            SegmentKind::Landing {
+                ground_cl,
+                braking_friction,
+                free_roll_s,
+            } => {
+                let roll = landing_start(c, ground_cl, braking_friction, free_roll_s)?;
+                (Phase::Roll(roll, AfterRoll::Landing), None)
+            }
+        };
+        self.phase = phase;
+        Ok(next)
+    }
+
+    /// Closes segment `c.segment` with its summary; the next one begins at the next step.
+    fn end_segment<R: Recorder>(
+        &mut self,
+        c: &mut Ctx<'_, R>,
+        reason: EndReason,
+    ) -> Result<(), FlightError> {
+        let Some(seg) = self.m.segments().get(c.segment) else {
+            return Ok(());
+        };
+        let (t0, y0) = self.seg_start;
+        let is_climb = matches!(
+            seg.kind,
+            SegmentKind::Launch { .. } | SegmentKind::Climb { .. } | SegmentKind::Takeoff { .. }
+        );
+        if self.climbing && is_climb {
+            self.time_to_climb = c.t;
+        } else {
+            self.climbing = false;
+        }
+        self.segments
+            .push(SegmentSummary {
+                kind: seg.kind,
+                duration_s: c.t - t0,
+                distance_m: c.y.x_ground - y0.x_ground,
+                air_distance_m: c.y.x_air - y0.x_air,
+                energy_wh: c.y.e - y0.e,
+                end_reason: reason,
+                altitude_end_m: c.y.h,
+                capacity_used_end_ah: c.y.q,
+            })
+            .map_err(|_| FlightError::CapacityExceeded)?;
+        c.segment += 1;
+        self.phase = Phase::Begin;
+        Ok(())
+    }
+}
+
+/// Flies the mission to its end; every step goes to `rec`.
+pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary, FlightError> {
+    let mut flight = MissionRun::new(v, m);
+    // Each segment is bounded by its own step limit, so one call flies them all.
+    match flight.advance(rec, u32::MAX)? {
+        Progress::Finished => Ok(flight.summary()),
+        Progress::Running => Err(FlightError::SegmentTimeout {
+            segment: flight.segment(),
+        }),
+    }
+}
