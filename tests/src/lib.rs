@@ -6,11 +6,147 @@
 use tailless_core::Real;
 use tailless_core::atmosphere::air;
 use tailless_core::battery::{Cell, presets};
+use tailless_core::math::Scalar;
+use tailless_core::mission::{
+    Mission, MissionSettings, NullRecorder, Segment, SegmentKind, SpeedChoice, run,
+};
+use tailless_core::propulsion::Conditions;
 use tailless_core::table::Grid2;
+use tailless_core::table::bundle::decode;
+use tailless_core::vehicle::{Vehicle, VehicleSpec};
+
+/// The ITU aircraft's committed bundle (`tables/itu-tailless/bundle.bin`, f32 core), as
+/// every target decodes it.
+pub const ITU_BUNDLE: &[u8] = include_bytes!("../../tables/itu-tailless/bundle.bin");
+
+/// The ITU endurance mission of `tables/itu-tailless/mission.toml`, in SI.
+pub fn itu_mission() -> Option<Mission> {
+    let seg = |kind| Segment {
+        kind,
+        start_altitude_m: None,
+        drop_payload: None,
+    };
+    let segments = [
+        seg(SegmentKind::Launch {
+            energy_j: 380.0,
+            angle_rad: 0.174_532_93,
+            throttle: 1.0,
+            max_sink_m: 3.0,
+        }),
+        seg(SegmentKind::Climb {
+            to_altitude_m: 304.8,
+            speed: SpeedChoice::Fixed(16.764),
+            throttle: 0.8,
+        }),
+        seg(SegmentKind::LoiterUntilDischarged {
+            cutoff_multiple: 1.05,
+            speed: SpeedChoice::Fixed(19.812),
+            max_duration_s: 36_000.0,
+        }),
+    ];
+    Mission::new(&segments, MissionSettings::default()).ok()
+}
+
+/// The ITU vehicle from its bundle (None when this core cannot read it: the f64 core
+/// refuses the f32 bundle by name).
+pub fn itu_vehicle() -> Option<Vehicle> {
+    decode::<VehicleSpec>(ITU_BUNDLE).ok()?.build().ok()
+}
+
+/// The cases on the committed ITU bundle: decoding, circuit solves both ways and the
+/// whole endurance mission (its sums reported in `Real`'s width).
+fn itu_cases(f: &mut impl FnMut(&str, u32, Real)) {
+    if core::mem::size_of::<Real>() != 4 {
+        // The bundle is the f32 core's; the f64 core refuses it (tested in core).
+        return;
+    }
+    let Some(v) = itu_vehicle() else {
+        f("itu_bundle_decoded", 0, Real::NAN);
+        return;
+    };
+    f("itu_bundle_mass_kg", 0, v.mass_kg);
+    f("itu_bundle_mac_m", 0, v.mac_m);
+    let pt = &v.powertrain;
+    for (k, (airspeed, thrust, throttle, q)) in [
+        (0.0, 20.0, 1.0, 0.0),
+        (19.812, 4.0, 0.6, 2.0),
+        (25.0, 8.0, 0.9, 5.5),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let c = Conditions {
+            airspeed_m_s: airspeed,
+            density_kg_m3: 1.19,
+            capacity_used_ah: q,
+            temperature_k: 288.15,
+        };
+        let by_thrust = pt.solve_thrust(thrust, &c);
+        f(
+            "itu_thrust_solve_pack_current_a",
+            k as u32,
+            by_thrust.map_or(Real::NAN, |s| s.pack_current_a),
+        );
+        f(
+            "itu_thrust_solve_throttle",
+            k as u32,
+            by_thrust.map_or(Real::NAN, |s| s.throttle),
+        );
+        let by_throttle = pt.solve_throttle(throttle, &c);
+        f(
+            "itu_throttle_solve_thrust_n",
+            k as u32,
+            by_throttle.map_or(Real::NAN, |s| s.thrust_n),
+        );
+        f(
+            "itu_throttle_solve_cell_voltage_v",
+            k as u32,
+            by_throttle.map_or(Real::NAN, |s| s.cell_voltage_v),
+        );
+    }
+    let summary = itu_mission().and_then(|m| run(&v, &m, &mut NullRecorder).ok());
+    let sums = |g: fn(&tailless_core::mission::Summary) -> f64| {
+        summary.as_ref().map_or(Real::NAN, |s| g(s) as Real)
+    };
+    f("itu_mission_total_time_s", 0, sums(|s| s.total_time_s));
+    f("itu_mission_energy_wh", 0, sums(|s| s.energy_wh));
+    f(
+        "itu_mission_min_cell_voltage_v",
+        0,
+        summary.as_ref().map_or(Real::NAN, |s| s.min_cell_voltage_v),
+    );
+    // The f64 sum's own bits, in four 16-bit words (each exact in an f32): every target
+    // must agree to the last bit of the f64.
+    let t = summary
+        .as_ref()
+        .map_or(f64::NAN, |s| s.total_time_s)
+        .to_bits();
+    for k in 0..4u32 {
+        let word = (t >> (48 - 16 * k)) & 0xffff;
+        f("itu_mission_total_time_f64_bits", k, word as Real);
+    }
+}
+
+/// Every golden case as the line `golden/core-f32.txt` holds: `name[k] bits value`, the
+/// bits those of the value as an f32. The host, wasm32 and thumbv7em all print with this.
+pub fn render(w: &mut impl core::fmt::Write) -> core::fmt::Result {
+    let mut result = Ok(());
+    for_each_case(|name, k, v| {
+        if result.is_ok() {
+            let v32 = v.to_f64() as f32;
+            result = writeln!(w, "{name}[{k}] {:08x} {v32:e}", v32.to_bits());
+        }
+    });
+    result
+}
 
 /// Calls `f(name, value)` for every golden case; a failed evaluation reports NaN, which
 /// never matches a golden value.
 pub fn for_each_case(mut f: impl FnMut(&str, u32, Real)) {
+    // A subnormal product: an FPU flushing to zero (FZ) would print 0 here.
+    let tiny = core::hint::black_box(Real::MIN_POSITIVE) * core::hint::black_box(0.25);
+    f("subnormal_product", 0, tiny);
+    itu_cases(&mut f);
     for (k, h) in [
         -500.0, 0.0, 304.8, 1000.0, 5000.0, 11_000.0, 15_000.0, 20_000.0, 32_000.0, 47_000.0,
     ]

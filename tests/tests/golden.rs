@@ -1,20 +1,13 @@
 //! The host's golden vectors against `tests/golden/core-f32.txt`: exact bits for the
-//! default f32 core, within 1e-5 relative for the f64 feature. Regenerate (after a deliberate
+//! default f32 core, within 1e-5 relative for the f64 feature (which has no ITU cases:
+//! that bundle is the f32 core's). Regenerate (after a deliberate
 //! model change) with `TAILLESS_BLESS=1 cargo test -p tailless-tests`.
 
-use std::fmt::Write;
 use tailless_core::Real;
-use tailless_core::math::Scalar;
 
 fn render() -> String {
     let mut out = String::new();
-    tailless_tests::for_each_case(|name, k, v| {
-        let _ = writeln!(
-            out,
-            "{name}[{k}] {:08x} {v:e}",
-            (v.to_f64() as f32).to_bits()
-        );
-    });
+    tailless_tests::render(&mut out).unwrap();
     out
 }
 
@@ -27,11 +20,16 @@ fn host_matches_golden_vectors() {
         std::fs::write(path, &actual).unwrap();
     }
     let golden = std::fs::read_to_string(path).unwrap();
-    assert_eq!(golden.lines().count(), actual.lines().count());
-    for (g, a) in golden.lines().zip(actual.lines()) {
+    // The ITU bundle's cases are the f32 core's alone.
+    let golden: Vec<&str> = golden
+        .lines()
+        .filter(|l| f32_core || !l.starts_with("itu_"))
+        .collect();
+    assert_eq!(golden.len(), actual.lines().count());
+    for (g, a) in golden.iter().zip(actual.lines()) {
         assert!(!a.contains("NaN"), "a golden case failed to evaluate: {a}");
         if f32_core {
-            assert_eq!(g, a, "f32 results must be bit-identical");
+            assert_eq!(*g, a, "f32 results must be bit-identical");
         } else {
             let gv: f64 = g.rsplit(' ').next().unwrap().parse().unwrap();
             let av: f64 = a.rsplit(' ').next().unwrap().parse().unwrap();

@@ -1,0 +1,60 @@
+//! Proof at link time that the core cannot panic on the paths firmware uses: bundle
+//! decoding, a circuit solve in each direction and a whole mission. The panic handler
+//! calls a function that exists nowhere, so if any panic stays reachable after
+//! optimisation the link fails. No formatting here (core::fmt has panics of its own).
+//!
+//! `--features deliberate-panic` adds one reachable panic, to show the check bites.
+#![no_std]
+#![no_main]
+
+use core::hint::black_box;
+use cortex_m_rt::entry;
+use cortex_m_semihosting::debug;
+use tailless_core::mission::{NullRecorder, run};
+use tailless_core::propulsion::Conditions;
+
+fn fly() -> bool {
+    let Some(v) = tailless_tests::itu_vehicle() else {
+        return false;
+    };
+    let c = Conditions {
+        airspeed_m_s: black_box(19.812),
+        density_kg_m3: 1.19,
+        capacity_used_ah: black_box(2.0),
+        temperature_k: 288.15,
+    };
+    let thrust = v.powertrain.solve_thrust(black_box(4.0), &c);
+    let throttle = v.powertrain.solve_throttle(black_box(0.7), &c);
+    let Some(m) = tailless_tests::itu_mission() else {
+        return false;
+    };
+    let summary = run(&v, &m, &mut NullRecorder);
+    #[cfg(feature = "deliberate-panic")]
+    {
+        let table = [1u8, 2, 3];
+        black_box(table[black_box(7usize)]);
+    }
+    thrust.is_ok() && throttle.is_ok() && summary.is_ok_and(|s| s.total_time_s > 16_000.0)
+}
+
+#[entry]
+fn main() -> ! {
+    debug::exit(if fly() {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    unsafe extern "C" {
+        /// Defined nowhere: referencing it makes any reachable panic a link error.
+        fn tailless_core_has_a_reachable_panic() -> !;
+    }
+    // SAFETY: never called — the link fails first if this is reachable.
+    unsafe { tailless_core_has_a_reachable_panic() }
+}

@@ -1,0 +1,146 @@
+//! Stack used by each public entry point of the core on a Cortex-M4F, measured by
+//! painting: fill the stack below the caller's frame with a pattern, call the entry point,
+//! find the deepest word it overwrote. Prints `# stack NAME BYTES BUDGET` lines and exits
+//! with failure when an enforced budget is exceeded.
+#![no_std]
+#![no_main]
+
+use core::fmt::Write as _;
+use core::hint::black_box;
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hio};
+use tailless_core::mission::{MissionRun, NullRecorder};
+use tailless_core::propulsion::Conditions;
+use tailless_core::table::bundle::decode;
+use tailless_core::vehicle::VehicleSpec;
+
+const PATTERN: u32 = 0x5afe_c0de;
+/// How far below the caller's frame the stack is painted, bytes.
+const PAINT: usize = 256 * 1024;
+
+/// Bytes of stack `f` used below the caller's stack pointer.
+#[inline(never)]
+fn measure(f: impl FnOnce()) -> usize {
+    let sp = cortex_m::register::msp::read() as usize;
+    // Painting happens below what this frame uses of its own.
+    let top = sp - 64;
+    let bottom = top - PAINT;
+    for a in (bottom..top).step_by(4) {
+        // SAFETY: [bottom, top) is free stack below this frame, inside the 4 MiB RAM.
+        unsafe { (a as *mut u32).write_volatile(PATTERN) };
+    }
+    f();
+    let lowest = (bottom..top)
+        .step_by(4)
+        // SAFETY: as above; reading back what was painted.
+        .find(|&a| unsafe { (a as *const u32).read_volatile() } != PATTERN)
+        .unwrap_or(top);
+    sp - lowest
+}
+
+/// (entry point, the budget it must meet in bytes, the ceiling CI enforces until it
+/// does). Decoding still builds the tables through serde temporaries (issue 12, item 1):
+/// its ceiling stops it growing while it is brought under 4 KiB.
+const BUDGETS: [(&str, usize, usize); 4] = [
+    ("bundle_decode", 4096, 104 * 1024),
+    ("circuit_solve", 2048, 2048),
+    ("mission_step", 4096, 4608),
+    ("mission_run", 4096, 4608),
+];
+
+fn run() -> Result<bool, core::fmt::Error> {
+    let mut out = hio::hstdout().map_err(|_| core::fmt::Error)?;
+    let bytes = tailless_tests::ITU_BUNDLE;
+    let decode_used = measure(|| {
+        let v = decode::<VehicleSpec>(black_box(bytes))
+            .and_then(|s| s.build().map_err(|_| tailless_core::BundleError::Payload));
+        black_box(&v);
+    });
+    let Some(vehicle) = tailless_tests::itu_vehicle() else {
+        writeln!(out, "# the ITU bundle does not decode")?;
+        return Ok(false);
+    };
+    let cond = Conditions {
+        airspeed_m_s: 19.812,
+        density_kg_m3: 1.19,
+        capacity_used_ah: 2.0,
+        temperature_k: 288.15,
+    };
+    let circuit_used = measure(|| {
+        black_box(vehicle.powertrain.solve_thrust(black_box(4.0), &cond)).ok();
+    });
+    let Some(mission) = tailless_tests::itu_mission() else {
+        return Ok(false);
+    };
+    let mut flight = MissionRun::new(&vehicle, &mission);
+    // The deepest single step of the whole mission, one `advance(1)` at a time.
+    let mut step_used = 0;
+    for _ in 0..100_000 {
+        let mut done = false;
+        step_used = step_used.max(measure(|| {
+            done = !matches!(
+                flight.advance(&mut NullRecorder, 1),
+                Ok(tailless_core::mission::Progress::Running)
+            );
+        }));
+        if done {
+            break;
+        }
+    }
+    let run_used = measure(|| {
+        black_box(tailless_core::mission::run(
+            &vehicle,
+            &mission,
+            &mut NullRecorder,
+        ))
+        .ok();
+    });
+    let mut ok = true;
+    for ((name, budget, ceiling), used) in
+        BUDGETS
+            .iter()
+            .zip([decode_used, circuit_used, step_used, run_used])
+    {
+        let verdict = if used > *ceiling {
+            "FAIL: above the ceiling"
+        } else if used > *budget {
+            "over budget, under the ceiling"
+        } else {
+            "within budget"
+        };
+        writeln!(
+            out,
+            "# stack {name} {used} bytes: budget {budget}, ceiling {ceiling}: {verdict}"
+        )?;
+        ok &= used <= *ceiling;
+    }
+    writeln!(
+        out,
+        "# sizes: Vehicle {} B, VehicleSpec {} B, MissionRun {} B, Mission {} B",
+        core::mem::size_of::<tailless_core::vehicle::Vehicle>(),
+        core::mem::size_of::<VehicleSpec>(),
+        core::mem::size_of::<MissionRun>(),
+        core::mem::size_of::<tailless_core::mission::Mission>()
+    )?;
+    Ok(ok)
+}
+
+#[entry]
+fn main() -> ! {
+    let code = match run() {
+        Ok(true) => debug::EXIT_SUCCESS,
+        _ => debug::EXIT_FAILURE,
+    };
+    debug::exit(code);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+#[panic_handler]
+fn panic(_: &core::panic::PanicInfo) -> ! {
+    debug::exit(debug::EXIT_FAILURE);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
