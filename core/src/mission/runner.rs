@@ -266,10 +266,6 @@ impl<'a> MissionRun<'a> {
         c.y.psi = 0.0;
         self.seg_start = (c.t, c.y);
         let s = *self.m.settings();
-        let quasi = |q: Result<QuasiRun, EndReason>| match q {
-            Ok(run) => (Phase::Quasi(run), None),
-            Err(reason) => (Phase::Begin, Some(reason)),
-        };
         let (phase, next) = match seg.kind {
             SegmentKind::Launch {
                 energy_j,
@@ -288,54 +284,54 @@ impl<'a> MissionRun<'a> {
                 throttle,
             } => {
                 let speed = c.speed(speed)?;
-                quasi(QuasiRun::start(
+                quasi(
                     c,
                     Quasi::Climb { speed, throttle },
                     End::AltitudeAbove(to_altitude_m),
                     s.climb_step_s,
                     EndReason::Altitude,
                     86_400.0,
-                )?)
+                )?
             }
             SegmentKind::Glide {
                 to_altitude_m,
                 speed,
             } => {
                 let speed = c.speed(speed)?;
-                quasi(QuasiRun::start(
+                quasi(
                     c,
                     Quasi::Glide { speed },
                     End::AltitudeBelow(to_altitude_m),
                     s.climb_step_s,
                     EndReason::Altitude,
                     86_400.0,
-                )?)
+                )?
             }
             SegmentKind::Cruise { distance_m, speed } => {
                 let speed = c.speed(speed)?;
                 let x_end = c.y.x_ground + wide(distance_m);
                 let level = c.level(speed)?;
-                quasi(QuasiRun::start(
+                quasi(
                     c,
                     level,
                     End::GroundDistance(x_end),
                     s.level_step_s,
                     EndReason::Distance,
                     86_400.0,
-                )?)
+                )?
             }
             SegmentKind::Loiter { duration_s, speed } => {
                 let speed = c.speed(speed)?;
                 let t_end = c.t + wide(duration_s);
                 let level = c.level(speed)?;
-                quasi(QuasiRun::start(
+                quasi(
                     c,
                     level,
                     End::Time(t_end),
                     s.level_step_s,
                     EndReason::Duration,
                     duration_s * 1.01 + 1.0,
-                )?)
+                )?
             }
             SegmentKind::LoiterUntilDischarged {
                 cutoff_multiple,
@@ -345,14 +341,14 @@ impl<'a> MissionRun<'a> {
                 let speed = c.speed(speed)?;
                 let v_end = cutoff_multiple * self.v.powertrain.pack.cell().cutoff_v();
                 let level = c.level(speed)?;
-                quasi(QuasiRun::start(
+                quasi(
                     c,
                     level,
                     End::CellVoltage(v_end),
                     s.level_step_s,
                     EndReason::CellVoltage,
                     max_duration_s,
-                )?)
+                )?
             }
             SegmentKind::Turn {
                 angle_rad,
@@ -367,14 +363,14 @@ impl<'a> MissionRun<'a> {
                 let turn = spec.resolve()?;
                 let duration = angle_rad / turn.rate_rad_s;
                 let t_end = c.t + wide(duration);
-                quasi(QuasiRun::start(
+                quasi(
                     c,
                     Quasi::Turn { spec },
                     End::Time(t_end),
                     (duration / 8.0).min(s.level_step_s),
                     EndReason::TurnComplete,
                     duration * 1.01 + 1.0,
-                )?)
+                )?
             }
             SegmentKind::Accelerate {
                 to_speed_m_s,
@@ -452,6 +448,23 @@ impl<'a> MissionRun<'a> {
         self.phase = Phase::Begin;
         Ok(())
     }
+}
+
+/// A quasi-steady segment's phase: its integrator, or done at once when already at its end.
+/// Inlined: a frame of its own would deepen the mission's deepest step.
+#[inline(always)]
+fn quasi<R: Recorder>(
+    c: &mut Ctx<'_, R>,
+    kind: Quasi,
+    end: End,
+    dt: Real,
+    reason: EndReason,
+    limit_s: Real,
+) -> Result<(Phase, Next), FlightError> {
+    Ok(match QuasiRun::start(c, kind, end, dt, reason, limit_s)? {
+        Ok(run) => (Phase::Quasi(run), None),
+        Err(reason) => (Phase::Begin, Some(reason)),
+    })
 }
 
 /// Flies the mission to its end; every step goes to `rec`.

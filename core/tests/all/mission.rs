@@ -145,13 +145,7 @@ fn loiter_capacity(h: Real) -> f64 {
         level_step_s: h,
         ..MissionSettings::default()
     };
-    let s = run(
-        &wing(),
-        &Mission::new(&segments, settings).unwrap(),
-        &mut NullRecorder,
-    )
-    .unwrap();
-    s.segments[0].capacity_used_end_ah
+    fly(&segments, settings).segments[0].capacity_used_end_ah
 }
 
 #[test]
@@ -417,15 +411,18 @@ fn print_itu_figures() {
     );
 }
 
-fn one(kind: SegmentKind, settings: MissionSettings) -> tailless_core::mission::Summary {
-    let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
-    segments.push(seg(kind)).unwrap();
+/// The test wing flown through `segments`.
+fn fly(segments: &[Segment], settings: MissionSettings) -> tailless_core::mission::Summary {
     run(
         &wing(),
-        &Mission::new(&segments, settings).unwrap(),
+        &Mission::new(segments, settings).unwrap(),
         &mut NullRecorder,
     )
     .unwrap()
+}
+
+fn one(kind: SegmentKind, settings: MissionSettings) -> tailless_core::mission::Summary {
+    fly(&[seg(kind)], settings)
 }
 
 #[test]
@@ -656,12 +653,7 @@ fn landing_after_loiter(dynamic_step_s: Real) -> (f64, f64) {
         dynamic_step_s,
         ..MissionSettings::default()
     };
-    let s = run(
-        &wing(),
-        &Mission::new(&segments, settings).unwrap(),
-        &mut NullRecorder,
-    )
-    .unwrap();
+    let s = fly(&segments, settings);
     (s.segments[2].duration_s, s.segments[2].distance_m)
 }
 

@@ -6,7 +6,7 @@
 
 use core::fmt::Write as _;
 use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hio};
+use cortex_m_semihosting::hio;
 
 /// FPSCR bits the core's bit-identity rests on: flush-to-zero (FZ, bit 24) and default
 /// NaN (DN, bit 25) off, round to nearest (RMode, bits 22–23, = 0) — IEEE 754 as x86_64's
@@ -34,20 +34,10 @@ fn run() -> Result<(), core::fmt::Error> {
 
 #[entry]
 fn main() -> ! {
-    let code = match run() {
-        Ok(()) => debug::EXIT_SUCCESS,
-        Err(_) => debug::EXIT_FAILURE,
-    };
-    debug::exit(code);
-    loop {
-        cortex_m::asm::wfi();
-    }
+    tailless_firmware::exit(run().is_ok())
 }
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
+    tailless_firmware::exit(false)
 }

@@ -9,7 +9,6 @@
 
 use core::hint::black_box;
 use cortex_m_rt::entry;
-use cortex_m_semihosting::debug;
 use tailless_core::mission::{NullRecorder, run};
 use tailless_core::propulsion::Conditions;
 
@@ -39,14 +38,7 @@ fn fly() -> bool {
 
 #[entry]
 fn main() -> ! {
-    debug::exit(if fly() {
-        debug::EXIT_SUCCESS
-    } else {
-        debug::EXIT_FAILURE
-    });
-    loop {
-        cortex_m::asm::wfi();
-    }
+    tailless_firmware::exit(fly())
 }
 
 #[panic_handler]

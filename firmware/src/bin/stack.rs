@@ -8,7 +8,7 @@
 use core::fmt::Write as _;
 use core::hint::black_box;
 use cortex_m_rt::entry;
-use cortex_m_semihosting::{debug, hio};
+use cortex_m_semihosting::hio;
 use tailless_core::mission::{MissionRun, NullRecorder};
 use tailless_core::propulsion::Conditions;
 use tailless_core::table::bundle::decode;
@@ -127,20 +127,10 @@ fn run() -> Result<bool, core::fmt::Error> {
 
 #[entry]
 fn main() -> ! {
-    let code = match run() {
-        Ok(true) => debug::EXIT_SUCCESS,
-        _ => debug::EXIT_FAILURE,
-    };
-    debug::exit(code);
-    loop {
-        cortex_m::asm::wfi();
-    }
+    tailless_firmware::exit(run() == Ok(true))
 }
 
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo) -> ! {
-    debug::exit(debug::EXIT_FAILURE);
-    loop {
-        cortex_m::asm::wfi();
-    }
+    tailless_firmware::exit(false)
 }
