@@ -129,6 +129,20 @@ fn mission(c: &mut Criterion) {
     c.bench_function("mission_itu", |b| {
         b.iter(|| run(black_box(&v), black_box(&m), &mut NullRecorder).unwrap())
     });
+    // The same mission streamed one step per call, as the browser and firmware fly it.
+    c.bench_function("mission_itu_one_step_per_call", |b| {
+        b.iter(|| {
+            let mut flight = tailless_core::mission::MissionRun::new(black_box(&v), black_box(&m));
+            for _ in 0..1_000_000 {
+                if flight.advance(&mut NullRecorder, 1).unwrap()
+                    == tailless_core::mission::Progress::Finished
+                {
+                    break;
+                }
+            }
+            flight.summary()
+        })
+    });
 }
 
 criterion_group!(benches, solves, mission);
