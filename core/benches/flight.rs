@@ -18,7 +18,7 @@ use tailless_core::propulsion::{
     Conditions, Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain, PropellerMap, Wire,
     esc_resistance_from_rating_ohm,
 };
-use tailless_core::vehicle::Vehicle;
+use tailless_core::vehicle::{Vehicle, VehicleParts};
 
 /// The ITU-like drive: 5S4P 8 A·h, 465 Kv, a 12 in map of 17 J × 11 RPM.
 fn powertrain() -> Powertrain {
@@ -70,7 +70,7 @@ fn solves(c: &mut Criterion) {
     });
     c.bench_function("propeller speed for thrust", |b| {
         b.iter(|| {
-            p.drive
+            p.drive()
                 .propeller
                 .speed_for_thrust(black_box(19.8), black_box(6.5), 1.19)
                 .unwrap()
@@ -79,7 +79,7 @@ fn solves(c: &mut Criterion) {
 }
 
 fn mission(c: &mut Criterion) {
-    let v = Vehicle {
+    let v = Vehicle::new(VehicleParts {
         mass_kg: 7.573,
         reference_area_m2: 0.7605,
         span_m: 2.6,
@@ -97,7 +97,8 @@ fn mission(c: &mut Criterion) {
         },
         powertrain: powertrain(),
         payloads: heapless::Vec::new(),
-    };
+    })
+    .unwrap();
     let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     for kind in [
         SegmentKind::Launch {

@@ -20,8 +20,10 @@ pub struct Payload {
     pub mass_kg: Real,
 }
 
+/// What a vehicle is made of, as plain data: [`Vehicle::new`] checks it and makes the
+/// [`Vehicle`] the performance and mission code fly.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Vehicle {
+pub struct VehicleParts {
     /// Take-off mass including every payload, kg.
     pub mass_kg: Real,
     /// Centre of gravity in the body frame (x aft, y starboard, z up from the root
@@ -29,6 +31,7 @@ pub struct Vehicle {
     pub cg_m: [Real; 3],
     /// Reference (planform) area, m².
     pub reference_area_m2: Real,
+    /// Span, m.
     pub span_m: Real,
     /// Mean aerodynamic chord, m: the Reynolds-number length.
     pub mac_m: Real,
@@ -37,29 +40,102 @@ pub struct Vehicle {
     pub payloads: Vec<Payload, MAX_PAYLOADS>,
 }
 
+/// A vehicle whose every part was checked: only [`Vehicle::new`] (and a bundle's
+/// [`VehicleSpec::build`]) make one, and its fields are read through methods, so nothing
+/// out of range reaches the models.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vehicle {
+    pub(crate) mass_kg: Real,
+    pub(crate) cg_m: [Real; 3],
+    pub(crate) reference_area_m2: Real,
+    pub(crate) span_m: Real,
+    pub(crate) mac_m: Real,
+    pub(crate) aero: Aerodynamics,
+    pub(crate) powertrain: Powertrain,
+    pub(crate) payloads: Vec<Payload, MAX_PAYLOADS>,
+}
+
 impl Vehicle {
-    pub fn validated(self) -> Result<Self, FlightError> {
+    /// Checks mass, geometry, payloads and the aerodynamics against their ranges.
+    pub fn new(p: VehicleParts) -> Result<Self, FlightError> {
         for (field, value, min, max) in [
-            ("mass_kg", self.mass_kg, 0.01, 1000.0),
-            ("reference_area_m2", self.reference_area_m2, 1e-3, 100.0),
-            ("span_m", self.span_m, 0.01, 100.0),
-            ("mac_m", self.mac_m, 1e-3, 20.0),
+            ("mass_kg", p.mass_kg, 0.01, 1000.0),
+            ("reference_area_m2", p.reference_area_m2, 1e-3, 100.0),
+            ("span_m", p.span_m, 0.01, 100.0),
+            ("mac_m", p.mac_m, 1e-3, 20.0),
         ] {
             FlightError::check(field, value, min, max)?;
         }
-        let payload: Real = self.payloads.iter().map(|p| p.mass_kg).sum();
-        if !(payload >= 0.0 && payload < self.mass_kg) {
+        let payload: Real = p.payloads.iter().map(|x| x.mass_kg).sum();
+        if !(payload >= 0.0 && payload < p.mass_kg) {
             return Err(FlightError::InvalidParameter {
                 field: "payloads mass_kg",
                 value: payload,
                 min: 0.0,
-                max: self.mass_kg,
+                max: p.mass_kg,
             });
         }
         Ok(Self {
-            aero: self.aero.validated()?,
-            ..self
+            mass_kg: p.mass_kg,
+            cg_m: p.cg_m,
+            reference_area_m2: p.reference_area_m2,
+            span_m: p.span_m,
+            mac_m: p.mac_m,
+            aero: p.aero.validated()?,
+            powertrain: p.powertrain,
+            payloads: p.payloads,
         })
+    }
+
+    /// The parts, to change and check again (`Vehicle::new(v.parts())`).
+    pub fn parts(&self) -> VehicleParts {
+        VehicleParts {
+            mass_kg: self.mass_kg,
+            cg_m: self.cg_m,
+            reference_area_m2: self.reference_area_m2,
+            span_m: self.span_m,
+            mac_m: self.mac_m,
+            aero: self.aero.clone(),
+            powertrain: self.powertrain.clone(),
+            payloads: self.payloads.clone(),
+        }
+    }
+
+    /// Take-off mass including every payload, kg.
+    pub fn mass_kg(&self) -> Real {
+        self.mass_kg
+    }
+
+    /// Centre of gravity (x aft, y starboard, z up from the root leading edge), m.
+    pub fn cg_m(&self) -> [Real; 3] {
+        self.cg_m
+    }
+
+    /// Reference (planform) area, m².
+    pub fn reference_area_m2(&self) -> Real {
+        self.reference_area_m2
+    }
+
+    /// Span, m.
+    pub fn span_m(&self) -> Real {
+        self.span_m
+    }
+
+    /// Mean aerodynamic chord, m.
+    pub fn mac_m(&self) -> Real {
+        self.mac_m
+    }
+
+    pub fn aero(&self) -> &Aerodynamics {
+        &self.aero
+    }
+
+    pub fn powertrain(&self) -> &Powertrain {
+        &self.powertrain
+    }
+
+    pub fn payloads(&self) -> &[Payload] {
+        &self.payloads
     }
 
     pub fn aspect_ratio(&self) -> Real {
@@ -137,7 +213,7 @@ impl VehicleSpec {
             propeller: self.propeller.clone(),
         };
         let powertrain = Powertrain::new(pack, drive, self.drives, self.secondary_current_a)?;
-        Vehicle {
+        Vehicle::new(VehicleParts {
             mass_kg: self.mass_kg,
             cg_m: self.cg_m,
             reference_area_m2: self.reference_area_m2,
@@ -146,7 +222,6 @@ impl VehicleSpec {
             aero: self.aero.clone(),
             powertrain,
             payloads: self.payloads.clone(),
-        }
-        .validated()
+        })
     }
 }

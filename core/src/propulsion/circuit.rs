@@ -34,11 +34,11 @@ pub struct Drive {
 /// The pack, `drives` identical drives in parallel, and a secondary (avionics, payload) load.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Powertrain {
-    pub pack: Pack,
-    pub drive: Drive,
-    pub drives: u8,
+    pub(crate) pack: Pack,
+    pub(crate) drive: Drive,
+    pub(crate) drives: u8,
     /// Secondary current drawn straight from the pack, A.
-    pub secondary_current_a: Real,
+    pub(crate) secondary_current_a: Real,
 }
 
 /// Where the circuit operates.
@@ -141,12 +141,41 @@ impl Powertrain {
     ) -> Result<Self, PropulsionError> {
         super::check("drives", Real::from(drives), 1.0, 16.0)?;
         super::check("secondary_current_a", secondary_current_a, 0.0, 1000.0)?;
+        // Every part checked here, whatever its maker did: a powertrain is the only way
+        // the wire, ESC, motor and gearbox reach the models.
+        let drive = Drive {
+            wire: drive.wire.validated()?,
+            esc: drive.esc.validated()?,
+            motor: drive.motor.validated()?,
+            gearbox: Gearbox::new(drive.gearbox.ratio, drive.gearbox.efficiency)?,
+            propeller: drive.propeller,
+        };
         Ok(Self {
             pack,
             drive,
             drives,
             secondary_current_a,
         })
+    }
+
+    /// The battery pack.
+    pub fn pack(&self) -> &Pack {
+        &self.pack
+    }
+
+    /// One drive (wire, ESC, motor, gearbox, propeller); there are [`Powertrain::drives`].
+    pub fn drive(&self) -> &Drive {
+        &self.drive
+    }
+
+    /// Identical drives in parallel on the pack.
+    pub fn drives(&self) -> u8 {
+        self.drives
+    }
+
+    /// Secondary current drawn straight from the pack, A.
+    pub fn secondary_current_a(&self) -> Real {
+        self.secondary_current_a
     }
 
     fn trial(

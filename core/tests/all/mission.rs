@@ -326,13 +326,15 @@ fn errors_name_the_segment() {
 
 #[test]
 fn dropping_payload_lowers_the_current() {
-    let mut v = wing();
-    v.payloads
+    let mut parts = wing().parts();
+    parts
+        .payloads
         .push(Payload {
             name: heapless::String::try_from("camera").unwrap(),
             mass_kg: 1.0,
         })
         .unwrap();
+    let v = tailless_core::vehicle::Vehicle::new(parts).unwrap();
     let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
     segments
         .push(seg(SegmentKind::Loiter {
@@ -372,14 +374,16 @@ proptest! {
     /// Heavier → shorter loiter until discharged.
     #[test]
     fn heavier_loiters_shorter(extra in 0.3f64..2.0) {
-        let mut v = wing();
+        let v = wing();
         let loiter = |v: &tailless_core::vehicle::Vehicle| {
             let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
             segments.push(seg(SegmentKind::LoiterUntilDischarged { cutoff_multiple: 1.05, speed: SpeedChoice::Fixed(20.0), max_duration_s: 40_000.0 })).unwrap();
             run(v, &Mission::new(&segments, MissionSettings::default()).unwrap(), &mut NullRecorder).unwrap().total_time_s
         };
         let light = loiter(&v);
-        v.mass_kg += extra as Real;
+        let mut heavier = v.parts();
+        heavier.mass_kg += extra as Real;
+        let v = tailless_core::vehicle::Vehicle::new(heavier).unwrap();
         prop_assert!(loiter(&v) < light);
     }
 }

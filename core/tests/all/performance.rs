@@ -6,13 +6,13 @@ use tailless_core::performance::{
     self as perf, Flight, G, TurnSpec, breguet, glide, max_speed, min_power_speed_m_s,
     min_thrust_speed_m_s, stall_speed_m_s, steady_climb, steady_level, steady_turn,
 };
-use tailless_core::vehicle::Vehicle;
+use tailless_core::vehicle::{Vehicle, VehicleParts};
 use tailless_core::{FlightError, Real};
 
 /// An ITU-like wing: 0.7605 m², 2.6 m span, 0.3 m MAC, 7.573 kg; CD = 0.02 + 0.045·CL²
 /// (no Reynolds or linear term, so the polar points have closed forms), CLmax 1.1.
 pub fn wing() -> Vehicle {
-    Vehicle {
+    Vehicle::new(VehicleParts {
         mass_kg: 7.573,
         reference_area_m2: 0.7605,
         span_m: 2.6,
@@ -30,8 +30,7 @@ pub fn wing() -> Vehicle {
         },
         powertrain: itu_like(),
         payloads: heapless::Vec::new(),
-    }
-    .validated()
+    })
     .unwrap()
 }
 
@@ -40,7 +39,7 @@ pub fn sea_level(v: &Vehicle) -> Flight {
         altitude_m: 0.0,
         temperature_offset_k: 0.0,
         capacity_used_ah: 0.0,
-        mass_kg: v.mass_kg,
+        mass_kg: v.mass_kg(),
         cd0_increment: 0.0,
     }
 }
@@ -223,4 +222,17 @@ proptest! {
             prop_assert!(b.circuit.pack_current_a > a.circuit.pack_current_a);
         }
     }
+}
+
+#[test]
+fn a_vehicle_is_made_only_from_parts_in_range() {
+    let mut parts = wing().parts();
+    parts.mass_kg = 0.0;
+    let e = Vehicle::new(parts).unwrap_err();
+    assert_eq!(e.to_string(), "mass_kg = 0 is outside [0.01, 1000]");
+    let mut parts = wing().parts();
+    parts.span_m = Real::NAN;
+    assert!(Vehicle::new(parts).is_err());
+    // The parts read back are the ones the vehicle flies.
+    assert_eq!(Vehicle::new(wing().parts()).unwrap(), wing());
 }

@@ -97,15 +97,23 @@ fn hand_worked_static_circuit() {
     assert!(!s.exceeded.any(), "{:?}", s.exceeded);
 }
 
+/// `p` with its pack and drive changed by `f`, checked again.
+fn changed(p: &Powertrain, f: impl FnOnce(&mut Pack, &mut Drive)) -> Powertrain {
+    let (mut pack, mut drive) = (*p.pack(), p.drive().clone());
+    f(&mut pack, &mut drive);
+    Powertrain::new(pack, drive, p.drives(), p.secondary_current_a()).unwrap()
+}
+
 #[test]
 fn ratings_are_flagged() {
-    let mut p = hand_worked();
-    p.drive.motor.max_current_a = 10.0;
-    p.drive.esc.max_current_a = 10.0;
+    let p = changed(&hand_worked(), |_, d| {
+        d.motor.max_current_a = 10.0;
+        d.esc.max_current_a = 10.0;
+    });
     let s = p.solve_thrust(10.0, &AT_0C).unwrap();
     assert!(s.exceeded.motor_current && s.exceeded.esc_current && !s.exceeded.cell_c_rate);
     // 1 mm wire: ampacity 1367.7·0.03937² + 590.74·0.03937 = 25.4 A.
-    assert_rel(p.drive.wire.ampacity_a, 25.377, 1e-3);
+    assert_rel(p.drive().wire.ampacity_a, 25.377, 1e-3);
 }
 
 #[test]
@@ -159,8 +167,7 @@ fn throttle_dependent_esc_efficiency() {
         esc.efficiency_at(1.0, 12.0, -300.0),
         Err(PropulsionError::EscEfficiencyOutOfRange { .. })
     ));
-    let mut p = hand_worked();
-    p.drive.esc = esc;
+    let p = changed(&hand_worked(), |_, d| d.esc = esc);
     let s = p.solve_thrust(10.0, &AT_0C).unwrap();
     // The ESC efficiency is consistent with the throttle it produced.
     assert_rel(
@@ -199,15 +206,17 @@ fn infeasible_points_are_distinct_errors() {
             | Err(PropulsionError::PowerUnavailable { .. })
     ));
     // A weak pack (1 Ω per cell) cannot deliver 170 W at any current: max 12²/(4·3.03) = 11.9 W.
-    let mut weak = hand_worked();
-    weak.pack = Pack::new(linear_cell(4.0, 1.0), 3, 1).unwrap();
+    let weak = changed(&hand_worked(), |pack, _| {
+        *pack = Pack::new(linear_cell(4.0, 1.0), 3, 1).unwrap()
+    });
     assert!(matches!(
         weak.solve_thrust(10.0, &AT_0C),
         Err(PropulsionError::PowerUnavailable { .. })
     ));
     // A nearly flat pack sags below cutoff (2.5 V per cell): 3S of 2.9 V with 0.05 Ω.
-    let mut flat = hand_worked();
-    flat.pack = Pack::new(linear_cell(3.6, 0.05), 3, 1).unwrap();
+    let flat = changed(&hand_worked(), |pack, _| {
+        *pack = Pack::new(linear_cell(3.6, 0.05), 3, 1).unwrap()
+    });
     assert!(matches!(
         flat.solve_thrust(8.0, &AT_0C),
         Err(PropulsionError::BelowCutoff { .. }) | Err(PropulsionError::ThrottleAboveOne { .. })
@@ -225,7 +234,7 @@ fn infeasible_points_are_distinct_errors() {
         })
     ));
     assert!(matches!(
-        p.drive.propeller.point(0.0, 30_000.0, 1.2),
+        p.drive().propeller.point(0.0, 30_000.0, 1.2),
         Err(PropulsionError::OffMap { axis: "rpm", .. })
     ));
 }
@@ -272,7 +281,7 @@ proptest! {
     fn thrust_solve_converges_over_the_whole_map(v in 0.0f64..40.0, frac in 0.0f64..1.0, q in 0.0f64..28.0, t in 253.0f64..318.0) {
         let p = itu_like();
         let c = cond(v, q, t);
-        let map = &p.drive.propeller;
+        let map = &p.drive().propeller;
         let Ok(lo) = map.lowest_rpm_at(c.airspeed_m_s) else { return Ok(()) };
         let t_lo = map.point(c.airspeed_m_s, lo, c.density_kg_m3).unwrap().thrust_n.max(0.0);
         let t_hi = map.point(c.airspeed_m_s, 9000.0, c.density_kg_m3).unwrap().thrust_n;
@@ -344,4 +353,19 @@ fn the_convergence_property_is_not_vacuous() {
         }
     }
     assert!(ok * 10 >= total * 6, "{ok} of {total} feasible");
+}
+
+#[test]
+fn a_powertrain_checks_parts_its_maker_did_not() {
+    // Plain data with a negative winding resistance and an ESC rated at 0 A, never
+    // validated by whoever built them: the powertrain refuses them by name.
+    let p = hand_worked();
+    let mut drive = p.drive().clone();
+    drive.motor.resistance_ohm = -0.05;
+    let e = Powertrain::new(*p.pack(), drive, 1, 0.0).unwrap_err();
+    assert!(e.to_string().contains("resistance"), "{e}");
+    let mut drive = p.drive().clone();
+    drive.esc.max_current_a = 0.0;
+    let e = Powertrain::new(*p.pack(), drive, 1, 0.0).unwrap_err();
+    assert!(e.to_string().contains("max_current_a"), "{e}");
 }

@@ -22,8 +22,8 @@ fn fly() -> bool {
         capacity_used_ah: black_box(2.0),
         temperature_k: 288.15,
     };
-    let thrust = v.powertrain.solve_thrust(black_box(4.0), &c);
-    let throttle = v.powertrain.solve_throttle(black_box(0.7), &c);
+    let thrust = v.powertrain().solve_thrust(black_box(4.0), &c);
+    let throttle = v.powertrain().solve_throttle(black_box(0.7), &c);
     let Some(m) = tailless_tests::itu_mission() else {
         return false;
     };

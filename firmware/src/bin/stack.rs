@@ -67,7 +67,7 @@ fn run() -> Result<bool, core::fmt::Error> {
         temperature_k: 288.15,
     };
     let circuit_used = measure(|| {
-        black_box(vehicle.powertrain.solve_thrust(black_box(4.0), &cond)).ok();
+        black_box(vehicle.powertrain().solve_thrust(black_box(4.0), &cond)).ok();
     });
     let Some(mission) = tailless_tests::itu_mission() else {
         return Ok(false);

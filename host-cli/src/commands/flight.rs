@@ -158,7 +158,7 @@ fn flight(lv: &LoadedVehicle, a: &PerfArgs) -> Flight {
         altitude_m: real(a.altitude),
         temperature_offset_k: real(a.temperature_offset),
         capacity_used_ah: real(a.capacity_used),
-        mass_kg: lv.vehicle.mass_kg,
+        mass_kg: lv.vehicle.mass_kg(),
         cd0_increment: 0.0,
     }
 }
@@ -263,7 +263,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
             let vp = perf::min_power_speed_m_s(&lv.vehicle, &f)?;
             let vt = perf::min_thrust_speed_m_s(&lv.vehicle, &f)?;
             let air = f.air()?;
-            let clmax = lv.vehicle.aero.cl_max(air.kinematic_viscosity_m2_s)?;
+            let clmax = lv.vehicle.aero().cl_max(air.kinematic_viscosity_m2_s)?;
             let text = format!(
                 "stall {:.2} m/s (CLmax {:.3}); minimum power {:.2} m/s; minimum thrust {:.2} m/s\n",
                 vs, clmax, vp, vt
@@ -280,7 +280,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
             let lv = VehicleFile::load(&a.vehicle)?;
             let f = flight(&lv, a);
             let v = &lv.vehicle;
-            let pack = &v.powertrain.pack;
+            let pack = &v.powertrain().pack();
             let battery_kg = pack.mass_kg().ok_or_else(|| anyhow!("the cell has no mass_kg or specific_energy_wh_per_kg: Breguet needs the battery mass"))?;
             let q = pack.cell().rated_capacity_ah() * Real::from(pack.parallel());
             let e_wh = pack
@@ -307,7 +307,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
                 clp,
                 cdp,
                 air.density_kg_m3,
-                v.reference_area_m2,
+                v.reference_area_m2(),
                 f.mass_kg,
                 battery_kg,
             )?;
@@ -318,7 +318,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
                 clt,
                 cdt,
                 air.density_kg_m3,
-                v.reference_area_m2,
+                v.reference_area_m2(),
                 f.mass_kg,
                 battery_kg,
             )?;

@@ -57,26 +57,29 @@ fn warnings(s: &CircuitState, d: &LoadedDrive) -> Vec<String> {
     if s.exceeded.motor_current {
         w.push(format!(
             "motor current {:.1} A exceeds its {:.0} A rating",
-            s.motor_current_a, p.drive.motor.max_current_a
+            s.motor_current_a,
+            p.drive().motor.max_current_a
         ));
     }
     if s.exceeded.esc_current {
         w.push(format!(
             "ESC current {:.1} A exceeds its {:.0} A rating",
-            s.esc_current_a, p.drive.esc.max_current_a
+            s.esc_current_a,
+            p.drive().esc.max_current_a
         ));
     }
     if s.exceeded.wire_ampacity {
         w.push(format!(
             "wire current {:.1} A exceeds its {:.1} A ampacity",
-            s.esc_current_a, p.drive.wire.ampacity_a
+            s.esc_current_a,
+            p.drive().wire.ampacity_a
         ));
     }
     if s.exceeded.cell_c_rate {
         w.push(format!(
             "cell current {:.1} A exceeds the cell's {:.1} A (C rating)",
             s.cell_current_a,
-            p.pack.cell().max_current_a()
+            p.pack().cell().max_current_a()
         ));
     }
     w
@@ -140,9 +143,9 @@ pub fn point(a: &PointArgs) -> Result<Output> {
     obj.insert("propeller_map".into(), coverage_json(&st.drive));
     let mut text = format!(
         "{} drive(s), {}S{}P {}, at {:.1} m/s, {:.0} m, {:.1} °C, {:.2} Ah used\n",
-        p.drives,
-        p.pack.series(),
-        p.pack.parallel(),
+        p.drives(),
+        p.pack().series(),
+        p.pack().parallel(),
         st.drive.cell_name,
         a.airspeed,
         st.altitude_m,
@@ -316,7 +319,7 @@ pub fn sweep(a: &SweepArgs) -> Result<Output> {
 fn coverage_json(d: &LoadedDrive) -> Value {
     let c = &d.coverage;
     json!({
-        "diameter_m": js(d.powertrain.drive.propeller.diameter_m()),
+        "diameter_m": js(d.powertrain.drive().propeller.diameter_m()),
         "rpms": c.rpms,
         "advance_ratio_axis": [c.advance_ratio_axis.0, c.advance_ratio_axis.1],
         "advance_ratio_ranges": c.advance_ratio_ranges,
@@ -328,7 +331,7 @@ fn coverage_text(d: &LoadedDrive) -> String {
     let rpms: Vec<String> = c.rpms.iter().map(|r| format!("{r:.0}")).collect();
     format!(
         "  propeller map   {:.3} m, RPM {}, J {:.3}..{:.3}",
-        d.powertrain.drive.propeller.diameter_m(),
+        d.powertrain.drive().propeller.diameter_m(),
         rpms.join(" "),
         c.advance_ratio_axis.0,
         c.advance_ratio_axis.1

@@ -33,7 +33,7 @@ use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar, TRIM_POINTS, Trim
 use tailless_core::math::Scalar;
 use tailless_core::table::Grid1;
 use tailless_core::table::bundle::encode;
-use tailless_core::vehicle::{Vehicle, VehicleSpec};
+use tailless_core::vehicle::{Vehicle, VehicleParts, VehicleSpec};
 use tailless_core::{Real, atmosphere};
 
 /// FNV-1a, 64 bit: the cache and provenance key of a text.
@@ -490,7 +490,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
             .map(|c| (c.name.as_str(), c.mass_kg)),
     )?;
     let cg = prep.mass.cg_m;
-    let vehicle = Vehicle {
+    let vehicle = Vehicle::new(VehicleParts {
         mass_kg: Real::of(prep.mass.mass_kg),
         cg_m: [Real::of(cg[0]), Real::of(cg[1]), Real::of(cg[2])],
         reference_area_m2: Real::of(s_ref),
@@ -499,8 +499,7 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
         aero,
         powertrain: drive.powertrain,
         payloads,
-    }
-    .validated()
+    })
     .map_err(|e| anyhow!("vehicle: {e}"))?;
     let spec = VehicleSpec::of(&vehicle);
     let mut buf = vec![0u8; 1 << 20];

@@ -9,7 +9,7 @@ use tailless_core::Real;
 use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar};
 use tailless_core::math::Scalar;
 use tailless_core::table::bundle::decode;
-use tailless_core::vehicle::{Payload, Vehicle, VehicleSpec};
+use tailless_core::vehicle::{Payload, Vehicle, VehicleParts, VehicleSpec};
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -104,7 +104,7 @@ impl VehicleFile {
         let drive = DriveFile::load(&dir.join(&f.drive))?;
         let payloads = payloads(f.payloads.iter().map(|p| (p.name.as_str(), p.mass_kg)))?;
         let a = &f.aero;
-        let vehicle = Vehicle {
+        let vehicle = Vehicle::new(VehicleParts {
             mass_kg: Real::of(f.mass_kg),
             reference_area_m2: Real::of(f.reference_area_m2),
             span_m: Real::of(f.span_m),
@@ -126,8 +126,7 @@ impl VehicleFile {
             },
             powertrain: drive.powertrain,
             payloads,
-        }
-        .validated()
+        })
         .map_err(|e| anyhow!("vehicle file {}: {e}", path.display()))?;
         Ok(LoadedVehicle {
             name: f.name,
