@@ -6,7 +6,6 @@ pub mod battery;
 pub mod cli;
 pub mod commands;
 pub mod definition;
-pub mod fields;
 pub mod fit;
 pub mod flight;
 pub mod geometry;
@@ -17,6 +16,7 @@ pub mod plot;
 pub mod prop;
 pub mod propulsion;
 pub mod tools;
-pub mod units;
 
 pub use commands::run;
+// The file formats and units live in `tailless-formats`; here under their old paths.
+pub use tailless_formats::{fields, units};

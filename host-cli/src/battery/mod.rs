@@ -1,5 +1,5 @@
-//! Host-side battery tools: cell files, discharge logs and fitting.
+//! Host-side battery tools: cell files and discharge logs (in `tailless-formats`), and
+//! fitting.
 
-pub mod cellfile;
-pub mod discharge;
+pub use tailless_formats::{cellfile, discharge};
 pub mod fit;

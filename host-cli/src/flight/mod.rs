@@ -1,4 +1,3 @@
-//! Host-side flight: vehicle and mission files.
+//! Host-side flight: vehicle and mission files (in `tailless-formats`).
 
-pub mod missionfile;
-pub mod vehicle;
+pub use tailless_formats::{missionfile, vehicle};

@@ -1,5 +1,4 @@
-//! Host-side propulsion: drive files and propeller data importers.
+//! Host-side propulsion: drive files and propeller data importers (in
+//! `tailless-formats`).
 
-pub mod drive;
-pub mod propmap;
-pub mod regress;
+pub use tailless_formats::{drive, propmap, regress};

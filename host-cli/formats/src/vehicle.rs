@@ -1,7 +1,7 @@
 //! Vehicle files (`vehicle.toml`): mass, reference geometry, the analytic polar (or, once
 //! the table pipeline writes them, tables), payloads, and the drive file by path.
 
-use crate::propulsion::drive::DriveFile;
+use crate::drive::DriveFile;
 use anyhow::{Context, Result, anyhow};
 use serde::Deserialize;
 use std::path::Path;

@@ -3,9 +3,9 @@
 //! are relative to the drive file. See `tables/itu-tailless/drive.toml` for an example
 //! with every field explained.
 
-use super::propmap::{self, Coverage, Measured};
-use super::regress;
-use crate::battery::cellfile::CellFile;
+use crate::cellfile::CellFile;
+use crate::propmap::{self, Coverage, Measured};
+use crate::regress;
 use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};

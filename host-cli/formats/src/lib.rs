@@ -1,0 +1,13 @@
+//! The files tailless reads and writes, and the units people type — the layer below the
+//! analyses, the external-program drivers and the CLI, and all a browser build needs of
+//! the host side. Every parser names the file, the field, the value and what is allowed.
+
+pub mod cellfile;
+pub mod discharge;
+pub mod drive;
+pub mod fields;
+pub mod missionfile;
+pub mod propmap;
+pub mod regress;
+pub mod units;
+pub mod vehicle;
