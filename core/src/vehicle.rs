@@ -205,11 +205,12 @@ impl VehicleSpec {
     pub fn build(&self) -> Result<Vehicle, FlightError> {
         let cell = Cell::new(self.cell)?;
         let pack = Pack::new(cell, self.series, self.parallel)?;
+        // The powertrain checks wire, ESC, motor and gearbox itself.
         let drive = Drive {
-            wire: self.wire.validated()?,
-            esc: self.esc.validated()?,
-            motor: self.motor.validated()?,
-            gearbox: Gearbox::new(self.gearbox.ratio, self.gearbox.efficiency)?,
+            wire: self.wire,
+            esc: self.esc,
+            motor: self.motor,
+            gearbox: self.gearbox,
             propeller: self.propeller.clone(),
         };
         let powertrain = Powertrain::new(pack, drive, self.drives, self.secondary_current_a)?;
