@@ -87,7 +87,15 @@ pub(super) struct Ctx<'a, R: Recorder> {
     pub(super) v: &'a Vehicle,
     pub(super) s: MissionSettings,
     pub(super) rec: &'a mut R,
+    pub(super) st: State,
+}
+
+/// What the integrators carry from step to step (and a [`super::MissionRun`] between
+/// calls).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct State {
     pub(super) segment: usize,
+    /// Mass now, kg (payloads dropped come off).
     pub(super) mass: Real,
     /// Mission time, s.
     pub(super) t: f64,
@@ -102,23 +110,23 @@ impl<R: Recorder> Ctx<'_, R> {
             altitude_m: h,
             temperature_offset_k: self.s.temperature_offset_k,
             capacity_used_ah: r(q),
-            mass_kg: self.mass,
+            mass_kg: self.st.mass,
             cd0_increment: self.s.cd0_increment,
         }
     }
 
     fn record(&mut self, i: &Info) {
-        self.min_cell_v = self.min_cell_v.min(i.cell_voltage);
-        self.max_current = self.max_current.max(i.pack_current);
+        self.st.min_cell_v = self.st.min_cell_v.min(i.cell_voltage);
+        self.st.max_current = self.st.max_current.max(i.pack_current);
         self.rec.record(&Step {
-            segment: self.segment,
-            time_s: self.t,
-            altitude_m: self.y.h,
+            segment: self.st.segment,
+            time_s: self.st.t,
+            altitude_m: self.st.y.h,
             airspeed_m_s: i.airspeed,
-            air_distance_m: self.y.x_air,
-            ground_distance_m: self.y.x_ground,
-            capacity_used_ah: self.y.q,
-            energy_wh: self.y.e,
+            air_distance_m: self.st.y.x_air,
+            ground_distance_m: self.st.y.x_ground,
+            capacity_used_ah: self.st.y.q,
+            energy_wh: self.st.y.e,
             gamma_rad: i.gamma,
             cl: i.cl,
             cd: i.cd,
@@ -130,7 +138,7 @@ impl<R: Recorder> Ctx<'_, R> {
     }
 
     pub(super) fn speed(&self, c: SpeedChoice) -> Result<Real, FlightError> {
-        let f = self.flight(self.y.h, self.y.q);
+        let f = self.flight(self.st.y.h, self.st.y.q);
         match c {
             SpeedChoice::Fixed(v) => Ok(v),
             SpeedChoice::MinPower => perf::min_power_speed_m_s(self.v, &f),
@@ -140,7 +148,7 @@ impl<R: Recorder> Ctx<'_, R> {
 
     /// Level flight at a speed from the current state: the propeller point it holds.
     pub(super) fn level(&self, speed: Real) -> Result<Quasi, FlightError> {
-        let f = self.flight(self.y.h, self.y.q);
+        let f = self.flight(self.st.y.h, self.st.y.q);
         let s = perf::steady_level(self.v, &f, speed)?;
         let air = f.air()?;
         let per_drive = s.aero.drag_n / Real::from(self.v.powertrain.drives);
@@ -317,11 +325,13 @@ fn rk4<R: Recorder>(
 
 /// Moves the clock on by `dt` s; a step too small to move it is an error, not a hang.
 fn advance<R: Recorder>(c: &mut Ctx<'_, R>, dt: Real) -> Result<(), FlightError> {
-    let t1 = c.t + wide(dt);
-    if t1 <= c.t {
-        return Err(FlightError::TimeStalled { segment: c.segment });
+    let t1 = c.st.t + wide(dt);
+    if t1 <= c.st.t {
+        return Err(FlightError::TimeStalled {
+            segment: c.st.segment,
+        });
     }
-    c.t = t1;
+    c.st.t = t1;
     Ok(())
 }
 
@@ -388,9 +398,9 @@ impl QuasiRun {
         reason: EndReason,
         limit_s: Real,
     ) -> Result<Result<Self, EndReason>, FlightError> {
-        let (k1, info) = rates(c, kind, &c.y)?;
+        let (k1, info) = rates(c, kind, &c.st.y)?;
         c.record(&info);
-        if end_value(end, c.t, &c.y, Some(&info)) >= 0.0 {
+        if end_value(end, c.st.t, &c.st.y, Some(&info)) >= 0.0 {
             return Ok(Err(reason));
         }
         Ok(Ok(QuasiRun {
@@ -398,7 +408,7 @@ impl QuasiRun {
             end,
             dt,
             reason,
-            t_limit: c.t + wide(limit_s),
+            t_limit: c.st.t + wide(limit_s),
             k1,
             info,
             steps: 0,
@@ -410,29 +420,33 @@ impl QuasiRun {
         let voltage_end = matches!(end, End::CellVoltage(_));
         self.steps += 1;
         if self.steps > MAX_STEPS {
-            return Err(FlightError::SegmentTimeout { segment: c.segment });
+            return Err(FlightError::SegmentTimeout {
+                segment: c.st.segment,
+            });
         }
-        if c.t >= self.t_limit {
+        if c.st.t >= self.t_limit {
             return if voltage_end {
                 Ok(Some(EndReason::Duration))
             } else {
-                Err(FlightError::SegmentTimeout { segment: c.segment })
+                Err(FlightError::SegmentTimeout {
+                    segment: c.st.segment,
+                })
             };
         }
-        let step = self.dt.min(r(self.t_limit - c.t)).max(1e-3);
+        let step = self.dt.min(r(self.t_limit - c.st.t)).max(1e-3);
         // A step whose stages leave the feasible region ends a discharge; elsewhere it is an error.
         let trial =
-            rk4(c, kind, &c.y, &self.k1, step).and_then(|y1| Ok((y1, rates(c, kind, &y1)?)));
+            rk4(c, kind, &c.st.y, &self.k1, step).and_then(|y1| Ok((y1, rates(c, kind, &y1)?)));
         // The end condition at the full step's end: ≥ 0 when the segment ends within it.
         let g_step = match &trial {
-            Ok((y1, (_, i1))) => end_value(end, c.t + wide(step), y1, Some(i1)),
+            Ok((y1, (_, i1))) => end_value(end, c.st.t + wide(step), y1, Some(i1)),
             Err(e) if voltage_end && pack_done(e) => 1.0,
             Err(e) => return Err(*e),
         };
         if g_step < 0.0 {
             if let Ok((y1, (k, i))) = trial {
                 advance(c, step)?;
-                c.y = y1;
+                c.st.y = y1;
                 self.k1 = k;
                 self.info = i;
                 c.record(&i);
@@ -440,7 +454,7 @@ impl QuasiRun {
             return Ok(None);
         }
         // Land on the end: the step length where the end condition is met.
-        let (t0, y0, k0) = (c.t, c.y, self.k1);
+        let (t0, y0, k0) = (c.st.t, c.st.y, self.k1);
         let g = |h: Real| -> Result<Real, FlightError> {
             match rk4(c, kind, &y0, &k0, h).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
                 Ok((y1, (_, i1))) => Ok(end_value(end, t0 + wide(h), &y1, Some(&i1))),
@@ -461,11 +475,11 @@ impl QuasiRun {
         for _ in 0..40 {
             match rk4(c, kind, &y0, &k0, h_ok).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
                 Ok((y1, (_, i1))) => {
-                    c.t = t0 + wide(h_ok);
-                    c.y = y1;
+                    c.st.t = t0 + wide(h_ok);
+                    c.st.y = y1;
                     c.record(&i1);
                     // Stopped by infeasibility before the voltage target: say so.
-                    let short = end_value(end, c.t, &c.y, Some(&i1)) < -1e-3;
+                    let short = end_value(end, c.st.t, &c.st.y, Some(&i1)) < -1e-3;
                     return Ok(Some(if voltage_end && short {
                         EndReason::PowerLimit
                     } else {
@@ -505,10 +519,10 @@ fn launch_forces<R: Recorder>(
         temperature_k: air.temperature_k,
     };
     let circuit = c.v.powertrain.solve_throttle(throttle, &cond)?;
-    let (lift, drag, thrust, w) = (qs * cl, qs * cd, circuit.thrust_n, c.mass * G);
+    let (lift, drag, thrust, w) = (qs * cl, qs * cd, circuit.thrust_n, c.st.mass * G);
     let (sin, cos) = (Scalar::sin(gamma), Scalar::cos(gamma));
-    let ah = ((thrust - drag) * cos - lift * sin) / c.mass;
-    let av = (lift * cos - w + (thrust - drag) * sin) / c.mass;
+    let ah = ((thrust - drag) * cos - lift * sin) / c.st.mass;
+    let av = (lift * cos - w + (thrust - drag) * sin) / c.st.mass;
     let info = Info {
         airspeed: speed,
         gamma,
@@ -562,19 +576,19 @@ impl LaunchRun {
         throttle: Real,
         max_sink: Real,
     ) -> Result<Self, FlightError> {
-        let v0 = Scalar::sqrt(2.0 * energy_j / c.mass);
+        let v0 = Scalar::sqrt(2.0 * energy_j / c.st.mass);
         // Launch speed is relative to the ground; the air moves against the flight at the
         // headwind.
         let (vh, vv) = (
             v0 * Scalar::cos(angle) + c.s.headwind_m_s,
             v0 * Scalar::sin(angle),
         );
-        let at = launch_forces(c, vh, vv, c.y.h, c.y.q, throttle)?;
+        let at = launch_forces(c, vh, vv, c.st.y.h, c.st.y.q, throttle)?;
         c.record(&at.2);
         Ok(LaunchRun {
             vh,
             vv,
-            h0: c.y.h,
+            h0: c.st.y.h,
             throttle,
             max_sink,
             at,
@@ -586,53 +600,55 @@ impl LaunchRun {
     pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
         self.steps += 1;
         if self.steps > MAX_STEPS {
-            return Err(FlightError::SegmentTimeout { segment: c.segment });
+            return Err(FlightError::SegmentTimeout {
+                segment: c.st.segment,
+            });
         }
         let (vh, vv, h0, throttle) = (self.vh, self.vv, self.h0, self.throttle);
         let (wind, dt) = (c.s.headwind_m_s, c.s.dynamic_step_s);
         let (ah, av, info) = self.at;
-        let (t_p, y_p) = (c.t, c.y);
+        let (t_p, y_p) = (c.st.t, c.st.y);
         let i1 = info.pack_current;
         let p1 = info
             .circuit
             .map_or(0.0, |s| s.pack_voltage_v * s.pack_current_a);
         // Heun: predict with the start's rates, correct with the mean of both ends.
         let (vh_p, vv_p) = (vh + ah * dt, vv + av * dt);
-        let (h_p, q_p) = (c.y.h + vv * dt, c.y.q + wide(i1 * dt / 3600.0));
+        let (h_p, q_p) = (c.st.y.h + vv * dt, c.st.y.q + wide(i1 * dt / 3600.0));
         let (ah2, av2, info2) = launch_forces(c, vh_p, vv_p, h_p, q_p, throttle)?;
         let p2 = info2
             .circuit
             .map_or(0.0, |s| s.pack_voltage_v * s.pack_current_a);
-        c.y.h += 0.5 * (vv + vv_p) * dt;
-        c.y.x_air += wide(0.5 * (vh + vh_p) * dt);
-        c.y.x_ground += wide((0.5 * (vh + vh_p) - wind) * dt);
-        c.y.q += wide(0.5 * (i1 + info2.pack_current) * dt / 3600.0);
-        c.y.e += wide(0.5 * (p1 + p2) * dt / 3600.0);
+        c.st.y.h += 0.5 * (vv + vv_p) * dt;
+        c.st.y.x_air += wide(0.5 * (vh + vh_p) * dt);
+        c.st.y.x_ground += wide((0.5 * (vh + vh_p) - wind) * dt);
+        c.st.y.q += wide(0.5 * (i1 + info2.pack_current) * dt / 3600.0);
+        c.st.y.e += wide(0.5 * (p1 + p2) * dt / 3600.0);
         self.vh = vh + 0.5 * (ah + ah2) * dt;
         self.vv = vv + 0.5 * (av + av2) * dt;
         advance(c, dt)?;
-        let at = launch_forces(c, self.vh, self.vv, c.y.h, c.y.q, throttle)?;
+        let at = launch_forces(c, self.vh, self.vv, c.st.y.h, c.st.y.q, throttle)?;
         self.at = at;
         let (_, av1, info1) = at;
-        if av1 > 0.0 && c.y.h >= h0 {
+        if av1 > 0.0 && c.st.y.h >= h0 {
             // Where the later of the two conditions was met, linearly inside the step.
-            let frac_h = if y_p.h < h0 && c.y.h > y_p.h {
-                (h0 - y_p.h) / (c.y.h - y_p.h)
+            let frac_h = if y_p.h < h0 && c.st.y.h > y_p.h {
+                (h0 - y_p.h) / (c.st.y.h - y_p.h)
             } else {
                 0.0
             };
             let frac_a = if av <= 0.0 { -av / (av1 - av) } else { 0.0 };
             let phi = frac_h.max(frac_a).clamp(0.0, 1.0);
-            c.t = t_p + wide(phi) * (c.t - t_p);
-            c.y = lerp(&y_p, &c.y, phi);
+            c.st.t = t_p + wide(phi) * (c.st.t - t_p);
+            c.st.y = lerp(&y_p, &c.st.y, phi);
             c.record(&info1);
             return Ok(Some(EndReason::Airborne));
         }
         c.record(&info1);
-        if h0 - c.y.h > self.max_sink {
+        if h0 - c.st.y.h > self.max_sink {
             return Err(FlightError::LaunchSink {
-                segment: c.segment,
-                sink_m: h0 - c.y.h,
+                segment: c.st.segment,
+                sink_m: h0 - c.st.y.h,
             });
         }
         Ok(None)
@@ -648,9 +664,9 @@ fn along<R: Recorder>(
     throttle: Option<Real>,
     ground: Option<(Real, Real, Real)>,
 ) -> Result<(Real, Info), FlightError> {
-    let f = c.flight(c.y.h, q);
+    let f = c.flight(c.st.y.h, q);
     let air = f.air()?;
-    let w = c.mass * G;
+    let w = c.st.mass * G;
     let qs = 0.5 * air.density_kg_m3 * speed * speed * c.v.reference_area_m2;
     let re = (speed * c.v.mac_m / air.kinematic_viscosity_m2_s).max(1.0);
     let p = &c.v.aero.stick_fixed;
@@ -676,7 +692,7 @@ fn along<R: Recorder>(
             (s.thrust_n, from_circuit(&s, speed, 0.0, cl, cd))
         }
         None => {
-            let (i, vp) = c.idle(c.y.h, q)?;
+            let (i, vp) = c.idle(c.st.y.h, q)?;
             let ns = Real::from(c.v.powertrain.pack.series());
             (
                 0.0,
@@ -693,7 +709,7 @@ fn along<R: Recorder>(
             )
         }
     };
-    Ok(((thrust - qs * cd - friction_n) / c.mass, info))
+    Ok(((thrust - qs * cd - friction_n) / c.st.mass, info))
 }
 
 fn pack_power(i: &Info) -> Real {
@@ -733,19 +749,21 @@ impl RollRun {
             ground,
             goal: if stop { Some(c.s.headwind_m_s) } else { target },
             stop,
-            t_end: c.t + wide(limit_s),
+            t_end: c.st.t + wide(limit_s),
             steps: 0,
         }
     }
 
     pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
         self.steps += 1;
-        if self.steps > MAX_STEPS || c.t >= self.t_end {
-            return Err(FlightError::SegmentTimeout { segment: c.segment });
+        if self.steps > MAX_STEPS || c.st.t >= self.t_end {
+            return Err(FlightError::SegmentTimeout {
+                segment: c.st.segment,
+            });
         }
         let (v, throttle, ground, goal) = (self.v, self.throttle, self.ground, self.goal);
         let wind = c.s.headwind_m_s;
-        let (a1, i1) = along(c, v, c.y.q, throttle, ground)?;
+        let (a1, i1) = along(c, v, c.st.y.q, throttle, ground)?;
         c.record(&i1);
         if goal.is_none() && a1 < 1e-3 {
             return Ok(Some(EndReason::MaxSpeed));
@@ -760,19 +778,19 @@ impl RollRun {
             h *= ((g - v) / (v_pred - v)).clamp(0.0, 1.0);
             last = true;
         }
-        let q_pred = c.y.q + wide(i1.pack_current * h / 3600.0);
+        let q_pred = c.st.y.q + wide(i1.pack_current * h / 3600.0);
         let (a2, i2) = along(c, (v + a1 * h).max(0.0), q_pred, throttle, ground)?;
         let v1 = v + 0.5 * (a1 + a2) * h;
-        c.y.x_air += wide(0.5 * (v + v1) * h);
-        c.y.x_ground += wide((0.5 * (v + v1) - wind) * h);
-        c.y.q += wide(0.5 * (i1.pack_current + i2.pack_current) * h / 3600.0);
-        c.y.e += wide(0.5 * (pack_power(&i1) + pack_power(&i2)) * h / 3600.0);
+        c.st.y.x_air += wide(0.5 * (v + v1) * h);
+        c.st.y.x_ground += wide((0.5 * (v + v1) - wind) * h);
+        c.st.y.q += wide(0.5 * (i1.pack_current + i2.pack_current) * h / 3600.0);
+        c.st.y.e += wide(0.5 * (pack_power(&i1) + pack_power(&i2)) * h / 3600.0);
         if !last {
             advance(c, h)?;
             self.v = v1;
             return Ok(None);
         }
-        c.t += wide(h);
+        c.st.t += wide(h);
         self.v = goal.unwrap_or(v1);
         c.record(&i2);
         Ok(Some(if self.stop {
@@ -791,12 +809,12 @@ fn ground_effect(wing_height_m: Real, span_m: Real) -> Real {
 
 /// Adds `time` s of steady flight at `info`'s current, covering `horizontal` m of air.
 fn coast<R: Recorder>(c: &mut Ctx<'_, R>, time: Real, horizontal: Real, climb: Real, info: &Info) {
-    c.t += wide(time);
-    c.y.h += climb;
-    c.y.x_air += wide(horizontal);
-    c.y.x_ground += wide(horizontal - c.s.headwind_m_s * time);
-    c.y.q += wide(info.pack_current * time / 3600.0);
-    c.y.e += wide(pack_power(info) * time / 3600.0);
+    c.st.t += wide(time);
+    c.st.y.h += climb;
+    c.st.y.x_air += wide(horizontal);
+    c.st.y.x_ground += wide(horizontal - c.s.headwind_m_s * time);
+    c.st.y.q += wide(info.pack_current * time / 3600.0);
+    c.st.y.e += wide(pack_power(info) * time / 3600.0);
     c.record(info);
 }
 
@@ -826,7 +844,7 @@ impl Takeoff {
         rotation_s: Real,
         obstacle: Real,
     ) -> Result<(Self, RollRun), FlightError> {
-        let f = c.flight(c.y.h, c.y.q);
+        let f = c.flight(c.st.y.h, c.st.y.q);
         let v_stall = perf::stall_speed_m_s(c.v, &f)?;
         let k_ge = ground_effect(wing_height, c.v.span_m);
         let start = c.s.headwind_m_s.max(0.0);
@@ -860,10 +878,16 @@ impl Takeoff {
     ) -> Result<EndReason, FlightError> {
         let (throttle, ground_cl, k_ge) = (self.throttle, self.ground_cl, self.k_ge);
         let (rotation_s, obstacle) = (self.rotation_s, self.obstacle);
-        let (_, ir) = along(c, v_to, c.y.q, Some(throttle), Some((ground_cl, 0.0, k_ge)))?;
+        let (_, ir) = along(
+            c,
+            v_to,
+            c.st.y.q,
+            Some(throttle),
+            Some((ground_cl, 0.0, k_ge)),
+        )?;
         coast(c, rotation_s, v_to * rotation_s, 0.0, &ir);
         let v_tr = 1.15 * self.v_stall;
-        let f = c.flight(c.y.h, c.y.q);
+        let f = c.flight(c.st.y.h, c.st.y.q);
         let climb = perf::steady_climb(c.v, &f, v_tr, throttle)?;
         let gamma = climb.gamma_rad;
         let radius = v_tr * v_tr / (0.2 * G);
@@ -888,9 +912,9 @@ pub(super) fn landing_start<R: Recorder>(
     braking_friction: Real,
     free_roll_s: Real,
 ) -> Result<RollRun, FlightError> {
-    let f = c.flight(c.y.h, c.y.q);
+    let f = c.flight(c.st.y.h, c.st.y.q);
     let v_td = 1.15 * perf::stall_speed_m_s(c.v, &f)?;
-    let (_, i) = along(c, v_td, c.y.q, None, Some((ground_cl, 0.0, 1.0)))?;
+    let (_, i) = along(c, v_td, c.st.y.q, None, Some((ground_cl, 0.0, 1.0)))?;
     coast(c, free_roll_s, v_td * free_roll_s, 0.0, &i);
     Ok(RollRun::start(
         c,

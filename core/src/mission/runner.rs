@@ -1,11 +1,12 @@
 //! The mission as a resumable run: [`MissionRun::advance`] flies a bounded number of
 //! integration steps and returns, so a browser can stream a mission into a chart and
 //! firmware can spread one over its ticks; [`run`] is the same loop flown to the end.
-//! The state between calls is small, `Copy` and owned by the caller.
+//! The state between calls is owned by the caller: about 1.7 KB, most of it the segment
+//! summaries so far.
 
 use super::plan::Mission;
 use super::profile::{
-    Ctx, End, LaunchRun, Next, Quasi, QuasiRun, RollRun, Takeoff, Y, landing_start,
+    Ctx, End, LaunchRun, Next, Quasi, QuasiRun, RollRun, State, Takeoff, Y, landing_start,
 };
 use super::recorder::Recorder;
 use super::segment::{EndReason, MAX_SEGMENTS, SegmentKind, SegmentSummary, SpeedChoice, Summary};
@@ -48,19 +49,8 @@ enum AfterRoll {
     Landing,
 }
 
-/// The state the integrators carry from step to step.
-#[derive(Debug, Clone, Copy)]
-struct State {
-    segment: usize,
-    mass: Real,
-    t: f64,
-    y: Y,
-    min_cell_v: Real,
-    max_current: Real,
-}
-
 /// A mission in flight. Holds references to the vehicle and the mission and about
-/// 2 KB of state (the segment summaries so far); nothing else is allocated.
+/// 1.7 KB of state (mostly the segment summaries so far); nothing else is allocated.
 #[derive(Debug, Clone)]
 pub struct MissionRun<'a> {
     v: &'a Vehicle,
@@ -120,12 +110,7 @@ impl<'a> MissionRun<'a> {
             v: self.v,
             s: *self.m.settings(),
             rec,
-            segment: self.st.segment,
-            mass: self.st.mass,
-            t: self.st.t,
-            y: self.st.y,
-            min_cell_v: self.st.min_cell_v,
-            max_current: self.st.max_current,
+            st: self.st,
         };
         let mut out = Ok(Progress::Running);
         for _ in 0..max_steps {
@@ -142,14 +127,7 @@ impl<'a> MissionRun<'a> {
                 }
             }
         }
-        self.st = State {
-            segment: c.segment,
-            mass: c.mass,
-            t: c.t,
-            y: c.y,
-            min_cell_v: c.min_cell_v,
-            max_current: c.max_current,
-        };
+        self.st = c.st;
         out
     }
 
@@ -206,7 +184,7 @@ impl<'a> MissionRun<'a> {
             Phase::Finished => return Ok(Progress::Finished),
             Phase::Failed(e) => return Err(*e),
             Phase::Begin => {
-                if c.segment >= self.m.segments().len() {
+                if c.st.segment >= self.m.segments().len() {
                     self.phase = Phase::Finished;
                     return Ok(Progress::Finished);
                 }
@@ -235,19 +213,19 @@ impl<'a> MissionRun<'a> {
         Ok(Progress::Running)
     }
 
-    /// Starts segment `c.segment`: its checks, its payload drop, its integrator. Some
+    /// Starts segment `c.st.segment`: its checks, its payload drop, its integrator. Some
     /// segments are over at once (already at their end).
     fn begin<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
-        let k = c.segment;
+        let k = c.st.segment;
         let Some(seg) = self.m.segments().get(k) else {
             return Ok(None);
         };
         if let Some(h) = seg.start_altitude_m
-            && (h - c.y.h).abs() > 1.0
+            && (h - c.st.y.h).abs() > 1.0
         {
             return Err(FlightError::AltitudeDiscontinuity {
                 segment: k,
-                expected_m: c.y.h,
+                expected_m: c.st.y.h,
                 found_m: h,
             });
         }
@@ -260,11 +238,11 @@ impl<'a> MissionRun<'a> {
                 && !*done
             {
                 *done = true;
-                c.mass -= p.mass_kg;
+                c.st.mass -= p.mass_kg;
             }
         }
-        c.y.psi = 0.0;
-        self.seg_start = (c.t, c.y);
+        c.st.y.psi = 0.0;
+        self.seg_start = (c.st.t, c.st.y);
         let s = *self.m.settings();
         let (phase, next) = match seg.kind {
             SegmentKind::Launch {
@@ -309,7 +287,7 @@ impl<'a> MissionRun<'a> {
             }
             SegmentKind::Cruise { distance_m, speed } => {
                 let speed = c.speed(speed)?;
-                let x_end = c.y.x_ground + wide(distance_m);
+                let x_end = c.st.y.x_ground + wide(distance_m);
                 let level = c.level(speed)?;
                 quasi(
                     c,
@@ -322,7 +300,7 @@ impl<'a> MissionRun<'a> {
             }
             SegmentKind::Loiter { duration_s, speed } => {
                 let speed = c.speed(speed)?;
-                let t_end = c.t + wide(duration_s);
+                let t_end = c.st.t + wide(duration_s);
                 let level = c.level(speed)?;
                 quasi(
                     c,
@@ -362,7 +340,7 @@ impl<'a> MissionRun<'a> {
                 };
                 let turn = spec.resolve()?;
                 let duration = angle_rad / turn.rate_rad_s;
-                let t_end = c.t + wide(duration);
+                let t_end = c.st.t + wide(duration);
                 quasi(
                     c,
                     Quasi::Turn { spec },
@@ -413,13 +391,13 @@ impl<'a> MissionRun<'a> {
         Ok(next)
     }
 
-    /// Closes segment `c.segment` with its summary; the next one begins at the next step.
+    /// Closes segment `c.st.segment` with its summary; the next one begins at the next step.
     fn end_segment<R: Recorder>(
         &mut self,
         c: &mut Ctx<'_, R>,
         reason: EndReason,
     ) -> Result<(), FlightError> {
-        let Some(seg) = self.m.segments().get(c.segment) else {
+        let Some(seg) = self.m.segments().get(c.st.segment) else {
             return Ok(());
         };
         let (t0, y0) = self.seg_start;
@@ -428,23 +406,23 @@ impl<'a> MissionRun<'a> {
             SegmentKind::Launch { .. } | SegmentKind::Climb { .. } | SegmentKind::Takeoff { .. }
         );
         if self.climbing && is_climb {
-            self.time_to_climb = c.t;
+            self.time_to_climb = c.st.t;
         } else {
             self.climbing = false;
         }
         self.segments
             .push(SegmentSummary {
                 kind: seg.kind,
-                duration_s: c.t - t0,
-                distance_m: c.y.x_ground - y0.x_ground,
-                air_distance_m: c.y.x_air - y0.x_air,
-                energy_wh: c.y.e - y0.e,
+                duration_s: c.st.t - t0,
+                distance_m: c.st.y.x_ground - y0.x_ground,
+                air_distance_m: c.st.y.x_air - y0.x_air,
+                energy_wh: c.st.y.e - y0.e,
                 end_reason: reason,
-                altitude_end_m: c.y.h,
-                capacity_used_end_ah: c.y.q,
+                altitude_end_m: c.st.y.h,
+                capacity_used_end_ah: c.st.y.q,
             })
             .map_err(|_| FlightError::CapacityExceeded)?;
-        c.segment += 1;
+        c.st.segment += 1;
         self.phase = Phase::Begin;
         Ok(())
     }
