@@ -187,12 +187,10 @@ impl Xfoil {
         s.push_str("pacc\n\nquit\n");
         let run = self.run(dir, tag, &s)?;
         let p = self.read_polar(dir, &file, req)?;
-        if p.rows.is_empty() && run.exit_code != Some(0) {
-            bail!(
-                "Xfoil exited with {:?} and wrote no polar; see {}",
-                run.exit_code,
-                run.stderr_path.display()
-            );
+        if p.rows.is_empty()
+            && let Some(f) = run.failure("Xfoil")
+        {
+            bail!("{f}; it wrote no polar; see {}", run.stderr_path.display());
         }
         Ok(p)
     }

@@ -373,6 +373,7 @@ impl Xrotor {
         let mut out: Vec<Outcome> = vec![Err("not asked".into()); points.len()];
         for &i in order {
             let (v, rpm) = points[i];
+            let v = v.max(STATIC_AIRSPEED_M_S);
             let path = dir.join(format!("{tag}_{i:04}.txt"));
             out[i] = match std::fs::read_to_string(&path) {
                 Err(_) => Err(match &failure {
@@ -382,16 +383,15 @@ impl Xrotor {
                 Ok(text) => match parse_operating_point(&text, g.diameter_m()) {
                     Err(e) => Err(format!("{}: {e:#}", path.display())),
                     Ok(None) => Err("did not converge".into()),
-                    Ok(Some(p)) if !answers(&p, v.max(STATIC_AIRSPEED_M_S), rpm) => Err(format!(
-                        "{} answers {} m/s, {} RPM, not the {} m/s, {rpm} RPM asked",
+                    Ok(Some(p)) if !answers(&p, v, rpm) => Err(format!(
+                        "{} answers {} m/s, {} RPM, not the {v} m/s, {rpm} RPM asked",
                         path.display(),
                         p.airspeed_m_s,
                         p.rpm,
-                        v.max(STATIC_AIRSPEED_M_S)
                     )),
                     // Within the printed digits: the point asked, exactly.
                     Ok(Some(p)) => Ok(Performance {
-                        airspeed_m_s: v.max(STATIC_AIRSPEED_M_S),
+                        airspeed_m_s: v,
                         rpm,
                         ..p
                     }),
