@@ -87,11 +87,8 @@ fuzz_target!(|data: &[u8]| {
             // AVL's stdout: MODE → N's eigenvectors, C1 setups, banner, trailing legs;
             // then the modes named from whatever vectors it gave.
             for listing in avl::parse::mode_vectors(&text) {
-                let eigs: Vec<avl::modes::Eigen> = listing
-                    .iter()
-                    .map(|(re, im, m)| (*re, *im, Some(avl::modes::longitudinal_share(m))))
-                    .collect();
-                let _ = avl::modes::eigenvalues(&avl::modes::classify(&eigs));
+                let modes = avl::modes::named(listing.iter().map(|&(re, im, m)| (re, im, Some(m))));
+                let _ = avl::modes::eigenvalues(&modes);
             }
             let _ = avl::parse::c1_setups(&text);
             let _ = avl::parse::version(&text);

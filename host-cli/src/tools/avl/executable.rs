@@ -130,15 +130,13 @@ fn read_case(
     let modes = if eigen {
         let values = parse::eigenvalues(&read("eig")?)?;
         // The file's digits; stdout's vectors (same order, fewer digits) say which mode.
-        let eigs: Vec<modes::Eigen> = match vectors {
-            Some(v) if v.len() == values.len() => values
+        let vectors = vectors.filter(|v| v.len() == values.len());
+        modes::named(
+            values
                 .iter()
-                .zip(v)
-                .map(|(&(re, im), m)| (re, im, Some(modes::longitudinal_share(&m.2))))
-                .collect(),
-            _ => values.iter().map(|&(re, im)| (re, im, None)).collect(),
-        };
-        modes::classify(&eigs)
+                .enumerate()
+                .map(|(i, &(re, im))| (re, im, vectors.and_then(|v| v.get(i)).map(|m| m.2))),
+        )
     } else {
         vec![]
     };

@@ -148,12 +148,7 @@ struct BridgeReply {
 
 impl BridgeSolution {
     fn solution(self, controls: &[String]) -> Solution {
-        let eigs: Vec<modes::Eigen> = self
-            .eigen
-            .iter()
-            .map(|(re, im, mags)| (*re, *im, Some(modes::longitudinal_share(mags))))
-            .collect();
-        let modes = modes::classify(&eigs);
+        let modes = modes::named(self.eigen.iter().map(|&(re, im, m)| (re, im, Some(m))));
         Solution {
             alpha_deg: self.alpha_deg,
             beta_deg: self.beta_deg,
@@ -261,12 +256,8 @@ impl Backend {
                     "import optvl\nprint('optvl', getattr(optvl, '__version__', 'unknown'))\n",
                 )?;
                 let out = std::fs::read_to_string(&run.stdout_path).unwrap_or_default();
-                let stderr = std::fs::read_to_string(&run.stderr_path).unwrap_or_default();
-                if stderr.contains("No module named 'optvl'") {
-                    bail!(
-                        "optvl is not installed for {} (pip install optvl), and no avl executable is on PATH",
-                        python.executable.display()
-                    );
+                if let Some(e) = optvl_missing(python, &run) {
+                    return Err(e);
                 }
                 let version = out
                     .lines()
@@ -282,7 +273,7 @@ impl Backend {
                     })?;
                 Ok(Identity {
                     name: format!("optvl {version} ({})", python.executable.display()),
-                    precision: "double",
+                    precision: OPTVL_PRECISION,
                     trailing_legs_default: None,
                 })
             }
@@ -291,8 +282,15 @@ impl Backend {
 
     /// Runs every case on the deck and mass file in `dir` in one process.
     pub fn run(&self, dir: &Path, deck: &str, mass: Option<&str>, cases: &[Case]) -> Result<Batch> {
-        let id = self.identify(dir, deck)?;
-        self.run_as(&id, dir, deck, mass, cases)
+        match self {
+            // The executable's probe decides how the batch pins the trailing legs; the
+            // optvl bridge reports its own version, so it needs no probe.
+            Backend::Executable(avl) => {
+                let id = executable::identify(avl, dir, deck)?;
+                executable::run(avl, &id, dir, deck, mass, cases)
+            }
+            Backend::Optvl(python) => optvl_run(python, dir, deck, mass, cases),
+        }
     }
 
     /// [`Backend::run`] for a backend already identified.
@@ -306,52 +304,78 @@ impl Backend {
     ) -> Result<Batch> {
         match self {
             Backend::Executable(avl) => executable::run(avl, id, dir, deck, mass, cases),
-            Backend::Optvl(python) => {
-                std::fs::write(dir.join("optvl_bridge.py"), BRIDGE)?;
-                let req = serde_json::json!({ "geometry": deck, "mass": mass, "cases": cases });
-                let mut p = python.clone();
-                p.wrapper = vec![python.executable.clone().into_os_string()];
-                p.executable = PathBuf::from("optvl_bridge.py");
-                let run = p.session(dir, "optvl", &req.to_string())?;
-                let text = std::fs::read_to_string(&run.stdout_path).unwrap_or_default();
-                let reply: BridgeReply = serde_json::from_str(&text).with_context(|| {
-                    format!(
-                        "optvl bridge gave no JSON (exit {}): {}; see {}",
-                        run.status(),
-                        run.last_words(),
-                        run.stderr_path.display()
-                    )
-                })?;
-                if let Some(f) = run.failure("the optvl bridge") {
-                    bail!("{f}");
-                }
-                if !reply.trailing_legs {
-                    bail!("optvl did not take LTRFORCE = .TRUE. (forces on the trailing legs)");
-                }
-                if reply.cases.len() != cases.len() {
-                    bail!(
-                        "optvl bridge answered {} of {} cases",
-                        reply.cases.len(),
-                        cases.len()
-                    );
-                }
-                let controls = reply.controls;
-                let results = reply
-                    .cases
-                    .into_iter()
-                    .map(|c| match (c.error, c.solution) {
-                        (Some(e), _) => Err(e),
-                        (None, Some(s)) => Ok(s.solution(&controls)),
-                        (None, None) => Err("no result".into()),
-                    })
-                    .collect();
-                Ok(Batch {
-                    results,
-                    backend: format!("optvl {}", reply.optvl_version),
-                    precision: id.precision,
-                    work_dir: dir.to_path_buf(),
-                })
-            }
+            Backend::Optvl(python) => optvl_run(python, dir, deck, mass, cases),
         }
     }
+}
+
+/// optvl computes in double precision.
+const OPTVL_PRECISION: &str = "double";
+
+/// The error for a Python that has no optvl, when its session says so.
+fn optvl_missing(python: &Program, run: &super::Session) -> Option<anyhow::Error> {
+    let stderr = std::fs::read_to_string(&run.stderr_path).unwrap_or_default();
+    stderr.contains("No module named 'optvl'").then(|| {
+        anyhow!(
+            "optvl is not installed for {} (pip install optvl), and no avl executable is on PATH",
+            python.executable.display()
+        )
+    })
+}
+
+/// The cases through the optvl bridge, in one Python process.
+fn optvl_run(
+    python: &Program,
+    dir: &Path,
+    deck: &str,
+    mass: Option<&str>,
+    cases: &[Case],
+) -> Result<Batch> {
+    std::fs::write(dir.join("optvl_bridge.py"), BRIDGE)?;
+    let req = serde_json::json!({ "geometry": deck, "mass": mass, "cases": cases });
+    let mut p = python.clone();
+    p.wrapper = vec![python.executable.clone().into_os_string()];
+    p.executable = PathBuf::from("optvl_bridge.py");
+    let run = p.session(dir, "optvl", &req.to_string())?;
+    if let Some(e) = optvl_missing(python, &run) {
+        return Err(e);
+    }
+    let text = std::fs::read_to_string(&run.stdout_path).unwrap_or_default();
+    let reply: BridgeReply = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "optvl bridge gave no JSON (exit {}): {}; see {}",
+            run.status(),
+            run.last_words(),
+            run.stderr_path.display()
+        )
+    })?;
+    if let Some(f) = run.failure("the optvl bridge") {
+        bail!("{f}");
+    }
+    if !reply.trailing_legs {
+        bail!("optvl did not take LTRFORCE = .TRUE. (forces on the trailing legs)");
+    }
+    if reply.cases.len() != cases.len() {
+        bail!(
+            "optvl bridge answered {} of {} cases",
+            reply.cases.len(),
+            cases.len()
+        );
+    }
+    let controls = reply.controls;
+    let results = reply
+        .cases
+        .into_iter()
+        .map(|c| match (c.error, c.solution) {
+            (Some(e), _) => Err(e),
+            (None, Some(s)) => Ok(s.solution(&controls)),
+            (None, None) => Err("no result".into()),
+        })
+        .collect();
+    Ok(Batch {
+        results,
+        backend: format!("optvl {}", reply.optvl_version),
+        precision: OPTVL_PRECISION,
+        work_dir: dir.to_path_buf(),
+    })
 }

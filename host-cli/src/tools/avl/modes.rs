@@ -152,6 +152,15 @@ pub fn classify(eigs: &[Eigen]) -> Vec<Mode> {
     out
 }
 
+/// [`classify`] of eigenvalues given with their eigenvectors' magnitudes (AVL's state
+/// order, see [`longitudinal_share`]), or without them.
+pub fn named(eigs: impl Iterator<Item = (f64, f64, Option<[f64; 12]>)>) -> Vec<Mode> {
+    let eigs: Vec<Eigen> = eigs
+        .map(|(re, im, mags)| (re, im, mags.map(|m| longitudinal_share(&m))))
+        .collect();
+    classify(&eigs)
+}
+
 /// Every eigenvalue in the modes' order (a pair as +i, then −i).
 pub fn eigenvalues(modes: &[Mode]) -> Vec<(f64, f64)> {
     modes
