@@ -74,12 +74,8 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
     let mut add = |f: &'static str, x: Real, lo: Real, hi: Real| {
         let _ = v.push((f, x, lo, hi));
     };
-    let speed = |add: &mut dyn FnMut(&'static str, Real, Real, Real), s: SpeedChoice| {
-        if let SpeedChoice::Fixed(x) = s {
-            add("speed_m_s", x, 0.1, 300.0);
-        }
-    };
-    match *kind {
+    // Each kind's fields, and the speed it flies at when it has one.
+    let speed = match *kind {
         SegmentKind::Launch {
             energy_j,
             angle_rad,
@@ -90,6 +86,7 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
             add("angle_rad", angle_rad, -0.6, 1.6);
             add("throttle", throttle, 0.0, 1.0);
             add("max_sink_m", max_sink_m, 0.0, 1000.0);
+            None
         }
         SegmentKind::Takeoff {
             throttle,
@@ -105,6 +102,7 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
             add("wing_height_m", wing_height_m, 0.0, 10.0);
             add("rotation_s", rotation_s, 0.0, 60.0);
             add("obstacle_m", obstacle_m, 0.0, 1000.0);
+            None
         }
         SegmentKind::Climb {
             to_altitude_m,
@@ -113,7 +111,7 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
         } => {
             add("to_altitude_m", to_altitude_m, -500.0, 20_000.0);
             add("throttle", throttle, POSITIVE, 1.0);
-            speed(&mut add, s);
+            Some(s)
         }
         SegmentKind::Accelerate {
             to_speed_m_s,
@@ -123,6 +121,7 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
                 add("to_speed_m_s", x, 0.1, 300.0);
             }
             add("throttle", throttle, 0.0, 1.0);
+            None
         }
         SegmentKind::Turn {
             angle_rad,
@@ -131,21 +130,21 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
         } => {
             add("angle_rad", angle_rad, POSITIVE, 1000.0);
             add("load_factor", load_factor, 1.0 + POSITIVE, 10.0);
-            speed(&mut add, s);
+            Some(s)
         }
         SegmentKind::Cruise {
             distance_m,
             speed: s,
         } => {
             add("distance_m", distance_m, POSITIVE, 1e8);
-            speed(&mut add, s);
+            Some(s)
         }
         SegmentKind::Loiter {
             duration_s,
             speed: s,
         } => {
             add("duration_s", duration_s, POSITIVE, 1e7);
-            speed(&mut add, s);
+            Some(s)
         }
         SegmentKind::LoiterUntilDischarged {
             cutoff_multiple,
@@ -154,14 +153,14 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
         } => {
             add("cutoff_multiple", cutoff_multiple, 0.5, 2.0);
             add("max_duration_s", max_duration_s, POSITIVE, 1e7);
-            speed(&mut add, s);
+            Some(s)
         }
         SegmentKind::Glide {
             to_altitude_m,
             speed: s,
         } => {
             add("to_altitude_m", to_altitude_m, -500.0, 20_000.0);
-            speed(&mut add, s);
+            Some(s)
         }
         SegmentKind::Landing {
             ground_cl,
@@ -171,7 +170,11 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
             add("ground_cl", ground_cl, -1.0, 3.0);
             add("braking_friction", braking_friction, 0.0, 1.0);
             add("free_roll_s", free_roll_s, 0.0, 60.0);
+            None
         }
+    };
+    if let Some(SpeedChoice::Fixed(x)) = speed {
+        add("speed_m_s", x, 0.1, 300.0);
     }
     v
 }
