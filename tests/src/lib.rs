@@ -66,7 +66,7 @@ fn itu_cases(f: &mut impl FnMut(&str, u32, Real)) {
     };
     f("itu_bundle_mass_kg", 0, v.mass_kg());
     f("itu_bundle_mac_m", 0, v.mac_m());
-    let pt = &v.powertrain();
+    let pt = v.powertrain();
     for (k, (airspeed, thrust, throttle, q)) in [
         (0.0, 20.0, 1.0, 0.0),
         (19.812, 4.0, 0.6, 2.0),

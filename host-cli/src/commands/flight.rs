@@ -280,7 +280,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
             let lv = VehicleFile::load(&a.vehicle)?;
             let f = flight(&lv, a);
             let v = &lv.vehicle;
-            let pack = &v.powertrain().pack();
+            let pack = v.powertrain().pack();
             let battery_kg = pack.mass_kg().ok_or_else(|| anyhow!("the cell has no mass_kg or specific_energy_wh_per_kg: Breguet needs the battery mass"))?;
             let q = pack.cell().rated_capacity_ah() * Real::from(pack.parallel());
             let e_wh = pack
