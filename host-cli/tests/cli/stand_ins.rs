@@ -93,11 +93,6 @@ fn plop_block(b: Build) -> &'static str {
     }
 }
 
-/// Writes an executable shell script `name` into `dir`.
-fn script(dir: &Path, name: &str, text: &str) -> PathBuf {
-    super::stand_in(dir, name, text)
-}
-
 /// A stand-in `xrotor`.
 pub fn xrotor(dir: &Path, b: Build) -> PathBuf {
     let op = fixture("xrotor/op_v10_rpm5000.txt").display().to_string();
@@ -158,7 +153,7 @@ done
         needs = if b.needs_display { "T" } else { "F" },
         plop = plop_block(b),
     );
-    script(dir, "xrotor", &text)
+    super::stand_in(dir, "xrotor", &text)
 }
 
 /// A stand-in `avl`, answering with the AVL 3.40 fixture's listings of the ITU deck.
@@ -236,7 +231,7 @@ done
         eig_off = fx("avl-sessions/trim_V25_eig_no_trailing_legs.txt"),
         modes = fx("avl-sessions/mode_listing.txt"),
     );
-    script(dir, "avl", &text)
+    super::stand_in(dir, "avl", &text)
 }
 
 /// Runs a stand-in on a script, in `dir`: (exit code, stdout).
