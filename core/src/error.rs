@@ -137,6 +137,55 @@ impl fmt::Display for BundleError {
 
 impl core::error::Error for BundleError {}
 
+/// Loading a bundle into storage the caller owns: the envelope or its bytes are bad, a
+/// table in it is not valid, or a part is outside its range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LoadError {
+    Bundle(BundleError),
+    /// The table named `table` (e.g. `propeller.ct`) failed its checks.
+    Table {
+        table: &'static str,
+        error: TableError,
+    },
+    Invalid(FlightError),
+}
+
+impl fmt::Display for LoadError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Bundle(e) => e.fmt(f),
+            Self::Table { table, error } => write!(f, "table {table}: {error}"),
+            Self::Invalid(e) => e.fmt(f),
+        }
+    }
+}
+
+impl core::error::Error for LoadError {}
+
+impl From<BundleError> for LoadError {
+    fn from(e: BundleError) -> Self {
+        Self::Bundle(e)
+    }
+}
+
+impl From<FlightError> for LoadError {
+    fn from(e: FlightError) -> Self {
+        Self::Invalid(e)
+    }
+}
+
+impl From<PropulsionError> for LoadError {
+    fn from(e: PropulsionError) -> Self {
+        Self::Invalid(FlightError::from(e))
+    }
+}
+
+impl From<BatteryError> for LoadError {
+    fn from(e: BatteryError) -> Self {
+        Self::Invalid(FlightError::from(e))
+    }
+}
+
 /// The standard atmosphere.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum AtmosphereError {
@@ -575,6 +624,9 @@ impl core::error::Error for FlightError {}
 
 impl FlightError {
     /// `value` if it is finite and in `[min, max]`, else the error naming `field`.
+    // One call per checked field instead of the error built inline at each: code size
+    // on a microcontroller.
+    #[inline(never)]
     pub(crate) fn check(
         field: &'static str,
         value: Real,

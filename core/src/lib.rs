@@ -42,7 +42,7 @@ pub mod table;
 pub mod vehicle;
 
 pub use error::{
-    AtmosphereError, BatteryError, BundleError, FlightError, PropulsionError, SolveError,
-    TableError,
+    AtmosphereError, BatteryError, BundleError, FlightError, LoadError, PropulsionError,
+    SolveError, TableError,
 };
 pub use math::Real;

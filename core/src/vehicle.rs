@@ -4,9 +4,10 @@
 use crate::Real;
 use crate::aero::Aerodynamics;
 use crate::battery::{Cell, CellParams, Pack};
-use crate::error::FlightError;
+use crate::error::{FlightError, LoadError};
 use crate::propulsion::{Drive, Esc, Gearbox, Motor, Powertrain, PropellerMap, Wire};
-use crate::table::bundle::BundleKind;
+use crate::table::bundle::{BundleKind, payload_of};
+use crate::table::read::Reader;
 use heapless::{String, Vec};
 use serde::{Deserialize, Serialize};
 
@@ -58,33 +59,82 @@ pub struct Vehicle {
 impl Vehicle {
     /// Checks mass, geometry, payloads and the aerodynamics against their ranges.
     pub fn new(p: VehicleParts) -> Result<Self, FlightError> {
-        for (field, value, min, max) in [
-            ("mass_kg", p.mass_kg, 0.01, 1000.0),
-            ("reference_area_m2", p.reference_area_m2, 1e-3, 100.0),
-            ("span_m", p.span_m, 0.01, 100.0),
-            ("mac_m", p.mac_m, 1e-3, 20.0),
-        ] {
-            FlightError::check(field, value, min, max)?;
-        }
-        let payload: Real = p.payloads.iter().map(|x| x.mass_kg).sum();
-        if !(payload >= 0.0 && payload < p.mass_kg) {
-            return Err(FlightError::InvalidParameter {
-                field: "payloads mass_kg",
-                value: payload,
-                min: 0.0,
-                max: p.mass_kg,
-            });
-        }
-        Ok(Self {
+        let v = Self {
             mass_kg: p.mass_kg,
             cg_m: p.cg_m,
             reference_area_m2: p.reference_area_m2,
             span_m: p.span_m,
             mac_m: p.mac_m,
-            aero: p.aero.validated()?,
+            aero: p.aero,
             powertrain: p.powertrain,
             payloads: p.payloads,
-        })
+        };
+        v.check()?;
+        Ok(v)
+    }
+
+    /// A vehicle read from a bundle, returned by value: for hosts. On a small stack
+    /// read it into a [`VehicleStore`] the caller owns.
+    pub fn from_bundle(bundle: &[u8]) -> Result<Self, LoadError> {
+        let mut v = Self::empty();
+        v.read_bundle(bundle)?;
+        Ok(v)
+    }
+
+    const fn empty() -> Self {
+        Self {
+            mass_kg: 0.0,
+            cg_m: [0.0; 3],
+            reference_area_m2: 0.0,
+            span_m: 0.0,
+            mac_m: 0.0,
+            aero: Aerodynamics::empty(),
+            powertrain: Powertrain::empty(),
+            payloads: Vec::new(),
+        }
+    }
+
+    /// Reads a [`VehicleSpec`] bundle into this storage, each table into the table
+    /// already here, checking every part as [`Vehicle::new`] does. On an error the
+    /// contents are partly overwritten: callers keep them from use ([`VehicleStore`]).
+    fn read_bundle(&mut self, bundle: &[u8]) -> Result<(), LoadError> {
+        let mut r = Reader::new(payload_of(bundle, VehicleSpec::KIND)?);
+        self.mass_kg = r.real()?;
+        self.cg_m = [r.real()?, r.real()?, r.real()?];
+        self.reference_area_m2 = r.real()?;
+        self.span_m = r.real()?;
+        self.mac_m = r.real()?;
+        self.aero.read_into(&mut r)?;
+        self.powertrain.read_into(&mut r)?;
+        self.payloads.clear();
+        for _ in 0..r.seq_len()? {
+            self.payloads
+                .push(r.take()?)
+                .map_err(|_| FlightError::CapacityExceeded)?;
+        }
+        r.finish()?;
+        Ok(self.check()?)
+    }
+
+    fn check(&self) -> Result<(), FlightError> {
+        for (field, value, min, max) in [
+            ("mass_kg", self.mass_kg, 0.01, 1000.0),
+            ("reference_area_m2", self.reference_area_m2, 1e-3, 100.0),
+            ("span_m", self.span_m, 0.01, 100.0),
+            ("mac_m", self.mac_m, 1e-3, 20.0),
+        ] {
+            FlightError::check(field, value, min, max)?;
+        }
+        let payload: Real = self.payloads.iter().map(|x| x.mass_kg).sum();
+        if !(payload >= 0.0 && payload < self.mass_kg) {
+            return Err(FlightError::InvalidParameter {
+                field: "payloads mass_kg",
+                value: payload,
+                min: 0.0,
+                max: self.mass_kg,
+            });
+        }
+        self.aero.check()
     }
 
     /// The parts, to change and check again (`Vehicle::new(v.parts())`).
@@ -149,8 +199,10 @@ impl Vehicle {
 }
 
 /// Everything a vehicle is made of, as it travels in a bundle (kind 3): the cell's
-/// parameters rather than the validated cell, so decoding re-validates everything.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// parameters rather than the validated cell, so loading re-validates everything. The
+/// host writes it ([`VehicleSpec::of`], then [`crate::table::bundle::encode`]); it is
+/// read back field by field, in this order, by [`VehicleStore::load`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VehicleSpec {
     pub mass_kg: Real,
     pub cg_m: [Real; 3],
@@ -205,7 +257,6 @@ impl VehicleSpec {
     pub fn build(&self) -> Result<Vehicle, FlightError> {
         let cell = Cell::new(self.cell)?;
         let pack = Pack::new(cell, self.series, self.parallel)?;
-        // The powertrain checks wire, ESC, motor and gearbox itself.
         let drive = Drive {
             wire: self.wire,
             esc: self.esc,
@@ -224,5 +275,45 @@ impl VehicleSpec {
             powertrain,
             payloads: self.payloads.clone(),
         })
+    }
+}
+
+/// Storage the caller owns for a vehicle read from a bundle: a `static` on a
+/// microcontroller, a field of the page's state in a browser. Loading writes the
+/// tables where they will stay, so it needs a few hundred bytes of stack whatever the
+/// vehicle's size; the vehicle is lent out only after every check passed.
+#[derive(Debug, Clone)]
+pub struct VehicleStore {
+    vehicle: Vehicle,
+    loaded: bool,
+}
+
+impl Default for VehicleStore {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl VehicleStore {
+    /// Empty storage; `const`, so it can be a `static`.
+    pub const fn new() -> Self {
+        Self {
+            vehicle: Vehicle::empty(),
+            loaded: false,
+        }
+    }
+
+    /// Checks the bundle's envelope, reads its vehicle into this storage and checks
+    /// every part. On an error the store is empty.
+    pub fn load(&mut self, bundle: &[u8]) -> Result<&Vehicle, LoadError> {
+        self.loaded = false;
+        self.vehicle.read_bundle(bundle)?;
+        self.loaded = true;
+        Ok(&self.vehicle)
+    }
+
+    /// The vehicle last loaded, if the last load succeeded.
+    pub fn vehicle(&self) -> Option<&Vehicle> {
+        self.loaded.then_some(&self.vehicle)
     }
 }

@@ -7,14 +7,12 @@
 use libfuzzer_sys::fuzz_target;
 use tailless_core::battery::{Cell, CellParams};
 use tailless_core::table::bundle::{self, BundleKind, FORMAT_VERSION, MAGIC, decode, encode};
+use tailless_core::table::read::Reader;
 use tailless_core::table::{Grid2, crc32};
-use tailless_core::vehicle::VehicleSpec;
+use tailless_core::vehicle::{Vehicle, VehicleSpec, VehicleStore};
 
-#[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-struct Map(Grid2<16, 16>);
-impl BundleKind for Map {
-    const KIND: u16 = 0xF0;
-}
+/// A table read on its own, behind no envelope: the reader's first line of defence.
+const MAP_KIND: u16 = 0xF0;
 
 fn wrap(kind: u16, payload: &[u8]) -> Vec<u8> {
     let mut v = Vec::with_capacity(payload.len() + 16);
@@ -43,14 +41,21 @@ fn exercise(bytes: &[u8]) {
         let m = encode(&again, &mut b).expect("re-encodes");
         assert_eq!(&a[..n], &b[..m]);
     }
-    if let Ok(spec) = decode::<VehicleSpec>(bytes) {
-        // Decoding checks the encoding; building re-validates every part.
-        let _ = spec.build();
+    let mut store = VehicleStore::new();
+    match store.load(bytes) {
+        // What loads passed every constructor's checks: rebuilding it must agree.
+        Ok(v) => assert!(Vehicle::new(v.parts()).is_ok()),
+        Err(_) => assert!(store.vehicle().is_none()),
     }
-    if let Ok(map) = decode::<Map>(bytes) {
-        let (x, y) = (map.0.x_axis().min(), map.0.y_axis().max());
-        let _ = map.0.interpolate(x, y);
-        let _ = map.0.inverse_y(x, 0.0);
+    if let Ok(payload) = bundle::payload_of(bytes, MAP_KIND) {
+        let mut map =
+            Grid2::<16, 16>::try_new(&[0.0, 1.0], &[0.0, 1.0], &[0.0; 4]).expect("a 2 × 2 grid");
+        let mut r = Reader::new(payload);
+        if map.read_into(&mut r, "map").is_ok() {
+            let (x, y) = (map.x_axis().min(), map.y_axis().max());
+            let _ = map.interpolate(x, y);
+            let _ = map.inverse_y(x, 0.0);
+        }
     }
 }
 
@@ -59,7 +64,7 @@ fuzz_target!(|data: &[u8]| {
         Some((&tag, rest)) if tag & 1 == 1 => {
             let kind = match (tag >> 1) % 3 {
                 0 => CellParams::KIND,
-                1 => Map::KIND,
+                1 => MAP_KIND,
                 _ => VehicleSpec::KIND,
             };
             exercise(&wrap(kind, rest));

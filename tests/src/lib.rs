@@ -12,8 +12,7 @@ use tailless_core::mission::{
 };
 use tailless_core::propulsion::Conditions;
 use tailless_core::table::Grid2;
-use tailless_core::table::bundle::decode;
-use tailless_core::vehicle::{Vehicle, VehicleSpec};
+use tailless_core::vehicle::{Vehicle, VehicleStore};
 
 /// The ITU aircraft's committed bundle (`tables/itu-tailless/bundle.bin`, f32 core), as
 /// every target decodes it.
@@ -47,10 +46,10 @@ pub fn itu_mission() -> Option<Mission> {
     Mission::new(&segments, MissionSettings::default()).ok()
 }
 
-/// The ITU vehicle from its bundle (None when this core cannot read it: the f64 core
-/// refuses the f32 bundle by name).
-pub fn itu_vehicle() -> Option<Vehicle> {
-    decode::<VehicleSpec>(ITU_BUNDLE).ok()?.build().ok()
+/// The ITU vehicle read from its bundle into `store` (None when this core cannot read
+/// it: the f64 core refuses the f32 bundle by name).
+pub fn itu_vehicle(store: &mut VehicleStore) -> Option<&Vehicle> {
+    store.load(ITU_BUNDLE).ok()
 }
 
 /// The cases on the committed ITU bundle: decoding, circuit solves both ways and the
@@ -60,7 +59,8 @@ fn itu_cases(f: &mut impl FnMut(&str, u32, Real)) {
         // The bundle is the f32 core's; the f64 core refuses it (tested in core).
         return;
     }
-    let Some(v) = itu_vehicle() else {
+    let mut store = VehicleStore::new();
+    let Some(v) = itu_vehicle(&mut store) else {
         f("itu_bundle_decoded", 0, Real::NAN);
         return;
     };
@@ -104,7 +104,7 @@ fn itu_cases(f: &mut impl FnMut(&str, u32, Real)) {
             by_throttle.map_or(Real::NAN, |s| s.cell_voltage_v),
         );
     }
-    let summary = itu_mission().and_then(|m| run(&v, &m, &mut NullRecorder).ok());
+    let summary = itu_mission().and_then(|m| run(v, &m, &mut NullRecorder).ok());
     let sums = |g: fn(&tailless_core::mission::Summary) -> f64| {
         summary.as_ref().map_or(Real::NAN, |s| g(s) as Real)
     };

@@ -1,7 +1,8 @@
 use crate::Real;
-use crate::error::FlightError;
+use crate::error::{BundleError, FlightError, LoadError};
 use crate::math::Scalar;
 use crate::table::Grid1;
+use crate::table::read::Reader;
 use serde::{Deserialize, Serialize};
 
 /// Capacity of the trimmed tables' CL axis and of the CLmax table.
@@ -20,7 +21,7 @@ pub struct QuadraticPolar {
 
 /// The maximum lift coefficient: constant, or tabulated against kinematic viscosity
 /// (m²/s), which fixes the Reynolds number at stall for a given wing loading.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[allow(clippy::large_enum_variant)] // no allocation in core: the table lives inline
 pub enum ClMax {
     Constant(Real),
@@ -29,7 +30,7 @@ pub enum ClMax {
 
 /// Trimmed level-flight data against CL: angle of attack (rad), elevon (rad), total CD,
 /// Cm about the CG (≈ 0 when trimmed).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrimmedPolar {
     pub alpha_rad: Grid1<TRIM_POINTS>,
     pub elevon_rad: Grid1<TRIM_POINTS>,
@@ -38,7 +39,7 @@ pub struct TrimmedPolar {
 }
 
 /// Everything aerodynamic the core needs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Aerodynamics {
     pub stick_fixed: QuadraticPolar,
     pub cl_max: ClMax,
@@ -70,8 +71,67 @@ impl QuadraticPolar {
     }
 }
 
+impl TrimmedPolar {
+    const fn empty() -> Self {
+        Self {
+            alpha_rad: Grid1::empty(),
+            elevon_rad: Grid1::empty(),
+            cd: Grid1::empty(),
+            cm: Grid1::empty(),
+        }
+    }
+}
+
 impl Aerodynamics {
+    /// Storage to read into; not valid until [`Aerodynamics::read_into`] succeeds.
+    pub(crate) const fn empty() -> Self {
+        Self {
+            stick_fixed: QuadraticPolar {
+                cd0_a: 0.0,
+                cd0_b: 0.0,
+                k1: 0.0,
+                k2: 0.0,
+            },
+            cl_max: ClMax::Constant(0.0),
+            trimmed: None,
+        }
+    }
+
+    /// Reads the aerodynamics from a bundle payload into this storage (the tables into
+    /// the tables already here), then checks them.
+    pub(crate) fn read_into(&mut self, r: &mut Reader<'_>) -> Result<(), LoadError> {
+        self.stick_fixed = r.take()?;
+        match r.varint()? {
+            0 => self.cl_max = ClMax::Constant(r.real()?),
+            1 => {
+                if !matches!(self.cl_max, ClMax::Table(_)) {
+                    self.cl_max = ClMax::Table(Grid1::empty());
+                }
+                if let ClMax::Table(t) = &mut self.cl_max {
+                    t.read_into(r, "aero.cl_max")?;
+                }
+            }
+            _ => return Err(BundleError::Payload.into()),
+        }
+        if r.some()? {
+            let t = self.trimmed.get_or_insert_with(TrimmedPolar::empty);
+            t.alpha_rad.read_into(r, "aero.trimmed.alpha_rad")?;
+            t.elevon_rad.read_into(r, "aero.trimmed.elevon_rad")?;
+            t.cd.read_into(r, "aero.trimmed.cd")?;
+            t.cm.read_into(r, "aero.trimmed.cm")?;
+        } else {
+            self.trimmed = None;
+        }
+        Ok(self.check()?)
+    }
+
     pub fn validated(self) -> Result<Self, FlightError> {
+        self.check()?;
+        Ok(self)
+    }
+
+    /// Checks the polar's coefficients and a constant CLmax against their ranges.
+    pub fn check(&self) -> Result<(), FlightError> {
         let p = &self.stick_fixed;
         for (field, value, min, max) in [
             ("aero.cd0_a", p.cd0_a, 0.0, 100.0),
@@ -91,7 +151,7 @@ impl Aerodynamics {
                 max: 5.0,
             });
         }
-        Ok(self)
+        Ok(())
     }
 
     /// CLmax at a kinematic viscosity (m²/s).

@@ -156,6 +156,9 @@ pub struct Cell {
 /// Iteration cap of the inverse and cutoff searches; Illinois converges in about ten.
 const MAX_ITER: u32 = 80;
 
+// One call per checked field instead of the error built inline at each: code size
+// on a microcontroller.
+#[inline(never)]
 fn check(field: &'static str, value: Real, min: Real, max: Real) -> Result<Real, BatteryError> {
     if value.is_finite() && value >= min && value <= max {
         Ok(value)
@@ -170,6 +173,50 @@ fn check(field: &'static str, value: Real, min: Real, max: Real) -> Result<Real,
 }
 
 impl Cell {
+    /// Storage to overwrite; not a cell (every parameter zero).
+    pub(crate) const EMPTY: Self = Self {
+        params: CellParams {
+            e0_v: 0.0,
+            cutoff_v: 0.0,
+            capacity_ah: 0.0,
+            k0_v: 0.0,
+            a_v: 0.0,
+            b_per_ah: 0.0,
+            c_v_per_ah: 0.0,
+            r0_ohm: None,
+            c_rating_per_h: 0.0,
+            nominal_capacity_ah: None,
+            peukert_p: 0.0,
+            rated_time_h: 0.0,
+            reference_temperature_k: 0.0,
+            alpha_k: 0.0,
+            beta_k: 0.0,
+            gamma_ah_per_k: 0.0,
+            nominal_v: None,
+            mass_kg: None,
+            specific_energy_wh_per_kg: None,
+            capacity_loss_per_cycle: 0.0,
+            cycles: 0.0,
+        },
+        coeffs: Coefficients {
+            e0: 0.0,
+            k0: 0.0,
+            a: 0.0,
+            b: 0.0,
+            c: 0.0,
+            r0: 0.0,
+            q0: 0.0,
+            p: 0.0,
+            h: 0.0,
+            t0: 0.0,
+            alpha: 0.0,
+            beta: 0.0,
+            gamma: 0.0,
+        },
+        c_rating_per_h: 0.0,
+        derate: 0.0,
+    };
+
     pub fn new(params: CellParams) -> Result<Self, BatteryError> {
         let p = &params;
         let e0 = check("e0_v", p.e0_v, 0.1, 10.0)?;

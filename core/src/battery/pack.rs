@@ -12,6 +12,13 @@ pub struct Pack {
 }
 
 impl Pack {
+    /// Storage to overwrite; not a pack.
+    pub(crate) const EMPTY: Self = Self {
+        cell: Cell::EMPTY,
+        series: 0,
+        parallel: 0,
+    };
+
     pub fn new(cell: Cell, series: u16, parallel: u16) -> Result<Self, BatteryError> {
         for (field, n) in [("series", series), ("parallel", parallel)] {
             if n == 0 {

@@ -15,11 +15,12 @@
 //! Throttle-prescribed: a bracketed root on propeller speed of `δ(n) − δtarget`, between
 //! the lowest speed the map covers with non-negative thrust and its highest.
 
-use super::{Esc, Gearbox, Motor, PropellerMap, PropellerPoint, Wire, rad_s_to_rpm};
+use super::{Esc, EscEfficiency, Gearbox, Motor, PropellerMap, PropellerPoint, Wire, rad_s_to_rpm};
 use crate::Real;
-use crate::battery::Pack;
-use crate::error::{BatteryError, PropulsionError};
+use crate::battery::{Cell, Pack};
+use crate::error::{BatteryError, LoadError, PropulsionError};
 use crate::solve::find_root;
+use crate::table::read::Reader;
 
 /// One wire–ESC–motor–gearbox–propeller chain.
 #[derive(Debug, Clone, PartialEq)]
@@ -139,23 +140,84 @@ impl Powertrain {
         drives: u8,
         secondary_current_a: Real,
     ) -> Result<Self, PropulsionError> {
-        super::check("drives", Real::from(drives), 1.0, 16.0)?;
-        super::check("secondary_current_a", secondary_current_a, 0.0, 1000.0)?;
-        // Every part checked here, whatever its maker did: a powertrain is the only way
-        // the wire, ESC, motor and gearbox reach the models.
-        let drive = Drive {
-            wire: drive.wire.validated()?,
-            esc: drive.esc.validated()?,
-            motor: drive.motor.validated()?,
-            gearbox: Gearbox::new(drive.gearbox.ratio, drive.gearbox.efficiency)?,
-            propeller: drive.propeller,
-        };
-        Ok(Self {
+        let p = Self {
             pack,
             drive,
             drives,
             secondary_current_a,
-        })
+        };
+        p.check()?;
+        Ok(p)
+    }
+
+    /// Storage to read into; not a powertrain until [`Powertrain::read_into`] succeeds.
+    pub(crate) const fn empty() -> Self {
+        Self {
+            pack: Pack::EMPTY,
+            drive: Drive {
+                wire: Wire {
+                    length_m: 0.0,
+                    diameter_m: 0.0,
+                    resistivity_ohm_m: 0.0,
+                    temperature_coefficient_per_k: 0.0,
+                    heating_k_per_a2: 0.0,
+                    reference_temperature_k: 0.0,
+                    density_kg_m3: 0.0,
+                    ampacity_a: 0.0,
+                },
+                esc: Esc {
+                    efficiency: EscEfficiency::Constant(0.0),
+                    resistance_ohm: 0.0,
+                    max_current_a: 0.0,
+                },
+                motor: Motor {
+                    kv_rad_s_per_v: 0.0,
+                    resistance_ohm: 0.0,
+                    resistance_r2_ohm_per_a2: 0.0,
+                    no_load_current_a: 0.0,
+                    no_load_i1_a_s_per_rad: 0.0,
+                    no_load_i2_a_s2_per_rad2: 0.0,
+                    max_current_a: 0.0,
+                },
+                gearbox: Gearbox::DIRECT,
+                propeller: PropellerMap::empty(),
+            },
+            drives: 0,
+            secondary_current_a: 0.0,
+        }
+    }
+
+    /// Reads the powertrain from a bundle payload into this storage (the propeller map
+    /// into the map already here), then checks it. The layout is [`VehicleSpec`]'s from
+    /// the cell on.
+    ///
+    /// [`VehicleSpec`]: crate::vehicle::VehicleSpec
+    pub(crate) fn read_into(&mut self, r: &mut Reader<'_>) -> Result<(), LoadError> {
+        let cell = Cell::new(r.take()?)?;
+        let (series, parallel) = (r.take()?, r.take()?);
+        self.pack = Pack::new(cell, series, parallel)?;
+        let d = &mut self.drive;
+        d.wire = r.take()?;
+        d.esc = r.take()?;
+        d.motor = r.take()?;
+        d.gearbox = r.take()?;
+        d.propeller.read_into(r)?;
+        self.drives = r.take()?;
+        self.secondary_current_a = r.real()?;
+        Ok(self.check()?)
+    }
+
+    /// Every part checked here, whatever its maker did: a powertrain is the only way the
+    /// wire, ESC, motor and gearbox reach the models.
+    fn check(&self) -> Result<(), PropulsionError> {
+        super::check("drives", Real::from(self.drives), 1.0, 16.0)?;
+        super::check("secondary_current_a", self.secondary_current_a, 0.0, 1000.0)?;
+        let d = &self.drive;
+        d.wire.validated()?;
+        d.esc.validated()?;
+        d.motor.validated()?;
+        Gearbox::new(d.gearbox.ratio, d.gearbox.efficiency)?;
+        Ok(())
     }
 
     /// The battery pack.

@@ -31,6 +31,9 @@ pub fn rad_s_to_rpm(rad_s: Real) -> Real {
     rad_s * (30.0 / core::f64::consts::PI) as Real
 }
 
+// One call per checked field instead of the error built inline at each: code size
+// on a microcontroller.
+#[inline(never)]
 pub(crate) fn check(
     field: &'static str,
     value: Real,

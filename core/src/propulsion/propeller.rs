@@ -1,10 +1,10 @@
 use super::check;
 use crate::Real;
-use crate::error::{AxisId, PropulsionError, TableError};
+use crate::error::{AxisId, LoadError, PropulsionError, TableError};
 use crate::solve::find_root;
 use crate::table::Grid2;
-use crate::table::bundle::BundleKind;
-use serde::{Deserialize, Serialize};
+use crate::table::read::Reader;
+use serde::Serialize;
 
 /// Capacity of a map's advance-ratio axis.
 pub const MAP_ADVANCE_RATIOS: usize = 32;
@@ -19,30 +19,11 @@ type Coefficients = Grid2<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
 ///
 /// Storing `J` instead of airspeed keeps the map rectangular: a propeller's useful `J`
 /// range is about the same at every RPM, while its airspeed range grows with RPM.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "RawMap")]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PropellerMap {
     diameter_m: Real,
     ct: Coefficients,
     cp: Coefficients,
-}
-
-#[derive(Deserialize)]
-struct RawMap {
-    diameter_m: Real,
-    ct: Coefficients,
-    cp: Coefficients,
-}
-
-impl TryFrom<RawMap> for PropellerMap {
-    type Error = PropulsionError;
-    fn try_from(r: RawMap) -> Result<Self, PropulsionError> {
-        Self::from_grids(r.diameter_m, r.ct, r.cp)
-    }
-}
-
-impl BundleKind for PropellerMap {
-    const KIND: u16 = 2;
 }
 
 /// The propeller at one operating point.
@@ -98,17 +79,37 @@ impl PropellerMap {
         ct: &[Real],
         cp: &[Real],
     ) -> Result<Self, PropulsionError> {
-        let ct = Grid2::try_new(advance_ratio, rpm, ct)?;
-        let cp = Grid2::try_new(advance_ratio, rpm, cp)?;
-        Self::from_grids(diameter_m, ct, cp)
+        let map = Self {
+            diameter_m,
+            ct: Grid2::try_new(advance_ratio, rpm, ct)?,
+            cp: Grid2::try_new(advance_ratio, rpm, cp)?,
+        };
+        map.check()?;
+        Ok(map)
     }
 
-    fn from_grids(
-        diameter_m: Real,
-        ct: Coefficients,
-        cp: Coefficients,
-    ) -> Result<Self, PropulsionError> {
-        check("propeller.diameter_m", diameter_m, 0.01, 10.0)?;
+    /// Storage to read into; not a map until [`PropellerMap::read_into`] succeeds.
+    pub(crate) const fn empty() -> Self {
+        Self {
+            diameter_m: 0.0,
+            ct: Grid2::empty(),
+            cp: Grid2::empty(),
+        }
+    }
+
+    /// Reads the map from a bundle payload into this storage, then checks it.
+    pub(crate) fn read_into(&mut self, r: &mut Reader<'_>) -> Result<(), LoadError> {
+        self.diameter_m = r.real()?;
+        self.ct.read_into(r, "propeller.ct")?;
+        self.cp.read_into(r, "propeller.cp")?;
+        Ok(self.check()?)
+    }
+
+    /// The diameter's range, the two grids on the same axes, and axes that start at a
+    /// positive speed and a non-negative advance ratio.
+    fn check(&self) -> Result<(), PropulsionError> {
+        let (ct, cp) = (&self.ct, &self.cp);
+        check("propeller.diameter_m", self.diameter_m, 0.01, 10.0)?;
         if ct.x_axis() != cp.x_axis() || ct.y_axis() != cp.y_axis() {
             return Err(PropulsionError::Table(TableError::ShapeMismatch {
                 expected: ct.x_axis().len() * ct.y_axis().len(),
@@ -122,7 +123,7 @@ impl PropellerMap {
             0.0,
             10.0,
         )?;
-        Ok(Self { diameter_m, ct, cp })
+        Ok(())
     }
 
     pub fn diameter_m(&self) -> Real {

@@ -1,24 +1,29 @@
+use super::read::Reader;
 use crate::Real;
-use crate::error::{AxisId, TableError};
+use crate::error::{AxisId, LoadError, TableError};
 use heapless::Vec;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 /// A strictly increasing, finite axis of at most `N` points (at least two).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "RawAxis<N>")]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Axis<const N: usize> {
     points: Vec<Real, N>,
 }
 
-#[derive(Deserialize)]
-struct RawAxis<const N: usize> {
-    points: Vec<Real, N>,
-}
-
-impl<const N: usize> TryFrom<RawAxis<N>> for Axis<N> {
-    type Error = TableError;
-    fn try_from(raw: RawAxis<N>) -> Result<Self, TableError> {
-        Self::try_new(&raw.points)
+/// 2 ≤ len, all finite, strictly increasing.
+fn check(points: &[Real]) -> Result<(), TableError> {
+    if points.len() < 2 {
+        return Err(TableError::TooFewPoints { len: points.len() });
+    }
+    if let Some(index) = points.iter().position(|p| !p.is_finite()) {
+        return Err(TableError::NonFinite { index });
+    }
+    match points
+        .windows(2)
+        .position(|w| !matches!(w, [a, b] if b > a))
+    {
+        Some(i) => Err(TableError::NotIncreasing { index: i + 1 }),
+        None => Ok(()),
     }
 }
 
@@ -33,25 +38,23 @@ pub struct Cell {
 impl<const N: usize> Axis<N> {
     /// Checks the points: 2 ≤ len ≤ N, all finite, strictly increasing.
     pub fn try_new(points: &[Real]) -> Result<Self, TableError> {
-        if points.len() < 2 {
-            return Err(TableError::TooFewPoints { len: points.len() });
-        }
-        let mut v = Vec::new();
-        for (i, &p) in points.iter().enumerate() {
-            if !p.is_finite() {
-                return Err(TableError::NonFinite { index: i });
-            }
-            if let Some(&prev) = v.last()
-                && p <= prev
-            {
-                return Err(TableError::NotIncreasing { index: i });
-            }
-            v.push(p).map_err(|_| TableError::CapacityExceeded {
-                len: points.len(),
-                capacity: N,
-            })?;
-        }
-        Ok(Self { points: v })
+        check(points)?;
+        let points = Vec::from_slice(points).map_err(|_| TableError::CapacityExceeded {
+            len: points.len(),
+            capacity: N,
+        })?;
+        Ok(Self { points })
+    }
+
+    /// Storage to read into; not an axis until [`Axis::read_into`] succeeds.
+    pub(crate) const fn empty() -> Self {
+        Self { points: Vec::new() }
+    }
+
+    /// Reads the axis from a payload into this storage, then checks it.
+    pub fn read_into(&mut self, r: &mut Reader<'_>, table: &'static str) -> Result<(), LoadError> {
+        r.reals_into(&mut self.points, table)?;
+        check(&self.points).map_err(|error| LoadError::Table { table, error })
     }
 
     pub fn points(&self) -> &[Real] {

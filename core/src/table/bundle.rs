@@ -137,8 +137,8 @@ pub fn open(bytes: &[u8]) -> Result<(Header, &[u8]), BundleError> {
     ))
 }
 
-/// Checks the envelope and decodes its payload as `T`.
-pub fn decode<'a, T: Deserialize<'a> + BundleKind>(bytes: &'a [u8]) -> Result<T, BundleError> {
+/// Checks the envelope, the scalar width and the kind; returns the payload bytes.
+pub fn payload_of(bytes: &[u8], expected_kind: u16) -> Result<&[u8], BundleError> {
     let (header, payload) = open(bytes)?;
     let width = header.kind & F64_KIND_FLAG;
     if width != WIDTH_FLAG {
@@ -148,12 +148,20 @@ pub fn decode<'a, T: Deserialize<'a> + BundleKind>(bytes: &'a [u8]) -> Result<T,
         });
     }
     let kind = header.kind & !F64_KIND_FLAG;
-    if kind != T::KIND {
+    if kind != expected_kind {
         return Err(BundleError::WrongKind {
             found: kind,
-            expected: T::KIND,
+            expected: expected_kind,
         });
     }
+    Ok(payload)
+}
+
+/// Checks the envelope and decodes its payload as `T`, by value through serde: for
+/// small payloads (a cell's parameters). A vehicle, which is mostly tables, is read in
+/// place by [`crate::vehicle::VehicleStore::load`].
+pub fn decode<'a, T: Deserialize<'a> + BundleKind>(bytes: &'a [u8]) -> Result<T, BundleError> {
+    let payload = payload_of(bytes, T::KIND)?;
     match postcard::take_from_bytes::<T>(payload) {
         Ok((value, [])) => Ok(value),
         _ => Err(BundleError::Payload),

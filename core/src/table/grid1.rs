@@ -1,28 +1,15 @@
 use super::axis::Axis;
+use super::read::Reader;
 use crate::Real;
-use crate::error::{AxisId, TableError};
+use crate::error::{AxisId, LoadError, TableError};
 use heapless::Vec;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 /// `y(x)` sampled on an axis of at most `N` points; linear between points.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "RawGrid1<N>")]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Grid1<const N: usize> {
     x: Axis<N>,
     y: Vec<Real, N>,
-}
-
-#[derive(Deserialize)]
-struct RawGrid1<const N: usize> {
-    x: Axis<N>,
-    y: Vec<Real, N>,
-}
-
-impl<const N: usize> TryFrom<RawGrid1<N>> for Grid1<N> {
-    type Error = TableError;
-    fn try_from(raw: RawGrid1<N>) -> Result<Self, TableError> {
-        Self::from_axis(raw.x, &raw.y)
-    }
 }
 
 impl<const N: usize> Grid1<N> {
@@ -31,20 +18,27 @@ impl<const N: usize> Grid1<N> {
     }
 
     pub fn from_axis(x: Axis<N>, y: &[Real]) -> Result<Self, TableError> {
-        if y.len() != x.len() {
-            return Err(TableError::ShapeMismatch {
-                expected: x.len(),
-                found: y.len(),
-            });
-        }
-        if let Some(index) = y.iter().position(|v| !v.is_finite()) {
-            return Err(TableError::NonFinite { index });
-        }
+        check(&x, y)?;
         let y = Vec::from_slice(y).map_err(|_| TableError::CapacityExceeded {
             len: y.len(),
             capacity: N,
         })?;
         Ok(Self { x, y })
+    }
+
+    /// Storage to read into; not a table until [`Grid1::read_into`] succeeds.
+    pub(crate) const fn empty() -> Self {
+        Self {
+            x: Axis::empty(),
+            y: Vec::new(),
+        }
+    }
+
+    /// Reads the table from a payload into this storage, then checks it.
+    pub fn read_into(&mut self, r: &mut Reader<'_>, table: &'static str) -> Result<(), LoadError> {
+        self.x.read_into(r, table)?;
+        r.reals_into(&mut self.y, table)?;
+        check(&self.x, &self.y).map_err(|error| LoadError::Table { table, error })
     }
 
     pub fn axis(&self) -> &Axis<N> {
@@ -65,6 +59,20 @@ impl<const N: usize> Grid1<N> {
     /// The `x` at which the (strictly monotone) values reach `y`.
     pub fn inverse(&self, y: Real) -> Result<Real, TableError> {
         invert_row(self.x.points(), &self.y, y)
+    }
+}
+
+/// As many finite values as the axis has points.
+fn check<const N: usize>(x: &Axis<N>, y: &[Real]) -> Result<(), TableError> {
+    if y.len() != x.len() {
+        return Err(TableError::ShapeMismatch {
+            expected: x.len(),
+            found: y.len(),
+        });
+    }
+    match y.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(TableError::NonFinite { index }),
+        None => Ok(()),
     }
 }
 

@@ -1,42 +1,18 @@
 use super::axis::Axis;
 use super::grid1::{invert_row, pair};
+use super::read::Reader;
 use crate::Real;
-use crate::error::{AxisId, TableError};
+use crate::error::{AxisId, LoadError, TableError};
 use heapless::Vec;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
 /// `z(x, y)` on an `NX × NY` grid, stored as rows of constant `x`; bilinear between
 /// points.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "RawGrid2<NX, NY>")]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Grid2<const NX: usize, const NY: usize> {
     x: Axis<NX>,
     y: Axis<NY>,
     z: Vec<Vec<Real, NY>, NX>,
-}
-
-#[derive(Deserialize)]
-struct RawGrid2<const NX: usize, const NY: usize> {
-    x: Axis<NX>,
-    y: Axis<NY>,
-    z: Vec<Vec<Real, NY>, NX>,
-}
-
-impl<const NX: usize, const NY: usize> TryFrom<RawGrid2<NX, NY>> for Grid2<NX, NY> {
-    type Error = TableError;
-    fn try_from(raw: RawGrid2<NX, NY>) -> Result<Self, TableError> {
-        Self::check(
-            &raw.x,
-            &raw.y,
-            raw.z.iter().map(|row| row.as_slice()),
-            raw.z.len(),
-        )?;
-        Ok(Self {
-            x: raw.x,
-            y: raw.y,
-            z: raw.z,
-        })
-    }
 }
 
 impl<const NX: usize, const NY: usize> Grid2<NX, NY> {
@@ -64,6 +40,38 @@ impl<const NX: usize, const NY: usize> Grid2<NX, NY> {
         }
         Self::check(&x, &y, rows.iter().map(|r| r.as_slice()), rows.len())?;
         Ok(Self { x, y, z: rows })
+    }
+
+    /// Storage to read into; not a table until [`Grid2::read_into`] succeeds.
+    pub(crate) const fn empty() -> Self {
+        Self {
+            x: Axis::empty(),
+            y: Axis::empty(),
+            z: Vec::new(),
+        }
+    }
+
+    /// Reads the table from a payload into this storage, row by row into the rows it
+    /// keeps, then checks it.
+    pub fn read_into(&mut self, r: &mut Reader<'_>, table: &'static str) -> Result<(), LoadError> {
+        self.x.read_into(r, table)?;
+        self.y.read_into(r, table)?;
+        self.z.clear();
+        let rows = r.seq_len()?;
+        for _ in 0..rows {
+            self.z.push(Vec::new()).map_err(|_| LoadError::Table {
+                table,
+                error: TableError::CapacityExceeded {
+                    len: rows,
+                    capacity: NX,
+                },
+            })?;
+            if let Some(row) = self.z.last_mut() {
+                r.reals_into(row, table)?;
+            }
+        }
+        Self::check(&self.x, &self.y, self.z.iter().map(|r| r.as_slice()), rows)
+            .map_err(|error| LoadError::Table { table, error })
     }
 
     fn check<'a>(

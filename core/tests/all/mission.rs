@@ -540,24 +540,17 @@ fn a_full_turn_in_wind() {
 }
 
 #[test]
-fn a_vehicle_travels_in_a_bundle() {
-    use tailless_core::table::bundle::{decode, encode};
-    use tailless_core::vehicle::VehicleSpec;
+fn a_vehicle_read_from_its_bundle_flies_the_same_mission() {
+    use tailless_core::table::bundle::encode;
+    use tailless_core::vehicle::{Vehicle, VehicleSpec};
     let v = wing();
-    let spec = VehicleSpec::of(&v);
     let mut buf = vec![0u8; 32 * 1024];
-    let n = encode(&spec, &mut buf).unwrap();
-    let back: VehicleSpec = decode(&buf[..n]).unwrap();
-    assert_eq!(back, spec);
-    let rebuilt = back.build().unwrap();
+    let n = encode(&VehicleSpec::of(&v), &mut buf).unwrap();
+    let back = Vehicle::from_bundle(&buf[..n]).unwrap();
     let m = itu_mission(MissionSettings::default());
     let a = run(&v, &m, &mut NullRecorder).unwrap();
-    let b = run(&rebuilt, &m, &mut NullRecorder).unwrap();
+    let b = run(&back, &m, &mut NullRecorder).unwrap();
     assert_eq!(a.total_time_s.to_bits(), b.total_time_s.to_bits());
-    // A corrupted cell inside an intact envelope is caught when the vehicle is built.
-    let mut bad = back.clone();
-    bad.cell.cutoff_v = 9.0;
-    assert!(bad.build().is_err());
 }
 
 #[test]

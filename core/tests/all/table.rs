@@ -146,17 +146,49 @@ fn inverse_y_solves_along_the_interpolated_row() {
 }
 
 #[test]
-fn serde_round_trip_revalidates() {
+fn a_grid_read_back_is_checked_again() {
+    use tailless_core::LoadError;
+    use tailless_core::table::read::Reader;
     let g = bilinear_field();
     let bytes = postcard::to_allocvec(&g).unwrap();
-    let back: Grid2<8, 8> = postcard::from_bytes(&bytes).unwrap();
+    // Read into storage that held another table: every point is replaced.
+    let mut back = Grid2::<8, 8>::try_new(&[0.0, 1.0], &[0.0, 1.0], &[1.0; 4]).unwrap();
+    let mut r = Reader::new(&bytes);
+    back.read_into(&mut r, "field").unwrap();
+    r.finish().unwrap();
     assert_eq!(back, g);
-    // An axis whose points were swapped in transit is rejected on decode, not trusted.
+    // An axis whose points were swapped in transit is rejected, not trusted.
     let a = Axis::<4>::try_new(&[0.0, 1.0]).unwrap();
     let mut bytes = postcard::to_allocvec(&a).unwrap();
     let n = bytes.len();
     bytes[1..n].rotate_left(core::mem::size_of::<tailless_core::Real>());
-    assert!(postcard::from_bytes::<Axis<4>>(&bytes).is_err());
+    let mut into = a.clone();
+    assert_eq!(
+        into.read_into(&mut Reader::new(&bytes), "x"),
+        Err(LoadError::Table {
+            table: "x",
+            error: TableError::NotIncreasing { index: 1 }
+        })
+    );
+    // More points than the storage holds: named, with both counts.
+    let wide = Axis::<8>::try_new(&[0.0, 1.0, 2.0, 3.0, 4.0]).unwrap();
+    let bytes = postcard::to_allocvec(&wide).unwrap();
+    assert_eq!(
+        into.read_into(&mut Reader::new(&bytes), "x"),
+        Err(LoadError::Table {
+            table: "x",
+            error: TableError::CapacityExceeded {
+                len: 5,
+                capacity: 4
+            }
+        })
+    );
+    // Cut short: a bundle error, not a table error.
+    let bytes = postcard::to_allocvec(&g).unwrap();
+    assert_eq!(
+        back.read_into(&mut Reader::new(&bytes[..bytes.len() - 1]), "field"),
+        Err(LoadError::Bundle(tailless_core::BundleError::Payload))
+    );
 }
 
 proptest! {

@@ -1,5 +1,5 @@
 //! Proof at link time that the core cannot panic on the paths firmware uses: bundle
-//! decoding, a circuit solve in each direction and a whole mission. The panic handler
+//! loading, a circuit solve in each direction and a whole mission. The panic handler
 //! calls a function that exists nowhere, so if any panic stays reachable after
 //! optimisation the link fails. No formatting here (core::fmt has panics of its own).
 //!
@@ -11,9 +11,11 @@ use core::hint::black_box;
 use cortex_m_rt::entry;
 use tailless_core::mission::{NullRecorder, run};
 use tailless_core::propulsion::Conditions;
+use tailless_core::vehicle::VehicleStore;
 
 fn fly() -> bool {
-    let Some(v) = tailless_tests::itu_vehicle() else {
+    let mut store = VehicleStore::new();
+    let Some(v) = tailless_tests::itu_vehicle(&mut store) else {
         return false;
     };
     let c = Conditions {
@@ -27,7 +29,7 @@ fn fly() -> bool {
     let Some(m) = tailless_tests::itu_mission() else {
         return false;
     };
-    let summary = run(&v, &m, &mut NullRecorder);
+    let summary = run(v, &m, &mut NullRecorder);
     #[cfg(feature = "deliberate-panic")]
     {
         let table = [1u8, 2, 3];

@@ -11,8 +11,7 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::hio;
 use tailless_core::mission::{MissionRun, NullRecorder};
 use tailless_core::propulsion::Conditions;
-use tailless_core::table::bundle::decode;
-use tailless_core::vehicle::VehicleSpec;
+use tailless_core::vehicle::{VehicleSpec, VehicleStore};
 
 const PATTERN: u32 = 0x5afe_c0de;
 /// How far below the caller's frame the stack is painted, bytes.
@@ -39,10 +38,9 @@ fn measure(f: impl FnOnce()) -> usize {
 }
 
 /// (entry point, the budget it must meet in bytes, the ceiling CI enforces until it
-/// does). Decoding still builds the tables through serde temporaries (issue 12, item 1):
-/// its ceiling stops it growing while it is brought under 4 KiB.
+/// does).
 const BUDGETS: [(&str, usize, usize); 4] = [
-    ("bundle_decode", 4096, 104 * 1024),
+    ("bundle_decode", 4096, 4096),
     ("circuit_solve", 2048, 2048),
     ("mission_step", 4096, 4608),
     ("mission_run", 4096, 4608),
@@ -51,13 +49,13 @@ const BUDGETS: [(&str, usize, usize); 4] = [
 fn run() -> Result<bool, core::fmt::Error> {
     let mut out = hio::hstdout().map_err(|_| core::fmt::Error)?;
     let bytes = tailless_tests::ITU_BUNDLE;
+    // The store lives in this frame, above the measured stack, as a static would.
+    let mut store = VehicleStore::new();
     let decode_used = measure(|| {
-        let v = decode::<VehicleSpec>(black_box(bytes))
-            .and_then(|s| s.build().map_err(|_| tailless_core::BundleError::Payload));
-        black_box(&v);
+        black_box(store.load(black_box(bytes)).is_ok());
     });
-    let Some(vehicle) = tailless_tests::itu_vehicle() else {
-        writeln!(out, "# the ITU bundle does not decode")?;
+    let Some(vehicle) = store.vehicle() else {
+        writeln!(out, "# the ITU bundle does not load")?;
         return Ok(false);
     };
     let cond = Conditions {
@@ -72,7 +70,7 @@ fn run() -> Result<bool, core::fmt::Error> {
     let Some(mission) = tailless_tests::itu_mission() else {
         return Ok(false);
     };
-    let mut flight = MissionRun::new(&vehicle, &mission);
+    let mut flight = MissionRun::new(vehicle, &mission);
     // The deepest single step of the whole mission, one `advance(1)` at a time.
     let mut step_used = 0;
     for _ in 0..100_000 {
@@ -89,7 +87,7 @@ fn run() -> Result<bool, core::fmt::Error> {
     }
     let run_used = measure(|| {
         black_box(tailless_core::mission::run(
-            &vehicle,
+            vehicle,
             &mission,
             &mut NullRecorder,
         ))
@@ -116,8 +114,9 @@ fn run() -> Result<bool, core::fmt::Error> {
     }
     writeln!(
         out,
-        "# sizes: Vehicle {} B, VehicleSpec {} B, MissionRun {} B, Mission {} B",
+        "# sizes: Vehicle {} B, VehicleStore {} B, VehicleSpec {} B, MissionRun {} B, Mission {} B",
         core::mem::size_of::<tailless_core::vehicle::Vehicle>(),
+        core::mem::size_of::<VehicleStore>(),
         core::mem::size_of::<VehicleSpec>(),
         core::mem::size_of::<MissionRun>(),
         core::mem::size_of::<tailless_core::mission::Mission>()

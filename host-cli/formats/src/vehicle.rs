@@ -8,8 +8,7 @@ use std::path::Path;
 use tailless_core::Real;
 use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar};
 use tailless_core::math::Scalar;
-use tailless_core::table::bundle::decode;
-use tailless_core::vehicle::{Payload, Vehicle, VehicleParts, VehicleSpec};
+use tailless_core::vehicle::{Payload, Vehicle, VehicleParts};
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -86,10 +85,7 @@ impl VehicleFile {
         if path.extension().is_some_and(|e| e == "bin") {
             let bytes = std::fs::read(path)
                 .with_context(|| format!("cannot read vehicle bundle {}", path.display()))?;
-            let spec: VehicleSpec =
-                decode(&bytes).map_err(|e| anyhow!("vehicle bundle {}: {e}", path.display()))?;
-            let vehicle = spec
-                .build()
+            let vehicle = Vehicle::from_bundle(&bytes)
                 .map_err(|e| anyhow!("vehicle bundle {}: {e}", path.display()))?;
             let name = path
                 .file_stem()

@@ -1,0 +1,119 @@
+//! Reads a bundle payload in postcard's wire format straight into storage the caller
+//! owns. Serde's derives build every value on the stack and move it into place, which
+//! for an 11 KB vehicle of tables is several copies deep; here a table's points are
+//! pushed into the place they live, and only small parts (a cell's parameters, a motor)
+//! go through postcard by value.
+//!
+//! The format is postcard's (v1): floats as little-endian bytes, lengths, enum tags and
+//! integers wider than a byte as LEB128 varints, `Option` as a 0/1 byte, structs as their
+//! fields in order. What the host encodes with serde, this reads back; a round-trip test
+//! for every payload keeps the two in step.
+
+use crate::Real;
+use crate::error::{BundleError, LoadError, TableError};
+use heapless::Vec;
+use serde::de::DeserializeOwned;
+
+/// A cursor over a payload.
+#[derive(Debug)]
+pub struct Reader<'a> {
+    rest: &'a [u8],
+}
+
+/// Bytes a varint of a `u32` takes at most.
+const MAX_VARINT_LEN: usize = 5;
+
+impl<'a> Reader<'a> {
+    pub fn new(payload: &'a [u8]) -> Self {
+        Self { rest: payload }
+    }
+
+    fn byte(&mut self) -> Result<u8, BundleError> {
+        let (&b, rest) = self.rest.split_first().ok_or(BundleError::Payload)?;
+        self.rest = rest;
+        Ok(b)
+    }
+
+    /// One scalar of this core's width.
+    pub fn real(&mut self) -> Result<Real, BundleError> {
+        const N: usize = core::mem::size_of::<Real>();
+        let (head, rest) = self
+            .rest
+            .split_first_chunk::<N>()
+            .ok_or(BundleError::Payload)?;
+        self.rest = rest;
+        Ok(Real::from_le_bytes(*head))
+    }
+
+    /// A varint that fits a `u32`: sequence lengths and enum tags.
+    pub fn varint(&mut self) -> Result<u32, BundleError> {
+        let mut value: u32 = 0;
+        for i in 0..MAX_VARINT_LEN {
+            let b = self.byte()?;
+            let bits = u32::from(b & 0x7f);
+            let shift = 7 * i as u32;
+            // The fifth byte may carry only the top four bits.
+            if i == MAX_VARINT_LEN - 1 && bits > 0x0f {
+                return Err(BundleError::Payload);
+            }
+            value |= bits << shift;
+            if b & 0x80 == 0 {
+                return Ok(value);
+            }
+        }
+        Err(BundleError::Payload)
+    }
+
+    /// A sequence length.
+    pub fn seq_len(&mut self) -> Result<usize, BundleError> {
+        usize::try_from(self.varint()?).map_err(|_| BundleError::Payload)
+    }
+
+    /// An `Option`'s tag: whether a value follows.
+    pub fn some(&mut self) -> Result<bool, BundleError> {
+        match self.byte()? {
+            0 => Ok(false),
+            1 => Ok(true),
+            _ => Err(BundleError::Payload),
+        }
+    }
+
+    /// A small value through postcard (it is built on the stack, so keep it small).
+    pub fn take<T: DeserializeOwned>(&mut self) -> Result<T, BundleError> {
+        let (value, rest) =
+            postcard::take_from_bytes(self.rest).map_err(|_| BundleError::Payload)?;
+        self.rest = rest;
+        Ok(value)
+    }
+
+    /// A sequence of scalars into `out`, replacing what it held; `table` names the
+    /// table it belongs to, for the error when it does not fit.
+    pub fn reals_into<const N: usize>(
+        &mut self,
+        out: &mut Vec<Real, N>,
+        table: &'static str,
+    ) -> Result<(), LoadError> {
+        out.clear();
+        let len = self.seq_len()?;
+        let full = LoadError::Table {
+            table,
+            error: TableError::CapacityExceeded { len, capacity: N },
+        };
+        if len > N {
+            return Err(full);
+        }
+        for _ in 0..len {
+            out.push(self.real()?).map_err(|_| full)?;
+        }
+        Ok(())
+    }
+
+    /// Succeeds when every byte was read.
+    pub fn finish(self) -> Result<(), BundleError> {
+        if self.rest.is_empty() {
+            Ok(())
+        } else {
+            Err(BundleError::Payload)
+        }
+    }
+}

@@ -1,0 +1,180 @@
+//! A vehicle read from a bundle into storage the caller owns.
+use super::performance::wing;
+use proptest::prelude::*;
+use tailless_core::aero::{ClMax, TrimmedPolar};
+use tailless_core::battery::CellParams;
+use tailless_core::table::bundle::{FORMAT_VERSION, HEADER_LEN, MAGIC, encode};
+use tailless_core::table::{Grid1, crc32};
+use tailless_core::vehicle::{Payload, Vehicle, VehicleSpec, VehicleStore};
+use tailless_core::{BundleError, FlightError, LoadError, Real, TableError};
+
+/// The test wing with every optional part present: a CLmax table, trimmed tables and
+/// two payloads, so loading walks every branch.
+fn rich() -> Vehicle {
+    let mut p = wing().parts();
+    let cl = [-0.2, 0.0, 0.3, 0.6, 0.9];
+    let row = |f: fn(Real) -> Real| Grid1::try_new(&cl, &cl.map(f)).unwrap();
+    p.aero.cl_max = ClMax::Table(Grid1::try_new(&[1e-5, 2e-5], &[1.05, 1.1]).unwrap());
+    p.aero.trimmed = Some(TrimmedPolar {
+        alpha_rad: row(|c| 0.08 * c),
+        elevon_rad: row(|c| -0.02 * c),
+        cd: row(|c| 0.02 + 0.045 * c * c),
+        cm: row(|_| 0.0),
+    });
+    for (name, mass_kg) in [("camera", 0.4), ("drop", 0.25)] {
+        p.payloads
+            .push(Payload {
+                name: name.try_into().unwrap(),
+                mass_kg,
+            })
+            .unwrap();
+    }
+    Vehicle::new(p).unwrap()
+}
+
+fn bundle_of(v: &Vehicle) -> Vec<u8> {
+    let mut buf = vec![0u8; 32 * 1024];
+    let n = encode(&VehicleSpec::of(v), &mut buf).unwrap();
+    buf.truncate(n);
+    buf
+}
+
+/// The payload of a bundle, and a bundle around a (changed) payload with a fresh CRC:
+/// what a bad writer, not a bad disk, produces.
+fn payload(bundle: &[u8]) -> Vec<u8> {
+    bundle[HEADER_LEN..bundle.len() - 4].to_vec()
+}
+
+fn rewrap(like: &[u8], payload: &[u8]) -> Vec<u8> {
+    let mut v = MAGIC.to_vec();
+    v.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    v.extend_from_slice(&like[6..8]);
+    v.extend_from_slice(&(payload.len() as u32).to_le_bytes());
+    v.extend_from_slice(payload);
+    let crc = crc32(&v);
+    v.extend_from_slice(&crc.to_le_bytes());
+    v
+}
+
+/// Where the bytes of `needle` first start in `hay`.
+fn find(hay: &[u8], needle: &[u8]) -> usize {
+    hay.windows(needle.len()).position(|w| w == needle).unwrap()
+}
+
+fn real_bytes(x: Real) -> Vec<u8> {
+    x.to_le_bytes().to_vec()
+}
+
+#[test]
+fn a_loaded_vehicle_equals_the_one_written() {
+    let v = rich();
+    let bytes = bundle_of(&v);
+    assert_eq!(Vehicle::from_bundle(&bytes).unwrap(), v);
+    let mut store = VehicleStore::new();
+    assert!(store.vehicle().is_none());
+    assert_eq!(store.load(&bytes).unwrap(), &v);
+    // Storage that held a richer vehicle takes a plainer one whole: no table left over.
+    let plain = wing();
+    assert_eq!(store.load(&bundle_of(&plain)).unwrap(), &plain);
+    assert_eq!(store.load(&bytes).unwrap(), &v);
+}
+
+#[test]
+fn a_failed_load_leaves_the_store_empty() {
+    let v = rich();
+    let good = bundle_of(&v);
+    let mut store = VehicleStore::new();
+    store.load(&good).unwrap();
+    let mut corrupt = good.clone();
+    corrupt[HEADER_LEN + 2] ^= 0x10;
+    assert!(matches!(
+        store.load(&corrupt),
+        Err(LoadError::Bundle(BundleError::ChecksumMismatch { .. }))
+    ));
+    assert!(store.vehicle().is_none());
+}
+
+#[test]
+fn a_bad_part_is_named() {
+    let v = rich();
+    let good = bundle_of(&v);
+    // A cutoff above E0 inside an intact envelope: caught by the cell's checks.
+    let mut spec = VehicleSpec::of(&v);
+    spec.cell = CellParams {
+        cutoff_v: 9.0,
+        ..spec.cell
+    };
+    let mut buf = vec![0u8; 32 * 1024];
+    let n = encode(&spec, &mut buf).unwrap();
+    match Vehicle::from_bundle(&buf[..n]) {
+        Err(LoadError::Invalid(FlightError::Propulsion(e))) => {
+            assert!(e.to_string().contains("cutoff_v"), "{e}")
+        }
+        other => panic!("{other:?}"),
+    }
+    // The propeller's first two advance ratios swapped: the ct table says so.
+    let mut p = payload(&good);
+    let j = v.powertrain().drive().propeller.ct_grid().x_axis().points();
+    let (a, b) = (real_bytes(j[0]), real_bytes(j[1]));
+    let at = find(&p, &[a.clone(), b.clone()].concat());
+    p[at..at + a.len()].copy_from_slice(&b);
+    p[at + a.len()..at + 2 * a.len()].copy_from_slice(&a);
+    assert_eq!(
+        Vehicle::from_bundle(&rewrap(&good, &p)),
+        Err(LoadError::Table {
+            table: "propeller.ct",
+            error: TableError::NotIncreasing { index: 1 }
+        })
+    );
+    // A NaN in the trimmed drag table.
+    let mut p = payload(&good);
+    let cd = v.aero().trimmed.as_ref().unwrap().cd.values();
+    let at = find(&p, &[real_bytes(cd[0]), real_bytes(cd[1])].concat());
+    let nan = real_bytes(Real::NAN);
+    p[at..at + nan.len()].copy_from_slice(&nan);
+    assert_eq!(
+        Vehicle::from_bundle(&rewrap(&good, &p)),
+        Err(LoadError::Table {
+            table: "aero.trimmed.cd",
+            error: TableError::NonFinite { index: 0 }
+        })
+    );
+}
+
+#[test]
+fn short_and_long_payloads_are_refused() {
+    let good = bundle_of(&rich());
+    let p = payload(&good);
+    let short = rewrap(&good, &p[..p.len() - 1]);
+    assert_eq!(
+        Vehicle::from_bundle(&short),
+        Err(LoadError::Bundle(BundleError::Payload))
+    );
+    let mut long = p.clone();
+    long.push(0);
+    assert_eq!(
+        Vehicle::from_bundle(&rewrap(&good, &long)),
+        Err(LoadError::Bundle(BundleError::Payload))
+    );
+}
+
+proptest! {
+    /// Whatever a payload's bytes are changed to, loading never panics, and what it
+    /// lets through is a vehicle every constructor check accepts.
+    #[test]
+    fn any_payload_loads_into_a_valid_vehicle_or_an_error(
+        edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8),
+    ) {
+        let good = bundle_of(&rich());
+        let mut p = payload(&good);
+        for (at, byte) in &edits {
+            let i = at.index(p.len());
+            p[i] = *byte;
+        }
+        let mut store = VehicleStore::new();
+        match store.load(&rewrap(&good, &p)) {
+            Ok(v) => prop_assert!(Vehicle::new(v.parts()).is_ok()),
+            Err(_) => prop_assert!(store.vehicle().is_none()),
+        }
+    }
+}
