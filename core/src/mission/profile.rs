@@ -415,6 +415,7 @@ impl QuasiRun {
         }))
     }
 
+    #[inline(never)] // its frame stays off the runner's (see MissionRun::begin)
     pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
         let (kind, end) = (self.kind, self.end);
         let voltage_end = matches!(end, End::CellVoltage(_));
@@ -597,6 +598,7 @@ impl LaunchRun {
     }
 
     /// One Heun step, then the end condition at its end (placed inside the step when met).
+    #[inline(never)] // its frame stays off the runner's (see MissionRun::begin)
     pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
         self.steps += 1;
         if self.steps > MAX_STEPS {
@@ -754,6 +756,7 @@ impl RollRun {
         }
     }
 
+    #[inline(never)] // its frame stays off the runner's (see MissionRun::begin)
     pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
         self.steps += 1;
         if self.steps > MAX_STEPS || c.st.t >= self.t_end {
@@ -871,6 +874,7 @@ impl Takeoff {
     }
 
     /// Rotation, transition and the climb over the obstacle, from lift-off speed `v_to`.
+    #[inline(never)] // its frame stays off the runner's (see MissionRun::begin)
     pub(super) fn finish<R: Recorder>(
         &self,
         c: &mut Ctx<'_, R>,

@@ -214,7 +214,10 @@ impl<'a> MissionRun<'a> {
     }
 
     /// Starts segment `c.st.segment`: its checks, its payload drop, its integrator. Some
-    /// segments are over at once (already at their end).
+    /// segments are over at once (already at their end). Out of line, as are the
+    /// integrators' steps: inlined, their large temporaries would share `advance`'s frame
+    /// and sit under every step's deepest call chain (4 456 B in all, against 3 968 B).
+    #[inline(never)]
     fn begin<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
         let k = c.st.segment;
         let Some(seg) = self.m.segments().get(k) else {
@@ -391,7 +394,9 @@ impl<'a> MissionRun<'a> {
         Ok(next)
     }
 
-    /// Closes segment `c.st.segment` with its summary; the next one begins at the next step.
+    /// Closes segment `c.st.segment` with its summary; the next one begins at the next
+    /// step. Out of line for the same reason as [`MissionRun::begin`].
+    #[inline(never)]
     fn end_segment<R: Recorder>(
         &mut self,
         c: &mut Ctx<'_, R>,

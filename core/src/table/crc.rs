@@ -1,14 +1,17 @@
 //! CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320), the checksum of zlib and PNG.
 
+/// The CRC of each 4-bit value: a byte takes two lookups. 64 bytes of flash, where a
+/// byte-wide table takes 1 KiB; a 7 KB bundle is checked in well under a millisecond on
+/// a Cortex-M4 either way.
 // Evaluated at compile time: an index out of bounds here fails the build, it cannot panic.
 #[allow(clippy::indexing_slicing)]
-const TABLE: [u32; 256] = {
-    let mut table = [0u32; 256];
+const NIBBLE: [u32; 16] = {
+    let mut table = [0u32; 16];
     let mut i = 0;
-    while i < 256 {
+    while i < 16 {
         let mut c = i as u32;
         let mut k = 0;
-        while k < 8 {
+        while k < 4 {
             c = if c & 1 != 0 {
                 0xEDB8_8320 ^ (c >> 1)
             } else {
@@ -22,12 +25,15 @@ const TABLE: [u32; 256] = {
     table
 };
 
+fn nibble(c: u32) -> u32 {
+    NIBBLE.get((c & 0xf) as usize).copied().unwrap_or(0) ^ (c >> 4)
+}
+
 /// Continues a CRC-32 over `bytes`; start with `0` for a fresh checksum.
 pub fn crc32_update(crc: u32, bytes: &[u8]) -> u32 {
     let mut c = !crc;
     for &b in bytes {
-        let idx = usize::from((c as u8) ^ b);
-        c = TABLE.get(idx).copied().unwrap_or(0) ^ (c >> 8);
+        c = nibble(nibble(c ^ u32::from(b)));
     }
     !c
 }

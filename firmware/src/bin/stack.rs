@@ -37,13 +37,13 @@ fn measure(f: impl FnOnce()) -> usize {
     sp - lowest
 }
 
-/// (entry point, the budget it must meet in bytes, the ceiling CI enforces until it
-/// does).
+/// (entry point, the budget it must meet in bytes, the ceiling CI enforces): every
+/// entry point now meets its budget, so the two are the same.
 const BUDGETS: [(&str, usize, usize); 4] = [
     ("bundle_decode", 4096, 4096),
     ("circuit_solve", 2048, 2048),
-    ("mission_step", 4096, 4608),
-    ("mission_run", 4096, 4608),
+    ("mission_step", 4096, 4096),
+    ("mission_run", 4096, 4096),
 ];
 
 fn run() -> Result<bool, core::fmt::Error> {
