@@ -7,6 +7,7 @@ pub mod discharge;
 pub mod drive;
 pub mod fields;
 pub mod missionfile;
+pub mod polar;
 pub mod propmap;
 pub mod regress;
 pub mod units;

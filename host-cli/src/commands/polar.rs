@@ -1,6 +1,6 @@
 //! `tailless polar AIRFOIL`: Xfoil polars at several Reynolds numbers, in parallel.
 
-use crate::aero::polar::{Polar, Row};
+use crate::aero::polar::{Polar, Row, fits};
 use crate::cli::PolarArgs;
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
@@ -65,7 +65,7 @@ pub fn run(a: &PolarArgs) -> Result<Output> {
     let mut csv = String::from("re,alpha_deg,cl,cd,cm\n");
     for r in &runs {
         let p = &r.polar;
-        let fits = p.fits().ok();
+        let fitted = fits(p).ok();
         let _ = write!(
             text,
             "  Re {:>9.0}: {} of {} points",
@@ -73,7 +73,7 @@ pub fn run(a: &PolarArgs) -> Result<Output> {
             p.rows.len(),
             alphas.len()
         );
-        match &fits {
+        match &fitted {
             Some(f) => {
                 let _ = writeln!(
                     text,
@@ -108,7 +108,7 @@ pub fn run(a: &PolarArgs) -> Result<Output> {
             );
         }
         polars.push(json!({
-            "reynolds": p.reynolds, "mach": p.mach, "rows": p.rows, "fits": fits,
+            "reynolds": p.reynolds, "mach": p.mach, "rows": p.rows, "fits": fitted,
             "skipped_alpha_deg": r.skipped_alphas_deg, "work_dir": r.work_dir,
         }));
     }

@@ -9,7 +9,7 @@
 //! replaced until every stage has succeeded, and then each file atomically.
 
 use crate::aero::parasite::Buildup;
-use crate::aero::polar::{Fits, Polar};
+use crate::aero::polar::{Fits, Polar, fits};
 use crate::aero::tables::{
     AeroTables, AirAt, ClmaxCurve, G, Stall, StallWing, TrimPoint, induced_polar, stall_on,
 };
@@ -282,10 +282,10 @@ pub fn build(a: &TablesArgs) -> Result<Built> {
             ));
         }
         if let Some(slot) = per_re.iter_mut().find(|p| p.0 == re) {
-            slot.1[i] = polar.fits().ok();
+            slot.1[i] = fits(&polar).ok();
         }
         section_polars.push(json!({
-            "airfoil": foils[i].0, "reynolds": re, "fits": polar.fits().ok(),
+            "airfoil": foils[i].0, "reynolds": re, "fits": fits(&polar).ok(),
             "points": polar.rows.len(), "skipped_alpha_deg": skipped,
         }));
         polars.push((i, polar));

@@ -1,0 +1,11 @@
+//! The host's analyses, between the external-program drivers and the CLI: airfoil
+//! polars and their fits, the vehicle's aerodynamics from AVL, parasite drag and stall,
+//! propeller maps from XROTOR or the native blade-element solver and their checks
+//! against data, and the fits of battery models to discharge logs.
+
+pub mod aero;
+pub mod battery;
+pub mod fit;
+pub mod flight;
+pub mod prop;
+pub mod propulsion;

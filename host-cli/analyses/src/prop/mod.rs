@@ -1,0 +1,12 @@
+//! Propellers from their geometry: blade geometry (measured or parametric), the section
+//! model, the native blade-element/vortex solver, the XROTOR driver, maps and checks
+//! against data.
+
+pub mod bemt;
+pub mod compare;
+pub mod map;
+pub mod parametric;
+pub mod polar;
+
+// The blade's description is the design's; here under its old paths.
+pub use tailless_design::blade::{geometry, section};
