@@ -112,15 +112,25 @@ fn run() -> Result<bool, core::fmt::Error> {
         )?;
         ok &= used <= *ceiling;
     }
-    writeln!(
-        out,
-        "# sizes: Vehicle {} B, VehicleStore {} B, VehicleSpec {} B, MissionRun {} B, Mission {} B",
-        core::mem::size_of::<tailless_core::vehicle::Vehicle>(),
-        core::mem::size_of::<VehicleStore>(),
-        core::mem::size_of::<VehicleSpec>(),
-        core::mem::size_of::<MissionRun>(),
-        core::mem::size_of::<tailless_core::mission::Mission>()
-    )?;
+    // The public state types a caller holds, on this target.
+    use core::mem::size_of;
+    use tailless_core::{aero, battery, mission, propulsion, vehicle};
+    for (name, bytes) in [
+        ("VehicleStore", size_of::<VehicleStore>()),
+        ("Vehicle", size_of::<vehicle::Vehicle>()),
+        ("VehicleSpec", size_of::<VehicleSpec>()),
+        ("Powertrain", size_of::<propulsion::Powertrain>()),
+        ("PropellerMap", size_of::<propulsion::PropellerMap>()),
+        ("Aerodynamics", size_of::<aero::Aerodynamics>()),
+        ("Pack", size_of::<battery::Pack>()),
+        ("Cell", size_of::<battery::Cell>()),
+        ("Mission", size_of::<mission::Mission>()),
+        ("MissionRun", size_of::<MissionRun>()),
+        ("Summary", size_of::<mission::Summary>()),
+        ("CircuitState", size_of::<propulsion::CircuitState>()),
+    ] {
+        writeln!(out, "# size {name} {bytes} B")?;
+    }
     Ok(ok)
 }
 
