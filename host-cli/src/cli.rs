@@ -598,7 +598,7 @@ pub struct TablesArgs {
     /// Reynolds number each strip's clmax is read at for stall: the MAC's (MODELS §8) or
     /// the strip's own chord (tips stall first).
     #[arg(long, value_enum, default_value = "mac")]
-    pub stall_reynolds: crate::aero::tables::StallReynolds,
+    pub stall_reynolds: StallReynoldsArg,
     #[command(flatten)]
     pub tools: ToolArgs,
 }
@@ -632,7 +632,25 @@ pub struct StallArgs {
     pub work_dir: PathBuf,
     /// Reynolds number each strip's clmax is read at: the MAC's or the strip's own.
     #[arg(long, value_enum, default_value = "mac")]
-    pub stall_reynolds: crate::aero::tables::StallReynolds,
+    pub stall_reynolds: StallReynoldsArg,
     #[command(flatten)]
     pub tools: ToolArgs,
+}
+
+/// Which Reynolds number a strip's clmax is read at for stall (`--stall-reynolds`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StallReynoldsArg {
+    /// The flight's Reynolds number on the MAC, for every strip (MODELS §8).
+    Mac,
+    /// Each strip's own chord: tip strips, at lower Reynolds number, stall first.
+    Strip,
+}
+
+impl From<StallReynoldsArg> for crate::aero::tables::StallReynolds {
+    fn from(a: StallReynoldsArg) -> Self {
+        match a {
+            StallReynoldsArg::Mac => Self::Mac,
+            StallReynoldsArg::Strip => Self::Strip,
+        }
+    }
 }

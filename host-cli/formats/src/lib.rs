@@ -2,6 +2,7 @@
 //! analyses, the external-program drivers and the CLI, and all a browser build needs of
 //! the host side. Every parser names the file, the field, the value and what is allowed.
 
+pub mod atomic;
 pub mod cellfile;
 pub mod discharge;
 pub mod drive;

@@ -82,7 +82,7 @@ pub struct StallWing {
 }
 
 /// Which Reynolds number a strip's clmax is read at.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StallReynolds {
     /// The flight's Reynolds number on the MAC, for every strip (MODELS §8).

@@ -1,0 +1,281 @@
+//! The aerodynamic table pipeline of `tailless tables`: from an aircraft file to the
+//! vehicle bundle the core reads, in six stages, each its own function:
+//!
+//! 1. [`prepare`]: geometry, cell packing and mass; the AVL deck and mass file.
+//! 2. [`section_polars`]: Xfoil polars of every section airfoil at every Reynolds number
+//!    (in parallel), their fits, and the section clmax curve.
+//! 3. [`parasite`]: the parasite-drag buildup and its `CD0 = a·Re^b` fit.
+//! 4. [`avl_sweeps`]: one AVL (or optvl) session for the stick-fixed sweep, the trimmed
+//!    sweep and a stability case.
+//! 5. [`stall_table`]: stall and CLmax against kinematic viscosity over altitude.
+//! 6. [`assemble`]: the core's aerodynamics, the vehicle, its bundle and readable twin.
+//!
+//! Every external run is cached in `OUT/cache/`, keyed by a hash of its input deck and
+//! request. Nothing here writes outside `OUT/cache/` and `OUT/work/`; the caller writes
+//! the results once every stage has succeeded.
+
+mod assemble;
+mod cache;
+mod polars;
+mod provenance;
+mod sweeps;
+
+pub use assemble::{Assembled, assemble, stall_table};
+pub use cache::{cached, hash};
+pub use polars::{SectionPolars, section_polars};
+pub use sweeps::{Sweeps, avl_sweeps};
+
+use anyhow::{Result, anyhow, bail};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use tailless_analyses::aero::parasite::{Buildup, Cd0Fit};
+use tailless_analyses::aero::tables::{AeroTables, AirAt, G, StallReynolds};
+use tailless_analyses::aero::vlm::Prepared;
+use tailless_core::Real;
+use tailless_core::atmosphere;
+use tailless_core::math::Scalar;
+use tailless_design::definition::Aircraft;
+use tailless_formats::polar::Polar;
+
+/// Section-airfoil Reynolds numbers (7, geometric): the envelope of a small UAV's MAC.
+pub const POLAR_REYNOLDS: [f64; 7] = [1.0e5, 1.5e5, 2.25e5, 3.4e5, 5.0e5, 7.6e5, 1.14e6];
+/// Altitudes (m) of the stall table: its kinematic-viscosity axis covers them.
+pub const STALL_ALTITUDES_M: [f64; 8] =
+    [-1000.0, 0.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0];
+
+/// What the pipeline is asked for.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Aircraft file (TOML).
+    pub aircraft: PathBuf,
+    /// Output directory; the pipeline writes only its `cache/` and `work/`.
+    pub out: PathBuf,
+    /// Altitude (m) whose air the trimmed CD table's parasite drag is evaluated in.
+    pub reference_altitude_m: f64,
+    /// Laminar fraction of the wing's chord for skin friction, 0..1.
+    pub laminar_fraction: f64,
+    /// Parasite drag not on the wing, referred to the wing area.
+    pub extra_cd0: f64,
+    /// Which Reynolds number a strip's clmax is read at for stall.
+    pub stall_reynolds: StallReynolds,
+    pub tools: Tools,
+}
+
+/// The external programs and how long one session may run.
+#[derive(Debug, Clone)]
+pub struct Tools {
+    /// The xfoil executable (default: `xfoil` on PATH).
+    pub xfoil: Option<PathBuf>,
+    /// An AVL executable (default: `avl` on PATH, else optvl).
+    pub avl: Option<PathBuf>,
+    /// Python with optvl (default: python3 on PATH).
+    pub python: Option<PathBuf>,
+    /// Longest one external session may run, s, in (0, 86400].
+    pub timeout_s: f64,
+}
+
+impl Tools {
+    fn timeout(&self) -> Result<Duration> {
+        if !(self.timeout_s > 0.0 && self.timeout_s <= 86_400.0) {
+            bail!("--timeout {} s outside (0, 86400]", self.timeout_s);
+        }
+        Ok(Duration::from_secs_f64(self.timeout_s))
+    }
+}
+
+/// Where a run keeps its program runs and their cache.
+#[derive(Debug, Clone)]
+pub struct Dirs {
+    pub work: PathBuf,
+    pub cache: PathBuf,
+}
+
+/// Everything the pipeline computed, before anything is written.
+#[derive(Debug)]
+pub struct Built {
+    pub name: String,
+    pub tables: AeroTables,
+    pub weight_n: f64,
+    pub reference_area_m2: f64,
+    pub mac_m: f64,
+    /// The vehicle bundle (`bundle.bin`) and its readable twin (`bundle.json`).
+    pub bundle: Vec<u8>,
+    pub twin: serde_json::Value,
+    /// Mass, neutral point, margins, derivatives, modes, drag fits, sea-level stall.
+    pub headline: serde_json::Value,
+    /// `provenance.toml`.
+    pub provenance: String,
+    /// The root section's airfoil and its polars, for the charts.
+    pub root_airfoil: String,
+    pub root_polars: Vec<Polar>,
+    /// External runs taken from the cache, and in all.
+    pub hits: usize,
+    pub runs: usize,
+    pub notes: Vec<String>,
+}
+
+/// The standard atmosphere at an altitude (m), as the stages use it.
+pub fn air_at(altitude_m: f64) -> Result<AirAt> {
+    let a = atmosphere::air(Scalar::of(altitude_m), Scalar::of(0.0))
+        .map_err(|e| anyhow!("atmosphere: {e}"))?;
+    Ok(AirAt {
+        altitude_m,
+        density: a.density_kg_m3.to_f64(),
+        nu: a.kinematic_viscosity_m2_s.to_f64(),
+    })
+}
+
+/// Stage 1: geometry, packing and mass, and the AVL deck and mass file in `work/avl`.
+#[derive(Debug)]
+pub struct Geometry {
+    pub prep: Prepared,
+    pub deck_text: String,
+    pub mass_text: String,
+    pub weight_n: f64,
+    pub area_m2: f64,
+    pub mac_m: f64,
+    /// The air of the reference altitude.
+    pub reference: AirAt,
+}
+
+pub fn prepare(ac: &Aircraft, s: &Settings, dirs: &Dirs) -> Result<Geometry> {
+    let reference = air_at(s.reference_altitude_m)?;
+    let avl_dir = dirs.work.join("avl");
+    let prep = tailless_analyses::aero::vlm::prepare(ac, &avl_dir, reference.density)?;
+    let deck_text = std::fs::read_to_string(avl_dir.join("aircraft.avl"))?;
+    let mass_text = std::fs::read_to_string(avl_dir.join("aircraft.mass"))?;
+    Ok(Geometry {
+        weight_n: prep.mass.mass_kg * G,
+        area_m2: prep.planform.area_m2,
+        mac_m: prep.planform.mac_m,
+        prep,
+        deck_text,
+        mass_text,
+        reference,
+    })
+}
+
+/// Stage 3: the parasite-drag buildup and its fit over the polars' Reynolds numbers.
+pub fn parasite(ac: &Aircraft, s: &Settings) -> Result<(Buildup, Cd0Fit)> {
+    let parasite = Buildup::of_wing(&ac.wing, s.laminar_fraction, s.extra_cd0)?;
+    let fit = parasite.fit(&POLAR_REYNOLDS)?;
+    Ok((parasite, fit))
+}
+
+/// One line for the stages, and under it one for a stage's own runs.
+#[derive(Debug)]
+pub struct Progress {
+    bars: MultiProgress,
+    stages: ProgressBar,
+}
+
+impl Progress {
+    fn new(stages: u64) -> Self {
+        let bars = MultiProgress::new();
+        let stages = bars.add(
+            ProgressBar::new(stages).with_style(
+                ProgressStyle::with_template("{prefix} [{pos}/{len}] {msg} {elapsed}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            ),
+        );
+        stages.set_prefix("tables");
+        Self { bars, stages }
+    }
+
+    fn stage(&self, what: &'static str) {
+        self.stages.set_message(what);
+    }
+
+    fn done(&self) {
+        self.stages.inc(1);
+    }
+
+    /// A bar for `n` runs of one stage.
+    fn runs(&self, n: usize, template: &str) -> ProgressBar {
+        self.bars.add(ProgressBar::new(n as u64).with_style(
+            ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ))
+    }
+}
+
+/// Runs (or takes from the cache) every stage, in order.
+pub fn build(s: &Settings) -> Result<Built> {
+    let ac = Aircraft::load(&s.aircraft)?;
+    let dirs = Dirs {
+        work: s.out.join("work"),
+        cache: s.out.join("cache"),
+    };
+    let timeout = s.tools.timeout()?;
+    let progress = Progress::new(6);
+
+    progress.stage("geometry, packing, mass, decks");
+    let geometry = prepare(&ac, s, &dirs)?;
+    progress.done();
+
+    progress.stage("Xfoil polars");
+    let sections = section_polars(&ac, &s.tools, timeout, &dirs, &progress)?;
+    progress.done();
+
+    progress.stage("parasite drag");
+    let (parasite, cd0_fit) = parasite(&ac, s)?;
+    progress.done();
+
+    progress.stage("AVL sweeps");
+    let sweeps = avl_sweeps(&s.tools, timeout, &geometry, &dirs)?;
+    progress.done();
+
+    progress.stage("stall and CLmax");
+    let mut notes = sections.notes.clone();
+    let stall = stall_table(s, &geometry, &sweeps, &sections.clmax, &mut notes)?;
+    progress.done();
+
+    progress.stage("vehicle bundle");
+    let a = assemble(
+        s, &ac, &geometry, &sections, parasite, cd0_fit, &sweeps, stall, notes,
+    )?;
+    let provenance = provenance::text(
+        s,
+        &ac,
+        &geometry,
+        &a.drive_path,
+        &sweeps.backend,
+        &sections.xfoil_tools.join(", "),
+    )?;
+    progress.done();
+    progress.stages.finish_and_clear();
+    Ok(Built {
+        name: ac.name.clone(),
+        weight_n: geometry.weight_n,
+        reference_area_m2: geometry.area_m2,
+        mac_m: geometry.mac_m,
+        root_airfoil: sections.root_airfoil(),
+        root_polars: sections.root_polars(),
+        hits: sections.hits + sweeps.hits,
+        runs: sections.runs + 1,
+        tables: a.tables,
+        bundle: a.bundle,
+        twin: a.twin,
+        headline: a.headline,
+        notes: a.notes,
+        provenance,
+    })
+}
+
+/// The airfoil files beside the deck, for the AVL cache key.
+fn deck_airfoils(work: &Path) -> Result<String> {
+    let mut names: Vec<_> = std::fs::read_dir(work.join("avl"))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "dat"))
+        .collect();
+    names.sort();
+    let mut all = String::new();
+    for p in names {
+        all.push_str(&std::fs::read_to_string(&p)?);
+    }
+    Ok(all)
+}
+
+fn real(v: f64) -> Real {
+    Real::of(v)
+}

@@ -1,0 +1,157 @@
+//! Stage 2: Xfoil polars of every distinct section airfoil at every Reynolds number, in
+//! parallel, their fits (MODELS §8) and the section clmax curve.
+
+use super::{Dirs, POLAR_REYNOLDS, Progress, Tools, cached, hash};
+use anyhow::Result;
+use rayon::prelude::*;
+use serde_json::json;
+use std::time::Duration;
+use tailless_analyses::aero::polar::{Fits, fits};
+use tailless_analyses::aero::tables::ClmaxCurve;
+use tailless_design::definition::Aircraft;
+use tailless_drivers::avl::deck::selig;
+use tailless_drivers::xfoil::{PolarRequest, Xfoil};
+use tailless_formats::polar::Polar;
+
+/// What the Xfoil stage found.
+#[derive(Debug)]
+pub struct SectionPolars {
+    /// Each distinct root airfoil: its name and its Selig-format text.
+    pub foils: Vec<(String, String)>,
+    /// (airfoil index, polar), every one Xfoil gave.
+    pub polars: Vec<(usize, Polar)>,
+    pub clmax: ClmaxCurve,
+    /// One JSON object per polar: airfoil, Reynolds number, fits, points, skipped α.
+    pub summaries: Vec<serde_json::Value>,
+    pub notes: Vec<String>,
+    /// Which Xfoil made them.
+    pub xfoil_tools: Vec<String>,
+    pub hits: usize,
+    pub runs: usize,
+}
+
+impl SectionPolars {
+    pub fn root_airfoil(&self) -> String {
+        self.foils.first().map_or_else(String::new, |f| f.0.clone())
+    }
+
+    pub fn root_polars(&self) -> Vec<Polar> {
+        self.polars
+            .iter()
+            .filter(|(i, _)| *i == 0)
+            .map(|(_, p)| p.clone())
+            .collect()
+    }
+}
+
+/// One Xfoil job's outcome: airfoil index, Reynolds number, polar, skipped α, from cache,
+/// and which Xfoil made it.
+type PolarJob = (usize, f64, Polar, Vec<f64>, bool, String);
+
+pub fn section_polars(
+    ac: &Aircraft,
+    tools: &Tools,
+    timeout: Duration,
+    dirs: &Dirs,
+    progress: &Progress,
+) -> Result<SectionPolars> {
+    let mut foils: Vec<(String, String)> = vec![];
+    for s in &ac.wing.sections {
+        let text = selig(&s.root_airfoil);
+        if !foils.iter().any(|f| f.1 == text) {
+            foils.push((s.root_airfoil.name.clone(), text));
+        }
+    }
+    let alphas: Vec<f64> = (0..=44).map(|k| -4.0 + 0.5 * k as f64).collect();
+    let jobs: Vec<(usize, f64)> = (0..foils.len())
+        .flat_map(|i| POLAR_REYNOLDS.iter().map(move |&re| (i, re)))
+        .collect();
+    let runs_bar = progress.runs(jobs.len(), "  Xfoil {bar:30} {pos}/{len} polars");
+    let results: Vec<Result<PolarJob>> = jobs
+        .par_iter()
+        .map(|&(i, re)| {
+            let key = format!(
+                "xfoil-{}",
+                hash(&[&foils[i].1, &re.to_string(), "n9 a-4..18:0.5"])
+            );
+            let mut h = 0;
+            // The tool's identity travels with its cached result, for the provenance.
+            let (polar, skipped, tool): (Polar, Vec<f64>, String) =
+                cached(&dirs.cache, &key, &mut h, || {
+                    // Found only when a run is needed: a warm cache needs no Xfoil.
+                    let x = Xfoil::find(tools.xfoil.clone(), timeout)?;
+                    let dir = dirs.work.join(format!("xfoil/{}-re{re:.0}", i));
+                    std::fs::create_dir_all(&dir)?;
+                    let foil = dir.join("input.dat");
+                    std::fs::write(&foil, &foils[i].1)?;
+                    let r = x.polar(
+                        &foil,
+                        &PolarRequest {
+                            reynolds: re,
+                            mach: 0.0,
+                            ncrit: 9.0,
+                            alphas_deg: alphas.clone(),
+                        },
+                        &dir,
+                    )?;
+                    Ok((r.polar, r.skipped_alphas_deg, r.program))
+                })?;
+            runs_bar.inc(1);
+            Ok((i, re, polar, skipped, h > 0, tool))
+        })
+        .collect();
+    runs_bar.finish_and_clear();
+    let mut xfoil_tools: Vec<String> = vec![];
+    let mut summaries: Vec<serde_json::Value> = vec![];
+    let mut per_re: Vec<(f64, Vec<Option<Fits>>)> = POLAR_REYNOLDS
+        .iter()
+        .map(|&re| (re, vec![None; foils.len()]))
+        .collect();
+    let mut polars = vec![];
+    let mut notes = vec![];
+    let mut hits = 0;
+    for r in results {
+        let (i, re, polar, skipped, hit, tool) = r?;
+        if !xfoil_tools.contains(&tool) {
+            xfoil_tools.push(tool);
+        }
+        hits += usize::from(hit);
+        if !skipped.is_empty() {
+            notes.push(format!(
+                "Xfoil {} at Re {re:.0}: {} α not converged, skipped",
+                foils[i].0,
+                skipped.len()
+            ));
+        }
+        let fitted = fits(&polar).ok();
+        if let Some(slot) = per_re.iter_mut().find(|p| p.0 == re) {
+            slot.1[i] = fitted;
+        }
+        summaries.push(json!({
+            "airfoil": foils[i].0, "reynolds": re, "fits": fitted,
+            "points": polar.rows.len(), "skipped_alpha_deg": skipped,
+        }));
+        polars.push((i, polar));
+    }
+    summaries.sort_by(|x, y| {
+        (x["airfoil"].as_str(), x["reynolds"].as_f64())
+            .partial_cmp(&(y["airfoil"].as_str(), y["reynolds"].as_f64()))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let clmax = ClmaxCurve::from_fits(&per_re);
+    for re in &clmax.failed {
+        notes.push(format!(
+            "Xfoil gave no clmax at Re {re:.0}: 1.0 used there (MODELS §8)"
+        ));
+    }
+    Ok(SectionPolars {
+        runs: jobs.len(),
+        foils,
+        polars,
+        clmax,
+        summaries,
+        notes,
+        xfoil_tools,
+        hits,
+    })
+}

@@ -1,0 +1,70 @@
+//! `provenance.toml`: which programs, inputs (by hash) and settings made a bundle.
+
+use super::{Geometry, POLAR_REYNOLDS, STALL_ALTITUDES_M, Settings, hash};
+use anyhow::{Context, Result};
+use std::fmt::Write as _;
+use std::path::Path;
+use tailless_design::definition::Aircraft;
+
+pub fn text(
+    s: &Settings,
+    ac: &Aircraft,
+    g: &Geometry,
+    drive: &Path,
+    avl_backend: &str,
+    xfoil: &str,
+) -> Result<String> {
+    let drive_text = std::fs::read_to_string(drive)
+        .with_context(|| format!("cannot read {}", drive.display()))?;
+    let aircraft_text = std::fs::read_to_string(&s.aircraft)?;
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let mut t = String::new();
+    let _ = writeln!(t, "# How {}'s bundle was made (tailless tables).", ac.name);
+    let _ = writeln!(t, "tailless_version = \"{}\"", env!("CARGO_PKG_VERSION"));
+    let _ = writeln!(t, "generated_unix_s = {now}");
+    let _ = writeln!(
+        t,
+        "command = \"tailless tables {} -o {}\"",
+        s.aircraft.display(),
+        s.out.display()
+    );
+    let _ = writeln!(t, "\n[tools]");
+    let _ = writeln!(t, "xfoil = \"{xfoil}\"");
+    let _ = writeln!(t, "avl = \"{avl_backend}\"");
+    let _ = writeln!(t, "\n[inputs]  # FNV-1a 64 of each input");
+    let _ = writeln!(
+        t,
+        "aircraft = {{ path = \"{}\", hash = \"{}\" }}",
+        s.aircraft.display(),
+        hash(&[&aircraft_text])
+    );
+    let _ = writeln!(
+        t,
+        "avl_deck = {{ path = \"work/avl/aircraft.avl\", hash = \"{}\" }}",
+        hash(&[&g.deck_text])
+    );
+    let _ = writeln!(
+        t,
+        "avl_mass = {{ path = \"work/avl/aircraft.mass\", hash = \"{}\" }}",
+        hash(&[&g.mass_text])
+    );
+    let _ = writeln!(
+        t,
+        "drive = {{ path = \"{}\", hash = \"{}\" }}",
+        drive.display(),
+        hash(&[&drive_text])
+    );
+    let _ = writeln!(
+        t,
+        "\n[settings]\nreference_altitude_m = {}\nlaminar_fraction = {}\nextra_cd0 = {}\nstall_reynolds = \"{:?}\"\npolar_reynolds = {:?}\nstall_altitudes_m = {:?}",
+        s.reference_altitude_m,
+        s.laminar_fraction,
+        s.extra_cd0,
+        s.stall_reynolds,
+        POLAR_REYNOLDS,
+        STALL_ALTITUDES_M
+    );
+    Ok(t)
+}

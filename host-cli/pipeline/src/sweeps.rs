@@ -1,0 +1,139 @@
+//! Stage 4: one AVL (or optvl) session for the stick-fixed sweep, the trimmed sweep and a
+//! trimmed stability case; the induced polar from the stick-fixed one.
+
+use super::{Dirs, Geometry, Tools, cached, deck_airfoils, hash};
+use anyhow::{Result, anyhow, bail};
+use std::time::Duration;
+use tailless_analyses::aero::tables::{TrimPoint, induced_polar};
+use tailless_drivers::avl::{self, Backend, Case, Solution};
+
+/// What the AVL stage found.
+#[derive(Debug)]
+pub struct Sweeps {
+    /// The stick-fixed sweep, α −4° to 20°.
+    pub stick: Vec<Solution>,
+    /// The trimmed sweep within the elevon's ±25°, in CL order.
+    pub trimmed: Vec<TrimPoint>,
+    /// The trimmed case at the loiter CL, with derivatives and modes.
+    pub stability: Solution,
+    /// (c0, k1, k2) of the stick-fixed induced polar.
+    pub induced: (f64, f64, f64),
+    /// Cases AVL did not solve, and why.
+    pub skipped_cases: Vec<String>,
+    /// Which AVL, version and precision.
+    pub backend: String,
+    pub hits: usize,
+}
+
+/// Trimmed CLs asked for: 0.05 to 1.30.
+fn trim_cls() -> Vec<f64> {
+    (1..=26).map(|k| 0.05 * k as f64).collect()
+}
+
+fn cases(g: &Geometry) -> Vec<Case> {
+    let rho = g.reference.density;
+    let v_ref = 20.0;
+    // Stick fixed to 20°: far enough that the fallback stall is found on nose-heavy wings
+    // whose elevon cannot trim to stall.
+    let mut cases: Vec<Case> = (0..=24)
+        .map(|k| {
+            let al = -4.0 + k as f64;
+            Case::alpha(&format!("alpha {al}"), v_ref, rho, al)
+        })
+        .collect();
+    let speed = |cl: f64| (2.0 * g.weight_n / (rho * g.area_m2 * cl)).sqrt();
+    for cl in trim_cls() {
+        cases.push(Case::trim(
+            &format!("trim CL {cl:.2}"),
+            speed(cl),
+            rho,
+            cl,
+            false,
+        ));
+    }
+    let cl_loiter = 0.4;
+    cases.push(Case::trim(
+        "stability",
+        speed(cl_loiter),
+        rho,
+        cl_loiter,
+        true,
+    ));
+    cases
+}
+
+pub fn avl_sweeps(tools: &Tools, timeout: Duration, g: &Geometry, dirs: &Dirs) -> Result<Sweeps> {
+    let cases = cases(g);
+    let avl_dir = dirs.work.join("avl");
+    // Which AVL (and its version and settings) is part of the key: one backend's results
+    // are never another's.
+    let backend = Backend::choose(tools.avl.clone(), tools.python.clone(), timeout)?;
+    let identity = backend.identify(&avl_dir, g.prep.deck_file)?;
+    let key = format!(
+        "avl-{}",
+        hash(&[
+            avl::BRIDGE,
+            &identity.key(),
+            &g.deck_text,
+            &g.mass_text,
+            &serde_json::to_string(&cases)?,
+            &deck_airfoils(&dirs.work)?
+        ])
+    );
+    let mut hits = 0;
+    let (backend, solutions): (String, Vec<Result<Solution, String>>) =
+        cached(&dirs.cache, &key, &mut hits, || {
+            let batch = backend.run_as(
+                &identity,
+                &avl_dir,
+                g.prep.deck_file,
+                Some(g.prep.mass_file),
+                &cases,
+            )?;
+            Ok((
+                format!("{} (precision: {})", batch.backend, batch.precision),
+                batch.results,
+            ))
+        })?;
+    let mut skipped_cases = vec![];
+    let mut stick = vec![];
+    let mut trimmed = vec![];
+    let mut stability = None;
+    for (c, r) in cases.iter().zip(&solutions) {
+        match r {
+            Err(e) => skipped_cases.push(format!("{}: {e}", c.name)),
+            Ok(s) if c.kind == "alpha" => stick.push(s.clone()),
+            Ok(s) if c.name == "stability" => stability = Some(s.clone()),
+            Ok(s) => trimmed.push(TrimPoint::of(s)),
+        }
+    }
+    let stability = stability.ok_or_else(|| {
+        let why = cases
+            .iter()
+            .zip(&solutions)
+            .find(|(c, _)| c.name == "stability")
+            .and_then(|(_, r)| r.as_ref().err())
+            .map_or("no result", String::as_str);
+        anyhow!("AVL: the trimmed stability case failed: {why}")
+    })?;
+    let induced = induced_polar(&stick.iter().map(|s| (s.cl, s.cdi)).collect::<Vec<_>>())?;
+    // Trim beyond what the elevon can do is not flight: keep a monotone CL run.
+    trimmed.retain(|t| t.elevon_deg.abs() < 25.0);
+    trimmed.sort_by(|x, y| x.cl.total_cmp(&y.cl));
+    if trimmed.len() < 4 {
+        bail!(
+            "AVL trimmed only {} of {} CL values",
+            trimmed.len(),
+            trim_cls().len()
+        );
+    }
+    Ok(Sweeps {
+        stick,
+        trimmed,
+        stability,
+        induced,
+        skipped_cases,
+        backend,
+        hits,
+    })
+}
