@@ -5,7 +5,10 @@ use crate::Real;
 use crate::aero::Aerodynamics;
 use crate::battery::{Cell, CellParams, Pack};
 use crate::error::{FlightError, LoadError};
-use crate::propulsion::{Drive, Esc, Gearbox, Motor, Powertrain, PropellerMap, Wire};
+use crate::propulsion::DriveOf;
+use crate::propulsion::PowertrainOf;
+use crate::propulsion::PropellerMapOf;
+use crate::propulsion::{Esc, Gearbox, MAP_ADVANCE_RATIOS, MAP_SPEEDS, Motor, Wire};
 use crate::table::bundle::{BundleKind, payload_of};
 use crate::table::read::Reader;
 use heapless::{String, Vec};
@@ -24,7 +27,7 @@ pub struct Payload {
 /// What a vehicle is made of, as plain data: [`Vehicle::new`] checks it and makes the
 /// [`Vehicle`] the performance and mission code fly.
 #[derive(Debug, Clone, PartialEq)]
-pub struct VehicleParts {
+pub struct VehiclePartsOf<const NJ: usize, const NR: usize> {
     /// Take-off mass including every payload, kg.
     pub mass_kg: Real,
     /// Centre of gravity in the body frame (x aft, y starboard, z up from the root
@@ -37,28 +40,34 @@ pub struct VehicleParts {
     /// Mean aerodynamic chord, m: the Reynolds-number length.
     pub mac_m: Real,
     pub aero: Aerodynamics,
-    pub powertrain: Powertrain,
+    pub powertrain: PowertrainOf<NJ, NR>,
     pub payloads: Vec<Payload, MAX_PAYLOADS>,
 }
+
+/// The parts of a [`Vehicle`].
+pub type VehicleParts = VehiclePartsOf<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
 
 /// A vehicle whose every part was checked: only [`Vehicle::new`] (and a bundle's
 /// [`VehicleSpec::build`]) make one, and its fields are read through methods, so nothing
 /// out of range reaches the models.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Vehicle {
+pub struct VehicleOf<const NJ: usize, const NR: usize> {
     pub(crate) mass_kg: Real,
     pub(crate) cg_m: [Real; 3],
     pub(crate) reference_area_m2: Real,
     pub(crate) span_m: Real,
     pub(crate) mac_m: Real,
     pub(crate) aero: Aerodynamics,
-    pub(crate) powertrain: Powertrain,
+    pub(crate) powertrain: PowertrainOf<NJ, NR>,
     pub(crate) payloads: Vec<Payload, MAX_PAYLOADS>,
 }
 
-impl Vehicle {
+/// A vehicle whose propeller map has the default capacity ([`MAP_ADVANCE_RATIOS`] × [`MAP_SPEEDS`]); [`VehicleOf`] for another.
+pub type Vehicle = VehicleOf<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
+
+impl<const NJ: usize, const NR: usize> VehicleOf<NJ, NR> {
     /// Checks mass, geometry, payloads and the aerodynamics against their ranges.
-    pub fn new(p: VehicleParts) -> Result<Self, FlightError> {
+    pub fn new(p: VehiclePartsOf<NJ, NR>) -> Result<Self, FlightError> {
         let v = Self {
             mass_kg: p.mass_kg,
             cg_m: p.cg_m,
@@ -89,7 +98,7 @@ impl Vehicle {
             span_m: 0.0,
             mac_m: 0.0,
             aero: Aerodynamics::empty(),
-            powertrain: Powertrain::empty(),
+            powertrain: PowertrainOf::empty(),
             payloads: Vec::new(),
         }
     }
@@ -98,7 +107,7 @@ impl Vehicle {
     /// already here, checking every part as [`Vehicle::new`] does. On an error the
     /// contents are partly overwritten: callers keep them from use ([`VehicleStore`]).
     fn read_bundle(&mut self, bundle: &[u8]) -> Result<(), LoadError> {
-        let mut r = Reader::new(payload_of(bundle, VehicleSpec::KIND)?);
+        let mut r = Reader::new(payload_of(bundle, VEHICLE_KIND)?);
         self.mass_kg = r.real()?;
         self.cg_m = [r.real()?, r.real()?, r.real()?];
         self.reference_area_m2 = r.real()?;
@@ -138,8 +147,8 @@ impl Vehicle {
     }
 
     /// The parts, to change and check again (`Vehicle::new(v.parts())`).
-    pub fn parts(&self) -> VehicleParts {
-        VehicleParts {
+    pub fn parts(&self) -> VehiclePartsOf<NJ, NR> {
+        VehiclePartsOf {
             mass_kg: self.mass_kg,
             cg_m: self.cg_m,
             reference_area_m2: self.reference_area_m2,
@@ -180,7 +189,7 @@ impl Vehicle {
         &self.aero
     }
 
-    pub fn powertrain(&self) -> &Powertrain {
+    pub fn powertrain(&self) -> &PowertrainOf<NJ, NR> {
         &self.powertrain
     }
 
@@ -203,7 +212,7 @@ impl Vehicle {
 /// host writes it ([`VehicleSpec::of`], then [`crate::table::bundle::encode`]); it is
 /// read back field by field, in this order, by [`VehicleStore::load`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct VehicleSpec {
+pub struct VehicleSpecOf<const NJ: usize, const NR: usize> {
     pub mass_kg: Real,
     pub cg_m: [Real; 3],
     pub reference_area_m2: Real,
@@ -217,19 +226,25 @@ pub struct VehicleSpec {
     pub esc: Esc,
     pub motor: Motor,
     pub gearbox: Gearbox,
-    pub propeller: PropellerMap,
+    pub propeller: PropellerMapOf<NJ, NR>,
     pub drives: u8,
     pub secondary_current_a: Real,
     pub payloads: Vec<Payload, MAX_PAYLOADS>,
 }
 
-impl BundleKind for VehicleSpec {
-    const KIND: u16 = 3;
+/// The bundle form of a [`Vehicle`].
+pub type VehicleSpec = VehicleSpecOf<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
+
+/// The bundle kind of a vehicle, [`VehicleSpec`]'s whatever its map's capacity.
+pub const VEHICLE_KIND: u16 = 3;
+
+impl<const NJ: usize, const NR: usize> BundleKind for VehicleSpecOf<NJ, NR> {
+    const KIND: u16 = VEHICLE_KIND;
 }
 
-impl VehicleSpec {
+impl<const NJ: usize, const NR: usize> VehicleSpecOf<NJ, NR> {
     /// The spec of a vehicle (for writing a bundle).
-    pub fn of(v: &Vehicle) -> Self {
+    pub fn of(v: &VehicleOf<NJ, NR>) -> Self {
         let pt = &v.powertrain;
         let d = &pt.drive;
         Self {
@@ -254,18 +269,18 @@ impl VehicleSpec {
     }
 
     /// Validates every part and assembles the vehicle.
-    pub fn build(&self) -> Result<Vehicle, FlightError> {
+    pub fn build(&self) -> Result<VehicleOf<NJ, NR>, FlightError> {
         let cell = Cell::new(self.cell)?;
         let pack = Pack::new(cell, self.series, self.parallel)?;
-        let drive = Drive {
+        let drive = DriveOf {
             wire: self.wire,
             esc: self.esc,
             motor: self.motor,
             gearbox: self.gearbox,
             propeller: self.propeller.clone(),
         };
-        let powertrain = Powertrain::new(pack, drive, self.drives, self.secondary_current_a)?;
-        Vehicle::new(VehicleParts {
+        let powertrain = PowertrainOf::new(pack, drive, self.drives, self.secondary_current_a)?;
+        VehicleOf::new(VehiclePartsOf {
             mass_kg: self.mass_kg,
             cg_m: self.cg_m,
             reference_area_m2: self.reference_area_m2,
@@ -283,29 +298,34 @@ impl VehicleSpec {
 /// tables where they will stay, so it needs a few hundred bytes of stack whatever the
 /// vehicle's size; the vehicle is lent out only after every check passed.
 #[derive(Debug, Clone)]
-pub struct VehicleStore {
-    vehicle: Vehicle,
+pub struct VehicleStoreOf<const NJ: usize, const NR: usize> {
+    vehicle: VehicleOf<NJ, NR>,
     loaded: bool,
 }
 
-impl Default for VehicleStore {
+/// Storage for a [`Vehicle`].
+pub type VehicleStore = VehicleStoreOf<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
+
+impl<const NJ: usize, const NR: usize> Default for VehicleStoreOf<NJ, NR> {
     fn default() -> Self {
         Self::new()
     }
 }
 
-impl VehicleStore {
-    /// Empty storage; `const`, so it can be a `static`.
+impl<const NJ: usize, const NR: usize> VehicleStoreOf<NJ, NR> {
+    /// Empty storage for a propeller map of at most `NJ` advance ratios × `NR` speeds
+    /// (`VehicleStore::new()` for the default capacity, `VehicleStoreOf::<12, 8>::new()`
+    /// for a smaller map and a smaller store); `const`, so it can be a `static`.
     pub const fn new() -> Self {
         Self {
-            vehicle: Vehicle::empty(),
+            vehicle: VehicleOf::empty(),
             loaded: false,
         }
     }
 
     /// Checks the bundle's envelope, reads its vehicle into this storage and checks
     /// every part. On an error the store is empty.
-    pub fn load(&mut self, bundle: &[u8]) -> Result<&Vehicle, LoadError> {
+    pub fn load(&mut self, bundle: &[u8]) -> Result<&VehicleOf<NJ, NR>, LoadError> {
         self.loaded = false;
         self.vehicle.read_bundle(bundle)?;
         self.loaded = true;
@@ -313,7 +333,7 @@ impl VehicleStore {
     }
 
     /// The vehicle last loaded, if the last load succeeded.
-    pub fn vehicle(&self) -> Option<&Vehicle> {
+    pub fn vehicle(&self) -> Option<&VehicleOf<NJ, NR>> {
         self.loaded.then_some(&self.vehicle)
     }
 }

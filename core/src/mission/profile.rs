@@ -7,7 +7,7 @@ use crate::math::{Scalar, r, wide};
 use crate::performance::{self as perf, Flight, G, TurnSpec};
 use crate::propulsion::{CircuitState, Conditions, PropellerPoint};
 use crate::solve::find_root_from;
-use crate::vehicle::Vehicle;
+use crate::vehicle::VehicleOf;
 
 /// Steps a segment may take before it is declared stuck.
 const MAX_STEPS: u32 = 200_000;
@@ -83,8 +83,8 @@ struct Info {
     circuit: Option<CircuitState>,
 }
 
-pub(super) struct Ctx<'a, R: Recorder> {
-    pub(super) v: &'a Vehicle,
+pub(super) struct Ctx<'a, R: Recorder, const NJ: usize, const NR: usize> {
+    pub(super) v: &'a VehicleOf<NJ, NR>,
     pub(super) s: MissionSettings,
     pub(super) rec: &'a mut R,
     pub(super) st: State,
@@ -104,7 +104,7 @@ pub(super) struct State {
     pub(super) max_current: Real,
 }
 
-impl<R: Recorder> Ctx<'_, R> {
+impl<R: Recorder, const NJ: usize, const NR: usize> Ctx<'_, R, NJ, NR> {
     pub(super) fn flight(&self, h: Real, q: f64) -> Flight {
         Flight {
             altitude_m: h,
@@ -211,7 +211,11 @@ pub(super) enum Quasi {
     },
 }
 
-fn rates<R: Recorder>(c: &Ctx<'_, R>, kind: Quasi, y: &Y) -> Result<(Dy, Info), FlightError> {
+fn rates<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &Ctx<'_, R, NJ, NR>,
+    kind: Quasi,
+    y: &Y,
+) -> Result<(Dy, Info), FlightError> {
     let f = c.flight(y.h, y.q);
     let wind = c.s.headwind_m_s;
     let (i, vp, dh, vh, info) = match kind {
@@ -307,8 +311,8 @@ fn rates<R: Recorder>(c: &Ctx<'_, R>, kind: Quasi, y: &Y) -> Result<(Dy, Info), 
 }
 
 /// One RK4 step of length `dt` from `y`, given the rates `k1` at `y`.
-fn rk4<R: Recorder>(
-    c: &Ctx<'_, R>,
+fn rk4<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &Ctx<'_, R, NJ, NR>,
     kind: Quasi,
     y: &Y,
     k1: &Dy,
@@ -324,7 +328,10 @@ fn rk4<R: Recorder>(
 }
 
 /// Moves the clock on by `dt` s; a step too small to move it is an error, not a hang.
-fn advance<R: Recorder>(c: &mut Ctx<'_, R>, dt: Real) -> Result<(), FlightError> {
+fn advance<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &mut Ctx<'_, R, NJ, NR>,
+    dt: Real,
+) -> Result<(), FlightError> {
     let t1 = c.st.t + wide(dt);
     if t1 <= c.st.t {
         return Err(FlightError::TimeStalled {
@@ -390,8 +397,8 @@ pub(super) struct QuasiRun {
 
 impl QuasiRun {
     /// Records the starting state; `Err(reason)` when the segment is over before a step.
-    pub(super) fn start<R: Recorder>(
-        c: &mut Ctx<'_, R>,
+    pub(super) fn start<R: Recorder, const NJ: usize, const NR: usize>(
+        c: &mut Ctx<'_, R, NJ, NR>,
         kind: Quasi,
         end: End,
         dt: Real,
@@ -416,7 +423,10 @@ impl QuasiRun {
     }
 
     #[inline(never)] // its frame stays off the runner's (see MissionRun::begin)
-    pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
+    pub(super) fn step<R: Recorder, const NJ: usize, const NR: usize>(
+        &mut self,
+        c: &mut Ctx<'_, R, NJ, NR>,
+    ) -> Result<Next, FlightError> {
         let (kind, end) = (self.kind, self.end);
         let voltage_end = matches!(end, End::CellVoltage(_));
         self.steps += 1;
@@ -497,8 +507,8 @@ impl QuasiRun {
 
 /// Accelerations (m/s²) of the launch dynamics (79)(80) at CLmax and a throttle, with
 /// what the recorder sees.
-fn launch_forces<R: Recorder>(
-    c: &Ctx<'_, R>,
+fn launch_forces<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &Ctx<'_, R, NJ, NR>,
     vh: Real,
     vv: Real,
     h: Real,
@@ -570,8 +580,8 @@ pub(super) struct LaunchRun {
 
 impl LaunchRun {
     /// The release: speed and angle, the forces there, recorded.
-    pub(super) fn start<R: Recorder>(
-        c: &mut Ctx<'_, R>,
+    pub(super) fn start<R: Recorder, const NJ: usize, const NR: usize>(
+        c: &mut Ctx<'_, R, NJ, NR>,
         energy_j: Real,
         angle: Real,
         throttle: Real,
@@ -599,7 +609,10 @@ impl LaunchRun {
 
     /// One Heun step, then the end condition at its end (placed inside the step when met).
     #[inline(never)] // its frame stays off the runner's (see MissionRun::begin)
-    pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
+    pub(super) fn step<R: Recorder, const NJ: usize, const NR: usize>(
+        &mut self,
+        c: &mut Ctx<'_, R, NJ, NR>,
+    ) -> Result<Next, FlightError> {
         self.steps += 1;
         if self.steps > MAX_STEPS {
             return Err(FlightError::SegmentTimeout {
@@ -659,8 +672,8 @@ impl LaunchRun {
 
 /// Level or ground acceleration `dv/dt` (m/s²) at an airspeed, with the recorder's view.
 /// `ground` = (CL on the ground, friction coefficient, ground-effect factor on K2).
-fn along<R: Recorder>(
-    c: &Ctx<'_, R>,
+fn along<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &Ctx<'_, R, NJ, NR>,
     speed: Real,
     q: f64,
     throttle: Option<Real>,
@@ -736,8 +749,8 @@ pub(super) struct RollRun {
 }
 
 impl RollRun {
-    pub(super) fn start<R: Recorder>(
-        c: &Ctx<'_, R>,
+    pub(super) fn start<R: Recorder, const NJ: usize, const NR: usize>(
+        c: &Ctx<'_, R, NJ, NR>,
         v: Real,
         throttle: Option<Real>,
         ground: Option<(Real, Real, Real)>,
@@ -757,7 +770,10 @@ impl RollRun {
     }
 
     #[inline(never)] // its frame stays off the runner's (see MissionRun::begin)
-    pub(super) fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
+    pub(super) fn step<R: Recorder, const NJ: usize, const NR: usize>(
+        &mut self,
+        c: &mut Ctx<'_, R, NJ, NR>,
+    ) -> Result<Next, FlightError> {
         self.steps += 1;
         if self.steps > MAX_STEPS || c.st.t >= self.t_end {
             return Err(FlightError::SegmentTimeout {
@@ -811,7 +827,13 @@ fn ground_effect(wing_height_m: Real, span_m: Real) -> Real {
 }
 
 /// Adds `time` s of steady flight at `info`'s current, covering `horizontal` m of air.
-fn coast<R: Recorder>(c: &mut Ctx<'_, R>, time: Real, horizontal: Real, climb: Real, info: &Info) {
+fn coast<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &mut Ctx<'_, R, NJ, NR>,
+    time: Real,
+    horizontal: Real,
+    climb: Real,
+    info: &Info,
+) {
     c.st.t += wide(time);
     c.st.y.h += climb;
     c.st.y.x_air += wide(horizontal);
@@ -838,8 +860,8 @@ pub(super) struct Takeoff {
 
 impl Takeoff {
     /// The takeoff's parameters and its ground roll.
-    pub(super) fn start<R: Recorder>(
-        c: &Ctx<'_, R>,
+    pub(super) fn start<R: Recorder, const NJ: usize, const NR: usize>(
+        c: &Ctx<'_, R, NJ, NR>,
         throttle: Real,
         ground_cl: Real,
         mu: Real,
@@ -875,9 +897,9 @@ impl Takeoff {
 
     /// Rotation, transition and the climb over the obstacle, from lift-off speed `v_to`.
     #[inline(never)] // its frame stays off the runner's (see MissionRun::begin)
-    pub(super) fn finish<R: Recorder>(
+    pub(super) fn finish<R: Recorder, const NJ: usize, const NR: usize>(
         &self,
-        c: &mut Ctx<'_, R>,
+        c: &mut Ctx<'_, R, NJ, NR>,
         v_to: Real,
     ) -> Result<EndReason, FlightError> {
         let (throttle, ground_cl, k_ge) = (self.throttle, self.ground_cl, self.k_ge);
@@ -910,8 +932,8 @@ impl Takeoff {
 
 /// Raymer's unpowered landing up to its braking roll: touchdown at 1.15 V_stall and a
 /// free roll for `free_roll_s`; the braking to a stop is the [`RollRun`] returned.
-pub(super) fn landing_start<R: Recorder>(
-    c: &mut Ctx<'_, R>,
+pub(super) fn landing_start<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &mut Ctx<'_, R, NJ, NR>,
     ground_cl: Real,
     braking_friction: Real,
     free_roll_s: Real,

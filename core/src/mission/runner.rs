@@ -14,7 +14,9 @@ use crate::Real;
 use crate::error::FlightError;
 use crate::math::wide;
 use crate::performance::TurnSpec;
-use crate::vehicle::{MAX_PAYLOADS, Vehicle};
+use crate::propulsion::{MAP_ADVANCE_RATIOS, MAP_SPEEDS};
+use crate::vehicle::MAX_PAYLOADS;
+use crate::vehicle::VehicleOf;
 use heapless::Vec;
 
 /// Where a run is after a call to [`MissionRun::advance`].
@@ -52,8 +54,8 @@ enum AfterRoll {
 /// A mission in flight. Holds references to the vehicle and the mission and about
 /// 1.7 KB of state (mostly the segment summaries so far); nothing else is allocated.
 #[derive(Debug, Clone)]
-pub struct MissionRun<'a> {
-    v: &'a Vehicle,
+pub struct MissionRunOf<'a, const NJ: usize, const NR: usize> {
+    v: &'a VehicleOf<NJ, NR>,
     m: &'a Mission,
     st: State,
     phase: Phase,
@@ -67,8 +69,11 @@ pub struct MissionRun<'a> {
     segments: Vec<SegmentSummary, MAX_SEGMENTS>,
 }
 
-impl<'a> MissionRun<'a> {
-    pub fn new(v: &'a Vehicle, m: &'a Mission) -> Self {
+/// A mission in flight for a vehicle of the default map capacity.
+pub type MissionRun<'a> = MissionRunOf<'a, MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
+
+impl<'a, const NJ: usize, const NR: usize> MissionRunOf<'a, NJ, NR> {
+    pub fn new(v: &'a VehicleOf<NJ, NR>, m: &'a Mission) -> Self {
         let s = m.settings();
         let y = Y {
             q: wide(s.start_capacity_used_ah),
@@ -78,7 +83,7 @@ impl<'a> MissionRun<'a> {
             e: 0.0,
             psi: 0.0,
         };
-        MissionRun {
+        Self {
             v,
             m,
             st: State {
@@ -179,7 +184,7 @@ impl<'a> MissionRun<'a> {
     }
 
     /// One step of whatever the run is in.
-    fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Progress, FlightError> {
+    fn step<R: Recorder>(&mut self, c: &mut Ctx<'_, R, NJ, NR>) -> Result<Progress, FlightError> {
         let next: Next = match &mut self.phase {
             Phase::Finished => return Ok(Progress::Finished),
             Phase::Failed(e) => return Err(*e),
@@ -218,7 +223,7 @@ impl<'a> MissionRun<'a> {
     /// integrators' steps: inlined, their large temporaries would share `advance`'s frame
     /// and sit under every step's deepest call chain (4 456 B in all, against 3 968 B).
     #[inline(never)]
-    fn begin<R: Recorder>(&mut self, c: &mut Ctx<'_, R>) -> Result<Next, FlightError> {
+    fn begin<R: Recorder>(&mut self, c: &mut Ctx<'_, R, NJ, NR>) -> Result<Next, FlightError> {
         let k = c.st.segment;
         let Some(seg) = self.m.segments().get(k) else {
             return Ok(None);
@@ -399,7 +404,7 @@ impl<'a> MissionRun<'a> {
     #[inline(never)]
     fn end_segment<R: Recorder>(
         &mut self,
-        c: &mut Ctx<'_, R>,
+        c: &mut Ctx<'_, R, NJ, NR>,
         reason: EndReason,
     ) -> Result<(), FlightError> {
         let Some(seg) = self.m.segments().get(c.st.segment) else {
@@ -436,8 +441,8 @@ impl<'a> MissionRun<'a> {
 /// A quasi-steady segment's phase: its integrator, or done at once when already at its end.
 /// Inlined: a frame of its own would deepen the mission's deepest step.
 #[inline(always)]
-fn quasi<R: Recorder>(
-    c: &mut Ctx<'_, R>,
+fn quasi<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &mut Ctx<'_, R, NJ, NR>,
     kind: Quasi,
     end: End,
     dt: Real,
@@ -451,8 +456,12 @@ fn quasi<R: Recorder>(
 }
 
 /// Flies the mission to its end; every step goes to `rec`.
-pub fn run(v: &Vehicle, m: &Mission, rec: &mut impl Recorder) -> Result<Summary, FlightError> {
-    let mut flight = MissionRun::new(v, m);
+pub fn run<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    m: &Mission,
+    rec: &mut impl Recorder,
+) -> Result<Summary, FlightError> {
+    let mut flight = MissionRunOf::new(v, m);
     // Each segment is bounded by its own step limit, so one call flies them all.
     match flight.advance(rec, u32::MAX)? {
         Progress::Finished => Ok(flight.summary()),

@@ -4,7 +4,7 @@ use crate::error::FlightError;
 use crate::math::Scalar;
 use crate::propulsion::CircuitState;
 use crate::solve::find_root;
-use crate::vehicle::Vehicle;
+use crate::vehicle::VehicleOf;
 
 const HALF_PI: Real = core::f64::consts::FRAC_PI_2 as Real;
 
@@ -20,8 +20,8 @@ pub struct Climb {
 }
 
 /// Solves `W·sin γ = T − D(γ)` on `[lo, hi]`: `D` depends on γ through `CL = W·cos γ/(q·S)`.
-fn path_angle(
-    v: &Vehicle,
+fn path_angle<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
     f: &Flight,
     air: &crate::atmosphere::Air,
     speed: Real,
@@ -39,8 +39,8 @@ fn path_angle(
 }
 
 /// Steady climb at an airspeed (m/s) and throttle. "Cannot climb" and "vertical" are errors.
-pub fn steady_climb(
-    v: &Vehicle,
+pub fn steady_climb<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
     f: &Flight,
     airspeed_m_s: Real,
     throttle: Real,
@@ -72,15 +72,19 @@ pub fn steady_climb(
 }
 
 /// The steepest steady climb rate at a throttle: at the minimum-power speed (stick-fixed).
-pub fn max_rate_of_climb(v: &Vehicle, f: &Flight, throttle: Real) -> Result<Climb, FlightError> {
+pub fn max_rate_of_climb<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+    throttle: Real,
+) -> Result<Climb, FlightError> {
     steady_climb(v, f, min_power_speed_m_s(v, f)?, throttle)
 }
 
 /// Service ceiling (m): the altitude where the best climb rate at a throttle falls to
 /// `min_rate_m_s` (0.508 m/s = 100 ft/min is the usual definition). Scanned in 250 m
 /// steps up to `max_altitude_m`, then bracketed.
-pub fn ceiling_m(
-    v: &Vehicle,
+pub fn ceiling_m<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
     f: &Flight,
     throttle: Real,
     min_rate_m_s: Real,
@@ -132,7 +136,11 @@ pub struct Glide {
 }
 
 /// The unpowered steady glide at an airspeed (m/s): the climb balance with `T = 0`.
-pub fn glide(v: &Vehicle, f: &Flight, airspeed_m_s: Real) -> Result<Glide, FlightError> {
+pub fn glide<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+    airspeed_m_s: Real,
+) -> Result<Glide, FlightError> {
     let air = f.air()?;
     let (gamma_rad, aero) = path_angle(v, f, &air, airspeed_m_s, 0.0, -HALF_PI * 0.999, 0.0)?;
     Ok(Glide {

@@ -4,7 +4,7 @@ use crate::error::FlightError;
 use crate::math::Scalar;
 use crate::propulsion::CircuitState;
 use crate::solve::find_root;
-use crate::vehicle::Vehicle;
+use crate::vehicle::VehicleOf;
 
 /// Steady level flight: `L = W`, `T = D`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,7 +15,11 @@ pub struct Level {
 }
 
 /// Steady level flight at an airspeed (m/s), trimmed polar when the vehicle has one.
-pub fn steady_level(v: &Vehicle, f: &Flight, airspeed_m_s: Real) -> Result<Level, FlightError> {
+pub fn steady_level<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+    airspeed_m_s: Real,
+) -> Result<Level, FlightError> {
     let air = f.air()?;
     let aero = aero_point(v, f, &air, airspeed_m_s, f.weight_n(), true)?;
     let circuit = v
@@ -29,14 +33,18 @@ pub fn steady_level(v: &Vehicle, f: &Flight, airspeed_m_s: Real) -> Result<Level
 }
 
 /// Drag in level flight at an airspeed (m/s), N.
-pub fn thrust_required_n(v: &Vehicle, f: &Flight, airspeed_m_s: Real) -> Result<Real, FlightError> {
+pub fn thrust_required_n<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+    airspeed_m_s: Real,
+) -> Result<Real, FlightError> {
     let air = f.air()?;
     Ok(aero_point(v, f, &air, airspeed_m_s, f.weight_n(), true)?.drag_n)
 }
 
 /// Thrust at an airspeed (m/s) and throttle, N.
-pub fn thrust_available_n(
-    v: &Vehicle,
+pub fn thrust_available_n<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
     f: &Flight,
     airspeed_m_s: Real,
     throttle: Real,
@@ -48,7 +56,10 @@ pub fn thrust_available_n(
 }
 
 /// `√(2W/(ρ·S·CLmax))`, m/s.
-pub fn stall_speed_m_s(v: &Vehicle, f: &Flight) -> Result<Real, FlightError> {
+pub fn stall_speed_m_s<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+) -> Result<Real, FlightError> {
     let air = f.air()?;
     let cl_max = v.aero.cl_max(air.kinematic_viscosity_m2_s)?;
     Ok(Scalar::sqrt(
@@ -59,8 +70,8 @@ pub fn stall_speed_m_s(v: &Vehicle, f: &Flight) -> Result<Real, FlightError> {
 /// The speed of a polar point whose CL depends on the parasite drag, which depends on the
 /// speed through the Reynolds number: a short fixed-point iteration (it contracts fast,
 /// `CD0` varying as `Re^b` with |b| ≪ 1).
-fn polar_point_speed(
-    v: &Vehicle,
+fn polar_point_speed<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
     f: &Flight,
     cl_of: fn(&crate::aero::QuadraticPolar, Real) -> Real,
 ) -> Result<Real, FlightError> {
@@ -82,18 +93,28 @@ fn polar_point_speed(
 }
 
 /// Minimum-power (max `CL^1.5/CD`, stick-fixed) speed, m/s: best endurance, best climb.
-pub fn min_power_speed_m_s(v: &Vehicle, f: &Flight) -> Result<Real, FlightError> {
+pub fn min_power_speed_m_s<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+) -> Result<Real, FlightError> {
     polar_point_speed(v, f, crate::aero::QuadraticPolar::cl_min_power)
 }
 
 /// Minimum-thrust (max `CL/CD`, stick-fixed) speed, m/s: best range, best glide.
-pub fn min_thrust_speed_m_s(v: &Vehicle, f: &Flight) -> Result<Real, FlightError> {
+pub fn min_thrust_speed_m_s<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+) -> Result<Real, FlightError> {
     polar_point_speed(v, f, crate::aero::QuadraticPolar::cl_min_thrust)
 }
 
 /// Maximum level speed at a throttle: the highest speed where the thrust available
 /// still covers the drag; scanned from stall to the propeller map's limit, then bracketed.
-pub fn max_speed(v: &Vehicle, f: &Flight, throttle: Real) -> Result<Level, FlightError> {
+pub fn max_speed<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+    throttle: Real,
+) -> Result<Level, FlightError> {
     const STEPS: u32 = 48;
     let lo = stall_speed_m_s(v, f)? * 1.001;
     let map = &v.powertrain.drive.propeller;

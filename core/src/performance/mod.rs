@@ -18,7 +18,7 @@ use crate::Real;
 use crate::atmosphere::{self, Air};
 use crate::error::FlightError;
 use crate::propulsion::Conditions;
-use crate::vehicle::Vehicle;
+use crate::vehicle::VehicleOf;
 
 /// Standard gravity, m/s².
 pub const G: Real = 9.806_65;
@@ -59,8 +59,8 @@ pub struct AeroPoint {
 }
 
 /// CL, CD and drag at an airspeed (m/s) for a lift (N); stall is an error.
-pub(crate) fn aero_point(
-    v: &Vehicle,
+pub(crate) fn aero_point<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
     f: &Flight,
     air: &Air,
     airspeed_m_s: Real,

@@ -3,7 +3,7 @@ use crate::Real;
 use crate::error::FlightError;
 use crate::math::Scalar;
 use crate::propulsion::CircuitState;
-use crate::vehicle::Vehicle;
+use crate::vehicle::VehicleOf;
 
 /// Two of turn rate (rad/s), radius (m), airspeed (m/s) and load factor fix a level turn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -132,7 +132,11 @@ pub struct TurnState {
     pub circuit: CircuitState,
 }
 
-pub fn steady_turn(v: &Vehicle, f: &Flight, spec: TurnSpec) -> Result<TurnState, FlightError> {
+pub fn steady_turn<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+    spec: TurnSpec,
+) -> Result<TurnState, FlightError> {
     let turn = spec.resolve()?;
     let air = f.air()?;
     let aero = aero_point(

@@ -15,7 +15,10 @@
 //! Throttle-prescribed: a bracketed root on propeller speed of `δ(n) − δtarget`, between
 //! the lowest speed the map covers with non-negative thrust and its highest.
 
-use super::{Esc, EscEfficiency, Gearbox, Motor, PropellerMap, PropellerPoint, Wire, rad_s_to_rpm};
+use super::{
+    Esc, EscEfficiency, Gearbox, MAP_ADVANCE_RATIOS, MAP_SPEEDS, Motor, PropellerMapOf,
+    PropellerPoint, Wire, rad_s_to_rpm,
+};
 use crate::Real;
 use crate::battery::{Cell, Pack};
 use crate::error::{BatteryError, LoadError, PropulsionError};
@@ -24,23 +27,29 @@ use crate::table::read::Reader;
 
 /// One wire–ESC–motor–gearbox–propeller chain.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Drive {
+pub struct DriveOf<const NJ: usize, const NR: usize> {
     pub wire: Wire,
     pub esc: Esc,
     pub motor: Motor,
     pub gearbox: Gearbox,
-    pub propeller: PropellerMap,
+    pub propeller: PropellerMapOf<NJ, NR>,
 }
+
+/// A drive whose propeller map has the default capacity.
+pub type Drive = DriveOf<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
 
 /// The pack, `drives` identical drives in parallel, and a secondary (avionics, payload) load.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Powertrain {
+pub struct PowertrainOf<const NJ: usize, const NR: usize> {
     pub(crate) pack: Pack,
-    pub(crate) drive: Drive,
+    pub(crate) drive: DriveOf<NJ, NR>,
     pub(crate) drives: u8,
     /// Secondary current drawn straight from the pack, A.
     pub(crate) secondary_current_a: Real,
 }
+
+/// A powertrain whose propeller map has the default capacity.
+pub type Powertrain = PowertrainOf<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
 
 /// Where the circuit operates.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -133,10 +142,10 @@ const MAX_ITER: u32 = 80;
 /// Throttle slack for rounding at full throttle.
 const THROTTLE_SLACK: Real = 1e-4;
 
-impl Powertrain {
+impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
     pub fn new(
         pack: Pack,
-        drive: Drive,
+        drive: DriveOf<NJ, NR>,
         drives: u8,
         secondary_current_a: Real,
     ) -> Result<Self, PropulsionError> {
@@ -154,7 +163,7 @@ impl Powertrain {
     pub(crate) const fn empty() -> Self {
         Self {
             pack: Pack::EMPTY,
-            drive: Drive {
+            drive: DriveOf {
                 wire: Wire {
                     length_m: 0.0,
                     diameter_m: 0.0,
@@ -180,7 +189,7 @@ impl Powertrain {
                     max_current_a: 0.0,
                 },
                 gearbox: Gearbox::DIRECT,
-                propeller: PropellerMap::empty(),
+                propeller: PropellerMapOf::empty(),
             },
             drives: 0,
             secondary_current_a: 0.0,
@@ -226,7 +235,7 @@ impl Powertrain {
     }
 
     /// One drive (wire, ESC, motor, gearbox, propeller); there are [`Powertrain::drives`].
-    pub fn drive(&self) -> &Drive {
+    pub fn drive(&self) -> &DriveOf<NJ, NR> {
         &self.drive
     }
 

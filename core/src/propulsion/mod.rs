@@ -11,11 +11,13 @@ mod motor;
 mod propeller;
 mod wire;
 
-pub use circuit::{CircuitState, Conditions, Drive, Powertrain, RatingFlags};
+pub use circuit::{
+    CircuitState, Conditions, Drive, DriveOf, Powertrain, PowertrainOf, RatingFlags,
+};
 pub use esc::{Esc, EscEfficiency, esc_resistance_from_rating_ohm};
 pub use gearbox::Gearbox;
 pub use motor::{Motor, MotorState};
-pub use propeller::{MAP_ADVANCE_RATIOS, MAP_SPEEDS, PropellerMap, PropellerPoint};
+pub use propeller::{MAP_ADVANCE_RATIOS, MAP_SPEEDS, PropellerMap, PropellerMapOf, PropellerPoint};
 pub use wire::Wire;
 
 use crate::Real;

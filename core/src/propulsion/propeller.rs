@@ -6,12 +6,11 @@ use crate::table::Grid2;
 use crate::table::read::Reader;
 use serde::Serialize;
 
-/// Capacity of a map's advance-ratio axis.
+/// Capacity of a map's advance-ratio axis, unless the map says otherwise
+/// (`PropellerMapOf<NJ, NR>`: a smaller aircraft need not pay for the largest map).
 pub const MAP_ADVANCE_RATIOS: usize = 32;
-/// Capacity of a map's rotational-speed axis.
+/// Capacity of a map's rotational-speed axis, unless the map says otherwise.
 pub const MAP_SPEEDS: usize = 32;
-
-type Coefficients = Grid2<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
 
 /// A propeller performance map: `CT` and `CP` over advance ratio `J = V/(n·D)` × speed
 /// (RPM), the form measured and computed data come in (one `J` sweep per RPM). Queries
@@ -20,11 +19,14 @@ type Coefficients = Grid2<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
 /// Storing `J` instead of airspeed keeps the map rectangular: a propeller's useful `J`
 /// range is about the same at every RPM, while its airspeed range grows with RPM.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PropellerMap {
+pub struct PropellerMapOf<const NJ: usize, const NR: usize> {
     diameter_m: Real,
-    ct: Coefficients,
-    cp: Coefficients,
+    ct: Grid2<NJ, NR>,
+    cp: Grid2<NJ, NR>,
 }
+
+/// A propeller map of the default capacity.
+pub type PropellerMap = PropellerMapOf<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
 
 /// The propeller at one operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -70,7 +72,7 @@ fn named(e: TableError) -> PropulsionError {
     }
 }
 
-impl PropellerMap {
+impl<const NJ: usize, const NR: usize> PropellerMapOf<NJ, NR> {
     /// `ct` and `cp` are row-major over `advance_ratio` (rows) × `rpm` (columns).
     pub fn new(
         diameter_m: Real,
@@ -130,11 +132,11 @@ impl PropellerMap {
         self.diameter_m
     }
 
-    pub fn ct_grid(&self) -> &Grid2<MAP_ADVANCE_RATIOS, MAP_SPEEDS> {
+    pub fn ct_grid(&self) -> &Grid2<NJ, NR> {
         &self.ct
     }
 
-    pub fn cp_grid(&self) -> &Grid2<MAP_ADVANCE_RATIOS, MAP_SPEEDS> {
+    pub fn cp_grid(&self) -> &Grid2<NJ, NR> {
         &self.cp
     }
 

@@ -178,3 +178,55 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn a_smaller_map_loads_into_a_smaller_store_and_flies_the_same() {
+    use tailless_core::mission::{
+        Mission, MissionSettings, NullRecorder, Segment, SegmentKind, SpeedChoice, run,
+    };
+    use tailless_core::vehicle::VehicleStoreOf;
+    // The test wing's map is 17 advance ratios × 8 speeds.
+    let v = rich();
+    let bytes = bundle_of(&v);
+    let mut small = VehicleStoreOf::<17, 8>::new();
+    let big = core::mem::size_of::<VehicleStore>();
+    let fitted = core::mem::size_of::<VehicleStoreOf<17, 8>>();
+    assert!(fitted * 3 < big, "{fitted} B against {big} B");
+    let loaded = small.load(&bytes).unwrap();
+    let seg = |kind| Segment {
+        kind,
+        start_altitude_m: None,
+        drop_payload: None,
+    };
+    let m = Mission::new(
+        &[
+            seg(SegmentKind::Climb {
+                to_altitude_m: 100.0,
+                speed: SpeedChoice::Fixed(16.0),
+                throttle: 0.8,
+            }),
+            seg(SegmentKind::Loiter {
+                duration_s: 600.0,
+                speed: SpeedChoice::Fixed(18.0),
+            }),
+        ],
+        MissionSettings::default(),
+    )
+    .unwrap();
+    let a = run(&v, &m, &mut NullRecorder).unwrap();
+    let b = run(loaded, &m, &mut NullRecorder).unwrap();
+    assert_eq!(a.energy_wh.to_bits(), b.energy_wh.to_bits());
+    assert_eq!(a.total_time_s.to_bits(), b.total_time_s.to_bits());
+    // One speed too few: refused, naming the table and both counts.
+    let mut tight = VehicleStoreOf::<17, 7>::new();
+    assert_eq!(
+        tight.load(&bytes),
+        Err(LoadError::Table {
+            table: "propeller.ct",
+            error: TableError::CapacityExceeded {
+                len: 8,
+                capacity: 7
+            }
+        })
+    );
+}

@@ -117,6 +117,11 @@ fn run() -> Result<bool, core::fmt::Error> {
     use tailless_core::{aero, battery, mission, propulsion, vehicle};
     for (name, bytes) in [
         ("VehicleStore", size_of::<VehicleStore>()),
+        // The ITU map is 32 advance ratios × 21 speeds: a store of just that size.
+        (
+            "VehicleStoreOf<32, 21>",
+            size_of::<vehicle::VehicleStoreOf<32, 21>>(),
+        ),
         ("Vehicle", size_of::<vehicle::Vehicle>()),
         ("VehicleSpec", size_of::<VehicleSpec>()),
         ("Powertrain", size_of::<propulsion::Powertrain>()),

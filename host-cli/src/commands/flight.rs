@@ -353,7 +353,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
 }
 
 pub fn bundle(a: &BundleArgs) -> Result<Output> {
-    use tailless_core::table::bundle::{BundleKind, FORMAT_VERSION, encode};
+    use tailless_core::table::bundle::{FORMAT_VERSION, encode};
     use tailless_core::vehicle::VehicleSpec;
     let lv = VehicleFile::load(&a.vehicle)?;
     let spec = VehicleSpec::of(&lv.vehicle);
@@ -365,8 +365,8 @@ pub fn bundle(a: &BundleArgs) -> Result<Output> {
     let text = format!(
         "wrote {} ({n} bytes, vehicle bundle kind {}, format {FORMAT_VERSION}, CRC-32 {crc:#010x})\n",
         a.output.display(),
-        VehicleSpec::KIND
+        tailless_core::vehicle::VEHICLE_KIND
     );
-    let json = json!({ "path": a.output.display().to_string(), "bytes": n, "kind": VehicleSpec::KIND, "format_version": FORMAT_VERSION, "crc32": crc });
+    let json = json!({ "path": a.output.display().to_string(), "bytes": n, "kind": tailless_core::vehicle::VEHICLE_KIND, "format_version": FORMAT_VERSION, "crc32": crc });
     Ok(Output { json, text })
 }
