@@ -117,8 +117,12 @@ impl<const NJ: usize, const NR: usize> VehicleOf<NJ, NR> {
         self.powertrain.read_into(&mut r)?;
         self.payloads.clear();
         for _ in 0..r.seq_len()? {
+            let payload = Payload {
+                name: r.string()?,
+                mass_kg: r.real()?,
+            };
             self.payloads
-                .push(r.take()?)
+                .push(payload)
                 .map_err(|_| FlightError::CapacityExceeded)?;
         }
         r.finish()?;

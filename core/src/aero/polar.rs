@@ -100,7 +100,12 @@ impl Aerodynamics {
     /// Reads the aerodynamics from a bundle payload into this storage (the tables into
     /// the tables already here), then checks them.
     pub(crate) fn read_into(&mut self, r: &mut Reader<'_>) -> Result<(), LoadError> {
-        self.stick_fixed = r.take()?;
+        self.stick_fixed = QuadraticPolar {
+            cd0_a: r.real()?,
+            cd0_b: r.real()?,
+            k1: r.real()?,
+            k2: r.real()?,
+        };
         match r.varint()? {
             0 => self.cl_max = ClMax::Constant(r.real()?),
             1 => {

@@ -1,8 +1,9 @@
 use super::model::Coefficients;
 use crate::Real;
-use crate::error::BatteryError;
+use crate::error::{BatteryError, BundleError};
 use crate::solve::find_root;
 use crate::table::bundle::BundleKind;
+use crate::table::read::Reader;
 use serde::{Deserialize, Serialize};
 
 /// Everything that defines a cell, as written in a cell TOML file (`tables/cells/`).
@@ -114,6 +115,36 @@ impl CellParams {
             capacity_loss_per_cycle: 0.0,
             cycles: 0.0,
         }
+    }
+}
+
+impl CellParams {
+    /// Reads one from a bundle payload, field by field in the order declared above
+    /// (postcard's layout of the serde derive; the load round-trip tests keep them in step).
+    pub(crate) fn read(r: &mut Reader<'_>) -> Result<Self, BundleError> {
+        Ok(Self {
+            e0_v: r.real()?,
+            cutoff_v: r.real()?,
+            capacity_ah: r.real()?,
+            k0_v: r.real()?,
+            a_v: r.real()?,
+            b_per_ah: r.real()?,
+            c_v_per_ah: r.real()?,
+            r0_ohm: r.opt_real()?,
+            c_rating_per_h: r.real()?,
+            nominal_capacity_ah: r.opt_real()?,
+            peukert_p: r.real()?,
+            rated_time_h: r.real()?,
+            reference_temperature_k: r.real()?,
+            alpha_k: r.real()?,
+            beta_k: r.real()?,
+            gamma_ah_per_k: r.real()?,
+            nominal_v: r.opt_real()?,
+            mass_kg: r.opt_real()?,
+            specific_energy_wh_per_kg: r.opt_real()?,
+            capacity_loss_per_cycle: r.real()?,
+            cycles: r.real()?,
+        })
     }
 }
 

@@ -355,13 +355,14 @@ pub(super) enum End {
     CellVoltage(Real),
 }
 
-fn end_value(end: End, t: f64, y: &Y, info: Option<&Info>) -> Real {
+/// `cell_voltage` (V) is the cell's at `y`.
+fn end_value(end: End, t: f64, y: &Y, cell_voltage: Real) -> Real {
     match end {
         End::Time(t_end) => r(t - t_end),
         End::GroundDistance(x) => r(y.x_ground - x),
         End::AltitudeAbove(h) => y.h - h,
         End::AltitudeBelow(h) => h - y.h,
-        End::CellVoltage(v) => info.map_or(1.0, |i| v - i.cell_voltage),
+        End::CellVoltage(v) => v - cell_voltage,
     }
 }
 
@@ -391,7 +392,10 @@ pub(super) struct QuasiRun {
     reason: EndReason,
     t_limit: f64,
     k1: Dy,
-    info: Info,
+    /// The cell voltage (V) at the current state: the one thing of the last point's
+    /// record a step needs, kept instead of the whole record (a circuit state) to keep
+    /// the run, and every frame that moves it, small.
+    cell_voltage: Real,
     steps: u32,
 }
 
@@ -407,7 +411,7 @@ impl QuasiRun {
     ) -> Result<Result<Self, EndReason>, FlightError> {
         let (k1, info) = rates(c, kind, &c.st.y)?;
         c.record(&info);
-        if end_value(end, c.st.t, &c.st.y, Some(&info)) >= 0.0 {
+        if end_value(end, c.st.t, &c.st.y, info.cell_voltage) >= 0.0 {
             return Ok(Err(reason));
         }
         Ok(Ok(QuasiRun {
@@ -417,7 +421,7 @@ impl QuasiRun {
             reason,
             t_limit: c.st.t + wide(limit_s),
             k1,
-            info,
+            cell_voltage: info.cell_voltage,
             steps: 0,
         }))
     }
@@ -450,7 +454,7 @@ impl QuasiRun {
             rk4(c, kind, &c.st.y, &self.k1, step).and_then(|y1| Ok((y1, rates(c, kind, &y1)?)));
         // The end condition at the full step's end: ≥ 0 when the segment ends within it.
         let g_step = match &trial {
-            Ok((y1, (_, i1))) => end_value(end, c.st.t + wide(step), y1, Some(i1)),
+            Ok((y1, (_, i1))) => end_value(end, c.st.t + wide(step), y1, i1.cell_voltage),
             Err(e) if voltage_end && pack_done(e) => 1.0,
             Err(e) => return Err(*e),
         };
@@ -459,7 +463,7 @@ impl QuasiRun {
                 advance(c, step)?;
                 c.st.y = y1;
                 self.k1 = k;
-                self.info = i;
+                self.cell_voltage = i.cell_voltage;
                 c.record(&i);
             }
             return Ok(None);
@@ -468,12 +472,12 @@ impl QuasiRun {
         let (t0, y0, k0) = (c.st.t, c.st.y, self.k1);
         let g = |h: Real| -> Result<Real, FlightError> {
             match rk4(c, kind, &y0, &k0, h).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
-                Ok((y1, (_, i1))) => Ok(end_value(end, t0 + wide(h), &y1, Some(&i1))),
+                Ok((y1, (_, i1))) => Ok(end_value(end, t0 + wide(h), &y1, i1.cell_voltage)),
                 Err(e) if voltage_end && pack_done(&e) => Ok(1.0),
                 Err(e) => Err(e),
             }
         };
-        let g0 = end_value(end, t0, &y0, Some(&self.info));
+        let g0 = end_value(end, t0, &y0, self.cell_voltage);
         let h = if g0 >= 0.0 {
             0.0
         } else {
@@ -490,7 +494,7 @@ impl QuasiRun {
                     c.st.y = y1;
                     c.record(&i1);
                     // Stopped by infeasibility before the voltage target: say so.
-                    let short = end_value(end, c.st.t, &c.st.y, Some(&i1)) < -1e-3;
+                    let short = end_value(end, c.st.t, &c.st.y, i1.cell_voltage) < -1e-3;
                     return Ok(Some(if voltage_end && short {
                         EndReason::PowerLimit
                     } else {

@@ -439,8 +439,9 @@ impl<'a, const NJ: usize, const NR: usize> MissionRunOf<'a, NJ, NR> {
 }
 
 /// A quasi-steady segment's phase: its integrator, or done at once when already at its end.
-/// Inlined: a frame of its own would deepen the mission's deepest step.
-#[inline(always)]
+/// Out of line: inlined into each of [`MissionRunOf::begin`]'s six arms, it cost 2.7 KB of
+/// code for 100 B less stack.
+#[inline(never)]
 fn quasi<R: Recorder, const NJ: usize, const NR: usize>(
     c: &mut Ctx<'_, R, NJ, NR>,
     kind: Quasi,

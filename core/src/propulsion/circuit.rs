@@ -20,7 +20,7 @@ use super::{
     PropellerPoint, Wire, rad_s_to_rpm,
 };
 use crate::Real;
-use crate::battery::{Cell, Pack};
+use crate::battery::{Cell, CellParams, Pack};
 use crate::error::{BatteryError, LoadError, PropulsionError};
 use crate::solve::find_root;
 use crate::table::read::Reader;
@@ -202,16 +202,16 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
     ///
     /// [`VehicleSpec`]: crate::vehicle::VehicleSpec
     pub(crate) fn read_into(&mut self, r: &mut Reader<'_>) -> Result<(), LoadError> {
-        let cell = Cell::new(r.take()?)?;
-        let (series, parallel) = (r.take()?, r.take()?);
+        let cell = Cell::new(CellParams::read(r)?)?;
+        let (series, parallel) = (r.u16()?, r.u16()?);
         self.pack = Pack::new(cell, series, parallel)?;
         let d = &mut self.drive;
-        d.wire = r.take()?;
-        d.esc = r.take()?;
-        d.motor = r.take()?;
-        d.gearbox = r.take()?;
+        d.wire = Wire::read(r)?;
+        d.esc = Esc::read(r)?;
+        d.motor = Motor::read(r)?;
+        d.gearbox = Gearbox::read(r)?;
         d.propeller.read_into(r)?;
-        self.drives = r.take()?;
+        self.drives = r.u8()?;
         self.secondary_current_a = r.real()?;
         Ok(self.check()?)
     }

@@ -1,7 +1,8 @@
 use super::check;
 use crate::Real;
-use crate::error::PropulsionError;
+use crate::error::{BundleError, PropulsionError};
 use crate::math::Scalar;
+use crate::table::read::Reader;
 use serde::{Deserialize, Serialize};
 
 /// How the ESC's efficiency is modelled.
@@ -37,6 +38,27 @@ pub fn esc_resistance_from_rating_ohm(max_current_a: Real) -> Real {
 }
 
 impl Esc {
+    /// Reads one from a bundle payload: the efficiency model (its variant's index, then
+    /// its fields), the resistance, the rating.
+    pub(crate) fn read(r: &mut Reader<'_>) -> Result<Self, BundleError> {
+        let efficiency = match r.varint()? {
+            0 => EscEfficiency::Constant(r.real()?),
+            1 => EscEfficiency::Throttle {
+                a1_per_v: r.real()?,
+                a0: r.real()?,
+                b_per_a: r.real()?,
+                c1_per_v: r.real()?,
+                c0: r.real()?,
+            },
+            _ => return Err(BundleError::Payload),
+        };
+        Ok(Self {
+            efficiency,
+            resistance_ohm: r.real()?,
+            max_current_a: r.real()?,
+        })
+    }
+
     pub fn validated(self) -> Result<Self, PropulsionError> {
         if let EscEfficiency::Constant(e) = self.efficiency {
             check("esc.efficiency", e, 0.01, 1.0)?;

@@ -1,6 +1,7 @@
 use super::check;
 use crate::Real;
-use crate::error::PropulsionError;
+use crate::error::{BundleError, PropulsionError};
+use crate::table::read::Reader;
 use serde::{Deserialize, Serialize};
 
 /// A gearbox without slip (14)(15): `Ωp = Ωm/k`, `Qp = Qm·k·η`.
@@ -17,6 +18,14 @@ impl Gearbox {
         ratio: 1.0,
         efficiency: 1.0,
     };
+
+    /// Reads one from a bundle payload: ratio, then efficiency.
+    pub(crate) fn read(r: &mut Reader<'_>) -> Result<Self, BundleError> {
+        Ok(Self {
+            ratio: r.real()?,
+            efficiency: r.real()?,
+        })
+    }
 
     pub fn new(ratio: Real, efficiency: Real) -> Result<Self, PropulsionError> {
         Ok(Self {

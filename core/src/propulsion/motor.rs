@@ -1,6 +1,8 @@
 use super::check;
 use crate::Real;
+use crate::error::BundleError;
 use crate::error::PropulsionError;
+use crate::table::read::Reader;
 use serde::{Deserialize, Serialize};
 
 /// A DC-equivalent brushless motor: QPROP's first-order model (16)(17) with the
@@ -40,6 +42,20 @@ pub struct MotorState {
 }
 
 impl Motor {
+    /// Reads one from a bundle payload, field by field in the order declared above
+    /// (postcard's layout of the serde derive; the load round-trip tests keep them in step).
+    pub(crate) fn read(r: &mut Reader<'_>) -> Result<Self, BundleError> {
+        Ok(Self {
+            kv_rad_s_per_v: r.real()?,
+            resistance_ohm: r.real()?,
+            resistance_r2_ohm_per_a2: r.real()?,
+            no_load_current_a: r.real()?,
+            no_load_i1_a_s_per_rad: r.real()?,
+            no_load_i2_a_s2_per_rad2: r.real()?,
+            max_current_a: r.real()?,
+        })
+    }
+
     /// The first-order motor of a datasheet: Kv in RPM/V, resistance Ω, no-load current A.
     pub fn first_order(
         kv_rpm_per_v: Real,

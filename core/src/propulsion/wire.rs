@@ -1,7 +1,9 @@
 use super::check;
 use crate::Real;
+use crate::error::BundleError;
 use crate::error::PropulsionError;
 use crate::math::Scalar;
+use crate::table::read::Reader;
 use serde::{Deserialize, Serialize};
 
 /// The leads between pack and ESC (22)–(25): copper by default.
@@ -31,6 +33,21 @@ const AMP_D2: Real = 1367.7;
 const AMP_D1: Real = 590.74;
 
 impl Wire {
+    /// Reads one from a bundle payload, field by field in the order declared above
+    /// (postcard's layout of the serde derive; the load round-trip tests keep them in step).
+    pub(crate) fn read(r: &mut Reader<'_>) -> Result<Self, BundleError> {
+        Ok(Self {
+            length_m: r.real()?,
+            diameter_m: r.real()?,
+            resistivity_ohm_m: r.real()?,
+            temperature_coefficient_per_k: r.real()?,
+            heating_k_per_a2: r.real()?,
+            reference_temperature_k: r.real()?,
+            density_kg_m3: r.real()?,
+            ampacity_a: r.real()?,
+        })
+    }
+
     /// Copper leads of a length (m) and diameter (m), ampacity from (25).
     pub fn copper(length_m: Real, diameter_m: Real) -> Result<Self, PropulsionError> {
         Self {

@@ -1,8 +1,8 @@
 //! Reads a bundle payload in postcard's wire format straight into storage the caller
 //! owns. Serde's derives build every value on the stack and move it into place, which
 //! for an 11 KB vehicle of tables is several copies deep; here a table's points are
-//! pushed into the place they live, and only small parts (a cell's parameters, a motor)
-//! go through postcard by value.
+//! pushed into the place they live. Each small part (a cell's parameters, a motor) is
+//! read by a `read` beside its type, field by field in the order the type declares them.
 //!
 //! The format is postcard's (v1): floats as little-endian bytes, lengths, enum tags and
 //! integers wider than a byte as LEB128 varints, `Option` as a 0/1 byte, structs as their
@@ -12,7 +12,6 @@
 use crate::Real;
 use crate::error::{BundleError, LoadError, TableError};
 use heapless::Vec;
-use serde::de::DeserializeOwned;
 
 /// A cursor over a payload.
 #[derive(Debug)]
@@ -78,12 +77,32 @@ impl<'a> Reader<'a> {
         }
     }
 
-    /// A small value through postcard (it is built on the stack, so keep it small).
-    pub fn take<T: DeserializeOwned>(&mut self) -> Result<T, BundleError> {
-        let (value, rest) =
-            postcard::take_from_bytes(self.rest).map_err(|_| BundleError::Payload)?;
+    /// An `Option` of a scalar.
+    pub fn opt_real(&mut self) -> Result<Option<Real>, BundleError> {
+        Ok(if self.some()? {
+            Some(self.real()?)
+        } else {
+            None
+        })
+    }
+
+    /// A `u8`: one byte as it is.
+    pub fn u8(&mut self) -> Result<u8, BundleError> {
+        self.byte()
+    }
+
+    /// A `u16`, as a varint.
+    pub fn u16(&mut self) -> Result<u16, BundleError> {
+        u16::try_from(self.varint()?).map_err(|_| BundleError::Payload)
+    }
+
+    /// A UTF-8 string of at most `N` bytes.
+    pub fn string<const N: usize>(&mut self) -> Result<heapless::String<N>, BundleError> {
+        let n = self.seq_len()?;
+        let (head, rest) = self.rest.split_at_checked(n).ok_or(BundleError::Payload)?;
         self.rest = rest;
-        Ok(value)
+        let text = core::str::from_utf8(head).map_err(|_| BundleError::Payload)?;
+        heapless::String::try_from(text).map_err(|_| BundleError::Payload)
     }
 
     /// A sequence of scalars into `out`, replacing what it held; `table` names the

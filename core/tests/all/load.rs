@@ -2,7 +2,8 @@
 use super::performance::wing;
 use proptest::prelude::*;
 use tailless_core::aero::{ClMax, TrimmedPolar};
-use tailless_core::battery::CellParams;
+use tailless_core::battery::{Cell, CellParams, Pack};
+use tailless_core::propulsion::{Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain};
 use tailless_core::table::bundle::{FORMAT_VERSION, HEADER_LEN, MAGIC, encode};
 use tailless_core::table::{Grid1, crc32};
 use tailless_core::vehicle::{Payload, Vehicle, VehicleSpec, VehicleStore};
@@ -21,6 +22,58 @@ fn rich() -> Vehicle {
         cd: row(|c| 0.02 + 0.045 * c * c),
         cm: row(|_| 0.0),
     });
+    // Every field of every small part a value of its own, so reading two in the wrong
+    // order cannot go unnoticed; the ESC in its throttle-dependent form.
+    let d = p.powertrain.drive();
+    let drive = Drive {
+        esc: Esc {
+            efficiency: EscEfficiency::Throttle {
+                a1_per_v: 0.001,
+                a0: 0.05,
+                b_per_a: -0.0005,
+                c1_per_v: 0.002,
+                c0: 0.8,
+            },
+            resistance_ohm: 0.003,
+            max_current_a: 61.0,
+        },
+        motor: Motor {
+            kv_rad_s_per_v: 48.7,
+            resistance_ohm: 0.041,
+            resistance_r2_ohm_per_a2: 1e-5,
+            no_load_current_a: 1.2,
+            no_load_i1_a_s_per_rad: 1e-4,
+            no_load_i2_a_s2_per_rad2: 1e-7,
+            max_current_a: 52.0,
+        },
+        gearbox: Gearbox::new(1.5, 0.97).unwrap(),
+        ..d.clone()
+    };
+    let cell = Cell::new(CellParams {
+        e0_v: 4.1,
+        cutoff_v: 2.9,
+        capacity_ah: 3.1,
+        k0_v: 0.011,
+        a_v: 0.27,
+        b_per_ah: 2.3,
+        c_v_per_ah: 0.0012,
+        r0_ohm: Some(0.031),
+        c_rating_per_h: 15.0,
+        nominal_capacity_ah: Some(3.0),
+        peukert_p: 1.04,
+        rated_time_h: 0.95,
+        reference_temperature_k: 296.15,
+        alpha_k: 2100.0,
+        beta_k: 1700.0,
+        gamma_ah_per_k: 0.012,
+        nominal_v: Some(3.6),
+        mass_kg: Some(0.069),
+        specific_energy_wh_per_kg: Some(250.0),
+        capacity_loss_per_cycle: 1e-4,
+        cycles: 12.0,
+    })
+    .unwrap();
+    p.powertrain = Powertrain::new(Pack::new(cell, 5, 4).unwrap(), drive, 2, 0.7).unwrap();
     for (name, mass_kg) in [("camera", 0.4), ("drop", 0.25)] {
         p.payloads
             .push(Payload {
@@ -186,7 +239,7 @@ fn a_smaller_map_loads_into_a_smaller_store_and_flies_the_same() {
     };
     use tailless_core::vehicle::VehicleStoreOf;
     // The test wing's map is 17 advance ratios × 8 speeds.
-    let v = rich();
+    let v = wing();
     let bytes = bundle_of(&v);
     let mut small = VehicleStoreOf::<17, 8>::new();
     let big = core::mem::size_of::<VehicleStore>();
