@@ -221,7 +221,7 @@ impl<'a, const NJ: usize, const NR: usize> MissionRunOf<'a, NJ, NR> {
     /// Starts segment `c.st.segment`: its checks, its payload drop, its integrator. Some
     /// segments are over at once (already at their end). Out of line, as are the
     /// integrators' steps: inlined, their large temporaries would share `advance`'s frame
-    /// and sit under every step's deepest call chain (4 456 B in all, against 3 968 B).
+    /// and sit under every step's deepest call chain (4 456 B on thumbv7em when this was measured, 3 968 B without).
     #[inline(never)]
     fn begin<R: Recorder>(&mut self, c: &mut Ctx<'_, R, NJ, NR>) -> Result<Next, FlightError> {
         let k = c.st.segment;
@@ -400,7 +400,7 @@ impl<'a, const NJ: usize, const NR: usize> MissionRunOf<'a, NJ, NR> {
     }
 
     /// Closes segment `c.st.segment` with its summary; the next one begins at the next
-    /// step. Out of line for the same reason as [`MissionRun::begin`].
+    /// step. Out of line for the same reason as [`MissionRunOf::begin`].
     #[inline(never)]
     fn end_segment<R: Recorder>(
         &mut self,
@@ -439,8 +439,8 @@ impl<'a, const NJ: usize, const NR: usize> MissionRunOf<'a, NJ, NR> {
 }
 
 /// A quasi-steady segment's phase: its integrator, or done at once when already at its end.
-/// Out of line: inlined into each of [`MissionRunOf::begin`]'s six arms, it cost 2.7 KB of
-/// code for 100 B less stack.
+/// Out of line: inlined into each of [`MissionRunOf::begin`]'s six arms it cost 0.9 KB of
+/// code on thumbv7em.
 #[inline(never)]
 fn quasi<R: Recorder, const NJ: usize, const NR: usize>(
     c: &mut Ctx<'_, R, NJ, NR>,
