@@ -130,6 +130,20 @@ fn mission(c: &mut Criterion) {
     c.bench_function("mission_itu", |b| {
         b.iter(|| run(black_box(&v), black_box(&m), &mut NullRecorder).unwrap())
     });
+    // Reading the vehicle back from its bundle into caller-owned storage: envelope, CRC,
+    // every table and every check.
+    let mut buf = vec![0u8; 32 * 1024];
+    let n = tailless_core::table::bundle::encode(
+        &tailless_core::vehicle::VehicleSpec::of(&v),
+        &mut buf,
+    )
+    .unwrap();
+    buf.truncate(n);
+    let bundle = buf.as_slice();
+    let mut store = tailless_core::vehicle::VehicleStore::new();
+    c.bench_function("bundle load into a VehicleStore", |b| {
+        b.iter(|| store.load(black_box(bundle)).is_ok())
+    });
     // The same mission streamed one step per call, as the browser and firmware fly it.
     c.bench_function("mission_itu_one_step_per_call", |b| {
         b.iter(|| {
