@@ -11,5 +11,6 @@ pub mod missionfile;
 pub mod polar;
 pub mod propmap;
 pub mod regress;
+pub mod report;
 pub mod units;
 pub mod vehicle;

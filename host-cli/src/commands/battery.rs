@@ -5,44 +5,13 @@ use crate::battery::fit::{self, FileScore, FitOptions};
 use crate::cli::{CheckArgs, CurveArgs, FitArgs, SocArgs};
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde_json::json;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use tailless_core::battery::{Cell, CellParams, Saturation};
 use tailless_core::math::Scalar;
-
-struct Curve {
-    current_a: f64,
-    capacity_ah: Vec<f64>,
-    voltage_v: Vec<f64>,
-    capacity_to_cutoff_ah: f64,
-    energy_wh: f64,
-}
-
-fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) -> Result<Curve> {
-    let (i, t) = (real(current_a), real(temperature_k));
-    let q_end = cell
-        .capacity_to_cutoff_ah(i, t)
-        .with_context(|| format!("discharge at {current_a} A"))?;
-    let energy_wh = js(cell.energy_to_cutoff_wh(i, t)?);
-    let mut capacity_ah = Vec::new();
-    let mut voltage_v = Vec::new();
-    for k in 0..points {
-        // Denser towards the end, where the voltage falls off the knee.
-        let s = k as tailless_core::Real / (points - 1) as tailless_core::Real;
-        let q = q_end * (0.3 * s + 0.7 * (1.0 - (1.0 - s) * (1.0 - s)));
-        capacity_ah.push(js(q));
-        voltage_v.push(js(cell.voltage_v(q.min(q_end), i, t)?));
-    }
-    Ok(Curve {
-        current_a,
-        capacity_ah,
-        voltage_v,
-        capacity_to_cutoff_ah: js(q_end),
-        energy_wh,
-    })
-}
+use tailless_formats::report::{Curve, curve_at};
 
 pub fn curve(a: &CurveArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
@@ -130,19 +99,10 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
         write_atomic(path, chart.to_svg().as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
-    let curve_json = |c: &Curve| {
-        json!({
-            "current_a": c.current_a,
-            "capacity_ah": c.capacity_ah,
-            "voltage_v": c.voltage_v,
-            "capacity_to_cutoff_ah": c.capacity_to_cutoff_ah,
-            "energy_wh": c.energy_wh,
-        })
-    };
-    let mut json = curve_json(first);
+    let mut json = first.to_json();
     json["cell"] = json!(file.name);
     json["temperature_k"] = json!(a.temperature);
-    json["curves"] = curves.iter().map(curve_json).collect();
+    json["curves"] = curves.iter().map(Curve::to_json).collect();
     json["warnings"] = json!(warnings);
     for w in &warnings {
         let _ = writeln!(text, "note: {w}");

@@ -5,12 +5,13 @@ use crate::flight::vehicle::{LoadedVehicle, VehicleFile};
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
 use anyhow::{Result, anyhow};
-use serde_json::{Value, json};
+use serde_json::json;
 use std::fmt::Write;
 use tailless_core::Real;
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Recorder, Step, run};
 use tailless_core::performance::{self as perf, Flight};
+use tailless_formats::report::summary_json;
 
 #[derive(Default)]
 struct Keep(Vec<Step>);
@@ -27,22 +28,6 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
     let mut rec = Keep::default();
     let s = run(&lv.vehicle, &m, &mut rec)
         .map_err(|e| anyhow!("mission {}: {e}", a.mission.display()))?;
-    let segments: Vec<Value> = s
-        .segments
-        .iter()
-        .map(|g| {
-            json!({
-                "kind": g.kind.name(),
-                "duration_s": g.duration_s,
-                "distance_m": g.distance_m,
-                "air_distance_m": g.air_distance_m,
-                "energy_wh": g.energy_wh,
-                "end_reason": g.end_reason.name(),
-                "altitude_end_m": js(g.altitude_end_m),
-                "capacity_used_end_ah": g.capacity_used_end_ah,
-            })
-        })
-        .collect();
     let mut text = format!(
         "{}: {} segments, {:.1} min ({:.0} s), {:.1} Wh, min cell {:.3} V, max pack {:.1} A, time to climb {:.0} s\n\n  segment                    duration (s)  ground (m)   energy (Wh)  end            altitude (m)  used (Ah)\n",
         lv.name,
@@ -141,15 +126,7 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
         write_atomic(path, stack(&charts).as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
-    let json = json!({
-        "total_time_s": s.total_time_s,
-        "energy_wh": s.energy_wh,
-        "min_cell_voltage_v": js(s.min_cell_voltage_v),
-        "max_pack_current_a": js(s.max_pack_current_a),
-        "time_to_climb_s": s.time_to_climb_s,
-        "steps": rec.0.len(),
-        "segments": segments,
-    });
+    let json = summary_json(&s, rec.0.len());
     Ok(Output { json, text })
 }
 

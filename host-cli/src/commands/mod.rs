@@ -51,8 +51,4 @@ fn real(v: f64) -> tailless_core::Real {
     tailless_core::math::Scalar::of(v)
 }
 
-/// A core scalar as the JSON number a person would write: an `f32` widened to `f64`
-/// prints as 304.79998779296875; its shortest decimal, 304.8, is the same `f32`.
-fn js(v: tailless_core::Real) -> f64 {
-    format!("{v}").parse().unwrap_or(f64::NAN)
-}
+use tailless_formats::report::js;

@@ -1,15 +1,16 @@
-use super::{js, real};
+use super::real;
 use crate::cli::{FlightArgs, PointArgs, SweepArgs};
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
 use crate::propulsion::drive::{DriveFile, LoadedDrive};
 use crate::units;
 use anyhow::{Result, bail};
-use serde_json::{Map, Value, json};
+use serde_json::{Value, json};
 use std::fmt::Write;
 use tailless_core::atmosphere;
 use tailless_core::math::Scalar;
 use tailless_core::propulsion::{CircuitState, Conditions};
+use tailless_formats::report::{js, rating_warnings, state_json};
 
 /// The drive and the air it flies in.
 struct Setup {
@@ -52,74 +53,7 @@ impl Setup {
 }
 
 fn warnings(s: &CircuitState, d: &LoadedDrive) -> Vec<String> {
-    let p = &d.powertrain;
-    let mut w = vec![];
-    if s.exceeded.motor_current {
-        w.push(format!(
-            "motor current {:.1} A exceeds its {:.0} A rating",
-            s.motor_current_a,
-            p.drive().motor.max_current_a
-        ));
-    }
-    if s.exceeded.esc_current {
-        w.push(format!(
-            "ESC current {:.1} A exceeds its {:.0} A rating",
-            s.esc_current_a,
-            p.drive().esc.max_current_a
-        ));
-    }
-    if s.exceeded.wire_ampacity {
-        w.push(format!(
-            "wire current {:.1} A exceeds its {:.1} A ampacity",
-            s.esc_current_a,
-            p.drive().wire.ampacity_a
-        ));
-    }
-    if s.exceeded.cell_c_rate {
-        w.push(format!(
-            "cell current {:.1} A exceeds the cell's {:.1} A (C rating)",
-            s.cell_current_a,
-            p.pack().cell().max_current_a()
-        ));
-    }
-    w
-}
-
-/// Every stage, named with its unit.
-pub fn state_json(s: &CircuitState) -> Map<String, Value> {
-    let fields = [
-        ("pack_current_a", s.pack_current_a),
-        ("pack_voltage_v", s.pack_voltage_v),
-        ("cell_current_a", s.cell_current_a),
-        ("cell_voltage_v", s.cell_voltage_v),
-        ("secondary_current_a", s.secondary_current_a),
-        ("esc_current_a", s.esc_current_a),
-        ("esc_voltage_v", s.esc_voltage_v),
-        ("esc_efficiency", s.esc_efficiency),
-        ("throttle", s.throttle),
-        ("motor_current_a", s.motor_current_a),
-        ("motor_voltage_v", s.motor_voltage_v),
-        ("motor_efficiency", s.motor_efficiency),
-        ("motor_rpm", s.motor_rpm),
-        ("motor_torque_nm", s.motor_torque_nm),
-        ("prop_rpm", s.prop_rpm),
-        ("prop_torque_nm", s.prop_torque_nm),
-        ("prop_efficiency", s.prop_efficiency),
-        ("advance_ratio", s.advance_ratio),
-        ("thrust_n", s.thrust_n),
-        ("thrust_per_drive_n", s.thrust_per_drive_n),
-        ("shaft_power_w", s.shaft_power_w),
-        ("electrical_power_w", s.electrical_power_w),
-        ("battery_loss_w", s.battery_loss_w),
-        ("wire_loss_w", s.wire_loss_w),
-        ("esc_loss_w", s.esc_loss_w),
-        ("motor_loss_w", s.motor_loss_w),
-        ("gearbox_loss_w", s.gearbox_loss_w),
-    ];
-    fields
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), json!(js(v))))
-        .collect()
+    rating_warnings(s, &d.powertrain)
 }
 
 pub fn point(a: &PointArgs) -> Result<Output> {

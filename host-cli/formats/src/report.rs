@@ -1,0 +1,167 @@
+//! The machine-readable results, one form for the CLI's `--json` and the browser's API:
+//! the same field names, with their units, and the same numbers.
+
+use anyhow::{Context, Result};
+use serde_json::{Map, Value, json};
+use tailless_core::Real;
+use tailless_core::battery::Cell;
+use tailless_core::math::Scalar;
+use tailless_core::mission::Summary;
+use tailless_core::propulsion::{CircuitState, PowertrainOf};
+
+/// A core scalar as the JSON number a person would write: an `f32` widened to `f64`
+/// prints as 304.79998779296875; its shortest decimal, 304.8, is the same `f32`.
+pub fn js(v: Real) -> f64 {
+    format!("{v}").parse().unwrap_or(f64::NAN)
+}
+
+/// What an operating point exceeds of the drive's ratings, in words.
+pub fn rating_warnings<const NJ: usize, const NR: usize>(
+    s: &CircuitState,
+    p: &PowertrainOf<NJ, NR>,
+) -> Vec<String> {
+    let mut w = vec![];
+    if s.exceeded.motor_current {
+        w.push(format!(
+            "motor current {:.1} A exceeds its {:.0} A rating",
+            s.motor_current_a,
+            p.drive().motor.max_current_a
+        ));
+    }
+    if s.exceeded.esc_current {
+        w.push(format!(
+            "ESC current {:.1} A exceeds its {:.0} A rating",
+            s.esc_current_a,
+            p.drive().esc.max_current_a
+        ));
+    }
+    if s.exceeded.wire_ampacity {
+        w.push(format!(
+            "wire current {:.1} A exceeds its {:.1} A ampacity",
+            s.esc_current_a,
+            p.drive().wire.ampacity_a
+        ));
+    }
+    if s.exceeded.cell_c_rate {
+        w.push(format!(
+            "cell current {:.1} A exceeds the cell's {:.1} A (C rating)",
+            s.cell_current_a,
+            p.pack().cell().max_current_a()
+        ));
+    }
+    w
+}
+
+/// Every stage, named with its unit.
+pub fn state_json(s: &CircuitState) -> Map<String, Value> {
+    let fields = [
+        ("pack_current_a", s.pack_current_a),
+        ("pack_voltage_v", s.pack_voltage_v),
+        ("cell_current_a", s.cell_current_a),
+        ("cell_voltage_v", s.cell_voltage_v),
+        ("secondary_current_a", s.secondary_current_a),
+        ("esc_current_a", s.esc_current_a),
+        ("esc_voltage_v", s.esc_voltage_v),
+        ("esc_efficiency", s.esc_efficiency),
+        ("throttle", s.throttle),
+        ("motor_current_a", s.motor_current_a),
+        ("motor_voltage_v", s.motor_voltage_v),
+        ("motor_efficiency", s.motor_efficiency),
+        ("motor_rpm", s.motor_rpm),
+        ("motor_torque_nm", s.motor_torque_nm),
+        ("prop_rpm", s.prop_rpm),
+        ("prop_torque_nm", s.prop_torque_nm),
+        ("prop_efficiency", s.prop_efficiency),
+        ("advance_ratio", s.advance_ratio),
+        ("thrust_n", s.thrust_n),
+        ("thrust_per_drive_n", s.thrust_per_drive_n),
+        ("shaft_power_w", s.shaft_power_w),
+        ("electrical_power_w", s.electrical_power_w),
+        ("battery_loss_w", s.battery_loss_w),
+        ("wire_loss_w", s.wire_loss_w),
+        ("esc_loss_w", s.esc_loss_w),
+        ("motor_loss_w", s.motor_loss_w),
+        ("gearbox_loss_w", s.gearbox_loss_w),
+    ];
+    fields
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), json!(js(v))))
+        .collect()
+}
+
+/// A mission's summary: totals, and one object per segment.
+pub fn summary_json(s: &Summary, steps: usize) -> Value {
+    let segments: Vec<Value> = s
+        .segments
+        .iter()
+        .map(|g| {
+            json!({
+                "kind": g.kind.name(),
+                "duration_s": g.duration_s,
+                "distance_m": g.distance_m,
+                "air_distance_m": g.air_distance_m,
+                "energy_wh": g.energy_wh,
+                "end_reason": g.end_reason.name(),
+                "altitude_end_m": js(g.altitude_end_m),
+                "capacity_used_end_ah": g.capacity_used_end_ah,
+            })
+        })
+        .collect();
+    json!({
+        "total_time_s": s.total_time_s,
+        "energy_wh": s.energy_wh,
+        "min_cell_voltage_v": js(s.min_cell_voltage_v),
+        "max_pack_current_a": js(s.max_pack_current_a),
+        "time_to_climb_s": s.time_to_climb_s,
+        "steps": steps,
+        "segments": segments,
+    })
+}
+
+/// A discharge curve of one cell: capacity used (A·h) and terminal voltage (V) to the cutoff.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    pub current_a: f64,
+    pub capacity_ah: Vec<f64>,
+    pub voltage_v: Vec<f64>,
+    pub capacity_to_cutoff_ah: f64,
+    pub energy_wh: f64,
+}
+
+impl Curve {
+    pub fn to_json(&self) -> Value {
+        json!({
+            "current_a": self.current_a,
+            "capacity_ah": self.capacity_ah,
+            "voltage_v": self.voltage_v,
+            "capacity_to_cutoff_ah": self.capacity_to_cutoff_ah,
+            "energy_wh": self.energy_wh,
+        })
+    }
+}
+
+/// A constant-current discharge (A) at a temperature (K) to the cutoff, `points` points
+/// denser towards the knee.
+pub fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) -> Result<Curve> {
+    let (i, t) = (Real::of(current_a), Real::of(temperature_k));
+    let q_end = cell
+        .capacity_to_cutoff_ah(i, t)
+        .with_context(|| format!("discharge at {current_a} A"))?;
+    let energy_wh = js(cell.energy_to_cutoff_wh(i, t)?);
+    let mut capacity_ah = Vec::new();
+    let mut voltage_v = Vec::new();
+    for k in 0..points {
+        // Denser towards the end, where the voltage falls off the knee.
+        let s = k as Real / (points - 1) as Real;
+        let q = q_end * (0.3 * s + 0.7 * (1.0 - (1.0 - s) * (1.0 - s)));
+        capacity_ah.push(js(q));
+        voltage_v.push(js(cell.voltage_v(q.min(q_end), i, t)?));
+    }
+    Ok(Curve {
+        current_a,
+        capacity_ah,
+        voltage_v,
+        capacity_to_cutoff_ah: js(q_end),
+        energy_wh,
+    })
+}
