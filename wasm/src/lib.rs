@@ -1,7 +1,18 @@
-//! The tailless core through wasm-bindgen, for the browser calculator.
+//! The tailless core through wasm-bindgen, for the browser calculator: the very core the
+//! CLI and the autopilot run. Every result is a JSON string in the CLI's `--json` form
+//! (`JSON.parse` it); every error a message naming the field, the value and the allowed
+//! range. The logic is in [`session`], plain Rust tested natively; this file only turns
+//! its `Result<Value, String>` into what JavaScript receives.
 
+pub mod session;
+
+use session::{ITU_MISSION, Session, Where};
 use tailless_core::{Real, atmosphere};
 use wasm_bindgen::prelude::*;
+
+fn to_js(r: Result<serde_json::Value, String>) -> Result<String, JsError> {
+    r.map(|v| v.to_string()).map_err(|e| JsError::new(&e))
+}
 
 /// Air density (kg/m³) at a geopotential altitude (m) and sea-level temperature
 /// offset (K) in the standard atmosphere.
@@ -10,4 +21,122 @@ pub fn air_density_kg_m3(altitude_m: Real, temperature_offset_k: Real) -> Result
     atmosphere::air(altitude_m, temperature_offset_k)
         .map(|a| a.density_kg_m3)
         .map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// The ITU endurance mission in the mission file format, to show and edit.
+#[wasm_bindgen]
+pub fn itu_mission_toml() -> String {
+    ITU_MISSION.to_string()
+}
+
+/// One vehicle and what the page asks of it.
+#[wasm_bindgen]
+#[derive(Debug)]
+pub struct Calculator {
+    session: Session,
+}
+
+#[wasm_bindgen]
+impl Calculator {
+    /// A calculator on the ITU example aircraft.
+    #[wasm_bindgen(constructor)]
+    pub fn new() -> Result<Calculator, JsError> {
+        Session::itu()
+            .map(|session| Calculator { session })
+            .map_err(|e| JsError::new(&e))
+    }
+
+    /// Reads a user's `bundle.bin`; returns its headline, or why it was refused.
+    pub fn load_bundle(&mut self, bytes: &[u8], name: &str) -> Result<String, JsError> {
+        to_js(self.session.load(bytes, name))
+    }
+
+    /// Mass, geometry, pack, drive and sea-level performance.
+    pub fn headline(&self) -> Result<String, JsError> {
+        to_js(self.session.headline())
+    }
+
+    /// The circuit at a total thrust (N) at an airspeed (m/s), altitude (m), temperature
+    /// offset (K) and capacity used (A·h).
+    pub fn at_thrust(
+        &self,
+        thrust_n: f64,
+        airspeed_m_s: f64,
+        altitude_m: f64,
+        temperature_offset_k: f64,
+        capacity_used_ah: f64,
+    ) -> Result<String, JsError> {
+        let w = Where {
+            altitude_m,
+            temperature_offset_k,
+            capacity_used_ah,
+        };
+        to_js(
+            self.session
+                .propulsion(&w, airspeed_m_s, Some(thrust_n), None),
+        )
+    }
+
+    /// The circuit at a throttle (0–1), otherwise as [`Calculator::at_thrust`].
+    pub fn at_throttle(
+        &self,
+        throttle: f64,
+        airspeed_m_s: f64,
+        altitude_m: f64,
+        temperature_offset_k: f64,
+        capacity_used_ah: f64,
+    ) -> Result<String, JsError> {
+        let w = Where {
+            altitude_m,
+            temperature_offset_k,
+            capacity_used_ah,
+        };
+        to_js(
+            self.session
+                .propulsion(&w, airspeed_m_s, None, Some(throttle)),
+        )
+    }
+
+    /// The circuit at a throttle over airspeeds (m/s) (`over_airspeed`), or at an
+    /// airspeed over throttles.
+    pub fn sweep(
+        &self,
+        over_airspeed: bool,
+        fixed: f64,
+        values: &[f64],
+        altitude_m: f64,
+        capacity_used_ah: f64,
+    ) -> Result<String, JsError> {
+        let w = Where {
+            altitude_m,
+            temperature_offset_k: 0.0,
+            capacity_used_ah,
+        };
+        to_js(self.session.sweep(&w, over_airspeed, fixed, values))
+    }
+
+    /// Thrust required and available at a throttle against airspeed (m/s).
+    pub fn thrust_curve(
+        &self,
+        throttle: f64,
+        airspeeds: &[f64],
+        altitude_m: f64,
+    ) -> Result<String, JsError> {
+        let w = Where {
+            altitude_m,
+            temperature_offset_k: 0.0,
+            capacity_used_ah: 0.0,
+        };
+        to_js(self.session.thrust_curve(&w, throttle, airspeeds))
+    }
+
+    /// The pack's cell at constant cell currents (A) and a temperature (K).
+    pub fn discharge(&self, currents_a: &[f64], temperature_k: f64) -> Result<String, JsError> {
+        to_js(self.session.discharge(currents_a, temperature_k, 60))
+    }
+
+    /// A mission in the mission file format: its summary and time series.
+    pub fn mission(&self, toml: &str) -> Result<String, JsError> {
+        to_js(self.session.mission(toml))
+    }
 }

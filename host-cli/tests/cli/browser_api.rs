@@ -1,0 +1,160 @@
+//! The browser's API (`tailless-wasm`, the same f32 core) against the CLI for the same
+//! cases: the figures must be identical, field by field.
+
+use super::json;
+use serde_json::Value;
+use tailless_wasm::session::{ITU_MISSION, Session, Where};
+
+const BUNDLE: &str = "../tables/itu-tailless/bundle.bin";
+const DRIVE: &str = "../tables/itu-tailless/drive.toml";
+const MISSION: &str = "../tables/itu-tailless/mission.toml";
+
+/// The page's example is the committed f32 bundle; the f64 core refuses it by name (tested
+/// in core), so these comparisons are the f32 core's.
+fn f32_core() -> bool {
+    core::mem::size_of::<tailless_core::Real>() == 4
+}
+
+/// Every numeric field the CLI gives, the page gives the same.
+fn same_numbers(cli: &Value, page: &Value, fields: &[&str]) {
+    for f in fields {
+        let (a, b) = (&cli[*f], &page[*f]);
+        assert!(a.is_number(), "{f}: the CLI gave {a}");
+        assert_eq!(a, b, "{f}");
+    }
+}
+
+const CIRCUIT: [&str; 12] = [
+    "pack_current_a",
+    "pack_voltage_v",
+    "cell_voltage_v",
+    "esc_current_a",
+    "throttle",
+    "motor_current_a",
+    "motor_rpm",
+    "prop_rpm",
+    "thrust_n",
+    "shaft_power_w",
+    "electrical_power_w",
+    "density_kg_m3",
+];
+
+#[test]
+fn a_propulsion_point_is_the_clis() {
+    if !f32_core() {
+        return;
+    }
+    let s = Session::itu().unwrap();
+    let w = Where {
+        altitude_m: 304.8,
+        temperature_offset_k: 0.0,
+        capacity_used_ah: 2.0,
+    };
+    let cli = json(&[
+        "propulsion",
+        "--drive",
+        DRIVE,
+        "--thrust",
+        "6.5N",
+        "--airspeed",
+        "65 ft/s",
+        "--altitude",
+        "1000 ft",
+        "--capacity-used",
+        "2Ah",
+    ]);
+    let page = s.propulsion(&w, 19.812, Some(6.5), None).unwrap();
+    same_numbers(&cli, &page, &CIRCUIT);
+    let cli = json(&[
+        "propulsion",
+        "--drive",
+        DRIVE,
+        "--throttle",
+        "0.8",
+        "--airspeed",
+        "15",
+        "--altitude",
+        "1000 ft",
+        "--capacity-used",
+        "2Ah",
+    ]);
+    let page = s.propulsion(&w, 15.0, None, Some(0.8)).unwrap();
+    same_numbers(&cli, &page, &CIRCUIT);
+}
+
+#[test]
+fn the_itu_mission_is_the_clis() {
+    if !f32_core() {
+        return;
+    }
+    let s = Session::itu().unwrap();
+    let cli = json(&["mission", "--vehicle", BUNDLE, "--mission", MISSION]);
+    let page = s.mission(ITU_MISSION).unwrap();
+    same_numbers(
+        &cli,
+        &page,
+        &[
+            "total_time_s",
+            "energy_wh",
+            "min_cell_voltage_v",
+            "max_pack_current_a",
+            "time_to_climb_s",
+            "steps",
+        ],
+    );
+    assert_eq!(cli["segments"], page["segments"]);
+    // One time series point per recorded step, ending at the mission's end.
+    let series = &page["series"];
+    let n = page["steps"].as_u64().unwrap() as usize;
+    assert_eq!(series["time_s"].as_array().unwrap().len(), n);
+    assert_eq!(series["time_s"][n - 1], cli["total_time_s"]);
+}
+
+#[test]
+fn bad_input_is_refused_by_name() {
+    if !f32_core() {
+        return;
+    }
+    let mut s = Session::itu().unwrap();
+    let w = Where {
+        altitude_m: 0.0,
+        temperature_offset_k: 0.0,
+        capacity_used_ah: 0.0,
+    };
+    let e = s.propulsion(&w, 10.0, None, Some(1.5)).unwrap_err();
+    assert!(e.contains("throttle") && e.contains("1.5"), "{e}");
+    let w_bad = Where {
+        capacity_used_ah: -1.0,
+        ..w
+    };
+    let e = s.propulsion(&w_bad, 10.0, Some(5.0), None).unwrap_err();
+    assert!(e.contains("capacity"), "{e}");
+    let e = s
+        .mission("[[segment]]\nkind = \"loiter\"\nduration = \"1 h\"\nspeed = \"-3 m/s\"\n")
+        .unwrap_err();
+    assert!(e.contains("speed"), "{e}");
+    // A truncated bundle: refused with the reason, and the store is empty after.
+    let bytes = std::fs::read(BUNDLE).unwrap();
+    let e = s.load(&bytes[..bytes.len() / 2], "cut.bin").unwrap_err();
+    assert!(e.contains("cut.bin") && e.contains("truncated"), "{e}");
+    assert!(s.headline().is_err());
+    // The whole bundle again: back to the ITU aircraft.
+    let h = s.load(&bytes, "bundle.bin").unwrap();
+    assert_eq!(h["mass_kg"], serde_json::json!(7.573));
+}
+
+#[test]
+fn discharge_curves_are_the_cells() {
+    if !f32_core() {
+        return;
+    }
+    let s = Session::itu().unwrap();
+    let d = s.discharge(&[2.0, 8.0], 298.15, 20).unwrap();
+    let curves = d["curves"].as_array().unwrap();
+    assert_eq!(curves.len(), 2);
+    // More current, less capacity to the cutoff (Peukert and the resistance).
+    let q = |k: usize| curves[k]["capacity_to_cutoff_ah"].as_f64().unwrap();
+    assert!(q(1) < q(0), "{} vs {}", q(1), q(0));
+    let s8 = s.discharge(&[-1.0], 298.15, 20).unwrap_err();
+    assert!(s8.contains("current"), "{s8}");
+}

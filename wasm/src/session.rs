@@ -1,0 +1,281 @@
+//! What the page asks of the core, in plain Rust (so it is tested natively): a vehicle
+//! read from a bundle, and its drive, performance and missions as JSON in the CLI's
+//! `--json` form. Errors are the core's messages, which name the field, the value and the
+//! allowed range.
+
+use serde_json::{Value, json};
+use std::path::Path;
+use tailless_core::Real;
+use tailless_core::atmosphere;
+use tailless_core::math::Scalar;
+use tailless_core::mission::{Recorder, Step, run};
+use tailless_core::performance::{self as perf, Flight};
+use tailless_core::propulsion::Conditions;
+use tailless_core::vehicle::{Vehicle, VehicleStore};
+use tailless_formats::missionfile;
+use tailless_formats::report::{curve_at, js, rating_warnings, state_json, summary_json};
+
+/// The ITU example aircraft's bundle: what the page opens on.
+pub const ITU_BUNDLE: &[u8] = include_bytes!("../../tables/itu-tailless/bundle.bin");
+/// The ITU endurance mission, in the mission file format.
+pub const ITU_MISSION: &str = include_str!("../../tables/itu-tailless/mission.toml");
+
+type Result<T> = std::result::Result<T, String>;
+
+/// The air and the pack's state an operating point is at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Where {
+    /// Geopotential altitude, m.
+    pub altitude_m: f64,
+    /// Sea-level temperature above standard, K.
+    pub temperature_offset_k: f64,
+    /// Pack capacity already used, A·h.
+    pub capacity_used_ah: f64,
+}
+
+/// One vehicle, in storage the page owns.
+#[derive(Debug)]
+pub struct Session {
+    store: Box<VehicleStore>,
+    name: String,
+}
+
+fn real(v: f64) -> Real {
+    Real::of(v)
+}
+
+impl Session {
+    /// A session on the ITU example.
+    pub fn itu() -> Result<Self> {
+        let mut s = Self {
+            store: Box::default(),
+            name: String::new(),
+        };
+        s.load(ITU_BUNDLE, "itu-tailless")?;
+        Ok(s)
+    }
+
+    /// Reads a bundle (as `tailless tables` writes it); on an error the previous vehicle
+    /// is gone and the message says why the bundle was refused.
+    pub fn load(&mut self, bundle: &[u8], name: &str) -> Result<Value> {
+        self.name.clear();
+        self.store
+            .load(bundle)
+            .map_err(|e| format!("{name}: {e}"))?;
+        self.name = name.to_string();
+        self.headline()
+    }
+
+    fn vehicle(&self) -> Result<&Vehicle> {
+        self.store
+            .vehicle()
+            .ok_or_else(|| "no vehicle loaded".to_string())
+    }
+
+    /// Mass, geometry, pack and drive, and the sea-level point performance.
+    pub fn headline(&self) -> Result<Value> {
+        let v = self.vehicle()?;
+        let pt = v.powertrain();
+        let pack = pt.pack();
+        let cell = pack.cell();
+        let d = pt.drive();
+        let f = self.flight(v, 0.0, 0.0, 0.0);
+        let stall = perf::stall_speed_m_s(v, &f).ok().map(js);
+        let fastest = perf::max_speed(v, &f, 1.0).ok();
+        let climb = perf::max_rate_of_climb(v, &f, 1.0).ok();
+        let (rpm_min, rpm_max) = d.propeller.rpm_range();
+        Ok(json!({
+            "name": self.name,
+            "mass_kg": js(v.mass_kg()),
+            "cg_m": v.cg_m().map(js),
+            "reference_area_m2": js(v.reference_area_m2()),
+            "span_m": js(v.span_m()),
+            "mac_m": js(v.mac_m()),
+            "aspect_ratio": js(v.aspect_ratio()),
+            "payloads": v.payloads().iter().map(|p| json!({"name": p.name.as_str(), "mass_kg": js(p.mass_kg)})).collect::<Vec<_>>(),
+            "pack": {
+                "series": pack.series(),
+                "parallel": pack.parallel(),
+                "cell_capacity_ah": js(cell.rated_capacity_ah()),
+                "cell_cutoff_v": js(cell.cutoff_v()),
+                "cell_max_current_a": js(cell.max_current_a()),
+            },
+            "drive": {
+                "drives": pt.drives(),
+                "motor_kv_rpm_per_v": d.motor.kv_rad_s_per_v.to_f64() * 30.0 / std::f64::consts::PI,
+                "motor_max_current_a": js(d.motor.max_current_a),
+                "esc_max_current_a": js(d.esc.max_current_a),
+                "propeller_diameter_m": js(d.propeller.diameter_m()),
+                "propeller_rpm_range": [js(rpm_min), js(rpm_max)],
+            },
+            "sea_level": {
+                "stall_speed_m_s": stall,
+                "max_speed_m_s": fastest.map(|l| js(l.airspeed_m_s)),
+                "max_rate_of_climb_m_s": climb.map(|c| js(c.rate_of_climb_m_s)),
+                "best_climb_speed_m_s": climb.map(|c| js(c.airspeed_m_s)),
+            },
+        }))
+    }
+
+    fn flight(&self, v: &Vehicle, altitude_m: f64, offset_k: f64, used_ah: f64) -> Flight {
+        Flight {
+            altitude_m: real(altitude_m),
+            temperature_offset_k: real(offset_k),
+            capacity_used_ah: real(used_ah),
+            mass_kg: v.mass_kg(),
+            cd0_increment: 0.0,
+        }
+    }
+
+    fn conditions(w: &Where, airspeed_m_s: f64) -> Result<(Conditions, Real, Real)> {
+        let air = atmosphere::air(real(w.altitude_m), real(w.temperature_offset_k))
+            .map_err(|e| e.to_string())?;
+        Ok((
+            Conditions {
+                airspeed_m_s: real(airspeed_m_s),
+                density_kg_m3: air.density_kg_m3,
+                capacity_used_ah: real(w.capacity_used_ah),
+                temperature_k: air.temperature_k,
+            },
+            air.density_kg_m3,
+            air.temperature_k,
+        ))
+    }
+
+    /// The circuit at a total thrust (N) or at a throttle (0–1), every stage, as the CLI's
+    /// `propulsion --json` gives it.
+    pub fn propulsion(
+        &self,
+        w: &Where,
+        airspeed_m_s: f64,
+        thrust_n: Option<f64>,
+        throttle: Option<f64>,
+    ) -> Result<Value> {
+        let pt = self.vehicle()?.powertrain();
+        let (c, density, temperature) = Self::conditions(w, airspeed_m_s)?;
+        let s = match (thrust_n, throttle) {
+            (Some(t), None) => pt.solve_thrust(real(t), &c),
+            (None, Some(d)) => pt.solve_throttle(real(d), &c),
+            _ => return Err("give a thrust or a throttle, not both".into()),
+        }
+        .map_err(|e| e.to_string())?;
+        let mut obj = state_json(&s);
+        obj.insert("airspeed_m_s".into(), json!(airspeed_m_s));
+        obj.insert("altitude_m".into(), json!(w.altitude_m));
+        obj.insert("density_kg_m3".into(), json!(js(density)));
+        obj.insert("temperature_k".into(), json!(js(temperature)));
+        obj.insert("capacity_used_ah".into(), json!(w.capacity_used_ah));
+        obj.insert("warnings".into(), json!(rating_warnings(&s, pt)));
+        Ok(Value::Object(obj))
+    }
+
+    /// The circuit at a throttle over airspeeds, or at an airspeed over throttles; points
+    /// the drive cannot reach are listed with the reason, not dropped silently.
+    pub fn sweep(
+        &self,
+        w: &Where,
+        over_airspeed: bool,
+        fixed: f64,
+        values: &[f64],
+    ) -> Result<Value> {
+        let pt = self.vehicle()?.powertrain();
+        let (name, mut points, mut skipped) = (
+            if over_airspeed {
+                "airspeed_m_s"
+            } else {
+                "throttle"
+            },
+            vec![],
+            vec![],
+        );
+        for &x in values {
+            let (airspeed, throttle) = if over_airspeed {
+                (x, fixed)
+            } else {
+                (fixed, x)
+            };
+            let (c, _, _) = Self::conditions(w, airspeed)?;
+            match pt.solve_throttle(real(throttle), &c) {
+                Ok(s) => {
+                    let mut o = state_json(&s);
+                    o.insert(name.into(), json!(x));
+                    points.push(Value::Object(o));
+                }
+                Err(e) => skipped.push(json!({ name: x, "reason": e.to_string() })),
+            }
+        }
+        Ok(json!({ "points": points, "skipped": skipped }))
+    }
+
+    /// Thrust required and available (at a throttle) against airspeed, at an altitude.
+    pub fn thrust_curve(&self, w: &Where, throttle: f64, airspeeds: &[f64]) -> Result<Value> {
+        let v = self.vehicle()?;
+        let f = self.flight(v, w.altitude_m, w.temperature_offset_k, w.capacity_used_ah);
+        let curve: Vec<Value> = airspeeds
+            .iter()
+            .map(|&s| {
+                let req = perf::thrust_required_n(v, &f, real(s)).ok().map(js);
+                let avail = perf::thrust_available_n(v, &f, real(s), real(throttle))
+                    .ok()
+                    .map(js);
+                json!({ "airspeed_m_s": s, "thrust_required_n": req, "thrust_available_n": avail })
+            })
+            .collect();
+        Ok(json!({ "curve": curve }))
+    }
+
+    /// The pack's cell discharged at constant cell currents (A) at a temperature (K).
+    pub fn discharge(&self, currents_a: &[f64], temperature_k: f64, points: u32) -> Result<Value> {
+        let cell = self.vehicle()?.powertrain().pack().cell();
+        let curves = currents_a
+            .iter()
+            .map(|&i| curve_at(cell, i, temperature_k, points).map(|c| c.to_json()))
+            .collect::<anyhow::Result<Vec<_>>>()
+            .map_err(|e| format!("{e:#}"))?;
+        Ok(json!({ "temperature_k": temperature_k, "curves": curves }))
+    }
+
+    /// A mission (the mission file format) flown to its end: the CLI's summary and every
+    /// step's time series.
+    pub fn mission(&self, toml: &str) -> Result<Value> {
+        let v = self.vehicle()?;
+        let m = missionfile::parse(toml, Path::new("mission")).map_err(|e| format!("{e:#}"))?;
+        let mut rec = Series::default();
+        let s = run(v, &m, &mut rec).map_err(|e| format!("mission: {e}"))?;
+        let mut out = summary_json(&s, rec.time_s.len());
+        out["series"] = json!({
+            "time_s": rec.time_s,
+            "altitude_m": rec.altitude_m,
+            "airspeed_m_s": rec.airspeed_m_s,
+            "cell_voltage_v": rec.cell_voltage_v,
+            "pack_current_a": rec.pack_current_a,
+            "capacity_used_ah": rec.capacity_used_ah,
+            "throttle": rec.throttle,
+        });
+        Ok(out)
+    }
+}
+
+/// The time series a chart draws, one column a quantity.
+#[derive(Debug, Default)]
+struct Series {
+    time_s: Vec<f64>,
+    altitude_m: Vec<f64>,
+    airspeed_m_s: Vec<f64>,
+    cell_voltage_v: Vec<f64>,
+    pack_current_a: Vec<f64>,
+    capacity_used_ah: Vec<f64>,
+    throttle: Vec<f64>,
+}
+
+impl Recorder for Series {
+    fn record(&mut self, s: &Step) {
+        self.time_s.push(s.time_s);
+        self.altitude_m.push(js(s.altitude_m));
+        self.airspeed_m_s.push(js(s.airspeed_m_s));
+        self.cell_voltage_v.push(js(s.cell_voltage_v));
+        self.pack_current_a.push(js(s.pack_current_a));
+        self.capacity_used_ah.push(s.capacity_used_ah);
+        self.throttle.push(js(s.throttle));
+    }
+}
