@@ -1,0 +1,253 @@
+// The calculator page: the core (wasm) on the ITU example at load, every input re-run on
+// change, the state in the URL and in local storage.
+import init, { Calculator, itu_mission_toml } from "./pkg/tailless_wasm.js";
+import { lineChart } from "./chart.js";
+
+const $ = (id) => document.getElementById(id);
+// Units as a designer types them, to SI.
+const TO_SI = {
+  N: 1, lbf: 4.448_221_615_260_5, gf: 0.009_806_65,
+  "m/s": 1, "ft/s": 0.3048, kt: 1852 / 3600, "km/h": 1 / 3.6,
+  m: 1, ft: 0.3048, Ah: 1, mAh: 0.001,
+};
+const temperatureK = (v, unit) => (unit === "°F" ? (v - 32) / 1.8 : v) + 273.15;
+
+let calc;
+let lastPoint = null;
+let lastMission = null;
+
+// A number typed in a field, or the reason it is not one (shown at the field).
+function number(form, name) {
+  const raw = form.elements[name].value.trim();
+  const v = Number(raw);
+  if (raw === "" || !Number.isFinite(v)) throw new Error(`${name}: '${raw}' is not a number`);
+  return v;
+}
+const si = (form, name) => number(form, name) * TO_SI[form.elements[`${name}_unit`].value];
+
+function show(id, e) {
+  $(id).textContent = e ? String(e.message ?? e) : "";
+}
+
+function table(id, rows) {
+  $(id).replaceChildren(...rows.map(([k, v]) => {
+    const tr = document.createElement("tr");
+    const th = document.createElement("th");
+    const td = document.createElement("td");
+    th.textContent = k;
+    td.textContent = typeof v === "number" ? +v.toPrecision(6) : v ?? "—";
+    tr.append(th, td);
+    return tr;
+  }));
+}
+
+function download(name, text, type) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(new Blob([text], { type }));
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+function where() {
+  const f = $("point-form");
+  return {
+    airspeed: si(f, "airspeed"),
+    altitude: si(f, "altitude"),
+    used: si(f, "used"),
+    offset: number(f, "offset"),
+  };
+}
+
+function headline() {
+  const h = JSON.parse(calc.headline());
+  table("headline", [
+    ["name", h.name], ["mass (kg)", h.mass_kg], ["span (m)", h.span_m],
+    ["reference area (m²)", h.reference_area_m2], ["MAC (m)", h.mac_m], ["aspect ratio", h.aspect_ratio],
+    ["pack", `${h.pack.series}S${h.pack.parallel}P, ${h.pack.cell_capacity_ah} Ah cells, cutoff ${h.pack.cell_cutoff_v} V`],
+    ["motor", `${h.drive.motor_kv_rpm_per_v.toFixed(0)} Kv, ${h.drive.motor_max_current_a} A max; ESC ${h.drive.esc_max_current_a} A`],
+    ["propeller", `${(h.drive.propeller_diameter_m / 0.0254).toFixed(1)} in, map ${h.drive.propeller_rpm_range[0]}–${h.drive.propeller_rpm_range[1]} RPM`],
+    ["stall, sea level (m/s)", h.sea_level.stall_speed_m_s], ["max level speed (m/s)", h.sea_level.max_speed_m_s],
+    ["max rate of climb (m/s)", h.sea_level.max_rate_of_climb_m_s],
+  ]);
+}
+
+function point() {
+  const f = $("point-form");
+  show("point-error");
+  $("point-warnings").replaceChildren();
+  try {
+    const w = where();
+    const mode = f.elements.mode.value;
+    const json = mode === "thrust"
+      ? calc.at_thrust(si(f, "thrust"), w.airspeed, w.altitude, w.offset, w.used)
+      : calc.at_throttle(number(f, "throttle"), w.airspeed, w.altitude, w.offset, w.used);
+    lastPoint = JSON.parse(json);
+    $("point-result").dataset.json = json;
+    const p = lastPoint;
+    table("point-result", [
+      ["thrust (N)", p.thrust_n], ["throttle", p.throttle], ["pack current (A)", p.pack_current_a],
+      ["pack voltage (V)", p.pack_voltage_v], ["cell voltage (V)", p.cell_voltage_v],
+      ["motor current (A)", p.motor_current_a], ["motor RPM", p.motor_rpm], ["propeller RPM", p.prop_rpm],
+      ["advance ratio", p.advance_ratio], ["propeller efficiency", p.prop_efficiency],
+      ["motor efficiency", p.motor_efficiency], ["ESC efficiency", p.esc_efficiency],
+      ["electrical power (W)", p.electrical_power_w], ["shaft power (W)", p.shaft_power_w],
+    ]);
+    $("point-warnings").replaceChildren(...p.warnings.map((t) => {
+      const li = document.createElement("li");
+      li.textContent = t;
+      return li;
+    }));
+  } catch (e) {
+    lastPoint = null;
+    $("point-result").replaceChildren();
+    delete $("point-result").dataset.json;
+    show("point-error", e);
+  }
+}
+
+function curves() {
+  try {
+    const w = where();
+    const speeds = Array.from({ length: 31 }, (_, k) => 8 + k);
+    const t = JSON.parse(calc.thrust_curve(1.0, new Float64Array(speeds), w.altitude)).curve;
+    lineChart($("thrust-chart"), [
+      { label: "required", points: t.map((p) => [p.airspeed_m_s, p.thrust_required_n ?? NaN]) },
+      { label: "available, full throttle", points: t.map((p) => [p.airspeed_m_s, p.thrust_available_n ?? NaN]) },
+    ], { x: "airspeed (m/s)", left: "thrust (N)" });
+    const throttles = Array.from({ length: 20 }, (_, k) => 0.05 * (k + 1));
+    const s = JSON.parse(calc.sweep(false, w.airspeed, new Float64Array(throttles), w.altitude, w.used)).points;
+    lineChart($("throttle-chart"), [
+      { label: "pack current (A)", points: s.map((p) => [p.throttle, p.pack_current_a]) },
+      { label: "propeller × motor efficiency", points: s.map((p) => [p.throttle, p.prop_efficiency * p.motor_efficiency]), axis: "right" },
+    ], { x: "throttle", left: "current (A)", right: "efficiency" });
+  } catch (e) {
+    show("point-error", e);
+  }
+}
+
+function battery() {
+  const f = $("battery-form");
+  show("battery-error");
+  try {
+    const currents = f.elements.currents.value.split(",").map((s) => s.trim()).filter(Boolean).map(Number);
+    if (!currents.length || currents.some((c) => !Number.isFinite(c))) throw new Error(`currents: '${f.elements.currents.value}' is not a list of numbers`);
+    const tk = temperatureK(number(f, "temperature"), f.elements.temperature_unit.value);
+    const d = JSON.parse(calc.discharge(new Float64Array(currents), tk));
+    lineChart($("discharge-chart"), d.curves.map((c) => ({
+      label: `${c.current_a} A: ${c.capacity_to_cutoff_ah.toFixed(3)} Ah`,
+      points: c.capacity_ah.map((q, i) => [q, c.voltage_v[i]]),
+    })), { x: "capacity used (A·h)", left: "cell voltage (V)" });
+  } catch (e) {
+    $("discharge-chart").replaceChildren();
+    show("battery-error", e);
+  }
+}
+
+function mission() {
+  show("mission-error");
+  try {
+    const t0 = performance.now();
+    const json = calc.mission($("mission-toml").value);
+    lastMission = JSON.parse(json);
+    const ms = performance.now() - t0;
+    $("mission-summary").dataset.json = json;
+    $("mission-summary").dataset.ms = ms.toFixed(2);
+    const m = lastMission;
+    table("mission-summary", [
+      ["endurance (s)", m.total_time_s], ["endurance (min)", m.total_time_s / 60], ["energy (Wh)", m.energy_wh],
+      ["min cell voltage (V)", m.min_cell_voltage_v], ["max pack current (A)", m.max_pack_current_a],
+      ["time to climb (s)", m.time_to_climb_s], ["steps", m.steps], ["computed in (ms)", ms],
+      ...m.segments.map((s) => [`${s.kind} → ${s.end_reason}`, `${s.duration_s.toFixed(1)} s, ${(s.distance_m / 1000).toFixed(2)} km, ${s.energy_wh.toFixed(1)} Wh`]),
+    ]);
+    const ser = m.series;
+    const at = (col) => ser.time_s.map((t, i) => [t / 60, ser[col][i]]);
+    lineChart($("altitude-chart"), [
+      { label: "altitude (m)", points: at("altitude_m") },
+      { label: "airspeed (m/s)", points: at("airspeed_m_s"), axis: "right" },
+    ], { x: "time (min)", left: "altitude (m)", right: "airspeed (m/s)" });
+    lineChart($("voltage-chart"), [
+      { label: "cell voltage (V)", points: at("cell_voltage_v") },
+      { label: "pack current (A)", points: at("pack_current_a"), axis: "right" },
+    ], { x: "time (min)", left: "cell voltage (V)", right: "current (A)" });
+  } catch (e) {
+    lastMission = null;
+    show("mission-error", e);
+  }
+}
+
+// The inputs, as URL query and local storage.
+const FORMS = ["point-form", "battery-form"];
+function saveState() {
+  const q = new URLSearchParams();
+  for (const id of FORMS) for (const e of $(id).elements) if (e.name) q.set(e.name, e.value);
+  history.replaceState(null, "", `?${q}`);
+  try { localStorage.setItem("tailless", q.toString()); } catch { /* private mode: the URL still holds it */ }
+}
+function restoreState() {
+  let q = new URLSearchParams(location.search);
+  if (![...q.keys()].length) {
+    try { q = new URLSearchParams(localStorage.getItem("tailless") ?? ""); } catch { /* none kept */ }
+  }
+  for (const id of FORMS) for (const e of $(id).elements) if (e.name && q.has(e.name)) e.value = q.get(e.name);
+}
+
+async function loadBundle(file) {
+  show("bundle-error");
+  try {
+    const bytes = new Uint8Array(await file.arrayBuffer());
+    calc.load_bundle(bytes, file.name);
+  } catch (e) {
+    show("bundle-error", e);
+    // The refused bundle left no vehicle: back to the example, so the page keeps working.
+    calc = new Calculator();
+  }
+  everything();
+}
+
+function everything() {
+  headline();
+  point();
+  curves();
+  battery();
+  mission();
+}
+
+async function main() {
+  await init();
+  calc = new Calculator();
+  $("mission-toml").value = itu_mission_toml();
+  restoreState();
+  everything();
+  $("status").textContent = "Ready: the ITU example, computed in this page.";
+  $("status").dataset.ready = "1";
+  $("status").dataset.ms = performance.now().toFixed(1);
+  $("point-form").addEventListener("input", () => { saveState(); point(); curves(); });
+  $("battery-form").addEventListener("input", () => { saveState(); battery(); });
+  $("fly").addEventListener("click", mission);
+  $("bundle").addEventListener("change", (e) => e.target.files[0] && loadBundle(e.target.files[0]));
+  const drop = $("drop");
+  drop.addEventListener("dragover", (e) => { e.preventDefault(); drop.classList.add("over"); });
+  drop.addEventListener("dragleave", () => drop.classList.remove("over"));
+  drop.addEventListener("drop", (e) => {
+    e.preventDefault();
+    drop.classList.remove("over");
+    if (e.dataTransfer.files[0]) loadBundle(e.dataTransfer.files[0]);
+  });
+  $("point-json").addEventListener("click", () => lastPoint && download("point.json", JSON.stringify(lastPoint), "application/json"));
+  $("point-csv").addEventListener("click", () => {
+    if (!lastPoint) return;
+    const keys = Object.keys(lastPoint).filter((k) => typeof lastPoint[k] === "number");
+    download("point.csv", `${keys.join(",")}\n${keys.map((k) => lastPoint[k]).join(",")}\n`, "text/csv");
+  });
+  $("mission-json").addEventListener("click", () => lastMission && download("mission.json", JSON.stringify(lastMission), "application/json"));
+  $("mission-csv").addEventListener("click", () => {
+    if (!lastMission) return;
+    const s = lastMission.series;
+    const cols = Object.keys(s);
+    const rows = s.time_s.map((_, i) => cols.map((c) => s[c][i]).join(","));
+    download("mission.csv", `${cols.join(",")}\n${rows.join("\n")}\n`, "text/csv");
+  });
+}
+
+main().catch((e) => { $("status").textContent = `The core did not start: ${e.message ?? e}`; });
