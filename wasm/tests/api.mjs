@@ -1,0 +1,59 @@
+// The wasm module itself (target/wasm-node, from wasm/build.sh) under node, against the
+// CLI's --json for the same cases: every figure must be identical (the same f32 core).
+// Usage: node wasm/tests/api.mjs DIR, DIR holding the CLI's point.json, throttle.json,
+// mission.json (see .ci/run for the commands that write them).
+import { readFileSync } from "node:fs";
+import { createRequire } from "node:module";
+import { join } from "node:path";
+
+const require = createRequire(import.meta.url);
+const { Calculator, itu_mission_toml } = require("../../target/wasm-node/tailless_wasm.js");
+const dir = process.argv[2];
+const cli = (name) => JSON.parse(readFileSync(join(dir, name), "utf8"));
+
+let failed = 0;
+function same(what, a, b, fields) {
+  for (const f of fields) {
+    if (typeof a[f] !== "number" || a[f] !== b[f]) {
+      console.log(`FAIL ${what}.${f}: CLI ${a[f]}, wasm ${b[f]}`);
+      failed++;
+    }
+  }
+}
+const CIRCUIT = ["pack_current_a", "pack_voltage_v", "cell_voltage_v", "esc_current_a", "throttle",
+  "motor_current_a", "motor_rpm", "prop_rpm", "thrust_n", "shaft_power_w", "electrical_power_w",
+  "density_kg_m3"];
+
+const calc = new Calculator();
+same("point", cli("point.json"), JSON.parse(calc.at_thrust(6.5, 19.812, 304.8, 0, 2)), CIRCUIT);
+same("throttle", cli("throttle.json"), JSON.parse(calc.at_throttle(0.8, 15, 304.8, 0, 2)), CIRCUIT);
+const t0 = performance.now();
+const m = JSON.parse(calc.mission(itu_mission_toml()));
+const ms = performance.now() - t0;
+same("mission", cli("mission.json"), m,
+  ["total_time_s", "energy_wh", "min_cell_voltage_v", "max_pack_current_a", "time_to_climb_s", "steps"]);
+
+// Errors are messages that name the field and the value, never a crash.
+function refuses(what, f, words) {
+  try {
+    f();
+    console.log(`FAIL ${what}: accepted`);
+    failed++;
+  } catch (e) {
+    const msg = String(e.message ?? e);
+    if (!words.every((w) => msg.includes(w))) {
+      console.log(`FAIL ${what}: "${msg}" does not name ${words}`);
+      failed++;
+    }
+  }
+}
+refuses("throttle 1.5", () => calc.at_throttle(1.5, 10, 0, 0, 0), ["throttle", "1.5"]);
+refuses("negative capacity", () => calc.at_thrust(5, 10, 0, 0, -1), ["capacity"]);
+const bundle = readFileSync(new URL("../../tables/itu-tailless/bundle.bin", import.meta.url));
+refuses("truncated bundle", () => calc.load_bundle(bundle.subarray(0, 100), "cut.bin"), ["cut.bin", "truncated"]);
+const headline = JSON.parse(calc.load_bundle(bundle, "bundle.bin"));
+if (headline.mass_kg !== 7.573) { console.log(`FAIL headline mass ${headline.mass_kg}`); failed++; }
+
+console.log(`wasm under node ${process.version}: ${failed ? "FAILED" : "identical to the CLI"}; ` +
+  `ITU mission with its time series (${m.steps} steps) in ${ms.toFixed(1)} ms`);
+process.exit(failed ? 1 : 0);

@@ -1,0 +1,115 @@
+// The calculator page in Debian's Chromium (headless), as a user drives it: served from a
+// local static server, inputs typed and chosen, bundles picked and dropped; its figures
+// compared with the CLI's --json for the same cases (identical: the same f32 core), bad
+// input answered at its field, any console error or off-origin request a failure, and
+// screenshots at a desktop and a phone width.
+// Usage: node wasm/tests/e2e/e2e.mjs CLI_JSON_DIR SCREENSHOT_DIR
+import { spawn } from "node:child_process";
+import { readFileSync } from "node:fs";
+import { join } from "node:path";
+import { chromium } from "playwright-core";
+
+const [cliDir, shots] = process.argv.slice(2);
+const root = new URL("../../../", import.meta.url).pathname;
+const cli = (name) => JSON.parse(readFileSync(join(cliDir, name), "utf8"));
+const bundle = readFileSync(join(root, "tables/itu-tailless/bundle.bin"));
+
+let failed = 0;
+const fail = (what) => { console.log(`FAIL ${what}`); failed++; };
+const CIRCUIT = ["pack_current_a", "pack_voltage_v", "cell_voltage_v", "esc_current_a", "throttle",
+  "motor_current_a", "motor_rpm", "prop_rpm", "thrust_n", "shaft_power_w", "electrical_power_w", "density_kg_m3"];
+function same(what, a, b, fields) {
+  for (const f of fields) if (typeof a[f] !== "number" || a[f] !== b[f]) fail(`${what}.${f}: CLI ${a[f]}, page ${b[f]}`);
+}
+
+// CRC-32 (zlib's), to re-seal a bundle changed on purpose.
+function crc32(bytes) {
+  let c = ~0;
+  for (const b of bytes) { c ^= b; for (let k = 0; k < 8; k++) c = (c >>> 1) ^ (0xedb88320 & -(c & 1)); }
+  return ~c >>> 0;
+}
+
+const port = 8000 + Math.floor(Math.random() * 1000);
+const server = spawn("python3", ["-m", "http.server", String(port), "--bind", "127.0.0.1", "-d", join(root, "wasm/www")], { stdio: "ignore" });
+const origin = `http://127.0.0.1:${port}`;
+await new Promise((r) => setTimeout(r, 700));
+
+const browser = await chromium.launch({
+  executablePath: "/usr/bin/chromium",
+  args: ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+    "--disable-component-update", "--disable-sync"],
+});
+try {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+  page.on("console", (m) => { if (m.type() === "error") fail(`console error: ${m.text()}`); });
+  page.on("pageerror", (e) => fail(`page exception: ${e.message}`));
+  page.on("request", (r) => { if (!r.url().startsWith(origin) && !r.url().startsWith("blob:") && !r.url().startsWith("data:")) fail(`request off the page's origin: ${r.url()}`); });
+  const t0 = Date.now();
+  await page.goto(`${origin}/index.html`);
+  await page.waitForSelector("#status[data-ready='1']", { timeout: 20000 });
+  const firstMs = Date.now() - t0;
+  const readyMs = Number(await page.getAttribute("#status", "data-ms"));
+  const json = async (sel) => JSON.parse(await page.getAttribute(sel, "data-json"));
+
+  // Opens on the ITU example: the thrust point of the CLI case (6.5 N, 65 ft/s, 1000 ft).
+  await page.fill("[name=used]", "2");
+  await page.waitForFunction(() => JSON.parse(document.querySelector("#point-result").dataset.json ?? "{}").capacity_used_ah === 2);
+  same("thrust point", cli("point.json"), await json("#point-result"), CIRCUIT);
+  // As a user: throttle 0.8 at 15 m/s, 2000 mAh used.
+  await page.selectOption("[name=mode]", "throttle");
+  await page.fill("[name=throttle]", "0.8");
+  await page.selectOption("[name=airspeed_unit]", "m/s");
+  await page.fill("[name=airspeed]", "15");
+  await page.selectOption("[name=used_unit]", "mAh");
+  await page.fill("[name=used]", "2000");
+  same("throttle point", cli("throttle.json"), await json("#point-result"), CIRCUIT);
+  // The state is in the URL: a link reproduces it.
+  const url = page.url();
+  if (!url.includes("throttle=0.8") || !url.includes("used_unit=mAh")) fail(`state not in the URL: ${url}`);
+  // The ITU mission's endurance.
+  const m = await json("#mission-summary");
+  same("mission", cli("mission.json"), m, ["total_time_s", "energy_wh", "min_cell_voltage_v", "steps"]);
+  const missionMs = Number(await page.getAttribute("#mission-summary", "data-ms"));
+
+  // Bad input: a message at the field, never a blank page.
+  const errorAt = async (id, words, what) => {
+    const t = await page.textContent(id);
+    if (!words.every((w) => t.includes(w))) fail(`${what}: '${t}' at ${id}`);
+  };
+  await page.fill("[name=throttle]", "1.5");
+  await errorAt("#point-error", ["throttle", "1.5"], "throttle 1.5");
+  await page.fill("[name=throttle]", "0.8");
+  await page.fill("[name=used]", "-1");
+  await errorAt("#point-error", ["capacity"], "negative capacity");
+  await page.fill("[name=used]", "2000");
+  await page.fill("[name=currents]", "1, x");
+  await errorAt("#battery-error", ["currents"], "a current that is not a number");
+  await page.fill("[name=currents]", "1, 3, 8");
+  await page.setInputFiles("#bundle", { name: "cut.bin", mimeType: "application/octet-stream", buffer: bundle.subarray(0, 200) });
+  await errorAt("#bundle-error", ["cut.bin", "truncated"], "truncated bundle");
+  const wide = Buffer.from(bundle);
+  wide[7] |= 0x80; // the f64 core's kind flag
+  wide.writeUInt32LE(crc32(wide.subarray(0, wide.length - 4)), wide.length - 4);
+  await page.setInputFiles("#bundle", { name: "f64.bin", mimeType: "application/octet-stream", buffer: wide });
+  await errorAt("#bundle-error", ["64-bit", "32-bit"], "a bundle of the other scalar width");
+  if (!(await page.textContent("#headline")).includes("itu-tailless")) fail("the example is not back after a refused bundle");
+  // Dropped as a file, the real bundle loads.
+  const dt = await page.evaluateHandle((bytes) => {
+    const d = new DataTransfer();
+    d.items.add(new File([new Uint8Array(bytes)], "mine.bin"));
+    return d;
+  }, [...bundle]);
+  await page.dispatchEvent("#drop", "drop", { dataTransfer: dt });
+  await page.waitForFunction(() => document.querySelector("#headline").textContent.includes("mine.bin"));
+  if ((await page.textContent("#bundle-error")).trim() !== "") fail("the good bundle was refused");
+
+  await page.screenshot({ path: join(shots, "desktop.png"), fullPage: true });
+  await page.setViewportSize({ width: 390, height: 844 });
+  await page.screenshot({ path: join(shots, "phone.png"), fullPage: true });
+  console.log(`chromium: first result on screen ${readyMs.toFixed(0)} ms after navigation start (${firstMs} ms to the test), ` +
+    `ITU mission with its series in ${missionMs} ms; ${failed ? "FAILED" : "identical to the CLI, every bad input named"}`);
+} finally {
+  await browser.close();
+  server.kill();
+}
+process.exit(failed ? 1 : 0);
