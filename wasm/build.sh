@@ -26,5 +26,5 @@ for t in web:wasm/www/pkg nodejs:target/wasm-node; do
     --out-dir "${t#*:}" target/wasm-opt/tailless_wasm.wasm
 done
 bytes=$(stat -c %s wasm/www/pkg/tailless_wasm_bg.wasm)
-gz=$(gzip -9 -c wasm/www/pkg/tailless_wasm_bg.wasm | wc -c)
+gz=$(gzip -9 -n -c wasm/www/pkg/tailless_wasm_bg.wasm | wc -c)
 echo "wasm: $bytes bytes after wasm-opt ($((bytes / 1024)) KiB), $gz bytes gzipped"

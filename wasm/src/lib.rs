@@ -51,6 +51,17 @@ impl Calculator {
         to_js(self.session.load(bytes, name))
     }
 
+    /// A drive for the loaded airframe from a drive file's sections (TOML, no
+    /// `[propeller]`: the bundle's map stays); returns the new headline.
+    pub fn set_drive(&mut self, toml: &str) -> Result<String, JsError> {
+        to_js(self.session.set_drive(toml))
+    }
+
+    /// Back to the bundle's own drive.
+    pub fn reset_drive(&mut self) -> Result<String, JsError> {
+        to_js(self.session.reset_drive())
+    }
+
     /// Mass, geometry, pack, drive and sea-level performance.
     pub fn headline(&self) -> Result<String, JsError> {
         to_js(self.session.headline())

@@ -12,6 +12,7 @@ use tailless_core::mission::{Recorder, Step, run};
 use tailless_core::performance::{self as perf, Flight};
 use tailless_core::propulsion::Conditions;
 use tailless_core::vehicle::{Vehicle, VehicleStore};
+use tailless_formats::drive::DriveFile;
 use tailless_formats::missionfile;
 use tailless_formats::report::{curve_at, js, rating_warnings, state_json, summary_json};
 
@@ -33,11 +34,13 @@ pub struct Where {
     pub capacity_used_ah: f64,
 }
 
-/// One vehicle, in storage the page owns.
+/// One vehicle, in storage the page owns: the bundle's, or the bundle's with a drive the
+/// page put together.
 #[derive(Debug)]
 pub struct Session {
     store: Box<VehicleStore>,
     name: String,
+    redriven: Option<Box<Vehicle>>,
 }
 
 fn real(v: f64) -> Real {
@@ -50,6 +53,7 @@ impl Session {
         let mut s = Self {
             store: Box::default(),
             name: String::new(),
+            redriven: None,
         };
         s.load(ITU_BUNDLE, "itu-tailless")?;
         Ok(s)
@@ -59,6 +63,7 @@ impl Session {
     /// is gone and the message says why the bundle was refused.
     pub fn load(&mut self, bundle: &[u8], name: &str) -> Result<Value> {
         self.name.clear();
+        self.redriven = None;
         self.store
             .load(bundle)
             .map_err(|e| format!("{name}: {e}"))?;
@@ -67,9 +72,41 @@ impl Session {
     }
 
     fn vehicle(&self) -> Result<&Vehicle> {
+        if let Some(v) = &self.redriven {
+            return Ok(v);
+        }
         self.store
             .vehicle()
             .ok_or_else(|| "no vehicle loaded".to_string())
+    }
+
+    /// A new drive for the loaded airframe, from a drive file's sections (battery, motor,
+    /// ESC, wire, gearbox, drives) in TOML; the propeller map stays the bundle's. Cells are
+    /// the built-in ones by name (`li-ion-8000-16c`, `molicel-p42a`, …). On an error the
+    /// drive is unchanged and the message names the section, field and range.
+    pub fn set_drive(&mut self, toml: &str) -> Result<Value> {
+        let base = self
+            .store
+            .vehicle()
+            .ok_or_else(|| "no vehicle loaded".to_string())?;
+        let file: DriveFile = toml::from_str(toml).map_err(|e| format!("drive: {e}"))?;
+        let map = base.powertrain().drive().propeller.clone();
+        let (powertrain, _, notes) = file
+            .assemble(Path::new("."), map)
+            .map_err(|e| format!("{e:#}"))?;
+        let mut parts = base.parts();
+        parts.powertrain = powertrain;
+        let v = Vehicle::new(parts).map_err(|e| e.to_string())?;
+        self.redriven = Some(Box::new(v));
+        let mut h = self.headline()?;
+        h["notes"] = json!(notes);
+        Ok(h)
+    }
+
+    /// Back to the bundle's own drive.
+    pub fn reset_drive(&mut self) -> Result<Value> {
+        self.redriven = None;
+        self.headline()
     }
 
     /// Mass, geometry, pack and drive, and the sea-level point performance.

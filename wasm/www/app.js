@@ -176,8 +176,52 @@ function mission() {
   }
 }
 
+// A drive file's sections from the drive form (the CLI's format, so a user can paste it
+// into a drive.toml and add the [propeller]).
+function driveToml() {
+  const f = $("drive-form");
+  const n = (name) => number(f, name);
+  return `drives = ${n("drives")}
+secondary_current_a = ${n("secondary")}
+[battery]
+cell = "${f.elements.cell.value}"
+series = ${n("series")}
+parallel = ${n("parallel")}
+[motor]
+kv_rpm_per_v = ${n("kv")}
+resistance_ohm = ${n("motor_r")}
+no_load_current_a = ${n("motor_i0")}
+max_current_a = ${n("motor_imax")}
+[esc]
+max_current_a = ${n("esc_imax")}
+efficiency = ${n("esc_eta")}
+[wire]
+length_m = ${n("wire_len")}
+diameter_m = ${n("wire_dia") / 1000}
+[gearbox]
+ratio = ${n("gear_ratio")}
+efficiency = ${n("gear_eta")}
+`;
+}
+
+function applyDrive() {
+  show("drive-error");
+  $("drive-notes").replaceChildren();
+  try {
+    const h = JSON.parse(calc.set_drive(driveToml()));
+    $("drive-notes").replaceChildren(...(h.notes ?? []).map((t) => {
+      const li = document.createElement("li");
+      li.textContent = t;
+      return li;
+    }));
+    everything();
+  } catch (e) {
+    show("drive-error", e);
+  }
+}
+
 // The inputs, as URL query and local storage.
-const FORMS = ["point-form", "battery-form"];
+const FORMS = ["drive-form", "point-form", "battery-form"];
 function saveState() {
   const q = new URLSearchParams();
   for (const id of FORMS) for (const e of $(id).elements) if (e.name) q.set(e.name, e.value);
@@ -218,6 +262,8 @@ async function main() {
   calc = new Calculator();
   $("mission-toml").value = itu_mission_toml();
   restoreState();
+  // A link with a drive in it reproduces that drive.
+  if (new URLSearchParams(location.search).has("series")) applyDrive();
   everything();
   $("status").textContent = "Ready: the ITU example, computed in this page.";
   $("status").dataset.ready = "1";
@@ -225,6 +271,8 @@ async function main() {
   $("point-form").addEventListener("input", () => { saveState(); point(); curves(); });
   $("battery-form").addEventListener("input", () => { saveState(); battery(); });
   $("fly").addEventListener("click", mission);
+  $("drive-apply").addEventListener("click", () => { saveState(); applyDrive(); });
+  $("drive-reset").addEventListener("click", () => { show("drive-error"); calc.reset_drive(); everything(); });
   $("bundle").addEventListener("change", (e) => e.target.files[0] && loadBundle(e.target.files[0]));
   const drop = $("drop");
   drop.addEventListener("dragover", (e) => { e.preventDefault(); drop.classList.add("over"); });

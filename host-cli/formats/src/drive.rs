@@ -13,7 +13,8 @@ use tailless_core::Real;
 use tailless_core::battery::Pack;
 use tailless_core::math::Scalar;
 use tailless_core::propulsion::{
-    Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain, Wire, esc_resistance_from_rating_ohm,
+    Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain, PropellerMap, Wire,
+    esc_resistance_from_rating_ohm,
 };
 
 #[derive(Debug, Clone, Deserialize)]
@@ -31,7 +32,10 @@ pub struct DriveFile {
     pub wire: WireSpec,
     #[serde(default)]
     pub gearbox: GearboxSpec,
-    pub propeller: PropellerSpec,
+    /// Required to build a drive from the file alone; [`DriveFile::assemble`] takes the
+    /// map instead (the browser keeps the loaded vehicle's).
+    #[serde(default)]
+    pub propeller: Option<PropellerSpec>,
 }
 
 fn one_u8() -> u8 {
@@ -210,6 +214,28 @@ impl DriveFile {
     }
 
     pub fn build(&self, dir: &Path) -> Result<LoadedDrive> {
+        let spec = self
+            .propeller
+            .as_ref()
+            .ok_or_else(|| anyhow!("[propeller]: missing (format and files of the map)"))?;
+        let (propeller, coverage) = spec.measured(dir)?.to_map()?;
+        let (powertrain, cell_name, mut notes) = self.assemble(dir, propeller)?;
+        notes.extend(coverage.notes.iter().cloned());
+        Ok(LoadedDrive {
+            powertrain,
+            cell_name,
+            coverage,
+            notes,
+        })
+    }
+
+    /// The drive of this file around a propeller map given: the powertrain, the cell's
+    /// name, and notes on what was estimated.
+    pub fn assemble(
+        &self,
+        dir: &Path,
+        propeller: PropellerMap,
+    ) -> Result<(Powertrain, String, Vec<String>)> {
         let cell_spec = dir.join(&self.battery.cell);
         let cell_file = if cell_spec.exists() {
             CellFile::load(&cell_spec.display().to_string())?
@@ -304,7 +330,6 @@ impl DriveFile {
             Real::of(self.gearbox.efficiency),
         )
         .map_err(|e| field("gearbox", e))?;
-        let (propeller, coverage) = self.propeller.measured(dir)?.to_map()?;
         let drive = Drive {
             wire,
             esc,
@@ -315,12 +340,6 @@ impl DriveFile {
         let powertrain =
             Powertrain::new(pack, drive, self.drives, Real::of(self.secondary_current_a))
                 .map_err(|e| field("drive", e))?;
-        notes.extend(coverage.notes.iter().cloned());
-        Ok(LoadedDrive {
-            powertrain,
-            cell_name: cell_file.name,
-            coverage,
-            notes,
-        })
+        Ok((powertrain, cell_file.name, notes))
     }
 }

@@ -158,3 +158,51 @@ fn discharge_curves_are_the_cells() {
     let s8 = s.discharge(&[-1.0], 298.15, 20).unwrap_err();
     assert!(s8.contains("current"), "{s8}");
 }
+
+#[test]
+fn a_drive_from_parts_is_the_drive_files() {
+    if !f32_core() {
+        return;
+    }
+    let mut s = Session::itu().unwrap();
+    let text = std::fs::read_to_string(DRIVE).unwrap();
+    let parts = &text[..text.find("[propeller]").unwrap()];
+    let w = Where {
+        altitude_m: 304.8,
+        temperature_offset_k: 0.0,
+        capacity_used_ah: 2.0,
+    };
+    // The ITU drive's own parts around the bundle's map: the CLI's figures again.
+    s.set_drive(parts).unwrap();
+    let cli = json(&[
+        "propulsion",
+        "--drive",
+        DRIVE,
+        "--thrust",
+        "6.5N",
+        "--airspeed",
+        "65 ft/s",
+        "--altitude",
+        "1000 ft",
+        "--capacity-used",
+        "2Ah",
+    ]);
+    same_numbers(
+        &cli,
+        &s.propulsion(&w, 19.812, Some(6.5), None).unwrap(),
+        &CIRCUIT,
+    );
+    // 6S: a different drive, more voltage at the same thrust.
+    let six = parts.replace("series = 5", "series = 6");
+    let h = s.set_drive(&six).unwrap();
+    assert_eq!(h["pack"]["series"], 6);
+    let p = s.propulsion(&w, 19.812, Some(6.5), None).unwrap();
+    assert!(p["pack_voltage_v"].as_f64() > cli["pack_voltage_v"].as_f64());
+    // Zero cells: refused by name, and the 6S drive stays.
+    let e = s
+        .set_drive(&parts.replace("series = 5", "series = 0"))
+        .unwrap_err();
+    assert!(e.contains("battery") && e.contains("series"), "{e}");
+    assert_eq!(s.headline().unwrap()["pack"]["series"], 6);
+    assert_eq!(s.reset_drive().unwrap()["pack"]["series"], 5);
+}

@@ -73,6 +73,8 @@ try {
 
   // Bad input: a message at the field, never a blank page.
   const errorAt = async (id, words, what) => {
+    // Bundles are read asynchronously: wait for the message (or time out and report).
+    await page.waitForFunction(([sel, w]) => document.querySelector(sel).textContent.includes(w), [id, words[0]], { timeout: 5000 }).catch(() => {});
     const t = await page.textContent(id);
     if (!words.every((w) => t.includes(w))) fail(`${what}: '${t}' at ${id}`);
   };
@@ -82,6 +84,14 @@ try {
   await page.fill("[name=used]", "-1");
   await errorAt("#point-error", ["capacity"], "negative capacity");
   await page.fill("[name=used]", "2000");
+  // The ITU drive's own parts, applied: the same figures; zero cells: refused by name.
+  const before = await json("#point-result");
+  await page.click("#drive-apply");
+  same("drive from parts", before, await json("#point-result"), CIRCUIT);
+  await page.fill("[name=series]", "0");
+  await page.click("#drive-apply");
+  await errorAt("#drive-error", ["battery", "series"], "zero cells");
+  await page.fill("[name=series]", "5");
   await page.fill("[name=currents]", "1, x");
   await errorAt("#battery-error", ["currents"], "a current that is not a number");
   await page.fill("[name=currents]", "1, 3, 8");
