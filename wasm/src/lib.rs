@@ -10,6 +10,14 @@ use session::{ITU_MISSION, Session, Where};
 use tailless_core::{Real, atmosphere};
 use wasm_bindgen::prelude::*;
 
+fn place(altitude_m: f64, temperature_offset_k: f64, capacity_used_ah: f64) -> Where {
+    Where {
+        altitude_m,
+        temperature_offset_k,
+        capacity_used_ah,
+    }
+}
+
 fn to_js(r: Result<serde_json::Value, String>) -> Result<String, JsError> {
     r.map(|v| v.to_string()).map_err(|e| JsError::new(&e))
 }
@@ -118,11 +126,7 @@ impl Calculator {
         altitude_m: f64,
         capacity_used_ah: f64,
     ) -> Result<String, JsError> {
-        let w = Where {
-            altitude_m,
-            temperature_offset_k: 0.0,
-            capacity_used_ah,
-        };
+        let w = place(altitude_m, 0.0, capacity_used_ah);
         to_js(self.session.sweep(&w, over_airspeed, fixed, values))
     }
 
@@ -133,12 +137,10 @@ impl Calculator {
         airspeeds: &[f64],
         altitude_m: f64,
     ) -> Result<String, JsError> {
-        let w = Where {
-            altitude_m,
-            temperature_offset_k: 0.0,
-            capacity_used_ah: 0.0,
-        };
-        to_js(self.session.thrust_curve(&w, throttle, airspeeds))
+        to_js(
+            self.session
+                .thrust_curve(&place(altitude_m, 0.0, 0.0), throttle, airspeeds),
+        )
     }
 
     /// The pack's cell at constant cell currents (A) and a temperature (K).

@@ -24,6 +24,29 @@ fn same_numbers(cli: &Value, page: &Value, fields: &[&str]) {
     }
 }
 
+/// The CLI case both tests fly: 6.5 N at 65 ft/s and 1000 ft, 2 A·h used.
+const AT_1000_FT: Where = Where {
+    altitude_m: 304.8,
+    temperature_offset_k: 0.0,
+    capacity_used_ah: 2.0,
+};
+
+fn cli_thrust_point() -> Value {
+    json(&[
+        "propulsion",
+        "--drive",
+        DRIVE,
+        "--thrust",
+        "6.5N",
+        "--airspeed",
+        "65 ft/s",
+        "--altitude",
+        "1000 ft",
+        "--capacity-used",
+        "2Ah",
+    ])
+}
+
 const CIRCUIT: [&str; 12] = [
     "pack_current_a",
     "pack_voltage_v",
@@ -45,24 +68,8 @@ fn a_propulsion_point_is_the_clis() {
         return;
     }
     let s = Session::itu().unwrap();
-    let w = Where {
-        altitude_m: 304.8,
-        temperature_offset_k: 0.0,
-        capacity_used_ah: 2.0,
-    };
-    let cli = json(&[
-        "propulsion",
-        "--drive",
-        DRIVE,
-        "--thrust",
-        "6.5N",
-        "--airspeed",
-        "65 ft/s",
-        "--altitude",
-        "1000 ft",
-        "--capacity-used",
-        "2Ah",
-    ]);
+    let w = AT_1000_FT;
+    let cli = cli_thrust_point();
     let page = s.propulsion(&w, 19.812, Some(6.5), None).unwrap();
     same_numbers(&cli, &page, &CIRCUIT);
     let cli = json(&[
@@ -167,26 +174,10 @@ fn a_drive_from_parts_is_the_drive_files() {
     let mut s = Session::itu().unwrap();
     let text = std::fs::read_to_string(DRIVE).unwrap();
     let parts = &text[..text.find("[propeller]").unwrap()];
-    let w = Where {
-        altitude_m: 304.8,
-        temperature_offset_k: 0.0,
-        capacity_used_ah: 2.0,
-    };
+    let w = AT_1000_FT;
     // The ITU drive's own parts around the bundle's map: the CLI's figures again.
     s.set_drive(parts).unwrap();
-    let cli = json(&[
-        "propulsion",
-        "--drive",
-        DRIVE,
-        "--thrust",
-        "6.5N",
-        "--airspeed",
-        "65 ft/s",
-        "--altitude",
-        "1000 ft",
-        "--capacity-used",
-        "2Ah",
-    ]);
+    let cli = cli_thrust_point();
     same_numbers(
         &cli,
         &s.propulsion(&w, 19.812, Some(6.5), None).unwrap(),
