@@ -130,6 +130,20 @@ impl Calculator {
         to_js(self.session.sweep(&w, over_airspeed, fixed, values))
     }
 
+    /// Stall and best speeds, a climb at a throttle (at `climb_speed_m_s`, or NaN for the
+    /// minimum-power speed) and the service ceiling, at an altitude (m).
+    pub fn performance(
+        &self,
+        throttle: f64,
+        climb_speed_m_s: f64,
+        altitude_m: f64,
+        temperature_offset_k: f64,
+    ) -> Result<String, JsError> {
+        let w = place(altitude_m, temperature_offset_k, 0.0);
+        let speed = climb_speed_m_s.is_finite().then_some(climb_speed_m_s);
+        to_js(self.session.performance(&w, throttle, speed))
+    }
+
     /// Thrust required and available at a throttle against airspeed (m/s).
     pub fn thrust_curve(
         &self,

@@ -14,7 +14,10 @@ use tailless_core::propulsion::Conditions;
 use tailless_core::vehicle::{Vehicle, VehicleStore};
 use tailless_formats::drive::DriveFile;
 use tailless_formats::missionfile;
-use tailless_formats::report::{curve_at, js, rating_warnings, state_json, summary_json};
+use tailless_formats::report::{
+    CEILING_RATE_M_S, CEILING_TOP_M, ceiling_json, climb_json, curve_at, js, rating_warnings,
+    stall_json, state_json, summary_json,
+};
 
 /// The ITU example aircraft's bundle: what the page opens on.
 pub const ITU_BUNDLE: &[u8] = include_bytes!("../../tables/itu-tailless/bundle.bin");
@@ -242,6 +245,36 @@ impl Session {
             }
         }
         Ok(json!({ "points": points, "skipped": skipped }))
+    }
+
+    /// Stall and the best speeds, a steady climb at a throttle (at `climb_speed_m_s`, or the
+    /// minimum-power speed), and the service ceiling at that throttle, as the CLI's
+    /// `performance stall | climb | ceiling --json`.
+    pub fn performance(
+        &self,
+        w: &Where,
+        throttle: f64,
+        climb_speed_m_s: Option<f64>,
+    ) -> Result<Value> {
+        let v = self.vehicle()?;
+        let f = self.flight(v, w.altitude_m, w.temperature_offset_k, w.capacity_used_ah);
+        let e = |e: tailless_core::FlightError| e.to_string();
+        if !(0.0..=1.0).contains(&throttle) {
+            return Err(format!("throttle {throttle} is outside [0, 1]"));
+        }
+        let vs = perf::stall_speed_m_s(v, &f).map_err(e)?;
+        let vp = perf::min_power_speed_m_s(v, &f).map_err(e)?;
+        let vt = perf::min_thrust_speed_m_s(v, &f).map_err(e)?;
+        let air = f.air().map_err(e)?;
+        let clmax = v.aero().cl_max(air.kinematic_viscosity_m2_s).map_err(e)?;
+        let speed = climb_speed_m_s.map_or(vp, real);
+        let climb = perf::steady_climb(v, &f, speed, real(throttle))
+            .map(|c| climb_json(speed, &c))
+            .unwrap_or_else(|err| json!({ "error": err.to_string() }));
+        let ceiling = perf::ceiling_m(v, &f, real(throttle), real(CEILING_RATE_M_S), CEILING_TOP_M)
+            .map(|h| ceiling_json(h, CEILING_TOP_M, CEILING_RATE_M_S))
+            .unwrap_or_else(|err| json!({ "error": err.to_string() }));
+        Ok(json!({ "stall": stall_json(vs, clmax, vp, vt), "climb": climb, "ceiling": ceiling }))
     }
 
     /// Thrust required and available (at a throttle) against airspeed, at an altitude.

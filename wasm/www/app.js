@@ -106,6 +106,28 @@ function point() {
   }
 }
 
+function performancePoint() {
+  const f = $("perf-form");
+  show("perf-error");
+  try {
+    const w = where();
+    const json = calc.performance(number(f, "perf_throttle"), si(f, "climb_speed"), w.altitude, w.offset);
+    $("perf-result").dataset.json = json;
+    const p = JSON.parse(json);
+    table("perf-result", [
+      ["stall speed (m/s)", p.stall.stall_speed_m_s], ["CLmax", p.stall.clmax],
+      ["minimum-power speed (m/s)", p.stall.min_power_speed_m_s], ["minimum-thrust speed (m/s)", p.stall.min_thrust_speed_m_s],
+      ["rate of climb (m/s)", p.climb.rate_of_climb_m_s ?? p.climb.error], ["climb angle (deg)", p.climb.gamma_deg],
+      ["climb pack current (A)", p.climb.pack_current_a],
+      ["service ceiling (m)", p.ceiling.ceiling_m ?? p.ceiling.error],
+    ]);
+  } catch (e) {
+    $("perf-result").replaceChildren();
+    delete $("perf-result").dataset.json;
+    show("perf-error", e);
+  }
+}
+
 function curves() {
   try {
     const w = where();
@@ -221,7 +243,7 @@ function applyDrive() {
 }
 
 // The inputs, as URL query and local storage.
-const FORMS = ["drive-form", "point-form", "battery-form"];
+const FORMS = ["drive-form", "point-form", "perf-form", "battery-form"];
 function saveState() {
   const q = new URLSearchParams();
   for (const id of FORMS) for (const e of $(id).elements) if (e.name) q.set(e.name, e.value);
@@ -252,6 +274,7 @@ async function loadBundle(file) {
 function everything() {
   headline();
   point();
+  performancePoint();
   curves();
   battery();
   mission();
@@ -268,8 +291,9 @@ async function main() {
   $("status").textContent = "Ready: the ITU example, computed in this page.";
   $("status").dataset.ready = "1";
   $("status").dataset.ms = performance.now().toFixed(1);
-  $("point-form").addEventListener("input", () => { saveState(); point(); curves(); });
+  $("point-form").addEventListener("input", () => { saveState(); point(); performancePoint(); curves(); });
   $("battery-form").addEventListener("input", () => { saveState(); battery(); });
+  $("perf-form").addEventListener("input", () => { saveState(); performancePoint(); });
   $("fly").addEventListener("click", mission);
   $("drive-apply").addEventListener("click", () => { saveState(); applyDrive(); });
   $("drive-reset").addEventListener("click", () => { show("drive-error"); calc.reset_drive(); everything(); });

@@ -7,6 +7,7 @@ use tailless_core::Real;
 use tailless_core::battery::Cell;
 use tailless_core::math::Scalar;
 use tailless_core::mission::Summary;
+use tailless_core::performance::Climb;
 use tailless_core::propulsion::{CircuitState, PowertrainOf};
 
 /// A core scalar as the JSON number a person would write: an `f32` widened to `f64`
@@ -88,6 +89,42 @@ pub fn state_json(s: &CircuitState) -> Map<String, Value> {
         .map(|(k, v)| (k.to_string(), json!(js(v))))
         .collect()
 }
+
+/// Stall and the two best speeds.
+pub fn stall_json(
+    stall_m_s: Real,
+    clmax: Real,
+    min_power_m_s: Real,
+    min_thrust_m_s: Real,
+) -> Value {
+    json!({
+        "stall_speed_m_s": js(stall_m_s),
+        "clmax": js(clmax),
+        "min_power_speed_m_s": js(min_power_m_s),
+        "min_thrust_speed_m_s": js(min_thrust_m_s),
+    })
+}
+
+/// A steady climb at an airspeed (m/s).
+pub fn climb_json(airspeed_m_s: Real, c: &Climb) -> Value {
+    json!({
+        "airspeed_m_s": js(airspeed_m_s),
+        "rate_of_climb_m_s": js(c.rate_of_climb_m_s),
+        "gamma_deg": c.gamma_rad.to_f64().to_degrees(),
+        "pack_current_a": js(c.circuit.pack_current_a),
+        "thrust_n": js(c.circuit.thrust_n),
+    })
+}
+
+/// The service ceiling: where the best climb rate falls to `min_rate_m_s`, searched up to
+/// `top_m`.
+pub fn ceiling_json(ceiling_m: Real, top_m: Real, min_rate_m_s: f64) -> Value {
+    json!({ "ceiling_m": js(ceiling_m), "at_search_limit": ceiling_m >= top_m, "min_rate_of_climb_m_s": min_rate_m_s })
+}
+
+/// The service ceiling's climb rate, m/s (100 ft/min), and the search's top, m.
+pub const CEILING_RATE_M_S: f64 = 0.508;
+pub const CEILING_TOP_M: Real = 10_000.0;
 
 /// A mission's summary: totals, and one object per segment.
 pub fn summary_json(s: &Summary, steps: usize) -> Value {

@@ -11,7 +11,9 @@ use tailless_core::Real;
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Recorder, Step, run};
 use tailless_core::performance::{self as perf, Flight};
-use tailless_formats::report::summary_json;
+use tailless_formats::report::{
+    CEILING_RATE_M_S, CEILING_TOP_M, ceiling_json, climb_json, stall_json, summary_json,
+};
 
 #[derive(Default)]
 struct Keep(Vec<Step>);
@@ -201,21 +203,15 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
                 c.gamma_rad.to_f64().to_degrees(),
                 c.circuit.pack_current_a
             );
-            let json = json!({
-                "airspeed_m_s": js(v),
-                "rate_of_climb_m_s": js(c.rate_of_climb_m_s),
-                "gamma_deg": c.gamma_rad.to_f64().to_degrees(),
-                "pack_current_a": js(c.circuit.pack_current_a),
-                "thrust_n": js(c.circuit.thrust_n),
-            });
+            let json = climb_json(v, &c);
             Ok(Output { json, text })
         }
         PerformanceCommand::Ceiling(a) => {
             let lv = VehicleFile::load(&a.vehicle)?;
             let f = flight(&lv, a);
             let d = throttle(a)?;
-            const TOP_M: Real = 10_000.0;
-            let h = perf::ceiling_m(&lv.vehicle, &f, d, 0.508, TOP_M)?;
+            const TOP_M: Real = CEILING_TOP_M;
+            let h = perf::ceiling_m(&lv.vehicle, &f, d, real(CEILING_RATE_M_S), TOP_M)?;
             let above = h >= TOP_M;
             let text = if above {
                 format!(
@@ -230,7 +226,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
                     h / 0.3048
                 )
             };
-            let json = json!({ "ceiling_m": js(h), "at_search_limit": above, "min_rate_of_climb_m_s": 0.508 });
+            let json = ceiling_json(h, TOP_M, CEILING_RATE_M_S);
             Ok(Output { json, text })
         }
         PerformanceCommand::Stall(a) => {
@@ -245,12 +241,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
                 "stall {:.2} m/s (CLmax {:.3}); minimum power {:.2} m/s; minimum thrust {:.2} m/s\n",
                 vs, clmax, vp, vt
             );
-            let json = json!({
-                "stall_speed_m_s": js(vs),
-                "clmax": js(clmax),
-                "min_power_speed_m_s": js(vp),
-                "min_thrust_speed_m_s": js(vt),
-            });
+            let json = stall_json(vs, clmax, vp, vt);
             Ok(Output { json, text })
         }
         PerformanceCommand::Breguet { common: a, usable } => {

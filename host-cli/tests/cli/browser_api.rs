@@ -197,3 +197,42 @@ fn a_drive_from_parts_is_the_drive_files() {
     assert_eq!(s.headline().unwrap()["pack"]["series"], 6);
     assert_eq!(s.reset_drive().unwrap()["pack"]["series"], 5);
 }
+
+#[test]
+fn point_performance_is_the_clis() {
+    if !f32_core() {
+        return;
+    }
+    let s = Session::itu().unwrap();
+    let at = [
+        "--vehicle",
+        BUNDLE,
+        "--altitude",
+        "1000 ft",
+        "--throttle",
+        "0.8",
+    ];
+    let w = Where {
+        capacity_used_ah: 0.0,
+        ..AT_1000_FT
+    };
+    let page = s.performance(&w, 0.8, Some(16.764)).unwrap();
+    let stall = json(&[&["performance", "stall"][..], &at].concat());
+    assert_eq!(stall, page["stall"]);
+    let climb = json(
+        &[
+            &["performance", "climb"][..],
+            &at,
+            &["--airspeed", "55 ft/s"],
+        ]
+        .concat(),
+    );
+    assert_eq!(climb, page["climb"]);
+    let ceiling = json(&[&["performance", "ceiling"][..], &at].concat());
+    assert_eq!(ceiling, page["ceiling"]);
+    assert!(
+        s.performance(&w, 1.5, None)
+            .unwrap_err()
+            .contains("throttle")
+    );
+}

@@ -63,6 +63,12 @@ try {
   await page.selectOption("[name=used_unit]", "mAh");
   await page.fill("[name=used]", "2000");
   same("throttle point", cli("throttle.json"), await json("#point-result"), CIRCUIT);
+  // Point performance at 1000 ft, throttle 0.8, climbing at 55 ft/s: the CLI's.
+  const perf = await json("#perf-result");
+  for (const k of ["stall", "climb", "ceiling"]) {
+    const want = cli(`${k}.json`);
+    for (const [f, v] of Object.entries(want)) if (perf[k][f] !== v) fail(`performance ${k}.${f}: CLI ${v}, page ${perf[k][f]}`);
+  }
   // The state is in the URL: a link reproduces it.
   const url = page.url();
   if (!url.includes("throttle=0.8") || !url.includes("used_unit=mAh")) fail(`state not in the URL: ${url}`);
