@@ -15,8 +15,8 @@ use tailless_core::vehicle::{Vehicle, VehicleStore};
 use tailless_formats::drive::DriveFile;
 use tailless_formats::missionfile;
 use tailless_formats::report::{
-    CEILING_RATE_M_S, CEILING_TOP_M, ceiling_json, climb_json, curve_at, js, rating_warnings,
-    stall_json, state_json, summary_json,
+    CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, curve_at, js,
+    rating_warnings, stall_json, state_json, summary_json,
 };
 
 /// The ITU example aircraft's bundle: what the page opens on.
@@ -248,8 +248,8 @@ impl Session {
     }
 
     /// Stall and the best speeds, a steady climb at a throttle (at `climb_speed_m_s`, or the
-    /// minimum-power speed), and the service ceiling at that throttle, as the CLI's
-    /// `performance stall | climb | ceiling --json`.
+    /// minimum-power speed), the service ceiling at that throttle, and the Breguet
+    /// endurance and range, as the CLI's `performance stall | climb | ceiling | breguet --json`.
     pub fn performance(
         &self,
         w: &Where,
@@ -274,7 +274,16 @@ impl Session {
         let ceiling = perf::ceiling_m(v, &f, real(throttle), real(CEILING_RATE_M_S), CEILING_TOP_M)
             .map(|h| ceiling_json(h, CEILING_TOP_M, CEILING_RATE_M_S))
             .unwrap_or_else(|err| json!({ "error": err.to_string() }));
-        Ok(json!({ "stall": stall_json(vs, clmax, vp, vt), "climb": climb, "ceiling": ceiling }))
+        // The CLI's default: 80 % of the pack's energy used.
+        let breguet = breguet_estimate(v, &f, 0.8)
+            .map(|b| b.to_json())
+            .unwrap_or_else(|err| json!({ "error": format!("{err:#}") }));
+        Ok(json!({
+            "stall": stall_json(vs, clmax, vp, vt),
+            "climb": climb,
+            "ceiling": ceiling,
+            "breguet": breguet,
+        }))
     }
 
     /// Thrust required and available (at a throttle) against airspeed, at an altitude.

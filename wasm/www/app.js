@@ -120,6 +120,8 @@ function performancePoint() {
       ["rate of climb (m/s)", p.climb.rate_of_climb_m_s ?? p.climb.error], ["climb angle (deg)", p.climb.gamma_deg],
       ["climb pack current (A)", p.climb.pack_current_a],
       ["service ceiling (m)", p.ceiling.ceiling_m ?? p.ceiling.error],
+      ["Breguet endurance (min)", p.breguet.endurance_s !== undefined ? p.breguet.endurance_s / 60 : p.breguet.error],
+      ["Breguet range (km)", p.breguet.range_m !== undefined ? p.breguet.range_m / 1000 : p.breguet.error],
     ]);
   } catch (e) {
     $("perf-result").replaceChildren();

@@ -7,8 +7,9 @@ use tailless_core::Real;
 use tailless_core::battery::Cell;
 use tailless_core::math::Scalar;
 use tailless_core::mission::Summary;
-use tailless_core::performance::Climb;
+use tailless_core::performance::{self as perf, Breguet, Climb, Flight};
 use tailless_core::propulsion::{CircuitState, PowertrainOf};
+use tailless_core::vehicle::VehicleOf;
 
 /// A core scalar as the JSON number a person would write: an `f32` widened to `f64`
 /// prints as 304.79998779296875; its shortest decimal, 304.8, is the same `f32`.
@@ -125,6 +126,96 @@ pub fn ceiling_json(ceiling_m: Real, top_m: Real, min_rate_m_s: f64) -> Value {
 /// The service ceiling's climb rate, m/s (100 ft/min), and the search's top, m.
 pub const CEILING_RATE_M_S: f64 = 0.508;
 pub const CEILING_TOP_M: Real = 10_000.0;
+
+/// The electric Breguet endurance (at the minimum-power speed) and range (at the
+/// minimum-thrust speed) of a vehicle, with what went into them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BreguetEstimate {
+    pub battery_kg: Real,
+    /// Pack energy to the cutoff at the rated 1-hour current, 25 °C, W·h.
+    pub energy_wh: Real,
+    pub specific_energy_wh_per_kg: Real,
+    pub capacity_ah: Real,
+    /// Fraction of the energy used.
+    pub usable: Real,
+    pub endurance: Breguet,
+    pub endurance_speed_m_s: Real,
+    /// Thrust power over electrical power at the endurance speed.
+    pub endurance_efficiency: Real,
+    pub range: Breguet,
+    pub range_speed_m_s: Real,
+    pub range_efficiency: Real,
+}
+
+pub fn breguet_estimate<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    f: &Flight,
+    usable: Real,
+) -> Result<BreguetEstimate> {
+    let pack = v.powertrain().pack();
+    let battery_kg = pack.mass_kg().ok_or_else(|| {
+        anyhow::anyhow!(
+            "the cell has no mass_kg or specific_energy_wh_per_kg: Breguet needs the battery mass"
+        )
+    })?;
+    let cell = pack.cell();
+    let capacity_ah = cell.rated_capacity_ah() * Real::from(pack.parallel());
+    let energy_wh = cell.energy_to_cutoff_wh(cell.rated_capacity_ah(), 298.15)?
+        * Real::from(pack.series())
+        * Real::from(pack.parallel());
+    let esp = energy_wh / battery_kg;
+    let point = |speed: Real| -> Result<(Real, Real, Real)> {
+        let s = perf::steady_level(v, f, speed)?;
+        let eta = s.circuit.thrust_n * speed / s.circuit.electrical_power_w;
+        Ok((s.aero.cl, s.aero.cd, eta))
+    };
+    let air = f.air()?;
+    let vp = perf::min_power_speed_m_s(v, f)?;
+    let vt = perf::min_thrust_speed_m_s(v, f)?;
+    let (clp, cdp, etap) = point(vp)?;
+    let (clt, cdt, etat) = point(vt)?;
+    let at = |eta, cl, cd| {
+        perf::breguet(
+            esp,
+            usable,
+            eta,
+            cl,
+            cd,
+            air.density_kg_m3,
+            v.reference_area_m2(),
+            f.mass_kg,
+            battery_kg,
+        )
+    };
+    Ok(BreguetEstimate {
+        battery_kg,
+        energy_wh,
+        specific_energy_wh_per_kg: esp,
+        capacity_ah,
+        usable,
+        endurance: at(etap, clp, cdp)?,
+        endurance_speed_m_s: vp,
+        endurance_efficiency: etap,
+        range: at(etat, clt, cdt)?,
+        range_speed_m_s: vt,
+        range_efficiency: etat,
+    })
+}
+
+impl BreguetEstimate {
+    pub fn to_json(&self) -> Value {
+        json!({
+            "endurance_s": js(self.endurance.endurance_s),
+            "endurance_speed_m_s": js(self.endurance_speed_m_s),
+            "range_m": js(self.range.range_m),
+            "range_speed_m_s": js(self.range_speed_m_s),
+            "battery_mass_kg": js(self.battery_kg),
+            "specific_energy_wh_per_kg": js(self.specific_energy_wh_per_kg),
+            "endurance_optimal_battery_fraction": js(self.endurance.endurance_optimal_battery_fraction),
+            "range_optimal_battery_fraction": js(self.range.range_optimal_battery_fraction),
+        })
+    }
+}
 
 /// A mission's summary: totals, and one object per segment.
 pub fn summary_json(s: &Summary, steps: usize) -> Value {

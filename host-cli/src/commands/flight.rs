@@ -12,7 +12,8 @@ use tailless_core::math::Scalar;
 use tailless_core::mission::{Recorder, Step, run};
 use tailless_core::performance::{self as perf, Flight};
 use tailless_formats::report::{
-    CEILING_RATE_M_S, CEILING_TOP_M, ceiling_json, climb_json, stall_json, summary_json,
+    CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, stall_json,
+    summary_json,
 };
 
 #[derive(Default)]
@@ -247,74 +248,23 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
         PerformanceCommand::Breguet { common: a, usable } => {
             let lv = VehicleFile::load(&a.vehicle)?;
             let f = flight(&lv, a);
-            let v = &lv.vehicle;
-            let pack = v.powertrain().pack();
-            let battery_kg = pack.mass_kg().ok_or_else(|| anyhow!("the cell has no mass_kg or specific_energy_wh_per_kg: Breguet needs the battery mass"))?;
-            let q = pack.cell().rated_capacity_ah() * Real::from(pack.parallel());
-            let e_wh = pack
-                .cell()
-                .energy_to_cutoff_wh(pack.cell().rated_capacity_ah(), 298.15)?
-                * Real::from(pack.series())
-                * Real::from(pack.parallel());
-            let esp = e_wh / battery_kg;
-            let point = |speed: Real| -> Result<(Real, Real, Real)> {
-                let s = perf::steady_level(v, &f, speed)?;
-                let eta = s.circuit.thrust_n * speed / s.circuit.electrical_power_w;
-                Ok((s.aero.cl, s.aero.cd, eta))
-            };
-            let air = f.air()?;
-            let vp = perf::min_power_speed_m_s(v, &f)?;
-            let vt = perf::min_thrust_speed_m_s(v, &f)?;
-            let (clp, cdp, etap) = point(vp)?;
-            let (clt, cdt, etat) = point(vt)?;
-            let us = real(*usable);
-            let end = perf::breguet(
-                esp,
-                us,
-                etap,
-                clp,
-                cdp,
-                air.density_kg_m3,
-                v.reference_area_m2(),
-                f.mass_kg,
-                battery_kg,
-            )?;
-            let rng = perf::breguet(
-                esp,
-                us,
-                etat,
-                clt,
-                cdt,
-                air.density_kg_m3,
-                v.reference_area_m2(),
-                f.mass_kg,
-                battery_kg,
-            )?;
+            let b = breguet_estimate(&lv.vehicle, &f, real(*usable))?;
             let text = format!(
                 "battery {:.2} kg, {:.0} Wh ({:.0} Wh/kg, {:.1} Ah), usable {:.0} %\nendurance {:.0} min at {:.2} m/s (η {:.3}); range {:.1} km at {:.2} m/s (η {:.3})\noptimal battery fraction: {:.3} for endurance, → 1 for range (fixed non-battery weight)\n",
-                battery_kg,
-                e_wh,
-                esp,
-                q,
-                100.0 * us,
-                end.endurance_s / 60.0,
-                vp,
-                etap,
-                rng.range_m / 1000.0,
-                vt,
-                etat,
-                end.endurance_optimal_battery_fraction
+                b.battery_kg,
+                b.energy_wh,
+                b.specific_energy_wh_per_kg,
+                b.capacity_ah,
+                100.0 * b.usable,
+                b.endurance.endurance_s / 60.0,
+                b.endurance_speed_m_s,
+                b.endurance_efficiency,
+                b.range.range_m / 1000.0,
+                b.range_speed_m_s,
+                b.range_efficiency,
+                b.endurance.endurance_optimal_battery_fraction
             );
-            let json = json!({
-                "endurance_s": js(end.endurance_s),
-                "endurance_speed_m_s": js(vp),
-                "range_m": js(rng.range_m),
-                "range_speed_m_s": js(vt),
-                "battery_mass_kg": js(battery_kg),
-                "specific_energy_wh_per_kg": js(esp),
-                "endurance_optimal_battery_fraction": js(end.endurance_optimal_battery_fraction),
-                "range_optimal_battery_fraction": js(rng.range_optimal_battery_fraction),
-            });
+            let json = b.to_json();
             Ok(Output { json, text })
         }
     }

@@ -230,6 +230,15 @@ fn point_performance_is_the_clis() {
     assert_eq!(climb, page["climb"]);
     let ceiling = json(&[&["performance", "ceiling"][..], &at].concat());
     assert_eq!(ceiling, page["ceiling"]);
+    let breguet = json(&[
+        "performance",
+        "breguet",
+        "--vehicle",
+        BUNDLE,
+        "--altitude",
+        "1000 ft",
+    ]);
+    assert_eq!(breguet, page["breguet"]);
     assert!(
         s.performance(&w, 1.5, None)
             .unwrap_err()

@@ -65,7 +65,7 @@ try {
   same("throttle point", cli("throttle.json"), await json("#point-result"), CIRCUIT);
   // Point performance at 1000 ft, throttle 0.8, climbing at 55 ft/s: the CLI's.
   const perf = await json("#perf-result");
-  for (const k of ["stall", "climb", "ceiling"]) {
+  for (const k of ["stall", "climb", "ceiling", "breguet"]) {
     const want = cli(`${k}.json`);
     for (const [f, v] of Object.entries(want)) if (perf[k][f] !== v) fail(`performance ${k}.${f}: CLI ${v}, page ${perf[k][f]}`);
   }
