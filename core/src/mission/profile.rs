@@ -379,6 +379,16 @@ fn pack_done(e: &FlightError) -> bool {
     )
 }
 
+/// Counts one step of a segment's integrator: past [`MAX_STEPS`] the segment has run away.
+fn count_step(steps: &mut u32, segment: usize) -> Result<(), FlightError> {
+    *steps += 1;
+    if *steps > MAX_STEPS {
+        Err(FlightError::SegmentTimeout { segment })
+    } else {
+        Ok(())
+    }
+}
+
 /// How a segment's integrator answers one step: go on, or done for this reason.
 pub(super) type Next = Option<EndReason>;
 
@@ -433,12 +443,7 @@ impl QuasiRun {
     ) -> Result<Next, FlightError> {
         let (kind, end) = (self.kind, self.end);
         let voltage_end = matches!(end, End::CellVoltage(_));
-        self.steps += 1;
-        if self.steps > MAX_STEPS {
-            return Err(FlightError::SegmentTimeout {
-                segment: c.st.segment,
-            });
-        }
+        count_step(&mut self.steps, c.st.segment)?;
         if c.st.t >= self.t_limit {
             return if voltage_end {
                 Ok(Some(EndReason::Duration))
@@ -617,12 +622,7 @@ impl LaunchRun {
         &mut self,
         c: &mut Ctx<'_, R, NJ, NR>,
     ) -> Result<Next, FlightError> {
-        self.steps += 1;
-        if self.steps > MAX_STEPS {
-            return Err(FlightError::SegmentTimeout {
-                segment: c.st.segment,
-            });
-        }
+        count_step(&mut self.steps, c.st.segment)?;
         let (vh, vv, h0, throttle) = (self.vh, self.vv, self.h0, self.throttle);
         let (wind, dt) = (c.s.headwind_m_s, c.s.dynamic_step_s);
         let (ah, av, info) = self.at;
@@ -778,8 +778,8 @@ impl RollRun {
         &mut self,
         c: &mut Ctx<'_, R, NJ, NR>,
     ) -> Result<Next, FlightError> {
-        self.steps += 1;
-        if self.steps > MAX_STEPS || c.st.t >= self.t_end {
+        count_step(&mut self.steps, c.st.segment)?;
+        if c.st.t >= self.t_end {
             return Err(FlightError::SegmentTimeout {
                 segment: c.st.segment,
             });
