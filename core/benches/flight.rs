@@ -10,6 +10,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tailless_core::Real;
 use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar};
+use tailless_core::battery::DynamicState;
 use tailless_core::battery::{Cell, CellParams, Pack, presets};
 use tailless_core::mission::{
     Mission, MissionSettings, NullRecorder, Segment, SegmentKind, SpeedChoice, run,
@@ -61,6 +62,7 @@ fn solves(c: &mut Criterion) {
         density_kg_m3: 1.19,
         capacity_used_ah: 10.0,
         temperature_k: 286.0,
+        cell_state: DynamicState::rest(),
     };
     c.bench_function("propulsion thrust-prescribed solve", |b| {
         b.iter(|| p.solve_thrust(black_box(6.5), black_box(&cond)).unwrap())

@@ -3,7 +3,7 @@
 
 use crate::Real;
 use crate::aero::Aerodynamics;
-use crate::battery::{Cell, CellParams, Pack};
+use crate::battery::{Cell, CellParams, Dynamics, Pack};
 use crate::error::{FlightError, LoadError};
 use crate::propulsion::DriveOf;
 use crate::propulsion::PowertrainOf;
@@ -226,6 +226,8 @@ pub struct VehicleSpecOf<const NJ: usize, const NR: usize> {
     pub cell: CellParams,
     pub series: u16,
     pub parallel: u16,
+    /// The cells' polarization dynamics and heating (all zero: the static model).
+    pub dynamics: Dynamics<Real>,
     pub wire: Wire,
     pub esc: Esc,
     pub motor: Motor,
@@ -261,6 +263,7 @@ impl<const NJ: usize, const NR: usize> VehicleSpecOf<NJ, NR> {
             cell: *pt.pack.cell().params(),
             series: pt.pack.series(),
             parallel: pt.pack.parallel(),
+            dynamics: *pt.pack.dynamics(),
             wire: d.wire,
             esc: d.esc,
             motor: d.motor,
@@ -275,7 +278,7 @@ impl<const NJ: usize, const NR: usize> VehicleSpecOf<NJ, NR> {
     /// Validates every part and assembles the vehicle.
     pub fn build(&self) -> Result<VehicleOf<NJ, NR>, FlightError> {
         let cell = Cell::new(self.cell)?;
-        let pack = Pack::new(cell, self.series, self.parallel)?;
+        let pack = Pack::new(cell, self.series, self.parallel)?.with_dynamics(self.dynamics)?;
         let drive = DriveOf {
             wire: self.wire,
             esc: self.esc,

@@ -5,6 +5,7 @@
 
 use tailless_core::Real;
 use tailless_core::atmosphere::air;
+use tailless_core::battery::DynamicState;
 use tailless_core::battery::{Cell, presets};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{
@@ -80,6 +81,7 @@ fn itu_cases(f: &mut impl FnMut(&str, u32, Real)) {
             density_kg_m3: 1.19,
             capacity_used_ah: q,
             temperature_k: 288.15,
+            cell_state: DynamicState::rest(),
         };
         let by_thrust = pt.solve_thrust(thrust, &c);
         f(

@@ -7,6 +7,7 @@ use serde_json::{Value, json};
 use std::path::Path;
 use tailless_core::Real;
 use tailless_core::atmosphere;
+use tailless_core::battery::DynamicState;
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, MissionState, Progress, Recorder, Step};
 use tailless_core::performance::{self as perf, Flight};
@@ -303,6 +304,7 @@ impl Session {
             capacity_used_ah: real(used_ah),
             mass_kg: v.mass_kg(),
             cd0_increment: 0.0,
+            cell_state: DynamicState::rest(),
         }
     }
 
@@ -315,6 +317,7 @@ impl Session {
                 density_kg_m3: air.density_kg_m3,
                 capacity_used_ah: real(w.capacity_used_ah),
                 temperature_k: air.temperature_k,
+                cell_state: DynamicState::rest(),
             },
             air.density_kg_m3,
             air.temperature_k,

@@ -1,3 +1,4 @@
+use super::dynamics::{DynamicState, Dynamics};
 use super::model::Coefficients;
 use crate::Real;
 use crate::error::{BatteryError, BundleError};
@@ -470,19 +471,44 @@ impl Cell {
         current_a: Real,
         temperature_k: Real,
     ) -> Result<SocEstimate, BatteryError> {
+        self.capacity_used_from_voltage_in_state(
+            voltage_v,
+            current_a,
+            temperature_k,
+            &Dynamics::default(),
+            &DynamicState::rest(),
+        )
+    }
+
+    /// The inverse as [`Cell::capacity_used_from_voltage`], the cell's `dynamics` in the
+    /// state `state`: the voltage searched for is the one the model gives with that
+    /// overpotential, so a sag the state explains is not read as charge used. At the
+    /// cell's temperature `temperature_k` (K).
+    pub fn capacity_used_from_voltage_in_state(
+        &self,
+        voltage_v: Real,
+        current_a: Real,
+        temperature_k: Real,
+        dynamics: &Dynamics<Real>,
+        state: &DynamicState<Real>,
+    ) -> Result<SocEstimate, BatteryError> {
         if !voltage_v.is_finite() {
             return Err(BatteryError::NonFiniteInput { field: "voltage_v" });
         }
         let op = self.coeffs.at(current_a, temperature_k)?;
-        let full = op.voltage_v(0.0)?;
+        let qmax = op.max_capacity_ah;
+        let model = |q: Real| -> Result<Real, BatteryError> {
+            Ok(op.voltage_v(q)? - dynamics.overpotential_v(state, q, qmax))
+        };
+        let full = model(0.0)?;
         let end = op.usable_end_ah();
         let (q, saturation) = if voltage_v >= full {
             (0.0, Saturation::Full)
-        } else if voltage_v <= op.voltage_v(end)? {
+        } else if voltage_v <= model(end)? {
             (end, Saturation::Empty)
         } else {
             let q = find_root::<Real, BatteryError, _>(
-                |q| Ok(op.voltage_v(q)? - voltage_v),
+                |q| Ok(model(q)? - voltage_v),
                 0.0,
                 end,
                 end * 1e-6,

@@ -14,6 +14,7 @@
 //! `x ← x∞ + (x − x∞)·exp(−dt/τ)`. Any step length is stable, and a constant current gives
 //! the same state whether it is flown in one step or in a thousand.
 
+use super::model::Coefficients;
 use crate::error::BatteryError;
 use crate::math::Scalar;
 
@@ -59,7 +60,7 @@ pub struct DynamicState<S> {
 
 impl<S: Scalar> DynamicState<S> {
     /// A cell at rest: no filtered current, no branch voltage.
-    pub fn rest() -> Self {
+    pub const fn rest() -> Self {
         Self {
             filtered_current_a: S::ZERO,
             rc_v: [S::ZERO; RC_BRANCHES],
@@ -173,6 +174,48 @@ impl<S: Scalar> Dynamics<S> {
         }
     }
 
+    /// One step of the cell, `dt_s` (s) long at the cell current `current_a` (A) held:
+    /// its temperature first, heated by `heat_w` (W, the losses at the step's start), then
+    /// the branches, whose resistances follow (59)'s Arrhenius factor at that temperature
+    /// (stepping with the current scaled by it scales every overpotential alike). Returns
+    /// the cell's temperature, K. The one step a mission and a log's replay both take.
+    pub fn advance(
+        &self,
+        c: &Coefficients<S>,
+        state: &mut DynamicState<S>,
+        current_a: S,
+        ambient_k: S,
+        heat_w: S,
+        dt_s: S,
+    ) -> S {
+        self.heat(state, ambient_k, heat_w, dt_s);
+        let t = self.cell_temperature_k(state, ambient_k);
+        let warm = if c.r0 > S::ZERO {
+            c.resistance_ohm(t) / c.r0
+        } else {
+            S::ONE
+        };
+        self.step(state, current_a * warm, dt_s);
+        t
+    }
+
+    /// The cell's irreversible heat, W: the current through everything between the
+    /// open-circuit voltage and the terminals, `i·(R(T)·i + overpotential)`, never below 0
+    /// (a charging pulse does not cool the cell). At capacity used `q_ah` of `max_capacity_ah`.
+    pub fn heat_w(
+        &self,
+        c: &Coefficients<S>,
+        state: &DynamicState<S>,
+        current_a: S,
+        temperature_k: S,
+        q_ah: S,
+        max_capacity_ah: S,
+    ) -> S {
+        let drop = c.resistance_ohm(temperature_k) * current_a
+            + self.overpotential_v(state, q_ah, max_capacity_ah);
+        (current_a * drop).max(S::ZERO)
+    }
+
     /// The voltage the dynamics take off the static terminal voltage, V, at capacity used
     /// `q_ah` of a maximum `max_capacity_ah` (A·h; the caller keeps `q < Q`).
     pub fn overpotential_v(&self, state: &DynamicState<S>, q_ah: S, max_capacity_ah: S) -> S {
@@ -185,6 +228,23 @@ impl<S: Scalar> Dynamics<S> {
             v = v + rc;
         }
         v
+    }
+}
+
+impl Dynamics<crate::Real> {
+    /// Reads one from a bundle payload in the order declared above (postcard's layout of
+    /// the serde derive: the arrays without a length); validated by the pack it joins.
+    pub(crate) fn read(
+        r: &mut crate::table::read::Reader<'_>,
+    ) -> Result<Self, crate::error::BundleError> {
+        Ok(Self {
+            polarization_ohm: r.real()?,
+            polarization_tau_s: r.real()?,
+            rc_ohm: [r.real()?, r.real()?],
+            rc_tau_s: [r.real()?, r.real()?],
+            heat_capacity_j_per_k: r.real()?,
+            thermal_resistance_k_per_w: r.real()?,
+        })
     }
 }
 

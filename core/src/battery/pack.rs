@@ -1,14 +1,18 @@
 use super::cell::{Cell, SocEstimate};
+use super::dynamics::{DynamicState, Dynamics};
 use crate::Real;
 use crate::error::BatteryError;
 
 /// `series × parallel` identical cells (27)(28): the pack voltage is `ns·V`, the pack
-/// current `np·I`, the pack capacity `np·q`.
+/// current `np·I`, the pack capacity `np·q`. The cells' polarization dynamics and
+/// temperature ([`Dynamics`]) are the static model's unless [`Pack::with_dynamics`]
+/// gives them; their state ([`DynamicState`], one cell's, all cells alike) is the caller's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pack {
     cell: Cell,
     series: u16,
     parallel: u16,
+    dynamics: Dynamics<Real>,
 }
 
 impl Pack {
@@ -17,6 +21,14 @@ impl Pack {
         cell: Cell::EMPTY,
         series: 0,
         parallel: 0,
+        dynamics: Dynamics {
+            polarization_ohm: 0.0,
+            polarization_tau_s: 0.0,
+            rc_ohm: [0.0; super::dynamics::RC_BRANCHES],
+            rc_tau_s: [0.0; super::dynamics::RC_BRANCHES],
+            heat_capacity_j_per_k: 0.0,
+            thermal_resistance_k_per_w: 0.0,
+        },
     };
 
     pub fn new(cell: Cell, series: u16, parallel: u16) -> Result<Self, BatteryError> {
@@ -34,7 +46,19 @@ impl Pack {
             cell,
             series,
             parallel,
+            dynamics: Dynamics::default(),
         })
+    }
+
+    /// The same pack with its cells' dynamics (validated).
+    pub fn with_dynamics(self, dynamics: Dynamics<Real>) -> Result<Self, BatteryError> {
+        dynamics.validate()?;
+        Ok(Self { dynamics, ..self })
+    }
+
+    /// The cells' dynamics (all zero: the static model).
+    pub fn dynamics(&self) -> &Dynamics<Real> {
+        &self.dynamics
     }
 
     pub fn cell(&self) -> &Cell {
@@ -68,6 +92,55 @@ impl Pack {
                 .voltage_v(q_pack_ah / np, pack_current_a / np, temperature_k)?)
     }
 
+    /// Pack terminal voltage (V) as [`Pack::voltage_v`], with the cells in the dynamic
+    /// state `cell` at the ambient temperature `ambient_k` (K): the cells' own temperature
+    /// when they have one, less the overpotential the state holds.
+    pub fn voltage_in_state_v(
+        &self,
+        q_pack_ah: Real,
+        pack_current_a: Real,
+        ambient_k: Real,
+        cell: &DynamicState<Real>,
+    ) -> Result<Real, BatteryError> {
+        if self.dynamics.is_static() {
+            return self.voltage_v(q_pack_ah, pack_current_a, ambient_k);
+        }
+        let np = Real::from(self.parallel);
+        let t = self.dynamics.cell_temperature_k(cell, ambient_k);
+        let op = self.cell.coefficients().at(pack_current_a / np, t)?;
+        let q = q_pack_ah / np;
+        let v = op.voltage_v(q)? - self.dynamics.overpotential_v(cell, q, op.max_capacity_ah);
+        Ok(Real::from(self.series) * v)
+    }
+
+    /// Advances the cells' dynamic state `cell` over `dt_s` (s) flown at the mean pack
+    /// current `pack_current_a` (A), from pack capacity used `q_pack_ah` (A·h) at the
+    /// step's start, at the ambient `ambient_k` (K). Nothing to do for static cells.
+    pub fn advance(
+        &self,
+        cell: &mut DynamicState<Real>,
+        q_pack_ah: Real,
+        pack_current_a: Real,
+        ambient_k: Real,
+        dt_s: Real,
+    ) -> Result<(), BatteryError> {
+        let d = &self.dynamics;
+        if d.is_static() {
+            return Ok(());
+        }
+        let np = Real::from(self.parallel);
+        let i = pack_current_a / np;
+        let c = self.cell.coefficients();
+        let mut heat = 0.0;
+        if d.is_thermal() {
+            let t = d.cell_temperature_k(cell, ambient_k);
+            let qmax = self.cell.max_capacity_ah(i.max(0.0), t)?;
+            heat = d.heat_w(c, cell, i, t, (q_pack_ah / np).min(qmax), qmax);
+        }
+        d.advance(c, cell, i, ambient_k, heat, dt_s);
+        Ok(())
+    }
+
     /// Pack capacity (A·h) to the cells' cutoff at a constant pack current (A).
     pub fn capacity_to_cutoff_ah(
         &self,
@@ -80,18 +153,53 @@ impl Pack {
                 .capacity_to_cutoff_ah(self.cell_current_a(pack_current_a), temperature_k)?)
     }
 
-    /// Pack capacity used (A·h) from a measured pack voltage (V) and current (A).
+    /// Pack capacity used (A·h) from a measured pack voltage (V) and current (A), the
+    /// cells at rest (static model).
     pub fn capacity_used_from_voltage(
         &self,
         pack_voltage_v: Real,
         pack_current_a: Real,
         temperature_k: Real,
     ) -> Result<SocEstimate, BatteryError> {
+        self.estimate(
+            pack_voltage_v,
+            pack_current_a,
+            temperature_k,
+            &Dynamics::default(),
+            &DynamicState::rest(),
+        )
+    }
+
+    /// Pack capacity used (A·h) from a measured pack voltage (V) and current (A) with
+    /// the cells in the dynamic state `cell` (stepped by [`Pack::advance`] with the
+    /// measured current): the sag after a climb and the recovery after it are the
+    /// overpotential's, not charge used. At the ambient `ambient_k` (K).
+    pub fn capacity_used_from_voltage_in_state(
+        &self,
+        pack_voltage_v: Real,
+        pack_current_a: Real,
+        ambient_k: Real,
+        cell: &DynamicState<Real>,
+    ) -> Result<SocEstimate, BatteryError> {
+        let t = self.dynamics.cell_temperature_k(cell, ambient_k);
+        self.estimate(pack_voltage_v, pack_current_a, t, &self.dynamics, cell)
+    }
+
+    fn estimate(
+        &self,
+        pack_voltage_v: Real,
+        pack_current_a: Real,
+        temperature_k: Real,
+        dynamics: &Dynamics<Real>,
+        cell: &DynamicState<Real>,
+    ) -> Result<SocEstimate, BatteryError> {
         let ns = Real::from(self.series);
-        let mut est = self.cell.capacity_used_from_voltage(
+        let mut est = self.cell.capacity_used_from_voltage_in_state(
             pack_voltage_v / ns,
             self.cell_current_a(pack_current_a),
             temperature_k,
+            dynamics,
+            cell,
         )?;
         est.capacity_used_ah *= Real::from(self.parallel);
         Ok(est)

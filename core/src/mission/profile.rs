@@ -2,6 +2,7 @@ use super::plan::MissionSettings;
 use super::recorder::{Recorder, Step};
 use super::segment::{EndReason, SpeedChoice};
 use crate::Real;
+use crate::battery::DynamicState;
 use crate::error::{FlightError, PropulsionError};
 use crate::math::{Scalar, r, wide};
 use crate::performance::{self as perf, Flight, G, TurnSpec};
@@ -25,6 +26,9 @@ pub(super) struct Y {
     /// Heading turned since the segment started, rad (turns only: straight segments fly
     /// into the headwind, as MODELS §9 defines it).
     pub(super) psi: Real,
+    /// The cells' dynamic state: carried through a step's stages as it was at its start,
+    /// then stepped exactly over it ([`settle`]).
+    pub(super) cell: DynamicState<Real>,
 }
 
 /// Rates of [`Y`] per second, in the model's scalar.
@@ -61,6 +65,7 @@ impl Y {
             x_ground: self.x_ground + wide(s * k.x_ground),
             e: self.e + wide(s * k.e),
             psi: self.psi + s * k.psi,
+            cell: self.cell,
         }
     }
 
@@ -112,6 +117,7 @@ impl<R: Recorder, const NJ: usize, const NR: usize> Ctx<'_, R, NJ, NR> {
             capacity_used_ah: r(q),
             mass_kg: self.st.mass,
             cd0_increment: self.s.cd0_increment,
+            cell_state: self.st.y.cell,
         }
     }
 
@@ -166,11 +172,13 @@ impl<R: Recorder, const NJ: usize, const NR: usize> Ctx<'_, R, NJ, NR> {
     }
 
     /// The drive off: only the secondary load, at the pack's voltage.
-    fn idle(&self, h: Real, q: f64) -> Result<(Real, Real), FlightError> {
+    fn idle(&self, f: &Flight) -> Result<(Real, Real), FlightError> {
         let pt = &self.v.powertrain;
-        let air = self.flight(h, q).air()?;
+        let air = f.air()?;
         let i = pt.secondary_current_a;
-        let vp = pt.pack.voltage_v(r(q), i, air.temperature_k)?;
+        let vp =
+            pt.pack
+                .voltage_in_state_v(f.capacity_used_ah, i, air.temperature_k, &f.cell_state)?;
         Ok((i, vp))
     }
 }
@@ -216,7 +224,10 @@ fn rates<R: Recorder, const NJ: usize, const NR: usize>(
     kind: Quasi,
     y: &Y,
 ) -> Result<(Dy, Info), FlightError> {
-    let f = c.flight(y.h, y.q);
+    let f = Flight {
+        cell_state: y.cell,
+        ..c.flight(y.h, y.q)
+    };
     let wind = c.s.headwind_m_s;
     let (i, vp, dh, vh, info) = match kind {
         Quasi::Level {
@@ -231,6 +242,7 @@ fn rates<R: Recorder, const NJ: usize, const NR: usize>(
                 density_kg_m3: air.density_kg_m3,
                 capacity_used_ah: y.q_real(),
                 temperature_k: air.temperature_k,
+                cell_state: y.cell,
             };
             let circuit = c.v.powertrain.solve_propeller_point(prop, &cond)?;
             let info = from_circuit(&circuit, speed, 0.0, cl, cd);
@@ -267,7 +279,7 @@ fn rates<R: Recorder, const NJ: usize, const NR: usize>(
         }
         Quasi::Glide { speed } => {
             let g = perf::glide(c.v, &f, speed)?;
-            let (i, vp) = c.idle(y.h, y.q)?;
+            let (i, vp) = c.idle(&f)?;
             let ns = Real::from(c.v.powertrain.pack.series());
             let info = Info {
                 airspeed: speed,
@@ -325,6 +337,40 @@ fn rk4<R: Recorder, const NJ: usize, const NR: usize>(
     let sum = k1.plus(&k2, 2.0).plus(&k3, 2.0).plus(&k4, 1.0);
     let out = y.plus(&sum, dt / 6.0);
     Ok(out)
+}
+
+/// The cells' dynamic state at the end of a step `dt` s long from `y0` to `y1`, stepped
+/// exactly at the step's mean pack current (its charge over its length) and `y0`'s air.
+/// Static cells: `y1`'s as it is, nothing spent.
+fn settle<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &Ctx<'_, R, NJ, NR>,
+    y0: &Y,
+    y1: &Y,
+    dt: Real,
+) -> Result<DynamicState<Real>, FlightError> {
+    let pack = &c.v.powertrain.pack;
+    let mut cell = y0.cell;
+    if pack.dynamics().is_static() || dt <= 0.0 {
+        return Ok(cell);
+    }
+    let air = c.flight(y0.h, y0.q).air()?;
+    let current = r((y1.q - y0.q) * 3600.0) / dt;
+    pack.advance(&mut cell, y0.q_real(), current, air.temperature_k, dt)?;
+    Ok(cell)
+}
+
+/// A quasi-steady step of length `h` from `y0` (rates `k0` there): its end with the
+/// cells' state settled over it, and the rates there.
+fn quasi_step<R: Recorder, const NJ: usize, const NR: usize>(
+    c: &Ctx<'_, R, NJ, NR>,
+    kind: Quasi,
+    y0: &Y,
+    k0: &Dy,
+    h: Real,
+) -> Result<(Y, (Dy, Info)), FlightError> {
+    let mut y1 = rk4(c, kind, y0, k0, h)?;
+    y1.cell = settle(c, y0, &y1, h)?;
+    Ok((y1, rates(c, kind, &y1)?))
 }
 
 /// Moves the clock on by `dt` s; a step too small to move it is an error, not a hang.
@@ -455,8 +501,7 @@ impl QuasiRun {
         }
         let step = self.dt.min(r(self.t_limit - c.st.t)).max(1e-3);
         // A step whose stages leave the feasible region ends a discharge; elsewhere it is an error.
-        let trial =
-            rk4(c, kind, &c.st.y, &self.k1, step).and_then(|y1| Ok((y1, rates(c, kind, &y1)?)));
+        let trial = quasi_step(c, kind, &c.st.y, &self.k1, step);
         // The end condition at the full step's end: ≥ 0 when the segment ends within it.
         let g_step = match &trial {
             Ok((y1, (_, i1))) => end_value(end, c.st.t + wide(step), y1, i1.cell_voltage),
@@ -476,7 +521,7 @@ impl QuasiRun {
         // Land on the end: the step length where the end condition is met.
         let (t0, y0, k0) = (c.st.t, c.st.y, self.k1);
         let g = |h: Real| -> Result<Real, FlightError> {
-            match rk4(c, kind, &y0, &k0, h).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
+            match quasi_step(c, kind, &y0, &k0, h) {
                 Ok((y1, (_, i1))) => Ok(end_value(end, t0 + wide(h), &y1, i1.cell_voltage)),
                 Err(e) if voltage_end && pack_done(&e) => Ok(1.0),
                 Err(e) => Err(e),
@@ -493,7 +538,7 @@ impl QuasiRun {
         // The root may sit a hair past a feasibility edge: step back until feasible.
         let mut h_ok = h;
         for _ in 0..40 {
-            match rk4(c, kind, &y0, &k0, h_ok).and_then(|y1| Ok((y1, rates(c, kind, &y1)?))) {
+            match quasi_step(c, kind, &y0, &k0, h_ok) {
                 Ok((y1, (_, i1))) => {
                     c.st.t = t0 + wide(h_ok);
                     c.st.y = y1;
@@ -537,6 +582,7 @@ fn launch_forces<R: Recorder, const NJ: usize, const NR: usize>(
         density_kg_m3: air.density_kg_m3,
         capacity_used_ah: r(q),
         temperature_k: air.temperature_k,
+        cell_state: f.cell_state,
     };
     let circuit = c.v.powertrain.solve_throttle(throttle, &cond)?;
     let (lift, drag, thrust, w) = (qs * cl, qs * cd, circuit.thrust_n, c.st.mass * G);
@@ -566,6 +612,7 @@ fn lerp(a: &Y, b: &Y, phi: Real) -> Y {
         x_ground: a.x_ground + p * (b.x_ground - a.x_ground),
         e: a.e + p * (b.e - a.e),
         psi: a.psi + phi * (b.psi - a.psi),
+        cell: b.cell,
     }
 }
 
@@ -645,6 +692,7 @@ impl LaunchRun {
         c.st.y.e += wide(0.5 * (p1 + p2) * dt / 3600.0);
         self.vh = vh + 0.5 * (ah + ah2) * dt;
         self.vv = vv + 0.5 * (av + av2) * dt;
+        c.st.y.cell = settle(c, &y_p, &c.st.y, dt)?;
         advance(c, dt)?;
         let at = launch_forces(c, self.vh, self.vv, c.st.y.h, c.st.y.q, throttle)?;
         self.at = at;
@@ -706,12 +754,13 @@ fn along<R: Recorder, const NJ: usize, const NR: usize>(
                 density_kg_m3: air.density_kg_m3,
                 capacity_used_ah: r(q),
                 temperature_k: air.temperature_k,
+                cell_state: f.cell_state,
             };
             let s = c.v.powertrain.solve_throttle(d, &cond)?;
             (s.thrust_n, from_circuit(&s, speed, 0.0, cl, cd))
         }
         None => {
-            let (i, vp) = c.idle(c.st.y.h, q)?;
+            let (i, vp) = c.idle(&f)?;
             let ns = Real::from(c.v.powertrain.pack.series());
             (
                 0.0,
@@ -785,7 +834,7 @@ impl RollRun {
             });
         }
         let (v, throttle, ground, goal) = (self.v, self.throttle, self.ground, self.goal);
-        let wind = c.s.headwind_m_s;
+        let (wind, y0) = (c.s.headwind_m_s, c.st.y);
         let (a1, i1) = along(c, v, c.st.y.q, throttle, ground)?;
         c.record(&i1);
         if goal.is_none() && a1 < 1e-3 {
@@ -808,6 +857,7 @@ impl RollRun {
         c.st.y.x_ground += wide((0.5 * (v + v1) - wind) * h);
         c.st.y.q += wide(0.5 * (i1.pack_current + i2.pack_current) * h / 3600.0);
         c.st.y.e += wide(0.5 * (pack_power(&i1) + pack_power(&i2)) * h / 3600.0);
+        c.st.y.cell = settle(c, &y0, &c.st.y, h)?;
         if !last {
             advance(c, h)?;
             self.v = v1;
@@ -837,14 +887,17 @@ fn coast<R: Recorder, const NJ: usize, const NR: usize>(
     horizontal: Real,
     climb: Real,
     info: &Info,
-) {
+) -> Result<(), FlightError> {
+    let y0 = c.st.y;
     c.st.t += wide(time);
     c.st.y.h += climb;
     c.st.y.x_air += wide(horizontal);
     c.st.y.x_ground += wide(horizontal - c.s.headwind_m_s * time);
     c.st.y.q += wide(info.pack_current * time / 3600.0);
     c.st.y.e += wide(pack_power(info) * time / 3600.0);
+    c.st.y.cell = settle(c, &y0, &c.st.y, time)?;
     c.record(info);
+    Ok(())
 }
 
 /// Raymer's takeoff: ground roll to 1.1 V_stall, rotation, a transition arc at n = 1.2
@@ -915,7 +968,7 @@ impl Takeoff {
             Some(throttle),
             Some((ground_cl, 0.0, k_ge)),
         )?;
-        coast(c, rotation_s, v_to * rotation_s, 0.0, &ir);
+        coast(c, rotation_s, v_to * rotation_s, 0.0, &ir)?;
         let v_tr = 1.15 * self.v_stall;
         let f = c.flight(c.st.y.h, c.st.y.q);
         let climb = perf::steady_climb(c.v, &f, v_tr, throttle)?;
@@ -929,7 +982,7 @@ impl Takeoff {
                 + (obstacle - h_tr) * Scalar::cos(gamma) / Scalar::sin(gamma)
         };
         let info = from_circuit(&climb.circuit, v_tr, gamma, climb.aero.cl, climb.aero.cd);
-        coast(c, horizontal / v_tr, horizontal, obstacle, &info);
+        coast(c, horizontal / v_tr, horizontal, obstacle, &info)?;
         Ok(EndReason::Airborne)
     }
 }
@@ -945,7 +998,7 @@ pub(super) fn landing_start<R: Recorder, const NJ: usize, const NR: usize>(
     let f = c.flight(c.st.y.h, c.st.y.q);
     let v_td = 1.15 * perf::stall_speed_m_s(c.v, &f)?;
     let (_, i) = along(c, v_td, c.st.y.q, None, Some((ground_cl, 0.0, 1.0)))?;
-    coast(c, free_roll_s, v_td * free_roll_s, 0.0, &i);
+    coast(c, free_roll_s, v_td * free_roll_s, 0.0, &i)?;
     Ok(RollRun::start(
         c,
         v_td,

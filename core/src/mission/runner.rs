@@ -11,6 +11,7 @@ use super::profile::{
 use super::recorder::Recorder;
 use super::segment::{EndReason, MAX_SEGMENTS, SegmentKind, SegmentSummary, SpeedChoice, Summary};
 use crate::Real;
+use crate::battery::DynamicState;
 use crate::error::FlightError;
 use crate::math::wide;
 use crate::performance::TurnSpec;
@@ -137,6 +138,7 @@ impl MissionState {
             x_ground: 0.0,
             e: 0.0,
             psi: 0.0,
+            cell: DynamicState::rest(),
         };
         Self {
             st: State {

@@ -16,6 +16,7 @@ pub use turn::{Turn, TurnSpec, TurnState, steady_turn};
 
 use crate::Real;
 use crate::atmosphere::{self, Air};
+use crate::battery::DynamicState;
 use crate::error::FlightError;
 use crate::propulsion::Conditions;
 use crate::vehicle::VehicleOf;
@@ -36,6 +37,8 @@ pub struct Flight {
     pub mass_kg: Real,
     /// Added to every drag coefficient (a pod, landing gear …).
     pub cd0_increment: Real,
+    /// The cells' dynamic state ([`DynamicState::rest`]: rested, or a static cell model).
+    pub cell_state: DynamicState<Real>,
 }
 
 impl Flight {
@@ -99,5 +102,6 @@ pub(crate) fn conditions(f: &Flight, air: &Air, airspeed_m_s: Real) -> Condition
         density_kg_m3: air.density_kg_m3,
         capacity_used_ah: f.capacity_used_ah,
         temperature_k: air.temperature_k,
+        cell_state: f.cell_state,
     }
 }

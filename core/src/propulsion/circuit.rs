@@ -20,7 +20,7 @@ use super::{
     PropellerPoint, Wire, rad_s_to_rpm,
 };
 use crate::Real;
-use crate::battery::{Cell, CellParams, Pack};
+use crate::battery::{Cell, CellParams, DynamicState, Dynamics, Pack};
 use crate::error::{BatteryError, LoadError, PropulsionError};
 use crate::solve::find_root;
 use crate::table::read::Reader;
@@ -58,8 +58,11 @@ pub struct Conditions {
     pub density_kg_m3: Real,
     /// Pack capacity already used, A·h.
     pub capacity_used_ah: Real,
-    /// Cell (= ambient) temperature, K.
+    /// Ambient temperature, K (the cells' too, unless their state carries their own).
     pub temperature_k: Real,
+    /// The cells' dynamic state (filtered current, RC voltages, temperature):
+    /// [`DynamicState::rest`] for a rested pack or a static cell model.
+    pub cell_state: DynamicState<Real>,
 }
 
 /// Ratings the operating point exceeds.
@@ -204,7 +207,8 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
     pub(crate) fn read_into(&mut self, r: &mut Reader<'_>) -> Result<(), LoadError> {
         let cell = Cell::new(CellParams::read(r)?)?;
         let (series, parallel) = (r.u16()?, r.u16()?);
-        self.pack = Pack::new(cell, series, parallel)?;
+        let dynamics = Dynamics::read(r)?;
+        self.pack = Pack::new(cell, series, parallel)?.with_dynamics(dynamics)?;
         let d = &mut self.drive;
         d.wire = Wire::read(r)?;
         d.esc = Esc::read(r)?;
@@ -258,9 +262,12 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
     ) -> Result<Trial, PropulsionError> {
         let d = &self.drive;
         let pack_current_a = self.secondary_current_a + Real::from(self.drives) * x;
-        let pack_voltage_v =
-            self.pack
-                .voltage_v(c.capacity_used_ah, pack_current_a, c.temperature_k)?;
+        let pack_voltage_v = self.pack.voltage_in_state_v(
+            c.capacity_used_ah,
+            pack_current_a,
+            c.temperature_k,
+            &c.cell_state,
+        )?;
         let wire_ohm = d.wire.resistance_ohm(x, c.temperature_k);
         let esc_voltage_v = pack_voltage_v - x * (wire_ohm + d.esc.resistance_ohm);
         if esc_voltage_v <= 0.0 {
@@ -322,10 +329,11 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
             0.0
         } else {
             // Step 1 of the thesis: x0 = Pel / Vpack(Isec).
-            let v_idle = self.pack.voltage_v(
+            let v_idle = self.pack.voltage_in_state_v(
                 c.capacity_used_ah,
                 self.secondary_current_a,
                 c.temperature_k,
+                &c.cell_state,
             )?;
             let mut hi = (pel / v_idle).max(1e-6);
             let mut lo = 0.0;
@@ -361,9 +369,13 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
         let ns = Real::from(self.pack.series());
         let cell_current_a = self.pack.cell_current_a(t.pack_current_a);
         let cell = self.pack.cell();
-        let v_rest = self
+        // The open-circuit voltage at the cells' temperature: the battery's losses are
+        // its sag and its overpotential alike.
+        let t_cell = self
             .pack
-            .voltage_v(c.capacity_used_ah, 0.0, c.temperature_k)?;
+            .dynamics()
+            .cell_temperature_k(&c.cell_state, c.temperature_k);
+        let v_rest = self.pack.voltage_v(c.capacity_used_ah, 0.0, t_cell)?;
         let (wp, qp) = (prop.speed_rad_s, prop.torque_nm);
         let motor_shaft = m.shaft_power_w;
         Ok(CircuitState {

@@ -1,6 +1,7 @@
 use super::assert_rel;
 use super::performance::{sea_level, wing};
 use proptest::prelude::*;
+use tailless_core::math::r;
 use tailless_core::mission::{
     EndReason, Mission, MissionSettings, NullRecorder, Recorder, Segment, SegmentKind, SpeedChoice,
     Step, run,
@@ -730,4 +731,182 @@ fn outputs_serialize_for_the_browser() {
     assert_eq!(json["total_time_s"].as_f64(), Some(s.total_time_s));
     let step = serde_json::to_value(rec.0.last().unwrap()).unwrap();
     assert!(step["circuit"]["pack_current_a"].is_number(), "{step}");
+}
+
+/// The test wing with its cells' dynamics `d`.
+fn wing_with(d: tailless_core::battery::Dynamics<Real>) -> tailless_core::vehicle::Vehicle {
+    use tailless_core::propulsion::Powertrain;
+    let mut parts = wing().parts();
+    let pt = &parts.powertrain;
+    parts.powertrain = Powertrain::new(
+        pt.pack().with_dynamics(d).unwrap(),
+        pt.drive().clone(),
+        pt.drives(),
+        pt.secondary_current_a(),
+    )
+    .unwrap();
+    tailless_core::vehicle::Vehicle::new(parts).unwrap()
+}
+
+/// One RC branch of 10 mΩ and 60 s per cell: 75 mV at the climb's 7.5 A a cell.
+fn one_rc() -> tailless_core::battery::Dynamics<Real> {
+    tailless_core::battery::Dynamics {
+        rc_ohm: [0.01, 0.0],
+        rc_tau_s: [60.0, 0.0],
+        ..Default::default()
+    }
+}
+
+/// A full-throttle climb to 300 m, then 1200 s of loiter; the loiter's records.
+fn climb_then_loiter(v: &tailless_core::vehicle::Vehicle, level_step_s: Real) -> Vec<Step> {
+    let segments = [
+        seg(SegmentKind::Climb {
+            to_altitude_m: 300.0,
+            speed: SpeedChoice::Fixed(15.0),
+            throttle: 1.0,
+        }),
+        seg(SegmentKind::Loiter {
+            duration_s: 1200.0,
+            speed: SpeedChoice::Fixed(19.812),
+        }),
+    ];
+    let settings = MissionSettings {
+        level_step_s,
+        climb_step_s: 5.0,
+        ..MissionSettings::default()
+    };
+    let mut rec = Keep::default();
+    run(v, &Mission::new(&segments, settings).unwrap(), &mut rec).unwrap();
+    rec.0.into_iter().filter(|s| s.segment == 1).collect()
+}
+
+#[test]
+fn the_climbs_sag_recovers_in_the_loiter_and_settles_on_r_times_i() {
+    let stat = climb_then_loiter(&wing(), 10.0);
+    let dynamic = climb_then_loiter(&wing_with(one_rc()), 10.0);
+    // Static cells only sag as charge is used: the loiter's voltage never rises.
+    for w in stat.windows(2) {
+        assert!(w[1].cell_voltage_v <= w[0].cell_voltage_v + 1e-5);
+    }
+    // The branch charged in the climb (≈ 5 A a cell) discharges into the loiter's 2.5 A:
+    // the voltage climbs back by about 10 mΩ × 2.5 A (more in the colder air, below) in
+    // the first two τ, where the static curve falls by 14 mV.
+    let at = |steps: &[Step], t: f64| {
+        steps
+            .iter()
+            .min_by(|a, b| (a.time_s - t).abs().total_cmp(&(b.time_s - t).abs()))
+            .copied()
+            .unwrap()
+    };
+    let t0 = dynamic[0].time_s;
+    let rise = at(&dynamic, t0 + 100.0).cell_voltage_v - dynamic[0].cell_voltage_v;
+    assert!(rise > 0.02, "recovery {rise} V");
+    // Ten τ on the branch holds R·i: the static curve at the same charge and current less
+    // 10 mΩ × the cell current, the branch's resistance warmed (59) like R0 by the air at
+    // 300 m, to the f32 voltage's resolution.
+    let pack = *wing().powertrain().pack();
+    let late = at(&dynamic, t0 + 1100.0);
+    let i_cell = late.pack_current_a / 4.0;
+    let air = tailless_core::atmosphere::air(late.altitude_m, 0.0).unwrap();
+    let v_static = pack
+        .cell()
+        .voltage_v(r(late.capacity_used_ah / 4.0), i_cell, air.temperature_k)
+        .unwrap();
+    let c = pack.cell().coefficients();
+    let warm = c.resistance_ohm(air.temperature_k) / c.r0;
+    assert!(warm > 1.05, "{warm}");
+    let want = v_static - 0.01 * warm * i_cell;
+    assert!(
+        (late.cell_voltage_v - want).abs() < 2e-4,
+        "{} against {want}",
+        late.cell_voltage_v
+    );
+}
+
+#[test]
+fn a_loiter_step_of_five_time_constants_is_stable_and_lands_where_small_steps_do() {
+    // 300 s steps on a 60 s branch: Euler's factor on the branch would be 1 − 5 = −4 a
+    // step (divergent); the exact step relaxes the branch fully and stays on the curve.
+    let v = wing_with(one_rc());
+    let coarse = climb_then_loiter(&v, 300.0);
+    let fine = climb_then_loiter(&v, 5.0);
+    let (c, f) = (coarse.last().unwrap(), fine.last().unwrap());
+    assert!((c.time_s - f.time_s).abs() < 1e-6);
+    assert!(
+        (c.cell_voltage_v - f.cell_voltage_v).abs() < 1e-3,
+        "{} against {}",
+        c.cell_voltage_v,
+        f.cell_voltage_v
+    );
+    assert!(
+        ((c.capacity_used_ah - f.capacity_used_ah) / f.capacity_used_ah).abs() < 2e-3,
+        "{} against {}",
+        c.capacity_used_ah,
+        f.capacity_used_ah
+    );
+}
+
+#[test]
+fn the_inverse_in_the_cells_state_reads_the_charge_through_the_sag() {
+    // On board: the state stepped from the measured current alone, then voltage and
+    // current to charge used. The static inverse reads the sag left by the climb as
+    // charge; the inverse in the state does not.
+    let v = wing_with(one_rc());
+    let segments = [
+        seg(SegmentKind::Climb {
+            to_altitude_m: 300.0,
+            speed: SpeedChoice::Fixed(15.0),
+            throttle: 1.0,
+        }),
+        seg(SegmentKind::Loiter {
+            duration_s: 1200.0,
+            speed: SpeedChoice::Fixed(19.812),
+        }),
+    ];
+    let settings = MissionSettings {
+        level_step_s: 10.0,
+        climb_step_s: 5.0,
+        ..MissionSettings::default()
+    };
+    let mut rec = Keep::default();
+    run(&v, &Mission::new(&segments, settings).unwrap(), &mut rec).unwrap();
+    let pack = v.powertrain().pack();
+    let ns = Real::from(pack.series());
+    let mut state = tailless_core::battery::DynamicState::rest();
+    let (mut worst_dynamic, mut worst_static) = (0.0f64, 0.0f64);
+    for w in rec.0.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let dt = b.time_s - a.time_s;
+        if dt <= 0.0 {
+            continue;
+        }
+        let air_a = tailless_core::atmosphere::air(a.altitude_m, 0.0).unwrap();
+        let mean = r((b.capacity_used_ah - a.capacity_used_ah) * 3600.0 / dt);
+        pack.advance(
+            &mut state,
+            r(a.capacity_used_ah),
+            mean,
+            air_a.temperature_k,
+            r(dt),
+        )
+        .unwrap();
+        let t = tailless_core::atmosphere::air(b.altitude_m, 0.0)
+            .unwrap()
+            .temperature_k;
+        let (vp, i) = (b.cell_voltage_v * ns, b.pack_current_a);
+        let dynamic = pack
+            .capacity_used_from_voltage_in_state(vp, i, t, &state)
+            .unwrap();
+        let stat = pack.capacity_used_from_voltage(vp, i, t).unwrap();
+        worst_dynamic =
+            worst_dynamic.max((f64::from(dynamic.capacity_used_ah) - b.capacity_used_ah).abs());
+        worst_static =
+            worst_static.max((f64::from(stat.capacity_used_ah) - b.capacity_used_ah).abs());
+    }
+    // Measured: 13 µA·h in the state; 1.97 A·h (a quarter of the pack) static.
+    assert!(
+        worst_dynamic < 1e-3,
+        "in the state: {worst_dynamic} A·h off"
+    );
+    assert!(worst_static > 1.0, "static: {worst_static} A·h off");
 }

@@ -2,6 +2,7 @@ use super::assert_rel;
 use super::propulsion::itu_like;
 use proptest::prelude::*;
 use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar};
+use tailless_core::battery::DynamicState;
 use tailless_core::performance::{
     self as perf, Flight, G, TurnSpec, breguet, glide, max_speed, min_power_speed_m_s,
     min_thrust_speed_m_s, stall_speed_m_s, steady_climb, steady_level, steady_turn,
@@ -41,6 +42,7 @@ pub fn sea_level(v: &Vehicle) -> Flight {
         capacity_used_ah: 0.0,
         mass_kg: v.mass_kg(),
         cd0_increment: 0.0,
+        cell_state: DynamicState::rest(),
     }
 }
 

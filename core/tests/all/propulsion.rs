@@ -1,5 +1,6 @@
 use super::assert_rel;
 use proptest::prelude::*;
+use tailless_core::battery::DynamicState;
 use tailless_core::battery::{Cell, CellParams, Pack, presets};
 use tailless_core::propulsion::{
     Conditions, Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain, PropellerMap, Wire,
@@ -62,6 +63,7 @@ const AT_0C: Conditions = Conditions {
     density_kg_m3: 1.2,
     capacity_used_ah: 0.0,
     temperature_k: 273.15,
+    cell_state: DynamicState::rest(),
 };
 
 #[test]
@@ -271,6 +273,7 @@ fn cond(v: f64, q: f64, t: f64) -> Conditions {
         density_kg_m3: 1.19,
         capacity_used_ah: q as Real,
         temperature_k: t as Real,
+        cell_state: DynamicState::rest(),
     }
 }
 

@@ -7,6 +7,7 @@
 #![no_std]
 #![no_main]
 
+use tailless_core::battery::DynamicState;
 use core::hint::black_box;
 use cortex_m_rt::entry;
 use tailless_core::mission::{NullRecorder, run};
@@ -23,6 +24,7 @@ fn fly() -> bool {
         density_kg_m3: 1.19,
         capacity_used_ah: black_box(2.0),
         temperature_k: 288.15,
+        cell_state: DynamicState::rest(),
     };
     let thrust = v.powertrain().solve_thrust(black_box(4.0), &c);
     let throttle = v.powertrain().solve_throttle(black_box(0.7), &c);

@@ -5,6 +5,7 @@
 #![no_std]
 #![no_main]
 
+use tailless_core::battery::DynamicState;
 use core::fmt::Write as _;
 use core::hint::black_box;
 use cortex_m_rt::entry;
@@ -63,6 +64,7 @@ fn run() -> Result<bool, core::fmt::Error> {
         density_kg_m3: 1.19,
         capacity_used_ah: 2.0,
         temperature_k: 288.15,
+        cell_state: DynamicState::rest(),
     };
     let circuit_used = measure(|| {
         black_box(vehicle.powertrain().solve_thrust(black_box(4.0), &cond)).ok();

@@ -10,7 +10,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use tailless_core::Real;
-use tailless_core::battery::{CellParams, Pack};
+use tailless_core::battery::{CellParams, Dynamics, Pack};
 use tailless_core::math::Scalar;
 use tailless_core::propulsion::{
     Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain, PropellerMap, Wire,
@@ -55,6 +55,10 @@ pub struct BatterySpec {
     /// The cell's parameters inline (a cell file's `[params]`), instead of a file.
     #[serde(default)]
     pub params: Option<CellParams>,
+    /// The cells' polarization dynamics and heating inline (a cell file's `[dynamics]`),
+    /// over the cell file's own.
+    #[serde(default)]
+    pub dynamics: Option<Dynamics<Real>>,
     pub series: u16,
     pub parallel: u16,
 }
@@ -271,11 +275,13 @@ impl DriveFile {
         } else {
             CellFile::load(&self.battery.cell)?
         };
+        let dynamics = self.battery.dynamics.or(cell_file.dynamics);
         let pack = Pack::new(
             cell_file.cell().map_err(|e| field("battery", e))?,
             self.battery.series,
             self.battery.parallel,
         )
+        .and_then(|p| p.with_dynamics(dynamics.unwrap_or_default()))
         .map_err(|e| field("battery", e))?;
         let m = &self.motor;
         let mut notes = vec![];

@@ -8,6 +8,7 @@ use anyhow::{Result, anyhow};
 use serde_json::json;
 use std::fmt::Write;
 use tailless_core::Real;
+use tailless_core::battery::DynamicState;
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Recorder, Step, run};
 use tailless_core::performance::{self as perf, Flight};
@@ -140,6 +141,7 @@ fn flight(lv: &LoadedVehicle, a: &PerfArgs) -> Flight {
         capacity_used_ah: real(a.capacity_used),
         mass_kg: lv.vehicle.mass_kg(),
         cd0_increment: 0.0,
+        cell_state: DynamicState::rest(),
     }
 }
 

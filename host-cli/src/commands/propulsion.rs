@@ -8,6 +8,7 @@ use anyhow::{Result, bail};
 use serde_json::{Value, json};
 use std::fmt::Write;
 use tailless_core::atmosphere;
+use tailless_core::battery::DynamicState;
 use tailless_core::math::Scalar;
 use tailless_core::propulsion::{CircuitState, Conditions};
 use tailless_formats::report::{js, rating_warnings, state_json};
@@ -48,6 +49,7 @@ impl Setup {
             density_kg_m3: real(self.density_kg_m3),
             capacity_used_ah: real(self.capacity_used_ah),
             temperature_k: real(self.temperature_k),
+            cell_state: DynamicState::rest(),
         }
     }
 }

@@ -486,29 +486,17 @@ fn replay<S: Scalar>(
         let i = S::of(d.current_a[k]);
         let ambient = S::of(d.temperature_k[k]);
         let gap = gaps.peek() == Some(&&k);
-        if gap {
+        let t = if gap {
             gaps.next();
             // A rest long enough to be a gap: back at rest and at the ambient.
             state = DynamicState::rest();
+            ambient
         } else if k > 0 {
-            dy.heat(
-                &mut state,
-                ambient,
-                heat,
-                S::of(d.time_s[k] - d.time_s[k - 1]),
-            );
-        }
-        let t = dy.cell_temperature_k(&state, ambient);
-        // The dynamic resistances follow the series resistance's Arrhenius factor (59):
-        // stepping with the current scaled by it scales every overpotential alike.
-        let warm = if c.r0 > S::ZERO {
-            c.resistance_ohm(t) / c.r0
+            let dt = S::of(d.time_s[k] - d.time_s[k - 1]);
+            dy.advance(c, &mut state, i, ambient, heat, dt)
         } else {
-            S::ONE
+            dy.cell_temperature_k(&state, ambient)
         };
-        if !gap && k > 0 {
-            dy.step(&mut state, i * warm, S::of(d.time_s[k] - d.time_s[k - 1]));
-        }
         if k != want && !thermal {
             continue;
         }
@@ -516,14 +504,12 @@ fn replay<S: Scalar>(
         let qmax = c.max_capacity_ah(i, t).to_f64();
         let (qe, penalty) = clamp_to_capacity(q.max(0.0), qmax);
         let (qs, qm) = (S::of(qe), S::of(qmax));
-        let drop = c.resistance_ohm(t) * i + dy.overpotential_v(&state, qs, qm);
-        // Irreversible heat: the current through everything between the open-circuit
-        // voltage and the terminals.
-        heat = (i * drop).max(S::ZERO);
+        heat = dy.heat_w(c, &state, i, t, qs, qm);
         if k != want {
             continue;
         }
         next.next();
+        let drop = c.resistance_ohm(t) * i + dy.overpotential_v(&state, qs, qm);
         let v = c.equilibrium_v(qs, qm, t) - drop;
         out.push((v.to_f64() - penalty, q < 0.999 * qmax));
     }
