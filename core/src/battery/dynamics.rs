@@ -49,7 +49,7 @@ pub struct Dynamics<S> {
 
 /// What the dynamics carry from step to step: the filtered current (A) and each RC
 /// branch's voltage (V). The default is a cell at rest.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct DynamicState<S> {
     pub filtered_current_a: S,
     pub rc_v: [S; RC_BRANCHES],
@@ -132,33 +132,37 @@ impl<S: Scalar> Dynamics<S> {
     /// [`MAX_TAU_S`]; a heat capacity ≤ [`MAX_HEAT_CAPACITY_J_PER_K`] and a thermal
     /// resistance ≤ [`MAX_THERMAL_RESISTANCE_K_PER_W`].
     pub fn validate(&self) -> Result<(), BatteryError> {
-        let check = |field: &'static str, v: S, max: f64| {
-            if v.is_finite() && v >= S::ZERO && v.to_f64() <= max {
-                Ok(())
-            } else {
-                Err(BatteryError::InvalidParameter {
+        let [r1, r2] = self.rc_ohm;
+        let [t1, t2] = self.rc_tau_s;
+        let (ohm, tau) = (MAX_DYNAMIC_OHM, MAX_TAU_S);
+        // One loop over a table, not a check written out per field: flash on a
+        // microcontroller.
+        for (field, v, max) in [
+            ("polarization_ohm", self.polarization_ohm, ohm),
+            ("polarization_tau_s", self.polarization_tau_s, tau),
+            (
+                "heat_capacity_j_per_k",
+                self.heat_capacity_j_per_k,
+                MAX_HEAT_CAPACITY_J_PER_K,
+            ),
+            (
+                "thermal_resistance_k_per_w",
+                self.thermal_resistance_k_per_w,
+                MAX_THERMAL_RESISTANCE_K_PER_W,
+            ),
+            ("rc_ohm", r1, ohm),
+            ("rc_tau_s", t1, tau),
+            ("rc_ohm", r2, ohm),
+            ("rc_tau_s", t2, tau),
+        ] {
+            if !(v.is_finite() && v >= S::ZERO && v <= S::of(max)) {
+                return Err(BatteryError::InvalidParameter {
                     field,
                     value: crate::Real::of(v.to_f64()),
                     min: 0.0,
                     max: crate::Real::of(max),
-                })
+                });
             }
-        };
-        check("polarization_ohm", self.polarization_ohm, MAX_DYNAMIC_OHM)?;
-        check("polarization_tau_s", self.polarization_tau_s, MAX_TAU_S)?;
-        check(
-            "heat_capacity_j_per_k",
-            self.heat_capacity_j_per_k,
-            MAX_HEAT_CAPACITY_J_PER_K,
-        )?;
-        check(
-            "thermal_resistance_k_per_w",
-            self.thermal_resistance_k_per_w,
-            MAX_THERMAL_RESISTANCE_K_PER_W,
-        )?;
-        for (&r, &tau) in self.rc_ohm.iter().zip(&self.rc_tau_s) {
-            check("rc_ohm", r, MAX_DYNAMIC_OHM)?;
-            check("rc_tau_s", tau, MAX_TAU_S)?;
         }
         Ok(())
     }

@@ -78,18 +78,21 @@ impl Pack {
         pack_current_a / Real::from(self.parallel)
     }
 
-    /// Pack terminal voltage (V) at pack capacity used (A·h), pack current (A), temperature (K).
+    /// Pack terminal voltage (V) at pack capacity used (A·h), pack current (A), temperature
+    /// (K), the cells at rest (static model).
     pub fn voltage_v(
         &self,
         q_pack_ah: Real,
         pack_current_a: Real,
         temperature_k: Real,
     ) -> Result<Real, BatteryError> {
-        let np = Real::from(self.parallel);
-        Ok(Real::from(self.series)
-            * self
-                .cell
-                .voltage_v(q_pack_ah / np, pack_current_a / np, temperature_k)?)
+        self.terminal_v(
+            q_pack_ah,
+            pack_current_a,
+            temperature_k,
+            &Dynamics::default(),
+            &DynamicState::rest(),
+        )
     }
 
     /// Pack terminal voltage (V) as [`Pack::voltage_v`], with the cells in the dynamic
@@ -102,14 +105,24 @@ impl Pack {
         ambient_k: Real,
         cell: &DynamicState<Real>,
     ) -> Result<Real, BatteryError> {
-        if self.dynamics.is_static() {
-            return self.voltage_v(q_pack_ah, pack_current_a, ambient_k);
-        }
+        self.terminal_v(q_pack_ah, pack_current_a, ambient_k, &self.dynamics, cell)
+    }
+
+    // One body for both: the static model's overpotential is exactly 0, so its voltage is
+    // the static equations' to the last bit, and the code is there once (flash).
+    fn terminal_v(
+        &self,
+        q_pack_ah: Real,
+        pack_current_a: Real,
+        ambient_k: Real,
+        d: &Dynamics<Real>,
+        cell: &DynamicState<Real>,
+    ) -> Result<Real, BatteryError> {
         let np = Real::from(self.parallel);
-        let t = self.dynamics.cell_temperature_k(cell, ambient_k);
+        let t = d.cell_temperature_k(cell, ambient_k);
         let op = self.cell.coefficients().at(pack_current_a / np, t)?;
         let q = q_pack_ah / np;
-        let v = op.voltage_v(q)? - self.dynamics.overpotential_v(cell, q, op.max_capacity_ah);
+        let v = op.voltage_v(q)? - d.overpotential_v(cell, q, op.max_capacity_ah);
         Ok(Real::from(self.series) * v)
     }
 
@@ -123,10 +136,10 @@ impl Pack {
         pack_current_a: Real,
         ambient_k: Real,
         dt_s: Real,
-    ) -> Result<(), BatteryError> {
+    ) {
         let d = &self.dynamics;
         if d.is_static() {
-            return Ok(());
+            return;
         }
         let np = Real::from(self.parallel);
         let i = pack_current_a / np;
@@ -134,11 +147,10 @@ impl Pack {
         let mut heat = 0.0;
         if d.is_thermal() {
             let t = d.cell_temperature_k(cell, ambient_k);
-            let qmax = self.cell.max_capacity_ah(i.max(0.0), t)?;
+            let qmax = c.max_capacity_ah(i.max(0.0), t);
             heat = d.heat_w(c, cell, i, t, (q_pack_ah / np).min(qmax), qmax);
         }
         d.advance(c, cell, i, ambient_k, heat, dt_s);
-        Ok(())
     }
 
     /// Pack capacity (A·h) to the cells' cutoff at a constant pack current (A).

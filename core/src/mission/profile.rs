@@ -139,6 +139,7 @@ impl<R: Recorder, const NJ: usize, const NR: usize> Ctx<'_, R, NJ, NR> {
             pack_current_a: i.pack_current,
             cell_voltage_v: i.cell_voltage,
             throttle: i.throttle,
+            cell_state: self.st.y.cell,
             circuit: i.circuit,
         });
     }
@@ -355,7 +356,7 @@ fn settle<R: Recorder, const NJ: usize, const NR: usize>(
     }
     let air = c.flight(y0.h, y0.q).air()?;
     let current = r((y1.q - y0.q) * 3600.0) / dt;
-    pack.advance(&mut cell, y0.q_real(), current, air.temperature_k, dt)?;
+    pack.advance(&mut cell, y0.q_real(), current, air.temperature_k, dt);
     Ok(cell)
 }
 

@@ -1,4 +1,5 @@
 use crate::Real;
+use crate::battery::DynamicState;
 use crate::propulsion::CircuitState;
 
 /// One integration step as the recorder sees it: the state at the step's end.
@@ -23,6 +24,9 @@ pub struct Step {
     pub pack_current_a: Real,
     pub cell_voltage_v: Real,
     pub throttle: Real,
+    /// The cells' dynamic state (filtered current, RC voltages, temperature; at rest for
+    /// a static cell model).
+    pub cell_state: DynamicState<Real>,
     /// The full circuit, when the drive was running.
     pub circuit: Option<CircuitState>,
 }

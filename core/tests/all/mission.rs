@@ -888,8 +888,9 @@ fn the_inverse_in_the_cells_state_reads_the_charge_through_the_sag() {
             mean,
             air_a.temperature_k,
             r(dt),
-        )
-        .unwrap();
+        );
+        // The state stepped on board from the current is the one the mission flew.
+        assert!((state.rc_v[0] - b.cell_state.rc_v[0]).abs() < 1e-5);
         let t = tailless_core::atmosphere::air(b.altitude_m, 0.0)
             .unwrap()
             .temperature_k;

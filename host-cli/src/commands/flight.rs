@@ -8,7 +8,7 @@ use anyhow::{Result, anyhow};
 use serde_json::json;
 use std::fmt::Write;
 use tailless_core::Real;
-use tailless_core::battery::DynamicState;
+use tailless_core::battery::{DynamicState, ZERO_CELSIUS_K};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Recorder, Step, run};
 use tailless_core::performance::{self as perf, Flight};
@@ -57,11 +57,19 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
         );
     }
     if let Some(path) = &a.csv {
+        // Cells with dynamics: their state too (the RC branches' voltages, the filtered
+        // current, the cells' temperature), so the sag and its recovery can be read.
+        let pack = lv.vehicle.powertrain().pack();
+        let dynamic = !pack.dynamics().is_static();
         let mut csv = String::from(
-            "segment,time_s,altitude_m,airspeed_m_s,air_distance_m,ground_distance_m,capacity_used_ah,energy_wh,gamma_rad,cl,cd,pack_current_a,cell_voltage_v,throttle\n",
+            "segment,time_s,altitude_m,airspeed_m_s,air_distance_m,ground_distance_m,capacity_used_ah,energy_wh,gamma_rad,cl,cd,pack_current_a,cell_voltage_v,throttle",
         );
+        if dynamic {
+            csv.push_str(",filtered_current_a,rc1_v,rc2_v,cell_temperature_c");
+        }
+        csv.push('\n');
         for p in &rec.0 {
-            let _ = writeln!(
+            let _ = write!(
                 csv,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 p.segment,
@@ -79,6 +87,22 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
                 js(p.cell_voltage_v),
                 js(p.throttle)
             );
+            if dynamic {
+                let c = &p.cell_state;
+                let ambient =
+                    tailless_core::atmosphere::air(p.altitude_m, m.settings().temperature_offset_k)
+                        .map_or(f64::NAN, |air| air.temperature_k.to_f64());
+                let t = pack.dynamics().cell_temperature_k(c, real(ambient));
+                let _ = write!(
+                    csv,
+                    ",{},{},{},{}",
+                    js(c.filtered_current_a),
+                    js(c.rc_v[0]),
+                    js(c.rc_v[1]),
+                    t.to_f64() - ZERO_CELSIUS_K
+                );
+            }
+            csv.push('\n');
         }
         write_atomic(path, csv.as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());

@@ -270,3 +270,76 @@ fn a_zero_dynamic_step_is_refused_and_a_tiny_one_runs_to_the_end() {
     );
     assert!(t > 3.0, "{t}");
 }
+
+/// The ITU vehicle flying a full-throttle climb to 300 m and a 20 min loiter, its drive
+/// given `dynamics` (a `[battery.dynamics]` table, or nothing); the profile's CSV rows
+/// as name → value maps.
+fn climb_and_loiter_profile(dynamics: &str) -> Vec<std::collections::HashMap<String, f64>> {
+    let dir = tempfile::tempdir().unwrap();
+    for file in ["vehicle.toml", "prop_12x8_map.csv"] {
+        std::fs::copy(itu(file), dir.path().join(file)).unwrap();
+    }
+    let drive = std::fs::read_to_string(itu("drive.toml"))
+        .unwrap()
+        .replacen("parallel = 4\n", &format!("parallel = 4\n{dynamics}\n"), 1);
+    std::fs::write(dir.path().join("drive.toml"), drive).unwrap();
+    let mission = dir.path().join("mission.toml");
+    std::fs::write(
+        &mission,
+        "[settings]\nlevel_step_s = 10\nclimb_step_s = 5\n\n[[segment]]\nkind = \"climb\"\nto_altitude = \"300 m\"\nspeed = \"15 m/s\"\nthrottle = 1.0\n\n[[segment]]\nkind = \"loiter\"\nduration = \"20 min\"\nspeed = \"65 ft/s\"\n",
+    )
+    .unwrap();
+    let csv = dir.path().join("m.csv");
+    json(&[
+        "mission",
+        "--vehicle",
+        dir.path().join("vehicle.toml").to_str().unwrap(),
+        "--mission",
+        mission.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text.lines();
+    let names: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|l| {
+            names
+                .iter()
+                .cloned()
+                .zip(l.split(',').map(|x| x.parse::<f64>().unwrap()))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn a_cell_with_dynamics_sags_in_the_climb_and_recovers_in_the_loiter() {
+    let rc = "[battery.dynamics]\nrc_ohm = [0.01, 0.0]\nrc_tau_s = [60.0, 0.0]\nheat_capacity_j_per_k = 180.0\nthermal_resistance_k_per_w = 6.0";
+    let dynamic = climb_and_loiter_profile(rc);
+    let stat = climb_and_loiter_profile("");
+    let loiter = |rows: &[std::collections::HashMap<String, f64>]| -> Vec<(f64, f64)> {
+        rows.iter()
+            .filter(|r| r["segment"] == 1.0)
+            .map(|r| (r["time_s"], r["cell_voltage_v"]))
+            .collect()
+    };
+    // Static cells: only the charge used moves the voltage, down.
+    assert!(!stat[0].contains_key("rc1_v"));
+    for w in loiter(&stat).windows(2) {
+        assert!(w[1].1 <= w[0].1 + 1e-5, "{w:?}");
+    }
+    // The branch holds ≈ 10 mΩ × 7 A a cell at the climb's end and gives most of it
+    // back in the loiter's first two minutes; the static curve falls 8 mV meanwhile.
+    let climb_end = dynamic.iter().rfind(|r| r["segment"] == 0.0).unwrap();
+    assert!(climb_end["rc1_v"] > 0.05, "{}", climb_end["rc1_v"]);
+    let l = loiter(&dynamic);
+    let after = l.iter().find(|p| p.0 >= l[0].0 + 120.0).unwrap();
+    assert!(after.1 - l[0].1 > 0.02, "recovered {} V", after.1 - l[0].1);
+    // The climb's losses warm the cells above the 15 °C they started at.
+    assert!(
+        climb_end["cell_temperature_c"] > 15.1,
+        "{}",
+        climb_end["cell_temperature_c"]
+    );
+}
