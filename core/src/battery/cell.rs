@@ -55,6 +55,10 @@ pub struct CellParams {
     /// Capacity change with temperature `γ`, A·h/K.
     #[serde(default)]
     pub gamma_ah_per_k: Real,
+    /// Change of `E0` with temperature, V/K (the Simulink thermal model's reversible
+    /// voltage coefficient): `E0(T) = E0 + δ·(T − T0)`.
+    #[serde(default)]
+    pub e0_v_per_k: Real,
     /// Nominal voltage, V (for the mass estimate); `E0` when absent.
     #[serde(default)]
     pub nominal_v: Option<Real>,
@@ -110,6 +114,7 @@ impl CellParams {
             alpha_k: 0.0,
             beta_k: 0.0,
             gamma_ah_per_k: 0.0,
+            e0_v_per_k: 0.0,
             nominal_v: None,
             mass_kg: None,
             specific_energy_wh_per_kg: None,
@@ -140,6 +145,7 @@ impl CellParams {
             alpha_k: r.real()?,
             beta_k: r.real()?,
             gamma_ah_per_k: r.real()?,
+            e0_v_per_k: r.real()?,
             nominal_v: r.opt_real()?,
             mass_kg: r.opt_real()?,
             specific_energy_wh_per_kg: r.opt_real()?,
@@ -224,6 +230,7 @@ impl Cell {
             alpha_k: 0.0,
             beta_k: 0.0,
             gamma_ah_per_k: 0.0,
+            e0_v_per_k: 0.0,
             nominal_v: None,
             mass_kg: None,
             specific_energy_wh_per_kg: None,
@@ -244,6 +251,7 @@ impl Cell {
             alpha: 0.0,
             beta: 0.0,
             gamma: 0.0,
+            e0_t: 0.0,
         },
         c_rating_per_h: 0.0,
         derate: 0.0,
@@ -275,6 +283,7 @@ impl Cell {
             -0.1 * q0_rated,
             0.1 * q0_rated,
         )?;
+        let e0_t = check("e0_v_per_k", p.e0_v_per_k, -0.01, 0.01)?;
         let loss = check(
             "capacity_loss_per_cycle",
             p.capacity_loss_per_cycle,
@@ -324,6 +333,7 @@ impl Cell {
             alpha,
             beta,
             gamma,
+            e0_t,
         };
         Ok(Self {
             params,

@@ -42,6 +42,8 @@ pub struct Coefficients<S> {
     pub beta: S,
     /// Capacity change with temperature `γ`, A·h/K.
     pub gamma: S,
+    /// `E0`'s change with temperature `δ`, V/K.
+    pub e0_t: S,
 }
 
 fn real<S: Scalar>(v: S) -> Real {
@@ -85,6 +87,15 @@ impl<S: Scalar> Coefficients<S> {
         qp + self.gamma * (temperature_k - self.t0)
     }
 
+    /// `E0` (V) at a temperature (K): `E0 + δ·(T − T0)`; exactly `E0` when `δ` is 0.
+    pub fn e0_v(&self, temperature_k: S) -> S {
+        if self.e0_t == S::ZERO {
+            self.e0
+        } else {
+            self.e0 + self.e0_t * (temperature_k - self.t0)
+        }
+    }
+
     /// Polarization constant `K` (V) at a temperature (K), (56).
     pub fn polarization_v(&self, temperature_k: S) -> S {
         arrhenius(self.k0, self.alpha, temperature_k, self.t0)
@@ -98,7 +109,8 @@ impl<S: Scalar> Coefficients<S> {
     /// `Eq` (55) without the singularity checks, for a `q` the caller keeps below `Q`.
     pub fn equilibrium_v(&self, q_ah: S, max_capacity_ah: S, temperature_k: S) -> S {
         let k = self.polarization_v(temperature_k);
-        self.e0 - k * max_capacity_ah / (max_capacity_ah - q_ah) + self.a * (-self.b * q_ah).exp()
+        self.e0_v(temperature_k) - k * max_capacity_ah / (max_capacity_ah - q_ah)
+            + self.a * (-self.b * q_ah).exp()
             - self.c * q_ah
     }
 
@@ -132,7 +144,7 @@ impl<S: Scalar> Coefficients<S> {
             });
         }
         Ok(OperatingPoint {
-            offset_v: self.e0 - self.resistance_ohm(t) * i,
+            offset_v: self.e0_v(t) - self.resistance_ohm(t) * i,
             k_v: self.polarization_v(t),
             a: self.a,
             b: self.b,

@@ -56,6 +56,37 @@ fn temperature_terms() {
 }
 
 #[test]
+fn e0_follows_its_temperature_coefficient() {
+    // δ = −0.4 mV/K: at 0 °C, 25 K below the reference, E0 and every voltage 10 mV higher
+    // (nothing else in the generic cell changes with temperature).
+    let c = Cell::new(CellParams {
+        e0_v_per_k: -4e-4,
+        ..presets::generic_li_ion()
+    })
+    .unwrap();
+    let g = generic();
+    for q in [0.0, 0.3, 0.6] {
+        let dv = c.voltage_v(q, 1.0, 273.15).unwrap() - g.voltage_v(q, 1.0, 273.15).unwrap();
+        assert!((dv - 0.01).abs() < 2e-6, "{dv} V at {q} A·h");
+    }
+    assert_eq!(
+        c.voltage_v(0.3, 1.0, T25).unwrap(),
+        g.voltage_v(0.3, 1.0, T25).unwrap()
+    );
+    let bad = CellParams {
+        e0_v_per_k: 0.02,
+        ..presets::generic_li_ion()
+    };
+    assert!(matches!(
+        Cell::new(bad),
+        Err(tailless_core::BatteryError::InvalidParameter {
+            field: "e0_v_per_k",
+            ..
+        })
+    ));
+}
+
+#[test]
 fn resistance_and_mass_estimates() {
     let c = Cell::new(CellParams {
         r0_ohm: None,

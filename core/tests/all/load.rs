@@ -66,6 +66,7 @@ fn rich() -> Vehicle {
         alpha_k: 2100.0,
         beta_k: 1700.0,
         gamma_ah_per_k: 0.012,
+        e0_v_per_k: -4e-4,
         nominal_v: Some(3.6),
         mass_kg: Some(0.069),
         specific_energy_wh_per_kg: Some(250.0),
@@ -73,7 +74,20 @@ fn rich() -> Vehicle {
         cycles: 12.0,
     })
     .unwrap();
-    p.powertrain = Powertrain::new(Pack::new(cell, 5, 4).unwrap(), drive, 2, 0.7).unwrap();
+    // Every dynamic term different, so a field read out of order shows.
+    let dynamics = tailless_core::battery::Dynamics {
+        polarization_ohm: 0.004,
+        polarization_tau_s: 35.0,
+        rc_ohm: [0.006, 0.009],
+        rc_tau_s: [12.0, 480.0],
+        heat_capacity_j_per_k: 47.0,
+        thermal_resistance_k_per_w: 13.0,
+    };
+    let pack = Pack::new(cell, 5, 4)
+        .unwrap()
+        .with_dynamics(dynamics)
+        .unwrap();
+    p.powertrain = Powertrain::new(pack, drive, 2, 0.7).unwrap();
     for (name, mass_kg) in [("camera", 0.4), ("drop", 0.25)] {
         p.payloads
             .push(Payload {

@@ -7,9 +7,9 @@
 #![no_std]
 #![no_main]
 
-use tailless_core::battery::DynamicState;
 use core::hint::black_box;
 use cortex_m_rt::entry;
+use tailless_core::battery::DynamicState;
 use tailless_core::mission::{NullRecorder, run};
 use tailless_core::propulsion::Conditions;
 use tailless_core::vehicle::VehicleStore;

@@ -5,11 +5,11 @@
 #![no_std]
 #![no_main]
 
-use tailless_core::battery::DynamicState;
 use core::fmt::Write as _;
 use core::hint::black_box;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::hio;
+use tailless_core::battery::DynamicState;
 use tailless_core::mission::{MissionRun, NullRecorder};
 use tailless_core::propulsion::Conditions;
 use tailless_core::vehicle::{VehicleSpec, VehicleStore};

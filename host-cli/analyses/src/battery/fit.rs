@@ -149,8 +149,9 @@ pub struct FitReport {
 
 /// How θ maps to coefficients: `[E0, ln K0, ln A, ln B, ln C, ln Q0]`, then `ln R0`
 /// unless the resistance is fixed, then `s` with `p = 1 + s²` unless `p` is fixed, then
-/// `α, β, γ` as `2·10⁴ K·σ(θ)`, `2·10⁴ K·σ(θ)`, `0.1·Q0·tanh(θ)` (the ranges a cell
-/// accepts, so no fit can leave them) when the logs span temperatures, then the dynamics.
+/// `α, β, γ, δ` as `2·10⁴ K·σ(θ)`, `2·10⁴ K·σ(θ)`, `0.1·Q0·tanh(θ)`, `0.01 V/K·tanh(θ)`
+/// (the ranges a cell accepts, so no fit can leave them) when the logs span
+/// temperatures, then the dynamics.
 #[derive(Debug, Clone)]
 struct Problem<'a> {
     files: Vec<(&'a Discharge, Vec<usize>, f64)>,
@@ -163,9 +164,11 @@ struct Problem<'a> {
     /// The lowest `E0` a valid cell may have (above its cutoff), V: the fit is held above
     /// it by a steep penalty, so it never ends on a cell the core refuses.
     e0_floor_v: f64,
-    /// Whether the temperature terms α, β, γ (56)(57)(59) are fitted (logs at two or
-    /// more temperatures); else 0.
+    /// Whether the temperature terms α, β, γ (56)(57)(59) and E0's δ are fitted (logs at
+    /// two or more temperatures); else 0.
     temperature: bool,
+    /// Whether δ is fitted too ([`E0_SLOPE_TEMPERATURES`] or more); else held at 0.
+    e0_slope: bool,
     /// Dynamics fitted, their parameters after the static ones.
     dynamics: DynamicsFit,
     /// How far ln τ may leave its prior: [`SIGMA_LN_TAU`], or next to nothing when no log's
@@ -190,8 +193,15 @@ const PRIOR_THERMAL_RESISTANCE_K_PER_W: f64 = 15.0;
 /// The largest Arrhenius constant a cell accepts, K; γ within ±10 % of Q0 per kelvin.
 const MAX_ARRHENIUS_K: f64 = 2e4;
 const MAX_GAMMA_PER_Q0: f64 = 0.1;
-/// Where the temperature terms start: σ(−4)·2·10⁴ ≈ 360 K, γ = 0.
-const TEMPERATURE_START: [f64; 3] = [-4.0, -4.0, 0.0];
+/// The largest change of E0 with temperature a fit gives, V/K: lithium-ion cells'
+/// entropic coefficients lie within a few tenths of a millivolt per kelvin.
+const MAX_E0_V_PER_K: f64 = 0.001;
+/// Temperatures needed before E0's slope δ is fitted: at two, δ trades against E0 and the
+/// Arrhenius terms (on the Panasonic 25 + 10 °C logs a free δ took the 0 °C prediction
+/// from 39.6 to 45.4 mV).
+const E0_SLOPE_TEMPERATURES: usize = 3;
+/// Where the temperature terms start: σ(−4)·2·10⁴ ≈ 360 K, γ = 0, δ = 0.
+const TEMPERATURE_START: [f64; 4] = [-4.0, -4.0, 0.0, 0.0];
 /// How steeply `E0` is held above its floor: a millivolt under it weighs as one
 /// residual of [`SIGMA_V`]·5.
 const E0_FLOOR_SIGMA_V: f64 = 0.001;
@@ -236,6 +246,7 @@ impl Problem<'_> {
             alpha: self.temperature_term(th, 0),
             beta: self.temperature_term(th, 1),
             gamma: self.temperature_term(th, 2),
+            e0_t: self.temperature_term(th, 3),
         }
     }
 
@@ -287,6 +298,13 @@ impl Problem<'_> {
                 "gamma_ah_per_k".into(),
                 MAX_GAMMA_PER_Q0 * th[5].exp() * (1.0 - t * t) * sd(k + 2),
             ));
+            if self.e0_slope {
+                let t = th[k + 3].tanh();
+                out.push((
+                    "e0_v_per_k".into(),
+                    MAX_E0_V_PER_K * (1.0 - t * t) * sd(k + 3),
+                ));
+            }
         }
         let mut k = self.dynamics_index();
         let mut names: Vec<[String; 2]> = vec![];
@@ -322,7 +340,7 @@ impl Problem<'_> {
         self.s_index() + usize::from(self.fixed_p.is_none())
     }
 
-    /// α, β (K) or γ (A·h/K), within the ranges a cell accepts.
+    /// α, β (K), γ (A·h/K) or δ (V/K), within the ranges a cell accepts.
     fn temperature_term(&self, th: &DVector<f64>, k: usize) -> f64 {
         if !self.temperature {
             return 0.0;
@@ -330,13 +348,15 @@ impl Problem<'_> {
         let x = th[self.temperature_index() + k];
         match k {
             2 => MAX_GAMMA_PER_Q0 * th[5].exp() * x.tanh(),
+            3 if self.e0_slope => MAX_E0_V_PER_K * x.tanh(),
+            3 => 0.0,
             _ => MAX_ARRHENIUS_K / (1.0 + (-x).exp()),
         }
     }
 
     /// Index of the first dynamic parameter.
     fn dynamics_index(&self) -> usize {
-        self.temperature_index() + if self.temperature { 3 } else { 0 }
+        self.temperature_index() + if self.temperature { 4 } else { 0 }
     }
 
     fn dynamics_of(&self, th: &DVector<f64>) -> Dynamics<f64> {
@@ -409,6 +429,10 @@ impl Problem<'_> {
         }
         if self.fixed_p.is_none() {
             r.push(th[self.s_index()].powi(2) / SIGMA_P);
+        }
+        if self.temperature && !self.e0_slope {
+            // δ held at 0: its θ pinned where it starts.
+            r.push(th[self.temperature_index() + 3] * 1e3);
         }
         DVector::from_vec(
             r.into_iter()
@@ -657,6 +681,7 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         t0,
         e0_floor_v: (cutoff + E0_ABOVE_CUTOFF_V).max(0.1),
         temperature: distinct_temperatures(files) >= 2,
+        e0_slope: distinct_temperatures(files) >= E0_SLOPE_TEMPERATURES,
         dynamics: DynamicsFit::None,
         sigma_ln_tau: if files.iter().any(current_changes) {
             SIGMA_LN_TAU
@@ -762,10 +787,15 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
     let temperatures = distinct_temperatures(files);
     notes.push(if p.temperature {
         format!(
-            "temperature terms fitted from {temperatures} temperatures: alpha {:.0} K, beta {:.0} K, gamma {:.4} Ah/K ({})",
+            "temperature terms fitted from {temperatures} temperatures: alpha {:.0} K, beta {:.0} K, gamma {:.4} Ah/K, {} ({})",
             c.alpha,
             c.beta,
             c.gamma,
+            if p.e0_slope {
+                format!("E0 {:+.2} mV/K", 1e3 * c.e0_t)
+            } else {
+                format!("e0_v_per_k held at 0 (fitted from {E0_SLOPE_TEMPERATURES} temperatures)")
+            },
             if p.thermal {
                 "the logs' temperature taken as the ambient, the cell's own a state"
             } else {
@@ -773,7 +803,7 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
             }
         )
     } else {
-        "one temperature: alpha_k, beta_k and gamma_ah_per_k held at 0".into()
+        "one temperature: alpha_k, beta_k, gamma_ah_per_k and e0_v_per_k held at 0".into()
     });
     if p.dynamics != DynamicsFit::None && p.sigma_ln_tau == HELD_SIGMA_LN_TAU {
         notes.push(format!(
@@ -795,6 +825,7 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         alpha_k: Real::of(c.alpha),
         beta_k: Real::of(c.beta),
         gamma_ah_per_k: Real::of(c.gamma),
+        e0_v_per_k: Real::of(c.e0_t),
         ..CellParams::basic(
             Real::of(c.e0),
             Real::of(cutoff),
@@ -940,6 +971,7 @@ mod tests {
             alpha: 0.0,
             beta: 3000.0,
             gamma: 0.0,
+            e0_t: 0.0,
         };
         let dy = Dynamics {
             heat_capacity_j_per_k: 45.0,
@@ -981,6 +1013,72 @@ mod tests {
         assert!(
             (tau - 675.0).abs() < 0.1 * 675.0,
             "thermal time constant {tau} s"
+        );
+    }
+
+    #[test]
+    fn three_temperatures_fit_e0s_slope_and_two_hold_it() {
+        // Made with δ = −0.4 mV/K (E0 12 mV higher at 5 °C than at 35 °C) and β 2000 K.
+        let truth = Coefficients {
+            e0: 3.7,
+            k0: 0.02,
+            a: 0.4,
+            b: 3.0,
+            c: 0.01,
+            r0: 0.05,
+            q0: 2.6,
+            p: 1.0,
+            h: 1.0,
+            t0: 298.15,
+            alpha: 0.0,
+            beta: 2000.0,
+            gamma: 0.0,
+            e0_t: -4e-4,
+        };
+        let dy = Dynamics::default();
+        let opts = FitOptions {
+            nominal_capacity_ah: Some(2.5),
+            cutoff_v: Some(2.5),
+            resistance_ohm: Some(0.05),
+            ..FitOptions::default()
+        };
+        // At one current an E0 shift and a resistance shift are the same offset; 3 A and
+        // 2 A in turn, 5 min each, tell them apart (to 80 % of the capacity).
+        let files: Vec<Discharge> = [308.15, 298.15, 278.15]
+            .iter()
+            .map(|&t| {
+                let mut d = synthetic(t, &truth, &dy);
+                d.current_a = (0..d.len())
+                    .map(|k| if (k / 60) % 2 == 0 { 3.0 } else { 2.0 })
+                    .collect();
+                let mut q = 0.0;
+                d.capacity_ah = (0..d.len())
+                    .map(|k| {
+                        if k > 0 {
+                            q += d.current_a[k] * (d.time_s[k] - d.time_s[k - 1]) / 3600.0;
+                        }
+                        q
+                    })
+                    .collect();
+                let all: Vec<usize> = (0..d.len()).collect();
+                d.voltage_v = replay(&truth, &dy, &d, &all)
+                    .into_iter()
+                    .map(|(v, _)| v)
+                    .collect();
+                d
+            })
+            .collect();
+        let three = fit(&files, &opts).unwrap();
+        let delta = three.params.e0_v_per_k.to_f64();
+        // Measured: −0.47 mV/K. The static fit itself stops 1.5–1.9 mV RMS short of these
+        // noise-free logs (K and C trade), which is what leaves δ 20 % off.
+        assert!((delta + 4e-4).abs() < 1e-4, "δ {delta} V/K");
+        let two = fit(&files[..2], &opts).unwrap();
+        assert_eq!(two.params.e0_v_per_k, 0.0);
+        assert!(
+            two.notes.iter().any(|n| n.contains("e0_v_per_k held at 0")),
+            "{:?}",
+            two.notes
         );
     }
 }
