@@ -67,17 +67,34 @@ fn battery(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 let i = black_box(2.28 as Real);
-                dynamics.heat(&mut state, t, black_box(0.3), black_box(1.0));
-                let tc = dynamics.cell_temperature_k(&state, t);
-                dynamics.step(&mut state, i, black_box(1.0));
-                let qmax = coeffs.max_capacity_ah(i, tc);
                 let q = black_box(1.2 as Real);
+                let tc =
+                    dynamics.advance(&coeffs, &mut state, i, t, black_box(0.3), black_box(1.0));
+                let qmax = coeffs.max_capacity_ah(i, tc);
+                black_box(dynamics.heat_w(&coeffs, &state, i, tc, q, qmax));
                 coeffs.equilibrium_v(q, qmax, tc)
                     - coeffs.resistance_ohm(tc) * i
                     - dynamics.overpotential_v(&state, q, qmax)
             })
         },
     );
+    // What an autopilot does a sample: the pack's state stepped by the measured current,
+    // then the charge used from the measured voltage in that state.
+    let pack = tailless_core::battery::Pack::new(cell, 4, 2)
+        .unwrap()
+        .with_dynamics(dynamics)
+        .unwrap();
+    let mut st = DynamicState::rest();
+    pack.advance(&mut st, 2.4, 4.56, t, 60.0);
+    let vp = pack.voltage_in_state_v(2.4, 4.56, t, &st).unwrap();
+    c.bench_function("pack inverse in the cells' dynamic state", |b| {
+        b.iter(|| {
+            let mut s = st;
+            pack.advance(&mut s, black_box(2.4), black_box(4.56), t, black_box(1.0));
+            pack.capacity_used_from_voltage_in_state(black_box(vp), black_box(4.56), t, &s)
+                .unwrap()
+        })
+    });
     c.bench_function("cell capacity to cutoff", |b| {
         b.iter(|| {
             cell.capacity_to_cutoff_ah(black_box(2.28), black_box(t))

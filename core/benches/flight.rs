@@ -132,6 +132,28 @@ fn mission(c: &mut Criterion) {
     c.bench_function("mission_itu", |b| {
         b.iter(|| run(black_box(&v), black_box(&m), &mut NullRecorder).unwrap())
     });
+    // The same mission, the cells with one RC branch and heating: what carrying the
+    // dynamic state costs a mission.
+    let mut parts = v.parts();
+    let pt = &parts.powertrain;
+    let dynamics = tailless_core::battery::Dynamics {
+        rc_ohm: [0.01, 0.0],
+        rc_tau_s: [60.0, 0.0],
+        heat_capacity_j_per_k: 180.0,
+        thermal_resistance_k_per_w: 6.0,
+        ..Default::default()
+    };
+    parts.powertrain = Powertrain::new(
+        pt.pack().with_dynamics(dynamics).unwrap(),
+        pt.drive().clone(),
+        pt.drives(),
+        pt.secondary_current_a(),
+    )
+    .unwrap();
+    let v_rc = Vehicle::new(parts).unwrap();
+    c.bench_function("mission_itu_rc_thermal", |b| {
+        b.iter(|| run(black_box(&v_rc), black_box(&m), &mut NullRecorder).unwrap())
+    });
     // Reading the vehicle back from its bundle into caller-owned storage: envelope, CRC,
     // every table and every check.
     let mut buf = vec![0u8; 32 * 1024];

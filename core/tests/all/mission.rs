@@ -757,8 +757,8 @@ fn one_rc() -> tailless_core::battery::Dynamics<Real> {
     }
 }
 
-/// A full-throttle climb to 300 m, then 1200 s of loiter; the loiter's records.
-fn climb_then_loiter(v: &tailless_core::vehicle::Vehicle, level_step_s: Real) -> Vec<Step> {
+/// A full-throttle climb to 300 m (5 s steps), then 1200 s of loiter; every record.
+fn climb_then_loiter_all(v: &tailless_core::vehicle::Vehicle, level_step_s: Real) -> Vec<Step> {
     let segments = [
         seg(SegmentKind::Climb {
             to_altitude_m: 300.0,
@@ -777,7 +777,15 @@ fn climb_then_loiter(v: &tailless_core::vehicle::Vehicle, level_step_s: Real) ->
     };
     let mut rec = Keep::default();
     run(v, &Mission::new(&segments, settings).unwrap(), &mut rec).unwrap();
-    rec.0.into_iter().filter(|s| s.segment == 1).collect()
+    rec.0
+}
+
+/// The loiter's records of [`climb_then_loiter_all`].
+fn climb_then_loiter(v: &tailless_core::vehicle::Vehicle, level_step_s: Real) -> Vec<Step> {
+    climb_then_loiter_all(v, level_step_s)
+        .into_iter()
+        .filter(|s| s.segment == 1)
+        .collect()
 }
 
 #[test]
@@ -852,29 +860,12 @@ fn the_inverse_in_the_cells_state_reads_the_charge_through_the_sag() {
     // current to charge used. The static inverse reads the sag left by the climb as
     // charge; the inverse in the state does not.
     let v = wing_with(one_rc());
-    let segments = [
-        seg(SegmentKind::Climb {
-            to_altitude_m: 300.0,
-            speed: SpeedChoice::Fixed(15.0),
-            throttle: 1.0,
-        }),
-        seg(SegmentKind::Loiter {
-            duration_s: 1200.0,
-            speed: SpeedChoice::Fixed(19.812),
-        }),
-    ];
-    let settings = MissionSettings {
-        level_step_s: 10.0,
-        climb_step_s: 5.0,
-        ..MissionSettings::default()
-    };
-    let mut rec = Keep::default();
-    run(&v, &Mission::new(&segments, settings).unwrap(), &mut rec).unwrap();
+    let records = climb_then_loiter_all(&v, 10.0);
     let pack = v.powertrain().pack();
     let ns = Real::from(pack.series());
     let mut state = tailless_core::battery::DynamicState::rest();
     let (mut worst_dynamic, mut worst_static) = (0.0f64, 0.0f64);
-    for w in rec.0.windows(2) {
+    for w in records.windows(2) {
         let (a, b) = (&w[0], &w[1]);
         let dt = b.time_s - a.time_s;
         if dt <= 0.0 {

@@ -928,6 +928,27 @@ mod tests {
     use super::*;
     use std::path::PathBuf;
 
+    /// The cell the synthetic logs are made with: an 18650-like 2.6 A·h, its resistance's
+    /// Arrhenius constant `beta` (K) and E0's temperature slope `e0_t` (V/K) given.
+    fn truth(beta: f64, e0_t: f64) -> Coefficients<f64> {
+        Coefficients {
+            e0: 3.7,
+            k0: 0.02,
+            a: 0.4,
+            b: 3.0,
+            c: 0.01,
+            r0: 0.05,
+            q0: 2.6,
+            p: 1.0,
+            h: 1.0,
+            t0: 298.15,
+            alpha: 0.0,
+            beta,
+            gamma: 0.0,
+            e0_t,
+        }
+    }
+
     /// A log made by the model itself: a 3 A discharge at an ambient temperature, the
     /// cell heated by its losses (45 J/K behind 15 K/W) and its resistance following a
     /// β of 3000 K. Sampled every 5 s for 50 min.
@@ -957,22 +978,7 @@ mod tests {
 
     #[test]
     fn a_thermal_fit_recovers_the_heating_the_log_was_made_with() {
-        let truth = Coefficients {
-            e0: 3.7,
-            k0: 0.02,
-            a: 0.4,
-            b: 3.0,
-            c: 0.01,
-            r0: 0.05,
-            q0: 2.6,
-            p: 1.0,
-            h: 1.0,
-            t0: 298.15,
-            alpha: 0.0,
-            beta: 3000.0,
-            gamma: 0.0,
-            e0_t: 0.0,
-        };
+        let truth = truth(3000.0, 0.0);
         let dy = Dynamics {
             heat_capacity_j_per_k: 45.0,
             thermal_resistance_k_per_w: 15.0,
@@ -1019,22 +1025,7 @@ mod tests {
     #[test]
     fn three_temperatures_fit_e0s_slope_and_two_hold_it() {
         // Made with δ = −0.4 mV/K (E0 12 mV higher at 5 °C than at 35 °C) and β 2000 K.
-        let truth = Coefficients {
-            e0: 3.7,
-            k0: 0.02,
-            a: 0.4,
-            b: 3.0,
-            c: 0.01,
-            r0: 0.05,
-            q0: 2.6,
-            p: 1.0,
-            h: 1.0,
-            t0: 298.15,
-            alpha: 0.0,
-            beta: 2000.0,
-            gamma: 0.0,
-            e0_t: -4e-4,
-        };
+        let truth = truth(2000.0, -4e-4);
         let dy = Dynamics::default();
         let opts = FitOptions {
             nominal_capacity_ah: Some(2.5),
