@@ -16,6 +16,8 @@ const TOP: f64 = 48.0;
 const BOTTOM: f64 = 60.0;
 /// Markers drawn per measured series at most; longer series are thinned evenly.
 const MAX_MARKERS: usize = 250;
+/// A legend character's width, px, at the 13 px font (Helvetica's average, rounded up).
+const LEGEND_CHAR_PX: f64 = 7.0;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Style {
@@ -235,17 +237,37 @@ impl Chart {
         }
         // Legend inside the plot, in the corner that hides the fewest data points
         // (vertices and segment midpoints), top right when they tie.
+        // As wide as the longest label (about 7 px a character at 13 px), at most the plot's
+        // width: a longer label is cut with an ellipsis rather than run past the chart.
         let box_h = self.series.len() as f64 * 18.0 + 8.0;
+        let max_chars = ((pw - 28.0 - 44.0) / LEGEND_CHAR_PX) as usize;
+        let label = |l: &str| -> String {
+            if l.chars().count() <= max_chars {
+                l.to_string()
+            } else {
+                let cut: String = l.chars().take(max_chars.saturating_sub(1)).collect();
+                format!("{cut}…")
+            }
+        };
+        let longest = self
+            .series
+            .iter()
+            .map(|sr| label(&sr.label).chars().count())
+            .max()
+            .unwrap_or(0);
+        let box_w = (44.0 + LEGEND_CHAR_PX * longest as f64)
+            .max(292.0)
+            .min(pw - 28.0);
         let corners = [
-            (LEFT + pw - 300.0, TOP + 4.0),
+            (LEFT + pw - box_w - 8.0, TOP + 4.0),
             (LEFT + 14.0, TOP + 4.0),
-            (LEFT + pw - 300.0, TOP + ph - 4.0 - box_h),
+            (LEFT + pw - box_w - 8.0, TOP + ph - 4.0 - box_h),
             (LEFT + 14.0, TOP + ph - 4.0 - box_h),
         ];
         let hidden = |&(bx, by): &(f64, f64)| {
             let inside = |x: f64, y: f64| {
                 let (gx, gy) = (px(x), py(y));
-                gx >= bx - 6.0 && gx <= bx + 286.0 && gy >= by && gy <= by + box_h
+                gx >= bx - 6.0 && gx <= bx + box_w - 6.0 && gy >= by && gy <= by + box_h
             };
             self.series
                 .iter()
@@ -267,7 +289,7 @@ impl Chart {
         let mut ly = top + 10.0;
         let _ = writeln!(
             s,
-            r##"<rect x="{:.1}" y="{:.1}" width="292" height="{:.1}" fill="#ffffff" fill-opacity="0.85" stroke="#999999"/>"##,
+            r##"<rect x="{:.1}" y="{:.1}" width="{box_w:.1}" height="{:.1}" fill="#ffffff" fill-opacity="0.85" stroke="#999999"/>"##,
             lx - 6.0,
             top,
             box_h
@@ -302,7 +324,7 @@ impl Chart {
                 s,
                 r#"<text x="{:.1}" y="{ly:.1}">{}</text>"#,
                 lx + 32.0,
-                esc(&series.label)
+                esc(&label(&series.label))
             );
             ly += 18.0;
         }
@@ -366,5 +388,41 @@ mod tests {
             2 + 1,
             "two finite data points and one legend marker"
         );
+    }
+
+    #[test]
+    fn the_legend_is_as_wide_as_its_labels_and_never_wider_than_the_plot() {
+        let legend_width = |label: &str| -> (f64, String) {
+            let mut c = Chart::new("t", "x", "y");
+            c.add(label, vec![(0.0, 0.0), (1.0, 1.0)], Style::Line, 0);
+            let svg = c.to_svg();
+            let rect = svg
+                .lines()
+                .find(|l| l.contains(r##"stroke="#999999""##))
+                .unwrap()
+                .to_string();
+            let w: f64 = rect
+                .split("width=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            (w, svg)
+        };
+        let (short, _) = legend_width("model");
+        assert_eq!(short, 292.0);
+        // 50 characters: 44 + 7 × 50 px.
+        let fifty = "pan18650pf_25C_HWFETa_derived.csv (measured, 1.28 A";
+        let (w, svg) = legend_width(&fifty[..50]);
+        assert_eq!(w, 44.0 + 7.0 * 50.0);
+        assert!(svg.contains(&fifty[..50]));
+        let (w, svg) = legend_width(&"x".repeat(400));
+        // Cut to the 97 characters that fit the plot's 756 px less its margins.
+        assert_eq!(w, 44.0 + 7.0 * 97.0);
+        assert!(w <= W - LEFT - RIGHT - 28.0);
+        assert!(svg.contains("x…</text>"));
     }
 }
