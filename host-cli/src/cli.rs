@@ -343,9 +343,10 @@ pub struct FitArgs {
     /// a file's count is also evened out by its length).
     #[arg(long, value_delimiter = ',')]
     pub weight: Vec<f64>,
-    /// The logs' temperature_c is the ambient's (a climate chamber's), not the cell's: fit
-    /// the cell's heat capacity and thermal resistance too, its temperature a state heated
-    /// by its losses.
+    /// Fit the cell's heat capacity and thermal resistance too, its temperature a state
+    /// heated by its losses: from a log's `# chamber_c = 25` line as the ambient, its
+    /// temperature_c then the cell's measured one (fitted to as well); without that line,
+    /// temperature_c is taken as the ambient's (a climate chamber's).
     #[arg(long)]
     pub ambient: bool,
     /// Write the fitted cell as a cell TOML file.

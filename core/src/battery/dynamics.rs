@@ -203,9 +203,11 @@ impl<S: Scalar> Dynamics<S> {
         t
     }
 
-    /// The cell's irreversible heat, W: the current through everything between the
-    /// open-circuit voltage and the terminals, `i·(R(T)·i + overpotential)`, never below 0
-    /// (a charging pulse does not cool the cell). At capacity used `q_ah` of `max_capacity_ah`.
+    /// The cell's heat, W: the irreversible part, the current through everything between
+    /// the open-circuit voltage and the terminals, `i·(R(T)·i + overpotential)` (never below
+    /// 0: a charging pulse does not cool the cell), and the reversible (entropic) part
+    /// `−i·T·δ` of E0's temperature slope δ, which may cool it. At capacity used `q_ah` of
+    /// `max_capacity_ah`.
     pub fn heat_w(
         &self,
         c: &Coefficients<S>,
@@ -217,7 +219,7 @@ impl<S: Scalar> Dynamics<S> {
     ) -> S {
         let drop = c.resistance_ohm(temperature_k) * current_a
             + self.overpotential_v(state, q_ah, max_capacity_ah);
-        (current_a * drop).max(S::ZERO)
+        (current_a * drop).max(S::ZERO) - current_a * temperature_k * c.e0_t
     }
 
     /// The voltage the dynamics take off the static terminal voltage, V, at capacity used
@@ -287,6 +289,39 @@ mod tests {
             ..cell()
         };
         assert_eq!(still.cell_temperature_k(&s, 263.15), 263.15);
+    }
+
+    #[test]
+    fn the_heat_is_the_losses_and_the_entropic_term() {
+        // 2 A through 50 mΩ and a 20 mV overpotential: 2·(0.1 + 0.02) = 0.24 W; with
+        // δ = −0.4 mV/K another −2·300·δ = 0.24 W at 300 K; on charge the losses count, the
+        // entropic term changes sign.
+        let c = Coefficients {
+            e0: 3.7,
+            k0: 0.02,
+            a: 0.4,
+            b: 3.0,
+            c: 0.0,
+            r0: 0.05,
+            q0: 2.6,
+            p: 1.0,
+            h: 1.0,
+            t0: 300.0,
+            alpha: 0.0,
+            beta: 0.0,
+            gamma: 0.0,
+            e0_t: 0.0,
+        };
+        let d = Dynamics::<f64>::default();
+        let s = DynamicState {
+            rc_v: [0.02, 0.0],
+            ..DynamicState::rest()
+        };
+        assert!((d.heat_w(&c, &s, 2.0, 300.0, 1.0, 2.6) - 0.24).abs() < 1e-12);
+        let c = Coefficients { e0_t: -4e-4, ..c };
+        assert!((d.heat_w(&c, &s, 2.0, 300.0, 1.0, 2.6) - 0.48).abs() < 1e-12);
+        let rest = DynamicState::rest();
+        assert!((d.heat_w(&c, &rest, -2.0, 300.0, 1.0, 2.6) - (0.2 - 0.24)).abs() < 1e-12);
     }
 
     #[test]

@@ -10,6 +10,9 @@
 //!   in time over a minute and twenty samples' spacing — an HPPC file leaves out the
 //!   discharges between its pulse sets), the charge used when it resumes. Without it the
 //!   charge across a gap is unknown: the reader counts none and says so in `gaps`.
+//! - `# chamber_c = 25`: the temperature around the cell (a climate chamber's), °C; the
+//!   `temperature_c` column is then the cell's own, measured on it, which a thermal cell
+//!   model predicts from its losses and this ambient.
 
 use crate::comments::directives;
 use std::path::{Path, PathBuf};
@@ -46,6 +49,9 @@ pub struct Discharge {
     pub gaps: Vec<usize>,
     /// Whether the charge after each gap was given (`capacity_after_gaps_ah`).
     pub gap_charge_given: bool,
+    /// The ambient (a chamber's) temperature, K, when the log says it (`chamber_c`): the
+    /// `temperature_k` column is then the cell's measured temperature.
+    pub chamber_k: Option<f64>,
 }
 
 /// A jump in time this long (s), and this many times the log's typical spacing, is a gap.
@@ -128,6 +134,22 @@ impl Discharge {
             ),
             None => None,
         };
+        let chamber_k = match directives(text, "chamber_c").next() {
+            Some((line, v)) => Some(
+                v.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|t| (-80.0..=100.0).contains(t))
+                    .map(|t| t + 273.15)
+                    .ok_or_else(|| {
+                        bad(
+                            line,
+                            format!("chamber_c = {v}: a temperature in [-80, 100] °C"),
+                        )
+                    })?,
+            ),
+            None => None,
+        };
         let (series, parallel) = (f64::from(pack.0), f64::from(pack.1));
         let mut rows: Vec<(usize, [f64; 4])> = vec![];
         for (line, row) in lines {
@@ -202,6 +224,7 @@ impl Discharge {
             pack,
             gaps: vec![],
             gap_charge_given: gap_charges.is_some(),
+            chamber_k,
         };
         for &(line, [t, i, u, temp_c]) in &rows {
             let q = match (d.time_s.last(), d.current_a.last(), d.capacity_ah.last()) {
@@ -363,6 +386,33 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("lists 2 charges") && e.contains("1 gaps"), "{e}");
+    }
+
+    #[test]
+    fn a_chamber_line_gives_the_ambient_and_a_bad_one_is_named() {
+        let log = |head: &str| {
+            format!(
+                "{head}time_s,current_a,voltage_v,temperature_c
+0,1,4,26
+1,1,4,26
+"
+            )
+        };
+        assert_eq!(parse(&log("")).unwrap().chamber_k, None);
+        let d = parse(&log("# chamber_c = -10
+"))
+        .unwrap();
+        assert!((d.chamber_k.unwrap() - 263.15).abs() < 1e-9);
+        // The column stays the cell's own.
+        assert!((d.temperature_k[0] - 299.15).abs() < 1e-9);
+        let e = parse(&log("# chamber_c = warm
+"))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("chamber_c = warm") && e.contains("[-80, 100]"),
+            "{e}"
+        );
     }
 }
 

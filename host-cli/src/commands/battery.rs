@@ -189,6 +189,15 @@ fn scores_text(scores: &[FileScore]) -> String {
             s.path, s.points, s.mean_current_a, s.rms_mv, s.max_mv, s.beyond_model_points
         );
     }
+    for s in scores {
+        if let Some(th) = &s.temperature {
+            let _ = writeln!(
+                t,
+                "  {}: cell temperature {:.2} K rms, {:.2} K max against the measured (rise {:.1} K measured, {:.1} K model)",
+                s.path, th.rms_k, th.max_k, th.measured_rise_k, th.predicted_rise_k
+            );
+        }
+    }
     t
 }
 
@@ -196,14 +205,18 @@ fn scores_json(scores: &[FileScore]) -> serde_json::Value {
     scores
         .iter()
         .map(|s| {
-            json!({
+            let mut v = json!({
                 "path": s.path,
                 "points": s.points,
                 "rms_mv": s.rms_mv,
                 "max_mv": s.max_mv,
                 "beyond_model_points": s.beyond_model_points,
                 "mean_current_a": s.mean_current_a,
-            })
+            });
+            if let Some(th) = &s.temperature {
+                v["temperature"] = json!(th);
+            }
+            v
         })
         .collect()
 }

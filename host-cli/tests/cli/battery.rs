@@ -436,3 +436,47 @@ fn per_file_weights_move_the_fit() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("1 weights for 2 files"));
 }
+
+/// The cell's heating against the temperature measured on it: fitted on the 25 °C 1C
+/// discharge and HPPC test (their `chamber_c` the ambient, their `temperature_c` the cell's
+/// case thermocouple), predicted on the drive cycles. Measured: 0.45 and 0.58 K RMS, where
+/// taking the cell to be at the chamber's temperature is 1.76 and 1.53 K off.
+#[test]
+fn the_cells_heating_follows_its_measured_temperature_on_unseen_drive_cycles() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cell.toml");
+    let flags = [
+        "--nominal-capacity",
+        "2.9Ah",
+        "--dynamics",
+        "rc",
+        "--ambient",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let v = fit_logs(&[PAN_1C, PAN_HPPC], &flags);
+    assert!(f(&v["dynamics"], "heat_capacity_j_per_k") > 0.0);
+    let check = check_logs(&out, &[PAN_HWFET, PAN_LA92]);
+    for (file, name) in check["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip([PAN_HWFET, PAN_LA92])
+    {
+        let text = std::fs::read_to_string(fix(name)).unwrap();
+        let measured: Vec<f64> = text
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .skip(1)
+            .map(|l| l.split(',').nth(3).unwrap().trim().parse().unwrap())
+            .collect();
+        let at_chamber = (measured.iter().map(|t| (t - 25.0).powi(2)).sum::<f64>()
+            / measured.len() as f64)
+            .sqrt();
+        let rms = f(&file["temperature"], "rms_k");
+        assert!(
+            rms < 0.7 && rms < 0.45 * at_chamber,
+            "{name}: {rms} K, {at_chamber} K at the chamber's temperature"
+        );
+    }
+}

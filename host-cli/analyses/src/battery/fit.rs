@@ -16,8 +16,9 @@
 //!   stepped with its own current, time and temperature (the dynamic resistances follow
 //!   (59)'s Arrhenius factor); with no current change in any log the time constants are
 //!   held at their defaults;
-//! - heating (`--ambient`, for logs whose temperature is a chamber's): the cell's heat
-//!   capacity and thermal resistance, its temperature a state heated by its losses.
+//! - heating (`--ambient`): the cell's heat capacity and thermal resistance, its
+//!   temperature a state heated by its losses from the log's chamber (`chamber_c`, the
+//!   measured cell temperature then fitted to as well) or from the log's temperature.
 //!
 //! `E0` is held above the cutoff by a steep penalty, so no fit ends on a cell the core
 //! refuses; what was held, and each parameter's standard deviation, is reported.
@@ -37,6 +38,9 @@ use tailless_core::math::Scalar;
 
 /// Voltage noise the residuals are scaled by, V.
 pub const SIGMA_V: f64 = 0.005;
+/// The measured cell temperature's weight beside the voltage's: a residual of this (K)
+/// counts as one of [`SIGMA_V`].
+pub const SIGMA_T_K: f64 = 0.5;
 /// Fit points per file: files are thinned evenly to at most this many.
 const FIT_POINTS: usize = 400;
 /// Two files are at different currents when their mean currents differ by this ratio.
@@ -58,8 +62,9 @@ pub struct FitOptions {
     /// Per file, in order, how much its residuals count (1 each when empty): a user's say
     /// in which data matter most.
     pub weights: Vec<f64>,
-    /// The logs' temperature is the ambient's (a climate chamber's), not the cell's: fit
-    /// the cell's heat capacity and thermal resistance, its temperature a state.
+    /// Fit the cell's heat capacity and thermal resistance, its temperature a state heated
+    /// from each log's `chamber_k` (its temperature then the cell's, fitted to as well), or
+    /// from the log's temperature as the ambient.
     pub thermal: bool,
 }
 
@@ -126,6 +131,50 @@ pub struct FileScore {
     /// Points the model cannot reach: its capacity ends before the data's.
     pub beyond_model_points: usize,
     pub mean_current_a: f64,
+    /// A thermal cell against a log with its chamber's temperature: the RMS and maximum
+    /// error of the cell temperature it predicts against the one measured, K, and the
+    /// measured rise (maximum less first), K.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<TemperatureScore>,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct TemperatureScore {
+    pub rms_k: f64,
+    pub max_k: f64,
+    pub measured_rise_k: f64,
+    pub predicted_rise_k: f64,
+}
+
+/// How well a thermal cell's temperature follows the one measured on it (a log with a
+/// `chamber_k`); None for other cells and logs.
+pub fn score_temperature(
+    cell: &Cell,
+    dynamics: Option<&Dynamics<Real>>,
+    d: &Discharge,
+) -> Option<TemperatureScore> {
+    let dy = dynamics.filter(|dy| dy.is_thermal())?;
+    d.chamber_k?;
+    let all: Vec<usize> = (0..d.len()).collect();
+    let model: Vec<f64> = replay(cell.coefficients(), dy, d, &all)
+        .into_iter()
+        .map(|(_, _, t)| t)
+        .collect();
+    let errors: Vec<f64> = model
+        .iter()
+        .zip(&d.temperature_k)
+        .map(|(m, t)| m - t)
+        .collect();
+    let n = errors.len().max(1) as f64;
+    let rise = |t: &[f64]| {
+        t.iter().copied().fold(f64::NEG_INFINITY, f64::max) - t.first().copied().unwrap_or(0.0)
+    };
+    Some(TemperatureScore {
+        rms_k: (errors.iter().map(|e| e * e).sum::<f64>() / n).sqrt(),
+        max_k: errors.iter().fold(0.0, |m: f64, e| m.max(e.abs())),
+        measured_rise_k: rise(&d.temperature_k),
+        predicted_rise_k: rise(&model),
+    })
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -287,8 +336,8 @@ impl Problem<'_> {
             let k = self.s_index();
             out.push(("peukert_p".into(), 2.0 * th[k].abs() * sd(k)));
         }
+        let k = self.temperature_index();
         if self.temperature {
-            let k = self.temperature_index();
             for (j, name) in [(0, "alpha_k"), (1, "beta_k")] {
                 let g = logistic(th[k + j]);
                 out.push((name.into(), MAX_ARRHENIUS_K * g * (1.0 - g) * sd(k + j)));
@@ -298,13 +347,13 @@ impl Problem<'_> {
                 "gamma_ah_per_k".into(),
                 MAX_GAMMA_PER_Q0 * th[5].exp() * (1.0 - t * t) * sd(k + 2),
             ));
-            if self.e0_slope {
-                let t = th[k + 3].tanh();
-                out.push((
-                    "e0_v_per_k".into(),
-                    MAX_E0_V_PER_K * (1.0 - t * t) * sd(k + 3),
-                ));
-            }
+        }
+        if self.e0_slope {
+            let t = th[k + 3].tanh();
+            out.push((
+                "e0_v_per_k".into(),
+                MAX_E0_V_PER_K * (1.0 - t * t) * sd(k + 3),
+            ));
         }
         let mut k = self.dynamics_index();
         let mut names: Vec<[String; 2]> = vec![];
@@ -342,14 +391,13 @@ impl Problem<'_> {
 
     /// α, β (K), γ (A·h/K) or δ (V/K), within the ranges a cell accepts.
     fn temperature_term(&self, th: &DVector<f64>, k: usize) -> f64 {
-        if !self.temperature {
+        if !self.temperature || (k == 3 && !self.e0_slope) {
             return 0.0;
         }
         let x = th[self.temperature_index() + k];
         match k {
             2 => MAX_GAMMA_PER_Q0 * th[5].exp() * x.tanh(),
-            3 if self.e0_slope => MAX_E0_V_PER_K * x.tanh(),
-            3 => 0.0,
+            3 => MAX_E0_V_PER_K * x.tanh(),
             _ => MAX_ARRHENIUS_K / (1.0 + (-x).exp()),
         }
     }
@@ -393,8 +441,14 @@ impl Problem<'_> {
         if self.sequential() {
             let dy = self.dynamics_of(th);
             for (d, idx, w) in &self.files {
-                for (k, (v, _)) in idx.iter().zip(replay(&c, &dy, d, idx)) {
+                // A measured cell temperature beside a chamber's: the heating is fitted to
+                // it as well as to the voltage.
+                let measured_t = self.thermal && d.chamber_k.is_some();
+                for (k, (v, _, t)) in idx.iter().zip(replay(&c, &dy, d, idx)) {
                     r.push(w * (v - d.voltage_v[*k]) / SIGMA_V);
+                    if measured_t {
+                        r.push(w * (t - d.temperature_k[*k]) / SIGMA_T_K);
+                    }
                 }
             }
             let mut k = self.dynamics_index();
@@ -430,9 +484,10 @@ impl Problem<'_> {
         if self.fixed_p.is_none() {
             r.push(th[self.s_index()].powi(2) / SIGMA_P);
         }
+        // Terms held at 0 inside the block: their θ pinned where they start.
+        let k = self.temperature_index();
         if self.temperature && !self.e0_slope {
-            // δ held at 0: its θ pinned where it starts.
-            r.push(th[self.temperature_index() + 3] * 1e3);
+            r.push(th[k + 3] * 1e3);
         }
         DVector::from_vec(
             r.into_iter()
@@ -491,13 +546,16 @@ fn clamp_to_capacity(q_ah: f64, max_capacity_ah: f64) -> (f64, f64) {
 /// The model's voltage at the samples `at` (ascending) of `d`, the dynamics stepped
 /// through every sample with the log's own current, time and temperature (a gap in the
 /// log is a rest the cell has recovered from), each with whether it lies within the
-/// model's capacity (past it, [`clamp_to_capacity`]'s clamp and penalty are applied).
+/// model's capacity (past it, [`clamp_to_capacity`]'s clamp and penalty are applied), and
+/// the cell's temperature there (K). A thermal cell heats from the log's `chamber_k` when
+/// it has one (the log's temperature is then the cell's measured one), else from the
+/// log's temperature as the ambient.
 fn replay<S: Scalar>(
     c: &Coefficients<S>,
     dy: &Dynamics<S>,
     d: &Discharge,
     at: &[usize],
-) -> Vec<(f64, bool)> {
+) -> Vec<(f64, bool, f64)> {
     let mut out = Vec::with_capacity(at.len());
     let mut state = DynamicState::<S>::rest();
     let mut next = at.iter().peekable();
@@ -508,17 +566,29 @@ fn replay<S: Scalar>(
     for k in 0..d.len() {
         let Some(&&want) = next.peek() else { break };
         let i = S::of(d.current_a[k]);
-        let ambient = S::of(d.temperature_k[k]);
+        let ambient = S::of(match d.chamber_k {
+            Some(t) if thermal => t,
+            _ => d.temperature_k[k],
+        });
         let gap = gaps.peek() == Some(&&k);
         let t = if gap {
             gaps.next();
-            // A rest long enough to be a gap: back at rest and at the ambient.
+            // A rest long enough to be a gap: back at rest and at the ambient, or where the
+            // cell's temperature was measured.
             state = DynamicState::rest();
-            ambient
+            if thermal && d.chamber_k.is_some() {
+                state.temperature_k = S::of(d.temperature_k[k]);
+            }
+            dy.cell_temperature_k(&state, ambient)
         } else if k > 0 {
             let dt = S::of(d.time_s[k] - d.time_s[k - 1]);
             dy.advance(c, &mut state, i, ambient, heat, dt)
         } else {
+            // A log with its chamber's temperature starts the cell where it was measured
+            // (a cell still cooling to the chamber, say), not at the chamber's.
+            if thermal && d.chamber_k.is_some() {
+                state.temperature_k = S::of(d.temperature_k[k]);
+            }
             dy.cell_temperature_k(&state, ambient)
         };
         if k != want && !thermal {
@@ -535,7 +605,7 @@ fn replay<S: Scalar>(
         next.next();
         let drop = c.resistance_ohm(t) * i + dy.overpotential_v(&state, qs, qm);
         let v = c.equilibrium_v(qs, qm, t) - drop;
-        out.push((v.to_f64() - penalty, q < 0.999 * qmax));
+        out.push((v.to_f64() - penalty, q < 0.999 * qmax, t.to_f64()));
     }
     out
 }
@@ -546,7 +616,7 @@ pub fn predict_dynamic(cell: &Cell, dy: &Dynamics<Real>, d: &Discharge) -> Vec<O
     let all: Vec<usize> = (0..d.len()).collect();
     replay(cell.coefficients(), dy, d, &all)
         .into_iter()
-        .map(|(v, within)| (within && v.is_finite()).then_some(v))
+        .map(|(v, within, _)| (within && v.is_finite()).then_some(v))
         .collect()
 }
 
@@ -797,7 +867,7 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
                 format!("e0_v_per_k held at 0 (fitted from {E0_SLOPE_TEMPERATURES} temperatures)")
             },
             if p.thermal {
-                "the logs' temperature taken as the ambient, the cell's own a state"
+                "the cell's own temperature a state, heated from the logs' chamber_c or, without it, their temperature"
             } else {
                 "the logs' temperature taken as the cell's"
             }
@@ -920,6 +990,7 @@ pub fn score_with(cell: &Cell, dynamics: Option<&Dynamics<Real>>, d: &Discharge)
         max_mv: max,
         beyond_model_points: d.len() - n,
         mean_current_a: d.mean_current_a(),
+        temperature: score_temperature(cell, dynamics, d),
     }
 }
 
@@ -967,11 +1038,12 @@ mod tests {
             pack: (1, 1),
             gaps: vec![],
             gap_charge_given: false,
+            chamber_k: None,
         };
         let all: Vec<usize> = (0..n).collect();
         d.voltage_v = replay(truth, dy, &d, &all)
             .into_iter()
-            .map(|(v, _)| v)
+            .map(|(v, _, _)| v)
             .collect();
         d
     }
@@ -1054,7 +1126,7 @@ mod tests {
                 let all: Vec<usize> = (0..d.len()).collect();
                 d.voltage_v = replay(&truth, &dy, &d, &all)
                     .into_iter()
-                    .map(|(v, _)| v)
+                    .map(|(v, _, _)| v)
                     .collect();
                 d
             })
