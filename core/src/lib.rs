@@ -33,6 +33,7 @@ pub mod aero;
 pub mod atmosphere;
 pub mod battery;
 pub mod error;
+pub mod estimator;
 pub mod math;
 pub mod mission;
 pub mod performance;

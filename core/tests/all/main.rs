@@ -13,6 +13,7 @@
 mod atmosphere;
 mod battery;
 mod bundle;
+mod estimator;
 mod load;
 mod mission;
 mod performance;

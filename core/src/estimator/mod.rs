@@ -1,0 +1,450 @@
+//! On-board charge estimate: what an autopilot asks of the pack every sample.
+//!
+//! An extended Kalman filter on four states — the pack's charge used (A·h), the current
+//! sensor's offset (A), a scale on the cells' resistance and a scale on their capacity —
+//! fusing the two things an autopilot measures. Counting the current alone drifts with a sensor's offset and does
+//! not know where it started; the voltage alone sags under load and with the cells'
+//! polarization. The cell model knows both: it predicts the voltage from the charge, the
+//! current, the temperature and the cells' dynamic state, so the difference between that
+//! and the measured voltage corrects the count. The resistance and capacity scales let an
+//! aged or cold pack pull the model towards itself.
+//!
+//! Why these choices: the offset is a state because a biased sensor is not noise — its
+//! error in the count grows with time, not with its square root, and a filter that models
+//! it as noise trusts the count too much; four states, so the matrices are 4×4 and
+//! written out (no linear algebra crate, little flash on a microcontroller); a scalar
+//! measurement, so the
+//! update needs no inverse; Joseph's form of the covariance update, which stays symmetric
+//! and positive in `f32`. The cells' dynamic state (RC branches, filtered current,
+//! temperature) is stepped exactly with the measured current beside the filter, not
+//! estimated: it is a deterministic function of the current.
+//!
+//! Every input is checked: a non-finite sample, time that runs backwards or jumps, a
+//! voltage the filter finds implausible (an innovation beyond its gate) and charging
+//! current are flagged in [`Estimate::flags`], and the estimate stays finite.
+
+pub mod baseline;
+
+use crate::Real;
+use crate::battery::{DynamicState, Pack};
+use crate::math::{Scalar, r, wide};
+
+/// What the autopilot measures at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurement {
+    /// Time, s (any origin; must increase).
+    pub time_s: f64,
+    /// Pack terminal voltage, V.
+    pub pack_voltage_v: Real,
+    /// Pack current, A, discharge positive.
+    pub pack_current_a: Real,
+    /// The air (or the cells', when measured) temperature, K.
+    pub temperature_k: Real,
+}
+
+/// How much the filter trusts what it is given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatorConfig {
+    /// 1σ of the cell voltage the model cannot explain (sensor and model), V.
+    pub voltage_sigma_v: Real,
+    /// 1σ of the current sensor's noise, pack A, and of its offset at the start (A).
+    pub current_sigma_a: Real,
+    pub current_offset_sigma_a: Real,
+    /// 1σ of the resistance and capacity scales at the start.
+    pub resistance_scale_sigma: Real,
+    pub capacity_scale_sigma: Real,
+    /// How far the scales may wander per √s (random walk).
+    pub scale_walk_per_sqrt_s: Real,
+    /// A voltage whose innovation exceeds this many σ is rejected as a spike.
+    pub gate_sigmas: Real,
+    /// A step longer than this (s) is a jump in time: counted, but flagged.
+    pub max_step_s: Real,
+    /// Time constant of the averaged current the remaining time is divided by, s.
+    pub current_average_tau_s: Real,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        Self {
+            voltage_sigma_v: 0.02,
+            current_sigma_a: 0.2,
+            current_offset_sigma_a: 0.5,
+            resistance_scale_sigma: 0.3,
+            capacity_scale_sigma: 0.05,
+            scale_walk_per_sqrt_s: 1e-3,
+            gate_sigmas: 5.0,
+            max_step_s: 10.0,
+            current_average_tau_s: 30.0,
+        }
+    }
+}
+
+/// [`Estimate::flags`]: what the last sample was or did.
+pub mod flag {
+    /// A field was NaN or infinite: the sample was ignored.
+    pub const NON_FINITE_INPUT: u16 = 1;
+    /// Time did not advance: the sample was ignored (the clock taken from it).
+    pub const TIME_NOT_ADVANCING: u16 = 1 << 1;
+    /// A step longer than the configured maximum: counted with the mean current, flagged.
+    pub const TIME_JUMP: u16 = 1 << 2;
+    /// The voltage was beyond the gate: counted, the voltage not used.
+    pub const VOLTAGE_REJECTED: u16 = 1 << 3;
+    /// Charging current (regeneration, a charger): counted, the voltage not used.
+    pub const CHARGING: u16 = 1 << 4;
+    /// The model could not be evaluated here (the pack past its curve's end).
+    pub const OUTSIDE_MODEL: u16 = 1 << 5;
+}
+
+/// What the estimator knows after a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Estimate {
+    pub time_s: f64,
+    /// Pack charge used, A·h, and its 1σ.
+    pub charge_used_ah: f64,
+    pub charge_used_sigma_ah: Real,
+    /// `1 − used/(rated × capacity scale)`, in [0, 1], and its 1σ.
+    pub state_of_charge: Real,
+    pub state_of_charge_sigma: Real,
+    /// The cells' resistance and capacity as learned, as multiples of the model's.
+    pub resistance_scale: Real,
+    pub capacity_scale: Real,
+    /// Pack charge left before the cells reach cutoff at the present (averaged) current,
+    /// A·h: less under load and in the cold than the state of charge says.
+    pub remaining_ah: Real,
+    /// Time until cutoff at the present averaged current, s (infinite at no current).
+    pub remaining_s: Real,
+    /// The averaged pack current, A (less the learned offset).
+    pub average_current_a: Real,
+    /// The current sensor's offset as learned, A (the sensor reads this much high).
+    pub current_offset_a: Real,
+    /// [`flag`] bits of the last sample.
+    pub flags: u16,
+}
+
+/// The filter's state: fixed size, caller-owned, about 0.4 KB with its pack.
+#[derive(Debug, Clone)]
+pub struct Estimator {
+    pack: Pack,
+    cfg: EstimatorConfig,
+    /// Charge used (pack A·h, a running sum in f64), the current offset (A), resistance
+    /// scale − 1, capacity scale − 1; their covariance.
+    q_ah: f64,
+    offset_a: Real,
+    rho: Real,
+    kappa: Real,
+    p: [[Real; N]; N],
+    cell: DynamicState<Real>,
+    last: Option<(f64, Real)>,
+    average_current_a: Real,
+    estimate: Estimate,
+}
+
+/// The scales' bounds (as scale − 1): a resistance from a tenth to six times the model's,
+/// a capacity within ±50 %.
+const RHO_RANGE: (Real, Real) = (-0.9, 5.0);
+/// States: charge, offset, resistance scale, capacity scale.
+const N: usize = 4;
+const KAPPA_RANGE: (Real, Real) = (-0.5, 0.5);
+
+impl Estimator {
+    /// An estimator for `pack`, started on the first sample it is given: its charge from
+    /// that voltage (best at rest), its scales at 1.
+    pub fn new(pack: Pack, cfg: EstimatorConfig) -> Self {
+        Self {
+            pack,
+            cfg,
+            q_ah: 0.0,
+            offset_a: 0.0,
+            rho: 0.0,
+            kappa: 0.0,
+            p: [[0.0; N]; N],
+            cell: DynamicState::rest(),
+            last: None,
+            average_current_a: 0.0,
+            estimate: Estimate::default(),
+        }
+    }
+
+    /// The last estimate.
+    pub fn estimate(&self) -> &Estimate {
+        &self.estimate
+    }
+
+    /// Takes one sample; returns what is known after it.
+    pub fn update(&mut self, m: &Measurement) -> &Estimate {
+        let finite = m.time_s.is_finite()
+            && m.pack_voltage_v.is_finite()
+            && m.pack_current_a.is_finite()
+            && m.temperature_k.is_finite()
+            && m.temperature_k > 0.0;
+        if !finite {
+            self.estimate.flags = flag::NON_FINITE_INPUT;
+            return &self.estimate;
+        }
+        let Some((t0, i0)) = self.last else {
+            self.start(m);
+            return &self.estimate;
+        };
+        let dt = m.time_s - t0;
+        if dt <= 0.0 {
+            self.last = Some((m.time_s, m.pack_current_a));
+            self.estimate.flags = flag::TIME_NOT_ADVANCING;
+            return &self.estimate;
+        }
+        let mut flags = 0;
+        if dt > wide(self.cfg.max_step_s) {
+            flags |= flag::TIME_JUMP;
+        }
+        flags |= self.predict(m, i0, r(dt));
+        if m.pack_current_a < 0.0 {
+            flags |= flag::CHARGING;
+        } else {
+            flags |= self.correct(m);
+        }
+        self.last = Some((m.time_s, m.pack_current_a));
+        self.publish(m, flags);
+        &self.estimate
+    }
+
+    /// The first sample: the charge from the voltage, its 1σ from the voltage's through the
+    /// curve's slope there.
+    fn start(&mut self, m: &Measurement) {
+        let i = m.pack_current_a.max(0.0);
+        let (q, flags) =
+            match self
+                .pack
+                .capacity_used_from_voltage(m.pack_voltage_v, i, m.temperature_k)
+            {
+                Ok(e) => (e.capacity_used_ah, 0),
+                Err(_) => (0.0, flag::OUTSIDE_MODEL),
+            };
+        self.q_ah = wide(q);
+        let slope = self.slope_v_per_ah(q, i, m.temperature_k).abs().max(1e-3);
+        let sq = self.cfg.voltage_sigma_v / slope;
+        let c = &self.cfg;
+        let diag = [
+            sq,
+            c.current_offset_sigma_a,
+            c.resistance_scale_sigma,
+            c.capacity_scale_sigma,
+        ];
+        self.p = [[0.0; N]; N];
+        for (k, s) in diag.iter().enumerate() {
+            if let Some(v) = self.p.get_mut(k).and_then(|row| row.get_mut(k)) {
+                *v = s * s;
+            }
+        }
+        self.average_current_a = i;
+        self.last = Some((m.time_s, m.pack_current_a));
+        self.publish(m, flags);
+    }
+
+    /// Counting: the charge by the mean of the two currents less the offset, the cells'
+    /// state stepped with it, the covariance carried through `F` (the charge's dependence
+    /// on the offset, `−dt`) and grown by the noise and the scales' walk.
+    fn predict(&mut self, m: &Measurement, i0: Real, dt: Real) -> u16 {
+        let mean = 0.5 * (i0 + m.pack_current_a) - self.offset_a;
+        let q_before = self.q_ah;
+        self.q_ah = (self.q_ah + wide(mean * dt) / 3600.0).max(0.0);
+        self.pack
+            .advance(&mut self.cell, r(q_before), mean, m.temperature_k, dt);
+        // P ← F·P·Fᵀ, F = I but F[0][1] = −dt/3600: row and column 0 take −dt/3600 of 1's.
+        let f = -dt / 3600.0;
+        let p = self.p;
+        let at = |i: usize, j: usize| p.get(i).and_then(|r| r.get(j)).copied().unwrap_or(0.0);
+        for (i, row) in self.p.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                let mut x = at(i, j);
+                if i == 0 {
+                    x += f * at(1, j);
+                }
+                if j == 0 {
+                    x += f * at(i, 1);
+                }
+                if i == 0 && j == 0 {
+                    x += f * f * at(1, 1);
+                }
+                *v = x;
+            }
+        }
+        let sq = self.cfg.current_sigma_a * dt / 3600.0;
+        let walk = self.cfg.scale_walk_per_sqrt_s;
+        for k in 0..N {
+            let grow = if k == 0 { sq * sq } else { walk * walk * dt };
+            if let Some(v) = self.p.get_mut(k).and_then(|row| row.get_mut(k)) {
+                *v += grow;
+            }
+        }
+        let a = 1.0 - Scalar::exp(-dt / self.cfg.current_average_tau_s.max(1e-3));
+        let i = (m.pack_current_a - self.offset_a).max(0.0);
+        self.average_current_a += a * (i - self.average_current_a);
+        0
+    }
+
+    /// The model's cell voltage for the states, V, or None past its curve.
+    fn model_v(&self, q_pack: Real, rho: Real, kappa: Real, m: &Measurement) -> Option<Real> {
+        let np = Real::from(self.pack.parallel());
+        let i = (m.pack_current_a - self.offset_a).max(0.0) / np;
+        let d = self.pack.dynamics();
+        let t = d.cell_temperature_k(&self.cell, m.temperature_k);
+        let c = self.pack.cell().coefficients();
+        let op = c.at(i, t).ok()?;
+        let q = q_pack / np / (1.0 + kappa);
+        let v = op.voltage_v(q).ok()?;
+        Some(
+            v - d.overpotential_v(&self.cell, q, op.max_capacity_ah)
+                - rho * c.resistance_ohm(t) * i,
+        )
+    }
+
+    /// The static curve's slope at a pack charge and current, V per pack A·h (for the
+    /// first sample's uncertainty).
+    fn slope_v_per_ah(&self, q_pack: Real, i: Real, t: Real) -> Real {
+        let h = 0.01 * self.pack.cell().rated_capacity_ah() * Real::from(self.pack.parallel());
+        let v = |q: Real| self.pack.voltage_v(q.max(0.0), i, t).unwrap_or(0.0);
+        (v(q_pack + h) - v(q_pack - h)) / (2.0 * h)
+    }
+
+    /// The voltage's correction: one scalar EKF update, gated.
+    fn correct(&mut self, m: &Measurement) -> u16 {
+        let ns = Real::from(self.pack.series());
+        let z = m.pack_voltage_v / ns;
+        let (q, rho, kappa) = (r(self.q_ah), self.rho, self.kappa);
+        let Some(h0) = self.model_v(q, rho, kappa, m) else {
+            return flag::OUTSIDE_MODEL;
+        };
+        // Derivatives by central differences on the charge and the capacity scale; the
+        // resistance scale enters linearly.
+        let dq = 1e-3 * self.pack.cell().rated_capacity_ah() * Real::from(self.pack.parallel());
+        let dk: Real = 1e-3;
+        let diff = |a: Option<Real>, b: Option<Real>, step: Real| match (a, b) {
+            (Some(a), Some(b)) => (a - b) / (2.0 * step),
+            _ => 0.0,
+        };
+        let hq = diff(
+            self.model_v(q + dq, rho, kappa, m),
+            self.model_v((q - dq).max(0.0), rho, kappa, m),
+            dq,
+        );
+        let hk = diff(
+            self.model_v(q, rho, kappa + dk, m),
+            self.model_v(q, rho, kappa - dk, m),
+            dk,
+        );
+        let np = Real::from(self.pack.parallel());
+        let t = self
+            .pack
+            .dynamics()
+            .cell_temperature_k(&self.cell, m.temperature_k);
+        let i = (m.pack_current_a - self.offset_a).max(0.0) / np;
+        let c = self.pack.cell().coefficients();
+        let hr = -c.resistance_ohm(t) * i;
+        // The offset enters the voltage through the current (the drop R·i), beside the charge.
+        let hb = c.resistance_ohm(t) * (1.0 + rho) / np;
+        let hv = [hq, hb, hr, hk];
+        // P·Hᵀ and S = H·P·Hᵀ + σ².
+        let mut ph = [0.0; N];
+        for (out, row) in ph.iter_mut().zip(&self.p) {
+            *out = row.iter().zip(&hv).map(|(p, h)| p * h).sum();
+        }
+        let s = hv.iter().zip(&ph).map(|(h, p)| h * p).sum::<Real>()
+            + self.cfg.voltage_sigma_v * self.cfg.voltage_sigma_v;
+        let y = z - h0;
+        if s.is_nan() || s <= 0.0 || y * y > self.cfg.gate_sigmas * self.cfg.gate_sigmas * s {
+            return flag::VOLTAGE_REJECTED;
+        }
+        let k = [ph[0] / s, ph[1] / s, ph[2] / s, ph[3] / s];
+        self.q_ah = (self.q_ah + wide(k[0] * y)).max(0.0);
+        self.offset_a += k[1] * y;
+        self.rho = (self.rho + k[2] * y).clamp(RHO_RANGE.0, RHO_RANGE.1);
+        self.kappa = (self.kappa + k[3] * y).clamp(KAPPA_RANGE.0, KAPPA_RANGE.1);
+        // Joseph: P ← (I − K·H)·P·(I − K·H)ᵀ + K·σ²·Kᵀ.
+        let mut a = [[0.0; N]; N];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                let eye = if i == j { 1.0 } else { 0.0 };
+                *v = eye - k.get(i).copied().unwrap_or(0.0) * hv.get(j).copied().unwrap_or(0.0);
+            }
+        }
+        let ap = mul(&a, &self.p);
+        let mut next = [[0.0; N]; N];
+        let r2 = self.cfg.voltage_sigma_v * self.cfg.voltage_sigma_v;
+        for (i, row) in next.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                let apat: Real = ap
+                    .get(i)
+                    .map(|api| {
+                        api.iter()
+                            .zip(a.get(j).into_iter().flatten())
+                            .map(|(x, y)| x * y)
+                            .sum()
+                    })
+                    .unwrap_or(0.0);
+                *v =
+                    apat + k.get(i).copied().unwrap_or(0.0) * r2 * k.get(j).copied().unwrap_or(0.0);
+            }
+        }
+        self.p = next;
+        0
+    }
+
+    /// The estimate from the states: the state of charge against the learned capacity, and
+    /// the charge and time to cutoff at the averaged current.
+    fn publish(&mut self, m: &Measurement, flags: u16) {
+        let np = Real::from(self.pack.parallel());
+        let scale = 1.0 + self.kappa;
+        let rated = self.pack.cell().rated_capacity_ah() * np * scale;
+        let sq = Scalar::sqrt(
+            self.p
+                .first()
+                .and_then(|r| r.first())
+                .copied()
+                .unwrap_or(0.0)
+                .max(0.0),
+        );
+        let i = self.average_current_a;
+        let t = self
+            .pack
+            .dynamics()
+            .cell_temperature_k(&self.cell, m.temperature_k);
+        let to_cutoff = self
+            .pack
+            .capacity_to_cutoff_ah(i, t)
+            .map_or(0.0, |q| q * scale);
+        let remaining = (to_cutoff - r(self.q_ah)).max(0.0);
+        self.estimate = Estimate {
+            time_s: m.time_s,
+            charge_used_ah: self.q_ah,
+            charge_used_sigma_ah: sq,
+            state_of_charge: (1.0 - r(self.q_ah) / rated).clamp(0.0, 1.0),
+            state_of_charge_sigma: sq / rated,
+            resistance_scale: 1.0 + self.rho,
+            capacity_scale: scale,
+            remaining_ah: remaining,
+            remaining_s: if i > 1e-3 {
+                remaining * 3600.0 / i
+            } else {
+                Real::INFINITY
+            },
+            average_current_a: i,
+            current_offset_a: self.offset_a,
+            flags,
+        };
+    }
+}
+
+fn mul(a: &[[Real; N]; N], b: &[[Real; N]; N]) -> [[Real; N]; N] {
+    let mut out = [[0.0; N]; N];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = (0..N)
+                .map(|k| {
+                    let x = a.get(i).and_then(|r| r.get(k)).copied().unwrap_or(0.0);
+                    let y = b.get(k).and_then(|r| r.get(j)).copied().unwrap_or(0.0);
+                    x * y
+                })
+                .sum();
+        }
+    }
+    out
+}

@@ -1,0 +1,238 @@
+use tailless_core::Real;
+use tailless_core::battery::{Cell, DynamicState, Dynamics, Pack, presets};
+use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement, flag};
+use tailless_core::math::Scalar;
+
+/// 4S3P of the generic 1 A·h cell, one 20 mΩ, 60 s RC branch a cell.
+fn pack() -> Pack {
+    let d = Dynamics {
+        rc_ohm: [0.02, 0.0],
+        rc_tau_s: [60.0, 0.0],
+        ..Dynamics::default()
+    };
+    Pack::new(Cell::new(presets::generic_li_ion()).unwrap(), 4, 3)
+        .unwrap()
+        .with_dynamics(d)
+        .unwrap()
+}
+
+const T: Real = 298.15;
+
+/// A flight made by the model itself, every second: 4 A for a minute, 1 A for four, to
+/// `to_ah` used; each sample's truth (charge used, A·h) beside what the sensors read, the
+/// current with `offset_a` added and the voltage with ±`noise_v` of deterministic noise.
+fn flight(to_ah: f64, offset_a: Real, noise_v: Real) -> Vec<(f64, Measurement)> {
+    let p = pack();
+    let mut state = DynamicState::rest();
+    let (mut q, mut i_prev) = (0.0f64, 0.0 as Real);
+    let mut seed: u32 = 12345;
+    let mut out = vec![];
+    for k in 0..100_000u32 {
+        let i: Real = if k == 0 {
+            0.0
+        } else if (k / 60) % 5 == 0 {
+            4.0
+        } else {
+            1.0
+        };
+        if k > 0 {
+            let mean = 0.5 * (i + i_prev);
+            p.advance(&mut state, q as Real, mean, T, 1.0);
+            q += f64::from(mean) / 3600.0;
+        }
+        i_prev = i;
+        seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        let u = (seed >> 8) as Real / (1u32 << 24) as Real - 0.5;
+        let v = p.voltage_in_state_v(q as Real, i, T, &state).unwrap() + 2.0 * noise_v * u;
+        out.push((
+            q,
+            Measurement {
+                time_s: f64::from(k),
+                pack_voltage_v: v,
+                pack_current_a: i + offset_a,
+                temperature_k: T,
+            },
+        ));
+        if q >= to_ah {
+            break;
+        }
+    }
+    out
+}
+
+#[test]
+fn the_voltage_corrects_a_current_offset_that_counting_alone_carries() {
+    // 0.15 A of offset over 1.5 h: counting alone is 0.23 A·h (7.5 % of the pack) off at
+    // the end. Measured: the filter within 9 mA·h after its first 10 min, the offset
+    // learned as 0.143 A.
+    let log = flight(2.4, 0.15, 0.01);
+    let mut est = Estimator::new(pack(), EstimatorConfig::default());
+    let mut counted = 0.0f64;
+    let mut worst: f64 = 0.0;
+    for (k, (truth, m)) in log.iter().enumerate() {
+        let e = *est.update(m);
+        assert!(e.state_of_charge.is_finite() && e.remaining_ah.is_finite());
+        if k > 0 {
+            counted += f64::from(m.pack_current_a) / 3600.0;
+        }
+        if k > 600 {
+            worst = worst.max((e.charge_used_ah - truth).abs());
+        }
+    }
+    let truth = log.last().unwrap().0;
+    let e = est.estimate();
+    let counting_error = (counted - truth).abs();
+    assert!(counting_error > 0.19, "{counting_error}");
+    assert!(
+        worst < 0.045,
+        "worst {worst} A·h off after the first 10 min"
+    );
+    assert!(
+        (e.charge_used_ah - truth).abs() < 0.5 * counting_error,
+        "{} against {truth}",
+        e.charge_used_ah
+    );
+}
+
+#[test]
+fn a_partly_discharged_pack_starts_from_its_voltage_at_rest() {
+    // The flight's sample at 1.5 A·h used, at rest (the 1 A legs are not rest; a rest
+    // sample made here): the filter's first estimate within 3 % of the pack.
+    let p = pack();
+    let v = p.voltage_v(1.5, 0.0, T).unwrap();
+    let mut est = Estimator::new(p, EstimatorConfig::default());
+    let e = *est.update(&Measurement {
+        time_s: 100.0,
+        pack_voltage_v: v,
+        pack_current_a: 0.0,
+        temperature_k: T,
+    });
+    assert!(
+        (e.charge_used_ah - 1.5).abs() < 0.09,
+        "{}",
+        e.charge_used_ah
+    );
+    assert!(
+        (e.state_of_charge - 0.5).abs() < 0.03,
+        "{}",
+        e.state_of_charge
+    );
+    assert!(e.state_of_charge_sigma > 0.0 && e.state_of_charge_sigma < 0.2);
+}
+
+#[test]
+fn sensor_faults_are_flagged_and_never_make_a_nan() {
+    let log = flight(1.0, 0.0, 0.005);
+    let mut est = Estimator::new(pack(), EstimatorConfig::default());
+    for (_, m) in &log[..1200] {
+        est.update(m);
+    }
+    let before = *est.estimate();
+    let mut m = log[1200].1;
+    // A NaN voltage: ignored, flagged, the estimate as it was.
+    m.pack_voltage_v = Real::NAN;
+    let e = *est.update(&m);
+    assert_eq!(e.flags, flag::NON_FINITE_INPUT);
+    assert_eq!(e.charge_used_ah, before.charge_used_ah);
+    // A 1 V spike on the pack: counted, the voltage rejected, the charge barely moved.
+    let mut m = log[1200].1;
+    m.pack_voltage_v += 1.0;
+    let e = *est.update(&m);
+    assert!(e.flags & flag::VOLTAGE_REJECTED != 0, "{:#x}", e.flags);
+    assert!((e.charge_used_ah - log[1200].0).abs() < 0.02);
+    // Time going backwards: ignored and flagged; the next sample counts from it.
+    let mut m = log[1201].1;
+    m.time_s -= 50.0;
+    let e = *est.update(&m);
+    assert_eq!(e.flags, flag::TIME_NOT_ADVANCING);
+    // A jump of ten minutes: counted with the mean current, flagged.
+    let mut m = log[1201].1;
+    m.time_s += 600.0;
+    let e = *est.update(&m);
+    assert!(e.flags & flag::TIME_JUMP != 0);
+    // Charging: counted down, the voltage not used, still finite.
+    let mut m = log[1202].1;
+    m.time_s += 601.0;
+    m.pack_current_a = -3.0;
+    let e = *est.update(&m);
+    assert!(e.flags & flag::CHARGING != 0);
+    for x in [
+        e.state_of_charge,
+        e.remaining_ah,
+        e.charge_used_sigma_ah,
+        e.resistance_scale,
+    ] {
+        assert!(x.is_finite(), "{e:?}");
+    }
+}
+
+fn at(t: f64, v: Real, i: Real) -> Measurement {
+    Measurement {
+        time_s: t,
+        pack_voltage_v: v,
+        pack_current_a: i,
+        temperature_k: T,
+    }
+}
+
+#[test]
+fn ardupilot_counts_against_its_capacity() {
+    use tailless_core::estimator::baseline::{ArduPilot, ArduPilotParams};
+    // 2 A for 30 min out of 2 A·h: half left, 30 min at 2 A; a 0.2 A·h reserve takes 6 min.
+    let mut a = ArduPilot::new(ArduPilotParams {
+        capacity_ah: 2.0,
+        reserve_ah: 0.2,
+    });
+    let mut out = a.update(&at(0.0, 16.0, 2.0));
+    for k in 1..=1800 {
+        out = a.update(&at(f64::from(k), 16.0, 2.0));
+    }
+    assert!((out.state_of_charge - 0.5).abs() < 1e-5, "{out:?}");
+    assert!((out.remaining_ah - 0.8).abs() < 1e-5);
+    assert!((out.remaining_s - 1440.0).abs() < 0.05, "{out:?}");
+}
+
+#[test]
+fn px4_fuses_its_voltage_into_the_count_and_averages_from_15_amps() {
+    use tailless_core::estimator::baseline::{Px4, Px4Params};
+    let p = Px4Params {
+        n_cells: 4,
+        v_empty: 3.5,
+        v_charged: 4.1,
+        capacity_ah: 5.0,
+        r_internal_ohm: 0.0,
+    };
+    // Full by its voltage; then at rest at 20 % by the voltage: the estimate follows at
+    // w = 3·10⁻²·0.8 a sample once the 1 s filter has settled, to 0.2.
+    let mut px4 = Px4::new(p);
+    assert_eq!(px4.update(&at(0.0, 4.0 * 4.1, 0.0)).state_of_charge, 1.0);
+    let v20 = 4.0 * (3.5 + 0.2 * 0.6);
+    let mut out = px4.update(&at(1.0, v20, 0.0));
+    for k in 2..=50 {
+        out = px4.update(&at(f64::from(k), v20, 0.0));
+    }
+    // The average current after 50 s of none: 15 A·e⁻¹.
+    let i_avg = 15.0 * Scalar::exp(-1.0 as Real);
+    assert!(
+        (out.remaining_s - out.remaining_ah * 3600.0 / i_avg).abs() < 0.01 * out.remaining_s,
+        "{out:?}"
+    );
+    for k in 51..=2000 {
+        out = px4.update(&at(f64::from(k), v20, 0.0));
+    }
+    assert!((out.state_of_charge - 0.2).abs() < 1e-3, "{out:?}");
+    // Its online resistance: V = 4.0 − 0.05·I a cell, the current alternating.
+    let mut px4 = Px4::new(Px4Params {
+        r_internal_ohm: -1.0,
+        ..p
+    });
+    for k in 0..200 {
+        let i: Real = if k % 2 == 0 { 1.0 } else { 5.0 };
+        px4.update(&at(f64::from(k), 4.0 * (4.0 - 0.05 * i), i));
+    }
+    assert!(
+        (px4.resistance_ohm() - 0.05).abs() < 1e-3,
+        "{}",
+        px4.resistance_ohm()
+    );
+}
