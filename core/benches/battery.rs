@@ -95,6 +95,24 @@ fn battery(c: &mut Criterion) {
                 .unwrap()
         })
     });
+    // The on-board estimator's sample: count, step the cells, one EKF update, the
+    // remaining charge to cutoff at the averaged current.
+    let mut est = tailless_core::estimator::Estimator::new(pack, Default::default());
+    let sample = |t: f64| tailless_core::estimator::Measurement {
+        time_s: t,
+        pack_voltage_v: vp,
+        pack_current_a: 4.56,
+        temperature_k: 298.15,
+    };
+    est.update(&sample(0.0));
+    // From the same primed state each time: a flight's sample, not one past empty.
+    c.bench_function("estimator update", |b| {
+        b.iter_batched(
+            || est.clone(),
+            |mut e| *e.update(black_box(&sample(1.0))),
+            criterion::BatchSize::SmallInput,
+        )
+    });
     c.bench_function("cell capacity to cutoff", |b| {
         b.iter(|| {
             cell.capacity_to_cutoff_ah(black_box(2.28), black_box(t))

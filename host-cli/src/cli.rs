@@ -54,6 +54,41 @@ pub enum Command {
     /// Point performance: maximum speed, climb, ceiling, stall, Breguet.
     #[command(subcommand)]
     Performance(PerformanceCommand),
+    /// Replay a log through the on-board estimator beside PX4's and ArduPilot's methods,
+    /// scored against the log's own end where it runs to empty.
+    Estimate(EstimateArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct EstimateArgs {
+    #[command(flatten)]
+    pub cell: CellArg,
+    /// Cells in series and in parallel (default: the log's `# pack = 4S2P`, else 1S1P).
+    #[arg(long)]
+    pub series: Option<u16>,
+    #[arg(long)]
+    pub parallel: Option<u16>,
+    /// The log: discharge CSV (time_s,current_a,voltage_v,temperature_c).
+    #[arg(long)]
+    pub log: PathBuf,
+    /// Added to the log's current before the estimators see it (A, pack): a biased sensor.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub current_offset: f64,
+    /// PX4's BAT1_V_EMPTY and BAT1_V_CHARGED (V a cell) and BAT1_R_INTERNAL (ohm; negative:
+    /// estimated online).
+    #[arg(long, default_value_t = 3.5)]
+    pub px4_v_empty: f64,
+    #[arg(long, default_value_t = 4.05)]
+    pub px4_v_charged: f64,
+    #[arg(long, default_value_t = -1.0, allow_hyphen_values = true)]
+    pub px4_r_internal: f64,
+    /// One row per sample: time, each estimator's state of charge, remaining charge and
+    /// time, and the truth where the log runs to empty.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Predicted against true remaining time.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -241,7 +276,7 @@ pub struct AtmosphereArgs {
 #[derive(Debug, Args)]
 pub struct CellArg {
     /// Cell TOML file, or a built-in cell: generic-li-ion, lipo-enertech-2280, molicel-p42a,
-    /// li-ion-8000-16c.
+    /// li-ion-8000-16c, panasonic-18650pf.
     #[arg(long, default_value = DEFAULT_CELL)]
     pub cell: String,
 }

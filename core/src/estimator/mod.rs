@@ -59,7 +59,9 @@ pub struct EstimatorConfig {
     pub gate_sigmas: Real,
     /// A step longer than this (s) is a jump in time: counted, but flagged.
     pub max_step_s: Real,
-    /// Time constant of the averaged current the remaining time is divided by, s.
+    /// Time constant of the averaged current the remaining time is divided by, s: five
+    /// minutes, long enough to see through a drive cycle's or a flight's phases (30 s put
+    /// the Panasonic HWFET's remaining time 16 % off on average, 300 s 8 %).
     pub current_average_tau_s: Real,
 }
 
@@ -74,7 +76,7 @@ impl Default for EstimatorConfig {
             scale_walk_per_sqrt_s: 1e-3,
             gate_sigmas: 5.0,
             max_step_s: 10.0,
-            current_average_tau_s: 30.0,
+            current_average_tau_s: 300.0,
         }
     }
 }

@@ -23,7 +23,7 @@ pub struct CellFile {
 }
 
 /// Cells shipped with tailless, usable by name wherever a cell file is asked for.
-pub const BUILTIN: [(&str, &str); 4] = [
+pub const BUILTIN: [(&str, &str); 5] = [
     (
         "generic-li-ion",
         include_str!("../../../tables/cells/generic-li-ion.toml"),
@@ -39,6 +39,10 @@ pub const BUILTIN: [(&str, &str); 4] = [
     (
         "li-ion-8000-16c",
         include_str!("../../../tables/cells/li-ion-8000-16c.toml"),
+    ),
+    (
+        "panasonic-18650pf",
+        include_str!("../../../tables/cells/panasonic-18650pf.toml"),
     ),
 ];
 

@@ -3,6 +3,7 @@
 mod aero;
 mod atmosphere;
 mod battery;
+mod estimate;
 mod flight;
 mod geometry;
 mod mass;
@@ -24,6 +25,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Battery(BatteryCommand::Check(a)) => battery::check(a),
         Command::Battery(BatteryCommand::Fit(a)) => battery::fit(a),
         Command::Mission(a) => flight::mission(a),
+        Command::Estimate(a) => estimate::run(a),
         Command::Bundle(a) => flight::bundle(a),
         Command::Geometry(a) => geometry::run(a),
         Command::Mass(a) => mass::run(a),

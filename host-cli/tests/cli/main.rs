@@ -59,6 +59,7 @@ mod aero;
 mod atmosphere;
 mod battery;
 mod browser_api;
+mod estimate;
 mod geometry;
 mod mission;
 mod polar;

@@ -1,0 +1,83 @@
+use super::*;
+
+/// The Panasonic HWFET at 25 °C, run to empty, through the three estimators with the
+/// shipped Panasonic cell: every sample in a tidy CSV, each scored at 20–80 % of the
+/// discharge. Measured (remaining-time error at 20/40/60/80 %): ours +8/0/−18/−4 %
+/// (mean 7.7 %), PX4's +35/+9/−61/−100 % (51 %), ArduPilot's −1/0/−26/+72 % (25 %).
+#[test]
+fn a_drive_cycle_to_empty_scores_ours_beside_the_autopilots() {
+    let dir = tempfile::tempdir().unwrap();
+    let (csv, svg) = (dir.path().join("e.csv"), dir.path().join("e.svg"));
+    let log = fixture("battery/pan18650pf_25C_HWFETa_derived.csv");
+    let v = json(&[
+        "estimate",
+        "--cell",
+        "panasonic-18650pf",
+        "--log",
+        log.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(v["runs_to_empty"], true);
+    let mean = |name: &str| f(&v["scores"][name], "mean_abs_time_error_pct");
+    assert!(mean("tailless") < 10.0, "{}", v["scores"]["tailless"]);
+    assert!(mean("tailless") < 0.3 * mean("px4"), "{}", v["scores"]);
+    assert_eq!(v["scores"]["tailless"]["at"].as_array().unwrap().len(), 4);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "time_s,tailless_soc,tailless_remaining_ah,tailless_remaining_s,px4_soc,px4_remaining_ah,px4_remaining_s,ardupilot_soc,ardupilot_remaining_ah,ardupilot_remaining_s,true_remaining_ah,true_remaining_s"
+    );
+    assert_eq!(
+        text.lines().count(),
+        v["samples"].as_u64().unwrap() as usize + 1
+    );
+    let svg = std::fs::read_to_string(svg).unwrap();
+    assert!(svg.contains("Remaining time (min)") && svg.contains(">px4</text>"));
+}
+
+#[test]
+fn a_log_that_stops_short_of_empty_is_replayed_but_not_scored() {
+    // The HWFET's first 3000 s: nowhere near the cutoff, so no truth to score against.
+    let dir = tempfile::tempdir().unwrap();
+    let text =
+        std::fs::read_to_string(fixture("battery/pan18650pf_25C_HWFETa_derived.csv")).unwrap();
+    let short: Vec<&str> = text
+        .lines()
+        .take_while(|l| {
+            l.starts_with('#')
+                || l.starts_with("time_s")
+                || l.split(',').next().unwrap().parse::<f64>().unwrap() < 3000.0
+        })
+        .collect();
+    let log = dir.path().join("short.csv");
+    std::fs::write(&log, short.join("\n") + "\n").unwrap();
+    let csv = dir.path().join("e.csv");
+    let v = json(&[
+        "estimate",
+        "--cell",
+        "panasonic-18650pf",
+        "--log",
+        log.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(v["runs_to_empty"], false);
+    assert!(v["scores"].as_object().unwrap().is_empty());
+    let rows = std::fs::read_to_string(csv).unwrap();
+    assert!(
+        rows.lines().nth(10).unwrap().ends_with(",,"),
+        "no truth: empty columns"
+    );
+    let e = fails(&[
+        "estimate",
+        "--cell",
+        "no-such-cell",
+        "--log",
+        log.to_str().unwrap(),
+    ]);
+    assert!(e.contains("no-such-cell"), "{e}");
+}
