@@ -149,6 +149,7 @@ pub fn for_each_case(mut f: impl FnMut(&str, u32, Real)) {
     let tiny = core::hint::black_box(Real::MIN_POSITIVE) * core::hint::black_box(0.25);
     f("subnormal_product", 0, tiny);
     itu_cases(&mut f);
+    estimator_cases(&mut f);
     for (k, h) in [
         -500.0, 0.0, 304.8, 1000.0, 5000.0, 11_000.0, 15_000.0, 20_000.0, 32_000.0, 47_000.0,
     ]
@@ -227,5 +228,72 @@ pub fn for_each_case(mut f: impl FnMut(&str, u32, Real)) {
             g.as_ref()
                 .map_or(Real::NAN, |g| g.inverse_y(x, 5.0).unwrap_or(Real::NAN)),
         );
+    }
+}
+
+/// The on-board estimator and PX4's method over a short flight the model makes itself:
+/// a 4S3P of the generic cell with one RC branch, 6 A for a minute then 2 A, sampled every
+/// second, the current sensor reading 0.2 A high.
+fn estimator_cases(f: &mut impl FnMut(&str, u32, Real)) {
+    if core::mem::size_of::<Real>() != 4 {
+        // The f32 core's bits alone (the golden test says why).
+        return;
+    }
+    use tailless_core::battery::{Dynamics, Pack};
+    use tailless_core::estimator::baseline::{Px4, Px4Params};
+    use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
+    let dynamics = Dynamics {
+        rc_ohm: [0.02, 0.0],
+        rc_tau_s: [60.0, 0.0],
+        ..Dynamics::default()
+    };
+    let Ok(pack) = Cell::new(presets::generic_li_ion())
+        .and_then(|c| Pack::new(c, 4, 3))
+        .and_then(|p| p.with_dynamics(dynamics))
+    else {
+        f("estimator_charge_used_ah", 0, Real::NAN);
+        return;
+    };
+    let mut est = Estimator::new(pack, EstimatorConfig::default());
+    let mut px4 = Px4::new(Px4Params {
+        n_cells: 4,
+        v_empty: 3.5,
+        v_charged: 4.05,
+        capacity_ah: 3.0,
+        r_internal_ohm: -1.0,
+    });
+    let mut state = DynamicState::rest();
+    let (mut q, mut i_prev) = (0.0 as Real, 0.0 as Real);
+    for k in 0..=180u32 {
+        let i: Real = match k {
+            0 => 0.0,
+            1..=60 => 6.0,
+            _ => 2.0,
+        };
+        if k > 0 {
+            let mean = 0.5 * (i + i_prev);
+            pack.advance(&mut state, q, mean, 298.15, 1.0);
+            q += mean / 3600.0;
+        }
+        i_prev = i;
+        let v = pack
+            .voltage_in_state_v(q, i, 298.15, &state)
+            .unwrap_or(Real::NAN);
+        let m = Measurement {
+            time_s: f64::from(k),
+            pack_voltage_v: v,
+            pack_current_a: i + 0.2,
+            temperature_k: 298.15,
+        };
+        let e = *est.update(&m);
+        let b = px4.update(&m);
+        if k % 60 == 0 {
+            let n = k / 60;
+            f("estimator_charge_used_ah", n, Real::of(e.charge_used_ah));
+            f("estimator_soc_sigma", n, e.state_of_charge_sigma);
+            f("estimator_current_offset_a", n, e.current_offset_a);
+            f("estimator_remaining_ah", n, e.remaining_ah);
+            f("px4_state_of_charge", n, b.state_of_charge);
+        }
     }
 }

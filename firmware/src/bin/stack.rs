@@ -10,6 +10,7 @@ use core::hint::black_box;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::hio;
 use tailless_core::battery::DynamicState;
+use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
 use tailless_core::mission::{MissionRun, NullRecorder};
 use tailless_core::propulsion::Conditions;
 use tailless_core::vehicle::{VehicleSpec, VehicleStore};
@@ -40,11 +41,13 @@ fn measure(f: impl FnOnce()) -> usize {
 
 /// (entry point, the budget it must meet in bytes, the ceiling CI enforces): every
 /// entry point now meets its budget, so the two are the same.
-const BUDGETS: [(&str, usize, usize); 4] = [
+const BUDGETS: [(&str, usize, usize); 5] = [
     ("bundle_decode", 4096, 4096),
     ("circuit_solve", 2048, 2048),
     ("mission_step", 4096, 4096),
     ("mission_run", 4096, 4096),
+    // The estimator's state and one update's stack within 8 KiB of RAM (issue 15).
+    ("estimator_update", 4096, 4096),
 ];
 
 fn run() -> Result<bool, core::fmt::Error> {
@@ -95,12 +98,27 @@ fn run() -> Result<bool, core::fmt::Error> {
         ))
         .ok();
     });
+    // The ITU pack's estimator, caller-owned in this frame; one sample taken, then one
+    // measured (its first update is the start from the voltage, the cheaper path).
+    let mut est = Estimator::new(*vehicle.powertrain().pack(), EstimatorConfig::default());
+    let sample = |t: f64| Measurement {
+        time_s: t,
+        pack_voltage_v: 20.4,
+        pack_current_a: 12.0,
+        temperature_k: 286.0,
+    };
+    est.update(&sample(0.0));
+    let estimator_used = measure(|| {
+        black_box(est.update(black_box(&sample(1.0))));
+    });
     let mut ok = true;
-    for ((name, budget, ceiling), used) in
-        BUDGETS
-            .iter()
-            .zip([decode_used, circuit_used, step_used, run_used])
-    {
+    for ((name, budget, ceiling), used) in BUDGETS.iter().zip([
+        decode_used,
+        circuit_used,
+        step_used,
+        run_used,
+        estimator_used,
+    ]) {
         let verdict = if used > *ceiling {
             "FAIL: above the ceiling"
         } else if used > *budget {
@@ -135,6 +153,7 @@ fn run() -> Result<bool, core::fmt::Error> {
         ("MissionRun", size_of::<MissionRun>()),
         ("Summary", size_of::<mission::Summary>()),
         ("CircuitState", size_of::<propulsion::CircuitState>()),
+        ("Estimator", size_of::<Estimator>()),
     ] {
         writeln!(out, "# size {name} {bytes} B")?;
     }

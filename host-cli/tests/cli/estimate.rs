@@ -1,5 +1,18 @@
 use super::*;
 
+/// `tailless estimate --json` of a log with the shipped Panasonic cell, and more flags.
+fn estimate(log: &Path, more: &[&str]) -> Value {
+    let mut args = vec![
+        "estimate",
+        "--cell",
+        "panasonic-18650pf",
+        "--log",
+        log.to_str().unwrap(),
+    ];
+    args.extend_from_slice(more);
+    json(&args)
+}
+
 /// The Panasonic HWFET at 25 °C, run to empty, through the three estimators with the
 /// shipped Panasonic cell: every sample in a tidy CSV, each scored at 20–80 % of the
 /// discharge. Measured (remaining-time error at 20/40/60/80 %): ours +8/0/−18/−4 %
@@ -9,17 +22,15 @@ fn a_drive_cycle_to_empty_scores_ours_beside_the_autopilots() {
     let dir = tempfile::tempdir().unwrap();
     let (csv, svg) = (dir.path().join("e.csv"), dir.path().join("e.svg"));
     let log = fixture("battery/pan18650pf_25C_HWFETa_derived.csv");
-    let v = json(&[
-        "estimate",
-        "--cell",
-        "panasonic-18650pf",
-        "--log",
-        log.to_str().unwrap(),
-        "--csv",
-        csv.to_str().unwrap(),
-        "--svg",
-        svg.to_str().unwrap(),
-    ]);
+    let v = estimate(
+        &log,
+        &[
+            "--csv",
+            csv.to_str().unwrap(),
+            "--svg",
+            svg.to_str().unwrap(),
+        ],
+    );
     assert_eq!(v["runs_to_empty"], true);
     let mean = |name: &str| f(&v["scores"][name], "mean_abs_time_error_pct");
     assert!(mean("tailless") < 10.0, "{}", v["scores"]["tailless"]);
@@ -56,15 +67,7 @@ fn a_log_that_stops_short_of_empty_is_replayed_but_not_scored() {
     let log = dir.path().join("short.csv");
     std::fs::write(&log, short.join("\n") + "\n").unwrap();
     let csv = dir.path().join("e.csv");
-    let v = json(&[
-        "estimate",
-        "--cell",
-        "panasonic-18650pf",
-        "--log",
-        log.to_str().unwrap(),
-        "--csv",
-        csv.to_str().unwrap(),
-    ]);
+    let v = estimate(&log, &["--csv", csv.to_str().unwrap()]);
     assert_eq!(v["runs_to_empty"], false);
     assert!(v["scores"].as_object().unwrap().is_empty());
     let rows = std::fs::read_to_string(csv).unwrap();
