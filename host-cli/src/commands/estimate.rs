@@ -228,6 +228,11 @@ fn plot(
         "Remaining time (min)",
     );
     let t_min = |k: usize| d.time_s[k] / 60.0;
+    // A remaining time divided by an average current near zero (a pause in the cycle) runs
+    // off to hours: held at one and a half times the log's length, so the plot stays read.
+    let cap = 1.5
+        * (d.time_s.last().copied().unwrap_or(0.0) - d.time_s.first().copied().unwrap_or(0.0))
+        / 60.0;
     let true_pts: Vec<(f64, f64)> = (0..rows.len())
         .filter_map(|k| truth(k).map(|(_, s)| (t_min(k), s / 60.0)))
         .collect();
@@ -239,7 +244,12 @@ fn plot(
             .iter()
             .enumerate()
             .step_by((rows.len() / 2000).max(1))
-            .filter_map(|(k, r)| finite(r[j].remaining_s).map(|s| (t_min(k), (s / 60.0).min(1e4))))
+            .map(|(k, r)| {
+                (
+                    t_min(k),
+                    finite(r[j].remaining_s).map_or(cap, |s| (s / 60.0).min(cap)),
+                )
+            })
             .collect();
         c.add(*name, pts, Style::Line, j + 1);
     }
