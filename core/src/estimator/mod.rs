@@ -278,15 +278,20 @@ impl Estimator {
             }
         }
         let a = 1.0 - Scalar::exp(-dt / self.cfg.current_average_tau_s.max(1e-3));
-        let i = (m.pack_current_a - self.offset_a).max(0.0);
+        let i = self.current_a(m);
         self.average_current_a += a * (i - self.average_current_a);
         0
+    }
+
+    /// The measured pack current less the learned offset, A, as the model takes it (≥ 0).
+    fn current_a(&self, m: &Measurement) -> Real {
+        (m.pack_current_a - self.offset_a).max(0.0)
     }
 
     /// The model's cell voltage for the states, V, or None past its curve.
     fn model_v(&self, q_pack: Real, rho: Real, kappa: Real, m: &Measurement) -> Option<Real> {
         let np = Real::from(self.pack.parallel());
-        let i = (m.pack_current_a - self.offset_a).max(0.0) / np;
+        let i = self.current_a(m) / np;
         let d = self.pack.dynamics();
         let t = d.cell_temperature_k(&self.cell, m.temperature_k);
         let c = self.pack.cell().coefficients();
@@ -338,7 +343,7 @@ impl Estimator {
             .pack
             .dynamics()
             .cell_temperature_k(&self.cell, m.temperature_k);
-        let i = (m.pack_current_a - self.offset_a).max(0.0) / np;
+        let i = self.current_a(m) / np;
         let c = self.pack.cell().coefficients();
         let hr = -c.resistance_ohm(t) * i;
         // The offset enters the voltage through the current (the drop R·i), beside the charge.
