@@ -63,14 +63,23 @@ pub enum Command {
 pub struct EstimateArgs {
     #[command(flatten)]
     pub cell: CellArg,
-    /// Cells in series and in parallel (default: the log's `# pack = 4S2P`, else 1S1P).
+    /// Cells in series and in parallel (default: the log's `# pack = 4S2P`, a ULog's
+    /// `cell_count`, else 1S1P; parallel 1 for a flight log).
     #[arg(long)]
     pub series: Option<u16>,
     #[arg(long)]
     pub parallel: Option<u16>,
-    /// The log: discharge CSV (time_s,current_a,voltage_v,temperature_c).
+    /// The log: discharge CSV (time_s,current_a,voltage_v,temperature_c), PX4 ULog (.ulg:
+    /// battery_status) or ArduPilot DataFlash (.bin: BAT), told apart by their first bytes.
     #[arg(long)]
     pub log: PathBuf,
+    /// The air's temperature where a flight log has no battery temperature (C, K, F).
+    #[arg(long, default_value = "25C", value_parser = units::temperature_k, allow_hyphen_values = true)]
+    pub ambient: f64,
+    /// Write the samples as the estimators take them (time_s, pack_voltage_v,
+    /// pack_current_a, temperature_k, each exactly) for a C or firmware replay.
+    #[arg(long)]
+    pub samples_csv: Option<PathBuf>,
     /// Added to the log's current before the estimators see it (A, pack): a biased sensor.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub current_offset: f64,

@@ -9,6 +9,7 @@ pub mod discharge;
 pub mod drive;
 pub mod fields;
 pub mod fit;
+pub mod flightlog;
 pub mod missionfile;
 pub mod polar;
 pub mod propmap;

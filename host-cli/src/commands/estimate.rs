@@ -15,6 +15,7 @@ use tailless_core::battery::Pack;
 use tailless_core::estimator::baseline::{ArduPilot, ArduPilotParams, Px4, Px4Params, Remaining};
 use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
+use tailless_formats::flightlog::FlightLog;
 
 const NAMES: [&str; 3] = ["tailless", "px4", "ardupilot"];
 /// Where in the discharge (fraction of the charge the log delivers) the estimates are scored.
@@ -28,9 +29,7 @@ type Row = [Remaining; 3];
 pub fn run(a: &EstimateArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
-    let d = Discharge::read(&a.log)?;
-    let series = a.series.unwrap_or(d.pack.0);
-    let parallel = a.parallel.unwrap_or(d.pack.1);
+    let (d, series, parallel) = read_log(a)?;
     let pack = Pack::new(cell, series, parallel)
         .and_then(|p| p.with_dynamics(file.dynamics.unwrap_or_default()))
         .map_err(|e| anyhow!("pack {series}S{parallel}P of {}: {e}", file.name))?;
@@ -53,6 +52,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
     });
     let mut rows: Vec<Row> = Vec::with_capacity(d.len());
     let mut flagged = 0usize;
+    let mut measurements = Vec::with_capacity(d.len());
     for k in 0..d.len() {
         let m = Measurement {
             time_s: d.time_s[k],
@@ -60,6 +60,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             pack_current_a: real(d.current_a[k] * np + a.current_offset),
             temperature_k: real(d.temperature_k[k]),
         };
+        measurements.push(m);
         let e = *ours.update(&m);
         flagged += usize::from(e.flags != 0);
         rows.push([
@@ -157,7 +158,36 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             );
         }
     }
+    // Where the log ends: what each would tell the pilot then.
+    let mut last = serde_json::Map::new();
+    if let Some(row) = rows.last() {
+        let _ = writeln!(
+            text,
+            "\n  at the log's end        state of charge   remaining A·h   remaining min"
+        );
+        for (name, r) in NAMES.iter().zip(row) {
+            let _ = writeln!(
+                text,
+                "  {name:<22} {:>14.1} % {:>15.3} {:>15}",
+                100.0 * r.state_of_charge.to_f64(),
+                r.remaining_ah,
+                finite(r.remaining_s).map_or("—".into(), |s| format!("{:.1}", s / 60.0))
+            );
+            last.insert(
+                (*name).into(),
+                json!({
+                    "state_of_charge": r.state_of_charge,
+                    "remaining_ah": r.remaining_ah,
+                    "remaining_s": finite(r.remaining_s),
+                }),
+            );
+        }
+    }
     let _ = writeln!(text, "  samples the estimator flagged: {flagged}");
+    if let Some(path) = &a.samples_csv {
+        write_atomic(path, samples_csv(&measurements).as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
     if let Some(path) = &a.csv {
         write_atomic(path, csv(&d, &rows, &truth).as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
@@ -178,9 +208,48 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             "end_time_s": empty.then(|| d.time_s[end]),
             "flagged_samples": flagged,
             "scores": Value::Object(scores),
+            "at_end": Value::Object(last),
         }),
         text,
     })
+}
+
+/// The log as a discharge of its pack, and the pack's cells: a discharge CSV as it is, a
+/// flight log converted (its series count from the flags or the log).
+fn read_log(a: &EstimateArgs) -> Result<(Discharge, u16, u16)> {
+    let bytes = std::fs::read(&a.log).map_err(|e| anyhow!("{}: {e}", a.log.display()))?;
+    if !FlightLog::sniff(&bytes) {
+        let d = Discharge::read(&a.log)?;
+        let (s, p) = (a.series.unwrap_or(d.pack.0), a.parallel.unwrap_or(d.pack.1));
+        return Ok((d, s, p));
+    }
+    let log = FlightLog::parse(&bytes).map_err(|e| anyhow!("{}: {e}", a.log.display()))?;
+    let series = a.series.or(log.cell_count).ok_or_else(|| {
+        anyhow!(
+            "{}: the log does not say how many cells are in series: give --series",
+            a.log.display()
+        )
+    })?;
+    let parallel = a.parallel.unwrap_or(1);
+    if log.len() < 2 {
+        bail!("{}: fewer than 2 battery samples", a.log.display());
+    }
+    let csv = log.to_discharge_csv(series, parallel, a.ambient - 273.15);
+    Ok((Discharge::parse(&csv, &a.log)?, series, parallel))
+}
+
+/// The measurements exactly as the estimators took them: Rust prints the shortest text
+/// that reads back to the same bits, so a C `strtof`/`strtod` replay starts from them.
+fn samples_csv(ms: &[Measurement]) -> String {
+    let mut s = String::from("time_s,pack_voltage_v,pack_current_a,temperature_k\n");
+    for m in ms {
+        let _ = writeln!(
+            s,
+            "{:?},{:?},{:?},{:?}",
+            m.time_s, m.pack_voltage_v, m.pack_current_a, m.temperature_k
+        );
+    }
+    s
 }
 
 fn finite(v: Real) -> Option<f64> {

@@ -84,3 +84,65 @@ fn a_log_that_stops_short_of_empty_is_replayed_but_not_scored() {
     ]);
     assert!(e.contains("no-such-cell"), "{e}");
 }
+
+/// The real flight logs: a PX4 ULog (6S from its `cell_count`) and an ArduPilot DataFlash
+/// log (cut mid-message; `--series` given), replayed with the ITU's cell; neither runs to
+/// empty, so each estimator's answer at the log's end is reported, not scored. Ours and
+/// ArduPilot's count the same charge out of the same current: their remaining charge
+/// differs by what ours knows of the cutoff under load (less), never by more than the pack.
+#[test]
+fn px4_and_ardupilot_logs_are_replayed() {
+    let dir = tempfile::tempdir().unwrap();
+    let samples = dir.path().join("s.csv");
+    let ulog = fixture("logs/px4_multicopter_esc_status.ulg");
+    let v = json(&[
+        "estimate",
+        "--cell",
+        "li-ion-8000-16c",
+        "--log",
+        ulog.to_str().unwrap(),
+        "--samples-csv",
+        samples.to_str().unwrap(),
+    ]);
+    assert_eq!(v["series"], 6);
+    assert_eq!(v["samples"], 73);
+    assert_eq!(v["runs_to_empty"], false);
+    for name in ["tailless", "px4", "ardupilot"] {
+        let soc = f(&v["at_end"][name], "state_of_charge");
+        assert!((0.0..=1.0).contains(&soc), "{name}: {soc}");
+    }
+    let text = std::fs::read_to_string(&samples).unwrap();
+    assert_eq!(text.lines().count(), 74);
+    let first: Vec<f64> = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    // 25 °C where the ULog has no battery temperature; a 6S pack near 22 V under ~55 A.
+    assert!(
+        (first[3] - 298.15).abs() < 1e-3 && (21.0..23.0).contains(&first[1]),
+        "{first:?}"
+    );
+
+    let bin = fixture("logs/ardupilot_copter_first_1MiB.bin");
+    let args = [
+        "estimate",
+        "--cell",
+        "li-ion-8000-16c",
+        "--log",
+        bin.to_str().unwrap(),
+    ];
+    let err = fails(&args);
+    assert!(err.contains("--series"), "{err}");
+    let mut with = args.to_vec();
+    with.extend(["--series", "6"]);
+    let v = json(&with);
+    assert_eq!(v["samples"], 271);
+    let (ours, ardu) = (
+        f(&v["at_end"]["tailless"], "remaining_ah"),
+        f(&v["at_end"]["ardupilot"], "remaining_ah"),
+    );
+    assert!(ours < ardu && ardu <= 8.0, "{ours} vs {ardu}");
+}
