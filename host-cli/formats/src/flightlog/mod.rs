@@ -113,7 +113,7 @@ impl FlightLog {
         let (t, v, i) = (need("timestamp")?, need("voltage_v")?, need("current_a")?);
         let temp = col(bat, "temperature").unwrap_or_else(|| vec![f64::NAN; t.len()]);
         let cells = col(bat, "cell_count")
-            .and_then(|c| c.into_iter().rev().find(|&n| n >= 1.0 && n <= 32.0))
+            .and_then(|c| c.into_iter().rev().find(|n| (1.0..=32.0).contains(n)))
             .map(|n| n as u16);
         let series = |names: &[(&str, &str)]| -> Option<(Vec<f64>, Vec<f64>)> {
             names.iter().find_map(|(topic, field)| {
