@@ -98,12 +98,7 @@ fn battery(c: &mut Criterion) {
     // The on-board estimator's sample: count, step the cells, one EKF update, the
     // remaining charge to cutoff at the averaged current.
     let mut est = tailless_core::estimator::Estimator::new(pack, Default::default());
-    let sample = |t: f64| tailless_core::estimator::Measurement {
-        time_s: t,
-        pack_voltage_v: vp,
-        pack_current_a: 4.56,
-        temperature_k: 298.15,
-    };
+    let sample = |t: f64| tailless_core::estimator::Measurement::new(t, vp, 4.56, 298.15);
     est.update(&sample(0.0));
     // From the same primed state each time: a flight's sample, not one past empty.
     c.bench_function("estimator update", |b| {

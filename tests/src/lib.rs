@@ -279,12 +279,7 @@ fn estimator_cases(f: &mut impl FnMut(&str, u32, Real)) {
         let v = pack
             .voltage_in_state_v(q, i, 298.15, &state)
             .unwrap_or(Real::NAN);
-        let m = Measurement {
-            time_s: f64::from(k),
-            pack_voltage_v: v,
-            pack_current_a: i + 0.2,
-            temperature_k: 298.15,
-        };
+        let m = Measurement::new(f64::from(k), v, i + 0.2, 298.15);
         let e = *est.update(&m);
         let b = px4.update(&m);
         if k % 60 == 0 {

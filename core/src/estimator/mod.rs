@@ -29,8 +29,10 @@ use crate::Real;
 use crate::battery::{DynamicState, Pack};
 use crate::math::{Scalar, r, wide};
 
-/// What the autopilot measures at one instant.
+/// What the autopilot measures at one instant. The last four are optional: NaN where
+/// the autopilot has no such sensor (see [`Measurement::new`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C)]
 pub struct Measurement {
     /// Time, s (any origin; must increase).
     pub time_s: f64,
@@ -38,8 +40,39 @@ pub struct Measurement {
     pub pack_voltage_v: Real,
     /// Pack current, A, discharge positive.
     pub pack_current_a: Real,
-    /// The air (or the cells', when measured) temperature, K.
+    /// The air's temperature around the pack, K.
     pub temperature_k: Real,
+    /// The cells' own temperature where a sensor is on them, K (NaN: the cell model's
+    /// thermal state is used instead).
+    pub cell_temperature_k: Real,
+    /// True airspeed, m/s (NaN: none).
+    pub airspeed_m_s: Real,
+    /// Altitude above mean sea level, m (NaN: none).
+    pub altitude_m: Real,
+    /// Throttle, 0–1 (NaN: none).
+    pub throttle: Real,
+}
+
+impl Measurement {
+    /// A sample of the three required quantities and the air's temperature, the optional
+    /// ones not measured (NaN).
+    pub const fn new(
+        time_s: f64,
+        pack_voltage_v: Real,
+        pack_current_a: Real,
+        temperature_k: Real,
+    ) -> Self {
+        Self {
+            time_s,
+            pack_voltage_v,
+            pack_current_a,
+            temperature_k,
+            cell_temperature_k: Real::NAN,
+            airspeed_m_s: Real::NAN,
+            altitude_m: Real::NAN,
+            throttle: Real::NAN,
+        }
+    }
 }
 
 /// How much the filter trusts what it is given.
@@ -283,6 +316,18 @@ impl Estimator {
         0
     }
 
+    /// The cells' temperature, K: measured where the autopilot has a sensor on them (and
+    /// it reads a temperature a cell can have), else the thermal model's.
+    fn cell_temperature_k(&self, m: &Measurement) -> Real {
+        if m.cell_temperature_k > 200.0 && m.cell_temperature_k < 400.0 {
+            m.cell_temperature_k
+        } else {
+            self.pack
+                .dynamics()
+                .cell_temperature_k(&self.cell, m.temperature_k)
+        }
+    }
+
     /// The measured pack current less the learned offset, A, as the model takes it (≥ 0).
     fn current_a(&self, m: &Measurement) -> Real {
         (m.pack_current_a - self.offset_a).max(0.0)
@@ -293,7 +338,7 @@ impl Estimator {
         let np = Real::from(self.pack.parallel());
         let i = self.current_a(m) / np;
         let d = self.pack.dynamics();
-        let t = d.cell_temperature_k(&self.cell, m.temperature_k);
+        let t = self.cell_temperature_k(m);
         let c = self.pack.cell().coefficients();
         let op = c.at(i, t).ok()?;
         let q = q_pack / np / (1.0 + kappa);
@@ -339,10 +384,7 @@ impl Estimator {
             dk,
         );
         let np = Real::from(self.pack.parallel());
-        let t = self
-            .pack
-            .dynamics()
-            .cell_temperature_k(&self.cell, m.temperature_k);
+        let t = self.cell_temperature_k(m);
         let i = self.current_a(m) / np;
         let c = self.pack.cell().coefficients();
         let hr = -c.resistance_ohm(t) * i;
@@ -410,10 +452,7 @@ impl Estimator {
                 .max(0.0),
         );
         let i = self.average_current_a;
-        let t = self
-            .pack
-            .dynamics()
-            .cell_temperature_k(&self.cell, m.temperature_k);
+        let t = self.cell_temperature_k(m);
         let to_cutoff = self
             .pack
             .capacity_to_cutoff_ah(i, t)

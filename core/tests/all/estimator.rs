@@ -44,15 +44,7 @@ fn flight(to_ah: f64, offset_a: Real, noise_v: Real) -> Vec<(f64, Measurement)> 
         seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
         let u = (seed >> 8) as Real / (1u32 << 24) as Real - 0.5;
         let v = p.voltage_in_state_v(q as Real, i, T, &state).unwrap() + 2.0 * noise_v * u;
-        out.push((
-            q,
-            Measurement {
-                time_s: f64::from(k),
-                pack_voltage_v: v,
-                pack_current_a: i + offset_a,
-                temperature_k: T,
-            },
-        ));
+        out.push((q, Measurement::new(f64::from(k), v, i + offset_a, T)));
         if q >= to_ah {
             break;
         }
@@ -101,12 +93,7 @@ fn a_partly_discharged_pack_starts_from_its_voltage_at_rest() {
     let p = pack();
     let v = p.voltage_v(1.5, 0.0, T).unwrap();
     let mut est = Estimator::new(p, EstimatorConfig::default());
-    let e = *est.update(&Measurement {
-        time_s: 100.0,
-        pack_voltage_v: v,
-        pack_current_a: 0.0,
-        temperature_k: T,
-    });
+    let e = *est.update(&Measurement::new(100.0, v, 0.0, T));
     assert!(
         (e.charge_used_ah - 1.5).abs() < 0.09,
         "{}",
@@ -167,12 +154,7 @@ fn sensor_faults_are_flagged_and_never_make_a_nan() {
 }
 
 fn at(t: f64, v: Real, i: Real) -> Measurement {
-    Measurement {
-        time_s: t,
-        pack_voltage_v: v,
-        pack_current_a: i,
-        temperature_k: T,
-    }
+    Measurement::new(t, v, i, T)
 }
 
 #[test]

@@ -101,12 +101,7 @@ fn run() -> Result<bool, core::fmt::Error> {
     // The ITU pack's estimator, caller-owned in this frame; one sample taken, then one
     // measured (its first update is the start from the voltage, the cheaper path).
     let mut est = Estimator::new(*vehicle.powertrain().pack(), EstimatorConfig::default());
-    let sample = |t: f64| Measurement {
-        time_s: t,
-        pack_voltage_v: 20.4,
-        pack_current_a: 12.0,
-        temperature_k: 286.0,
-    };
+    let sample = |t: f64| Measurement::new(t, 20.4, 12.0, 286.0);
     est.update(&sample(0.0));
     let estimator_used = measure(|| {
         black_box(est.update(black_box(&sample(1.0))));

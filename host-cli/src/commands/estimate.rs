@@ -54,12 +54,12 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
     let mut flagged = 0usize;
     let mut measurements = Vec::with_capacity(d.len());
     for k in 0..d.len() {
-        let m = Measurement {
-            time_s: d.time_s[k],
-            pack_voltage_v: real(d.voltage_v[k] * ns),
-            pack_current_a: real(d.current_a[k] * np + a.current_offset),
-            temperature_k: real(d.temperature_k[k]),
-        };
+        let m = Measurement::new(
+            d.time_s[k],
+            real(d.voltage_v[k] * ns),
+            real(d.current_a[k] * np + a.current_offset),
+            real(d.temperature_k[k]),
+        );
         measurements.push(m);
         let e = *ours.update(&m);
         flagged += usize::from(e.flags != 0);

@@ -1,0 +1,165 @@
+//! The on-board estimator as an autopilot runs it, on an emulated Cortex-M4F: the ITU
+//! bundle from flash, the estimator made and fed through the C ABI (the calls a C
+//! autopilot makes), 300 samples of a real ArduPilot log (firmware/data/, the first 30 s
+//! of a 6S quadcopter flight) replayed, each estimate printed as the host replays print
+//! it (CI diffs them bit for bit), and the instructions each update takes.
+//!
+//! Instructions: QEMU runs with `-icount shift=10` (the runner in .cargo/config.toml), so
+//! its virtual clock advances 2¹⁰ ns per instruction executed, and SysTick counts that
+//! clock; the ticks per instruction are calibrated here on a block of 1000 `nop`s.
+#![no_std]
+#![no_main]
+
+use core::fmt::Write as _;
+use cortex_m::peripheral::SYST;
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m_rt::entry;
+use cortex_m_semihosting::hio;
+use tailless_capi::{
+    TAILLESS_ESTIMATOR_SIZE, TAILLESS_VEHICLE_SIZE, TaillessEstimate, TaillessEstimator,
+    TaillessMeasurement, TaillessStatus, TaillessVehicle, replay_line,
+};
+use tailless_core::estimator::Estimate;
+
+const SAMPLES: &str = include_str!("../../data/ardupilot_copter_bat.csv");
+/// The log's samples replayed: a few hundred, as a demo's output should be read.
+const REPLAYED: usize = 300;
+
+// The caller-owned state, static as on an autopilot: the vehicle's tables are needed only
+// while the estimator is made; the estimator is what stays.
+static mut VEHICLE: TaillessVehicle = TaillessVehicle {
+    opaque: [0; TAILLESS_VEHICLE_SIZE],
+};
+static mut ESTIMATOR: TaillessEstimator = TaillessEstimator {
+    opaque: [0; TAILLESS_ESTIMATOR_SIZE],
+};
+
+/// SysTick's count, which runs down, 24 bits.
+fn ticks() -> u32 {
+    SYST::get_current()
+}
+
+fn elapsed(from: u32, to: u32) -> u32 {
+    from.wrapping_sub(to) & 0x00FF_FFFF
+}
+
+fn thousand_nops() {
+    // SAFETY: nops: no memory, registers or flags touched.
+    unsafe { core::arch::asm!(".rept 1000", "nop", ".endr", options(nomem, nostack)) };
+}
+
+fn run() -> Result<bool, core::fmt::Error> {
+    let mut out = hio::hstdout().map_err(|_| core::fmt::Error)?;
+    let Some(mut p) = cortex_m::Peripherals::take() else {
+        return Ok(false);
+    };
+    p.SYST.set_clock_source(SystClkSource::Core);
+    p.SYST.set_reload(0x00FF_FFFF);
+    p.SYST.clear_current();
+    p.SYST.enable_counter();
+
+    let (vehicle, estimator) = (&raw mut VEHICLE, &raw mut ESTIMATOR);
+    let bundle = tailless_tests::ITU_BUNDLE;
+    // SAFETY: the statics are this program's only use of them, of the header's sizes.
+    let status = unsafe {
+        match tailless_capi::tailless_vehicle_load(vehicle, bundle.as_ptr(), bundle.len()) {
+            TaillessStatus::Ok => tailless_capi::tailless_estimator_init(estimator, vehicle, 6, 1),
+            s => s,
+        }
+    };
+    writeln!(
+        out,
+        "# thumbv7em-none-eabihf on qemu mps2-an386: the ITU bundle ({} B), its cell as 6S1P, \
+         {REPLAYED} samples of an ArduPilot log through the C ABI; status {}",
+        bundle.len(),
+        status as i32
+    )?;
+    if status != TaillessStatus::Ok {
+        return Ok(false);
+    }
+    // Calibration: the ticks of 1000 nops, less those of an empty measurement.
+    let (a, b) = (ticks(), ticks());
+    let empty = elapsed(a, b);
+    let t0 = ticks();
+    thousand_nops();
+    let nops = elapsed(t0, ticks()).saturating_sub(empty);
+    let per_instruction = nops as f32 / 1000.0;
+
+    let mut total: u64 = 0;
+    let (mut most, mut n) = (0u32, 0u32);
+    let mut e = TaillessEstimate {
+        time_s: 0.0,
+        charge_used_ah: 0.0,
+        charge_used_sigma_ah: 0.0,
+        state_of_charge: 0.0,
+        state_of_charge_sigma: 0.0,
+        resistance_scale: 0.0,
+        capacity_scale: 0.0,
+        remaining_ah: 0.0,
+        remaining_s: 0.0,
+        average_current_a: 0.0,
+        current_offset_a: 0.0,
+        flags: 0,
+    };
+    for (k, m) in tailless_capi::samples(SAMPLES).take(REPLAYED).enumerate() {
+        let c = TaillessMeasurement {
+            time_s: m.time_s,
+            pack_voltage_v: m.pack_voltage_v,
+            pack_current_a: m.pack_current_a,
+            temperature_k: m.temperature_k,
+            cell_temperature_k: f32::NAN,
+            airspeed_m_s: f32::NAN,
+            altitude_m: f32::NAN,
+            throttle: f32::NAN,
+        };
+        let t = ticks();
+        // SAFETY: the estimator was made above; `c` and `e` live for the call.
+        let s = unsafe { tailless_capi::tailless_estimator_update(estimator, &c, &mut e) };
+        let spent = elapsed(t, ticks()).saturating_sub(empty);
+        if s != TaillessStatus::Ok {
+            return Ok(false);
+        }
+        // The first sample starts the filter from the voltage: not an update's cost.
+        if k > 0 {
+            total += u64::from(spent);
+            most = most.max(spent);
+            n += 1;
+        }
+        writeln!(out, "{}", replay_line(k, &core_estimate(&e)))?;
+    }
+    let mean = total as f32 / n.max(1) as f32 / per_instruction;
+    writeln!(
+        out,
+        "# instructions per update: mean {:.0}, most {:.0}, over {n} updates \
+         (SysTick under -icount: {per_instruction:.2} ticks an instruction, from 1000 nops)",
+        mean,
+        most as f32 / per_instruction
+    )?;
+    Ok(per_instruction > 1.0)
+}
+
+/// The C estimate back in the core's type, for the shared line format.
+fn core_estimate(e: &TaillessEstimate) -> Estimate {
+    Estimate {
+        time_s: e.time_s,
+        charge_used_ah: e.charge_used_ah,
+        charge_used_sigma_ah: e.charge_used_sigma_ah,
+        state_of_charge: e.state_of_charge,
+        state_of_charge_sigma: e.state_of_charge_sigma,
+        resistance_scale: e.resistance_scale,
+        capacity_scale: e.capacity_scale,
+        remaining_ah: e.remaining_ah,
+        remaining_s: e.remaining_s,
+        average_current_a: e.average_current_a,
+        current_offset_a: e.current_offset_a,
+        flags: e.flags,
+    }
+}
+
+#[entry]
+fn main() -> ! {
+    tailless_firmware::exit(run() == Ok(true))
+}
+
+// The panic handler is the C ABI staticlib's (tailless-capi's `panic-handler` feature),
+// as an autopilot linking the staticlib gets it; the core has no reachable panic.
