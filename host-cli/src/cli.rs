@@ -61,18 +61,37 @@ pub enum Command {
 
 #[derive(Debug, Args)]
 pub struct EstimateArgs {
-    #[command(flatten)]
-    pub cell: CellArg,
+    /// Cell TOML file, or a built-in cell (default li-ion-8000-16c); with --vehicle, the
+    /// vehicle's own.
+    #[arg(long)]
+    pub cell: Option<String>,
+    /// Vehicle (TOML or bundle): its pack, and its tables for the loiter and cruise
+    /// times, the range and the return margin.
+    #[arg(long)]
+    pub vehicle: Option<PathBuf>,
     /// Cells in series and in parallel (default: the log's `# pack = 4S2P`, a ULog's
-    /// `cell_count`, else 1S1P; parallel 1 for a flight log).
+    /// `cell_count`, the vehicle's pack, else 1S1P; parallel 1 for a flight log).
     #[arg(long)]
     pub series: Option<u16>,
     #[arg(long)]
     pub parallel: Option<u16>,
     /// The log: discharge CSV (time_s,current_a,voltage_v,temperature_c), PX4 ULog (.ulg:
     /// battery_status) or ArduPilot DataFlash (.bin: BAT), told apart by their first bytes.
-    #[arg(long)]
-    pub log: PathBuf,
+    #[arg(long, required_unless_present = "mission", conflicts_with = "mission")]
+    pub log: Option<PathBuf>,
+    /// Instead of a log: fly this mission through the core with --vehicle and replay what
+    /// its sensors would have read (with --noise-*, --current-offset, --temperature-offset).
+    #[arg(long, requires = "vehicle")]
+    pub mission: Option<PathBuf>,
+    /// The simulated sensors' noise, 1σ: pack voltage (V) and pack current (A).
+    #[arg(long, default_value = "0.05V", value_parser = units::voltage_v)]
+    pub noise_voltage: f64,
+    #[arg(long, default_value = "0.3", value_parser = units::number)]
+    pub noise_current: f64,
+    /// A colder or warmer day for the simulated mission: added to the standard atmosphere's
+    /// temperature (K, C, F differences).
+    #[arg(long, value_parser = units::temperature_delta_k, allow_hyphen_values = true)]
+    pub temperature_offset: Option<f64>,
     /// The air's temperature where a flight log has no battery temperature (C, K, F).
     #[arg(long, default_value = "25C", value_parser = units::temperature_k, allow_hyphen_values = true)]
     pub ambient: f64,

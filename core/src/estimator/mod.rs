@@ -24,10 +24,12 @@
 //! current are flagged in [`Estimate::flags`], and the estimate stays finite.
 
 pub mod baseline;
+pub mod flight;
 
 use crate::Real;
-use crate::battery::{DynamicState, Pack};
+use crate::battery::{DynamicState, OperatingPoint, Pack};
 use crate::math::{Scalar, r, wide};
+use flight::FlightPower;
 
 /// What the autopilot measures at one instant. The last four are optional: NaN where
 /// the autopilot has no such sensor (see [`Measurement::new`]).
@@ -51,6 +53,10 @@ pub struct Measurement {
     pub altitude_m: Real,
     /// Throttle, 0–1 (NaN: none).
     pub throttle: Real,
+    /// The wind against the way home, m/s (NaN: still air), for the range and the return.
+    pub headwind_m_s: Real,
+    /// The distance home, m (NaN: taken as 0), for the energy margin after the return.
+    pub home_distance_m: Real,
 }
 
 impl Measurement {
@@ -71,6 +77,8 @@ impl Measurement {
             airspeed_m_s: Real::NAN,
             altitude_m: Real::NAN,
             throttle: Real::NAN,
+            headwind_m_s: Real::NAN,
+            home_distance_m: Real::NAN,
         }
     }
 }
@@ -96,6 +104,9 @@ pub struct EstimatorConfig {
     /// minutes, long enough to see through a drive cycle's or a flight's phases (30 s put
     /// the Panasonic HWFET's remaining time 16 % off on average, 300 s 8 %).
     pub current_average_tau_s: Real,
+    /// The remaining charge and times are to this multiple of the cells' cutoff voltage
+    /// (1: the cutoff itself; 1.05: a landing reserve, as the thesis's missions keep).
+    pub cutoff_multiple: Real,
 }
 
 impl Default for EstimatorConfig {
@@ -110,6 +121,7 @@ impl Default for EstimatorConfig {
             gate_sigmas: 5.0,
             max_step_s: 10.0,
             current_average_tau_s: 300.0,
+            cutoff_multiple: 1.0,
         }
     }
 }
@@ -146,8 +158,27 @@ pub struct Estimate {
     /// Pack charge left before the cells reach cutoff at the present (averaged) current,
     /// A·h: less under load and in the cold than the state of charge says.
     pub remaining_ah: Real,
-    /// Time until cutoff at the present averaged current, s (infinite at no current).
+    /// Time until cutoff at the present averaged current, s (infinite at no current),
+    /// and its 1σ from the charge's.
     pub remaining_s: Real,
+    pub remaining_sigma_s: Real,
+    /// Where the estimator has the vehicle's needs ([`Estimator::set_flight_power`]; else
+    /// all 0): the loiter (minimum-power) and best-range airspeeds at the present
+    /// altitude, m/s, the pack power each takes, W, and the time to cutoff at each, s, 1σ.
+    pub loiter_speed_m_s: Real,
+    pub loiter_power_w: Real,
+    pub loiter_remaining_s: Real,
+    pub loiter_remaining_sigma_s: Real,
+    pub cruise_speed_m_s: Real,
+    pub cruise_power_w: Real,
+    pub cruise_remaining_s: Real,
+    /// Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
+    pub range_m: Real,
+    pub range_sigma_m: Real,
+    /// Energy left at cutoff after flying the distance home at the best-range speed into
+    /// the headwind, W·h (negative: it does not reach; −∞: the wind is faster), 1σ.
+    pub return_margin_wh: Real,
+    pub return_margin_sigma_wh: Real,
     /// The averaged pack current, A (less the learned offset).
     pub average_current_a: Real,
     /// The current sensor's offset as learned, A (the sensor reads this much high).
@@ -171,12 +202,21 @@ pub struct Estimator {
     cell: DynamicState<Real>,
     last: Option<(f64, Real)>,
     average_current_a: Real,
+    /// The vehicle's needs by altitude, and the last altitude measured (m).
+    power: Option<FlightPower>,
+    altitude_m: Real,
+    /// The loiter and the cruise answers are refreshed on alternate samples (each costs
+    /// about as much as the rest of an update); the other is the last sample's.
+    flight: FlightEstimate,
+    cruise_turn: bool,
     estimate: Estimate,
 }
 
 /// The scales' bounds (as scale − 1): a resistance from a tenth to six times the model's,
 /// a capacity within ±50 %.
 const RHO_RANGE: (Real, Real) = (-0.9, 5.0);
+/// Intervals of the energy-to-cutoff integral (even, for Simpson's rule).
+const SIMPSON_INTERVALS: usize = 8;
 /// States: charge, offset, resistance scale, capacity scale.
 const N: usize = 4;
 const KAPPA_RANGE: (Real, Real) = (-0.5, 0.5);
@@ -196,8 +236,18 @@ impl Estimator {
             cell: DynamicState::rest(),
             last: None,
             average_current_a: 0.0,
+            power: None,
+            altitude_m: 0.0,
+            flight: FlightEstimate::default(),
+            cruise_turn: false,
             estimate: Estimate::default(),
         }
+    }
+
+    /// Gives the estimator what the vehicle needs to fly ([`FlightPower::of`] its
+    /// tables), for the loiter and cruise times, the range and the return margin.
+    pub fn set_flight_power(&mut self, power: FlightPower) {
+        self.power = Some(power);
     }
 
     /// The last estimate.
@@ -237,7 +287,7 @@ impl Estimator {
             flags |= self.correct(m);
         }
         self.last = Some((m.time_s, m.pack_current_a));
-        self.publish(m, flags);
+        self.publish(m, flags, false);
         &self.estimate
     }
 
@@ -271,7 +321,7 @@ impl Estimator {
         }
         self.average_current_a = i;
         self.last = Some((m.time_s, m.pack_current_a));
-        self.publish(m, flags);
+        self.publish(m, flags, true);
     }
 
     /// Counting: the charge by the mean of the two currents less the offset, the cells'
@@ -333,18 +383,38 @@ impl Estimator {
         (m.pack_current_a - self.offset_a).max(0.0)
     }
 
-    /// The model's cell voltage for the states, V, or None past its curve.
-    fn model_v(&self, q_pack: Real, rho: Real, kappa: Real, m: &Measurement) -> Option<Real> {
+    /// The model's operating point at the sample's current and the cells' temperature:
+    /// evaluated once per correction, shared by the voltage and its derivatives.
+    fn operating_point(&self, m: &Measurement) -> Option<OperatingPoint<Real>> {
+        let i = self.current_a(m) / Real::from(self.pack.parallel());
+        self.pack
+            .cell()
+            .coefficients()
+            .at(i, self.cell_temperature_k(m))
+            .ok()
+    }
+
+    /// The model's cell voltage for the states at the operating point, V, or None past its
+    /// curve.
+    fn model_v(
+        &self,
+        op: &OperatingPoint<Real>,
+        q_pack: Real,
+        rho: Real,
+        kappa: Real,
+        m: &Measurement,
+    ) -> Option<Real> {
         let np = Real::from(self.pack.parallel());
         let i = self.current_a(m) / np;
-        let d = self.pack.dynamics();
         let t = self.cell_temperature_k(m);
         let c = self.pack.cell().coefficients();
-        let op = c.at(i, t).ok()?;
         let q = q_pack / np / (1.0 + kappa);
         let v = op.voltage_v(q).ok()?;
         Some(
-            v - d.overpotential_v(&self.cell, q, op.max_capacity_ah)
+            v - self
+                .pack
+                .dynamics()
+                .overpotential_v(&self.cell, q, op.max_capacity_ah)
                 - rho * c.resistance_ohm(t) * i,
         )
     }
@@ -362,7 +432,10 @@ impl Estimator {
         let ns = Real::from(self.pack.series());
         let z = m.pack_voltage_v / ns;
         let (q, rho, kappa) = (r(self.q_ah), self.rho, self.kappa);
-        let Some(h0) = self.model_v(q, rho, kappa, m) else {
+        let Some(op) = self.operating_point(m) else {
+            return flag::OUTSIDE_MODEL;
+        };
+        let Some(h0) = self.model_v(&op, q, rho, kappa, m) else {
             return flag::OUTSIDE_MODEL;
         };
         // Derivatives by central differences on the charge and the capacity scale; the
@@ -374,13 +447,13 @@ impl Estimator {
             _ => 0.0,
         };
         let hq = diff(
-            self.model_v(q + dq, rho, kappa, m),
-            self.model_v((q - dq).max(0.0), rho, kappa, m),
+            self.model_v(&op, q + dq, rho, kappa, m),
+            self.model_v(&op, (q - dq).max(0.0), rho, kappa, m),
             dq,
         );
         let hk = diff(
-            self.model_v(q, rho, kappa + dk, m),
-            self.model_v(q, rho, kappa - dk, m),
+            self.model_v(&op, q, rho, kappa + dk, m),
+            self.model_v(&op, q, rho, kappa - dk, m),
             dk,
         );
         let np = Real::from(self.pack.parallel());
@@ -439,7 +512,7 @@ impl Estimator {
 
     /// The estimate from the states: the state of charge against the learned capacity, and
     /// the charge and time to cutoff at the averaged current.
-    fn publish(&mut self, m: &Measurement, flags: u16) {
+    fn publish(&mut self, m: &Measurement, flags: u16, first: bool) {
         let np = Real::from(self.pack.parallel());
         let scale = 1.0 + self.kappa;
         let rated = self.pack.cell().rated_capacity_ah() * np * scale;
@@ -453,11 +526,20 @@ impl Estimator {
         );
         let i = self.average_current_a;
         let t = self.cell_temperature_k(m);
-        let to_cutoff = self
-            .pack
-            .capacity_to_cutoff_ah(i, t)
-            .map_or(0.0, |q| q * scale);
+        let to_cutoff = self.capacity_to_end_ah(i, t).map_or(0.0, |q| q * scale);
         let remaining = (to_cutoff - r(self.q_ah)).max(0.0);
+        if m.altitude_m.is_finite() {
+            self.altitude_m = m.altitude_m;
+        }
+        let at_present = |s: Real| {
+            if i > 1e-3 {
+                s * 3600.0 / i
+            } else {
+                Real::INFINITY
+            }
+        };
+        self.refresh_flight(m, t, sq, first);
+        let flight = self.flight;
         self.estimate = Estimate {
             time_s: m.time_s,
             charge_used_ah: self.q_ah,
@@ -467,15 +549,142 @@ impl Estimator {
             resistance_scale: 1.0 + self.rho,
             capacity_scale: scale,
             remaining_ah: remaining,
-            remaining_s: if i > 1e-3 {
-                remaining * 3600.0 / i
-            } else {
-                Real::INFINITY
-            },
+            remaining_s: at_present(remaining),
+            remaining_sigma_s: at_present(sq),
+            loiter_speed_m_s: flight.loiter_speed_m_s,
+            loiter_power_w: flight.loiter_power_w,
+            loiter_remaining_s: flight.loiter_remaining_s,
+            loiter_remaining_sigma_s: flight.loiter_remaining_sigma_s,
+            cruise_speed_m_s: flight.cruise_speed_m_s,
+            cruise_power_w: flight.cruise_power_w,
+            cruise_remaining_s: flight.cruise_remaining_s,
+            range_m: flight.range_m,
+            range_sigma_m: flight.range_sigma_m,
+            return_margin_wh: flight.return_margin_wh,
+            return_margin_sigma_wh: flight.return_margin_sigma_wh,
             average_current_a: i,
             current_offset_a: self.offset_a,
             flags,
         };
+    }
+}
+
+/// The flight-dependent part of an [`Estimate`].
+#[derive(Debug, Clone, Copy, Default)]
+struct FlightEstimate {
+    loiter_speed_m_s: Real,
+    loiter_power_w: Real,
+    loiter_remaining_s: Real,
+    loiter_remaining_sigma_s: Real,
+    cruise_speed_m_s: Real,
+    cruise_power_w: Real,
+    cruise_remaining_s: Real,
+    range_m: Real,
+    range_sigma_m: Real,
+    return_margin_wh: Real,
+    return_margin_sigma_wh: Real,
+}
+
+impl Estimator {
+    /// Pack charge (A·h) and energy (W·h) left before cutoff at a constant pack power
+    /// (W), from the present charge: the current the power draws at the present voltage;
+    /// the energy by Simpson's rule over the model's voltage from here to the cutoff
+    /// (eight intervals: three points were 3 % short on the curve's exponential zone and
+    /// knee; a trapezoid more).
+    fn to_cutoff_at_power(&self, power_w: Real, m: &Measurement, t: Real) -> Option<(Real, Real)> {
+        let (ns, np) = (
+            Real::from(self.pack.series()),
+            Real::from(self.pack.parallel()),
+        );
+        let c = self.pack.cell();
+        let floor = ns * c.cutoff_v();
+        let i_pack = power_w / m.pack_voltage_v.max(floor);
+        let scale = 1.0 + self.kappa;
+        let cut = self.capacity_to_end_ah(i_pack, t)? * scale;
+        let q = r(self.q_ah);
+        if cut <= q {
+            return Some((0.0, 0.0));
+        }
+        let i = i_pack / np;
+        let op = c.coefficients().at(i, t).ok()?;
+        let drop = self.rho * c.coefficients().resistance_ohm(t) * i;
+        let v = |q_pack: Real| op.voltage_v(q_pack / np / scale).ok().map(|v| v - drop);
+        // Composite Simpson over eight intervals, the last point the end voltage itself.
+        let h = (cut - q) / SIMPSON_INTERVALS as Real;
+        let mut sum = v(q)? + (self.cfg.cutoff_multiple * c.cutoff_v() - drop);
+        for k in 1..SIMPSON_INTERVALS {
+            let w = if k % 2 == 1 { 4.0 } else { 2.0 };
+            sum += w * v(q + k as Real * h)?;
+        }
+        let mean_cell_v = sum / (3.0 * SIMPSON_INTERVALS as Real);
+        Some((cut - q, (cut - q) * ns * mean_cell_v))
+    }
+
+    /// Pack charge (A·h, the model's capacity) delivered at a constant pack current (A)
+    /// and cell temperature (K) to the end voltage: the cutoff × the configured multiple.
+    fn capacity_to_end_ah(&self, pack_current_a: Real, t: Real) -> Option<Real> {
+        let np = Real::from(self.pack.parallel());
+        let c = self.pack.cell();
+        c.capacity_to_voltage_ah(
+            self.cfg.cutoff_multiple * c.cutoff_v(),
+            pack_current_a / np,
+            t,
+        )
+        .ok()
+        .map(|q| q * np)
+    }
+
+    /// The loiter half (`cruise` false) or the cruise half of the flight answers, or both.
+    fn refresh_flight(&mut self, m: &Measurement, t: Real, sigma_q: Real, both: bool) {
+        let (loiter, cruise) = if both {
+            (true, true)
+        } else {
+            self.cruise_turn = !self.cruise_turn;
+            (!self.cruise_turn, self.cruise_turn)
+        };
+        let Some(power) = &self.power else {
+            return;
+        };
+        let needs = power.at(self.altitude_m);
+        let mut out = self.flight;
+        out.loiter_speed_m_s = needs.loiter_speed_m_s;
+        out.loiter_power_w = needs.loiter_power_w;
+        out.cruise_speed_m_s = needs.cruise_speed_m_s;
+        out.cruise_power_w = needs.cruise_power_w;
+        // W·h per pack A·h near here: how the charge's 1σ becomes the energy's.
+        let per_ah = |(q, e): (Real, Real)| if q > 0.0 { e / q } else { 0.0 };
+        if loiter && let Some(l) = self.to_cutoff_at_power(needs.loiter_power_w, m, t) {
+            out.loiter_remaining_s = l.1 * 3600.0 / needs.loiter_power_w.max(1e-3);
+            out.loiter_remaining_sigma_s =
+                sigma_q * per_ah(l) * 3600.0 / needs.loiter_power_w.max(1e-3);
+        }
+        if cruise && let Some(c) = self.to_cutoff_at_power(needs.cruise_power_w, m, t) {
+            let pc = needs.cruise_power_w.max(1e-3);
+            let t_cruise = c.1 * 3600.0 / pc;
+            let wind = if m.headwind_m_s.is_finite() {
+                m.headwind_m_s
+            } else {
+                0.0
+            };
+            let ground = needs.cruise_speed_m_s - wind;
+            let home = if m.home_distance_m.is_finite() {
+                m.home_distance_m.max(0.0)
+            } else {
+                0.0
+            };
+            out.cruise_remaining_s = t_cruise;
+            out.range_m = (t_cruise * ground).max(0.0);
+            out.range_sigma_m = sigma_q * per_ah(c) * 3600.0 / pc * ground.max(0.0);
+            out.return_margin_wh = if ground > 0.1 {
+                c.1 - pc * home / ground / 3600.0
+            } else if home > 0.0 {
+                Real::NEG_INFINITY
+            } else {
+                c.1
+            };
+            out.return_margin_sigma_wh = sigma_q * per_ah(c);
+        }
+        self.flight = out;
     }
 }
 

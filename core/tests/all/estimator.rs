@@ -218,3 +218,114 @@ fn px4_fuses_its_voltage_into_the_count_and_averages_from_15_amps() {
         px4.resistance_ohm()
     );
 }
+
+/// The vehicle's needs: the table holds level flight's own answer at each altitude (the
+/// loiter at 1.3 × stall where the minimum-power speed is slower), linear between.
+#[test]
+fn flight_power_is_level_flight_at_the_two_speeds() {
+    use super::performance::{sea_level, wing};
+    use tailless_core::estimator::flight::{FlightPower, LOITER_STALL_MARGIN};
+    use tailless_core::performance::{
+        min_power_speed_m_s, min_thrust_speed_m_s, stall_speed_m_s, steady_level,
+    };
+    let v = wing();
+    let p = FlightPower::of(&v, v.mass_kg()).unwrap();
+    let mut f = sea_level(&v);
+    f.capacity_used_ah = 0.5
+        * v.powertrain().pack().cell().rated_capacity_ah()
+        * Real::from(v.powertrain().pack().parallel());
+    let loiter = min_power_speed_m_s(&v, &f)
+        .unwrap()
+        .max(LOITER_STALL_MARGIN * stall_speed_m_s(&v, &f).unwrap());
+    let cruise = min_thrust_speed_m_s(&v, &f)
+        .unwrap()
+        .max(LOITER_STALL_MARGIN * stall_speed_m_s(&v, &f).unwrap());
+    let n = p.at(0.0);
+    assert_eq!(n.loiter_speed_m_s, loiter);
+    assert_eq!(n.cruise_speed_m_s, cruise);
+    let lp = steady_level(&v, &f, loiter)
+        .unwrap()
+        .circuit
+        .electrical_power_w;
+    assert_eq!(n.loiter_power_w, lp);
+    assert!(n.cruise_power_w >= n.loiter_power_w, "{n:?}");
+    let (a, b, mid) = (p.at(0.0), p.at(500.0), p.at(250.0));
+    let half = 0.5 * (a.loiter_power_w + b.loiter_power_w);
+    assert!((mid.loiter_power_w - half).abs() < 1e-3 * half, "{mid:?}");
+    // Thinner air: faster, and more power, higher up.
+    assert!(b.loiter_speed_m_s > a.loiter_speed_m_s && b.loiter_power_w > a.loiter_power_w);
+}
+
+/// The loiter time from a full pack: the energy to cutoff at the loiter's current over the
+/// power. Against the cell's own 128-interval Simpson integral: within 1 % (0.6 %
+/// measured; eight intervals, the exponential zone near full is what they miss); a
+/// trapezoid between the full and the cutoff voltage (what a cruder estimate would do)
+/// is off by more than that, so the test tells them apart.
+#[test]
+fn loiter_time_is_the_energy_to_cutoff_over_the_power() {
+    use super::performance::wing;
+    use tailless_core::estimator::flight::FlightPower;
+    let v = wing();
+    let pack = *v.powertrain().pack();
+    let (ns, np) = (Real::from(pack.series()), Real::from(pack.parallel()));
+    let mut est = Estimator::new(pack, EstimatorConfig::default());
+    let power = FlightPower::of(&v, v.mass_kg()).unwrap();
+    est.set_flight_power(power);
+    let volts = pack.voltage_v(0.0, 0.0, T).unwrap();
+    let mut m = Measurement::new(0.0, volts, 0.0, T);
+    m.altitude_m = 0.0;
+    let e = *est.update(&m);
+    let p = power.at(0.0).loiter_power_w;
+    let i_cell = p / volts / np;
+    let cell = pack.cell();
+    let reference_wh = ns * np * cell.energy_to_cutoff_wh(i_cell, T).unwrap();
+    let ours_wh = e.loiter_remaining_s * p / 3600.0;
+    assert!(
+        (ours_wh - reference_wh).abs() < 0.01 * reference_wh,
+        "{ours_wh} W·h against {reference_wh}, q0 {}",
+        e.charge_used_ah
+    );
+    let q_cut = cell.capacity_to_cutoff_ah(i_cell, T).unwrap();
+    let v0 = cell.voltage_v(0.0, i_cell, T).unwrap();
+    let trapezoid_wh = ns * np * q_cut * 0.5 * (v0 + cell.cutoff_v());
+    assert!(
+        (trapezoid_wh - reference_wh).abs() > 0.01 * reference_wh,
+        "trapezoid {trapezoid_wh}"
+    );
+    assert!(
+        e.loiter_remaining_sigma_s > 0.0 && e.loiter_remaining_sigma_s < 0.2 * e.loiter_remaining_s
+    );
+    // The range: the cruise time at the best-range speed, into no wind.
+    let c = power.at(0.0);
+    assert!((e.range_m - e.cruise_remaining_s * c.cruise_speed_m_s).abs() < 1e-3 * e.range_m);
+}
+
+/// The return: the energy left after flying home into the wind, and −∞ when the wind is
+/// faster than the best-range speed.
+#[test]
+fn return_margin_counts_the_way_home_into_the_wind() {
+    use super::performance::wing;
+    use tailless_core::estimator::flight::FlightPower;
+    let v = wing();
+    let pack = *v.powertrain().pack();
+    let power = FlightPower::of(&v, v.mass_kg()).unwrap();
+    let needs = power.at(0.0);
+    let volts = pack.voltage_v(0.0, 0.0, T).unwrap();
+    let margin = |home_m: Real, wind: Real| {
+        let mut est = Estimator::new(pack, EstimatorConfig::default());
+        est.set_flight_power(power);
+        let mut m = Measurement::new(0.0, volts, 0.0, T);
+        m.home_distance_m = home_m;
+        m.headwind_m_s = wind;
+        *est.update(&m)
+    };
+    let still = margin(0.0, 0.0);
+    let home = margin(10_000.0, 5.0);
+    let leg_wh = needs.cruise_power_w * 10_000.0 / (needs.cruise_speed_m_s - 5.0) / 3600.0;
+    assert!((still.return_margin_wh - home.return_margin_wh - leg_wh).abs() < 1e-3 * leg_wh);
+    assert!(home.range_m < still.range_m);
+    assert_eq!(
+        margin(1000.0, needs.cruise_speed_m_s + 1.0).return_margin_wh,
+        Real::NEG_INFINITY
+    );
+}

@@ -42,6 +42,8 @@ class BatteryEstimator {
     m.airspeed_m_s = airspeed_m_s;
     m.altitude_m = altitude_amsl_m;
     m.throttle = NAN;
+    m.headwind_m_s = NAN;     // a module would take the wind estimate along the way home
+    m.home_distance_m = NAN;  // and the distance to the home position
     return tailless_estimator_update(&estimator_, &m, &last_) == TAILLESS_STATUS_OK;
   }
 

@@ -78,13 +78,17 @@ int main(int argc, char **argv) {
     m.airspeed_m_s = NAN;
     m.altitude_m = NAN;
     m.throttle = NAN;
+    m.headwind_m_s = NAN;
+    m.home_distance_m = NAN;
     TaillessEstimate e;
     if (tailless_estimator_update(&estimator, &m, &e) != TAILLESS_STATUS_OK) {
       return 1;
     }
-    printf("%zu %016" PRIx64 " %016" PRIx64 " %08" PRIx32 " %08" PRIx32 " %08" PRIx32 " %08" PRIx32 " %04x\n", k,
-           bits64(e.time_s), bits64(e.charge_used_ah), bits32(e.state_of_charge), bits32(e.remaining_ah),
-           bits32(e.remaining_s), bits32(e.resistance_scale), (unsigned)e.flags);
+    printf("%zu %016" PRIx64 " %016" PRIx64 " %08" PRIx32 " %08" PRIx32 " %08" PRIx32 " %08" PRIx32 " %08" PRIx32
+           " %08" PRIx32 " %04x\n",
+           k, bits64(e.time_s), bits64(e.charge_used_ah), bits32(e.state_of_charge), bits32(e.remaining_ah),
+           bits32(e.remaining_s), bits32(e.resistance_scale), bits32(e.loiter_remaining_s), bits32(e.range_m),
+           (unsigned)e.flags);
     k++;
   }
   fclose(in);

@@ -19,7 +19,7 @@
 #define TAILLESS_VEHICLE_SIZE 12288
 
 // Bytes of a [`TaillessEstimator`], with room for the estimator to grow.
-#define TAILLESS_ESTIMATOR_SIZE 640
+#define TAILLESS_ESTIMATOR_SIZE 768
 
 // Flag bits of [`TaillessEstimate::flags`] (the core's `estimator::flag`).
 #define TAILLESS_FLAG_NON_FINITE_INPUT 1
@@ -107,6 +107,10 @@ typedef struct {
   float altitude_m;
   // Optional: throttle, 0–1.
   float throttle;
+  // Optional: the wind against the way home, m/s (still air where NaN).
+  float headwind_m_s;
+  // Optional: the distance home, m (0 where NaN).
+  float home_distance_m;
 } TaillessMeasurement;
 
 // What the estimator knows after a sample (the core's `Estimate`).
@@ -124,8 +128,26 @@ typedef struct {
   float capacity_scale;
   // Pack charge left before cutoff at the present (averaged) current, A·h.
   float remaining_ah;
-  // Time to cutoff at the present averaged current, s (infinite at no current).
+  // Time to cutoff at the present averaged current, s (infinite at no current), 1σ.
   float remaining_s;
+  float remaining_sigma_s;
+  // From the vehicle's tables at the present altitude: the loiter (minimum-power) and
+  // best-range airspeeds, m/s, the pack power each takes, W, and the time to cutoff
+  // flying each, s (loiter with its 1σ).
+  float loiter_speed_m_s;
+  float loiter_power_w;
+  float loiter_remaining_s;
+  float loiter_remaining_sigma_s;
+  float cruise_speed_m_s;
+  float cruise_power_w;
+  float cruise_remaining_s;
+  // Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
+  float range_m;
+  float range_sigma_m;
+  // Energy left at cutoff after flying home at the best-range speed into the headwind,
+  // W·h (negative: it does not reach; −∞: the wind is faster), and its 1σ.
+  float return_margin_wh;
+  float return_margin_sigma_wh;
   // The averaged pack current, A, less the learned offset.
   float average_current_a;
   // The current sensor's offset as learned, A.

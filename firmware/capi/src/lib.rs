@@ -25,6 +25,7 @@ use core::mem::{align_of, size_of};
 use tailless_core::Real;
 use tailless_core::battery::Pack;
 use tailless_core::error::{BundleError, LoadError};
+use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{Estimate, Estimator, EstimatorConfig, Measurement};
 use tailless_core::vehicle::VehicleStore;
 
@@ -32,7 +33,7 @@ use tailless_core::vehicle::VehicleStore;
 /// and 64-bit targets (10 940 B on thumbv7em, 11 352 B on x86_64).
 pub const TAILLESS_VEHICLE_SIZE: usize = 12_288;
 /// Bytes of a [`TaillessEstimator`], with room for the estimator to grow.
-pub const TAILLESS_ESTIMATOR_SIZE: usize = 640;
+pub const TAILLESS_ESTIMATOR_SIZE: usize = 768;
 
 /// Whether this build's state fits the header's storage: always with the f32 core the C
 /// ABI is for; a host study's `f64` core doubles the state and its calls answer
@@ -112,6 +113,10 @@ pub struct TaillessMeasurement {
     pub altitude_m: f32,
     /// Optional: throttle, 0–1.
     pub throttle: f32,
+    /// Optional: the wind against the way home, m/s (still air where NaN).
+    pub headwind_m_s: f32,
+    /// Optional: the distance home, m (0 where NaN).
+    pub home_distance_m: f32,
 }
 
 /// What the estimator knows after a sample (the core's `Estimate`).
@@ -131,8 +136,26 @@ pub struct TaillessEstimate {
     pub capacity_scale: f32,
     /// Pack charge left before cutoff at the present (averaged) current, A·h.
     pub remaining_ah: f32,
-    /// Time to cutoff at the present averaged current, s (infinite at no current).
+    /// Time to cutoff at the present averaged current, s (infinite at no current), 1σ.
     pub remaining_s: f32,
+    pub remaining_sigma_s: f32,
+    /// From the vehicle's tables at the present altitude: the loiter (minimum-power) and
+    /// best-range airspeeds, m/s, the pack power each takes, W, and the time to cutoff
+    /// flying each, s (loiter with its 1σ).
+    pub loiter_speed_m_s: f32,
+    pub loiter_power_w: f32,
+    pub loiter_remaining_s: f32,
+    pub loiter_remaining_sigma_s: f32,
+    pub cruise_speed_m_s: f32,
+    pub cruise_power_w: f32,
+    pub cruise_remaining_s: f32,
+    /// Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
+    pub range_m: f32,
+    pub range_sigma_m: f32,
+    /// Energy left at cutoff after flying home at the best-range speed into the headwind,
+    /// W·h (negative: it does not reach; −∞: the wind is faster), and its 1σ.
+    pub return_margin_wh: f32,
+    pub return_margin_sigma_wh: f32,
     /// The averaged pack current, A, less the learned offset.
     pub average_current_a: f32,
     /// The current sensor's offset as learned, A.
@@ -157,7 +180,7 @@ const _: () = assert!(
         && TAILLESS_FLAG_TIME_NOT_ADVANCING == tailless_core::estimator::flag::TIME_NOT_ADVANCING
         && TAILLESS_FLAG_NON_FINITE_INPUT == tailless_core::estimator::flag::NON_FINITE_INPUT
 );
-const _: () = assert!(size_of::<TaillessMeasurement>() == 40);
+const _: () = assert!(size_of::<TaillessMeasurement>() == 48);
 
 /// The C side's scalars are f32 whatever the core's `Real` (a host study's `f64` core
 /// narrows here).
@@ -195,6 +218,8 @@ pub fn measurement(m: &TaillessMeasurement) -> Measurement {
         airspeed_m_s: Real::from(m.airspeed_m_s),
         altitude_m: Real::from(m.altitude_m),
         throttle: Real::from(m.throttle),
+        headwind_m_s: Real::from(m.headwind_m_s),
+        home_distance_m: Real::from(m.home_distance_m),
     }
 }
 
@@ -210,6 +235,18 @@ pub fn estimate(e: &Estimate) -> TaillessEstimate {
         capacity_scale: narrow(e.capacity_scale),
         remaining_ah: narrow(e.remaining_ah),
         remaining_s: narrow(e.remaining_s),
+        remaining_sigma_s: narrow(e.remaining_sigma_s),
+        loiter_speed_m_s: narrow(e.loiter_speed_m_s),
+        loiter_power_w: narrow(e.loiter_power_w),
+        loiter_remaining_s: narrow(e.loiter_remaining_s),
+        loiter_remaining_sigma_s: narrow(e.loiter_remaining_sigma_s),
+        cruise_speed_m_s: narrow(e.cruise_speed_m_s),
+        cruise_power_w: narrow(e.cruise_power_w),
+        cruise_remaining_s: narrow(e.cruise_remaining_s),
+        range_m: narrow(e.range_m),
+        range_sigma_m: narrow(e.range_sigma_m),
+        return_margin_wh: narrow(e.return_margin_wh),
+        return_margin_sigma_wh: narrow(e.return_margin_sigma_wh),
         average_current_a: narrow(e.average_current_a),
         current_offset_a: narrow(e.current_offset_a),
         flags: e.flags,
@@ -242,7 +279,13 @@ pub fn estimator_for(
     let pack = Pack::new(*bundled.cell(), series, parallel)
         .and_then(|p| p.with_dynamics(*bundled.dynamics()))
         .map_err(|_| TaillessStatus::PackInvalid)?;
-    Ok(Estimator::new(pack, EstimatorConfig::default()))
+    let mut e = Estimator::new(pack, EstimatorConfig::default());
+    // The vehicle's needs as the bundle's pack powers it (a repacked aircraft's differ
+    // little: the power is the airframe's, the voltage only sets the current).
+    if let Ok(p) = FlightPower::of(v, v.mass_kg()) {
+        e.set_flight_power(p);
+    }
+    Ok(e)
 }
 
 /// Loads a vehicle bundle (`tailless tables` writes one) into caller-owned storage,
@@ -355,7 +398,8 @@ pub fn samples(text: &str) -> impl Iterator<Item = Measurement> + '_ {
 }
 
 /// One estimate as the replays print it: the sample's index, then the bits of its time,
-/// charge used, state of charge, remaining charge and time, resistance scale, and flags.
+/// charge used, state of charge, remaining charge and time, resistance scale, loiter
+/// time, range, and flags.
 #[derive(Debug, Clone, Copy)]
 pub struct ReplayLine(usize, TaillessEstimate);
 
@@ -369,7 +413,7 @@ impl core::fmt::Display for ReplayLine {
         let e = &self.1;
         write!(
             f,
-            "{} {:016x} {:016x} {:08x} {:08x} {:08x} {:08x} {:04x}",
+            "{} {:016x} {:016x} {:08x} {:08x} {:08x} {:08x} {:08x} {:08x} {:04x}",
             self.0,
             e.time_s.to_bits(),
             e.charge_used_ah.to_bits(),
@@ -377,6 +421,8 @@ impl core::fmt::Display for ReplayLine {
             e.remaining_ah.to_bits(),
             e.remaining_s.to_bits(),
             e.resistance_scale.to_bits(),
+            e.loiter_remaining_s.to_bits(),
+            e.range_m.to_bits(),
             e.flags
         )
     }

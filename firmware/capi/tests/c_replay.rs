@@ -13,17 +13,29 @@ fn root(p: &str) -> PathBuf {
     Path::new(ROOT).join(p)
 }
 
-/// The staticlib cargo built beside this test (target/<profile>/libtailless_capi.a).
+/// The staticlib cargo built for this test: the newest of `deps/libtailless_capi-*.a`
+/// (what `cargo test` writes) and `libtailless_capi.a` (what `cargo build` writes, which
+/// may be older).
 fn staticlib() -> PathBuf {
     let exe = std::env::current_exe().unwrap();
-    let profile = exe.parent().and_then(Path::parent).unwrap();
-    let lib = profile.join("libtailless_capi.a");
-    assert!(
-        lib.exists(),
-        "{} (cargo builds it with the rlib)",
-        lib.display()
-    );
-    lib
+    let deps = exe.parent().unwrap();
+    let profile = deps.parent().unwrap();
+    let mut found: Vec<PathBuf> = std::fs::read_dir(deps)
+        .unwrap()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("libtailless_capi-") && n.ends_with(".a"))
+        })
+        .collect();
+    found.push(profile.join("libtailless_capi.a"));
+    let newest = found
+        .into_iter()
+        .filter_map(|p| Some((std::fs::metadata(&p).ok()?.modified().ok()?, p)))
+        .max()
+        .map(|(_, p)| p);
+    newest.expect("cargo builds the staticlib with the rlib")
 }
 
 fn gcc(args: &[&str], compiler: &str) {
@@ -194,6 +206,8 @@ fn bad_calls_are_status_codes() {
             airspeed_m_s: f32::NAN,
             altitude_m: f32::NAN,
             throttle: f32::NAN,
+            headwind_m_s: f32::NAN,
+            home_distance_m: f32::NAN,
         };
         let mut e = std::mem::MaybeUninit::<TaillessEstimate>::uninit();
         assert_eq!(

@@ -32,6 +32,8 @@ fn main() -> ! {
         airspeed_m_s: f32::NAN,
         altitude_m: f32::NAN,
         throttle: f32::NAN,
+        headwind_m_s: f32::NAN,
+        home_distance_m: f32::NAN,
     });
     let mut out = core::mem::MaybeUninit::<TaillessEstimate>::uninit();
     // SAFETY: the statics are used here only, of the header's sizes.

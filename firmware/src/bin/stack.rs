@@ -10,6 +10,7 @@ use core::hint::black_box;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::hio;
 use tailless_core::battery::DynamicState;
+use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
 use tailless_core::mission::{MissionRun, NullRecorder};
 use tailless_core::propulsion::Conditions;
@@ -101,6 +102,10 @@ fn run() -> Result<bool, core::fmt::Error> {
     // The ITU pack's estimator, caller-owned in this frame; one sample taken, then one
     // measured (its first update is the start from the voltage, the cheaper path).
     let mut est = Estimator::new(*vehicle.powertrain().pack(), EstimatorConfig::default());
+    // With the vehicle's needs, as the C ABI makes it: the loiter and cruise answers too.
+    if let Ok(p) = FlightPower::of(vehicle, vehicle.mass_kg()) {
+        est.set_flight_power(p);
+    }
     let sample = |t: f64| Measurement::new(t, 20.4, 12.0, 286.0);
     est.update(&sample(0.0));
     let estimator_used = measure(|| {

@@ -2,9 +2,11 @@
 //! autopilots' methods, sample by sample, each scored against the log's own end.
 
 use super::real;
-use crate::battery::cellfile::CellFile;
+use crate::battery::cellfile::{CellFile, DEFAULT_CELL};
 use crate::battery::discharge::Discharge;
 use crate::cli::EstimateArgs;
+use crate::flight::missionfile;
+use crate::flight::vehicle::{LoadedVehicle, VehicleFile};
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style};
 use anyhow::{Result, anyhow, bail};
@@ -12,9 +14,12 @@ use serde_json::{Value, json};
 use std::fmt::Write;
 use tailless_core::Real;
 use tailless_core::battery::Pack;
+use tailless_core::battery::{Cell, Dynamics};
 use tailless_core::estimator::baseline::{ArduPilot, ArduPilotParams, Px4, Px4Params, Remaining};
+use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
+use tailless_core::mission::{Recorder, SegmentKind, SpeedChoice, Step, run as run_mission};
 use tailless_formats::flightlog::FlightLog;
 
 const NAMES: [&str; 3] = ["tailless", "px4", "ardupilot"];
@@ -26,19 +31,83 @@ const EMPTY_WITHIN_V: f64 = 0.4;
 /// One sample's three answers.
 type Row = [Remaining; 3];
 
+/// Where the pack and (with a vehicle) its needs come from.
+struct Source {
+    name: String,
+    cell: Cell,
+    dynamics: Dynamics<Real>,
+    vehicle: Option<LoadedVehicle>,
+}
+
+fn source(a: &EstimateArgs) -> Result<Source> {
+    if let Some(path) = &a.vehicle {
+        if a.cell.is_some() {
+            bail!("--cell and --vehicle: the vehicle's pack is its cell; give one of them");
+        }
+        let lv = VehicleFile::load(path)?;
+        let pack = *lv.vehicle.powertrain().pack();
+        return Ok(Source {
+            name: lv.name.clone(),
+            cell: *pack.cell(),
+            dynamics: *pack.dynamics(),
+            vehicle: Some(lv),
+        });
+    }
+    let file = CellFile::load(a.cell.as_deref().unwrap_or(DEFAULT_CELL))?;
+    Ok(Source {
+        name: file.name.clone(),
+        cell: file.cell()?,
+        dynamics: file.dynamics.unwrap_or_default(),
+        vehicle: None,
+    })
+}
+
+/// What the samples carry beyond a discharge log: the altitude and airspeed (NaN where
+/// the log has none), and where a simulated mission's loiter runs (its sample range).
+struct Flown {
+    altitude_m: Vec<f64>,
+    airspeed_m_s: Vec<f64>,
+    loiter: Option<(usize, usize)>,
+    /// The end voltage as a multiple of the cutoff (a mission's loiter ends at its own).
+    cutoff_multiple: f64,
+    /// Sensor noise to add (pack V, pack A, 1σ).
+    noise: (f64, f64),
+}
+
 pub fn run(a: &EstimateArgs) -> Result<Output> {
-    let file = CellFile::load(&a.cell.cell)?;
-    let cell = file.cell()?;
-    let (d, series, parallel) = read_log(a)?;
+    let src = source(a)?;
+    let cell = src.cell;
+    let (d, series, parallel, flown) = match &a.mission {
+        Some(m) => simulate(a, &src, m)?,
+        None => read_log(a, &src)?,
+    };
+    let log_name = a
+        .log
+        .as_ref()
+        .or(a.mission.as_ref())
+        .map_or(String::new(), |p| p.display().to_string());
     let pack = Pack::new(cell, series, parallel)
-        .and_then(|p| p.with_dynamics(file.dynamics.unwrap_or_default()))
-        .map_err(|e| anyhow!("pack {series}S{parallel}P of {}: {e}", file.name))?;
+        .and_then(|p| p.with_dynamics(src.dynamics))
+        .map_err(|e| anyhow!("pack {series}S{parallel}P of {}: {e}", src.name))?;
     if !a.current_offset.is_finite() {
         bail!("--current-offset {}: not a number", a.current_offset);
     }
     let (ns, np) = (f64::from(series), f64::from(parallel));
     let capacity_ah = cell.nominal_capacity_ah().to_f64() * np;
-    let mut ours = Estimator::new(pack, EstimatorConfig::default());
+    let cfg = EstimatorConfig {
+        cutoff_multiple: real(flown.cutoff_multiple),
+        ..EstimatorConfig::default()
+    };
+    let mut ours = Estimator::new(pack, cfg);
+    if let Some(lv) = &src.vehicle {
+        let loiter = a
+            .mission
+            .as_ref()
+            .and_then(|_| loiter_speed(a).ok().flatten());
+        let power = FlightPower::with_loiter_speed(&lv.vehicle, lv.vehicle.mass_kg(), loiter)
+            .map_err(|e| anyhow!("{}: level flight: {e}", src.name))?;
+        ours.set_flight_power(power);
+    }
     let mut px4 = Px4::new(Px4Params {
         n_cells: series,
         v_empty: real(a.px4_v_empty),
@@ -51,17 +120,23 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         reserve_ah: 0.0,
     });
     let mut rows: Vec<Row> = Vec::with_capacity(d.len());
+    let mut flight: Vec<[Real; 3]> = Vec::with_capacity(d.len());
     let mut flagged = 0usize;
     let mut measurements = Vec::with_capacity(d.len());
+    let mut noise = Noise(0x2545_f491_4f6c_dd1d);
+    let mut learned = tailless_core::estimator::Estimate::default();
     for k in 0..d.len() {
-        let m = Measurement::new(
+        let mut m = Measurement::new(
             d.time_s[k],
-            real(d.voltage_v[k] * ns),
-            real(d.current_a[k] * np + a.current_offset),
+            real(d.voltage_v[k] * ns + flown.noise.0 * noise.gaussian()),
+            real(d.current_a[k] * np + a.current_offset + flown.noise.1 * noise.gaussian()),
             real(d.temperature_k[k]),
         );
+        m.altitude_m = real(flown.altitude_m[k]);
+        m.airspeed_m_s = real(flown.airspeed_m_s[k]);
         measurements.push(m);
         let e = *ours.update(&m);
+        learned = e;
         flagged += usize::from(e.flags != 0);
         rows.push([
             Remaining {
@@ -72,6 +147,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             px4.update(&m),
             ardupilot.update(&m),
         ]);
+        flight.push([e.loiter_remaining_s, e.cruise_remaining_s, e.range_m]);
     }
     // The truth: the log's own end, where it runs to empty (its lowest voltage near the
     // cutoff): the charge and time left from each sample to there.
@@ -81,8 +157,8 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         .enumerate()
         .min_by(|x, y| x.1.total_cmp(y.1))
         .map(|(k, v)| (k, *v))
-        .ok_or_else(|| anyhow!("{}: no samples", a.log.display()))?;
-    let empty = v_min <= cell.cutoff_v().to_f64() + EMPTY_WITHIN_V;
+        .ok_or_else(|| anyhow!("{log_name}: no samples"))?;
+    let empty = v_min <= flown.cutoff_multiple * cell.cutoff_v().to_f64() + EMPTY_WITHIN_V;
     let truth = |k: usize| -> Option<(f64, f64)> {
         (empty && k <= end).then(|| {
             (
@@ -94,7 +170,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
     let mut scores = serde_json::Map::new();
     let mut text = format!(
         "{} as {series}S{parallel}P ({:.3} A·h), {} samples over {:.0} s; {}\n",
-        file.name,
+        src.name,
         capacity_ah,
         d.len(),
         d.time_s.last().copied().unwrap_or(0.0) - d.time_s.first().copied().unwrap_or(0.0),
@@ -183,23 +259,78 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             );
         }
     }
+    // A simulated mission's loiter: the time it truly flew from each sample to its end,
+    // against ours at the vehicle's loiter power (the autopilots have no such answer).
+    let mut loiter_score = Value::Null;
+    if let Some((k0, k1)) = flown.loiter {
+        let span = d.time_s[k1] - d.time_s[k0];
+        let mut at = vec![];
+        let _ = writeln!(
+            text,
+            "\n  loiter: {:.1} min flown to {:.2} × cutoff; ours at the tables' loiter power\n  \
+             at loiter time   true (min)   predicted (min)   error",
+            span / 60.0,
+            flown.cutoff_multiple
+        );
+        for f in SCORED_AT {
+            let t = d.time_s[k0] + f * span;
+            let Some(k) = (k0..=k1).find(|&k| d.time_s[k] >= t) else {
+                continue;
+            };
+            let true_s = d.time_s[k1] - d.time_s[k];
+            let predicted = flight[k][0].to_f64();
+            let err = 100.0 * (predicted - true_s) / true_s;
+            let _ = writeln!(
+                text,
+                "  {:>13.0} % {:>12.1} {:>17.1} {:>+8.1} %",
+                100.0 * f,
+                true_s / 60.0,
+                predicted / 60.0,
+                err
+            );
+            at.push(json!({
+                "loiter_fraction": f,
+                "time_s": d.time_s[k],
+                "true_remaining_s": true_s,
+                "loiter_remaining_s": predicted,
+                "error_pct": err,
+            }));
+        }
+        let errs: Vec<f64> = at.iter().filter_map(|v| v["error_pct"].as_f64()).collect();
+        let mean = errs.iter().map(|e| e.abs()).sum::<f64>() / errs.len().max(1) as f64;
+        let worst = errs.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+        let _ = writeln!(text, "  mean |error| {mean:.1} %, worst {worst:.1} %");
+        loiter_score = json!({
+            "duration_s": span,
+            "at": at,
+            "mean_abs_error_pct": mean,
+            "worst_abs_error_pct": worst,
+        });
+    }
     let _ = writeln!(text, "  samples the estimator flagged: {flagged}");
     if let Some(path) = &a.samples_csv {
         write_atomic(path, samples_csv(&measurements).as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &a.csv {
-        write_atomic(path, csv(&d, &rows, &truth).as_bytes())?;
+        let with_vehicle = src.vehicle.is_some();
+        write_atomic(
+            path,
+            csv(&d, &rows, &truth, &flight, &flown, with_vehicle).as_bytes(),
+        )?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &a.svg {
-        write_atomic(path, plot(&d, &rows, &truth, &file.name).as_bytes())?;
+        write_atomic(
+            path,
+            plot(&d, &rows, &truth, &src.name, &flight, &flown).as_bytes(),
+        )?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     Ok(Output {
         json: json!({
-            "log": a.log.display().to_string(),
-            "cell": file.name,
+            "log": log_name,
+            "cell": src.name,
             "series": series,
             "parallel": parallel,
             "samples": d.len(),
@@ -209,6 +340,12 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             "flagged_samples": flagged,
             "scores": Value::Object(scores),
             "at_end": Value::Object(last),
+            "loiter": loiter_score,
+            "learned": {
+                "current_offset_a": learned.current_offset_a,
+                "resistance_scale": learned.resistance_scale,
+                "capacity_scale": learned.capacity_scale,
+            },
         }),
         text,
     })
@@ -216,26 +353,196 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
 
 /// The log as a discharge of its pack, and the pack's cells: a discharge CSV as it is, a
 /// flight log converted (its series count from the flags or the log).
-fn read_log(a: &EstimateArgs) -> Result<(Discharge, u16, u16)> {
-    let bytes = std::fs::read(&a.log).map_err(|e| anyhow!("{}: {e}", a.log.display()))?;
+fn read_log(a: &EstimateArgs, src: &Source) -> Result<(Discharge, u16, u16, Flown)> {
+    let path = a
+        .log
+        .as_deref()
+        .ok_or_else(|| anyhow!("give --log or --mission"))?;
+    let bytes = std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let bundled = src.vehicle.as_ref().map(|lv| {
+        let p = lv.vehicle.powertrain().pack();
+        (p.series(), p.parallel())
+    });
+    let flown = |n: usize, alt: Vec<f64>, air: Vec<f64>| Flown {
+        altitude_m: if alt.len() == n {
+            alt
+        } else {
+            vec![f64::NAN; n]
+        },
+        airspeed_m_s: if air.len() == n {
+            air
+        } else {
+            vec![f64::NAN; n]
+        },
+        loiter: None,
+        cutoff_multiple: 1.0,
+        noise: (0.0, 0.0),
+    };
     if !FlightLog::sniff(&bytes) {
-        let d = Discharge::read(&a.log)?;
-        let (s, p) = (a.series.unwrap_or(d.pack.0), a.parallel.unwrap_or(d.pack.1));
-        return Ok((d, s, p));
+        let d = Discharge::read(path)?;
+        let (s, p) = match bundled {
+            Some(b) if d.pack == (1, 1) => (a.series.unwrap_or(b.0), a.parallel.unwrap_or(b.1)),
+            _ => (a.series.unwrap_or(d.pack.0), a.parallel.unwrap_or(d.pack.1)),
+        };
+        let n = d.len();
+        return Ok((d, s, p, flown(n, vec![], vec![])));
     }
-    let log = FlightLog::parse(&bytes).map_err(|e| anyhow!("{}: {e}", a.log.display()))?;
-    let series = a.series.or(log.cell_count).ok_or_else(|| {
-        anyhow!(
-            "{}: the log does not say how many cells are in series: give --series",
-            a.log.display()
-        )
-    })?;
+    let log = FlightLog::parse(&bytes).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    let series = a
+        .series
+        .or(log.cell_count)
+        .or(bundled.map(|b| b.0))
+        .ok_or_else(|| {
+            anyhow!(
+                "{}: the log does not say how many cells are in series: give --series",
+                path.display()
+            )
+        })?;
     let parallel = a.parallel.unwrap_or(1);
     if log.len() < 2 {
-        bail!("{}: fewer than 2 battery samples", a.log.display());
+        bail!("{}: fewer than 2 battery samples", path.display());
     }
     let csv = log.to_discharge_csv(series, parallel, a.ambient - 273.15);
-    Ok((Discharge::parse(&csv, &a.log)?, series, parallel))
+    let d = Discharge::parse(&csv, path)?;
+    let n = d.len();
+    Ok((
+        d,
+        series,
+        parallel,
+        flown(n, log.altitude_m.clone(), log.airspeed_m_s.clone()),
+    ))
+}
+
+/// The loiter speed of the mission's loiter-until-discharged segment, when it sets one.
+fn loiter_speed(a: &EstimateArgs) -> Result<Option<Real>> {
+    let Some(path) = &a.mission else {
+        return Ok(None);
+    };
+    let m = missionfile::load(path)?;
+    Ok(m.segments().iter().find_map(|s| match s.kind {
+        SegmentKind::LoiterUntilDischarged {
+            speed: SpeedChoice::Fixed(v),
+            ..
+        } => Some(v),
+        _ => None,
+    }))
+}
+
+/// The mission flown through the core at one-second steps, on the day `--temperature-offset`
+/// sets: what its pack's sensors would read, each step a sample (noise added later).
+fn simulate(
+    a: &EstimateArgs,
+    src: &Source,
+    path: &std::path::Path,
+) -> Result<(Discharge, u16, u16, Flown)> {
+    let lv = src
+        .vehicle
+        .as_ref()
+        .ok_or_else(|| anyhow!("--mission needs --vehicle"))?;
+    let m = missionfile::load(path)?;
+    let mut settings = *m.settings();
+    if let Some(dt) = a.temperature_offset {
+        settings.temperature_offset_k = real(dt);
+    }
+    settings.level_step_s = 1.0;
+    settings.climb_step_s = 1.0;
+    let m = m
+        .with_settings(settings)
+        .map_err(|e| anyhow!("mission {}: {e}", path.display()))?;
+    let mut rec = Keep::default();
+    run_mission(&lv.vehicle, &m, &mut rec)
+        .map_err(|e| anyhow!("mission {}: {e}", path.display()))?;
+    let pack = lv.vehicle.powertrain().pack();
+    let (series, parallel) = (pack.series(), pack.parallel());
+    let np = f64::from(parallel);
+    let mut d = Discharge {
+        path: path.to_path_buf(),
+        time_s: vec![],
+        current_a: vec![],
+        voltage_v: vec![],
+        temperature_k: vec![],
+        capacity_ah: vec![],
+        pack: (series, parallel),
+        gaps: vec![],
+        gap_charge_given: false,
+        chamber_k: None,
+    };
+    let (mut alt, mut air) = (vec![], vec![]);
+    let mut loiter: Option<(usize, usize)> = None;
+    let mut cutoff_multiple = 1.0;
+    let loiter_segment = m
+        .segments()
+        .iter()
+        .position(|s| matches!(s.kind, SegmentKind::LoiterUntilDischarged { .. }));
+    if let Some(SegmentKind::LoiterUntilDischarged {
+        cutoff_multiple: c, ..
+    }) = loiter_segment
+        .and_then(|k| m.segments().get(k))
+        .map(|s| s.kind)
+    {
+        cutoff_multiple = c.to_f64();
+    }
+    for st in &rec.0 {
+        // The mission records a step's start and end: one sample a time.
+        if d.time_s.last().is_some_and(|&t| st.time_s <= t) {
+            continue;
+        }
+        let k = d.time_s.len();
+        if Some(st.segment) == loiter_segment {
+            loiter = Some((loiter.map_or(k, |l| l.0), k));
+        }
+        let air_k = tailless_core::atmosphere::air(st.altitude_m, settings.temperature_offset_k)
+            .map_err(|e| anyhow!("mission {}: {e}", path.display()))?;
+        d.time_s.push(st.time_s);
+        d.current_a.push(st.pack_current_a.to_f64() / np);
+        d.voltage_v.push(st.cell_voltage_v.to_f64());
+        d.temperature_k.push(air_k.temperature_k.to_f64());
+        d.capacity_ah.push(st.capacity_used_ah / np);
+        alt.push(st.altitude_m.to_f64());
+        air.push(st.airspeed_m_s.to_f64());
+    }
+    if d.len() < 2 {
+        bail!("mission {}: fewer than 2 steps", path.display());
+    }
+    Ok((
+        d,
+        series,
+        parallel,
+        Flown {
+            altitude_m: alt,
+            airspeed_m_s: air,
+            loiter,
+            cutoff_multiple,
+            noise: (a.noise_voltage, a.noise_current),
+        },
+    ))
+}
+
+#[derive(Default)]
+struct Keep(Vec<Step>);
+
+impl Recorder for Keep {
+    fn record(&mut self, s: &Step) {
+        self.0.push(*s);
+    }
+}
+
+/// The simulated sensors' noise: a fixed-seed xorshift, Gaussian by the sum of four
+/// uniforms (σ 1), so a replay is the same every run.
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn gaussian(&mut self) -> f64 {
+        // Four uniforms: mean 2, variance 4/12; scaled to σ 1.
+        ((0..4).map(|_| self.uniform()).sum::<f64>() - 2.0) * 3f64.sqrt()
+    }
 }
 
 /// The measurements exactly as the estimators took them: Rust prints the shortest text
@@ -261,12 +568,28 @@ fn finite_f64(v: f64) -> Option<f64> {
 }
 
 /// Tidy: one row per sample, the estimators side by side, the truth where there is one.
-fn csv(d: &Discharge, rows: &[Row], truth: &dyn Fn(usize) -> Option<(f64, f64)>) -> String {
+/// With a vehicle, ours adds its loiter and cruise times and range; a simulated mission,
+/// the loiter's true remaining time.
+fn csv(
+    d: &Discharge,
+    rows: &[Row],
+    truth: &dyn Fn(usize) -> Option<(f64, f64)>,
+    flight: &[[Real; 3]],
+    flown: &Flown,
+    with_vehicle: bool,
+) -> String {
     let mut out = String::from("time_s");
     for name in NAMES {
         let _ = write!(out, ",{name}_soc,{name}_remaining_ah,{name}_remaining_s");
     }
-    out.push_str(",true_remaining_ah,true_remaining_s\n");
+    out.push_str(",true_remaining_ah,true_remaining_s");
+    if with_vehicle {
+        out.push_str(",tailless_loiter_remaining_s,tailless_cruise_remaining_s,tailless_range_m");
+    }
+    if flown.loiter.is_some() {
+        out.push_str(",true_loiter_remaining_s");
+    }
+    out.push('\n');
     let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for (k, row) in rows.iter().enumerate() {
         let _ = write!(out, "{}", d.time_s[k]);
@@ -280,7 +603,25 @@ fn csv(d: &Discharge, rows: &[Row], truth: &dyn Fn(usize) -> Option<(f64, f64)>)
             );
         }
         let t = truth(k);
-        let _ = writeln!(out, ",{},{}", cell(t.map(|x| x.0)), cell(t.map(|x| x.1)));
+        let _ = write!(out, ",{},{}", cell(t.map(|x| x.0)), cell(t.map(|x| x.1)));
+        if with_vehicle {
+            let [l, c, r] = flight[k];
+            let _ = write!(
+                out,
+                ",{},{},{}",
+                cell(finite(l)),
+                cell(finite(c)),
+                cell(finite(r))
+            );
+        }
+        if let Some((k0, k1)) = flown.loiter {
+            let _ = write!(
+                out,
+                ",{}",
+                cell((k0..=k1).contains(&k).then(|| d.time_s[k1] - d.time_s[k]))
+            );
+        }
+        out.push('\n');
     }
     out
 }
@@ -290,6 +631,8 @@ fn plot(
     rows: &[Row],
     truth: &dyn Fn(usize) -> Option<(f64, f64)>,
     cell: &str,
+    flight: &[[Real; 3]],
+    flown: &Flown,
 ) -> String {
     let mut c = Chart::new(
         &format!("Remaining time: {cell}"),
@@ -321,6 +664,20 @@ fn plot(
             })
             .collect();
         c.add(*name, pts, Style::Line, j + 1);
+    }
+    // A simulated mission: the loiter time, true and ours at the tables' loiter power.
+    if let Some((k0, k1)) = flown.loiter {
+        let step = ((k1 - k0) / 2000).max(1);
+        let truth: Vec<(f64, f64)> = (k0..=k1)
+            .step_by(step)
+            .map(|k| (t_min(k), (d.time_s[k1] - d.time_s[k]) / 60.0))
+            .collect();
+        c.add("true loiter (the mission's end)", truth, Style::Dashed, 4);
+        let ours: Vec<(f64, f64)> = (k0..=k1)
+            .step_by(step)
+            .map(|k| (t_min(k), (flight[k][0].to_f64() / 60.0).min(cap)))
+            .collect();
+        c.add("tailless loiter", ours, Style::Line, 5);
     }
     c.to_svg()
 }
