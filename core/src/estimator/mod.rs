@@ -29,6 +29,7 @@ pub mod flight;
 use crate::Real;
 use crate::battery::{DynamicState, OperatingPoint, Pack};
 use crate::math::{Scalar, r, wide};
+use crate::solve::{find_root, find_root_from};
 use flight::FlightPower;
 
 /// What the autopilot measures at one instant. The last four are optional: NaN where
@@ -86,7 +87,9 @@ impl Measurement {
 /// How much the filter trusts what it is given.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EstimatorConfig {
-    /// 1σ of the cell voltage the model cannot explain (sensor and model), V.
+    /// 1σ of the cell voltage the model cannot explain (sensor and model), V: the
+    /// Panasonic drive cycles' model error is 30–40 mV RMS and slow, so 40 mV (20 mV
+    /// pulled the charge 0.2 A·h off on the HWFET, chasing the model's error).
     pub voltage_sigma_v: Real,
     /// 1σ of the current sensor's noise, pack A, and of its offset at the start (A).
     pub current_sigma_a: Real,
@@ -112,7 +115,7 @@ pub struct EstimatorConfig {
 impl Default for EstimatorConfig {
     fn default() -> Self {
         Self {
-            voltage_sigma_v: 0.02,
+            voltage_sigma_v: 0.04,
             current_sigma_a: 0.2,
             current_offset_sigma_a: 0.5,
             resistance_scale_sigma: 0.3,
@@ -140,6 +143,13 @@ pub mod flag {
     pub const CHARGING: u16 = 1 << 4;
     /// The model could not be evaluated here (the pack past its curve's end).
     pub const OUTSIDE_MODEL: u16 = 1 << 5;
+    /// Samples were missed: this step is over 2.5 × the usual (counted with the mean).
+    pub const SAMPLE_DROPPED: u16 = 1 << 6;
+    /// The current reads the same to the bit while the voltage jumps up and down as when a
+    /// load is taken off and put on: a stuck sensor (the voltage then carries the estimate).
+    pub const CURRENT_STUCK: u16 = 1 << 7;
+    /// The current sensor's offset, as learned, is beyond 2σ of nothing and 2 % of 1C.
+    pub const CURRENT_OFFSET: u16 = 1 << 8;
 }
 
 /// What the estimator knows after a sample.
@@ -181,8 +191,9 @@ pub struct Estimate {
     pub return_margin_sigma_wh: Real,
     /// The averaged pack current, A (less the learned offset).
     pub average_current_a: Real,
-    /// The current sensor's offset as learned, A (the sensor reads this much high).
+    /// The current sensor's offset as learned, A (the sensor reads this much high), 1σ.
     pub current_offset_a: Real,
+    pub current_offset_sigma_a: Real,
     /// [`flag`] bits of the last sample.
     pub flags: u16,
 }
@@ -201,7 +212,26 @@ pub struct Estimator {
     p: [[Real; N]; N],
     cell: DynamicState<Real>,
     last: Option<(f64, Real)>,
+    /// The usual step between samples (averaged), s; the last voltage (cell, V); how many
+    /// voltage jumps came with a current unchanged to the bit in the present run of it
+    /// (bit 0: one up, bit 1: one down).
+    usual_step_s: Real,
+    last_cell_v: Real,
+    stuck_jumps: u16,
     average_current_a: Real,
+    /// The averaged pack power, W: a flight (and a drive cycle) draws a power, so its
+    /// current rises as the voltage falls; the time left is the energy over it.
+    average_power_w: Real,
+    /// The last cutoff charges (cell A·h) at the present, loiter and cruise powers: where
+    /// the next root search starts.
+    cut_hint: [Real; 3],
+    /// The averages are exponential, started from nothing: this is their weight so far
+    /// (1 − e^(−t/τ)), which they are divided by, so that before τ has passed they are
+    /// the mean of what was seen rather than pulled towards the first sample.
+    average_weight: Real,
+    /// The averages as accumulated (before the division by their weight).
+    sum_current_a: Real,
+    sum_power_w: Real,
     /// The vehicle's needs by altitude, and the last altitude measured (m).
     power: Option<FlightPower>,
     altitude_m: Real,
@@ -215,6 +245,12 @@ pub struct Estimator {
 /// The scales' bounds (as scale − 1): a resistance from a tenth to six times the model's,
 /// a capacity within ±50 %.
 const RHO_RANGE: (Real, Real) = (-0.9, 5.0);
+/// The bracket tried around the last cutoff charge, a fraction of the curve's length.
+const HINT_BRACKET: Real = 0.01;
+/// Iterations of a cutoff root search (bisection's worst case over the curve at 1e-6).
+const ROOT_ITERATIONS: u32 = 80;
+/// A cell-voltage step between two samples that a fixed current does not make, V.
+const STUCK_JUMP_V: Real = 0.025;
 /// Intervals of the energy-to-cutoff integral (even, for Simpson's rule).
 const SIMPSON_INTERVALS: usize = 8;
 /// States: charge, offset, resistance scale, capacity scale.
@@ -235,7 +271,15 @@ impl Estimator {
             p: [[0.0; N]; N],
             cell: DynamicState::rest(),
             last: None,
+            usual_step_s: 0.0,
+            last_cell_v: 0.0,
+            stuck_jumps: 0,
             average_current_a: 0.0,
+            average_power_w: 0.0,
+            cut_hint: [0.0; 3],
+            average_weight: 0.0,
+            sum_current_a: 0.0,
+            sum_power_w: 0.0,
             power: None,
             altitude_m: 0.0,
             flight: FlightEstimate::default(),
@@ -279,7 +323,14 @@ impl Estimator {
         let mut flags = 0;
         if dt > wide(self.cfg.max_step_s) {
             flags |= flag::TIME_JUMP;
+        } else if self.usual_step_s > 0.0 && r(dt) > 2.5 * self.usual_step_s {
+            flags |= flag::SAMPLE_DROPPED;
+        } else if self.usual_step_s > 0.0 {
+            self.usual_step_s += 0.05 * (r(dt) - self.usual_step_s);
+        } else {
+            self.usual_step_s = r(dt);
         }
+        flags |= self.stuck(m, i0);
         flags |= self.predict(m, i0, r(dt));
         if m.pack_current_a < 0.0 {
             flags |= flag::CHARGING;
@@ -289,6 +340,30 @@ impl Estimator {
         self.last = Some((m.time_s, m.pack_current_a));
         self.publish(m, flags, false);
         &self.estimate
+    }
+
+    /// A stuck current sensor: its reading the same to the bit across steps in which the
+    /// cell voltage jumped both up and down by more than a fixed current lets it (25 mV):
+    /// a load taken off and put on that the sensor did not see. One way only is normal —
+    /// the fall near empty at a constant current, the rise of the relaxation at rest.
+    fn stuck(&mut self, m: &Measurement, i0: Real) -> u16 {
+        let v = m.pack_voltage_v / Real::from(self.pack.series());
+        let step = v - self.last_cell_v;
+        self.last_cell_v = v;
+        if m.pack_current_a.to_bits() != i0.to_bits() {
+            self.stuck_jumps = 0;
+            return 0;
+        }
+        if step > STUCK_JUMP_V {
+            self.stuck_jumps |= 1;
+        } else if step < -STUCK_JUMP_V {
+            self.stuck_jumps |= 2;
+        }
+        if self.stuck_jumps == 3 {
+            flag::CURRENT_STUCK
+        } else {
+            0
+        }
     }
 
     /// The first sample: the charge from the voltage, its 1σ from the voltage's through the
@@ -320,6 +395,8 @@ impl Estimator {
             }
         }
         self.average_current_a = i;
+        self.average_power_w = i * m.pack_voltage_v;
+        self.last_cell_v = m.pack_voltage_v / Real::from(self.pack.series());
         self.last = Some((m.time_s, m.pack_current_a));
         self.publish(m, flags, true);
     }
@@ -352,7 +429,14 @@ impl Estimator {
                 *v = x;
             }
         }
-        let sq = self.cfg.current_sigma_a * dt / 3600.0;
+        // A stuck sensor's count is no better than a guess of a 1C current: the voltage
+        // then carries the charge.
+        let sigma_i = if self.stuck_jumps == 3 {
+            self.pack.cell().rated_capacity_ah() * Real::from(self.pack.parallel())
+        } else {
+            self.cfg.current_sigma_a
+        };
+        let sq = sigma_i * dt / 3600.0;
         let walk = self.cfg.scale_walk_per_sqrt_s;
         for k in 0..N {
             let grow = if k == 0 { sq * sq } else { walk * walk * dt };
@@ -362,7 +446,13 @@ impl Estimator {
         }
         let a = 1.0 - Scalar::exp(-dt / self.cfg.current_average_tau_s.max(1e-3));
         let i = self.current_a(m);
-        self.average_current_a += a * (i - self.average_current_a);
+        self.sum_current_a += a * (i - self.sum_current_a);
+        self.sum_power_w += a * (i * m.pack_voltage_v - self.sum_power_w);
+        self.average_weight += a * (1.0 - self.average_weight);
+        if self.average_weight > 0.0 {
+            self.average_current_a = self.sum_current_a / self.average_weight;
+            self.average_power_w = self.sum_power_w / self.average_weight;
+        }
         0
     }
 
@@ -461,8 +551,12 @@ impl Estimator {
         let i = self.current_a(m) / np;
         let c = self.pack.cell().coefficients();
         let hr = -c.resistance_ohm(t) * i;
-        // The offset enters the voltage through the current (the drop R·i), beside the charge.
-        let hb = c.resistance_ohm(t) * (1.0 + rho) / np;
+        // The offset is seen only through the charge it miscounts (P's coupling from the
+        // prediction), not through its share of the drop R·i: that share is a few mV, the
+        // size of the model's own error under a drive cycle's load, and taking it made the
+        // filter learn a 0.2 A "offset" on a lab tester's current (HWFET, 25 °C) that was
+        // the model's resistance error, and a capacity scale of 0.84 to go with it.
+        let hb = 0.0;
         let hv = [hq, hb, hr, hk];
         // P·Hᵀ and S = H·P·Hᵀ + σ².
         let mut ph = [0.0; N];
@@ -524,21 +618,57 @@ impl Estimator {
                 .unwrap_or(0.0)
                 .max(0.0),
         );
-        let i = self.average_current_a;
+        let (i, p) = (self.average_current_a, self.average_power_w);
         let t = self.cell_temperature_k(m);
-        let to_cutoff = self.capacity_to_end_ah(i, t).map_or(0.0, |q| q * scale);
-        let remaining = (to_cutoff - r(self.q_ah)).max(0.0);
+        // The averaged voltage (the averages' ratio), for the current a power draws here.
+        let v = if i > 1e-3 && p > 0.0 {
+            p / i
+        } else {
+            m.pack_voltage_v
+        };
+        let at_power = if i > 1e-3 && p > 1e-3 {
+            self.to_cutoff_at_power(0, p, v, t)
+        } else {
+            None
+        };
+        let (remaining, remaining_s, remaining_sigma_s) = match at_power {
+            Some((q, e)) => {
+                let per_ah = if q > 0.0 { e / q } else { 0.0 };
+                (q, e * 3600.0 / p, sq * per_ah * 3600.0 / p)
+            }
+            None => {
+                let to_cutoff = self.capacity_to_end_ah(i, t).map_or(0.0, |q| q * scale);
+                let left = (to_cutoff - r(self.q_ah)).max(0.0);
+                let at = |x: Real| {
+                    if i > 1e-3 {
+                        x * 3600.0 / i
+                    } else {
+                        Real::INFINITY
+                    }
+                };
+                (left, at(left), at(sq))
+            }
+        };
         if m.altitude_m.is_finite() {
             self.altitude_m = m.altitude_m;
         }
-        let at_present = |s: Real| {
-            if i > 1e-3 {
-                s * 3600.0 / i
-            } else {
-                Real::INFINITY
-            }
+        self.refresh_flight(m, v, t, sq, first);
+        let offset_sigma = Scalar::sqrt(
+            self.p
+                .get(1)
+                .and_then(|r| r.get(1))
+                .copied()
+                .unwrap_or(0.0)
+                .max(0.0),
+        );
+        let one_c = self.pack.cell().rated_capacity_ah() * np;
+        let flags = if Scalar::abs(self.offset_a) > 2.0 * offset_sigma
+            && Scalar::abs(self.offset_a) > 0.02 * one_c
+        {
+            flags | flag::CURRENT_OFFSET
+        } else {
+            flags
         };
-        self.refresh_flight(m, t, sq, first);
         let flight = self.flight;
         self.estimate = Estimate {
             time_s: m.time_s,
@@ -549,8 +679,8 @@ impl Estimator {
             resistance_scale: 1.0 + self.rho,
             capacity_scale: scale,
             remaining_ah: remaining,
-            remaining_s: at_present(remaining),
-            remaining_sigma_s: at_present(sq),
+            remaining_s,
+            remaining_sigma_s,
             loiter_speed_m_s: flight.loiter_speed_m_s,
             loiter_power_w: flight.loiter_power_w,
             loiter_remaining_s: flight.loiter_remaining_s,
@@ -564,6 +694,7 @@ impl Estimator {
             return_margin_sigma_wh: flight.return_margin_sigma_wh,
             average_current_a: i,
             current_offset_a: self.offset_a,
+            current_offset_sigma_a: offset_sigma,
             flags,
         };
     }
@@ -591,27 +722,38 @@ impl Estimator {
     /// the energy by Simpson's rule over the model's voltage from here to the cutoff
     /// (eight intervals: three points were 3 % short on the curve's exponential zone and
     /// knee; a trapezoid more).
-    fn to_cutoff_at_power(&self, power_w: Real, m: &Measurement, t: Real) -> Option<(Real, Real)> {
+    fn to_cutoff_at_power(
+        &mut self,
+        which: usize,
+        power_w: Real,
+        pack_v: Real,
+        t: Real,
+    ) -> Option<(Real, Real)> {
         let (ns, np) = (
             Real::from(self.pack.series()),
             Real::from(self.pack.parallel()),
         );
-        let c = self.pack.cell();
+        let c = *self.pack.cell();
         let floor = ns * c.cutoff_v();
-        let i_pack = power_w / m.pack_voltage_v.max(floor);
+        let i = power_w / pack_v.max(floor) / np;
         let scale = 1.0 + self.kappa;
-        let cut = self.capacity_to_end_ah(i_pack, t)? * scale;
+        let op = c.coefficients().at(i, t).ok()?;
+        let end_v = self.cfg.cutoff_multiple * c.cutoff_v();
+        let hint = self.cut_hint.get(which).copied().unwrap_or(0.0);
+        let cut_cell = end_charge(&op, end_v, hint)?;
+        if let Some(h) = self.cut_hint.get_mut(which) {
+            *h = cut_cell;
+        }
+        let cut = cut_cell * np * scale;
         let q = r(self.q_ah);
         if cut <= q {
             return Some((0.0, 0.0));
         }
-        let i = i_pack / np;
-        let op = c.coefficients().at(i, t).ok()?;
         let drop = self.rho * c.coefficients().resistance_ohm(t) * i;
         let v = |q_pack: Real| op.voltage_v(q_pack / np / scale).ok().map(|v| v - drop);
         // Composite Simpson over eight intervals, the last point the end voltage itself.
         let h = (cut - q) / SIMPSON_INTERVALS as Real;
-        let mut sum = v(q)? + (self.cfg.cutoff_multiple * c.cutoff_v() - drop);
+        let mut sum = v(q)? + (end_v - drop);
         for k in 1..SIMPSON_INTERVALS {
             let w = if k % 2 == 1 { 4.0 } else { 2.0 };
             sum += w * v(q + k as Real * h)?;
@@ -635,7 +777,14 @@ impl Estimator {
     }
 
     /// The loiter half (`cruise` false) or the cruise half of the flight answers, or both.
-    fn refresh_flight(&mut self, m: &Measurement, t: Real, sigma_q: Real, both: bool) {
+    fn refresh_flight(
+        &mut self,
+        m: &Measurement,
+        pack_v: Real,
+        t: Real,
+        sigma_q: Real,
+        both: bool,
+    ) {
         let (loiter, cruise) = if both {
             (true, true)
         } else {
@@ -645,7 +794,7 @@ impl Estimator {
         let Some(power) = &self.power else {
             return;
         };
-        let needs = power.at(self.altitude_m);
+        let needs = power.at(density_altitude_m(self.altitude_m, m.temperature_k));
         let mut out = self.flight;
         out.loiter_speed_m_s = needs.loiter_speed_m_s;
         out.loiter_power_w = needs.loiter_power_w;
@@ -653,12 +802,12 @@ impl Estimator {
         out.cruise_power_w = needs.cruise_power_w;
         // W·h per pack A·h near here: how the charge's 1σ becomes the energy's.
         let per_ah = |(q, e): (Real, Real)| if q > 0.0 { e / q } else { 0.0 };
-        if loiter && let Some(l) = self.to_cutoff_at_power(needs.loiter_power_w, m, t) {
+        if loiter && let Some(l) = self.to_cutoff_at_power(1, needs.loiter_power_w, pack_v, t) {
             out.loiter_remaining_s = l.1 * 3600.0 / needs.loiter_power_w.max(1e-3);
             out.loiter_remaining_sigma_s =
                 sigma_q * per_ah(l) * 3600.0 / needs.loiter_power_w.max(1e-3);
         }
-        if cruise && let Some(c) = self.to_cutoff_at_power(needs.cruise_power_w, m, t) {
+        if cruise && let Some(c) = self.to_cutoff_at_power(2, needs.cruise_power_w, pack_v, t) {
             let pc = needs.cruise_power_w.max(1e-3);
             let t_cruise = c.1 * 3600.0 / pc;
             let wind = if m.headwind_m_s.is_finite() {
@@ -686,6 +835,47 @@ impl Estimator {
         }
         self.flight = out;
     }
+}
+
+/// The cell charge (A·h) at which the operating point's voltage falls to `end_v`: the
+/// bracket around the last answer first (`hint`, 0 for none), which holds it after a
+/// sample's small change and takes a few iterations, else the whole curve.
+fn end_charge(op: &OperatingPoint<Real>, end_v: Real, hint: Real) -> Option<Real> {
+    let f = |q: Real| -> Result<Real, crate::error::BatteryError> { Ok(op.voltage_v(q)? - end_v) };
+    let end = op.usable_end_ah();
+    let tol = end * 1e-6;
+    if hint > 0.0 {
+        let w = HINT_BRACKET * end;
+        let (a, b) = ((hint - w).max(0.0), (hint + w).min(end));
+        if let (Ok(fa), Ok(fb)) = (f(a), f(b))
+            && fa > 0.0
+            && fb <= 0.0
+        {
+            return find_root_from(f, (a, fa), (b, fb), tol, ROOT_ITERATIONS).ok();
+        }
+    }
+    if f(0.0).ok()? <= 0.0 {
+        return Some(0.0);
+    }
+    if f(end).ok()? > 0.0 {
+        return Some(end);
+    }
+    find_root(f, 0.0, end, tol, ROOT_ITERATIONS).ok()
+}
+
+/// The altitude of the standard atmosphere whose density is the air's here (m): the
+/// table's power for a warmer or colder day than standard. The pressure from the standard
+/// atmosphere at the altitude flown, the temperature measured; the troposphere's inverse
+/// `h = T₀/L · (1 − (ρ/ρ₀)^(1/4.2559))`. The altitude itself where either is unusable.
+fn density_altitude_m(altitude_m: Real, air_k: Real) -> Real {
+    let Ok(isa) = crate::atmosphere::air(altitude_m, 0.0) else {
+        return altitude_m;
+    };
+    if !(air_k > 150.0 && air_k < 350.0) {
+        return altitude_m;
+    }
+    let rho = isa.pressure_pa / (287.052_87 * air_k);
+    44_330.8 * (1.0 - Scalar::powf(rho / 1.225, 0.234_97))
 }
 
 fn mul(a: &[[Real; N]; N], b: &[[Real; N]; N]) -> [[Real; N]; N] {

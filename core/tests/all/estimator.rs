@@ -121,9 +121,10 @@ fn sensor_faults_are_flagged_and_never_make_a_nan() {
     let e = *est.update(&m);
     assert_eq!(e.flags, flag::NON_FINITE_INPUT);
     assert_eq!(e.charge_used_ah, before.charge_used_ah);
-    // A 1 V spike on the pack: counted, the voltage rejected, the charge barely moved.
+    // A 2 V spike on the 4S pack (0.5 V a cell, beyond the 5σ gate of the 60 mV the
+    // filter allows the model): counted, the voltage rejected, the charge barely moved.
     let mut m = log[1200].1;
-    m.pack_voltage_v += 1.0;
+    m.pack_voltage_v += 2.0;
     let e = *est.update(&m);
     assert!(e.flags & flag::VOLTAGE_REJECTED != 0, "{:#x}", e.flags);
     assert!((e.charge_used_ah - log[1200].0).abs() < 0.02);
@@ -271,22 +272,24 @@ fn loiter_time_is_the_energy_to_cutoff_over_the_power() {
     let mut est = Estimator::new(pack, EstimatorConfig::default());
     let power = FlightPower::of(&v, v.mass_kg()).unwrap();
     est.set_flight_power(power);
-    let volts = pack.voltage_v(0.0, 0.0, T).unwrap();
-    let mut m = Measurement::new(0.0, volts, 0.0, T);
+    // The standard day at sea level, so the table's sea-level row is the one flown.
+    let isa: Real = 288.15;
+    let volts = pack.voltage_v(0.0, 0.0, isa).unwrap();
+    let mut m = Measurement::new(0.0, volts, 0.0, isa);
     m.altitude_m = 0.0;
     let e = *est.update(&m);
     let p = power.at(0.0).loiter_power_w;
     let i_cell = p / volts / np;
     let cell = pack.cell();
-    let reference_wh = ns * np * cell.energy_to_cutoff_wh(i_cell, T).unwrap();
+    let reference_wh = ns * np * cell.energy_to_cutoff_wh(i_cell, isa).unwrap();
     let ours_wh = e.loiter_remaining_s * p / 3600.0;
     assert!(
         (ours_wh - reference_wh).abs() < 0.01 * reference_wh,
         "{ours_wh} W·h against {reference_wh}, q0 {}",
         e.charge_used_ah
     );
-    let q_cut = cell.capacity_to_cutoff_ah(i_cell, T).unwrap();
-    let v0 = cell.voltage_v(0.0, i_cell, T).unwrap();
+    let q_cut = cell.capacity_to_cutoff_ah(i_cell, isa).unwrap();
+    let v0 = cell.voltage_v(0.0, i_cell, isa).unwrap();
     let trapezoid_wh = ns * np * q_cut * 0.5 * (v0 + cell.cutoff_v());
     assert!(
         (trapezoid_wh - reference_wh).abs() > 0.01 * reference_wh,
@@ -310,11 +313,13 @@ fn return_margin_counts_the_way_home_into_the_wind() {
     let pack = *v.powertrain().pack();
     let power = FlightPower::of(&v, v.mass_kg()).unwrap();
     let needs = power.at(0.0);
-    let volts = pack.voltage_v(0.0, 0.0, T).unwrap();
+    let isa: Real = 288.15;
+    let volts = pack.voltage_v(0.0, 0.0, isa).unwrap();
     let margin = |home_m: Real, wind: Real| {
         let mut est = Estimator::new(pack, EstimatorConfig::default());
         est.set_flight_power(power);
-        let mut m = Measurement::new(0.0, volts, 0.0, T);
+        let mut m = Measurement::new(0.0, volts, 0.0, isa);
+        m.altitude_m = 0.0;
         m.home_distance_m = home_m;
         m.headwind_m_s = wind;
         *est.update(&m)
@@ -328,4 +333,57 @@ fn return_margin_counts_the_way_home_into_the_wind() {
         margin(1000.0, needs.cruise_speed_m_s + 1.0).return_margin_wh,
         Real::NEG_INFINITY
     );
+}
+
+/// The faults the estimate itself cannot tell from the numbers' types: samples missed, a
+/// stuck current sensor, an offset one. Each is flagged; the charge stays near the truth.
+#[test]
+fn dropped_samples_a_stuck_and_an_offset_sensor_are_flagged() {
+    // Dropped: every second, then a 3 s step.
+    let log = flight(0.6, 0.0, 0.0);
+    let mut est = Estimator::new(pack(), EstimatorConfig::default());
+    for (_, m) in &log[..100] {
+        assert_eq!(est.update(m).flags & flag::SAMPLE_DROPPED, 0);
+    }
+    assert_ne!(est.update(&log[102].1).flags & flag::SAMPLE_DROPPED, 0);
+
+    // Stuck: from 10 min on the sensor holds its last reading through the 4 A / 1 A legs.
+    let mut est = Estimator::new(pack(), EstimatorConfig::default());
+    let held = log[600].1.pack_current_a;
+    let mut first_stuck = None;
+    let mut worst: f64 = 0.0;
+    for (k, (truth, m)) in log.iter().enumerate() {
+        let mut m = *m;
+        if k >= 600 {
+            m.pack_current_a = held;
+        }
+        let e = *est.update(&m);
+        if k < 600 {
+            assert_eq!(e.flags & flag::CURRENT_STUCK, 0, "sample {k}");
+        } else if e.flags & flag::CURRENT_STUCK != 0 && first_stuck.is_none() {
+            first_stuck = Some(k);
+        }
+        assert!(e.charge_used_ah.is_finite());
+        worst = worst.max((e.charge_used_ah - truth).abs());
+    }
+    // Within one 5-minute load cycle of the sensor sticking.
+    let k = first_stuck.expect("a stuck sensor flagged");
+    assert!(worst < 0.3, "the charge {worst} A·h off");
+    assert!(k < 600 + 300 + 2, "{k}");
+
+    // Offset: 0.3 A high on a 3 A·h pack (10 % of 1C), learned and flagged.
+    let log = flight(1.5, 0.3, 0.0);
+    let mut est = Estimator::new(pack(), EstimatorConfig::default());
+    let mut e = *est.estimate();
+    for (_, m) in &log {
+        e = *est.update(m);
+    }
+    assert_ne!(
+        e.flags & flag::CURRENT_OFFSET,
+        0,
+        "{} ± {}",
+        e.current_offset_a,
+        e.current_offset_sigma_a
+    );
+    assert!(e.current_offset_a > 0.1, "{e:?}");
 }

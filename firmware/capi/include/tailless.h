@@ -34,6 +34,12 @@
 
 #define TAILLESS_FLAG_OUTSIDE_MODEL (1 << 5)
 
+#define TAILLESS_FLAG_SAMPLE_DROPPED (1 << 6)
+
+#define TAILLESS_FLAG_CURRENT_STUCK (1 << 7)
+
+#define TAILLESS_FLAG_CURRENT_OFFSET (1 << 8)
+
 // What a call did: 0 is success, every failure negative.
 enum TaillessStatus
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -150,8 +156,9 @@ typedef struct {
   float return_margin_sigma_wh;
   // The averaged pack current, A, less the learned offset.
   float average_current_a;
-  // The current sensor's offset as learned, A.
+  // The current sensor's offset as learned, A, and its 1σ.
   float current_offset_a;
+  float current_offset_sigma_a;
   // `TAILLESS_FLAG_*` bits of the sample.
   uint16_t flags;
 } TaillessEstimate;

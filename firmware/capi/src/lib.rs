@@ -158,8 +158,9 @@ pub struct TaillessEstimate {
     pub return_margin_sigma_wh: f32,
     /// The averaged pack current, A, less the learned offset.
     pub average_current_a: f32,
-    /// The current sensor's offset as learned, A.
+    /// The current sensor's offset as learned, A, and its 1σ.
     pub current_offset_a: f32,
+    pub current_offset_sigma_a: f32,
     /// `TAILLESS_FLAG_*` bits of the sample.
     pub flags: u16,
 }
@@ -171,6 +172,9 @@ pub const TAILLESS_FLAG_TIME_JUMP: u16 = 1 << 2;
 pub const TAILLESS_FLAG_VOLTAGE_REJECTED: u16 = 1 << 3;
 pub const TAILLESS_FLAG_CHARGING: u16 = 1 << 4;
 pub const TAILLESS_FLAG_OUTSIDE_MODEL: u16 = 1 << 5;
+pub const TAILLESS_FLAG_SAMPLE_DROPPED: u16 = 1 << 6;
+pub const TAILLESS_FLAG_CURRENT_STUCK: u16 = 1 << 7;
+pub const TAILLESS_FLAG_CURRENT_OFFSET: u16 = 1 << 8;
 
 const _: () = assert!(
     TAILLESS_FLAG_OUTSIDE_MODEL == tailless_core::estimator::flag::OUTSIDE_MODEL
@@ -179,6 +183,9 @@ const _: () = assert!(
         && TAILLESS_FLAG_TIME_JUMP == tailless_core::estimator::flag::TIME_JUMP
         && TAILLESS_FLAG_TIME_NOT_ADVANCING == tailless_core::estimator::flag::TIME_NOT_ADVANCING
         && TAILLESS_FLAG_NON_FINITE_INPUT == tailless_core::estimator::flag::NON_FINITE_INPUT
+        && TAILLESS_FLAG_SAMPLE_DROPPED == tailless_core::estimator::flag::SAMPLE_DROPPED
+        && TAILLESS_FLAG_CURRENT_STUCK == tailless_core::estimator::flag::CURRENT_STUCK
+        && TAILLESS_FLAG_CURRENT_OFFSET == tailless_core::estimator::flag::CURRENT_OFFSET
 );
 const _: () = assert!(size_of::<TaillessMeasurement>() == 48);
 
@@ -249,6 +256,7 @@ pub fn estimate(e: &Estimate) -> TaillessEstimate {
         return_margin_sigma_wh: narrow(e.return_margin_sigma_wh),
         average_current_a: narrow(e.average_current_a),
         current_offset_a: narrow(e.current_offset_a),
+        current_offset_sigma_a: narrow(e.current_offset_sigma_a),
         flags: e.flags,
     }
 }

@@ -111,6 +111,7 @@ fn run() -> Result<bool, core::fmt::Error> {
         return_margin_sigma_wh: 0.0,
         average_current_a: 0.0,
         current_offset_a: 0.0,
+        current_offset_sigma_a: 0.0,
         flags: 0,
     };
     for (k, m) in tailless_capi::samples(SAMPLES).take(REPLAYED).enumerate() {
@@ -178,6 +179,7 @@ fn core_estimate(e: &TaillessEstimate) -> Estimate {
         return_margin_sigma_wh: e.return_margin_sigma_wh,
         average_current_a: e.average_current_a,
         current_offset_a: e.current_offset_a,
+        current_offset_sigma_a: e.current_offset_sigma_a,
         flags: e.flags,
     }
 }

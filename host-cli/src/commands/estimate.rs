@@ -23,6 +23,18 @@ use tailless_core::mission::{Recorder, SegmentKind, SpeedChoice, Step, run as ru
 use tailless_formats::flightlog::FlightLog;
 
 const NAMES: [&str; 3] = ["tailless", "px4", "ardupilot"];
+/// The estimator's flag bits by name, bit 0 first.
+const FLAG_NAMES: [&str; 9] = [
+    "non_finite_input",
+    "time_not_advancing",
+    "time_jump",
+    "voltage_rejected",
+    "charging",
+    "outside_model",
+    "sample_dropped",
+    "current_stuck",
+    "current_offset",
+];
 /// Where in the discharge (fraction of the charge the log delivers) the estimates are scored.
 const SCORED_AT: [f64; 4] = [0.2, 0.4, 0.6, 0.8];
 /// A log runs to empty when its lowest voltage comes this close to the cell's cutoff, V.
@@ -125,6 +137,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
     let mut measurements = Vec::with_capacity(d.len());
     let mut noise = Noise(0x2545_f491_4f6c_dd1d);
     let mut learned = tailless_core::estimator::Estimate::default();
+    let mut flag_counts = [0usize; FLAG_NAMES.len()];
     for k in 0..d.len() {
         let mut m = Measurement::new(
             d.time_s[k],
@@ -137,6 +150,9 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         measurements.push(m);
         let e = *ours.update(&m);
         learned = e;
+        for (bit, count) in flag_counts.iter_mut().enumerate() {
+            *count += usize::from(e.flags & (1 << bit) != 0);
+        }
         flagged += usize::from(e.flags != 0);
         rows.push([
             Remaining {
@@ -308,6 +324,13 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         });
     }
     let _ = writeln!(text, "  samples the estimator flagged: {flagged}");
+    let mut flag_json = serde_json::Map::new();
+    for (name, &count) in FLAG_NAMES.iter().zip(&flag_counts) {
+        if count > 0 {
+            let _ = writeln!(text, "    {name}: {count}");
+        }
+        flag_json.insert((*name).into(), json!(count));
+    }
     if let Some(path) = &a.samples_csv {
         write_atomic(path, samples_csv(&measurements).as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
@@ -338,6 +361,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             "runs_to_empty": empty,
             "end_time_s": empty.then(|| d.time_s[end]),
             "flagged_samples": flagged,
+            "flags": Value::Object(flag_json),
             "scores": Value::Object(scores),
             "at_end": Value::Object(last),
             "loiter": loiter_score,
