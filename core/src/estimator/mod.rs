@@ -627,7 +627,7 @@ impl Estimator {
             m.pack_voltage_v
         };
         let at_power = if i > 1e-3 && p > 1e-3 {
-            self.to_cutoff_at_power(0, p, v, t)
+            self.left_at_power(0, p, v, t)
         } else {
             None
         };
@@ -722,7 +722,7 @@ impl Estimator {
     /// the energy by Simpson's rule over the model's voltage from here to the cutoff
     /// (eight intervals: three points were 3 % short on the curve's exponential zone and
     /// knee; a trapezoid more).
-    fn to_cutoff_at_power(
+    fn left_at_power(
         &mut self,
         which: usize,
         power_w: Real,
@@ -802,12 +802,12 @@ impl Estimator {
         out.cruise_power_w = needs.cruise_power_w;
         // W·h per pack A·h near here: how the charge's 1σ becomes the energy's.
         let per_ah = |(q, e): (Real, Real)| if q > 0.0 { e / q } else { 0.0 };
-        if loiter && let Some(l) = self.to_cutoff_at_power(1, needs.loiter_power_w, pack_v, t) {
+        if loiter && let Some(l) = self.left_at_power(1, needs.loiter_power_w, pack_v, t) {
             out.loiter_remaining_s = l.1 * 3600.0 / needs.loiter_power_w.max(1e-3);
             out.loiter_remaining_sigma_s =
                 sigma_q * per_ah(l) * 3600.0 / needs.loiter_power_w.max(1e-3);
         }
-        if cruise && let Some(c) = self.to_cutoff_at_power(2, needs.cruise_power_w, pack_v, t) {
+        if cruise && let Some(c) = self.left_at_power(2, needs.cruise_power_w, pack_v, t) {
             let pc = needs.cruise_power_w.max(1e-3);
             let t_cruise = c.1 * 3600.0 / pc;
             let wind = if m.headwind_m_s.is_finite() {
