@@ -14,6 +14,7 @@ pub mod missionfile;
 pub mod polar;
 pub mod propmap;
 pub mod regress;
+pub mod replay;
 pub mod report;
 pub mod units;
 pub mod vehicle;

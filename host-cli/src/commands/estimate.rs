@@ -15,14 +15,14 @@ use std::fmt::Write;
 use tailless_core::Real;
 use tailless_core::battery::Pack;
 use tailless_core::battery::{Cell, Dynamics};
-use tailless_core::estimator::baseline::{ArduPilot, ArduPilotParams, Px4, Px4Params, Remaining};
+use tailless_core::estimator::baseline::Remaining;
 use tailless_core::estimator::flight::FlightPower;
-use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
+use tailless_core::estimator::{EstimatorConfig, Measurement};
+use tailless_formats::replay::{Inputs, NAMES, Px4Settings, replay, runs_to_empty};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Recorder, SegmentKind, SpeedChoice, Step, run as run_mission};
 use tailless_formats::flightlog::FlightLog;
 
-const NAMES: [&str; 3] = ["tailless", "px4", "ardupilot"];
 /// The estimator's flag bits by name, bit 0 first.
 const FLAG_NAMES: [&str; 9] = [
     "non_finite_input",
@@ -104,77 +104,59 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
     if !a.current_offset.is_finite() {
         bail!("--current-offset {}: not a number", a.current_offset);
     }
-    let (ns, np) = (f64::from(series), f64::from(parallel));
+    let np = f64::from(parallel);
     let capacity_ah = cell.nominal_capacity_ah().to_f64() * np;
     let cfg = EstimatorConfig {
         cutoff_multiple: real(flown.cutoff_multiple),
         ..EstimatorConfig::default()
     };
-    let mut ours = Estimator::new(pack, cfg);
-    if let Some(lv) = &src.vehicle {
-        let loiter = a
-            .mission
-            .as_ref()
-            .and_then(|_| loiter_speed(a).ok().flatten());
-        let power = FlightPower::with_loiter_speed(&lv.vehicle, lv.vehicle.mass_kg(), loiter)
-            .map_err(|e| anyhow!("{}: level flight: {e}", src.name))?;
-        ours.set_flight_power(power);
-    }
-    let mut px4 = Px4::new(Px4Params {
-        n_cells: series,
-        v_empty: real(a.px4_v_empty),
-        v_charged: real(a.px4_v_charged),
-        capacity_ah: real(capacity_ah),
-        r_internal_ohm: real(a.px4_r_internal),
-    });
-    let mut ardupilot = ArduPilot::new(ArduPilotParams {
-        capacity_ah: real(capacity_ah),
-        reserve_ah: 0.0,
-    });
-    let mut rows: Vec<Row> = Vec::with_capacity(d.len());
-    let mut flight: Vec<[Real; 3]> = Vec::with_capacity(d.len());
-    let mut flagged = 0usize;
-    let mut measurements = Vec::with_capacity(d.len());
-    let mut noise = Noise(0x2545_f491_4f6c_dd1d);
-    let mut learned = tailless_core::estimator::Estimate::default();
+    let power = match &src.vehicle {
+        Some(lv) => {
+            let loiter = a
+                .mission
+                .as_ref()
+                .and_then(|_| loiter_speed(a).ok().flatten());
+            Some(
+                FlightPower::with_loiter_speed(&lv.vehicle, lv.vehicle.mass_kg(), loiter)
+                    .map_err(|e| anyhow!("{}: level flight: {e}", src.name))?,
+            )
+        }
+        None => None,
+    };
+    let px4 = Px4Settings {
+        v_empty: a.px4_v_empty,
+        v_charged: a.px4_v_charged,
+        r_internal_ohm: a.px4_r_internal,
+    };
+    let inputs = Inputs {
+        current_offset_a: a.current_offset,
+        noise: flown.noise,
+        altitude_m: flown.altitude_m.clone(),
+        airspeed_m_s: flown.airspeed_m_s.clone(),
+    };
+    let run = replay(&d, pack, power, cfg, px4, &inputs);
+    let rows = &run.rows;
+    let flight: Vec<[Real; 3]> = run
+        .estimates
+        .iter()
+        .map(|e| [e.loiter_remaining_s, e.cruise_remaining_s, e.range_m])
+        .collect();
+    let learned = run.estimates.last().copied().unwrap_or_default();
     let mut flag_counts = [0usize; FLAG_NAMES.len()];
-    for k in 0..d.len() {
-        let mut m = Measurement::new(
-            d.time_s[k],
-            real(d.voltage_v[k] * ns + flown.noise.0 * noise.gaussian()),
-            real(d.current_a[k] * np + a.current_offset + flown.noise.1 * noise.gaussian()),
-            real(d.temperature_k[k]),
-        );
-        m.altitude_m = real(flown.altitude_m[k]);
-        m.airspeed_m_s = real(flown.airspeed_m_s[k]);
-        measurements.push(m);
-        let e = *ours.update(&m);
-        learned = e;
+    for e in &run.estimates {
         for (bit, count) in flag_counts.iter_mut().enumerate() {
             *count += usize::from(e.flags & (1 << bit) != 0);
         }
-        flagged += usize::from(e.flags != 0);
-        rows.push([
-            Remaining {
-                state_of_charge: e.state_of_charge,
-                remaining_ah: e.remaining_ah,
-                remaining_s: e.remaining_s,
-            },
-            px4.update(&m),
-            ardupilot.update(&m),
-        ]);
-        flight.push([e.loiter_remaining_s, e.cruise_remaining_s, e.range_m]);
     }
+    let flagged = run.estimates.iter().filter(|e| e.flags != 0).count();
+    let measurements = &run.measurements;
     // The truth: the log's own end, where it runs to empty (its lowest voltage near the
     // cutoff): the charge and time left from each sample to there.
-    let (end, v_min) = d
-        .voltage_v
-        .iter()
-        .enumerate()
-        .min_by(|x, y| x.1.total_cmp(y.1))
-        .map(|(k, v)| (k, *v))
+    let end_v = flown.cutoff_multiple * cell.cutoff_v().to_f64();
+    let lowest = runs_to_empty(&d, end_v, f64::INFINITY)
         .ok_or_else(|| anyhow!("{log_name}: no samples"))?;
-    let empty = v_min <= flown.cutoff_multiple * cell.cutoff_v().to_f64() + EMPTY_WITHIN_V;
+    let (end, v_min) = lowest;
+    let empty = runs_to_empty(&d, end_v, EMPTY_WITHIN_V).is_some();
     let truth = |k: usize| -> Option<(f64, f64)> {
         (empty && k <= end).then(|| {
             (
@@ -332,21 +314,21 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         flag_json.insert((*name).into(), json!(count));
     }
     if let Some(path) = &a.samples_csv {
-        write_atomic(path, samples_csv(&measurements).as_bytes())?;
+        write_atomic(path, samples_csv(measurements).as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &a.csv {
         let with_vehicle = src.vehicle.is_some();
         write_atomic(
             path,
-            csv(&d, &rows, &truth, &flight, &flown, with_vehicle).as_bytes(),
+            csv(&d, rows, &truth, &flight, &flown, with_vehicle).as_bytes(),
         )?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &a.svg {
         write_atomic(
             path,
-            plot(&d, &rows, &truth, &src.name, &flight, &flown).as_bytes(),
+            plot(&d, rows, &truth, &src.name, &flight, &flown).as_bytes(),
         )?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
@@ -548,24 +530,6 @@ struct Keep(Vec<Step>);
 impl Recorder for Keep {
     fn record(&mut self, s: &Step) {
         self.0.push(*s);
-    }
-}
-
-/// The simulated sensors' noise: a fixed-seed xorshift, Gaussian by the sum of four
-/// uniforms (σ 1), so a replay is the same every run.
-struct Noise(u64);
-
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn gaussian(&mut self) -> f64 {
-        // Four uniforms: mean 2, variance 4/12; scaled to σ 1.
-        ((0..4).map(|_| self.uniform()).sum::<f64>() - 2.0) * 3f64.sqrt()
     }
 }
 

@@ -1,0 +1,149 @@
+//! A log through the on-board estimator and the two autopilots' methods, sample by
+//! sample: the part of `tailless estimate` the browser page runs too, so both replay the
+//! same core the same way.
+
+use crate::discharge::Discharge;
+use tailless_core::Real;
+use tailless_core::battery::Pack;
+use tailless_core::estimator::baseline::{ArduPilot, ArduPilotParams, Px4, Px4Params, Remaining};
+use tailless_core::estimator::flight::FlightPower;
+use tailless_core::estimator::{Estimate, Estimator, EstimatorConfig, Measurement};
+use tailless_core::math::Scalar;
+
+/// The estimators' names, in the order of [`Replay::rows`].
+pub const NAMES: [&str; 3] = ["tailless", "px4", "ardupilot"];
+
+/// The autopilots' settings a replay gives PX4's method (cell voltages, V; resistance,
+/// ohm, negative: estimated online).
+#[derive(Debug, Clone, Copy)]
+pub struct Px4Settings {
+    pub v_empty: f64,
+    pub v_charged: f64,
+    pub r_internal_ohm: f64,
+}
+
+impl Default for Px4Settings {
+    fn default() -> Self {
+        Self {
+            v_empty: 3.5,
+            v_charged: 4.05,
+            r_internal_ohm: -1.0,
+        }
+    }
+}
+
+/// What a replay adds to the log's samples: a biased current sensor (A), the simulated
+/// sensors' noise (1σ: pack V, pack A), and the altitude and airspeed each sample flew at
+/// (NaN where unknown; empty: none).
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    pub current_offset_a: f64,
+    pub noise: (f64, f64),
+    pub altitude_m: Vec<f64>,
+    pub airspeed_m_s: Vec<f64>,
+}
+
+/// Every sample's answers.
+#[derive(Debug, Clone, Default)]
+pub struct Replay {
+    /// Ours, PX4's, ArduPilot's, as [`NAMES`].
+    pub rows: Vec<[Remaining; 3]>,
+    /// Ours in full.
+    pub estimates: Vec<Estimate>,
+    /// The samples as the estimators took them.
+    pub measurements: Vec<Measurement>,
+}
+
+/// The pack (its cells and wiring) and its needs (a vehicle's) replayed over `d`.
+pub fn replay(
+    d: &Discharge,
+    pack: Pack,
+    power: Option<FlightPower>,
+    cfg: EstimatorConfig,
+    px4: Px4Settings,
+    inputs: &Inputs,
+) -> Replay {
+    let (series, parallel) = (pack.series(), pack.parallel());
+    let (ns, np) = (f64::from(series), f64::from(parallel));
+    let capacity_ah = pack.cell().nominal_capacity_ah().to_f64() * np;
+    let real = |x: f64| Real::of(x);
+    let mut ours = Estimator::new(pack, cfg);
+    if let Some(p) = power {
+        ours.set_flight_power(p);
+    }
+    let mut px4 = Px4::new(Px4Params {
+        n_cells: series,
+        v_empty: real(px4.v_empty),
+        v_charged: real(px4.v_charged),
+        capacity_ah: real(capacity_ah),
+        r_internal_ohm: real(px4.r_internal_ohm),
+    });
+    let mut ardupilot = ArduPilot::new(ArduPilotParams {
+        capacity_ah: real(capacity_ah),
+        reserve_ah: 0.0,
+    });
+    let mut out = Replay::default();
+    let mut noise = Noise(0x2545_f491_4f6c_dd1d);
+    let at = |x: &[f64], k: usize| x.get(k).copied().unwrap_or(f64::NAN);
+    for k in 0..d.len() {
+        let (nv, ni) = if inputs.noise == (0.0, 0.0) {
+            (0.0, 0.0)
+        } else {
+            (
+                inputs.noise.0 * noise.gaussian(),
+                inputs.noise.1 * noise.gaussian(),
+            )
+        };
+        let mut m = Measurement::new(
+            d.time_s[k],
+            real(d.voltage_v[k] * ns + nv),
+            real(d.current_a[k] * np + inputs.current_offset_a + ni),
+            real(d.temperature_k[k]),
+        );
+        m.altitude_m = real(at(&inputs.altitude_m, k));
+        m.airspeed_m_s = real(at(&inputs.airspeed_m_s, k));
+        let e = *ours.update(&m);
+        out.rows.push([
+            Remaining {
+                state_of_charge: e.state_of_charge,
+                remaining_ah: e.remaining_ah,
+                remaining_s: e.remaining_s,
+            },
+            px4.update(&m),
+            ardupilot.update(&m),
+        ]);
+        out.estimates.push(e);
+        out.measurements.push(m);
+    }
+    out
+}
+
+/// Where a log runs to empty: its lowest voltage (index, V a cell), when that comes within
+/// `within_v` of the end voltage (V a cell).
+pub fn runs_to_empty(d: &Discharge, end_v: f64, within_v: f64) -> Option<(usize, f64)> {
+    let (k, v) = d
+        .voltage_v
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.total_cmp(y.1))
+        .map(|(k, v)| (k, *v))?;
+    (v <= end_v + within_v).then_some((k, v))
+}
+
+/// The simulated sensors' noise: a fixed-seed xorshift, Gaussian by the sum of four
+/// uniforms (σ 1), so a replay is the same every run.
+struct Noise(u64);
+
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn gaussian(&mut self) -> f64 {
+        // Four uniforms: mean 2, variance 4/12; scaled to σ 1.
+        ((0..4).map(|_| self.uniform()).sum::<f64>() - 2.0) * 3f64.sqrt()
+    }
+}
