@@ -147,3 +147,68 @@ impl Noise {
         ((0..4).map(|_| self.uniform()).sum::<f64>() - 2.0) * 3f64.sqrt()
     }
 }
+
+/// Where in the discharge (fraction of the charge the log delivers) the estimates are
+/// scored.
+pub const SCORED_AT: [f64; 4] = [0.2, 0.4, 0.6, 0.8];
+
+/// One estimator's answer at a scored point, beside the truth (the log's own end).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scored {
+    pub discharged_fraction: f64,
+    pub index: usize,
+    pub true_remaining_s: f64,
+    pub true_remaining_ah: f64,
+    pub remaining_s: f64,
+    pub remaining_ah: f64,
+}
+
+impl Scored {
+    /// `100 (predicted − true) / true`; infinite where the estimator said forever.
+    pub fn time_error_pct(&self) -> f64 {
+        100.0 * (self.remaining_s - self.true_remaining_s) / self.true_remaining_s
+    }
+}
+
+/// Each estimator ([`NAMES`]) at [`SCORED_AT`] of a log that runs to empty at `end`; the
+/// pack's parallel count turns the log's cell charge into the pack's.
+pub fn scores(
+    d: &Discharge,
+    rows: &[[Remaining; 3]],
+    end: usize,
+    parallel: f64,
+) -> [Vec<Scored>; 3] {
+    let q_end = d.capacity_ah.get(end).copied().unwrap_or(0.0);
+    let mut out: [Vec<Scored>; 3] = Default::default();
+    for f in SCORED_AT {
+        let Some(k) = d.capacity_ah.iter().position(|&q| q >= f * q_end) else {
+            continue;
+        };
+        if k > end {
+            continue;
+        }
+        for (j, list) in out.iter_mut().enumerate() {
+            let r = rows[k][j];
+            list.push(Scored {
+                discharged_fraction: f,
+                index: k,
+                true_remaining_s: d.time_s[end] - d.time_s[k],
+                true_remaining_ah: (q_end - d.capacity_ah[k]) * parallel,
+                remaining_s: r.remaining_s.to_f64(),
+                remaining_ah: r.remaining_ah.to_f64(),
+            });
+        }
+    }
+    out
+}
+
+/// Mean and worst |time error| (%) of one estimator's scored points (finite ones).
+pub fn mean_worst(points: &[Scored]) -> (f64, f64) {
+    let errs: Vec<f64> = points
+        .iter()
+        .map(Scored::time_error_pct)
+        .filter(|e| e.is_finite())
+        .collect();
+    let mean = errs.iter().map(|e| e.abs()).sum::<f64>() / errs.len().max(1) as f64;
+    (mean, errs.iter().fold(0.0f64, |m, e| m.max(e.abs())))
+}

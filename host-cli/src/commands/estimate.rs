@@ -18,10 +18,12 @@ use tailless_core::battery::{Cell, Dynamics};
 use tailless_core::estimator::baseline::Remaining;
 use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{EstimatorConfig, Measurement};
-use tailless_formats::replay::{Inputs, NAMES, Px4Settings, replay, runs_to_empty};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Recorder, SegmentKind, SpeedChoice, Step, run as run_mission};
 use tailless_formats::flightlog::FlightLog;
+use tailless_formats::replay::{
+    Inputs, NAMES, Px4Settings, SCORED_AT, mean_worst, replay, runs_to_empty, scores,
+};
 
 /// The estimator's flag bits by name, bit 0 first.
 const FLAG_NAMES: [&str; 9] = [
@@ -35,8 +37,6 @@ const FLAG_NAMES: [&str; 9] = [
     "current_stuck",
     "current_offset",
 ];
-/// Where in the discharge (fraction of the charge the log delivers) the estimates are scored.
-const SCORED_AT: [f64; 4] = [0.2, 0.4, 0.6, 0.8];
 /// A log runs to empty when its lowest voltage comes this close to the cell's cutoff, V.
 const EMPTY_WITHIN_V: f64 = 0.4;
 
@@ -153,8 +153,8 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
     // The truth: the log's own end, where it runs to empty (its lowest voltage near the
     // cutoff): the charge and time left from each sample to there.
     let end_v = flown.cutoff_multiple * cell.cutoff_v().to_f64();
-    let lowest = runs_to_empty(&d, end_v, f64::INFINITY)
-        .ok_or_else(|| anyhow!("{log_name}: no samples"))?;
+    let lowest =
+        runs_to_empty(&d, end_v, f64::INFINITY).ok_or_else(|| anyhow!("{log_name}: no samples"))?;
     let (end, v_min) = lowest;
     let empty = runs_to_empty(&d, end_v, EMPTY_WITHIN_V).is_some();
     let truth = |k: usize| -> Option<(f64, f64)> {
@@ -165,7 +165,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             )
         })
     };
-    let mut scores = serde_json::Map::new();
+    let mut scores_json = serde_json::Map::new();
     let mut text = format!(
         "{} as {series}S{parallel}P ({:.3} A·h), {} samples over {:.0} s; {}\n",
         src.name,
@@ -184,49 +184,38 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         }
     );
     if empty {
-        let q_end = d.capacity_ah[end];
         let _ = writeln!(
             text,
             "\n  remaining-time error (%) at          {}",
             SCORED_AT.map(|f| format!("{:>6.0} %", 100.0 * f)).join(" ")
         );
-        for (j, name) in NAMES.iter().enumerate() {
-            let mut at = vec![];
-            for f in SCORED_AT {
-                let Some(k) = d.capacity_ah.iter().position(|&q| q >= f * q_end) else {
-                    continue;
-                };
-                let Some((true_ah, true_s)) = truth(k) else {
-                    continue;
-                };
-                let r = rows[k][j];
-                let time_err = 100.0 * (r.remaining_s.to_f64() - true_s) / true_s;
-                at.push(json!({
-                    "discharged_fraction": f,
-                    "time_s": d.time_s[k],
-                    "true_remaining_s": true_s,
-                    "remaining_s": finite(r.remaining_s),
-                    "remaining_time_error_pct": finite_f64(time_err),
-                    "true_remaining_ah": true_ah,
-                    "remaining_ah": r.remaining_ah,
-                    "remaining_charge_error_ah": r.remaining_ah.to_f64() - true_ah,
-                }));
-            }
-            let errs: Vec<f64> = at
+        for (name, points) in NAMES.iter().zip(scores(&d, rows, end, np)) {
+            let at: Vec<Value> = points
                 .iter()
-                .filter_map(|v| v["remaining_time_error_pct"].as_f64())
+                .map(|p| {
+                    json!({
+                        "discharged_fraction": p.discharged_fraction,
+                        "time_s": d.time_s[p.index],
+                        "true_remaining_s": p.true_remaining_s,
+                        "remaining_s": finite_f64(p.remaining_s),
+                        "remaining_time_error_pct": finite_f64(p.time_error_pct()),
+                        "true_remaining_ah": p.true_remaining_ah,
+                        "remaining_ah": p.remaining_ah,
+                        "remaining_charge_error_ah": p.remaining_ah - p.true_remaining_ah,
+                    })
+                })
                 .collect();
-            let mean = errs.iter().map(|e| e.abs()).sum::<f64>() / errs.len().max(1) as f64;
-            let worst = errs.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+            let (mean, worst) = mean_worst(&points);
             let _ = writeln!(
                 text,
                 "  {name:<35} {}   (mean |error| {mean:.1} %, worst {worst:.1} %)",
-                errs.iter()
-                    .map(|e| format!("{e:>+8.1}"))
+                points
+                    .iter()
+                    .map(|p| format!("{:>+8.1}", p.time_error_pct()))
                     .collect::<Vec<_>>()
                     .join("")
             );
-            scores.insert(
+            scores_json.insert(
                 (*name).into(),
                 json!({ "at": at, "mean_abs_time_error_pct": mean, "worst_abs_time_error_pct": worst }),
             );
@@ -344,7 +333,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             "end_time_s": empty.then(|| d.time_s[end]),
             "flagged_samples": flagged,
             "flags": Value::Object(flag_json),
-            "scores": Value::Object(scores),
+            "scores": Value::Object(scores_json),
             "at_end": Value::Object(last),
             "loiter": loiter_score,
             "learned": {
