@@ -212,3 +212,78 @@ pub fn mean_worst(points: &[Scored]) -> (f64, f64) {
     let mean = errs.iter().map(|e| e.abs()).sum::<f64>() / errs.len().max(1) as f64;
     (mean, errs.iter().fold(0.0f64, |m, e| m.max(e.abs())))
 }
+
+/// A log as a replay takes it: the pack's discharge, its cells (series, parallel), and
+/// the altitude and airspeed at each sample (NaN where the log has none).
+#[derive(Debug, Clone)]
+pub struct LoadedLog {
+    pub discharge: Discharge,
+    pub series: u16,
+    pub parallel: u16,
+    pub altitude_m: Vec<f64>,
+    pub airspeed_m_s: Vec<f64>,
+}
+
+/// A discharge CSV, a PX4 ULog or an ArduPilot DataFlash log (told apart by their first
+/// bytes). The cells: `series`/`parallel` where given, else a CSV's `# pack =` line, a
+/// ULog's `cell_count`, or `default_pack` (a vehicle's); a flight log's parallel count is 1
+/// unless given. Where a flight log has no battery temperature, `ambient_c`.
+pub fn load_log(
+    bytes: &[u8],
+    path: &std::path::Path,
+    series: Option<u16>,
+    parallel: Option<u16>,
+    default_pack: Option<(u16, u16)>,
+    ambient_c: f64,
+) -> anyhow::Result<LoadedLog> {
+    use crate::flightlog::FlightLog;
+    let name = path.display();
+    if !FlightLog::sniff(bytes) {
+        let text = std::str::from_utf8(bytes)
+            .map_err(|_| anyhow::anyhow!("{name}: neither a discharge CSV nor a flight log"))?;
+        let d = Discharge::parse(text, path)?;
+        let (s, p) = match default_pack {
+            Some(b) if d.pack == (1, 1) => (series.unwrap_or(b.0), parallel.unwrap_or(b.1)),
+            _ => (series.unwrap_or(d.pack.0), parallel.unwrap_or(d.pack.1)),
+        };
+        let n = d.len();
+        return Ok(LoadedLog {
+            discharge: d,
+            series: s,
+            parallel: p,
+            altitude_m: vec![f64::NAN; n],
+            airspeed_m_s: vec![f64::NAN; n],
+        });
+    }
+    let log = FlightLog::parse(bytes).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    let series = series
+        .or(log.cell_count)
+        .or(default_pack.map(|b| b.0))
+        .ok_or_else(|| {
+            anyhow::anyhow!(
+                "{name}: the log does not say how many cells are in series: give the series count"
+            )
+        })?;
+    let parallel = parallel.unwrap_or(1);
+    if log.len() < 2 {
+        anyhow::bail!("{name}: fewer than 2 battery samples");
+    }
+    let csv = log.to_discharge_csv(series, parallel, ambient_c);
+    let d = Discharge::parse(&csv, path)?;
+    // The conversion keeps every sample (the reader dropped the bad ones), so the
+    // altitude and airspeed line up with the discharge's rows.
+    let same = |x: &Vec<f64>| {
+        if x.len() == d.len() {
+            x.clone()
+        } else {
+            vec![f64::NAN; d.len()]
+        }
+    };
+    Ok(LoadedLog {
+        altitude_m: same(&log.altitude_m),
+        airspeed_m_s: same(&log.airspeed_m_s),
+        discharge: d,
+        series,
+        parallel,
+    })
+}

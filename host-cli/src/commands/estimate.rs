@@ -20,9 +20,8 @@ use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Recorder, SegmentKind, SpeedChoice, Step, run as run_mission};
-use tailless_formats::flightlog::FlightLog;
 use tailless_formats::replay::{
-    Inputs, NAMES, Px4Settings, SCORED_AT, mean_worst, replay, runs_to_empty, scores,
+    Inputs, NAMES, Px4Settings, SCORED_AT, load_log, mean_worst, replay, runs_to_empty, scores,
 };
 
 /// The estimator's flag bits by name, bit 0 first.
@@ -358,53 +357,32 @@ fn read_log(a: &EstimateArgs, src: &Source) -> Result<(Discharge, u16, u16, Flow
         let p = lv.vehicle.powertrain().pack();
         (p.series(), p.parallel())
     });
-    let flown = |n: usize, alt: Vec<f64>, air: Vec<f64>| Flown {
-        altitude_m: if alt.len() == n {
-            alt
+    let log = load_log(
+        &bytes,
+        path,
+        a.series,
+        a.parallel,
+        bundled,
+        a.ambient - 273.15,
+    )
+    .map_err(|e| {
+        if e.to_string().contains("give the series count") {
+            anyhow!("{e}: --series")
         } else {
-            vec![f64::NAN; n]
-        },
-        airspeed_m_s: if air.len() == n {
-            air
-        } else {
-            vec![f64::NAN; n]
-        },
-        loiter: None,
-        cutoff_multiple: 1.0,
-        noise: (0.0, 0.0),
-    };
-    if !FlightLog::sniff(&bytes) {
-        let d = Discharge::read(path)?;
-        let (s, p) = match bundled {
-            Some(b) if d.pack == (1, 1) => (a.series.unwrap_or(b.0), a.parallel.unwrap_or(b.1)),
-            _ => (a.series.unwrap_or(d.pack.0), a.parallel.unwrap_or(d.pack.1)),
-        };
-        let n = d.len();
-        return Ok((d, s, p, flown(n, vec![], vec![])));
-    }
-    let log = FlightLog::parse(&bytes).map_err(|e| anyhow!("{}: {e}", path.display()))?;
-    let series = a
-        .series
-        .or(log.cell_count)
-        .or(bundled.map(|b| b.0))
-        .ok_or_else(|| {
-            anyhow!(
-                "{}: the log does not say how many cells are in series: give --series",
-                path.display()
-            )
-        })?;
-    let parallel = a.parallel.unwrap_or(1);
-    if log.len() < 2 {
-        bail!("{}: fewer than 2 battery samples", path.display());
-    }
-    let csv = log.to_discharge_csv(series, parallel, a.ambient - 273.15);
-    let d = Discharge::parse(&csv, path)?;
-    let n = d.len();
+            e
+        }
+    })?;
     Ok((
-        d,
-        series,
-        parallel,
-        flown(n, log.altitude_m.clone(), log.airspeed_m_s.clone()),
+        log.discharge,
+        log.series,
+        log.parallel,
+        Flown {
+            altitude_m: log.altitude_m,
+            airspeed_m_s: log.airspeed_m_s,
+            loiter: None,
+            cutoff_multiple: 1.0,
+            noise: (0.0, 0.0),
+        },
     ))
 }
 
