@@ -201,6 +201,24 @@ impl Calculator {
         to_js(self.session.discharge(currents_a, temperature_k, 60))
     }
 
+    /// A log (discharge CSV, PX4 ULog, ArduPilot DataFlash) through the on-board estimator
+    /// and the autopilots' methods: `cell` empty for the vehicle's pack, else a built-in
+    /// cell; `series`/`parallel` 0 for the log's (or the vehicle's) own.
+    pub fn replay(
+        &self,
+        log: &[u8],
+        name: &str,
+        cell: &str,
+        series: u16,
+        parallel: u16,
+    ) -> Result<String, JsError> {
+        let given = |n: u16| (n > 0).then_some(n);
+        to_js(
+            self.session
+                .replay(log, name, cell, given(series), given(parallel)),
+        )
+    }
+
     /// A mission in the mission file format: its summary and time series.
     pub fn mission(&self, toml: &str) -> Result<String, JsError> {
         to_js(self.session.mission(toml))

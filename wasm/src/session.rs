@@ -8,12 +8,17 @@ use std::path::Path;
 use tailless_core::Real;
 use tailless_core::atmosphere;
 use tailless_core::battery::DynamicState;
+use tailless_core::estimator::EstimatorConfig;
+use tailless_core::estimator::flight::FlightPower;
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, MissionState, Progress, Recorder, Step};
 use tailless_core::performance::{self as perf, Flight};
 use tailless_core::propulsion::{Conditions, Powertrain, PropellerMap};
 use tailless_core::vehicle::{Vehicle, VehicleStore};
 use tailless_formats::drive::{DriveFile, PropellerSpec};
+use tailless_formats::replay::{
+    Inputs, NAMES, Px4Settings, load_log, mean_worst, replay, runs_to_empty, scores,
+};
 use tailless_formats::report::{
     CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, curve_at, js,
     max_speed_json, rating_warnings, stall_json, state_json, summary_json,
@@ -459,6 +464,137 @@ impl Session {
         Ok(json!({ "temperature_k": temperature_k, "curves": curves }))
     }
 
+    /// A log (discharge CSV, PX4 ULog, ArduPilot DataFlash) through the on-board
+    /// estimator beside PX4's and ArduPilot's methods, as `tailless estimate` replays it:
+    /// the vehicle's pack and its needs (`cell` empty), or a cell (a built-in name) with
+    /// the log's wiring; scored where the log runs to empty; the remaining times for a
+    /// chart (at most 600 points, minutes, held at 1.5 × the log's length).
+    pub fn replay(
+        &self,
+        log: &[u8],
+        name: &str,
+        cell: &str,
+        series: Option<u16>,
+        parallel: Option<u16>,
+    ) -> Result<Value> {
+        let v = self.vehicle()?;
+        let pack = *v.powertrain().pack();
+        let (cell_name, the_cell, dynamics, power) = if cell.is_empty() {
+            let power = FlightPower::of(v, v.mass_kg()).ok();
+            (
+                "the vehicle's pack".to_string(),
+                *pack.cell(),
+                *pack.dynamics(),
+                power,
+            )
+        } else {
+            let f =
+                tailless_formats::cellfile::CellFile::load(cell).map_err(|e| format!("{e:#}"))?;
+            let c = f.cell().map_err(|e| format!("{e:#}"))?;
+            (f.name.clone(), c, f.dynamics.unwrap_or_default(), None)
+        };
+        let default_pack = cell.is_empty().then(|| (pack.series(), pack.parallel()));
+        let l = load_log(log, Path::new(name), series, parallel, default_pack, 25.0)
+            .map_err(|e| format!("{e:#}"))?;
+        let d = &l.discharge;
+        let pack = tailless_core::battery::Pack::new(the_cell, l.series, l.parallel)
+            .and_then(|p| p.with_dynamics(dynamics))
+            .map_err(|e| format!("pack {}S{}P: {e}", l.series, l.parallel))?;
+        let inputs = Inputs {
+            altitude_m: l.altitude_m.clone(),
+            airspeed_m_s: l.airspeed_m_s.clone(),
+            ..Inputs::default()
+        };
+        let run = replay(
+            d,
+            pack,
+            power,
+            EstimatorConfig::default(),
+            Px4Settings::default(),
+            &inputs,
+        );
+        let end_v = the_cell.cutoff_v().to_f64();
+        let lowest = runs_to_empty(d, end_v, f64::INFINITY).ok_or("the log has no samples")?;
+        let empty = runs_to_empty(d, end_v, 0.4).is_some();
+        let np = f64::from(l.parallel);
+        let mut scores_json = serde_json::Map::new();
+        if empty {
+            for (n, points) in NAMES.iter().zip(scores(d, &run.rows, lowest.0, np)) {
+                let (mean, worst) = mean_worst(&points);
+                scores_json.insert(
+                    (*n).into(),
+                    json!({
+                        "time_errors_pct": points.iter().map(|p| finite(p.time_error_pct())).collect::<Vec<_>>(),
+                        "mean_abs_time_error_pct": mean,
+                        "worst_abs_time_error_pct": worst,
+                    }),
+                );
+            }
+        }
+        let t0 = d.time_s.first().copied().unwrap_or(0.0);
+        let span_min = (d.time_s.last().copied().unwrap_or(t0) - t0) / 60.0;
+        let cap = 1.5 * span_min;
+        let step = d.len().div_ceil(600).max(1);
+        let minutes = |s: f64| {
+            if s.is_finite() {
+                (s / 60.0).min(cap)
+            } else {
+                cap
+            }
+        };
+        let pick: Vec<usize> = (0..d.len()).step_by(step).collect();
+        let column = |j: usize| -> Vec<f64> {
+            pick.iter()
+                .map(|&k| minutes(run.rows[k][j].remaining_s.to_f64()))
+                .collect()
+        };
+        let truth: Vec<Value> = pick
+            .iter()
+            .map(|&k| {
+                if empty && k <= lowest.0 {
+                    json!((d.time_s[lowest.0] - d.time_s[k]) / 60.0)
+                } else {
+                    Value::Null
+                }
+            })
+            .collect();
+        let last = run.estimates.last().copied().unwrap_or_default();
+        let at_end: serde_json::Map<String, Value> = NAMES
+            .iter()
+            .zip(run.rows.last().copied().unwrap_or_default())
+            .map(|(n, r)| {
+                (
+                    (*n).to_string(),
+                    json!({
+                        "state_of_charge": r.state_of_charge,
+                        "remaining_ah": r.remaining_ah,
+                        "remaining_s": finite(r.remaining_s.to_f64()),
+                    }),
+                )
+            })
+            .collect();
+        Ok(json!({
+            "log": name,
+            "cell": cell_name,
+            "series": l.series,
+            "parallel": l.parallel,
+            "samples": d.len(),
+            "duration_s": span_min * 60.0,
+            "runs_to_empty": empty,
+            "scores": Value::Object(scores_json),
+            "at_end": Value::Object(at_end),
+            "loiter_remaining_s": power.map(|_| finite(last.loiter_remaining_s.to_f64())),
+            "flagged_samples": run.estimates.iter().filter(|e| e.flags != 0).count(),
+            "chart": {
+                "time_min": pick.iter().map(|&k| (d.time_s[k] - t0) / 60.0).collect::<Vec<_>>(),
+                "tailless": column(0),
+                "px4": column(1),
+                "ardupilot": column(2),
+                "truth": truth,
+            },
+        }))
+    }
+
     /// A mission (the mission file format) flown to its end: the CLI's summary and every
     /// step's time series.
     pub fn mission(&self, toml: &str) -> Result<Value> {
@@ -640,4 +776,9 @@ impl Recorder for Series {
         self.capacity_used_ah.push(s.capacity_used_ah);
         self.throttle.push(js(s.throttle));
     }
+}
+
+/// A number for JSON, or null where it is not finite (JSON has no infinity).
+fn finite(x: f64) -> Value {
+    if x.is_finite() { json!(x) } else { Value::Null }
 }

@@ -191,6 +191,56 @@ function battery() {
   }
 }
 
+// A log through the estimators: the file kept so that a change of cell replays it.
+let replayFile = null;
+
+async function replayLog() {
+  show("replay-error");
+  if (!replayFile) return;
+  const f = $("replay-form");
+  try {
+    const bytes = new Uint8Array(await replayFile.arrayBuffer());
+    const json = calc.replay(bytes, replayFile.name, f.elements.cell.value,
+      Math.max(0, Math.round(number(f, "series"))), Math.max(0, Math.round(number(f, "parallel"))));
+    $("replay-chart").dataset.json = json;
+    const r = JSON.parse(json);
+    const names = ["tailless", "px4", "ardupilot"];
+    const pct = (x) => (Number.isFinite(x) ? `${x.toFixed(1)} %` : "—");
+    const rows = [
+      ["log", `${r.log}: ${r.samples} samples over ${(r.duration_s / 60).toFixed(1)} min, ${r.series}S${r.parallel}P of ${r.cell}`],
+      ["runs to empty", r.runs_to_empty ? "yes: scored at 20, 40, 60, 80 % of its charge" : "no: not scored"],
+    ];
+    for (const n of names) {
+      const sc = r.scores[n];
+      const end = r.at_end[n];
+      const left = end.remaining_s === null ? "—" : `${(end.remaining_s / 60).toFixed(1)} min`;
+      rows.push([n, (sc ? `mean |error| ${pct(sc.mean_abs_time_error_pct)}, worst ${pct(sc.worst_abs_time_error_pct)}; ` : "")
+        + `at the end ${(100 * end.state_of_charge).toFixed(1)} %, ${end.remaining_ah.toFixed(3)} A·h, ${left}`]);
+    }
+    if (r.loiter_remaining_s !== null && r.loiter_remaining_s !== undefined) rows.push(["loiter left at the end", `${(r.loiter_remaining_s / 60).toFixed(1)} min (the vehicle's tables)`]);
+    rows.push(["samples flagged", String(r.flagged_samples)]);
+    table("replay-result", rows);
+    const c = r.chart;
+    const series = names.map((n) => ({ label: n, points: c.time_min.map((t, i) => [t, c[n][i]]) }));
+    if (r.runs_to_empty) series.push({ label: "true (the log's end)", points: c.time_min.map((t, i) => [t, c.truth[i] ?? NaN]) });
+    lineChart($("replay-chart"), series, { x: "time (min)", left: "remaining time (min)" });
+  } catch (e) {
+    $("replay-chart").replaceChildren();
+    delete $("replay-chart").dataset.json;
+    table("replay-result", []);
+    show("replay-error", e);
+  }
+}
+
+function replayCsv() {
+  const json = $("replay-chart").dataset.json;
+  if (!json) return;
+  const c = JSON.parse(json).chart;
+  const head = "time_min,tailless_remaining_min,px4_remaining_min,ardupilot_remaining_min,true_remaining_min";
+  const lines = c.time_min.map((t, i) => [t, c.tailless[i], c.px4[i], c.ardupilot[i], c.truth[i] ?? ""].join(","));
+  download("replay.csv", [head, ...lines].join("\n") + "\n", "text/csv");
+}
+
 // The mission built in the page: segments in order, each its kind's fields (the mission
 // file's names and defaults), written as a mission file for the core to parse.
 const SEGMENT_FIELDS = {
@@ -592,6 +642,18 @@ async function main() {
   $("prop-csv").addEventListener("click", () => lastMap && download("prop_map.csv", lastMap.csv, "text/csv"));
   $("drive-reset").addEventListener("click", () => { show("drive-error"); calc.reset_drive(); everything(); });
   $("bundle").addEventListener("change", (e) => e.target.files[0] && loadBundle(e.target.files[0]));
+  $("replay-log").addEventListener("change", (e) => { replayFile = e.target.files[0] || null; replayLog(); });
+  $("replay-form").addEventListener("change", (e) => { if (e.target.id !== "replay-log") replayLog(); });
+  const replayDrop = $("replay-drop");
+  replayDrop.addEventListener("dragover", (e) => { e.preventDefault(); replayDrop.classList.add("over"); });
+  replayDrop.addEventListener("dragleave", () => replayDrop.classList.remove("over"));
+  replayDrop.addEventListener("drop", (e) => {
+    e.preventDefault();
+    replayDrop.classList.remove("over");
+    if (e.dataTransfer.files[0]) { replayFile = e.dataTransfer.files[0]; replayLog(); }
+  });
+  $("replay-json").addEventListener("click", () => kept("replay-chart") && download("replay.json", kept("replay-chart"), "application/json"));
+  $("replay-csv").addEventListener("click", replayCsv);
   const drop = $("drop");
   drop.addEventListener("dragover", (e) => { e.preventDefault(); drop.classList.add("over"); });
   drop.addEventListener("dragleave", () => drop.classList.remove("over"));

@@ -521,3 +521,55 @@ fn the_headline_static_thrust_is_the_clis() {
         assert_eq!(s[f], cli[f], "{f}");
     }
 }
+
+/// The page's log replay against `tailless estimate`: the same three estimators' scores
+/// on the Panasonic HWFET (a discharge CSV, a built-in cell), and the same answers at the
+/// end of the PX4 ULog (the vehicle's cell, the log's six cells in series).
+#[test]
+fn the_log_replay_is_the_clis() {
+    let s = Session::itu().unwrap();
+    let hwfet = "tests/fixtures/battery/pan18650pf_25C_HWFETa_derived.csv";
+    let page = s
+        .replay(
+            &std::fs::read(hwfet).unwrap(),
+            "hwfet.csv",
+            "panasonic-18650pf",
+            None,
+            None,
+        )
+        .unwrap();
+    let cli = json(&["estimate", "--cell", "panasonic-18650pf", "--log", hwfet]);
+    assert_eq!(page["runs_to_empty"], true);
+    for name in ["tailless", "px4", "ardupilot"] {
+        assert_eq!(
+            page["scores"][name]["mean_abs_time_error_pct"],
+            cli["scores"][name]["mean_abs_time_error_pct"],
+            "{name}"
+        );
+    }
+    assert!(page["chart"]["time_min"].as_array().unwrap().len() <= 600);
+
+    let ulog = "tests/fixtures/logs/px4_multicopter_esc_status.ulg";
+    let page = s
+        .replay(
+            &std::fs::read(ulog).unwrap(),
+            "flight.ulg",
+            "li-ion-8000-16c",
+            None,
+            None,
+        )
+        .unwrap();
+    let cli = json(&["estimate", "--cell", "li-ion-8000-16c", "--log", ulog]);
+    assert_eq!(page["series"], 6);
+    for name in ["tailless", "px4", "ardupilot"] {
+        assert_eq!(
+            page["at_end"][name]["remaining_ah"], cli["at_end"][name]["remaining_ah"],
+            "{name}"
+        );
+    }
+    // A corrupt log is refused with the reason.
+    let err = s
+        .replay(b"ULog\x01\x12\x35\x01garbage", "bad.ulg", "", None, None)
+        .unwrap_err();
+    assert!(err.contains("battery_status"), "{err}");
+}

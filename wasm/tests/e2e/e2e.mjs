@@ -247,6 +247,35 @@ try {
     return us;
   });
 
+  // The estimator replay: the Panasonic HWFET picked with its cell, scored as the CLI
+  // scores it (the same f32 core), then an ArduPilot log dropped, then a corrupt ULog.
+  const hwfet = readFileSync(join(root, "host-cli/tests/fixtures/battery/pan18650pf_25C_HWFETa_derived.csv"));
+  await page.selectOption("#replay-form [name=cell]", "panasonic-18650pf");
+  await page.setInputFiles("#replay-log", { name: "hwfet.csv", mimeType: "text/csv", buffer: hwfet });
+  await page.waitForFunction(() => document.querySelector("#replay-chart")?.dataset.json);
+  const replayed = await json("#replay-chart");
+  const est = cli("estimate_hwfet.json");
+  for (const n of ["tailless", "px4", "ardupilot"]) {
+    const a = est.scores[n].mean_abs_time_error_pct, b = replayed.scores[n].mean_abs_time_error_pct;
+    if (a !== b) fail(`replay ${n}: CLI mean error ${a} %, page ${b} %`);
+  }
+  const paths = await page.locator("#replay-chart path").count();
+  if (paths !== 4) fail(`replay chart: ${paths} lines, want ours, PX4's, ArduPilot's and the truth`);
+  await page.locator("#estimator").screenshot({ path: join(shots, "estimator.png") });
+  const ardu = readFileSync(join(root, "host-cli/tests/fixtures/logs/ardupilot_copter_first_1MiB.bin"));
+  await page.selectOption("#replay-form [name=cell]", "li-ion-8000-16c");
+  await page.fill("#replay-form [name=series]", "6");
+  const adt = await page.evaluateHandle((bytes) => {
+    const d = new DataTransfer();
+    d.items.add(new File([new Uint8Array(bytes)], "copter.bin"));
+    return d;
+  }, [...ardu]);
+  await page.dispatchEvent("#replay-drop", "drop", { dataTransfer: adt });
+  await page.waitForFunction(() => document.querySelector("#replay-result").textContent.includes("copter.bin"));
+  if (!(await page.textContent("#replay-result")).includes("271 samples")) fail("the ArduPilot log's 271 BAT samples not replayed");
+  await page.setInputFiles("#replay-log", { name: "bad.ulg", mimeType: "application/octet-stream", buffer: Buffer.from("ULog\x01\x12\x35\x01 no topics here") });
+  await errorAt("#replay-error", ["bad.ulg", "battery_status"], "a ULog without battery_status");
+
   await page.screenshot({ path: join(shots, "desktop.png"), fullPage: true });
   await page.setViewportSize({ width: 390, height: 844 });
   await page.screenshot({ path: join(shots, "phone.png"), fullPage: true });
