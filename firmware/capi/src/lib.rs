@@ -119,6 +119,30 @@ pub struct TaillessMeasurement {
     pub home_distance_m: f32,
 }
 
+impl TaillessMeasurement {
+    /// A sample of the three required quantities and the air's temperature, the optional
+    /// ones not measured (NaN): for Rust callers; C sets the fields.
+    pub const fn new(
+        time_s: f64,
+        pack_voltage_v: f32,
+        pack_current_a: f32,
+        temperature_k: f32,
+    ) -> Self {
+        Self {
+            time_s,
+            pack_voltage_v,
+            pack_current_a,
+            temperature_k,
+            cell_temperature_k: f32::NAN,
+            airspeed_m_s: f32::NAN,
+            altitude_m: f32::NAN,
+            throttle: f32::NAN,
+            headwind_m_s: f32::NAN,
+            home_distance_m: f32::NAN,
+        }
+    }
+}
+
 /// What the estimator knows after a sample (the core's `Estimate`).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -197,18 +197,7 @@ fn bad_calls_are_status_codes() {
             tailless_estimator_init(&mut *est, &*vehicle, 0, 0),
             TaillessStatus::Ok
         );
-        let m = TaillessMeasurement {
-            time_s: 0.0,
-            pack_voltage_v: f32::NAN,
-            pack_current_a: 3.0,
-            temperature_k: 288.0,
-            cell_temperature_k: f32::NAN,
-            airspeed_m_s: f32::NAN,
-            altitude_m: f32::NAN,
-            throttle: f32::NAN,
-            headwind_m_s: f32::NAN,
-            home_distance_m: f32::NAN,
-        };
+        let m = TaillessMeasurement::new(0.0, f32::NAN, 3.0, 288.0);
         let mut e = std::mem::MaybeUninit::<TaillessEstimate>::uninit();
         assert_eq!(
             tailless_estimator_update(&mut *est, &m, e.as_mut_ptr()),

@@ -115,18 +115,12 @@ fn run() -> Result<bool, core::fmt::Error> {
         flags: 0,
     };
     for (k, m) in tailless_capi::samples(SAMPLES).take(REPLAYED).enumerate() {
-        let c = TaillessMeasurement {
-            time_s: m.time_s,
-            pack_voltage_v: m.pack_voltage_v,
-            pack_current_a: m.pack_current_a,
-            temperature_k: m.temperature_k,
-            cell_temperature_k: f32::NAN,
-            airspeed_m_s: f32::NAN,
-            altitude_m: f32::NAN,
-            throttle: f32::NAN,
-            headwind_m_s: f32::NAN,
-            home_distance_m: f32::NAN,
-        };
+        let c = TaillessMeasurement::new(
+            m.time_s,
+            m.pack_voltage_v,
+            m.pack_current_a,
+            m.temperature_k,
+        );
         let t = ticks();
         // SAFETY: the estimator was made above; `c` and `e` live for the call.
         let s = unsafe { tailless_capi::tailless_estimator_update(estimator, &c, &mut e) };

@@ -23,18 +23,7 @@ static mut ESTIMATOR: TaillessEstimator = TaillessEstimator {
 fn main() -> ! {
     let bundle = black_box(tailless_tests::ITU_BUNDLE);
     let (v, e) = (&raw mut VEHICLE, &raw mut ESTIMATOR);
-    let m = black_box(TaillessMeasurement {
-        time_s: 1.0,
-        pack_voltage_v: 20.4,
-        pack_current_a: 12.0,
-        temperature_k: 286.0,
-        cell_temperature_k: f32::NAN,
-        airspeed_m_s: f32::NAN,
-        altitude_m: f32::NAN,
-        throttle: f32::NAN,
-        headwind_m_s: f32::NAN,
-        home_distance_m: f32::NAN,
-    });
+    let m = black_box(TaillessMeasurement::new(1.0, 20.4, 12.0, 286.0));
     let mut out = core::mem::MaybeUninit::<TaillessEstimate>::uninit();
     // SAFETY: the statics are used here only, of the header's sizes.
     let ok = unsafe {

@@ -69,6 +69,22 @@ fn parse_pack(s: &str) -> Option<(u16, u16)> {
 const COLUMNS: [&str; 4] = ["time_s", "current_a", "voltage_v", "temperature_c"];
 
 impl Discharge {
+    /// No samples yet, of a `pack` (series, parallel): to fill a row at a time.
+    pub fn empty(path: &Path, pack: (u16, u16)) -> Self {
+        Discharge {
+            path: path.to_path_buf(),
+            time_s: vec![],
+            current_a: vec![],
+            voltage_v: vec![],
+            temperature_k: vec![],
+            capacity_ah: vec![],
+            pack,
+            gaps: vec![],
+            gap_charge_given: false,
+            chamber_k: None,
+        }
+    }
+
     pub fn read(path: &Path) -> Result<Self, DischargeError> {
         let text = std::fs::read_to_string(path).map_err(|source| DischargeError::Io {
             path: path.display().to_string(),
@@ -214,18 +230,9 @@ impl Discharge {
         let mut steps: Vec<f64> = rows.windows(2).map(|w| w[1].1[0] - w[0].1[0]).collect();
         steps.sort_by(f64::total_cmp);
         let typical = steps.get(steps.len() / 2).copied().unwrap_or(1.0);
-        let mut d = Discharge {
-            path: path.to_path_buf(),
-            time_s: vec![],
-            current_a: vec![],
-            voltage_v: vec![],
-            temperature_k: vec![],
-            capacity_ah: vec![],
-            pack,
-            gaps: vec![],
-            gap_charge_given: gap_charges.is_some(),
-            chamber_k,
-        };
+        let mut d = Discharge::empty(path, pack);
+        d.gap_charge_given = gap_charges.is_some();
+        d.chamber_k = chamber_k;
         for &(line, [t, i, u, temp_c]) in &rows {
             let q = match (d.time_s.last(), d.current_a.last(), d.capacity_ah.last()) {
                 (Some(&t0), Some(&i0), Some(&q0)) => {

@@ -94,11 +94,7 @@ fn dataflash_cut_mid_message() {
     let raw = dataflash::read(&b, &["BAT"]).unwrap();
     let bat = &raw.messages["BAT"];
     for c in ["TimeUS", "Volt", "Curr", "CurrTot", "Temp"] {
-        assert!(
-            bat.columns.iter().any(|x| x == c),
-            "{c} in {:?}",
-            bat.columns
-        );
+        assert!(bat.fields.iter().any(|x| x == c), "{c} in {:?}", bat.fields);
     }
     // CurrTot (mAh) grows with the integral of Curr: the two columns agree to 2 %.
     let t = bat.column("TimeUS").unwrap();

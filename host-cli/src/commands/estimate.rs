@@ -428,18 +428,7 @@ fn simulate(
     let pack = lv.vehicle.powertrain().pack();
     let (series, parallel) = (pack.series(), pack.parallel());
     let np = f64::from(parallel);
-    let mut d = Discharge {
-        path: path.to_path_buf(),
-        time_s: vec![],
-        current_a: vec![],
-        voltage_v: vec![],
-        temperature_k: vec![],
-        capacity_ah: vec![],
-        pack: (series, parallel),
-        gaps: vec![],
-        gap_charge_given: false,
-        chamber_k: None,
-    };
+    let mut d = Discharge::empty(path, (series, parallel));
     let (mut alt, mut air) = (vec![], vec![]);
     let mut loiter: Option<(usize, usize)> = None;
     let mut cutoff_multiple = 1.0;

@@ -8,7 +8,7 @@
 //! A byte that does not start a known message is skipped one at a time, so a corrupt
 //! stretch costs its messages, not the file; nothing panics (fuzzed).
 
-use super::LogError;
+use super::{LogError, Records};
 use std::collections::HashMap;
 
 const HEAD: [u8; 2] = [0xA3, 0x95];
@@ -16,24 +16,8 @@ const FMT_TYPE: u8 = 128;
 /// An FMT message's length with its header: 3 + 1 + 1 + 4 + 16 + 64.
 const FMT_LEN: usize = 89;
 
-/// One message type's decoded rows: columns by name.
-#[derive(Debug, Clone, Default)]
-pub struct Message {
-    pub columns: Vec<String>,
-    pub rows: Vec<Vec<f64>>,
-}
-
-impl Message {
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let j = self.columns.iter().position(|c| c == name)?;
-        Some(
-            self.rows
-                .iter()
-                .map(|r| r.get(j).copied().unwrap_or(f64::NAN))
-                .collect(),
-        )
-    }
-}
+/// One message type's decoded rows.
+pub type Message = Records;
 
 #[derive(Debug, Clone, Default)]
 pub struct DataFlash {
@@ -186,7 +170,7 @@ pub fn read(bytes: &[u8], wanted: &[&str]) -> Result<DataFlash, LogError> {
             .messages
             .entry(f.name.clone())
             .or_insert_with(|| Message {
-                columns: f.columns.clone(),
+                fields: f.columns.clone(),
                 rows: vec![],
             });
         msg.rows.push(row);

@@ -26,6 +26,42 @@ pub enum LogError {
     Io(String, std::io::Error),
 }
 
+/// One topic's (ULog) or message type's (DataFlash) decoded samples: each field's values
+/// in the order the data came.
+#[derive(Debug, Clone, Default)]
+pub struct Records {
+    pub fields: Vec<String>,
+    /// `rows[k][j]`: sample `k`, field `j`.
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Records {
+    /// One field's values (None when there is no such field).
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.fields.iter().position(|f| f == name)?;
+        Some(
+            self.rows
+                .iter()
+                .map(|r| r.get(j).copied().unwrap_or(f64::NAN))
+                .collect(),
+        )
+    }
+}
+
+/// The first of `names` (record, field) that the log has samples of: its times (the
+/// record's `time` field) and values.
+fn first_series(
+    records: &std::collections::HashMap<String, Records>,
+    time: &str,
+    names: &[(&str, &str)],
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    names.iter().find_map(|(record, field)| {
+        let r = records.get(*record)?;
+        let x = r.column(field)?;
+        (!x.is_empty()).then(|| (r.column(time).unwrap_or_default(), x))
+    })
+}
+
 /// Which autopilot wrote it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Autopilot {
@@ -115,13 +151,7 @@ impl FlightLog {
         let cells = col(bat, "cell_count")
             .and_then(|c| c.into_iter().rev().find(|n| (1.0..=32.0).contains(n)))
             .map(|n| n as u16);
-        let series = |names: &[(&str, &str)]| -> Option<(Vec<f64>, Vec<f64>)> {
-            names.iter().find_map(|(topic, field)| {
-                let tp = log.topics.get(*topic)?;
-                let x = col(tp, field)?;
-                (!x.is_empty()).then(|| (col(tp, "timestamp").unwrap_or_default(), x))
-            })
-        };
+        let series = |names: &[(&str, &str)]| first_series(&log.topics, "timestamp", names);
         let air = series(&[
             ("airspeed_validated", "true_airspeed_m_s"),
             ("airspeed", "true_airspeed_m_s"),
@@ -172,13 +202,7 @@ impl FlightLog {
                 });
             }
         }
-        let series = |names: &[(&str, &str)]| -> Option<(Vec<f64>, Vec<f64>)> {
-            names.iter().find_map(|(m, field)| {
-                let msg = log.messages.get(*m)?;
-                let x = msg.column(field)?;
-                (!x.is_empty()).then(|| (msg.column("TimeUS").unwrap_or_default(), x))
-            })
-        };
+        let series = |names: &[(&str, &str)]| first_series(&log.messages, "TimeUS", names);
         let air = series(&[("ARSP", "Airspeed")]);
         let alt = series(&[("BARO", "Alt"), ("POS", "Alt")]);
         let t0 = t.first().copied().unwrap_or(0.0);

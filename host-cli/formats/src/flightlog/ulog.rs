@@ -8,7 +8,7 @@
 //! Every read is bounds-checked: a truncated or corrupt file ends the data it holds, it
 //! never panics (fuzzed: `fuzz/fuzz_targets/host_parsers.rs`).
 
-use super::LogError;
+use super::{LogError, Records};
 use std::collections::HashMap;
 
 const MAGIC: &[u8; 7] = b"ULog\x01\x12\x35";
@@ -78,26 +78,8 @@ impl Kind {
     }
 }
 
-/// One topic's decoded samples: each field's values, in the order the data came.
-#[derive(Debug, Clone, Default)]
-pub struct Topic {
-    pub fields: Vec<String>,
-    /// `rows[k][j]`: sample `k`, field `j`.
-    pub rows: Vec<Vec<f64>>,
-}
-
-impl Topic {
-    /// One field's values (None when the topic has no such field).
-    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let j = self.fields.iter().position(|f| f == name)?;
-        Some(
-            self.rows
-                .iter()
-                .map(|r| r.get(j).copied().unwrap_or(f64::NAN))
-                .collect(),
-        )
-    }
-}
+/// One topic's decoded samples.
+pub type Topic = Records;
 
 /// A ULog's topics by name, instance 0 of each (the first subscription to it).
 #[derive(Debug, Clone, Default)]
