@@ -592,10 +592,9 @@ fn plot(
     let true_pts: Vec<(f64, f64)> = (0..rows.len())
         .filter_map(|k| truth(k).map(|(_, s)| (t_min(k), s / 60.0)))
         .collect();
-    if !true_pts.is_empty() {
-        c.add("true (the log's own end)", true_pts, Style::Dashed, 0);
-    }
-    for (j, name) in NAMES.iter().enumerate() {
+    // The autopilots' first and ours over them, the truth on top: ArduPilot's time jumps
+    // to the cap at every stop of a drive cycle and would hide the rest.
+    for (j, name) in NAMES.iter().enumerate().rev() {
         let pts: Vec<(f64, f64)> = rows
             .iter()
             .enumerate()
@@ -608,6 +607,9 @@ fn plot(
             })
             .collect();
         c.add(*name, pts, Style::Line, j + 1);
+    }
+    if !true_pts.is_empty() {
+        c.add("true (the log's own end)", true_pts, Style::Dashed, 0);
     }
     // A simulated mission: the loiter time, true and ours at the tables' loiter power.
     if let Some((k0, k1)) = flown.loiter {
