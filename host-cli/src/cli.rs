@@ -65,9 +65,9 @@ pub struct EstimateArgs {
     /// vehicle's own.
     #[arg(long)]
     pub cell: Option<String>,
-    /// Vehicle (TOML or bundle): its pack, and its tables for the loiter and cruise
-    /// times, the range and the return margin.
-    #[arg(long)]
+    /// Vehicle (TOML or bundle; `--bundle` says the same): its pack, and its tables for
+    /// the loiter and cruise times, the range and the return margin.
+    #[arg(long, visible_alias = "bundle")]
     pub vehicle: Option<PathBuf>,
     /// Cells in series and in parallel (default: the log's `# pack = 4S2P`, a ULog's
     /// `cell_count`, the vehicle's pack, else 1S1P; parallel 1 for a flight log).

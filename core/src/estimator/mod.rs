@@ -182,6 +182,7 @@ pub struct Estimate {
     pub cruise_speed_m_s: Real,
     pub cruise_power_w: Real,
     pub cruise_remaining_s: Real,
+    pub cruise_remaining_sigma_s: Real,
     /// Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
     pub range_m: Real,
     pub range_sigma_m: Real,
@@ -688,6 +689,7 @@ impl Estimator {
             cruise_speed_m_s: flight.cruise_speed_m_s,
             cruise_power_w: flight.cruise_power_w,
             cruise_remaining_s: flight.cruise_remaining_s,
+            cruise_remaining_sigma_s: flight.cruise_remaining_sigma_s,
             range_m: flight.range_m,
             range_sigma_m: flight.range_sigma_m,
             return_margin_wh: flight.return_margin_wh,
@@ -710,6 +712,7 @@ struct FlightEstimate {
     cruise_speed_m_s: Real,
     cruise_power_w: Real,
     cruise_remaining_s: Real,
+    cruise_remaining_sigma_s: Real,
     range_m: Real,
     range_sigma_m: Real,
     return_margin_wh: Real,
@@ -822,6 +825,7 @@ impl Estimator {
                 0.0
             };
             out.cruise_remaining_s = t_cruise;
+            out.cruise_remaining_sigma_s = sigma_q * per_ah(c) * 3600.0 / pc;
             out.range_m = (t_cruise * ground).max(0.0);
             out.range_sigma_m = sigma_q * per_ah(c) * 3600.0 / pc * ground.max(0.0);
             out.return_margin_wh = if ground > 0.1 {

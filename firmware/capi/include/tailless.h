@@ -139,7 +139,7 @@ typedef struct {
   float remaining_sigma_s;
   // From the vehicle's tables at the present altitude: the loiter (minimum-power) and
   // best-range airspeeds, m/s, the pack power each takes, W, and the time to cutoff
-  // flying each, s (loiter with its 1σ).
+  // flying each, s, each with its 1σ.
   float loiter_speed_m_s;
   float loiter_power_w;
   float loiter_remaining_s;
@@ -147,6 +147,7 @@ typedef struct {
   float cruise_speed_m_s;
   float cruise_power_w;
   float cruise_remaining_s;
+  float cruise_remaining_sigma_s;
   // Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
   float range_m;
   float range_sigma_m;

@@ -165,7 +165,7 @@ pub struct TaillessEstimate {
     pub remaining_sigma_s: f32,
     /// From the vehicle's tables at the present altitude: the loiter (minimum-power) and
     /// best-range airspeeds, m/s, the pack power each takes, W, and the time to cutoff
-    /// flying each, s (loiter with its 1σ).
+    /// flying each, s, each with its 1σ.
     pub loiter_speed_m_s: f32,
     pub loiter_power_w: f32,
     pub loiter_remaining_s: f32,
@@ -173,6 +173,7 @@ pub struct TaillessEstimate {
     pub cruise_speed_m_s: f32,
     pub cruise_power_w: f32,
     pub cruise_remaining_s: f32,
+    pub cruise_remaining_sigma_s: f32,
     /// Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
     pub range_m: f32,
     pub range_sigma_m: f32,
@@ -274,6 +275,7 @@ pub fn estimate(e: &Estimate) -> TaillessEstimate {
         cruise_speed_m_s: narrow(e.cruise_speed_m_s),
         cruise_power_w: narrow(e.cruise_power_w),
         cruise_remaining_s: narrow(e.cruise_remaining_s),
+        cruise_remaining_sigma_s: narrow(e.cruise_remaining_sigma_s),
         range_m: narrow(e.range_m),
         range_sigma_m: narrow(e.range_sigma_m),
         return_margin_wh: narrow(e.return_margin_wh),

@@ -118,6 +118,31 @@ pub fn replay(
     out
 }
 
+/// A discharge CSV's optional column (`altitude_m`, `airspeed_m_s`), one value a data row
+/// (the rows [`Discharge::parse`] took), NaN where absent or not a number.
+fn optional_column(text: &str, name: &str, rows: usize) -> Vec<f64> {
+    let mut lines = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && !l.starts_with('#'));
+    let Some(j) = lines
+        .next()
+        .and_then(|h| h.split(',').map(str::trim).position(|c| c == name))
+    else {
+        return vec![f64::NAN; rows];
+    };
+    let mut out: Vec<f64> = lines
+        .map(|l| {
+            l.split(',')
+                .nth(j)
+                .and_then(|x| x.trim().parse().ok())
+                .unwrap_or(f64::NAN)
+        })
+        .collect();
+    out.resize(rows, f64::NAN);
+    out
+}
+
 /// Where a log runs to empty: its lowest voltage (index, V a cell), when that comes within
 /// `within_v` of the end voltage (V a cell).
 pub fn runs_to_empty(d: &Discharge, end_v: f64, within_v: f64) -> Option<(usize, f64)> {
@@ -246,13 +271,12 @@ pub fn load_log(
             Some(b) if d.pack == (1, 1) => (series.unwrap_or(b.0), parallel.unwrap_or(b.1)),
             _ => (series.unwrap_or(d.pack.0), parallel.unwrap_or(d.pack.1)),
         };
-        let n = d.len();
         return Ok(LoadedLog {
+            altitude_m: optional_column(text, "altitude_m", d.len()),
+            airspeed_m_s: optional_column(text, "airspeed_m_s", d.len()),
             discharge: d,
             series: s,
             parallel: p,
-            altitude_m: vec![f64::NAN; n],
-            airspeed_m_s: vec![f64::NAN; n],
         });
     }
     let log = FlightLog::parse(bytes).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
@@ -286,4 +310,39 @@ pub fn load_log(
         series,
         parallel,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_csv_log_carries_its_altitude_and_airspeed() {
+        let text = "# pack = 2S1P\ntime_s,current_a,voltage_v,temperature_c,altitude_m,airspeed_m_s\n\
+                    0,1,8.2,20,100,\n1,1,8.1,20,105.5,17\n";
+        let l = load_log(
+            text.as_bytes(),
+            std::path::Path::new("f.csv"),
+            None,
+            None,
+            None,
+            25.0,
+        )
+        .unwrap();
+        assert_eq!((l.series, l.parallel), (2, 1));
+        assert_eq!(l.altitude_m, vec![100.0, 105.5]);
+        assert!(l.airspeed_m_s[0].is_nan() && l.airspeed_m_s[1] == 17.0);
+        // Without the columns: NaN, one a row.
+        let bare = "time_s,current_a,voltage_v,temperature_c\n0,1,4.1,20\n1,1,4.0,20\n";
+        let l = load_log(
+            bare.as_bytes(),
+            std::path::Path::new("c.csv"),
+            None,
+            None,
+            None,
+            25.0,
+        )
+        .unwrap();
+        assert!(l.altitude_m.len() == 2 && l.altitude_m.iter().all(|a| a.is_nan()));
+    }
 }
