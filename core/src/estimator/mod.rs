@@ -246,6 +246,9 @@ pub struct Estimator {
 /// The scales' bounds (as scale − 1): a resistance from a tenth to six times the model's,
 /// a capacity within ±50 %.
 const RHO_RANGE: (Real, Real) = (-0.9, 5.0);
+/// The offset and the scales are learned only below this fraction of the model's
+/// capacity at the present current.
+const LEARN_BELOW: Real = 0.85;
 /// The bracket tried around the last cutoff charge, a fraction of the curve's length.
 const HINT_BRACKET: Real = 0.01;
 /// Iterations of a cutoff root search (bisection's worst case over the curve at 1e-6).
@@ -570,7 +573,15 @@ impl Estimator {
         if s.is_nan() || s <= 0.0 || y * y > self.cfg.gate_sigmas * self.cfg.gate_sigmas * s {
             return flag::VOLTAGE_REJECTED;
         }
-        let k = [ph[0] / s, ph[1] / s, ph[2] / s, ph[3] / s];
+        // Near empty the model is at its worst (the resistance there doubles in a way the
+        // cell model does not follow): the charge is corrected, the offset and the scales
+        // are left as learned. Joseph's form keeps P right for any gain.
+        let learn = if q / np / (1.0 + kappa) < LEARN_BELOW * op.max_capacity_ah {
+            1.0
+        } else {
+            0.0
+        };
+        let k = [ph[0] / s, learn * ph[1] / s, learn * ph[2] / s, learn * ph[3] / s];
         self.q_ah = (self.q_ah + wide(k[0] * y)).max(0.0);
         self.offset_a += k[1] * y;
         self.rho = (self.rho + k[2] * y).clamp(RHO_RANGE.0, RHO_RANGE.1);

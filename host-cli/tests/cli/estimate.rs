@@ -183,8 +183,8 @@ fn a_simulated_itu_flight_predicts_its_loiter_time() {
         v["scores"]
     );
     // A loiter at one current tells a current sensor's offset from a capacity scale
-    // poorly (both move the voltage with the charge alike): it learns 0.20 A of the 0.5 A
-    // given and a capacity scale of 1.04 for the rest — the time left stays right.
+    // poorly (both move the voltage with the charge alike): it learns 0.26 A of the 0.5 A
+    // given and a capacity scale of 1.03 for the rest — the time left stays right.
     let offset = f(&v["learned"], "current_offset_a");
     assert!(offset.abs() < 1.0, "{offset}");
     let text = std::fs::read_to_string(&csv).unwrap();
