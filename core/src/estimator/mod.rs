@@ -581,7 +581,12 @@ impl Estimator {
         } else {
             0.0
         };
-        let k = [ph[0] / s, learn * ph[1] / s, learn * ph[2] / s, learn * ph[3] / s];
+        let k = [
+            ph[0] / s,
+            learn * ph[1] / s,
+            learn * ph[2] / s,
+            learn * ph[3] / s,
+        ];
         self.q_ah = (self.q_ah + wide(k[0] * y)).max(0.0);
         self.offset_a += k[1] * y;
         self.rho = (self.rho + k[2] * y).clamp(RHO_RANGE.0, RHO_RANGE.1);

@@ -60,13 +60,20 @@ fn run() -> Result<bool, core::fmt::Error> {
 
     let (vehicle, estimator) = (&raw mut VEHICLE, &raw mut ESTIMATOR);
     let bundle = tailless_tests::ITU_BUNDLE;
+    // The two start-up calls, each's stack measured by painting (the state is static).
+    let (mut status, mut init_status) = (TaillessStatus::Ok, TaillessStatus::Ok);
     // SAFETY: the statics are this program's only use of them, of the header's sizes.
-    let status = unsafe {
-        match tailless_capi::tailless_vehicle_load(vehicle, bundle.as_ptr(), bundle.len()) {
-            TaillessStatus::Ok => tailless_capi::tailless_estimator_init(estimator, vehicle, 6, 1),
-            s => s,
-        }
-    };
+    let load_stack = tailless_firmware::measure(|| {
+        status =
+            unsafe { tailless_capi::tailless_vehicle_load(vehicle, bundle.as_ptr(), bundle.len()) };
+    });
+    // SAFETY: as above; the vehicle was loaded (or the status says why not).
+    let init_stack = tailless_firmware::measure(|| {
+        init_status = unsafe { tailless_capi::tailless_estimator_init(estimator, vehicle, 6, 1) };
+    });
+    if status == TaillessStatus::Ok {
+        status = init_status;
+    }
     writeln!(
         out,
         "# thumbv7em-none-eabihf on qemu mps2-an386: the ITU bundle ({} B), its cell as 6S1P, \
@@ -77,6 +84,10 @@ fn run() -> Result<bool, core::fmt::Error> {
     if status != TaillessStatus::Ok {
         return Ok(false);
     }
+    writeln!(
+        out,
+        "# stack: tailless_vehicle_load {load_stack} B, tailless_estimator_init {init_stack} B"
+    )?;
     // Calibration: the ticks of 1000 nops, less those of an empty measurement.
     let (a, b) = (ticks(), ticks());
     let empty = elapsed(a, b);

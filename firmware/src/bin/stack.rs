@@ -16,29 +16,7 @@ use tailless_core::mission::{MissionRun, NullRecorder};
 use tailless_core::propulsion::Conditions;
 use tailless_core::vehicle::{VehicleSpec, VehicleStore};
 
-const PATTERN: u32 = 0x5afe_c0de;
-/// How far below the caller's frame the stack is painted, bytes.
-const PAINT: usize = 256 * 1024;
-
-/// Bytes of stack `f` used below the caller's stack pointer.
-#[inline(never)]
-fn measure(f: impl FnOnce()) -> usize {
-    let sp = cortex_m::register::msp::read() as usize;
-    // Painting happens below what this frame uses of its own.
-    let top = sp - 64;
-    let bottom = top - PAINT;
-    for a in (bottom..top).step_by(4) {
-        // SAFETY: [bottom, top) is free stack below this frame, inside the 4 MiB RAM.
-        unsafe { (a as *mut u32).write_volatile(PATTERN) };
-    }
-    f();
-    let lowest = (bottom..top)
-        .step_by(4)
-        // SAFETY: as above; reading back what was painted.
-        .find(|&a| unsafe { (a as *const u32).read_volatile() } != PATTERN)
-        .unwrap_or(top);
-    sp - lowest
-}
+use tailless_firmware::measure;
 
 /// (entry point, the budget it must meet in bytes, the ceiling CI enforces): every
 /// entry point now meets its budget, so the two are the same.
