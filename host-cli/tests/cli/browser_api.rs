@@ -527,6 +527,9 @@ fn the_headline_static_thrust_is_the_clis() {
 /// end of the PX4 ULog (the vehicle's cell, the log's six cells in series).
 #[test]
 fn the_log_replay_is_the_clis() {
+    if !f32_core() {
+        return;
+    }
     let s = Session::itu().unwrap();
     let hwfet = "tests/fixtures/battery/pan18650pf_25C_HWFETa_derived.csv";
     let page = s

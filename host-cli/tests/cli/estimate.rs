@@ -162,7 +162,8 @@ fn a_simulated_itu_flight_predicts_its_loiter_time() {
     let v = json(&[
         "estimate",
         "--vehicle",
-        itu.join("bundle.bin").to_str().unwrap(),
+        // The vehicle file, not the committed bundle: the f64 core reads it too.
+        itu.join("vehicle.toml").to_str().unwrap(),
         "--mission",
         itu.join("mission.toml").to_str().unwrap(),
         "--current-offset",
