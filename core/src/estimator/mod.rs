@@ -183,6 +183,8 @@ pub struct Estimate {
     pub cruise_power_w: Real,
     pub cruise_remaining_s: Real,
     pub cruise_remaining_sigma_s: Real,
+    /// The tables' power as this flight has corrected it (1: as tabulated).
+    pub power_scale: Real,
     /// Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
     pub range_m: Real,
     pub range_sigma_m: Real,
@@ -235,6 +237,8 @@ pub struct Estimator {
     sum_power_w: Real,
     /// The vehicle's needs by altitude, and the last altitude measured (m).
     power: Option<FlightPower>,
+    /// The tables' power × this is what the pack delivers ([`Self::learn_power_scale`]).
+    power_scale: Real,
     altitude_m: Real,
     /// The loiter and the cruise answers are refreshed on alternate samples (each costs
     /// about as much as the rest of an update); the other is the last sample's.
@@ -249,6 +253,8 @@ const RHO_RANGE: (Real, Real) = (-0.9, 5.0);
 /// The offset and the scales are learned only below this fraction of the model's
 /// capacity at the present current.
 const LEARN_BELOW: Real = 0.85;
+/// The time constant the tables' power scale is learned with, s.
+const POWER_SCALE_TAU_S: Real = 600.0;
 /// The bracket tried around the last cutoff charge, a fraction of the curve's length.
 const HINT_BRACKET: Real = 0.01;
 /// Iterations of a cutoff root search (bisection's worst case over the curve at 1e-6).
@@ -285,6 +291,7 @@ impl Estimator {
             sum_current_a: 0.0,
             sum_power_w: 0.0,
             power: None,
+            power_scale: 1.0,
             altitude_m: 0.0,
             flight: FlightEstimate::default(),
             cruise_turn: false,
@@ -666,8 +673,17 @@ impl Estimator {
                 (left, at(left), at(sq))
             }
         };
+        // Level this step: the altitude (where measured) moved less than 0.5 m/s.
+        let dt = m.time_s - self.estimate.time_s;
+        let level = !first
+            && dt > 0.0
+            && m.altitude_m.is_finite()
+            && Scalar::abs(m.altitude_m - self.altitude_m) < 0.5 * r(dt);
         if m.altitude_m.is_finite() {
             self.altitude_m = m.altitude_m;
+        }
+        if level {
+            self.learn_power_scale(m, r(dt));
         }
         self.refresh_flight(m, v, t, sq, first);
         let offset_sigma = Scalar::sqrt(
@@ -706,6 +722,7 @@ impl Estimator {
             cruise_power_w: flight.cruise_power_w,
             cruise_remaining_s: flight.cruise_remaining_s,
             cruise_remaining_sigma_s: flight.cruise_remaining_sigma_s,
+            power_scale: self.power_scale,
             range_m: flight.range_m,
             range_sigma_m: flight.range_sigma_m,
             return_margin_wh: flight.return_margin_wh,
@@ -795,6 +812,25 @@ impl Estimator {
         .map(|q| q * np)
     }
 
+    /// The tables' power as the flight corrects it: while flying level within 1 m/s of the
+    /// loiter speed, the pack power measured over the table's, averaged over ten minutes
+    /// (the tables know the airframe from AVL and Xfoil, the pack knows what it delivers).
+    fn learn_power_scale(&mut self, m: &Measurement, dt: Real) {
+        let Some(power) = &self.power else {
+            return;
+        };
+        let needs = power.at(density_altitude_m(self.altitude_m, m.temperature_k));
+        let i = self.current_a(m);
+        // NaN (no airspeed sensor) fails the comparison: nothing learned.
+        let at_loiter_speed = Scalar::abs(m.airspeed_m_s - needs.loiter_speed_m_s) < 1.0;
+        if !at_loiter_speed || i <= 0.0 || needs.loiter_power_w <= 0.0 {
+            return;
+        }
+        let ratio = (i * m.pack_voltage_v / needs.loiter_power_w).clamp(0.5, 2.0);
+        let a = 1.0 - Scalar::exp(-dt / POWER_SCALE_TAU_S);
+        self.power_scale += a * (ratio - self.power_scale);
+    }
+
     /// The loiter half (`cruise` false) or the cruise half of the flight answers, or both.
     fn refresh_flight(
         &mut self,
@@ -813,7 +849,9 @@ impl Estimator {
         let Some(power) = &self.power else {
             return;
         };
-        let needs = power.at(density_altitude_m(self.altitude_m, m.temperature_k));
+        let mut needs = power.at(density_altitude_m(self.altitude_m, m.temperature_k));
+        needs.loiter_power_w *= self.power_scale;
+        needs.cruise_power_w *= self.power_scale;
         let mut out = self.flight;
         out.loiter_speed_m_s = needs.loiter_speed_m_s;
         out.loiter_power_w = needs.loiter_power_w;

@@ -387,3 +387,43 @@ fn dropped_samples_a_stuck_and_an_offset_sensor_are_flagged() {
     );
     assert!(e.current_offset_a > 0.1, "{e:?}");
 }
+
+/// The tables' power, corrected by the flight: level at the loiter speed drawing 10 % more
+/// than the table says, the scale learned (to 1.10 within 1 % after half an hour), and the
+/// loiter time shortened by it; climbing or off the loiter speed, nothing is learned.
+#[test]
+fn the_tables_power_is_scaled_to_what_the_pack_delivers() {
+    use super::performance::wing;
+    use tailless_core::estimator::flight::FlightPower;
+    let v = wing();
+    let pack = *v.powertrain().pack();
+    let power = FlightPower::of(&v, v.mass_kg()).unwrap();
+    let needs = power.at(0.0);
+    let isa: Real = 288.15;
+    let fly = |airspeed: Real, climb_m_s: Real| {
+        let mut est = Estimator::new(pack, EstimatorConfig::default());
+        est.set_flight_power(power);
+        let mut e = *est.estimate();
+        // The pack as the model has it, drawing 1.1 × the table's power.
+        let (mut q, mut v_pack) = (0.0 as Real, pack.voltage_v(0.0, 0.0, isa).unwrap());
+        for k in 0..1800u32 {
+            let t = f64::from(k);
+            let i = 1.1 * needs.loiter_power_w / v_pack;
+            q += i / 3600.0;
+            v_pack = pack.voltage_v(q, i, isa).unwrap();
+            let mut m = Measurement::new(t, v_pack, i, isa);
+            m.airspeed_m_s = airspeed;
+            m.altitude_m = climb_m_s * k as Real;
+            e = *est.update(&m);
+        }
+        e
+    };
+    let level = fly(needs.loiter_speed_m_s, 0.0);
+    assert!(
+        (level.power_scale - 1.1).abs() < 0.011,
+        "{}",
+        level.power_scale
+    );
+    assert_eq!(fly(needs.loiter_speed_m_s + 3.0, 0.0).power_scale, 1.0);
+    assert_eq!(fly(needs.loiter_speed_m_s, 2.0).power_scale, 1.0);
+}

@@ -148,6 +148,8 @@ typedef struct {
   float cruise_power_w;
   float cruise_remaining_s;
   float cruise_remaining_sigma_s;
+  // The tables' power as this flight has corrected it (1: as tabulated).
+  float power_scale;
   // Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
   float range_m;
   float range_sigma_m;

@@ -174,6 +174,8 @@ pub struct TaillessEstimate {
     pub cruise_power_w: f32,
     pub cruise_remaining_s: f32,
     pub cruise_remaining_sigma_s: f32,
+    /// The tables' power as this flight has corrected it (1: as tabulated).
+    pub power_scale: f32,
     /// Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
     pub range_m: f32,
     pub range_sigma_m: f32,
@@ -276,6 +278,7 @@ pub fn estimate(e: &Estimate) -> TaillessEstimate {
         cruise_power_w: narrow(e.cruise_power_w),
         cruise_remaining_s: narrow(e.cruise_remaining_s),
         cruise_remaining_sigma_s: narrow(e.cruise_remaining_sigma_s),
+        power_scale: narrow(e.power_scale),
         range_m: narrow(e.range_m),
         range_sigma_m: narrow(e.range_sigma_m),
         return_margin_wh: narrow(e.return_margin_wh),

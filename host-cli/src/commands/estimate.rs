@@ -339,6 +339,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
                 "current_offset_a": learned.current_offset_a,
                 "resistance_scale": learned.resistance_scale,
                 "capacity_scale": learned.capacity_scale,
+                "power_scale": learned.power_scale,
             },
         }),
         text,

@@ -151,9 +151,9 @@ fn px4_and_ardupilot_logs_are_replayed() {
 /// coldest its polar tables cover), its sensors read with noise (50 mV, 0.3 A) and a
 /// current sensor 0.5 A high, replayed through the estimator with the vehicle's tables.
 /// Measured: the loiter time to the mission's own end (1.05 × cutoff) predicted within
-/// +2.7/+3.5/+3.9/+3.5 % at 20/40/60/80 % of the loiter (mean 3.4 %: the tables' loiter
-/// power, at the day's density altitude, is that much below what the mission draws); the
-/// time at the present power 0.5 % against PX4's 12.9 %.
+/// −1.0/0.0/0.0/−1.8 % at 20/40/60/80 % of the loiter (mean 0.7 %; 3.4 % before the
+/// estimator learned the tables' power scale in level flight at the loiter speed, 1.03);
+/// the time at the present power 1.0 % against PX4's 12.9 %.
 #[test]
 fn a_simulated_itu_flight_predicts_its_loiter_time() {
     let dir = tempfile::tempdir().unwrap();
@@ -175,8 +175,10 @@ fn a_simulated_itu_flight_predicts_its_loiter_time() {
     ]);
     let loiter = &v["loiter"];
     assert!(f(loiter, "duration_s") > 3.0 * 3600.0, "{loiter}");
-    assert!(f(loiter, "mean_abs_error_pct") < 4.5, "{loiter}");
-    assert!(f(loiter, "worst_abs_error_pct") < 5.0, "{loiter}");
+    assert!(f(loiter, "mean_abs_error_pct") < 1.5, "{loiter}");
+    assert!(f(loiter, "worst_abs_error_pct") < 2.5, "{loiter}");
+    let scale = f(&v["learned"], "power_scale");
+    assert!((1.01..1.06).contains(&scale), "{scale}");
     let mean = |name: &str| f(&v["scores"][name], "mean_abs_time_error_pct");
     assert!(
         mean("tailless") < 4.0 && mean("tailless") < 0.3 * mean("px4"),
