@@ -336,9 +336,12 @@ impl Estimator {
             flags |= flag::TIME_JUMP;
         } else if self.usual_step_s > 0.0 && r(dt) > 2.5 * self.usual_step_s {
             flags |= flag::SAMPLE_DROPPED;
-        } else if self.usual_step_s > 0.0 {
-            self.usual_step_s += 0.05 * (r(dt) - self.usual_step_s);
-        } else {
+        }
+        // The usual step follows the log's rate (a few samples after it changes, e.g. a
+        // launch's short steps giving way to a loiter's), so a new rate is not a dropout.
+        if self.usual_step_s > 0.0 && dt <= wide(self.cfg.max_step_s) {
+            self.usual_step_s += 0.1 * (r(dt) - self.usual_step_s);
+        } else if self.usual_step_s <= 0.0 {
             self.usual_step_s = r(dt);
         }
         flags |= self.stuck(m, i0);
