@@ -1,6 +1,7 @@
 //! `tailless estimate`: a log through the core's on-board estimator and the two
 //! autopilots' methods, sample by sample, each scored against the log's own end.
 
+use super::flight::Keep;
 use super::real;
 use crate::battery::cellfile::{CellFile, DEFAULT_CELL};
 use crate::battery::discharge::Discharge;
@@ -19,7 +20,7 @@ use tailless_core::estimator::baseline::Remaining;
 use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
-use tailless_core::mission::{Recorder, SegmentKind, SpeedChoice, Step, run as run_mission};
+use tailless_core::mission::{SegmentKind, SpeedChoice, run as run_mission};
 use tailless_formats::replay::{
     Inputs, NAMES, Px4Settings, SCORED_AT, load_log, mean_worst, replay, runs_to_empty, scores,
 };
@@ -479,15 +480,6 @@ fn simulate(
             noise: (a.noise_voltage, a.noise_current),
         },
     ))
-}
-
-#[derive(Default)]
-struct Keep(Vec<Step>);
-
-impl Recorder for Keep {
-    fn record(&mut self, s: &Step) {
-        self.0.push(*s);
-    }
 }
 
 /// The measurements exactly as the estimators took them: Rust prints the shortest text

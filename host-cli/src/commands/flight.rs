@@ -17,8 +17,10 @@ use tailless_formats::report::{
     stall_json, summary_json,
 };
 
+/// A recorder that keeps every step (the mission command's series, the estimator's
+/// simulated flight).
 #[derive(Default)]
-struct Keep(Vec<Step>);
+pub(super) struct Keep(pub(super) Vec<Step>);
 
 impl Recorder for Keep {
     fn record(&mut self, s: &Step) {
