@@ -1,9 +1,9 @@
 //! Every parser of outside input on the host — discharge logs, propeller files (APC
-//! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and aircraft
-//! TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on what they
-//! give), XROTOR output, Xfoil polars, AVL's FT/ST/eigenvalue listings and its stdout (mode
-//! vectors, C1 setups) — must answer any text with a value or an error, never a
-//! panic. The first byte picks the parser.
+//! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and
+//! aircraft TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on
+//! what they give), XROTOR output, Xfoil polars, AVL's FT/ST/FS (strips)/eigenvalue
+//! listings and its stdout (mode vectors, C1 setups) — must answer any text with a
+//! value or an error, never a panic. The first byte picks the parser.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -84,6 +84,7 @@ fuzz_target!(|data: &[u8]| {
             let _ = avl::parse::total_forces(&text);
             let _ = avl::parse::stability(&text);
             let _ = avl::parse::eigenvalues(&text);
+            let _ = avl::parse::strips(&text);
             // AVL's stdout: MODE → N's eigenvectors, C1 setups, banner, trailing legs;
             // then the modes named from whatever vectors it gave.
             for listing in avl::parse::mode_vectors(&text) {

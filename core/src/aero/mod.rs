@@ -4,4 +4,6 @@
 
 mod polar;
 
-pub use polar::{Aerodynamics, ClMax, QuadraticPolar, TRIM_POINTS, TrimmedPolar};
+pub use polar::{
+    Aerodynamics, ClMax, QuadraticPolar, TRIM_POINTS, TRIM_REYNOLDS_POINTS, TrimmedPolar,
+};

@@ -1,12 +1,14 @@
 use crate::Real;
 use crate::error::{BundleError, FlightError, LoadError};
 use crate::math::Scalar;
-use crate::table::Grid1;
 use crate::table::read::Reader;
+use crate::table::{Grid1, Grid2};
 use serde::{Deserialize, Serialize};
 
 /// Capacity of the trimmed tables' CL axis and of the CLmax table.
 pub const TRIM_POINTS: usize = 32;
+/// Capacity of the trimmed drag table's Reynolds-number axis.
+pub const TRIM_REYNOLDS_POINTS: usize = 8;
 
 /// `CD = CD0(Re) + K1·CL + K2·CL²`, with `CD0 = a·Re^b` (b = 0: constant), `Re` on the MAC.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -34,7 +36,11 @@ pub enum ClMax {
 pub struct TrimmedPolar {
     pub alpha_rad: Grid1<TRIM_POINTS>,
     pub elevon_rad: Grid1<TRIM_POINTS>,
-    pub cd: Grid1<TRIM_POINTS>,
+    /// Total CD against CL (rows) and `ln` of the MAC's Reynolds number (columns): the
+    /// profile drag falls with Reynolds number as a power law, which is nearly linear in
+    /// `ln Re`, so a few columns span sea level to ceiling. Held at the axis's ends in
+    /// Reynolds number (the drag changes slowly there), an error in CL.
+    pub cd: Grid2<TRIM_POINTS, TRIM_REYNOLDS_POINTS>,
     pub cm: Grid1<TRIM_POINTS>,
 }
 
@@ -76,7 +82,7 @@ impl TrimmedPolar {
         Self {
             alpha_rad: Grid1::empty(),
             elevon_rad: Grid1::empty(),
-            cd: Grid1::empty(),
+            cd: Grid2::empty(),
             cm: Grid1::empty(),
         }
     }
@@ -171,7 +177,11 @@ impl Aerodynamics {
     /// tables exist, stick-fixed otherwise.
     pub fn cd(&self, cl: Real, reynolds: Real, trimmed: bool) -> Result<Real, FlightError> {
         match (&self.trimmed, trimmed) {
-            (Some(t), true) => Ok(t.cd.interpolate(cl)?),
+            (Some(t), true) => {
+                let axis = t.cd.y_axis();
+                let ln_re = Scalar::min(Scalar::max(Scalar::ln(reynolds), axis.min()), axis.max());
+                Ok(t.cd.interpolate(cl, ln_re)?)
+            }
             _ => Ok(self.stick_fixed.cd(cl, reynolds)),
         }
     }

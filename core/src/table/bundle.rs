@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 pub const MAGIC: [u8; 4] = *b"TLLS";
 /// Bumped whenever any payload type's encoding changes.
-pub const FORMAT_VERSION: u16 = 2;
+pub const FORMAT_VERSION: u16 = 3;
 pub const HEADER_LEN: usize = 12;
 pub const CRC_LEN: usize = 4;
 

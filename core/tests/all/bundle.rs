@@ -21,12 +21,12 @@ fn round_trip() {
 
 #[test]
 fn header_layout_is_fixed() {
-    // Snapshot of the envelope layout: magic, version 2, kind 1, payload length, CRC.
+    // Snapshot of the envelope layout: magic, version 3, kind 1, payload length, CRC.
     let bytes = cell_bundle();
     let n = bytes.len() - HEADER_LEN - 4;
     // Kind 1, with the high bit set when the scalars are f64.
     let kind_hi = if cfg!(feature = "f64") { 0x80 } else { 0 };
-    assert_eq!(&bytes[..8], &[b'T', b'L', b'L', b'S', 2, 0, 1, kind_hi]);
+    assert_eq!(&bytes[..8], &[b'T', b'L', b'L', b'S', 3, 0, 1, kind_hi]);
     assert_eq!(
         u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
         n
@@ -43,22 +43,23 @@ fn distinct_errors_for_each_failure() {
     assert_eq!(decode::<CellParams>(&bad_magic), Err(BundleError::BadMagic));
 
     let mut newer = good.clone();
-    newer[4] = 3;
+    newer[4] = 4;
     assert_eq!(
         decode::<CellParams>(&newer),
         Err(BundleError::UnsupportedVersion {
-            found: 3,
-            supported: 2
+            found: 4,
+            supported: 3
         })
     );
-    // Format 1 vehicles had no cell dynamics: read as 2 they would be misaligned.
+    // Format 2 vehicles' trimmed CD had no Reynolds-number axis (format 1 no cell
+    // dynamics): read as 3 they would be misaligned.
     let mut older = good.clone();
-    older[4] = 1;
+    older[4] = 2;
     assert_eq!(
         decode::<CellParams>(&older),
         Err(BundleError::UnsupportedVersion {
-            found: 1,
-            supported: 2
+            found: 2,
+            supported: 3
         })
     );
 

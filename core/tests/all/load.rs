@@ -1,13 +1,27 @@
 //! A vehicle read from a bundle into storage the caller owns.
+use super::assert_rel;
 use super::performance::wing;
 use proptest::prelude::*;
 use tailless_core::aero::{ClMax, TrimmedPolar};
 use tailless_core::battery::{Cell, CellParams, Pack};
 use tailless_core::propulsion::{Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain};
 use tailless_core::table::bundle::{FORMAT_VERSION, HEADER_LEN, MAGIC, encode};
-use tailless_core::table::{Grid1, crc32};
+use tailless_core::table::{Grid1, Grid2, crc32};
 use tailless_core::vehicle::{Payload, Vehicle, VehicleSpec, VehicleStore};
 use tailless_core::{BundleError, FlightError, LoadError, Real, TableError};
+
+/// Trimmed CD on `cl` at three Reynolds numbers (columns `ln Re`), its CD0 falling with
+/// Reynolds number as `Re^-0.2`.
+pub fn trimmed_cd(cl: &[Real]) -> Grid2<32, 8> {
+    let re: [Real; 3] = [1e5, 3e5, 1e6];
+    let z: Vec<Real> = cl
+        .iter()
+        .flat_map(|&c| {
+            re.map(|r| (0.02 * libm::pow(f64::from(r) / 3e5, -0.2)) as Real + 0.045 * c * c)
+        })
+        .collect();
+    Grid2::try_new(cl, &re.map(|r| libm::log(f64::from(r)) as Real), &z).unwrap()
+}
 
 /// The test wing with every optional part present: a CLmax table, trimmed tables and
 /// two payloads, so loading walks every branch.
@@ -19,7 +33,7 @@ fn rich() -> Vehicle {
     p.aero.trimmed = Some(TrimmedPolar {
         alpha_rad: row(|c| 0.08 * c),
         elevon_rad: row(|c| -0.02 * c),
-        cd: row(|c| 0.02 + 0.045 * c * c),
+        cd: trimmed_cd(&cl),
         cm: row(|_| 0.0),
     });
     // Every field of every small part a value of its own, so reading two in the wrong
@@ -195,8 +209,12 @@ fn a_bad_part_is_named() {
     );
     // A NaN in the trimmed drag table.
     let mut p = payload(&good);
-    let cd = v.aero().trimmed.as_ref().unwrap().cd.values();
-    let at = find(&p, &[real_bytes(cd[0]), real_bytes(cd[1])].concat());
+    let cd = &v.aero().trimmed.as_ref().unwrap().cd;
+    let first_row = [cd.at(0, 0).unwrap(), cd.at(0, 1).unwrap()];
+    let at = find(
+        &p,
+        &[real_bytes(first_row[0]), real_bytes(first_row[1])].concat(),
+    );
     let nan = real_bytes(Real::NAN);
     p[at..at + nan.len()].copy_from_slice(&nan);
     assert_eq!(
@@ -258,7 +276,8 @@ fn a_smaller_map_loads_into_a_smaller_store_and_flies_the_same() {
     let mut small = VehicleStoreOf::<17, 8>::new();
     let big = core::mem::size_of::<VehicleStore>();
     let fitted = core::mem::size_of::<VehicleStoreOf<17, 8>>();
-    assert!(fitted * 3 < big, "{fitted} B against {big} B");
+    // The aero tables are the same in both (the trimmed CD grid alone is 1.3 KB).
+    assert!(fitted * 2 < big, "{fitted} B against {big} B");
     let loaded = small.load(&bytes).unwrap();
     let seg = |kind| Segment {
         kind,
@@ -296,4 +315,31 @@ fn a_smaller_map_loads_into_a_smaller_store_and_flies_the_same() {
             }
         })
     );
+}
+
+/// The trimmed drag is read at the flight's Reynolds number, linear in `ln Re` between
+/// columns (a linear-in-Re reading is 3.6 % off at the mid point of `1e5…3e5` here), held
+/// at the columns' ends, and an error outside the CL axis.
+#[test]
+fn trimmed_drag_follows_the_reynolds_number() {
+    let v = rich();
+    let a = v.aero();
+    let cd = |cl: Real, re: Real| a.cd(cl, re, true).unwrap();
+    let at = |re: f64| 0.02 * (re / 3e5).powf(-0.2) + 0.045 * 0.3 * 0.3;
+    assert_rel(cd(0.3, 3e5), at(3e5), 1e-6);
+    assert_rel(cd(0.3, 1e5), at(1e5), 1e-6);
+    // Half way in ln Re: the mean of the two columns (the power law itself is 0.6 % below).
+    let mid = (1e5f64 * 3e5).sqrt();
+    assert_rel(cd(0.3, mid as Real), 0.5 * (at(1e5) + at(3e5)), 1e-5);
+    assert_rel(cd(0.3, mid as Real), at(mid), 0.007);
+    assert_rel(cd(0.3, 1e4), at(1e5), 1e-6);
+    assert_rel(cd(0.3, 1e8), at(1e6), 1e-6);
+    // Between CL rows and columns at once: bilinear.
+    let mixed = 0.5 * (cd(0.0, mid as Real) + cd(0.3, mid as Real));
+    assert_rel(cd(0.15, mid as Real), f64::from(mixed), 1e-5);
+    assert!(matches!(
+        a.cd(1.5, 3e5, true),
+        Err(FlightError::Table(TableError::OutOfDomain { .. }))
+    ));
+    assert!(a.cd(0.3, Real::NAN, true).is_err());
 }

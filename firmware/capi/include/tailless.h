@@ -15,8 +15,9 @@
 #endif
 
 // Bytes of a [`TaillessVehicle`]: room for the largest vehicle the core loads, on 32-
-// and 64-bit targets (10 940 B on thumbv7em, 11 352 B on x86_64).
-#define TAILLESS_VEHICLE_SIZE 12288
+// and 64-bit targets (12 000 B on thumbv7em, 12 544 B on x86_64: the trimmed CD
+// table against CL and Reynolds number is 1.3 KB of it).
+#define TAILLESS_VEHICLE_SIZE 13312
 
 // Bytes of a [`TaillessEstimator`], with room for the estimator to grow.
 #define TAILLESS_ESTIMATOR_SIZE 768

@@ -30,8 +30,9 @@ use tailless_core::estimator::{Estimate, Estimator, EstimatorConfig, Measurement
 use tailless_core::vehicle::VehicleStore;
 
 /// Bytes of a [`TaillessVehicle`]: room for the largest vehicle the core loads, on 32-
-/// and 64-bit targets (10 940 B on thumbv7em, 11 352 B on x86_64).
-pub const TAILLESS_VEHICLE_SIZE: usize = 12_288;
+/// and 64-bit targets (12 000 B on thumbv7em, 12 544 B on x86_64: the trimmed CD
+/// table against CL and Reynolds number is 1.3 KB of it).
+pub const TAILLESS_VEHICLE_SIZE: usize = 13_312;
 /// Bytes of a [`TaillessEstimator`], with room for the estimator to grow.
 pub const TAILLESS_ESTIMATOR_SIZE: usize = 768;
 

@@ -9,9 +9,11 @@ use tailless_analyses::aero::parasite::{Buildup, Cd0Fit};
 use tailless_analyses::aero::tables::{
     AeroTables, ClmaxCurve, Stall, StallWing, TrimPoint, stall_on,
 };
-use tailless_core::aero::{Aerodynamics, ClMax, QuadraticPolar, TRIM_POINTS, TrimmedPolar};
-use tailless_core::table::Grid1;
+use tailless_core::aero::{
+    Aerodynamics, ClMax, QuadraticPolar, TRIM_POINTS, TRIM_REYNOLDS_POINTS, TrimmedPolar,
+};
 use tailless_core::table::bundle::encode;
+use tailless_core::table::{Grid1, Grid2};
 use tailless_core::vehicle::{Vehicle, VehicleParts, VehicleSpec};
 use tailless_design::definition::Aircraft;
 use tailless_formats::drive::DriveFile;
@@ -76,6 +78,29 @@ fn grid(x: &[f64], y: &[f64], what: &str) -> Result<Grid1<TRIM_POINTS>> {
     Grid1::try_new(&xr, &yr).map_err(|e| anyhow!("{what} table: {e}"))
 }
 
+/// The trimmed CD table's columns: MAC Reynolds numbers, geometric, from level flight at
+/// the highest trimmed CL at the top of the stall table's altitudes to the lowest at its
+/// bottom, so every level flight in that envelope reads between columns.
+pub fn reynolds_columns(g: &Geometry, trimmed: &[TrimPoint]) -> Result<Vec<f64>> {
+    let cls = trimmed.iter().map(|t| t.cl).filter(|&c| c > 0.0);
+    let (lo_cl, hi_cl) = cls.fold((f64::INFINITY, 0.0f64), |(a, b), c| (a.min(c), b.max(c)));
+    if hi_cl <= lo_cl {
+        bail!("the trimmed sweep needs two positive CLs for its Reynolds-number columns");
+    }
+    let re = |h: f64, cl: f64| -> Result<f64> {
+        let air = air_at(h)?;
+        Ok(air.level_speed(g.weight_n, g.area_m2, cl) * g.mac_m / air.nu)
+    };
+    let (low, high) = (
+        re(STALL_ALTITUDES_M[STALL_ALTITUDES_M.len() - 1], hi_cl)?,
+        re(STALL_ALTITUDES_M[0], lo_cl)?,
+    );
+    let n = TRIM_REYNOLDS_POINTS;
+    Ok((0..n)
+        .map(|k| low * (high / low).powf(k as f64 / (n - 1) as f64))
+        .collect())
+}
+
 /// Stage 6: the core's aerodynamics from the fits and sweeps, the vehicle with the
 /// aircraft's drive and payloads, its bundle, the readable twin and the headline.
 #[allow(clippy::too_many_arguments)] // the stages' results, each named
@@ -89,11 +114,13 @@ pub fn assemble(
     cd0_fit: Cd0Fit,
     sweeps: &Sweeps,
     stall: Vec<Stall>,
-    notes: Vec<String>,
+    mut notes: Vec<String>,
 ) -> Result<Assembled> {
     let (weight, s_ref, mac, reference) = (g.weight_n, g.area_m2, g.mac_m, g.reference);
     let trimmed = &sweeps.trimmed;
     let induced = sweeps.induced;
+    let columns = reynolds_columns(g, trimmed)?;
+    let n_columns = columns.len();
     let profile = crate::profile::table(
         ac,
         sections,
@@ -105,32 +132,54 @@ pub fn assemble(
         s_ref,
         mac,
         reference,
+        &columns,
     )?;
-    let by_strips = |cl: f64| {
+    let row_of = |cl: f64| {
         profile
             .as_ref()
             .and_then(|p| p.rows.iter().find(|r| r.cl == cl))
-            .map(|r| r.strips_cd)
+            .ok_or_else(|| anyhow!("no strip profile drag at trimmed CL {cl} (AVL gave no strips)"))
     };
-    let trimmed_cd: Vec<f64> = trimmed
-        .iter()
-        .map(|t| {
-            let v = (2.0 * weight / (reference.density * s_ref * t.cl)).sqrt();
-            let re = v * mac / reference.nu;
-            Ok(match s.viscous {
-                crate::Viscous::Buildup => t.cdi + parasite.cd0(re),
-                crate::Viscous::Strips => {
-                    let wing = by_strips(t.cl).ok_or_else(|| {
-                        anyhow!(
-                            "no strip profile drag at trimmed CL {} (AVL gave no strips)",
-                            t.cl
-                        )
-                    })?;
-                    t.cdi + parasite.cd0(re) - parasite.wing_cd0(re) + wing
-                }
-            })
-        })
-        .collect::<Result<_>>()?;
+    // The total at a MAC Reynolds number given the wing's strip drag there.
+    let total = |t: &TrimPoint, re: f64, strips: Option<f64>| match strips {
+        None => t.cdi + parasite.cd0(re),
+        Some(wing) => t.cdi + parasite.cd0(re) - parasite.wing_cd0(re) + wing,
+    };
+    let strips_wanted = s.viscous == crate::Viscous::Strips;
+    let mut trimmed_cd = vec![];
+    let mut cd_by_reynolds = vec![];
+    for t in trimmed {
+        let re = reference.level_speed(weight, s_ref, t.cl) * mac / reference.nu;
+        let row = if strips_wanted {
+            Some(row_of(t.cl)?)
+        } else {
+            None
+        };
+        trimmed_cd.push(total(t, re, row.map(|r| r.strips_cd)));
+        for (k, &re) in columns.iter().enumerate() {
+            let wing = row.map(|r| r.strips_cd_by_reynolds.get(k).copied());
+            cd_by_reynolds.push(total(t, re, wing.flatten()));
+        }
+    }
+    // With the strips' drag, the strips' stall too: each strip's clmax at its own
+    // Reynolds number, the elevon's as deflected at each trim.
+    let stall = match (&profile, s.viscous) {
+        (Some(p), crate::Viscous::Strips) if p.stall_by_altitude.len() >= 2 => {
+            if p.stall_by_altitude.len() < STALL_ALTITUDES_M.len() {
+                notes.push(format!(
+                    "the strips' stall found at {} of {} altitudes: the CLmax table covers those",
+                    p.stall_by_altitude.len(),
+                    STALL_ALTITUDES_M.len()
+                ));
+            }
+            p.stall_by_altitude.clone()
+        }
+        (_, crate::Viscous::Strips) => bail!(
+            "--viscous strips: the strips' stall was found at fewer than 2 altitudes ({})",
+            profile.as_ref().map_or(0, |p| p.stall_by_altitude.len())
+        ),
+        (_, crate::Viscous::Buildup) => stall,
+    };
     let cls: Vec<f64> = trimmed.iter().map(|t| t.cl).collect();
     let column = |f: fn(&TrimPoint) -> f64| trimmed.iter().map(f).collect::<Vec<_>>();
     let aero = Aerodynamics {
@@ -155,7 +204,12 @@ pub fn assemble(
                 &column(|t| t.elevon_deg.to_radians()),
                 "trimmed elevon",
             )?,
-            cd: grid(&cls, &trimmed_cd, "trimmed CD")?,
+            cd: Grid2::try_new(
+                &cls.iter().map(|&c| real(c)).collect::<Vec<_>>(),
+                &columns.iter().map(|&r| real(r.ln())).collect::<Vec<_>>(),
+                &cd_by_reynolds.iter().map(|&c| real(c)).collect::<Vec<_>>(),
+            )
+            .map_err(|e| anyhow!("trimmed CD table: {e}"))?,
             cm: grid(&cls, &column(|t| t.cm), "trimmed Cm")?,
         }),
     };
@@ -212,6 +266,11 @@ pub fn assemble(
         trimmed: trimmed.clone(),
         trimmed_reference_altitude_m: s.reference_altitude_m,
         trimmed_cd,
+        trimmed_reynolds_columns: columns,
+        trimmed_cd_by_reynolds: cd_by_reynolds
+            .chunks(n_columns.max(1))
+            .map(<[f64]>::to_vec)
+            .collect(),
         stall,
         skipped_cases: sweeps.skipped_cases.clone(),
     };

@@ -9,7 +9,7 @@ use anyhow::Result;
 use serde::Serialize;
 use tailless_analyses::aero::parasite::Buildup;
 use tailless_analyses::aero::profile::{ProfileDrag, SectionCd, SectionDrag, profile_drag};
-use tailless_analyses::aero::tables::{AirAt, TrimPoint};
+use tailless_analyses::aero::tables::{AirAt, Stall, TrimPoint};
 use tailless_design::definition::Aircraft;
 use tailless_drivers::avl::deck::selig;
 
@@ -24,6 +24,9 @@ pub struct ProfileRow {
     pub strips_cd: f64,
     /// The same with every strip on its plain section.
     pub strips_undeflected_cd: f64,
+    /// `strips_cd` at each of the trimmed CD table's MAC Reynolds numbers
+    /// ([`ProfileTable::reynolds_columns`]), whatever the speed.
+    pub strips_cd_by_reynolds: Vec<f64>,
     /// The buildup's wing CD0 at the MAC's Reynolds number.
     pub buildup_wing_cd: f64,
     /// Strips read at an edge of the polars.
@@ -34,12 +37,18 @@ pub struct ProfileRow {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProfileTable {
     pub altitude_m: f64,
+    /// The MAC Reynolds numbers of each row's `strips_cd_by_reynolds`.
+    pub reynolds_columns: Vec<f64>,
     pub rows: Vec<ProfileRow>,
     /// Whether the controls' sections were run deflected (`--viscous strips`); without,
     /// every strip reads its plain section and `strips_cd` is `strips_undeflected_cd`.
     pub deflected_polars: bool,
     /// Sea-level stall strip by strip, with the controls deflected as trimmed and plain.
     pub stall: Vec<StripStall>,
+    /// Stall strip by strip at every altitude of the CLmax table, the controls'
+    /// sections as deflected at each trim (when they were run): the bundle's CLmax
+    /// table with `--viscous strips`.
+    pub stall_by_altitude: Vec<Stall>,
     pub loiter: LoiterBreakdown,
 }
 
@@ -265,17 +274,19 @@ pub fn table(
     area_m2: f64,
     mac_m: f64,
     air: AirAt,
+    reynolds_columns: &[f64],
 ) -> Result<Option<ProfileTable>> {
     if trimmed.iter().all(|t| t.strips.is_empty()) {
         return Ok(None);
     }
     let sections = Sections::new(ac, polars, controls)?;
-    let speed = |cl: f64| (2.0 * weight_n / (air.density * area_m2 * cl)).sqrt();
-    let drag = |t: &TrimPoint, v: f64, deflected: bool| {
+    let speed = |cl: f64| air.level_speed(weight_n, area_m2, cl);
+    // `re_mac` fixes every strip's Reynolds number (in proportion to its chord).
+    let drag = |t: &TrimPoint, re_mac: f64, deflected: bool| {
         profile_drag(
             &t.strips,
             |y, cl, re| sections.cd(y, cl, re, t.elevon_deg, deflected),
-            v / air.nu,
+            re_mac / mac_m,
             area_m2,
         )
     };
@@ -286,13 +297,23 @@ pub fn table(
     {
         let v = speed(t.cl);
         let re_mac = v * mac_m / air.nu;
-        let p = drag(t, v, true)?;
+        let p = drag(t, re_mac, true)?;
+        let plain = if controls.is_empty() {
+            p.cd
+        } else {
+            drag(t, re_mac, false)?.cd
+        };
+        let by_reynolds = reynolds_columns
+            .iter()
+            .map(|&re| Ok(drag(t, re, true)?.cd))
+            .collect::<Result<_>>()?;
         rows.push(ProfileRow {
             cl: t.cl,
             speed_m_s: v,
             reynolds_mac: re_mac,
             strips_cd: p.cd,
-            strips_undeflected_cd: drag(t, v, false)?.cd,
+            strips_undeflected_cd: plain,
+            strips_cd_by_reynolds: by_reynolds,
             buildup_wing_cd: parasite.wing_cd0(re_mac),
             clamped: p.clamped,
         });
@@ -310,11 +331,28 @@ pub fn table(
     let bodies: f64 = bodies_cd.iter().fold(0.0, |a, b| a + b.1);
     let rest = t.cdi + bodies + parasite.extra_cd0;
     let buildup_wing_cd = parasite.wing_cd0(re_mac);
-    let strips = drag(t, v, true)?;
+    let strips = drag(t, re_mac, true)?;
     let sea = crate::air_at(0.0)?;
-    let sea_speed = |cl: f64| (2.0 * weight_n / (sea.density * area_m2 * cl)).sqrt();
+    let sea_speed = |cl: f64| sea.level_speed(weight_n, area_m2, cl);
+    let mut stall_by_altitude = vec![];
+    for h in crate::STALL_ALTITUDES_M {
+        let air = crate::air_at(h)?;
+        let at = |cl: f64| air.level_speed(weight_n, area_m2, cl);
+        if let Some(st) = strip_stall(&sections, trimmed, at, air.nu, !controls.is_empty()) {
+            stall_by_altitude.push(Stall {
+                altitude_m: h,
+                kinematic_viscosity_m2_s: air.nu,
+                cl_max: st.cl_max,
+                stall_speed_m_s: st.stall_speed_m_s,
+                reynolds: st.stall_speed_m_s * mac_m / air.nu,
+                method: "strips",
+            });
+        }
+    }
     Ok(Some(ProfileTable {
+        stall_by_altitude,
         altitude_m: air.altitude_m,
+        reynolds_columns: reynolds_columns.to_vec(),
         rows,
         deflected_polars: !controls.is_empty(),
         stall: [true, false]

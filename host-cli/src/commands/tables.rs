@@ -278,7 +278,37 @@ fn profile_svg(b: &Built, p: &tailless_pipeline::profile::ProfileTable) -> Strin
             k,
         );
     }
-    stack(&[polar, ld, span, parts])
+    let mut at_stall = Chart::new(
+        "Strip cl and section clmax along the span at the stall, sea level",
+        "y (m)",
+        "cl",
+    );
+    for (k, st) in p.stall.iter().enumerate() {
+        let how = if st.deflected {
+            "elevon as trimmed"
+        } else {
+            "all plain"
+        };
+        let style = if st.deflected {
+            Style::Line
+        } else {
+            Style::Dashed
+        };
+        let color = 2 * k;
+        at_stall.add(
+            format!("cl at CL {:.3} ({how})", st.cl_max),
+            st.span.iter().map(|s| (s.0, s.1)).collect(),
+            style,
+            color,
+        );
+        at_stall.add(
+            format!("clmax ({how}); first at y {:.2} m", st.limiting_y_m),
+            st.span.iter().map(|s| (s.0, s.2)).collect(),
+            style,
+            color + 1,
+        );
+    }
+    stack(&[polar, ld, span, parts, at_stall])
 }
 
 /// tables.svg: the section polars' lift chart, then every table.

@@ -118,7 +118,9 @@ pub struct Stall {
     pub cl_max: f64,
     pub stall_speed_m_s: f64,
     pub reynolds: f64,
-    /// "trimmed" (the strip-cl crossing) or "stick-fixed" (the fallback (39)).
+    /// "trimmed" (the strip-cl crossing against the MAC's clmax), "stick-fixed" (the
+    /// fallback (39)) or "strips" (each strip against its own section's clmax at its own
+    /// Reynolds number, the elevon's as deflected: `--viscous strips`).
     pub method: &'static str,
 }
 
@@ -128,6 +130,14 @@ pub struct AirAt {
     pub altitude_m: f64,
     pub density: f64,
     pub nu: f64,
+}
+
+impl AirAt {
+    /// Level-flight airspeed (m/s) of a wing of `area_m2` carrying `weight_n` at `cl`:
+    /// `√(2W/(ρ·S·CL))`.
+    pub fn level_speed(&self, weight_n: f64, area_m2: f64, cl: f64) -> f64 {
+        (2.0 * weight_n / (self.density * area_m2 * cl)).sqrt()
+    }
 }
 
 /// The CL where `max_strip_cl(CL) − clmax(Re(CL))` changes sign, linearly between the
@@ -145,7 +155,7 @@ pub fn stall_on(
         mac_m: mac,
         reynolds,
     } = *wing;
-    let speed = |cl: f64| (2.0 * weight_n / (air.density * area * cl)).sqrt();
+    let speed = |cl: f64| air.level_speed(weight_n, area, cl);
     let margin = |p: &TrimPoint| match reynolds {
         StallReynolds::Strip if !p.strips.is_empty() => p
             .strips
@@ -193,6 +203,10 @@ pub struct AeroTables {
     /// Altitude (m) the trimmed table's total CD is evaluated at (its CD0's Reynolds number).
     pub trimmed_reference_altitude_m: f64,
     pub trimmed_cd: Vec<f64>,
+    /// The MAC Reynolds numbers of the core's trimmed CD table's columns.
+    pub trimmed_reynolds_columns: Vec<f64>,
+    /// The core's table: one row per trimmed CL, one CD per column.
+    pub trimmed_cd_by_reynolds: Vec<Vec<f64>>,
     pub stall: Vec<Stall>,
     pub skipped_cases: Vec<String>,
 }
