@@ -126,6 +126,7 @@ pub fn assemble(
         sections,
         controls,
         trimmed,
+        &sweeps.stick.iter().map(TrimPoint::of).collect::<Vec<_>>(),
         &TrimPoint::of(&sweeps.stability),
         &parasite,
         weight,
@@ -182,12 +183,21 @@ pub fn assemble(
     };
     let cls: Vec<f64> = trimmed.iter().map(|t| t.cl).collect();
     let column = |f: fn(&TrimPoint) -> f64| trimmed.iter().map(f).collect::<Vec<_>>();
+    // The buildup's CD0 and AVL's induced polar; with the strips' drag, the parabola
+    // fitted to the stick-fixed strips instead (its fit error in `profile_drag`).
+    let stick_fixed = match (s.viscous, profile.as_ref().and_then(|p| p.stick_fixed)) {
+        (crate::Viscous::Buildup, _) => (cd0_fit.a, cd0_fit.b, induced.1, induced.2),
+        (crate::Viscous::Strips, Some(q)) => (q.a, q.b, q.k1, q.k2),
+        (crate::Viscous::Strips, None) => {
+            bail!("--viscous strips: the stick-fixed strips' drag could not be fitted")
+        }
+    };
     let aero = Aerodynamics {
         stick_fixed: QuadraticPolar {
-            cd0_a: real(cd0_fit.a),
-            cd0_b: real(cd0_fit.b),
-            k1: real(induced.1),
-            k2: real(induced.2),
+            cd0_a: real(stick_fixed.0),
+            cd0_b: real(stick_fixed.1),
+            k1: real(stick_fixed.2),
+            k2: real(stick_fixed.3),
         },
         cl_max: ClMax::Table(grid(
             &stall
@@ -254,7 +264,8 @@ pub fn assemble(
         "cm_alpha_per_rad": stability.derivatives.get("Cma"),
         "lateral_derivatives": lateral,
         "modes": stability.modes,
-        "cd0_a": cd0_fit.a, "cd0_b": cd0_fit.b, "k1": induced.1, "k2": induced.2,
+        "cd0_a": stick_fixed.0, "cd0_b": stick_fixed.1, "k1": stick_fixed.2,
+        "k2": stick_fixed.3,
         "sea_level_stall": stall.iter().find(|s| s.altitude_m == 0.0),
         "eigenvalues": stability.eigenvalues,
     });

@@ -8,6 +8,7 @@ use crate::polars::SectionPolars;
 use anyhow::Result;
 use serde::Serialize;
 use tailless_analyses::aero::parasite::Buildup;
+use tailless_analyses::aero::polar_fit::{QuadraticFit, fit_quadratic_polar};
 use tailless_analyses::aero::profile::{ProfileDrag, SectionCd, SectionDrag, profile_drag};
 use tailless_analyses::aero::tables::{AirAt, Stall, TrimPoint};
 use tailless_design::definition::Aircraft;
@@ -49,6 +50,11 @@ pub struct ProfileTable {
     /// sections as deflected at each trim (when they were run): the bundle's CLmax
     /// table with `--viscous strips`.
     pub stall_by_altitude: Vec<Stall>,
+    /// The core's stick-fixed polar fitted to the stick-fixed sweep's drag strip by
+    /// strip (plain sections), from CL 0 to the plain strips' sea-level stall, each CL at
+    /// the Reynolds numbers of level flight at the CLmax table's altitudes: the bundle's
+    /// with `--viscous strips`.
+    pub stick_fixed: Option<QuadraticFit>,
     pub loiter: LoiterBreakdown,
 }
 
@@ -153,8 +159,26 @@ impl Sections {
         self.controls.iter().find(|c| y >= c.y_m.0 && y <= c.y_m.1)
     }
 
-    /// The section cd at a strip, its control (if any) at `elevon_deg` when it is an
-    /// elevon; `deflected` false reads every strip on its plain section.
+    /// The two sections a strip reads between and the weight of the second (its
+    /// control's bracketing deflections at `elevon_deg` when it is an elevon, else its
+    /// plain section twice), and whether the deflection was clamped; `deflected` false
+    /// reads every strip on its plain section.
+    fn sections_at(
+        &self,
+        y: f64,
+        elevon_deg: f64,
+        deflected: bool,
+    ) -> Option<(&SectionDrag, &SectionDrag, f64, bool)> {
+        match self.control_at(y).filter(|_| deflected) {
+            Some(c) => bracket(&c.by_deflection, if c.elevon { elevon_deg } else { 0.0 }),
+            None => self
+                .plain
+                .get(self.section_of(y))
+                .map(|s| (s, s, 0.0, false)),
+        }
+    }
+
+    /// The section cd at a strip, read as [`Self::sections_at`] gives it.
     pub fn cd(
         &self,
         y: f64,
@@ -163,30 +187,18 @@ impl Sections {
         elevon_deg: f64,
         deflected: bool,
     ) -> Option<SectionCd> {
-        match self.control_at(y).filter(|_| deflected) {
-            Some(c) => {
-                let d = if c.elevon { elevon_deg } else { 0.0 };
-                let (a, b, t, clamped) = bracket(&c.by_deflection, d)?;
-                let (ca, cb) = (a.cd(cl, re), b.cd(cl, re));
-                Some(SectionCd {
-                    cd: ca.cd + t * (cb.cd - ca.cd),
-                    clamped: clamped || ca.clamped || cb.clamped,
-                })
-            }
-            None => self.plain.get(self.section_of(y)).map(|s| s.cd(cl, re)),
-        }
+        let (a, b, t, clamped) = self.sections_at(y, elevon_deg, deflected)?;
+        let (ca, cb) = (a.cd(cl, re), b.cd(cl, re));
+        Some(SectionCd {
+            cd: ca.cd + t * (cb.cd - ca.cd),
+            clamped: clamped || ca.clamped || cb.clamped,
+        })
     }
 
-    /// The section's clmax at a strip, deflected as [`Self::cd`] reads it.
+    /// The section's clmax at a strip, read as [`Self::sections_at`] gives it.
     pub fn clmax(&self, y: f64, re: f64, elevon_deg: f64, deflected: bool) -> Option<f64> {
-        match self.control_at(y).filter(|_| deflected) {
-            Some(c) => {
-                let d = if c.elevon { elevon_deg } else { 0.0 };
-                let (a, b, t, _) = bracket(&c.by_deflection, d)?;
-                Some(a.clmax(re) + t * (b.clmax(re) - a.clmax(re)))
-            }
-            None => self.plain.get(self.section_of(y)).map(|s| s.clmax(re)),
-        }
+        let (a, b, t, _) = self.sections_at(y, elevon_deg, deflected)?;
+        Some(a.clmax(re) + t * (b.clmax(re) - a.clmax(re)))
     }
 }
 
@@ -268,6 +280,7 @@ pub fn table(
     polars: &SectionPolars,
     controls: &[ControlPolars],
     trimmed: &[TrimPoint],
+    stick: &[TrimPoint],
     loiter: &TrimPoint,
     parasite: &Buildup,
     weight_n: f64,
@@ -349,17 +362,42 @@ pub fn table(
             });
         }
     }
+    let stall: Vec<StripStall> = [true, false]
+        .into_iter()
+        .filter(|&d| !d || !controls.is_empty())
+        .filter_map(|d| strip_stall(&sections, trimmed, sea_speed, sea.nu, d))
+        .collect();
+    let cl_cap = stall
+        .iter()
+        .find(|s| !s.deflected)
+        .map_or(f64::INFINITY, |s| s.cl_max);
+    let mut stick_drag = vec![];
+    for t in stick
+        .iter()
+        .filter(|t| t.cl > 0.0 && t.cl <= cl_cap && !t.strips.is_empty())
+    {
+        // The Reynolds numbers this CL is flown at, level, over the CLmax table's
+        // altitudes: a separable parabola cannot follow a laminar section's drag over
+        // the whole (CL, Re) rectangle, and need not (CL 1.2 is never flown at Re 1e6).
+        for h in crate::STALL_ALTITUDES_M {
+            let air = crate::air_at(h)?;
+            let re = air.level_speed(weight_n, area_m2, t.cl) * mac_m / air.nu;
+            let wing = drag(t, re, false)?.cd;
+            stick_drag.push((
+                t.cl,
+                re,
+                t.cdi + parasite.cd0(re) - parasite.wing_cd0(re) + wing,
+            ));
+        }
+    }
     Ok(Some(ProfileTable {
         stall_by_altitude,
+        stick_fixed: fit_quadratic_polar(&stick_drag),
         altitude_m: air.altitude_m,
         reynolds_columns: reynolds_columns.to_vec(),
         rows,
         deflected_polars: !controls.is_empty(),
-        stall: [true, false]
-            .into_iter()
-            .filter(|&d| !d || !controls.is_empty())
-            .filter_map(|d| strip_stall(&sections, trimmed, sea_speed, sea.nu, d))
-            .collect(),
+        stall,
         loiter: LoiterBreakdown {
             cl: t.cl,
             speed_m_s: v,

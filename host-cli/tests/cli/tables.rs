@@ -222,7 +222,40 @@ fn strip_profile_drag(out: &Path) {
         (f(with, "cl_max") - 1.213).abs() < 0.01
             && (f(with, "stall_speed_m_s") - 11.47).abs() < 0.05
     );
-    // The strips' drag in the bundle: the mission 6.2 % shorter than on the buildup's.
+    // The bundle's CLmax table is the strips' (deflected) at every altitude: sea level's
+    // is the stall above, and it falls faster with altitude than the MAC fit's (1.107
+    // against 1.138 at 6000 m).
+    let table = twin["tables"]["stall"].as_array().unwrap();
+    assert_eq!(table.len(), 12);
+    assert!(table.iter().all(|s| s["method"] == "strips"));
+    assert!((f(&table[1], "cl_max") - f(with, "cl_max")).abs() < 1e-9);
+    assert!(
+        (f(&table[7], "cl_max") - 1.107).abs() < 0.01,
+        "{}",
+        table[7]
+    );
+    // The trimmed CD table against Reynolds number: at the loiter CL, the drag falls
+    // from the lowest column to the highest (the strips' sections' Reynolds effect).
+    let cols = twin["tables"]["trimmed_reynolds_columns"]
+        .as_array()
+        .unwrap();
+    let rows = twin["tables"]["trimmed_cd_by_reynolds"].as_array().unwrap();
+    let at_loiter = rows[7].as_array().unwrap();
+    assert_eq!((cols.len(), at_loiter.len()), (8, 8));
+    let (lo, hi) = (
+        at_loiter[0].as_f64().unwrap(),
+        at_loiter[7].as_f64().unwrap(),
+    );
+    assert!(lo > 1.1 * hi && hi > 0.015, "{lo} {hi}");
+    // The stick-fixed polar fitted to the stick-fixed strips: a parabola follows the
+    // laminar section's drag to 3 % rms along the level-flight envelope.
+    let q = &p["stick_fixed"];
+    assert!(
+        f(q, "rms_rel_error") < 0.04 && f(q, "max_rel_error") < 0.08,
+        "{q}"
+    );
+    assert!((f(&twin["vehicle"]["aero"]["stick_fixed"], "k2") - f(q, "k2")).abs() < 1e-6);
+    // The strips' drag in the bundle: the mission 6.3 % shorter than on the buildup's.
     let m = json(&[
         "mission",
         "--vehicle",
@@ -231,7 +264,7 @@ fn strip_profile_drag(out: &Path) {
         itu().join("mission.toml").to_str().unwrap(),
     ]);
     let t = f(&m, "total_time_s");
-    assert!((t - 15_687.0).abs() < 60.0, "{t}");
+    assert!((t - 15_642.0).abs() < 60.0, "{t}");
 }
 
 #[test]

@@ -4,6 +4,7 @@
 pub mod body;
 pub mod parasite;
 pub mod polar;
+pub mod polar_fit;
 pub mod profile;
 pub mod tables;
 pub mod vlm;
