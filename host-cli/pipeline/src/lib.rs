@@ -42,9 +42,11 @@ use tailless_formats::polar::Polar;
 
 /// Section-airfoil Reynolds numbers (7, geometric): the envelope of a small UAV's MAC.
 pub const POLAR_REYNOLDS: [f64; 7] = [1.0e5, 1.5e5, 2.25e5, 3.4e5, 5.0e5, 7.6e5, 1.14e6];
-/// Altitudes (m) of the stall table: its kinematic-viscosity axis covers them.
-pub const STALL_ALTITUDES_M: [f64; 8] =
-    [-1000.0, 0.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0];
+/// Altitudes (m) of the stall table: its kinematic-viscosity axis covers them, up to
+/// the service-ceiling search's top (`tailless performance ceiling`, 10 000 m).
+pub const STALL_ALTITUDES_M: [f64; 12] = [
+    -1000.0, 0.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0, 7000.0, 8000.0, 9000.0, 10000.0,
+];
 
 /// What the pipeline is asked for.
 #[derive(Debug, Clone)]
