@@ -28,8 +28,28 @@ fn committed_bundle_flies_the_mission_without_external_programs() {
         dir.join("mission.toml").to_str().unwrap(),
     ]);
     let t = f(&v, "total_time_s");
-    // 16 717 s on the committed bundle (the hand-made analytic polar gives 16 049 s).
-    assert!((t - 16717.0).abs() < 60.0, "{t}");
+    // 16 697 s on the committed bundle (16 717 s before the trimmed CD's Reynolds axis;
+    // the hand-made analytic polar gives 16 049 s).
+    assert!((t - 16_697.0).abs() < 60.0, "{t}");
+    // The CLmax table reaches the ceiling search's top: at full throttle the wing still
+    // climbs 100 ft/min at 10 000 m (this failed past 6000 m when the table ended there).
+    let bundle = dir.join("bundle.bin");
+    let c = json(&[
+        "performance",
+        "ceiling",
+        "--vehicle",
+        bundle.to_str().unwrap(),
+    ]);
+    assert_eq!(c["at_search_limit"], true, "{c}");
+    let c = json(&[
+        "performance",
+        "ceiling",
+        "--vehicle",
+        bundle.to_str().unwrap(),
+        "--throttle",
+        "0.7",
+    ]);
+    assert!((f(&c, "ceiling_m") - 2660.0).abs() < 50.0, "{c}");
     let twin: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("bundle.json")).unwrap()).unwrap();
     let h = &twin["headline"];
