@@ -2,14 +2,16 @@
 //! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and
 //! aircraft TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on
 //! what they give), XROTOR output, Xfoil polars, AVL's FT/ST/FS (strips)/eigenvalue
-//! listings and its stdout (mode vectors, C1 setups) — must answer any text with a
-//! value or an error, never a panic. The first byte picks the parser.
+//! listings and its stdout (mode vectors, C1 setups), thrust-stand logs (Tyto and plain
+//! CSV) — must answer any text with a value or an error, never a panic. The first byte
+//! picks the parser.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
 use tailless::battery::cellfile::CellFile;
 use tailless::battery::discharge::Discharge;
+use tailless::bench::BenchLog;
 use tailless::definition::Aircraft;
 use tailless::flight::missionfile;
 use tailless::prop::bemt::{Air, Rotor};
@@ -39,7 +41,7 @@ fuzz_target!(|data: &[u8]| {
             let _ = m.to_map();
         }
     };
-    match which % 13 {
+    match which % 14 {
         0 => {
             let _ = Discharge::parse(&text, Path::new("log.csv"));
         }
@@ -94,6 +96,9 @@ fuzz_target!(|data: &[u8]| {
             let _ = avl::parse::c1_setups(&text);
             let _ = avl::parse::version(&text);
             let _ = avl::parse::trailing_legs(&text);
+        }
+        13 => {
+            let _ = BenchLog::parse(&text, Path::new("bench.csv"));
         }
         _ => {
             if let Ok(d) = toml::from_str::<DriveFile>(&text) {

@@ -12,4 +12,4 @@ pub use commands::run;
 pub use tailless_analyses::{aero, battery, fit, flight, prop, propulsion};
 pub use tailless_design::{definition, geometry, mass, packing};
 pub use tailless_drivers as tools;
-pub use tailless_formats::{fields, flightlog, units};
+pub use tailless_formats::{bench, fields, flightlog, units};

@@ -3,6 +3,7 @@
 //! the host side. Every parser names the file, the field, the value and what is allowed.
 
 pub mod atomic;
+pub mod bench;
 pub mod cellfile;
 pub mod comments;
 pub mod discharge;

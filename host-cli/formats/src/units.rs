@@ -171,6 +171,33 @@ pub fn force_n(s: &str) -> Result<f64, String> {
     Ok(v * f)
 }
 
+/// Torque in N·m from N·m (also N⋅m, N.m, Nm, N m), mN·m, N·cm, kgf·cm, ozf·in, lbf·in,
+/// lbf·ft (the dot may be `·`, `⋅`, `.`, `*` or nothing); bare: N·m.
+pub fn torque_nm(s: &str) -> Result<f64, String> {
+    let (v, u) = split(s)?;
+    let joined: String = u
+        .chars()
+        .filter(|c| !matches!(c, '·' | '⋅' | '.' | '*' | ' ' | '-'))
+        .collect::<String>()
+        .to_lowercase();
+    let f = match joined.as_str() {
+        "" | "nm" => 1.0,
+        "mnm" => 1e-3,
+        "ncm" => 1e-2,
+        "kgfcm" | "kgcm" => 9.806_65e-2,
+        "ozfin" | "ozin" => 4.448_221_615_260_5 / 16.0 * 0.0254,
+        "lbfin" | "lbin" => 4.448_221_615_260_5 * 0.0254,
+        "lbfft" | "lbft" => 4.448_221_615_260_5 * 0.3048,
+        _ => {
+            return Err(unknown(
+                s,
+                "N·m, mN·m, N·cm, kgf·cm, ozf·in, lbf·in, lbf·ft",
+            ));
+        }
+    };
+    Ok(v * f)
+}
+
 /// Area in m² from m^2, ft^2, in^2, cm^2 (also m², ft², sq ft); bare: m².
 pub fn area_m2(s: &str) -> Result<f64, String> {
     let (v, u) = split(s)?;
@@ -260,6 +287,12 @@ mod tests {
         assert!((angle_rad("15 deg").unwrap() - 0.261_799_4).abs() < 1e-7);
         assert!((speed_m_s("65ft/s").unwrap() - 19.812).abs() < 1e-12);
         assert!((force_n("1lbf").unwrap() - 4.448_221_615_260_5).abs() < 1e-12);
+        // Torque: 1 kgf·cm = 0.0980665 N·m; 1 ozf·in = 7.0615518e-3 N·m (NIST SP 811).
+        assert_eq!(torque_nm("0.773 N⋅m").unwrap(), 0.773);
+        assert!((torque_nm("1 kgf·cm").unwrap() - 0.098_066_5).abs() < 1e-15);
+        assert!((torque_nm("1 oz-in").unwrap() - 7.061_551_8e-3).abs() < 1e-10);
+        assert!((torque_nm("2 Nm").unwrap() - torque_nm("200 N.cm").unwrap()).abs() < 1e-12);
+        assert!(torque_nm("1 N").unwrap_err().contains("kgf·cm"));
         assert_eq!(
             range("0..30:10", speed_m_s).unwrap(),
             vec![0.0, 10.0, 20.0, 30.0]
