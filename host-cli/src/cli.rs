@@ -57,6 +57,46 @@ pub enum Command {
     /// Replay a log through the on-board estimator beside PX4's and ArduPilot's methods,
     /// scored against the log's own end where it runs to empty.
     Estimate(EstimateArgs),
+    /// A drive against thrust-stand data.
+    #[command(subcommand)]
+    Drive(DriveCommand),
+}
+
+#[derive(Debug, Subcommand)]
+pub enum DriveCommand {
+    /// Each bench step's throttle and bus voltage through the drive model: predicted RPM,
+    /// thrust, torque, current and power beside the measured, with the residuals.
+    Check(DriveCheckArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct DriveCheckArgs {
+    /// Drive file (its battery and wire are replaced by the bench's source).
+    #[arg(long)]
+    pub drive: PathBuf,
+    /// Thrust-stand logs: Tyto/RCbenchmark CSV exports or plain CSV with units in the
+    /// headers (`throttle_us,rpm,thrust_n,torque_nm,voltage_v,current_a`).
+    #[arg(long, num_args = 1.., required = true)]
+    pub bench: Vec<PathBuf>,
+    /// The source: `measured` (each row's bus voltage) or a supply `VOLTS[,OHMS]`
+    /// (e.g. `24V,0.05ohm`; bare numbers are V and Ω).
+    #[arg(long, default_value = "measured")]
+    pub supply: String,
+    /// The ESC's throttle end points, µs: `LOW,HIGH`.
+    #[arg(long, default_value = "1000,2000")]
+    pub esc_endpoints: String,
+    /// Air density at the stand, kg/m³ (the logs do not record it).
+    #[arg(long, default_value_t = 1.225)]
+    pub density: f64,
+    /// Air temperature at the stand (C, K, F; bare number: °C).
+    #[arg(long, default_value = "15C", value_parser = units::temperature_k)]
+    pub temperature: f64,
+    /// Write one row per bench step: throttle, bus_voltage_v, measured_/predicted_ pairs.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write measured and predicted RPM, thrust and current against throttle as SVG.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

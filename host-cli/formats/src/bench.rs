@@ -102,20 +102,12 @@ struct Column {
     factor: f64,
 }
 
-/// Splits one CSV line; fields may be double-quoted (no quote inside a field).
+/// One CSV line's fields, double quotes honoured, trimmed.
 fn fields(line: &str) -> Vec<String> {
-    let mut out = vec![];
-    let mut cur = String::new();
-    let mut quoted = false;
-    for c in line.chars() {
-        match c {
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out.iter().map(|f| f.trim().to_string()).collect()
+    crate::regress::split_csv_line(line)
+        .iter()
+        .map(|f| f.trim().to_string())
+        .collect()
 }
 
 /// (name, unit) of a header: `Thrust (kgf)` or `thrust_kgf`; the name lower-case.

@@ -144,7 +144,8 @@ impl Default for GearboxSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PropellerSpec {
-    /// "apc-per3", "uiuc" or "csv" (airspeed_m_s,rpm,thrust_n,torque_nm).
+    /// "apc-per3", "uiuc", "csv" (airspeed_m_s,rpm,thrust_n,torque_nm) or "bench"
+    /// (thrust-stand logs of this propeller on any motors: a static map).
     pub format: String,
     /// Data files, relative to the drive file.
     pub files: Vec<String>,
@@ -204,6 +205,18 @@ impl PropellerSpec {
                 propmap::parse_apc_per3(text, p)?
             }
             "uiuc" => propmap::parse_uiuc(files)?,
+            "bench" => {
+                let d = self.diameter_m.ok_or_else(|| {
+                    anyhow!("propeller.diameter_m: a \"bench\" map needs the diameter, m")
+                })?;
+                return Ok(
+                    propmap::from_bench(files, d, self.density_kg_m3.unwrap_or(1.225))?
+                        .rpm_between(
+                            self.rpm_min.unwrap_or(0.0),
+                            self.rpm_max.unwrap_or(f64::INFINITY),
+                        ),
+                );
+            }
             "csv" => {
                 let [(text, p)] = files else {
                     bail!("propeller.files: csv takes one file")
@@ -216,7 +229,9 @@ impl PropellerSpec {
                         ),
                 );
             }
-            other => bail!("propeller.format = \"{other}\": use \"apc-per3\", \"uiuc\" or \"csv\""),
+            other => bail!(
+                "propeller.format = \"{other}\": use \"apc-per3\", \"uiuc\", \"csv\" or \"bench\""
+            ),
         };
         if let Some(d) = self.diameter_m {
             m = m.at_diameter(d);

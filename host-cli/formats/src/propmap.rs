@@ -444,3 +444,137 @@ impl Measured {
         Ok((map, coverage))
     }
 }
+
+/// The advance-ratio stub a static (bench) map carries: its coefficients are held
+/// from J 0 to this, so it serves a static drive and refuses flight (at 5000 RPM on a
+/// 16 in propeller, J 0.01 is 0.34 m/s).
+pub const STATIC_J_STUB: f64 = 0.01;
+
+/// Thrust-stand runs of one propeller (any motors) into a static map: each running
+/// row's `CT = T/(ρn²D⁴)` and `CP = 2πQ/(ρn²D⁵)`, pooled over the files, each fitted as a
+/// parabola in RPM (the blade's Reynolds-number effect), sampled at 16 speeds over the
+/// rows' range; J only from 0 to [`STATIC_J_STUB`] (a static stand says nothing of
+/// flight). Rows without torque cannot give CP: an error.
+pub fn from_bench(
+    files: &[(&str, &Path)],
+    diameter_m: f64,
+    density_kg_m3: f64,
+) -> Result<Measured> {
+    if !(diameter_m > 0.01 && diameter_m < 5.0) {
+        bail!("propeller.diameter_m = {diameter_m}: a bench map needs it, 0.01..5 m");
+    }
+    if !(density_kg_m3 > 0.1 && density_kg_m3 < 2.0) {
+        bail!("propeller.density_kg_m3 = {density_kg_m3}: 0.1..2 kg/m³");
+    }
+    let mut ct = vec![];
+    let mut cp = vec![];
+    let mut notes = vec![];
+    for (text, path) in files {
+        let log = crate::bench::BenchLog::parse(text, path)?;
+        let c = log.counts;
+        notes.push(format!(
+            "{}: {} steps ({} idle rows dropped, {} negative readings read as 0, {} repeated steps merged)",
+            path.display(),
+            log.rows.len(),
+            c.idle_rows,
+            c.negative_zeroed,
+            c.repeated_merged
+        ));
+        for r in &log.rows {
+            let Some(q) = r.torque_nm else {
+                bail!(
+                    "{}: no torque column: a bench map needs torque for CP",
+                    path.display()
+                );
+            };
+            let n = r.rpm / 60.0;
+            let k = density_kg_m3 * n * n * diameter_m.powi(4);
+            ct.push((r.rpm / 1000.0, r.thrust_n / k));
+            cp.push((
+                r.rpm / 1000.0,
+                2.0 * std::f64::consts::PI * q / (k * diameter_m),
+            ));
+        }
+    }
+    let fit = |pts: &[(f64, f64)], what: &str| {
+        crate::fit::quadratic(pts)
+            .ok_or_else(|| anyhow!("bench map: the {what} fit needs 3 or more distinct speeds"))
+    };
+    let (a, b) = (fit(&ct, "CT")?, fit(&cp, "CP")?);
+    let (lo, hi) = ct.iter().fold((f64::INFINITY, 0.0f64), |(l, h), p| {
+        (l.min(p.0), h.max(p.0))
+    });
+    let at = |c: [f64; 3], x: f64| c[0] + c[1] * x + c[2] * x * x;
+    let sweeps = (0..16)
+        .map(|k| {
+            let x = lo + (hi - lo) * k as f64 / 15.0;
+            let (t, p) = (at(a, x), at(b, x));
+            Sweep {
+                rpm: 1000.0 * x,
+                points: vec![(0.0, t, p), (STATIC_J_STUB, t, p)],
+            }
+        })
+        .collect();
+    notes.push(format!(
+        "static map from {} bench steps: CT = {:.5} {:+.5}·k {:+.6}·k², CP = {:.5} {:+.5}·k {:+.6}·k² (k = RPM/1000), J 0..{STATIC_J_STUB} only",
+        ct.len(),
+        a[0],
+        a[1],
+        a[2],
+        b[0],
+        b[1],
+        b[2]
+    ));
+    Ok(Measured {
+        diameter_m,
+        sweeps,
+        notes,
+    })
+}
+
+#[cfg(test)]
+mod bench_tests {
+    use super::*;
+
+    /// The 16×5.4 on six motors: the pooled fit reproduces a row worked by hand (the
+    /// NeuMotor's top step: 3.947 kgf, 0.773 N·m at 7589 RPM → CT 0.0724, CP 0.0224 at
+    /// 1.225 kg/m³), and the map refuses flight beyond its J stub.
+    #[test]
+    fn a_static_map_from_six_bench_runs() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fixtures/bench/tyto_16x5.4");
+        let mut paths: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        paths.sort();
+        let texts: Vec<String> = paths
+            .iter()
+            .map(|p| std::fs::read_to_string(p).unwrap())
+            .collect();
+        let files: Vec<(&str, &Path)> = texts
+            .iter()
+            .map(String::as_str)
+            .zip(paths.iter().map(|p| p.as_path()))
+            .collect();
+        let m = from_bench(&files, 0.4064, 1.225).unwrap();
+        let (n, d) = (7589.0 / 60.0, 0.4064f64);
+        let k = 1.225 * n * n * d.powi(4);
+        let (ct, cp) = (
+            3.947 * 9.806_65 / k,
+            2.0 * std::f64::consts::PI * 0.773 / (k * d),
+        );
+        assert!(
+            (ct - 0.0724).abs() < 5e-4 && (cp - 0.02235).abs() < 5e-4,
+            "{ct} {cp}"
+        );
+        let (map, cov) = m.to_map().unwrap();
+        assert_eq!(cov.advance_ratio_axis, (0.0, STATIC_J_STUB));
+        let p = map.point(0.0, 7589.0, 1.225).unwrap();
+        assert!(
+            (Scalar::to_f64(p.thrust_n) / (3.947 * 9.806_65) - 1.0).abs() < 0.04,
+            "{p:?}"
+        );
+        assert!(map.point(5.0, 5000.0, 1.225).is_err());
+        assert!(from_bench(&files, 0.4064, 0.0).is_err());
+    }
+}

@@ -129,7 +129,7 @@ fn csv_rows(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
 }
 
 /// Splits one CSV line, honouring double quotes (motor names contain commas).
-fn split_csv_line(line: &str) -> Vec<String> {
+pub(crate) fn split_csv_line(line: &str) -> Vec<String> {
     let mut out = vec![];
     let mut cur = String::new();
     let mut quoted = false;

@@ -3,6 +3,7 @@
 mod aero;
 mod atmosphere;
 mod battery;
+mod drive;
 mod estimate;
 mod flight;
 mod geometry;
@@ -13,7 +14,7 @@ mod prop;
 mod propulsion;
 mod tables;
 
-use crate::cli::{BatteryCommand, Command, PropCommand, PropulsionCommand};
+use crate::cli::{BatteryCommand, Command, DriveCommand, PropCommand, PropulsionCommand};
 use crate::output::Output;
 use anyhow::Result;
 
@@ -40,6 +41,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Prop(PropCommand::Check(a)) => prop::check(a),
         Command::Prop(PropCommand::Geometry(a)) => prop::geometry(a),
         Command::Prop(PropCommand::Regressions) => prop::regressions(),
+        Command::Drive(DriveCommand::Check(a)) => drive::check(a),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),
             Some(PropulsionCommand::Regressions) => propulsion::regressions(),

@@ -58,6 +58,7 @@ fn f(v: &Value, key: &str) -> f64 {
 mod aero;
 mod atmosphere;
 mod battery;
+mod bench;
 mod browser_api;
 mod estimate;
 mod geometry;

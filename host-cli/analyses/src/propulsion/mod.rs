@@ -2,3 +2,4 @@
 //! `tailless-formats`).
 
 pub use tailless_formats::{drive, propmap, regress};
+pub mod bench;

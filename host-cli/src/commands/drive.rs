@@ -1,0 +1,261 @@
+//! `tailless drive check --drive D --bench FILE…`: the drive model against thrust-stand
+//! runs, step by step, with the residuals beside the thesis's Table 4.
+
+use crate::cli::DriveCheckArgs;
+use crate::output::{Output, write_atomic};
+use crate::plot::{Chart, Style, stack};
+use crate::propulsion::bench::{
+    BenchSource, CheckRow, EscEndpoints, Quantities, Residual, residual,
+};
+use crate::propulsion::drive::DriveFile;
+use crate::units;
+use anyhow::{Result, anyhow, bail};
+use serde_json::{Value, json};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use tailless_formats::bench::BenchLog;
+
+/// The thesis's Table 4: its propulsion module and MotoCalc against bench tests, mean
+/// absolute residuals in per cent.
+const THESIS_TABLE4: [(&str, f64, f64); 3] = [
+    ("rpm", 15.6, 14.2),
+    ("thrust", 31.5, 18.2),
+    ("current", 12.4, 26.2),
+];
+
+/// Measured values below these are left out of the per cents (near-idle steps).
+const FLOORS: [(&str, f64); 5] = [
+    ("rpm", 500.0),
+    ("thrust_n", 0.5),
+    ("torque_nm", 0.02),
+    ("current_a", 0.5),
+    ("power_w", 10.0),
+];
+
+fn supply(s: &str) -> Result<BenchSource> {
+    if s.trim() == "measured" {
+        return Ok(BenchSource::Measured);
+    }
+    let mut parts = s.split(',');
+    let v = parts.next().unwrap_or("");
+    let voltage_v = units::voltage_v(v).map_err(|e| anyhow!("--supply: {e}"))?;
+    let resistance_ohm = match parts.next() {
+        Some(r) => units::resistance_ohm(r).map_err(|e| anyhow!("--supply: {e}"))?,
+        None => 0.0,
+    };
+    Ok(BenchSource::Supply {
+        voltage_v,
+        resistance_ohm,
+    })
+}
+
+fn endpoints(s: &str) -> Result<EscEndpoints> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| {
+            x.trim()
+                .trim_end_matches("us")
+                .trim_end_matches("µs")
+                .parse::<f64>()
+        })
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow!("--esc-endpoints '{s}': two pulse widths in µs, LOW,HIGH"))?;
+    match v[..] {
+        [low_us, high_us] if high_us > low_us && low_us >= 0.0 => {
+            Ok(EscEndpoints { low_us, high_us })
+        }
+        _ => bail!("--esc-endpoints '{s}': two pulse widths in µs, LOW below HIGH"),
+    }
+}
+
+type Getter = fn(&Quantities) -> Option<f64>;
+
+fn getters() -> [(&'static str, Getter); 5] {
+    [
+        ("rpm", |q| Some(q.rpm)),
+        ("thrust_n", |q| Some(q.thrust_n)),
+        ("torque_nm", |q| q.torque_nm),
+        ("current_a", |q| Some(q.current_a)),
+        ("power_w", |q| Some(q.power_w)),
+    ]
+}
+
+fn residuals(rows: &[CheckRow]) -> Vec<(&'static str, Option<Residual>)> {
+    getters()
+        .iter()
+        .zip(FLOORS)
+        .map(|((name, get), (_, floor))| (*name, residual(rows, get, floor)))
+        .collect()
+}
+
+fn residuals_json(r: &[(&str, Option<Residual>)]) -> Value {
+    Value::Object(r.iter().map(|(n, v)| (n.to_string(), json!(v))).collect())
+}
+
+pub fn check_rows(a: &DriveCheckArgs) -> Result<Vec<(PathBuf, Vec<CheckRow>)>> {
+    let drive = DriveFile::load(&a.drive)?;
+    let source = supply(&a.supply)?;
+    let ends = endpoints(&a.esc_endpoints)?;
+    if !(a.density > 0.1 && a.density < 2.0) {
+        bail!("--density {}: 0.1..2 kg/m³", a.density);
+    }
+    a.bench
+        .iter()
+        .map(|p| {
+            let log = BenchLog::load(p)?;
+            let rows = crate::propulsion::bench::check(
+                drive.powertrain.drive(),
+                &log,
+                source,
+                ends,
+                a.density,
+                a.temperature,
+            )?;
+            Ok((p.clone(), rows))
+        })
+        .collect()
+}
+
+pub fn check(a: &DriveCheckArgs) -> Result<Output> {
+    let runs = check_rows(a)?;
+    let all: Vec<CheckRow> = runs.iter().flat_map(|r| r.1.clone()).collect();
+    let mut text = format!(
+        "{} bench steps from {} files through {} ({} supply):\n",
+        all.len(),
+        runs.len(),
+        a.drive.display(),
+        a.supply
+    );
+    let pct = |r: &Option<Residual>| {
+        r.map_or("—".to_string(), |r| {
+            format!("{:5.1} % ({:+.1})", r.mean_abs_pct, r.bias_pct)
+        })
+    };
+    let mut files = vec![];
+    for (path, rows) in &runs {
+        let skipped: Vec<Value> = rows
+            .iter()
+            .filter_map(|r| {
+                r.skipped
+                    .as_ref()
+                    .map(|why| json!({ "throttle": r.throttle, "reason": why }))
+            })
+            .collect();
+        let res = residuals(rows);
+        let _ = writeln!(
+            text,
+            "  {}: {} steps, {} skipped",
+            path.display(),
+            rows.len(),
+            skipped.len()
+        );
+        for (name, r) in &res {
+            let _ = writeln!(text, "    {name:<10} mean |error| (bias) {}", pct(r));
+        }
+        files.push(json!({
+            "path": path.display().to_string(), "steps": rows.len(), "skipped": skipped,
+            "residuals": residuals_json(&res),
+        }));
+    }
+    let overall = residuals(&all);
+    let _ = writeln!(
+        text,
+        "  all files, against the thesis's Table 4 (its module / MotoCalc):"
+    );
+    for (name, thesis, motocalc) in THESIS_TABLE4 {
+        let key = match name {
+            "thrust" => "thrust_n",
+            "current" => "current_a",
+            other => other,
+        };
+        let ours = overall.iter().find(|r| r.0 == key).and_then(|r| r.1);
+        let _ = writeln!(
+            text,
+            "    {name:<8} ours {}   thesis {thesis:.1} %   MotoCalc {motocalc:.1} %",
+            pct(&ours)
+        );
+    }
+    if let Some(path) = &a.csv {
+        write_atomic(path, csv(&runs).as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    if let Some(path) = &a.svg {
+        write_atomic(path, svg(&runs).as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
+    let table4: Vec<Value> = THESIS_TABLE4
+        .iter()
+        .map(|(n, t, m)| json!({ "quantity": n, "thesis_pct": t, "motocalc_pct": m }))
+        .collect();
+    Ok(Output {
+        json: json!({
+            "drive": a.drive.display().to_string(), "supply": a.supply,
+            "esc_endpoints_us": a.esc_endpoints, "density_kg_m3": a.density,
+            "files": files, "residuals": residuals_json(&overall), "thesis_table4": table4,
+            "rows": runs.iter().map(|(p, rows)| json!({ "path": p.display().to_string(), "rows": rows })).collect::<Vec<_>>(),
+        }),
+        text,
+    })
+}
+
+fn csv(runs: &[(PathBuf, Vec<CheckRow>)]) -> String {
+    let mut out = String::from("throttle,bus_voltage_v");
+    for (name, _) in getters() {
+        let _ = write!(out, ",measured_{name},predicted_{name}");
+    }
+    out.push_str(",file\n");
+    let cell = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v}"));
+    for (path, rows) in runs {
+        for r in rows {
+            let _ = write!(out, "{},{}", r.throttle, r.bus_voltage_v);
+            for (_, get) in getters() {
+                let m = get(&r.measured);
+                let p = r.predicted.as_ref().and_then(get);
+                let _ = write!(out, ",{},{}", cell(m), cell(p));
+            }
+            let _ = writeln!(out, ",{}", path.display());
+        }
+    }
+    out
+}
+
+fn svg(runs: &[(PathBuf, Vec<CheckRow>)]) -> String {
+    let charts: Vec<Chart> = [
+        ("Rotation speed", "RPM", getters()[0].1),
+        ("Thrust", "thrust (N)", getters()[1].1),
+        ("Current", "ESC input current (A)", getters()[3].1),
+    ]
+    .iter()
+    .map(|(title, y, get)| {
+        let mut c = Chart::new(
+            &format!("{title}: measured (markers) and predicted (lines)"),
+            "duty",
+            y,
+        );
+        for (k, (path, rows)) in runs.iter().enumerate() {
+            let name = path
+                .file_stem()
+                .map_or(String::new(), |s| s.to_string_lossy().into_owned());
+            let name = name.trim_start_matches("T-motor_16x54_static_").to_string();
+            c.add(
+                format!("{name}, measured"),
+                rows.iter()
+                    .filter_map(|r| get(&r.measured).map(|v| (r.duty, v)))
+                    .collect(),
+                Style::Markers,
+                k,
+            );
+            c.add(
+                format!("{name}, model"),
+                rows.iter()
+                    .filter_map(|r| r.predicted.as_ref().and_then(get).map(|v| (r.duty, v)))
+                    .collect(),
+                Style::Line,
+                k,
+            );
+        }
+        c
+    })
+    .collect();
+    stack(&charts)
+}

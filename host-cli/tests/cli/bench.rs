@@ -1,0 +1,81 @@
+//! `tailless drive check` on the Tyto runs of the 16×5.4 propeller (issue 17).
+use super::*;
+
+fn run(endpoints: &str, out: &Path) -> Value {
+    let bench = fixture("bench/tyto_16x5.4/T-motor_16x54_static_T-motor_U7_490kv.csv");
+    json(&[
+        "drive",
+        "check",
+        "--drive",
+        fixture("bench/u7_490_drive.toml").to_str().unwrap(),
+        "--bench",
+        bench.to_str().unwrap(),
+        "--esc-endpoints",
+        endpoints,
+        "--csv",
+        out.join("u7.csv").to_str().unwrap(),
+        "--svg",
+        out.join("u7.svg").to_str().unwrap(),
+    ])
+}
+
+/// The U7 490 kV's datasheet motor and the propeller fitted on the other five motors'
+/// runs, against the U7's own run, at each step's measured bus voltage. With the ESC's
+/// end points taken as 1000/2000 µs the model runs 23 % fast: this ESC starts the motor
+/// near 1080 µs and is at full duty by 1950 µs (read off the run's own RPM against
+/// Kv·V). There the residuals are 4.8 % (RPM), 5.6 % (thrust), 6.9 % (current).
+#[test]
+fn the_u7_against_its_own_run() {
+    let out = tempfile::tempdir().unwrap();
+    let r = run("1000,2000", out.path());
+    let rpm = &r["residuals"]["rpm"];
+    assert!(f(rpm, "bias_pct") > 15.0, "{rpm}");
+    let r = run("1080,1950", out.path());
+    let res = &r["residuals"];
+    for (q, bound) in [("rpm", 6.0), ("thrust_n", 8.0), ("current_a", 9.0)] {
+        assert!(f(&res[q], "mean_abs_pct") < bound, "{q}: {}", res[q]);
+    }
+    assert_eq!(r["thesis_table4"][1]["thesis_pct"], 31.5);
+    let csv = std::fs::read_to_string(out.path().join("u7.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("throttle,bus_voltage_v,measured_rpm,predicted_rpm,"));
+    assert_eq!(csv.lines().count(), 1 + 13);
+    let svg = std::fs::read_to_string(out.path().join("u7.svg")).unwrap();
+    assert!(svg.contains("Thrust: measured") && svg.contains("U7_490kv, model"));
+}
+
+#[test]
+fn bad_bench_input_says_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("b.csv");
+    std::fs::write(
+        &bad,
+        "throttle_us,rpm,thrust_lbs,voltage_v,current_a\n1500,3000,1,12,3\n",
+    )
+    .unwrap();
+    let drive = fixture("bench/u7_490_drive.toml");
+    let e = fails(&[
+        "drive",
+        "check",
+        "--drive",
+        drive.to_str().unwrap(),
+        "--bench",
+        bad.to_str().unwrap(),
+    ]);
+    assert!(e.contains("thrust_lbs") && e.contains("lbf"), "{e}");
+    let good = fixture("bench/tyto_16x5.4/T-motor_16x54_static_T-motor_U7_490kv.csv");
+    let e = fails(&[
+        "drive",
+        "check",
+        "--drive",
+        drive.to_str().unwrap(),
+        "--bench",
+        good.to_str().unwrap(),
+        "--esc-endpoints",
+        "2000,1000",
+    ]);
+    assert!(
+        e.contains("--esc-endpoints") && e.contains("LOW below HIGH"),
+        "{e}"
+    );
+}
