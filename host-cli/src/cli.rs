@@ -82,9 +82,17 @@ pub struct DriveCheckArgs {
     /// (e.g. `24V,0.05ohm`; bare numbers are V and Ω).
     #[arg(long, default_value = "measured")]
     pub supply: String,
-    /// The ESC's throttle end points, µs: `LOW,HIGH`.
+    /// The ESC's throttle end points, µs: `LOW,HIGH`; or `fit`: each run's own, from
+    /// its steps' duty as the drive's motor shows it (speed and torque through the
+    /// motor's equations give its voltage).
     #[arg(long, default_value = "1000,2000")]
     pub esc_endpoints: String,
+    /// The ESC's efficiency: `drive` (the drive file's), a constant in (0, 1], or `fit`:
+    /// Gong's throttle law (MODELS (20)) fitted on each run, from its steps' efficiency as
+    /// the drive's motor shows it (the motor's voltage and current from the measured
+    /// speed and torque, over the ESC's input power).
+    #[arg(long, default_value = "drive")]
+    pub esc_efficiency: String,
     /// Air density at the stand, kg/m³ (the logs do not record it).
     #[arg(long, default_value_t = 1.225)]
     pub density: f64,

@@ -5,7 +5,8 @@ use crate::cli::DriveCheckArgs;
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
 use crate::propulsion::bench::{
-    BenchSource, CheckRow, EscEndpoints, Quantities, Residual, residual,
+    BenchSource, CheckRow, EscEndpoints, Quantities, Residual, esc_seen, fit_endpoints,
+    fit_esc_efficiency, residual,
 };
 use crate::propulsion::drive::DriveFile;
 use crate::units;
@@ -13,6 +14,8 @@ use anyhow::{Result, anyhow, bail};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use tailless_core::math::Scalar;
+use tailless_core::propulsion::EscEfficiency;
 use tailless_formats::bench::BenchLog;
 
 /// The thesis's Table 4: its propulsion module and MotoCalc against bench tests, mean
@@ -49,7 +52,11 @@ fn supply(s: &str) -> Result<BenchSource> {
     })
 }
 
-fn endpoints(s: &str) -> Result<EscEndpoints> {
+/// `LOW,HIGH`, or None for `fit`.
+fn endpoints(s: &str) -> Result<Option<EscEndpoints>> {
+    if s.trim() == "fit" {
+        return Ok(None);
+    }
     let v: Vec<f64> = s
         .split(',')
         .map(|x| {
@@ -62,9 +69,25 @@ fn endpoints(s: &str) -> Result<EscEndpoints> {
         .map_err(|_| anyhow!("--esc-endpoints '{s}': two pulse widths in µs, LOW,HIGH"))?;
     match v[..] {
         [low_us, high_us] if high_us > low_us && low_us >= 0.0 => {
-            Ok(EscEndpoints { low_us, high_us })
+            Ok(Some(EscEndpoints { low_us, high_us }))
         }
-        _ => bail!("--esc-endpoints '{s}': two pulse widths in µs, LOW below HIGH"),
+        _ => bail!("--esc-endpoints '{s}': two pulse widths in µs, LOW below HIGH, or fit"),
+    }
+}
+
+/// MODELS (20) as a formula.
+fn law_text(law: &EscEfficiency) -> String {
+    match *law {
+        EscEfficiency::Constant(c) => format!("η = {c:.3}"),
+        EscEfficiency::Throttle {
+            a1_per_v,
+            a0,
+            b_per_a,
+            c1_per_v,
+            c0,
+        } => format!(
+            "η = δ·({a1_per_v:.5}·E {a0:+.4}) {b_per_a:+.5}·I {c1_per_v:+.5}·E {c0:+.4} (E V, I A)"
+        ),
     }
 }
 
@@ -92,32 +115,101 @@ fn residuals_json(r: &[(&str, Option<Residual>)]) -> Value {
     Value::Object(r.iter().map(|(n, v)| (n.to_string(), json!(v))).collect())
 }
 
-pub fn check_rows(a: &DriveCheckArgs) -> Result<Vec<(PathBuf, Vec<CheckRow>)>> {
+/// One bench file checked: its steps, and the ESC's end points used (fitted, with the
+/// duty's rms misfit and the ESC's median efficiency as the motor shows it, when asked).
+pub struct Checked {
+    pub path: PathBuf,
+    pub rows: Vec<CheckRow>,
+    pub endpoints: EscEndpoints,
+    pub fitted: Option<(f64, f64)>,
+    /// The ESC efficiency law fitted on the run, and its rms misfit.
+    pub esc_law: Option<(EscEfficiency, f64)>,
+}
+
+/// `--esc-efficiency`: the drive file's, a constant, or fitted.
+enum EfficiencyArg {
+    Drive,
+    Constant(f64),
+    Fit,
+}
+
+fn efficiency_arg(s: &str) -> Result<EfficiencyArg> {
+    match s.trim() {
+        "drive" => Ok(EfficiencyArg::Drive),
+        "fit" => Ok(EfficiencyArg::Fit),
+        v => match v.parse::<f64>() {
+            Ok(x) if x > 0.0 && x <= 1.0 => Ok(EfficiencyArg::Constant(x)),
+            _ => bail!("--esc-efficiency '{s}': drive, fit, or a constant in (0, 1]"),
+        },
+    }
+}
+
+fn check_rows(a: &DriveCheckArgs) -> Result<Vec<Checked>> {
     let drive = DriveFile::load(&a.drive)?;
     let source = supply(&a.supply)?;
     let ends = endpoints(&a.esc_endpoints)?;
     if !(a.density > 0.1 && a.density < 2.0) {
         bail!("--density {}: 0.1..2 kg/m³", a.density);
     }
+    let d = drive.powertrain.drive();
+    let efficiency = efficiency_arg(&a.esc_efficiency)?;
     a.bench
         .iter()
         .map(|p| {
             let log = BenchLog::load(p)?;
+            let seen = esc_seen(&d.motor, Scalar::to_f64(d.esc.resistance_ohm), &log);
+            let mut here = d.clone();
+            let esc_law = match efficiency {
+                EfficiencyArg::Drive => None,
+                EfficiencyArg::Constant(x) => {
+                    here.esc.efficiency = EscEfficiency::Constant(x as tailless_core::Real);
+                    None
+                }
+                EfficiencyArg::Fit => {
+                    let (law, rms) = fit_esc_efficiency(&seen, &log)
+                        .map_err(|e| anyhow!("{}: --esc-efficiency fit: {e}", p.display()))?;
+                    here.esc.efficiency = law;
+                    Some((law, rms))
+                }
+            };
+            let (endpoints, fitted) = match ends {
+                Some(e) => (e, None),
+                None => {
+                    let (e, rms) = fit_endpoints(&seen)
+                        .map_err(|e| anyhow!("{}: --esc-endpoints fit: {e}", p.display()))?;
+                    let mut eff: Vec<f64> = seen.iter().map(|s| s.efficiency).collect();
+                    eff.sort_by(f64::total_cmp);
+                    (
+                        e,
+                        Some((rms, eff.get(eff.len() / 2).copied().unwrap_or(f64::NAN))),
+                    )
+                }
+            };
             let rows = crate::propulsion::bench::check(
-                drive.powertrain.drive(),
+                &here,
                 &log,
                 source,
-                ends,
+                endpoints,
                 a.density,
                 a.temperature,
             )?;
-            Ok((p.clone(), rows))
+            Ok(Checked {
+                path: p.clone(),
+                rows,
+                endpoints,
+                fitted,
+                esc_law,
+            })
         })
         .collect()
 }
 
 pub fn check(a: &DriveCheckArgs) -> Result<Output> {
-    let runs = check_rows(a)?;
+    let checked = check_rows(a)?;
+    let runs: Vec<(PathBuf, Vec<CheckRow>)> = checked
+        .iter()
+        .map(|c| (c.path.clone(), c.rows.clone()))
+        .collect();
     let all: Vec<CheckRow> = runs.iter().flat_map(|r| r.1.clone()).collect();
     let mut text = format!(
         "{} bench steps from {} files through {} ({} supply):\n",
@@ -132,7 +224,7 @@ pub fn check(a: &DriveCheckArgs) -> Result<Output> {
         })
     };
     let mut files = vec![];
-    for (path, rows) in &runs {
+    for (c, (path, rows)) in checked.iter().zip(&runs) {
         let skipped: Vec<Value> = rows
             .iter()
             .filter_map(|r| {
@@ -149,12 +241,38 @@ pub fn check(a: &DriveCheckArgs) -> Result<Output> {
             rows.len(),
             skipped.len()
         );
+        let e = c.endpoints;
+        match c.fitted {
+            Some((rms, eff)) => {
+                let _ = writeln!(
+                    text,
+                    "    ESC end points fitted on this run through the drive's motor: {:.0} … {:.0} µs (duty rms {rms:.3}); its efficiency as the motor shows it, median {eff:.3}",
+                    e.low_us, e.high_us
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    text,
+                    "    ESC end points {:.0} … {:.0} µs",
+                    e.low_us, e.high_us
+                );
+            }
+        }
+        if let Some((law, rms)) = &c.esc_law {
+            let _ = writeln!(
+                text,
+                "    ESC efficiency fitted on this run: {} (rms {rms:.3})",
+                law_text(law)
+            );
+        }
         for (name, r) in &res {
             let _ = writeln!(text, "    {name:<10} mean |error| (bias) {}", pct(r));
         }
         files.push(json!({
             "path": path.display().to_string(), "steps": rows.len(), "skipped": skipped,
-            "residuals": residuals_json(&res),
+            "residuals": residuals_json(&res), "esc_endpoints_us": [e.low_us, e.high_us],
+            "esc_fit": c.fitted.map(|(rms, eff)| json!({ "duty_rms": rms, "median_efficiency": eff })),
+            "esc_efficiency_fit": c.esc_law.map(|(law, rms)| json!({ "law": law, "rms": rms })),
         }));
     }
     let overall = residuals(&all);

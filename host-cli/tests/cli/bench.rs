@@ -1,21 +1,30 @@
 //! `tailless drive check` on the Tyto runs of the 16×5.4 propeller (issue 17).
 use super::*;
 
-fn run(endpoints: &str, out: &Path) -> Value {
+/// `drive check` of the U7's datasheet drive on its own run, with `extra` arguments.
+fn u7(extra: &[&str]) -> Value {
     let bench = fixture("bench/tyto_16x5.4/T-motor_16x54_static_T-motor_U7_490kv.csv");
-    json(&[
+    let drive = fixture("bench/u7_490_drive.toml");
+    let args = [
         "drive",
         "check",
         "--drive",
-        fixture("bench/u7_490_drive.toml").to_str().unwrap(),
+        drive.to_str().unwrap(),
         "--bench",
         bench.to_str().unwrap(),
+    ];
+    json(&[&args[..], extra].concat())
+}
+
+fn run(endpoints: &str, out: &Path) -> Value {
+    let (csv, svg) = (out.join("u7.csv"), out.join("u7.svg"));
+    u7(&[
         "--esc-endpoints",
         endpoints,
         "--csv",
-        out.join("u7.csv").to_str().unwrap(),
+        csv.to_str().unwrap(),
         "--svg",
-        out.join("u7.svg").to_str().unwrap(),
+        svg.to_str().unwrap(),
     ])
 }
 
@@ -42,6 +51,27 @@ fn the_u7_against_its_own_run() {
     assert_eq!(csv.lines().count(), 1 + 13);
     let svg = std::fs::read_to_string(out.path().join("u7.svg")).unwrap();
     assert!(svg.contains("Thrust: measured") && svg.contains("U7_490kv, model"));
+}
+
+/// The ESC fitted on the run through the datasheet motor (its duty `Vm/V` and
+/// efficiency `Vm·Im/(V·I)` from the measured speed and torque): end points 1068 … 2020
+/// µs, Gong's law in duty and current; RPM then within 1.1 %, current 5.6 %.
+#[test]
+fn the_esc_fitted_through_the_motor() {
+    let r = u7(&["--esc-endpoints", "fit", "--esc-efficiency", "fit"]);
+    let file = &r["files"][0];
+    let ends = file["esc_endpoints_us"].as_array().unwrap();
+    let (lo, hi) = (ends[0].as_f64().unwrap(), ends[1].as_f64().unwrap());
+    assert!(
+        (lo - 1068.0).abs() < 10.0 && (hi - 2020.0).abs() < 20.0,
+        "{lo} {hi}"
+    );
+    assert!(f(&file["esc_fit"], "duty_rms") < 0.01, "{file}");
+    assert!(f(&file["esc_efficiency_fit"], "rms") < 0.02, "{file}");
+    let res = &r["residuals"];
+    for (q, bound) in [("rpm", 2.0), ("thrust_n", 7.0), ("current_a", 7.0)] {
+        assert!(f(&res[q], "mean_abs_pct") < bound, "{q}: {}", res[q]);
+    }
 }
 
 #[test]

@@ -15,7 +15,7 @@ use tailless_core::Real;
 use tailless_core::battery::DynamicState;
 use tailless_core::battery::{Cell, CellParams, Pack};
 use tailless_core::math::Scalar;
-use tailless_core::propulsion::{Conditions, Drive, Powertrain, Wire};
+use tailless_core::propulsion::{Conditions, Drive, EscEfficiency, Motor, Powertrain, Wire};
 use tailless_formats::bench::{BenchLog, ThrottleUnit};
 
 /// Where the stand's power comes from.
@@ -175,6 +175,132 @@ pub fn check(
     Ok(out)
 }
 
+/// The ESC as a step shows it through a known motor: the motor's terminal voltage and
+/// current from the measured speed and torque (the motor's own equations, MODELS §3), so
+/// the ESC's duty `Vm/VESC` (VESC the bus voltage less the ESC's resistance drop, as the
+/// circuit takes it) and efficiency `Vm·Im/(Vbus·Ibus)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EscSeen {
+    pub throttle: f64,
+    pub duty: f64,
+    pub efficiency: f64,
+}
+
+pub fn esc_seen(motor: &Motor, esc_resistance_ohm: f64, log: &BenchLog) -> Vec<EscSeen> {
+    log.rows
+        .iter()
+        .filter_map(|r| {
+            let q = r.torque_nm?;
+            let w = r.rpm * std::f64::consts::PI / 30.0;
+            let m = motor.operate(w as Real, q.max(0.0) as Real).ok()?;
+            let (vm, im) = (Scalar::to_f64(m.voltage_v), Scalar::to_f64(m.current_a));
+            let v_esc = r.voltage_v - r.current_a * esc_resistance_ohm;
+            let p_in = r.voltage_v * r.current_a;
+            (v_esc > 0.0 && p_in > 0.0).then(|| EscSeen {
+                throttle: r.throttle,
+                duty: vm / v_esc,
+                efficiency: vm * im / p_in,
+            })
+        })
+        .collect()
+}
+
+/// The end points that make `duty = (pulse − low)/(high − low)` the least-squares line
+/// through the steps' duties (those between 5 and 95 %: where the ESC neither idles nor
+/// saturates), and the rms misfit in duty.
+pub fn fit_endpoints(seen: &[EscSeen]) -> Result<(EscEndpoints, f64)> {
+    let pts: Vec<(f64, f64)> = seen
+        .iter()
+        .filter(|s| s.duty > 0.05 && s.duty < 0.95)
+        .map(|s| (s.throttle, s.duty))
+        .collect();
+    if pts.len() < 3 {
+        bail!(
+            "the ESC's end points need 3 or more steps between 5 and 95 % duty, got {}",
+            pts.len()
+        );
+    }
+    let (slope, intercept, _) = tailless_formats::fit::line(&pts, 1e-9)
+        .ok_or_else(|| anyhow!("the ESC's end points need steps at different throttles"))?;
+    if slope <= 0.0 {
+        bail!("the duty falls as the throttle rises ({slope:.2e} per µs): not an ESC's law");
+    }
+    let low_us = -intercept / slope;
+    let high_us = low_us + 1.0 / slope;
+    let rms = (pts
+        .iter()
+        .map(|(t, d)| (slope * t + intercept - d).powi(2))
+        .sum::<f64>()
+        / pts.len() as f64)
+        .sqrt();
+    Ok((EscEndpoints { low_us, high_us }, rms))
+}
+
+/// Gong et al.'s ESC efficiency (MODELS (20)) `η = δ·(a1·E + a0) + b·I + c1·E + c0`
+/// fitted by least squares to the steps' efficiency as the motor shows it, `δ` the duty
+/// and `I` the ESC's input current. A run at one supply voltage cannot tell the voltage
+/// terms from the constant ones, so `a1` and `c1` are fitted only when the bus voltage
+/// spans 20 % or more, else held at 0. Returns the law and its rms misfit.
+pub fn fit_esc_efficiency(seen: &[EscSeen], log: &BenchLog) -> Result<(EscEfficiency, f64)> {
+    let rows: Vec<(f64, f64, f64, f64)> = seen
+        .iter()
+        .filter(|s| s.duty > 0.05 && s.efficiency > 0.0 && s.efficiency < 1.0)
+        .filter_map(|s| {
+            let r = log.rows.iter().find(|r| r.throttle == s.throttle)?;
+            Some((s.duty.min(1.0), r.voltage_v, r.current_a, s.efficiency))
+        })
+        .collect();
+    let (vmin, vmax) = rows.iter().fold((f64::INFINITY, 0.0f64), |(a, b), r| {
+        (a.min(r.1), b.max(r.1))
+    });
+    let with_voltage = vmax > 1.2 * vmin;
+    let basis = |d: f64, e: f64, i: f64| -> Vec<f64> {
+        if with_voltage {
+            vec![d * e, d, i, e, 1.0]
+        } else {
+            vec![d, i, 1.0]
+        }
+    };
+    let n = if with_voltage { 5 } else { 3 };
+    if rows.len() < n + 1 {
+        bail!(
+            "the ESC efficiency fit needs {} or more steps above 5 % duty, got {}",
+            n + 1,
+            rows.len()
+        );
+    }
+    let a = nalgebra::DMatrix::from_fn(rows.len(), n, |k, j| {
+        let (d, e, i, _) = rows[k];
+        basis(d, e, i)[j]
+    });
+    let y = nalgebra::DVector::from_iterator(rows.len(), rows.iter().map(|r| r.3));
+    let c = a
+        .clone()
+        .svd(true, true)
+        .solve(&y, 1e-12)
+        .map_err(|e| anyhow!("the ESC efficiency fit: {e}"))?;
+    let rms = ((&a * &c - &y).norm_squared() / rows.len() as f64).sqrt();
+    let r = |v: f64| v as Real;
+    let law = if with_voltage {
+        EscEfficiency::Throttle {
+            a1_per_v: r(c[0]),
+            a0: r(c[1]),
+            b_per_a: r(c[2]),
+            c1_per_v: r(c[3]),
+            c0: r(c[4]),
+        }
+    } else {
+        EscEfficiency::Throttle {
+            a1_per_v: 0.0,
+            a0: r(c[0]),
+            b_per_a: r(c[1]),
+            c1_per_v: 0.0,
+            c0: r(c[2]),
+        }
+    };
+    Ok((law, rms))
+}
+
 /// Residuals of one quantity over the solved rows, per cent of the measured value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Residual {
@@ -235,6 +361,78 @@ mod tests {
             v(20.0)
         );
         assert!(ideal_pack(0.1, 0.0).is_err() && ideal_pack(24.0, -1.0).is_err());
+    }
+
+    /// Steps made from a known ESC (end points 1070/1990 µs, η = 0.5·δ − 0.005·I + 0.6)
+    /// through a first-order motor are fitted back to it.
+    #[test]
+    fn the_esc_is_recovered_from_steps_made_with_it() {
+        let motor = Motor::first_order(490.0, 0.021, 1.1, 44.0).unwrap();
+        let ends = EscEndpoints {
+            low_us: 1070.0,
+            high_us: 1990.0,
+        };
+        let mut rows = vec![];
+        for k in 0..12 {
+            let pulse = 1150.0 + 60.0 * k as f64;
+            let d = duty(pulse, ThrottleUnit::Microseconds, ends);
+            let v = 24.5;
+            // A propeller's torque rising with speed squared, solved by fixed point.
+            let mut w: f64 = 100.0;
+            let mut st = motor.operate(w as Real, 0.0).unwrap();
+            for _ in 0..200 {
+                let q = 1.2e-6 * w * w;
+                st = motor.operate(w as Real, q as Real).unwrap();
+                let vm = Scalar::to_f64(st.voltage_v);
+                w += 0.5 * (d * v - vm) * 490.0 * std::f64::consts::PI / 30.0;
+            }
+            let (vm, im) = (Scalar::to_f64(st.voltage_v), Scalar::to_f64(st.current_a));
+            // η = 0.5·δ − 0.005·I + 0.6 with I = Vm·Im/(V·η): the quadratic's root.
+            let (b, p) = (0.5 * d + 0.6, vm * im / v);
+            let eta = 0.5 * (b + (b * b - 0.02 * p).sqrt());
+            let i_bus = p / eta;
+            rows.push(tailless_formats::bench::BenchRow {
+                time_s: None,
+                throttle: pulse,
+                rpm: w * 30.0 / std::f64::consts::PI,
+                thrust_n: 1.0,
+                torque_nm: Some(Scalar::to_f64(st.torque_nm)),
+                voltage_v: v,
+                current_a: i_bus,
+                airspeed_m_s: None,
+            });
+        }
+        let log = BenchLog {
+            path: "synthetic".into(),
+            format: "plain",
+            throttle_unit: ThrottleUnit::Microseconds,
+            rows,
+            counts: Default::default(),
+        };
+        let seen = esc_seen(&motor, 0.0, &log);
+        let (e, rms) = fit_endpoints(&seen).unwrap();
+        assert!(
+            (e.low_us - 1070.0).abs() < 1.0 && (e.high_us - 1990.0).abs() < 1.0,
+            "{e:?}"
+        );
+        assert!(rms < 1e-3);
+        let (law, rms) = fit_esc_efficiency(&seen, &log).unwrap();
+        let EscEfficiency::Throttle {
+            a0, b_per_a, c0, ..
+        } = law
+        else {
+            panic!("{law:?}")
+        };
+        let (a0, b, c0) = (
+            Scalar::to_f64(a0),
+            Scalar::to_f64(b_per_a),
+            Scalar::to_f64(c0),
+        );
+        assert!(
+            (a0 - 0.5).abs() < 1e-3 && (b + 0.005).abs() < 1e-4,
+            "{law:?}"
+        );
+        assert!((c0 - 0.6).abs() < 1e-3 && rms < 1e-4, "{law:?} {rms}");
     }
 
     #[test]
