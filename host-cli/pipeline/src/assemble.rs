@@ -88,8 +88,7 @@ pub fn reynolds_columns(g: &Geometry, trimmed: &[TrimPoint]) -> Result<Vec<f64>>
         bail!("the trimmed sweep needs two positive CLs for its Reynolds-number columns");
     }
     let re = |h: f64, cl: f64| -> Result<f64> {
-        let air = air_at(h)?;
-        Ok(air.level_speed(g.weight_n, g.area_m2, cl) * g.mac_m / air.nu)
+        Ok(air_at(h)?.level_reynolds(g.weight_n, g.area_m2, g.mac_m, cl))
     };
     let (low, high) = (
         re(STALL_ALTITUDES_M[STALL_ALTITUDES_M.len() - 1], hi_cl)?,
@@ -141,25 +140,20 @@ pub fn assemble(
             .and_then(|p| p.rows.iter().find(|r| r.cl == cl))
             .ok_or_else(|| anyhow!("no strip profile drag at trimmed CL {cl} (AVL gave no strips)"))
     };
-    // The total at a MAC Reynolds number given the wing's strip drag there.
-    let total = |t: &TrimPoint, re: f64, strips: Option<f64>| match strips {
-        None => t.cdi + parasite.cd0(re),
-        Some(wing) => t.cdi + parasite.cd0(re) - parasite.wing_cd0(re) + wing,
-    };
     let strips_wanted = s.viscous == crate::Viscous::Strips;
     let mut trimmed_cd = vec![];
     let mut cd_by_reynolds = vec![];
     for t in trimmed {
-        let re = reference.level_speed(weight, s_ref, t.cl) * mac / reference.nu;
+        let re = reference.level_reynolds(weight, s_ref, mac, t.cl);
         let row = if strips_wanted {
             Some(row_of(t.cl)?)
         } else {
             None
         };
-        trimmed_cd.push(total(t, re, row.map(|r| r.strips_cd)));
+        trimmed_cd.push(parasite.total_cd(t.cdi, re, row.map(|r| r.strips_cd)));
         for (k, &re) in columns.iter().enumerate() {
             let wing = row.map(|r| r.strips_cd_by_reynolds.get(k).copied());
-            cd_by_reynolds.push(total(t, re, wing.flatten()));
+            cd_by_reynolds.push(parasite.total_cd(t.cdi, re, wing.flatten()));
         }
     }
     // With the strips' drag, the strips' stall too: each strip's clmax at its own

@@ -347,13 +347,17 @@ pub fn table(
     let strips = drag(t, re_mac, true)?;
     let sea = crate::air_at(0.0)?;
     let sea_speed = |cl: f64| sea.level_speed(weight_n, area_m2, cl);
+    // The CLmax table's altitudes' air, for its stall and for the stick-fixed fit.
+    let table_air: Vec<AirAt> = crate::STALL_ALTITUDES_M
+        .iter()
+        .map(|&h| crate::air_at(h))
+        .collect::<Result<_>>()?;
     let mut stall_by_altitude = vec![];
-    for h in crate::STALL_ALTITUDES_M {
-        let air = crate::air_at(h)?;
+    for air in &table_air {
         let at = |cl: f64| air.level_speed(weight_n, area_m2, cl);
         if let Some(st) = strip_stall(&sections, trimmed, at, air.nu, !controls.is_empty()) {
             stall_by_altitude.push(Stall {
-                altitude_m: h,
+                altitude_m: air.altitude_m,
                 kinematic_viscosity_m2_s: air.nu,
                 cl_max: st.cl_max,
                 stall_speed_m_s: st.stall_speed_m_s,
@@ -379,15 +383,10 @@ pub fn table(
         // The Reynolds numbers this CL is flown at, level, over the CLmax table's
         // altitudes: a separable parabola cannot follow a laminar section's drag over
         // the whole (CL, Re) rectangle, and need not (CL 1.2 is never flown at Re 1e6).
-        for h in crate::STALL_ALTITUDES_M {
-            let air = crate::air_at(h)?;
-            let re = air.level_speed(weight_n, area_m2, t.cl) * mac_m / air.nu;
+        for air in &table_air {
+            let re = air.level_reynolds(weight_n, area_m2, mac_m, t.cl);
             let wing = drag(t, re, false)?.cd;
-            stick_drag.push((
-                t.cl,
-                re,
-                t.cdi + parasite.cd0(re) - parasite.wing_cd0(re) + wing,
-            ));
+            stick_drag.push((t.cl, re, parasite.total_cd(t.cdi, re, Some(wing))));
         }
     }
     Ok(Some(ProfileTable {

@@ -107,6 +107,16 @@ impl Buildup {
         self.wing_cd0(re) + self.body_cd0(re).map(|b| b.1).sum::<f64>() + self.extra_cd0
     }
 
+    /// A case's total CD from its induced drag at a MAC Reynolds number: with this CD0,
+    /// or, given the wing's profile drag strip by strip, with that in place of the
+    /// buildup's wing share.
+    pub fn total_cd(&self, cdi: f64, re: f64, wing_profile_cd: Option<f64>) -> f64 {
+        match wing_profile_cd {
+            None => cdi + self.cd0(re),
+            Some(wing) => cdi + self.cd0(re) - self.wing_cd0(re) + wing,
+        }
+    }
+
     /// `CD0 = a·Re^b` by least squares in log space over `reynolds` (≥ 5 values).
     pub fn fit(&self, reynolds: &[f64]) -> Result<Cd0Fit> {
         if reynolds.len() < 5 {

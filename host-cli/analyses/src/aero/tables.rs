@@ -138,6 +138,11 @@ impl AirAt {
     pub fn level_speed(&self, weight_n: f64, area_m2: f64, cl: f64) -> f64 {
         (2.0 * weight_n / (self.density * area_m2 * cl)).sqrt()
     }
+
+    /// The Reynolds number on a chord of `mac_m` in that level flight.
+    pub fn level_reynolds(&self, weight_n: f64, area_m2: f64, mac_m: f64, cl: f64) -> f64 {
+        self.level_speed(weight_n, area_m2, cl) * mac_m / self.nu
+    }
 }
 
 /// The CL where `max_strip_cl(CL) − clmax(Re(CL))` changes sign, linearly between the
