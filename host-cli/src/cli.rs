@@ -60,6 +60,69 @@ pub enum Command {
     /// A drive against thrust-stand data.
     #[command(subcommand)]
     Drive(DriveCommand),
+    /// A motor from thrust-stand data.
+    #[command(subcommand)]
+    Motor(MotorCommand),
+}
+
+#[derive(Debug, Subcommand)]
+pub enum MotorCommand {
+    /// Kv, R0, I0 (and R2, i1, i2 where the data carry them) with their uncertainties,
+    /// and the ESC's throttle law, from bench runs of one motor; writes a motor file.
+    Fit(MotorFitArgs),
+}
+
+/// Which of a log's steps (in throttle order) to take.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum HalfArg {
+    All,
+    /// The first, third, fifth, … step.
+    Odd,
+    /// The second, fourth, … step.
+    Even,
+}
+
+/// The ESC efficiency law a motor fit takes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum EscFormArg {
+    /// One efficiency at every step.
+    Constant,
+    /// Gong et al.'s `η = a0·δ + b·I + c0` (MODELS (20) at one supply voltage).
+    Gong,
+}
+
+#[derive(Debug, Args)]
+pub struct MotorFitArgs {
+    /// Thrust-stand logs of the motor (Tyto/RCbenchmark CSV or plain CSV with units in the
+    /// headers); torque is needed.
+    #[arg(long, num_args = 1.., required = true)]
+    pub bench: Vec<PathBuf>,
+    /// The motor's Kv, RPM/V (a datasheet's): the ESC's end points are then fitted. The
+    /// stand cannot tell Kv from the ESC's duty, so give this or --esc-endpoints.
+    #[arg(long)]
+    pub kv: Option<f64>,
+    /// The ESC's calibrated end points, µs, `LOW,HIGH`: Kv is then fitted.
+    #[arg(long)]
+    pub esc_endpoints: Option<String>,
+    /// The ESC's efficiency law to fit.
+    /// (constant by default: Gong's three terms fitted on a dozen steps of one run can
+    /// pass 1 at another run's light loads, which the circuit refuses).
+    #[arg(long, value_enum, default_value = "constant")]
+    pub esc_efficiency: EscFormArg,
+    /// Fit the first-order motor only (skip trying R2, i1, i2).
+    #[arg(long)]
+    pub first_order: bool,
+    /// Which steps to fit on (`odd`/`even`: half of them, to check on the other half with
+    /// `tailless drive check --rows`).
+    #[arg(long, value_enum, default_value = "all")]
+    pub rows: HalfArg,
+    /// The motor's rated current (A, mA); default 1.5 × the highest current measured.
+    #[arg(long, value_parser = units::current_a)]
+    pub max_current: Option<f64>,
+    /// Write the motor file here (TOML: `[motor]` and `[esc]`, usable as
+    /// `tailless drive check --motor`, or pasted into a drive file).
+    #[arg(long, short)]
+    pub output: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -82,10 +145,11 @@ pub struct DriveCheckArgs {
     /// (e.g. `24V,0.05ohm`; bare numbers are V and Ω).
     #[arg(long, default_value = "measured")]
     pub supply: String,
-    /// The ESC's throttle end points, µs: `LOW,HIGH`; or `fit`: each run's own, from
+    /// The ESC's throttle end points, µs: `drive` (the drive's or motor file's
+    /// `esc.throttle_endpoints_us`, else 1000,2000), `LOW,HIGH`; or `fit`: each run's own, from
     /// its steps' duty as the drive's motor shows it (speed and torque through the
     /// motor's equations give its voltage).
-    #[arg(long, default_value = "1000,2000")]
+    #[arg(long, default_value = "drive")]
     pub esc_endpoints: String,
     /// The ESC's efficiency: `drive` (the drive file's), a constant in (0, 1], or `fit`:
     /// Gong's throttle law (MODELS (20)) fitted on each run, from its steps' efficiency as
@@ -93,6 +157,13 @@ pub struct DriveCheckArgs {
     /// speed and torque, over the ESC's input power).
     #[arg(long, default_value = "drive")]
     pub esc_efficiency: String,
+    /// A motor file (`tailless motor fit`'s) in place of the drive's motor and its ESC's
+    /// law.
+    #[arg(long)]
+    pub motor: Option<PathBuf>,
+    /// Which steps to check (`odd`/`even`: the half a motor fit on the other left out).
+    #[arg(long, value_enum, default_value = "all")]
+    pub rows: HalfArg,
     /// Air density at the stand, kg/m³ (the logs do not record it).
     #[arg(long, default_value_t = 1.225)]
     pub density: f64,

@@ -109,6 +109,68 @@ pub struct EscSpec {
     pub resistance_ohm: Option<f64>,
     #[serde(default)]
     pub mass_kg: Option<f64>,
+    /// The command pulses of zero and full duty, µs, `[low, high]`: how a thrust-stand
+    /// log's throttle maps to the duty (`tailless drive check`; default 1000, 2000).
+    #[serde(default)]
+    pub throttle_endpoints_us: Option<[f64; 2]>,
+}
+
+/// A motor file (what `tailless motor fit` writes): a drive file's `[motor]`, and the
+/// parts of its `[esc]` a bench run determines (end points, efficiency, resistance).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorFile {
+    pub motor: MotorSpec,
+    #[serde(default)]
+    pub esc: Option<EscLawSpec>,
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EscLawSpec {
+    #[serde(default)]
+    pub throttle_endpoints_us: Option<[f64; 2]>,
+    #[serde(default)]
+    pub efficiency: Option<f64>,
+    #[serde(default)]
+    pub throttle_efficiency: Option<ThrottleEfficiency>,
+    #[serde(default)]
+    pub resistance_ohm: Option<f64>,
+}
+
+impl MotorFile {
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read motor file {}", path.display()))?;
+        toml::from_str(&text).with_context(|| format!("motor file {}", path.display()))
+    }
+}
+
+impl DriveFile {
+    /// The drive file at `path`, unbuilt (to change parts of it before [`DriveFile::build`]).
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read drive file {}", path.display()))?;
+        toml::from_str(&text).with_context(|| format!("drive file {}", path.display()))
+    }
+
+    /// This drive with `m`'s motor, and its ESC's law where `m` gives one.
+    pub fn with_motor(mut self, m: &MotorFile) -> Self {
+        self.motor = m.motor.clone();
+        if let Some(e) = &m.esc {
+            if e.efficiency.is_some() || e.throttle_efficiency.is_some() {
+                self.esc.efficiency = e.efficiency;
+                self.esc.throttle_efficiency = e.throttle_efficiency.clone();
+            }
+            if e.throttle_endpoints_us.is_some() {
+                self.esc.throttle_endpoints_us = e.throttle_endpoints_us;
+            }
+            if e.resistance_ohm.is_some() {
+                self.esc.resistance_ohm = e.resistance_ohm;
+            }
+        }
+        self
+    }
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -245,10 +307,7 @@ impl PropellerSpec {
 
 impl DriveFile {
     pub fn load(path: &Path) -> Result<LoadedDrive> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read drive file {}", path.display()))?;
-        let file: DriveFile =
-            toml::from_str(&text).with_context(|| format!("drive file {}", path.display()))?;
+        let file = DriveFile::read(path)?;
         file.build(path.parent().unwrap_or(Path::new(".")))
             .with_context(|| format!("drive file {}", path.display()))
     }
@@ -354,6 +413,11 @@ impl DriveFile {
                 bail!("esc: give efficiency or [esc.throttle_efficiency], not both")
             }
         };
+        if let Some([low, high]) = e.throttle_endpoints_us
+            && !(low >= 0.0 && high > low && high <= 3000.0)
+        {
+            bail!("esc.throttle_endpoints_us [{low}, {high}]: low below high, within 0..3000 µs");
+        }
         let imax = Real::of(e.max_current_a);
         let esc = Esc {
             efficiency,

@@ -100,6 +100,14 @@ pub fn current(s: &str) -> Result<Current, String> {
     }
 }
 
+/// Current in A from A or mA (no C-rate: nothing to refer it to); bare: A.
+pub fn current_a(s: &str) -> Result<f64, String> {
+    match current(s)? {
+        Current::Amperes(a) => Ok(a),
+        Current::CRate(_) => Err(format!("'{s}': a current in A or mA, not a C-rate")),
+    }
+}
+
 /// Capacity in A·h from Ah, mAh, As/C (coulomb); bare: A·h.
 pub fn capacity_ah(s: &str) -> Result<f64, String> {
     let (v, u) = split(s)?;

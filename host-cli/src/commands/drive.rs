@@ -1,6 +1,7 @@
 //! `tailless drive check --drive D --bench FILE…`: the drive model against thrust-stand
 //! runs, step by step, with the residuals beside the thesis's Table 4.
 
+use super::motor::half_of;
 use crate::cli::DriveCheckArgs;
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
@@ -8,9 +9,10 @@ use crate::propulsion::bench::{
     BenchSource, CheckRow, EscEndpoints, Quantities, Residual, esc_seen, fit_endpoints,
     fit_esc_efficiency, residual,
 };
-use crate::propulsion::drive::DriveFile;
+use crate::propulsion::drive::{DriveFile, MotorFile};
+use crate::propulsion::motor_fit::half;
 use crate::units;
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Context as _, Result, anyhow, bail};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -53,7 +55,7 @@ fn supply(s: &str) -> Result<BenchSource> {
 }
 
 /// `LOW,HIGH`, or None for `fit`.
-fn endpoints(s: &str) -> Result<Option<EscEndpoints>> {
+pub(crate) fn endpoints(s: &str) -> Result<Option<EscEndpoints>> {
     if s.trim() == "fit" {
         return Ok(None);
     }
@@ -145,9 +147,22 @@ fn efficiency_arg(s: &str) -> Result<EfficiencyArg> {
 }
 
 fn check_rows(a: &DriveCheckArgs) -> Result<Vec<Checked>> {
-    let drive = DriveFile::load(&a.drive)?;
+    let mut file = DriveFile::read(&a.drive)?;
+    if let Some(m) = &a.motor {
+        file = file.with_motor(&MotorFile::load(m)?);
+    }
+    let drive = file
+        .build(a.drive.parent().unwrap_or(std::path::Path::new(".")))
+        .with_context(|| format!("drive file {}", a.drive.display()))?;
     let source = supply(&a.supply)?;
-    let ends = endpoints(&a.esc_endpoints)?;
+    let ends = if a.esc_endpoints.trim() == "drive" {
+        Some(file.esc.throttle_endpoints_us.map_or_else(
+            EscEndpoints::default,
+            |[low_us, high_us]| EscEndpoints { low_us, high_us },
+        ))
+    } else {
+        endpoints(&a.esc_endpoints)?
+    };
     if !(a.density > 0.1 && a.density < 2.0) {
         bail!("--density {}: 0.1..2 kg/m³", a.density);
     }
@@ -156,7 +171,8 @@ fn check_rows(a: &DriveCheckArgs) -> Result<Vec<Checked>> {
     a.bench
         .iter()
         .map(|p| {
-            let log = BenchLog::load(p)?;
+            let mut log = BenchLog::load(p)?;
+            log.rows = half(&log.rows, half_of(a.rows));
             let seen = esc_seen(&d.motor, Scalar::to_f64(d.esc.resistance_ohm), &log);
             let mut here = d.clone();
             let esc_law = match efficiency {

@@ -8,13 +8,16 @@ mod estimate;
 mod flight;
 mod geometry;
 mod mass;
+mod motor;
 mod pack;
 mod polar;
 mod prop;
 mod propulsion;
 mod tables;
 
-use crate::cli::{BatteryCommand, Command, DriveCommand, PropCommand, PropulsionCommand};
+use crate::cli::{
+    BatteryCommand, Command, DriveCommand, MotorCommand, PropCommand, PropulsionCommand,
+};
 use crate::output::Output;
 use anyhow::Result;
 
@@ -42,6 +45,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Prop(PropCommand::Geometry(a)) => prop::geometry(a),
         Command::Prop(PropCommand::Regressions) => prop::regressions(),
         Command::Drive(DriveCommand::Check(a)) => drive::check(a),
+        Command::Motor(MotorCommand::Fit(a)) => motor::fit(a),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),
             Some(PropulsionCommand::Regressions) => propulsion::regressions(),

@@ -109,3 +109,89 @@ fn bad_bench_input_says_what_is_wrong() {
         "{e}"
     );
 }
+
+const U5: &str = "bench/tyto_16x5.4/T-motor_16x54_static_T-motor_U5_KV400.csv";
+const U7: &str = "bench/tyto_16x5.4/T-motor_16x54_static_T-motor_U7_490kv.csv";
+
+fn motor_fit(bench: &str, extra: &[&str]) -> Value {
+    let b = fixture(bench);
+    json(&[&["motor", "fit", "--bench", b.to_str().unwrap()][..], extra].concat())
+}
+
+fn check_with(drive: &str, bench: &str, motor: &Path, rows: &str) -> Value {
+    let (d, b) = (fixture(drive), fixture(bench));
+    json(&[
+        "drive",
+        "check",
+        "--drive",
+        d.to_str().unwrap(),
+        "--bench",
+        b.to_str().unwrap(),
+        "--motor",
+        motor.to_str().unwrap(),
+        "--rows",
+        rows,
+    ])
+}
+
+fn within(r: &Value, bounds: [(&str, f64); 3]) {
+    let res = &r["residuals"];
+    for (q, bound) in bounds {
+        assert!(f(&res[q], "mean_abs_pct") < bound, "{q}: {}", res[q]);
+    }
+}
+
+/// The U5 400 kV fitted on its odd steps (Kv given, ESC end points and a constant
+/// efficiency fitted with R and I0) and checked on its even ones, the propeller from the
+/// other five motors' runs: 0.8 % RPM, 3.6 % thrust, 4.0 % current.
+#[test]
+fn a_motor_fitted_on_half_its_steps_predicts_the_other_half() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("u5.toml");
+    let r = motor_fit(
+        U5,
+        &["--kv", "400", "--rows", "odd", "-o", out.to_str().unwrap()],
+    );
+    assert_eq!(r["fit"]["steps"], 6, "{r}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("[motor]") && text.contains("throttle_endpoints_us") && text.contains("(1σ)"),
+        "{text}"
+    );
+    let c = check_with("bench/u5_400_drive.toml", U5, &out, "even");
+    assert_eq!(c["files"][0]["steps"], 8, "{c}");
+    within(&c, [("rpm", 1.5), ("thrust_n", 4.5), ("current_a", 5.0)]);
+}
+
+/// The U7's datasheet motor with the ESC (end points and efficiency) fitted on another
+/// run, the U5's: 4.8 % RPM, 6.5 % thrust, 6.6 % current against the U7's own run —
+/// within the 10 / 15 / 12 %, with nothing fitted on the U7's steps.
+#[test]
+fn a_datasheet_motor_with_the_esc_from_another_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let esc = dir.path().join("u5_esc.toml");
+    motor_fit(
+        U5,
+        &["--kv", "400", "--first-order", "-o", esc.to_str().unwrap()],
+    );
+    let fitted = std::fs::read_to_string(&esc).unwrap();
+    let drive = std::fs::read_to_string(fixture("bench/u7_490_drive.toml")).unwrap();
+    let motor = &drive[drive.find("[motor]").unwrap()..drive.find("[esc]").unwrap()];
+    let u7 = dir.path().join("u7.toml");
+    std::fs::write(
+        &u7,
+        format!("{motor}\n{}", &fitted[fitted.find("[esc]").unwrap()..]),
+    )
+    .unwrap();
+    let c = check_with("bench/u7_490_drive.toml", U7, &u7, "all");
+    within(&c, [("rpm", 6.0), ("thrust_n", 8.0), ("current_a", 8.0)]);
+}
+
+#[test]
+fn a_motor_fit_needs_the_kv_or_the_esc_end_points() {
+    let b = fixture(U7);
+    let e = fails(&["motor", "fit", "--bench", b.to_str().unwrap()]);
+    assert!(e.contains("--kv") && e.contains("--esc-endpoints"), "{e}");
+    let e = fails(&["motor", "fit", "--bench", b.to_str().unwrap(), "--kv=-3"]);
+    assert!(e.contains("--kv") && e.contains("1 .. 100000"), "{e}");
+}

@@ -3,3 +3,4 @@
 
 pub use tailless_formats::{drive, propmap, regress};
 pub mod bench;
+pub mod motor_fit;
