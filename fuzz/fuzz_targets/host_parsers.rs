@@ -18,7 +18,9 @@ use tailless::prop::bemt::{Air, Rotor};
 use tailless::prop::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
 use tailless::prop::section::SectionModel;
 use tailless::prop::{compare, polar};
-use tailless::propulsion::drive::DriveFile;
+use tailless::propulsion::drive::{DriveFile, MotorFile};
+
+const FUZZ_DRIVE: &str = "[battery]\ncell = \"li-ion-8000-16c\"\nseries = 6\nparallel = 1\n[motor]\nkv_rpm_per_v = 490.0\nmax_current_a = 44.0\nresistance_ohm = 0.021\n[esc]\nmax_current_a = 60.0\n[wire]\nlength_m = 0.3\ndiameter_m = 0.002\n[propeller]\nformat = \"csv\"\nfiles = [\"p.csv\"]\n";
 use tailless::propulsion::propmap;
 use tailless::tools::{avl, xrotor};
 
@@ -103,6 +105,12 @@ fuzz_target!(|data: &[u8]| {
         _ => {
             if let Ok(d) = toml::from_str::<DriveFile>(&text) {
                 let _ = d.build(Path::new("/nonexistent"));
+            }
+            // A motor file (`tailless motor fit`'s) over a drive it is read into.
+            if let Ok(m) = toml::from_str::<MotorFile>(&text)
+                && let Ok(d) = toml::from_str::<DriveFile>(FUZZ_DRIVE)
+            {
+                let _ = d.with_motor(&m).build(Path::new("/nonexistent"));
             }
         }
     }
