@@ -62,8 +62,12 @@ pub fn fit(a: &MotorFitArgs) -> Result<Output> {
     let mut header = vec![
         format!("Fitted by `tailless motor fit` to {}", names.join(", ")),
         format!(
-            "steps: {:?} of each log; {}",
-            a.rows,
+            "steps: {} of each log; {}",
+            match a.rows {
+                HalfArg::All => "all",
+                HalfArg::Odd => "the odd ones (1st, 3rd, …)",
+                HalfArg::Even => "the even ones (2nd, 4th, …)",
+            },
             match (a.kv, ends) {
                 (Some(kv), _) => format!("Kv given ({kv} RPM/V), the ESC's end points fitted"),
                 (None, _) => "the ESC's end points given, Kv fitted".to_string(),
@@ -86,7 +90,7 @@ pub fn fit(a: &MotorFitArgs) -> Result<Output> {
     }
     Ok(Output {
         json: json!({
-            "bench": names, "rows": format!("{:?}", a.rows).to_lowercase(),
+            "bench": names, "rows": half_of(a.rows),
             "fit": f, "max_current_a": max_current,
             "output": a.output.as_ref().map(|p| p.display().to_string()),
         }),

@@ -158,6 +158,13 @@ fn a_motor_fitted_on_half_its_steps_predicts_the_other_half() {
         text.contains("[motor]") && text.contains("throttle_endpoints_us") && text.contains("(1σ)"),
         "{text}"
     );
+    // The format, every line of it (values to 7 figures: the fit is deterministic).
+    let path_line = text.lines().next().unwrap().to_string();
+    insta::assert_snapshot!(text.replacen(
+        &path_line,
+        "# Fitted by `tailless motor fit` to <U5 run>",
+        1
+    ));
     let c = check_with("bench/u5_400_drive.toml", U5, &out, "even");
     assert_eq!(c["files"][0]["steps"], 8, "{c}");
     within(&c, [("rpm", 1.5), ("thrust_n", 4.5), ("current_a", 5.0)]);

@@ -908,6 +908,33 @@ pub(crate) mod tests {
         assert!(kv.fitted && kv.sigma < 0.05, "{kv:?}");
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+        /// Any first-order motor and constant-efficiency ESC in the range of the Tyto
+        /// runs' comes back from its own steps, Kv given.
+        #[test]
+        fn any_motor_and_esc_come_back_from_their_steps(
+            kv in 200.0f64..500.0,
+            r in 0.01f64..0.2,
+            i0 in 0.3f64..2.0,
+            eta in 0.8f64..0.99,
+            low in 1000.0f64..1100.0,
+            high in 1900.0f64..2050.0,
+        ) {
+            let m = Motor::first_order(kv as Real, r as Real, i0 as Real, 60.0).unwrap();
+            let ends = EscEndpoints { low_us: low, high_us: high };
+            let rows = steps(&m, ends, |_, _| eta, 0.0);
+            let f = fit_motor(&rows, ThrottleUnit::Microseconds, opts(Some(kv), None, EscForm::Constant))
+                .unwrap();
+            let near = |p: Param, want: f64, tol: f64| (f.value(p) - want).abs() <= tol;
+            proptest::prop_assert!(near(Param::ResistanceOhm, r, 0.02 * r + 1e-3), "{f:?}");
+            proptest::prop_assert!(near(Param::NoLoadCurrentA, i0, 0.05), "{f:?}");
+            proptest::prop_assert!(near(Param::EscLowUs, low, 2.0), "{f:?}");
+            proptest::prop_assert!(near(Param::EscHighUs, high, 2.0), "{f:?}");
+            proptest::prop_assert!(near(Param::EscC0, eta, 2e-3), "{f:?}");
+        }
+    }
+
     #[test]
     fn neither_kv_nor_end_points_is_refused_with_the_reason() {
         let m = Motor::first_order(490.0, 0.021, 1.1, 44.0).unwrap();
