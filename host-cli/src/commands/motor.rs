@@ -104,8 +104,12 @@ fn summary(f: &MotorFit) -> String {
         f.steps, f.rms_voltage_pct, f.rms_current_pct, f.iterations
     );
     for e in &f.estimates {
-        let how = if e.fitted {
+        let how = if e.at_bound(f.esc) {
+            "at its bound (the steps would put it past)".to_string()
+        } else if e.fitted {
             format!("± {:.3e}", e.sigma)
+        } else if e.value == 0.0 {
+            "not fitted".into()
         } else {
             "given".into()
         };

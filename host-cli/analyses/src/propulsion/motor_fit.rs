@@ -128,6 +128,19 @@ pub struct Estimate {
     pub fitted: bool,
 }
 
+impl Estimate {
+    /// Whether the fit stopped at a wall: a resistance or no-load current of 0, a
+    /// constant efficiency of 1.
+    pub fn at_bound(&self, esc: EscForm) -> bool {
+        self.fitted
+            && match self.param {
+                Param::ResistanceOhm | Param::NoLoadCurrentA => self.value <= 0.0,
+                Param::EscC0 => esc == EscForm::Constant && self.value >= 1.0,
+                _ => false,
+            }
+    }
+}
+
 /// A higher-order term tried: its estimate, and whether the fit kept it.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct TermTried {
@@ -725,7 +738,9 @@ impl MotorFit {
             self.steps, self.rms_voltage_pct, self.rms_current_pct
         ));
         let note = |e: &Estimate| {
-            if e.fitted {
+            if e.at_bound(self.esc) {
+                "# at its bound: the steps would put it past (σ means nothing there)".to_string()
+            } else if e.fitted {
                 format!("# ± {:.3e} (1σ)", e.sigma)
             } else {
                 "# given".to_string()
