@@ -63,6 +63,30 @@ pub enum Command {
     /// A motor from thrust-stand data.
     #[command(subcommand)]
     Motor(MotorCommand),
+    /// A fixed vehicle and mission flown against uncertain conditions (temperature,
+    /// empty-weight fraction, secondary current, loiter altitude, cell age, headwind),
+    /// sampled by Latin hypercube, every case in the core: the responses' distributions
+    /// and what matters most.
+    Robustness(RobustnessArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RobustnessArgs {
+    /// Study file (TOML): `vehicle`, `mission`, `cases`, `seed` and `[[parameter]]`s (see
+    /// tables/itu-tailless/robustness.toml).
+    pub study: PathBuf,
+    /// Override the study's number of cases.
+    #[arg(long)]
+    pub cases: Option<usize>,
+    /// Override the study's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write one row per case: the inputs, every response, the failure if any.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write the endurance's histogram and the parameters' ranking as SVG.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]

@@ -13,6 +13,7 @@ mod pack;
 mod polar;
 mod prop;
 mod propulsion;
+mod robustness;
 mod tables;
 
 use crate::cli::{
@@ -46,6 +47,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Prop(PropCommand::Regressions) => prop::regressions(),
         Command::Drive(DriveCommand::Check(a)) => drive::check(a),
         Command::Motor(MotorCommand::Fit(a)) => motor::fit(a),
+        Command::Robustness(a) => robustness::run(a),
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),
             Some(PropulsionCommand::Regressions) => propulsion::regressions(),

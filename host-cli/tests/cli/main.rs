@@ -66,5 +66,6 @@ mod mission;
 mod polar;
 mod prop;
 mod propulsion;
+mod robustness;
 mod stand_ins;
 mod tables;

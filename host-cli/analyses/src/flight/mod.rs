@@ -1,3 +1,4 @@
 //! Host-side flight: vehicle and mission files (in `tailless-formats`).
 
 pub use tailless_formats::{missionfile, vehicle};
+pub mod robustness;

@@ -1,0 +1,372 @@
+//! A fixed vehicle and mission against uncertain conditions (the thesis's 10.6): each
+//! case flies the whole mission through the core in-process, with no external program.
+//! Cases run in parallel, and every case is seeded from its index so the results do
+//! not depend on the thread count.
+
+use anyhow::{Result, anyhow, bail};
+use rayon::prelude::*;
+use serde::Serialize;
+use tailless_core::Real;
+use tailless_core::battery::{Cell, Pack};
+use tailless_core::math::Scalar;
+use tailless_core::mission::{Mission, NullRecorder, Segment, SegmentKind, run};
+use tailless_core::propulsion::Powertrain;
+use tailless_core::vehicle::Vehicle;
+
+/// What an uncertain parameter changes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Knob {
+    /// Sea-level air temperature, K (the mission's offset from the standard 288.15 K).
+    SeaLevelTemperatureK,
+    /// Headwind, m/s.
+    HeadwindMS,
+    /// Avionics and payload current beside the drives', A.
+    SecondaryCurrentA,
+    /// Empty mass over take-off mass. The payload and battery masses are held, so the
+    /// take-off mass is `m0·(1 − f0)/(1 − f)`, `f0` the vehicle's own fraction.
+    EmptyWeightFraction { baseline: f64 },
+    /// The altitude of the mission's last climb (the loiter's), m.
+    LoiterAltitudeM,
+    /// Cell age in cycles, as a linear loss of capacity per cycle (a fraction).
+    CellAgeCycles { loss_per_cycle: f64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Uncertain {
+    pub name: String,
+    pub knob: Knob,
+    /// The range sampled, in SI (fractions and cycles as they are).
+    pub low: f64,
+    pub high: f64,
+}
+
+/// One case: its inputs (in the order of the parameters) and what the mission gave.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Case {
+    pub index: usize,
+    pub inputs: Vec<f64>,
+    pub endurance_s: Option<f64>,
+    pub energy_wh: Option<f64>,
+    pub min_cell_voltage_v: Option<f64>,
+    pub time_to_climb_s: Option<f64>,
+    pub failure: Option<String>,
+}
+
+/// SplitMix64: a small deterministic generator, one stream per case.
+struct Mix(u64);
+
+impl Mix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// A Latin hypercube of `n` points in `dims` dimensions, in [0, 1): each dimension's `n`
+/// strata used once, in an order shuffled per dimension.
+pub fn latin_hypercube(n: usize, dims: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = Mix(seed);
+    let mut cols: Vec<Vec<f64>> = Vec::with_capacity(dims);
+    for _ in 0..dims {
+        let mut order: Vec<usize> = (0..n).collect();
+        for k in (1..n).rev() {
+            let j = (rng.next() % (k as u64 + 1)) as usize;
+            order.swap(k, j);
+        }
+        cols.push(
+            order
+                .iter()
+                .map(|s| (*s as f64 + rng.unit()) / n as f64)
+                .collect(),
+        );
+    }
+    (0..n)
+        .map(|i| cols.iter().map(|c| c[i]).collect())
+        .collect()
+}
+
+/// The vehicle and mission of one case.
+fn case_inputs(
+    base: &Vehicle,
+    mission: &Mission,
+    params: &[Uncertain],
+    x: &[f64],
+) -> Result<(Box<Vehicle>, Mission)> {
+    let mut parts = base.parts();
+    let mut settings = *mission.settings();
+    let mut segments: Vec<Segment> = mission.segments().to_vec();
+    let mut pack = *base.powertrain().pack();
+    let mut secondary = base.powertrain().secondary_current_a();
+    for (p, v) in params.iter().zip(x) {
+        match p.knob {
+            Knob::SeaLevelTemperatureK => {
+                settings.temperature_offset_k = Real::of(v - 288.15);
+            }
+            Knob::HeadwindMS => settings.headwind_m_s = Real::of(*v),
+            Knob::SecondaryCurrentA => secondary = Real::of(*v),
+            Knob::EmptyWeightFraction { baseline } => {
+                let m0 = Scalar::to_f64(parts.mass_kg);
+                parts.mass_kg = Real::of(m0 * (1.0 - baseline) / (1.0 - v));
+            }
+            Knob::LoiterAltitudeM => {
+                let climb = segments
+                    .iter_mut()
+                    .rev()
+                    .find_map(|s| match &mut s.kind {
+                        SegmentKind::Climb { to_altitude_m, .. } => Some(to_altitude_m),
+                        _ => None,
+                    })
+                    .ok_or_else(|| anyhow!("loiter_altitude: the mission has no climb"))?;
+                *climb = Real::of(*v);
+            }
+            Knob::CellAgeCycles { loss_per_cycle } => {
+                let keep = Real::of(1.0 - loss_per_cycle * v);
+                let mut c = *pack.cell().params();
+                c.capacity_ah *= keep;
+                c.nominal_capacity_ah = c.nominal_capacity_ah.map(|q| q * keep);
+                let cell = Cell::new(c).map_err(|e| anyhow!("cell_age: {e}"))?;
+                pack = Pack::new(cell, pack.series(), pack.parallel())
+                    .and_then(|p| p.with_dynamics(*base.powertrain().pack().dynamics()))
+                    .map_err(|e| anyhow!("cell_age: {e}"))?;
+            }
+        }
+    }
+    let pt = base.powertrain();
+    parts.powertrain = Powertrain::new(pack, pt.drive().clone(), pt.drives(), secondary)
+        .map_err(|e| anyhow!("{e}"))?;
+    let v = Vehicle::new(parts).map_err(|e| anyhow!("{e}"))?;
+    let m = Mission::new(&segments, settings).map_err(|e| anyhow!("{e}"))?;
+    Ok((Box::new(v), m))
+}
+
+/// Every case of the study; `progress` is called once a case (from any thread).
+pub fn run_study(
+    base: &Vehicle,
+    mission: &Mission,
+    params: &[Uncertain],
+    cases: usize,
+    seed: u64,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Case>> {
+    if cases == 0 || cases > 1_000_000 {
+        bail!("cases {cases}: 1 .. 1000000");
+    }
+    for p in params {
+        if !(p.low.is_finite() && p.high.is_finite() && p.high >= p.low) {
+            bail!(
+                "{}: range {} .. {} (low at most high)",
+                p.name,
+                p.low,
+                p.high
+            );
+        }
+    }
+    let unit = latin_hypercube(cases, params.len(), seed);
+    Ok(unit
+        .par_iter()
+        .enumerate()
+        .map(|(index, u)| {
+            let inputs: Vec<f64> = params
+                .iter()
+                .zip(u)
+                .map(|(p, t)| p.low + t * (p.high - p.low))
+                .collect();
+            let flown = case_inputs(base, mission, params, &inputs).and_then(|(v, m)| {
+                run(&v, &m, &mut NullRecorder).map_err(|e| anyhow!("mission: {e}"))
+            });
+            progress();
+            match flown {
+                Ok(s) => Case {
+                    index,
+                    inputs,
+                    endurance_s: Some(s.total_time_s),
+                    energy_wh: Some(s.energy_wh),
+                    min_cell_voltage_v: Some(Scalar::to_f64(s.min_cell_voltage_v)),
+                    time_to_climb_s: Some(s.time_to_climb_s),
+                    failure: None,
+                },
+                Err(e) => Case {
+                    index,
+                    inputs,
+                    endurance_s: None,
+                    energy_wh: None,
+                    min_cell_voltage_v: None,
+                    time_to_climb_s: None,
+                    failure: Some(e.to_string()),
+                },
+            }
+        })
+        .collect())
+}
+
+/// A response's distribution over the cases that flew.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Distribution {
+    pub cases: usize,
+    pub mean: f64,
+    pub p5: f64,
+    pub p50: f64,
+    pub p95: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+/// Percentiles by linear interpolation between order statistics.
+pub fn distribution(values: &[f64]) -> Option<Distribution> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let q = |p: f64| {
+        let x = p * (v.len() - 1) as f64;
+        let (i, f) = (x.floor() as usize, x.fract());
+        let hi = v.get(i + 1).copied().unwrap_or(v[i]);
+        v[i] + f * (hi - v[i])
+    };
+    Some(Distribution {
+        cases: v.len(),
+        mean: v.iter().sum::<f64>() / v.len() as f64,
+        p5: q(0.05),
+        p50: q(0.5),
+        p95: q(0.95),
+        min: v[0],
+        max: v[v.len() - 1],
+    })
+}
+
+/// What matters: each parameter's standardized regression coefficient on a response
+/// (a linear fit of the response on the inputs, each scaled by its standard deviation;
+/// the response's change in standard deviations per standard deviation of the input,
+/// the others held), with the fit's R² (near 1: the ranking explains the spread).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Ranking {
+    pub coefficients: Vec<(String, f64)>,
+    pub r2: f64,
+}
+
+/// A case's inputs and one response.
+type Row<'a> = (&'a [f64], f64);
+
+pub fn rank(
+    params: &[Uncertain],
+    cases: &[Case],
+    get: fn(&Case) -> Option<f64>,
+) -> Option<Ranking> {
+    let rows: Vec<Row<'_>> = cases
+        .iter()
+        .filter_map(|c| get(c).map(|y| (c.inputs.as_slice(), y)))
+        .collect();
+    let n = params.len();
+    if rows.len() < n + 2 {
+        return None;
+    }
+    let m = rows.len() as f64;
+    let mean = |f: &dyn Fn(&Row<'_>) -> f64| rows.iter().map(f).sum::<f64>() / m;
+    let mx: Vec<f64> = (0..n).map(|j| mean(&|r| r.0[j])).collect();
+    let sx: Vec<f64> = (0..n)
+        .map(|j| (mean(&|r| (r.0[j] - mx[j]).powi(2))).sqrt())
+        .collect();
+    let my = mean(&|r| r.1);
+    let sy = mean(&|r| (r.1 - my).powi(2)).sqrt();
+    if sy == 0.0 {
+        return None;
+    }
+    // A parameter held fixed (zero spread) gets a zero column and coefficient.
+    let a = nalgebra::DMatrix::from_fn(rows.len(), n, |k, j| {
+        if sx[j] > 0.0 {
+            (rows[k].0[j] - mx[j]) / sx[j]
+        } else {
+            0.0
+        }
+    });
+    let y = nalgebra::DVector::from_iterator(rows.len(), rows.iter().map(|r| (r.1 - my) / sy));
+    let c = a.clone().svd(true, true).solve(&y, 1e-12).ok()?;
+    let resid = (&a * &c - &y).norm_squared();
+    let mut coefficients: Vec<(String, f64)> = params
+        .iter()
+        .zip(c.iter())
+        .map(|(p, v)| (p.name.clone(), *v))
+        .collect();
+    coefficients.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+    Some(Ranking {
+        coefficients,
+        r2: 1.0 - resid / y.norm_squared(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_latin_hypercube_uses_every_stratum_once_in_each_dimension() {
+        let n = 50;
+        let pts = latin_hypercube(n, 3, 7);
+        for d in 0..3 {
+            let mut strata: Vec<usize> = pts.iter().map(|p| (p[d] * n as f64) as usize).collect();
+            strata.sort();
+            assert_eq!(strata, (0..n).collect::<Vec<_>>());
+        }
+        assert_eq!(pts, latin_hypercube(n, 3, 7));
+        assert_ne!(pts, latin_hypercube(n, 3, 8));
+    }
+
+    #[test]
+    fn percentiles_of_a_known_sample() {
+        let v: Vec<f64> = (0..=100).map(f64::from).collect();
+        let d = distribution(&v).unwrap();
+        assert_eq!((d.p5, d.p50, d.p95, d.mean), (5.0, 50.0, 95.0, 50.0));
+        assert!(distribution(&[]).is_none());
+    }
+
+    /// y = 3·a − 1·b + 0·c over a uniform design: the standardized coefficients are the
+    /// slopes times the inputs' spreads over the response's, ranked by size.
+    #[test]
+    fn the_ranking_recovers_a_linear_response() {
+        let params: Vec<Uncertain> = ["a", "b", "c"]
+            .iter()
+            .map(|n| Uncertain {
+                name: n.to_string(),
+                knob: Knob::HeadwindMS,
+                low: 0.0,
+                high: 1.0,
+            })
+            .collect();
+        let cases: Vec<Case> = latin_hypercube(400, 3, 1)
+            .into_iter()
+            .enumerate()
+            .map(|(index, x)| Case {
+                index,
+                endurance_s: Some(3.0 * x[0] - x[1]),
+                inputs: x,
+                energy_wh: None,
+                min_cell_voltage_v: None,
+                time_to_climb_s: None,
+                failure: None,
+            })
+            .collect();
+        let r = rank(&params, &cases, |c| c.endurance_s).unwrap();
+        assert_eq!(r.coefficients[0].0, "a");
+        assert_eq!(r.coefficients[1].0, "b");
+        // Equal spreads: SRC = slope/√(3² + 1²).
+        assert!(
+            (r.coefficients[0].1 - 3.0 / 10f64.sqrt()).abs() < 0.02,
+            "{r:?}"
+        );
+        assert!(
+            (r.coefficients[1].1 + 1.0 / 10f64.sqrt()).abs() < 0.02,
+            "{r:?}"
+        );
+        assert!(r.coefficients[2].1.abs() < 0.02 && r.r2 > 0.999, "{r:?}");
+    }
+}
