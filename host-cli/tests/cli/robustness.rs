@@ -1,4 +1,5 @@
-//! `tailless robustness` on the ITU vehicle (issue 18's robustness study, a first slice).
+//! `tailless robustness` on the ITU vehicle (issue 18's robustness study, a first slice),
+//! from its vehicle file (the bundle is one core width's: these run on both).
 use super::*;
 
 fn itu(name: &str) -> String {
@@ -15,7 +16,7 @@ fn study(dir: &Path, params: &str) -> PathBuf {
         &p,
         format!(
             "vehicle = {:?}\nmission = {:?}\ncases = 40\nseed = 3\n{params}",
-            itu("bundle.bin"),
+            itu("vehicle.toml"),
             itu("mission.toml")
         ),
     )
