@@ -68,6 +68,80 @@ pub enum Command {
     /// sampled by Latin hypercube, every case in the core: the responses' distributions
     /// and what matters most.
     Robustness(RobustnessArgs),
+    /// A design study: every case of a study file through the whole chain (geometry,
+    /// packing, mass, Xfoil, AVL, propeller map, bundle, mission), one record per case as
+    /// it completes; resumable, and shardable over a cluster (`merge` joins the shards).
+    Explore(ExploreArgs),
+}
+
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct ExploreArgs {
+    #[command(subcommand)]
+    pub command: Option<ExploreCommand>,
+    #[command(flatten)]
+    pub run: ExploreRunArgs,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum ExploreCommand {
+    /// Join the records of a study's shards (or of runs of it) into one, checked: the same
+    /// study, no case twice with different results; says which cases are missing.
+    Merge(ExploreMergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ExploreRunArgs {
+    /// Study file (TOML): the baseline aircraft, the variables, the sampling, the filters
+    /// (see tables/itu-tailless/explore.toml).
+    #[arg(required = true)]
+    pub study: Option<PathBuf>,
+    /// Output directory: records (`records.jsonl`, or `records-K-of-N.jsonl` for a
+    /// shard), `records.csv`, the shared cache and each failed case's runs.
+    #[arg(long, short = 'o', default_value = "explore-run")]
+    pub out: PathBuf,
+    /// Run only this deterministic share of the cases, `K/N` (case i is shard
+    /// `i mod N + 1`).
+    #[arg(long, value_parser = parse_shard)]
+    pub shard: Option<(usize, usize)>,
+    /// Where Xfoil and AVL results are cached by content (default `OUT/cache`): shards
+    /// on one file system can share one.
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+    /// Stop after this many new cases (the rest is left for a resumed run).
+    #[arg(long)]
+    pub limit: Option<usize>,
+    /// Cases in flight at once, each with its own AVL process (default: the cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Keep every case's work directory (AVL deck, optvl request and reply), not only
+    /// the failed cases'.
+    #[arg(long)]
+    pub keep_work: bool,
+    #[command(flatten)]
+    pub tools: ToolArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct ExploreMergeArgs {
+    /// Record files (`records*.jsonl`) or output directories holding them.
+    #[arg(required = true, num_args = 1..)]
+    pub records: Vec<PathBuf>,
+    /// The merged records (JSON lines); a CSV beside it with the same stem.
+    #[arg(long, short = 'o')]
+    pub out: PathBuf,
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (k, n) = s
+        .split_once('/')
+        .ok_or_else(|| format!("--shard {s}: K/N, e.g. 2/8"))?;
+    let k: usize = k.trim().parse().map_err(|_| format!("--shard {s}: K/N"))?;
+    let n: usize = n.trim().parse().map_err(|_| format!("--shard {s}: K/N"))?;
+    if n == 0 || k == 0 || k > n {
+        return Err(format!("--shard {s}: 1 ≤ K ≤ N"));
+    }
+    Ok((k, n))
 }
 
 #[derive(Debug, Args)]

@@ -25,7 +25,9 @@ mod sweeps;
 pub use assemble::{Assembled, assemble, stall_table};
 pub use cache::{cached, hash};
 pub use polars::{SectionPolars, section_polars};
-pub use sweeps::{Sweeps, avl_sweeps};
+pub use sweeps::{Resolution, Sweeps, avl_sweeps};
+pub use tailless_drivers::avl::AvlSession;
+pub use tailless_drivers::avl::deck::Lattice;
 
 use anyhow::{Result, anyhow, bail};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
@@ -65,7 +67,24 @@ pub struct Settings {
     pub stall_reynolds: StallReynolds,
     /// Where the trimmed CD table's wing profile drag comes from.
     pub viscous: Viscous,
+    /// AVL's lattice and sweep steps.
+    pub resolution: Resolution,
+    /// Where external runs are cached (default `OUT/cache`): a study's designs share one.
+    pub cache: Option<PathBuf>,
+    /// No progress bars (a study draws its own).
+    pub quiet: bool,
     pub tools: Tools,
+}
+
+impl Tools {
+    /// The AVL these tools name (an executable, else optvl), not yet identified.
+    pub fn avl_backend(&self) -> Result<tailless_drivers::avl::Backend> {
+        tailless_drivers::avl::Backend::choose(
+            self.avl.clone(),
+            self.python.clone(),
+            self.timeout()?,
+        )
+    }
 }
 
 /// The wing's viscous drag in the trimmed CD table.
@@ -122,6 +141,7 @@ pub struct Built {
     pub weight_n: f64,
     pub reference_area_m2: f64,
     pub mac_m: f64,
+    pub span_m: f64,
     /// The vehicle bundle (`bundle.bin`) and its readable twin (`bundle.json`).
     pub bundle: Vec<u8>,
     pub twin: serde_json::Value,
@@ -136,6 +156,8 @@ pub struct Built {
     pub hits: usize,
     pub runs: usize,
     pub notes: Vec<String>,
+    /// Wall time of each stage, s, in order.
+    pub timings: Vec<(&'static str, f64)>,
 }
 
 /// The standard atmosphere at an altitude (m), as the stages use it.
@@ -165,7 +187,12 @@ pub struct Geometry {
 pub fn prepare(ac: &Aircraft, s: &Settings, dirs: &Dirs) -> Result<Geometry> {
     let reference = air_at(s.reference_altitude_m)?;
     let avl_dir = dirs.work.join("avl");
-    let prep = tailless_analyses::aero::vlm::prepare(ac, &avl_dir, reference.density)?;
+    let prep = tailless_analyses::aero::vlm::prepare(
+        ac,
+        &avl_dir,
+        reference.density,
+        s.resolution.lattice,
+    )?;
     let deck_text = std::fs::read_to_string(avl_dir.join("aircraft.avl"))?;
     let mass_text = std::fs::read_to_string(avl_dir.join("aircraft.mass"))?;
     Ok(Geometry {
@@ -195,8 +222,12 @@ pub struct Progress {
 }
 
 impl Progress {
-    fn new(stages: u64) -> Self {
-        let bars = MultiProgress::new();
+    fn new(stages: u64, quiet: bool) -> Self {
+        let bars = if quiet {
+            MultiProgress::with_draw_target(indicatif::ProgressDrawTarget::hidden())
+        } else {
+            MultiProgress::new()
+        };
         let stages = bars.add(
             ProgressBar::new(stages).with_style(
                 ProgressStyle::with_template("{prefix} [{pos}/{len}] {msg} {elapsed}")
@@ -223,31 +254,43 @@ impl Progress {
     }
 }
 
-/// Runs (or takes from the cache) every stage, in order.
+/// Runs (or takes from the cache) every stage, in order, with an AVL of its own.
 pub fn build(s: &Settings) -> Result<Built> {
+    let mut avl = AvlSession::new(s.tools.avl_backend()?, false);
+    build_with(s, &mut avl)
+}
+
+/// [`build`] with the AVL given: a study passes one long-lived session per worker.
+pub fn build_with(s: &Settings, avl: &mut AvlSession) -> Result<Built> {
+    s.resolution.check()?;
     let ac = Aircraft::load(&s.aircraft)?;
     let dirs = Dirs {
         work: s.out.join("work"),
-        cache: s.out.join("cache"),
+        cache: s.cache.clone().unwrap_or_else(|| s.out.join("cache")),
     };
     let timeout = s.tools.timeout()?;
-    let progress = Progress::new(7);
+    let progress = Progress::new(7, s.quiet);
+    let mut clock = Clock::start();
 
     progress.stage("geometry, packing, mass, decks");
     let geometry = prepare(&ac, s, &dirs)?;
     progress.done();
+    clock.lap("geometry");
 
     progress.stage("Xfoil polars");
     let sections = section_polars(&ac, &s.tools, timeout, &dirs, &progress)?;
     progress.done();
+    clock.lap("xfoil");
 
     progress.stage("parasite drag");
     let (parasite, cd0_fit) = parasite(&ac, s)?;
     progress.done();
+    clock.lap("parasite");
 
     progress.stage("AVL sweeps");
-    let sweeps = avl_sweeps(&s.tools, timeout, &geometry, &dirs)?;
+    let sweeps = avl_sweeps(avl, &s.resolution, &geometry, &dirs)?;
     progress.done();
+    clock.lap("avl");
 
     progress.stage("Xfoil polars of the controls deflected");
     // Only where the trimmed table is to hold the strips' drag: they are five times the
@@ -259,12 +302,14 @@ pub fn build(s: &Settings) -> Result<Built> {
         Viscous::Buildup => (vec![], flaps::Runs::default()),
     };
     progress.done();
+    clock.lap("xfoil_controls");
 
     progress.stage("stall and CLmax");
     let mut notes = sections.notes.clone();
     notes.extend(flap_runs.notes.iter().cloned());
     let stall = stall_table(s, &geometry, &sweeps, &sections.clmax, &mut notes)?;
     progress.done();
+    clock.lap("stall");
 
     progress.stage("vehicle bundle");
     let a = assemble(
@@ -279,12 +324,14 @@ pub fn build(s: &Settings) -> Result<Built> {
         &sections.xfoil_tools.join(", "),
     )?;
     progress.done();
+    clock.lap("bundle");
     progress.stages.finish_and_clear();
     Ok(Built {
         name: ac.name.clone(),
         weight_n: geometry.weight_n,
         reference_area_m2: geometry.area_m2,
         mac_m: geometry.mac_m,
+        span_m: geometry.prep.planform.span_m,
         root_airfoil: sections.root_airfoil(),
         root_polars: sections.root_polars(),
         hits: sections.hits + sweeps.hits + flap_runs.hits,
@@ -297,7 +344,29 @@ pub fn build(s: &Settings) -> Result<Built> {
         headline: a.headline,
         notes: a.notes,
         provenance,
+        timings: clock.laps,
     })
+}
+
+/// Wall time between laps.
+struct Clock {
+    last: std::time::Instant,
+    laps: Vec<(&'static str, f64)>,
+}
+
+impl Clock {
+    fn start() -> Self {
+        Self {
+            last: std::time::Instant::now(),
+            laps: vec![],
+        }
+    }
+
+    fn lap(&mut self, what: &'static str) {
+        let now = std::time::Instant::now();
+        self.laps.push((what, (now - self.last).as_secs_f64()));
+        self.last = now;
+    }
 }
 
 /// The airfoil files beside the deck, for the AVL cache key.
@@ -344,6 +413,9 @@ mod tests {
             extra_cd0: 0.004,
             stall_reynolds: tailless_analyses::aero::tables::StallReynolds::Mac,
             viscous: Viscous::Buildup,
+            resolution: Resolution::TABLES,
+            cache: None,
+            quiet: true,
             tools: Tools {
                 xfoil: None,
                 avl: None,

@@ -1,11 +1,12 @@
 //! Stage 4: one AVL (or optvl) session for the stick-fixed sweep, the trimmed sweep and a
 //! trimmed stability case; the induced polar from the stick-fixed one.
 
-use super::{Dirs, Geometry, Tools, cached, deck_airfoils, hash};
+use super::{Dirs, Geometry, cached, deck_airfoils, hash};
 use anyhow::{Result, anyhow, bail};
-use std::time::Duration;
+use serde::Serialize;
 use tailless_analyses::aero::tables::{TrimPoint, induced_polar};
-use tailless_drivers::avl::{self, Backend, Case, Solution};
+use tailless_drivers::avl::deck::Lattice;
+use tailless_drivers::avl::{self, AvlSession, Case, Solution};
 
 /// What the AVL stage found.
 #[derive(Debug)]
@@ -25,24 +26,57 @@ pub struct Sweeps {
     pub hits: usize,
 }
 
-/// Trimmed CLs asked for: 0.05 to 1.30.
-fn trim_cls() -> Vec<f64> {
-    (1..=26).map(|k| 0.05 * k as f64).collect()
+/// How finely AVL sees the wing and the sweeps: the lattice, the stick-fixed α step and
+/// the trimmed CL step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Resolution {
+    pub lattice: Lattice,
+    /// Stick-fixed sweep step, deg, over −4° … 20°.
+    pub alpha_step_deg: f64,
+    /// Trimmed sweep step in CL, from one step up to 1.30.
+    pub cl_step: f64,
 }
 
-fn cases(g: &Geometry) -> Vec<Case> {
+impl Resolution {
+    /// `tailless tables`'s: 12 × 26, 1°, 0.05 (25 + 26 cases).
+    pub const TABLES: Resolution = Resolution {
+        lattice: Lattice::TABLES,
+        alpha_step_deg: 1.0,
+        cl_step: 0.05,
+    };
+
+    pub fn check(&self) -> Result<()> {
+        self.lattice.check().map_err(|e| anyhow!(e))?;
+        if !(0.25..=4.0).contains(&self.alpha_step_deg) {
+            bail!("AVL α step {} deg outside 0.25..4", self.alpha_step_deg);
+        }
+        if !(0.01..=0.2).contains(&self.cl_step) {
+            bail!("AVL CL step {} outside 0.01..0.2", self.cl_step);
+        }
+        Ok(())
+    }
+
+    /// Trimmed CLs asked for: one step to 1.30.
+    fn trim_cls(&self) -> Vec<f64> {
+        let n = (1.30 / self.cl_step + 1e-9).floor() as usize;
+        (1..=n).map(|k| self.cl_step * k as f64).collect()
+    }
+}
+
+fn cases(g: &Geometry, r: &Resolution) -> Vec<Case> {
     let rho = g.reference.density;
     let v_ref = 20.0;
     // Stick fixed to 20°: far enough that the fallback stall is found on nose-heavy wings
     // whose elevon cannot trim to stall.
-    let mut cases: Vec<Case> = (0..=24)
+    let n_alpha = (24.0 / r.alpha_step_deg + 1e-9).floor() as usize;
+    let mut cases: Vec<Case> = (0..=n_alpha)
         .map(|k| {
-            let al = -4.0 + k as f64;
+            let al = -4.0 + r.alpha_step_deg * k as f64;
             Case::alpha(&format!("alpha {al}"), v_ref, rho, al)
         })
         .collect();
     let speed = |cl: f64| (2.0 * g.weight_n / (rho * g.area_m2 * cl)).sqrt();
-    for cl in trim_cls() {
+    for cl in r.trim_cls() {
         cases.push(Case::trim(
             &format!("trim CL {cl:.2}"),
             speed(cl),
@@ -62,13 +96,17 @@ fn cases(g: &Geometry) -> Vec<Case> {
     cases
 }
 
-pub fn avl_sweeps(tools: &Tools, timeout: Duration, g: &Geometry, dirs: &Dirs) -> Result<Sweeps> {
-    let cases = cases(g);
+pub fn avl_sweeps(
+    avl: &mut AvlSession,
+    resolution: &Resolution,
+    g: &Geometry,
+    dirs: &Dirs,
+) -> Result<Sweeps> {
+    let cases = cases(g, resolution);
     let avl_dir = dirs.work.join("avl");
     // Which AVL (and its version and settings) is part of the key: one backend's results
     // are never another's.
-    let backend = Backend::choose(tools.avl.clone(), tools.python.clone(), timeout)?;
-    let identity = backend.identify(&avl_dir, g.prep.deck_file)?;
+    let identity = avl.identity(&avl_dir, g.prep.deck_file)?;
     let key = format!(
         "avl-{}",
         hash(&[
@@ -83,13 +121,7 @@ pub fn avl_sweeps(tools: &Tools, timeout: Duration, g: &Geometry, dirs: &Dirs) -
     let mut hits = 0;
     let (backend, solutions): (String, Vec<Result<Solution, String>>) =
         cached(&dirs.cache, &key, &mut hits, || {
-            let batch = backend.run_as(
-                &identity,
-                &avl_dir,
-                g.prep.deck_file,
-                Some(g.prep.mass_file),
-                &cases,
-            )?;
+            let batch = avl.run(&avl_dir, g.prep.deck_file, Some(g.prep.mass_file), &cases)?;
             Ok((
                 format!("{} (precision: {})", batch.backend, batch.precision),
                 batch.results,
@@ -124,7 +156,7 @@ pub fn avl_sweeps(tools: &Tools, timeout: Duration, g: &Geometry, dirs: &Dirs) -
         bail!(
             "AVL trimmed only {} of {} CL values",
             trimmed.len(),
-            trim_cls().len()
+            resolution.trim_cls().len()
         );
     }
     Ok(Sweeps {

@@ -5,6 +5,7 @@ mod atmosphere;
 mod battery;
 mod drive;
 mod estimate;
+mod explore;
 mod flight;
 mod geometry;
 mod mass;
@@ -17,7 +18,8 @@ mod robustness;
 mod tables;
 
 use crate::cli::{
-    BatteryCommand, Command, DriveCommand, MotorCommand, PropCommand, PropulsionCommand,
+    BatteryCommand, Command, DriveCommand, ExploreCommand, MotorCommand, PropCommand,
+    PropulsionCommand,
 };
 use crate::output::Output;
 use anyhow::Result;
@@ -48,12 +50,32 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Drive(DriveCommand::Check(a)) => drive::check(a),
         Command::Motor(MotorCommand::Fit(a)) => motor::fit(a),
         Command::Robustness(a) => robustness::run(a),
+        Command::Explore(a) => match &a.command {
+            Some(ExploreCommand::Merge(m)) => explore::merge(m),
+            None => explore::run(&a.run),
+        },
         Command::Propulsion(a) => match &a.sweep {
             Some(PropulsionCommand::Sweep(s)) => propulsion::sweep(s),
             Some(PropulsionCommand::Regressions) => propulsion::regressions(),
             None => propulsion::point(&a.point),
         },
     }
+}
+
+/// A failure's reason with its numbers taken out (each run of digits one `#`), so that
+/// like failures of a study's cases count together.
+fn failure_pattern(reason: &str) -> String {
+    let mut key = String::new();
+    for ch in reason.chars() {
+        let digit = ch.is_ascii_digit() || ch == '.' || ch == '-' || ch == 'e';
+        match (digit, key.ends_with('#')) {
+            (true, true) => {}
+            (true, false) if ch.is_ascii_digit() => key.push('#'),
+            (true, false) => key.push(ch),
+            (false, _) => key.push(ch),
+        }
+    }
+    key
 }
 
 /// A core scalar from a host `f64` (the CLI parses in f64, the core computes in `Real`).

@@ -154,18 +154,7 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
     let mut failures: Vec<(String, usize)> = vec![];
     for c in &all {
         if let Some(f) = &c.failure {
-            // The reason with the case's numbers taken out, so like failures count
-            // together.
-            let mut key = String::new();
-            for ch in f.chars() {
-                let digit = ch.is_ascii_digit() || ch == '.' || ch == '-' || ch == 'e';
-                match (digit, key.ends_with('#')) {
-                    (true, true) => {}
-                    (true, false) if ch.is_ascii_digit() => key.push('#'),
-                    (true, false) => key.push(ch),
-                    (false, _) => key.push(ch),
-                }
-            }
+            let key = super::failure_pattern(f);
             match failures.iter_mut().find(|(k, _)| *k == key) {
                 Some(e) => e.1 += 1,
                 None => failures.push((key, 1)),

@@ -61,6 +61,7 @@ mod battery;
 mod bench;
 mod browser_api;
 mod estimate;
+mod explore;
 mod geometry;
 mod mission;
 mod polar;

@@ -6,7 +6,7 @@ use std::path::Path;
 use tailless_design::definition::Aircraft;
 use tailless_design::geometry::wing::Planform;
 use tailless_design::mass::{MassProperties, avl_mass_file, mass_table, properties};
-use tailless_drivers::avl::deck::deck;
+use tailless_drivers::avl::deck::{Lattice, deck};
 
 /// What was written, and from what.
 #[derive(Debug, Clone)]
@@ -18,7 +18,7 @@ pub struct Prepared {
 }
 
 /// Writes `aircraft.avl`, its airfoils and `aircraft.mass` (at density `rho`) into `dir`.
-pub fn prepare(ac: &Aircraft, dir: &Path, rho: f64) -> Result<Prepared> {
+pub fn prepare(ac: &Aircraft, dir: &Path, rho: f64, lattice: Lattice) -> Result<Prepared> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let items = mass_table(ac)?;
     let mass = properties(&items);
@@ -27,9 +27,8 @@ pub fn prepare(ac: &Aircraft, dir: &Path, rho: f64) -> Result<Prepared> {
         &ac.name,
         &ac.wing,
         mass.cg_m,
-        planform.area_m2,
-        planform.mac_m,
-        planform.span_m,
+        [planform.area_m2, planform.mac_m, planform.span_m],
+        lattice,
     );
     std::fs::write(dir.join("aircraft.avl"), &d.avl)?;
     for (name, text) in &d.airfoils {

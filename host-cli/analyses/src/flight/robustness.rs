@@ -53,46 +53,7 @@ pub struct Case {
     pub failure: Option<String>,
 }
 
-/// SplitMix64: a small deterministic generator, one stream per case.
-struct Mix(u64);
-
-impl Mix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// A Latin hypercube of `n` points in `dims` dimensions, in [0, 1): each dimension's `n`
-/// strata used once, in an order shuffled per dimension.
-pub fn latin_hypercube(n: usize, dims: usize, seed: u64) -> Vec<Vec<f64>> {
-    let mut rng = Mix(seed);
-    let mut cols: Vec<Vec<f64>> = Vec::with_capacity(dims);
-    for _ in 0..dims {
-        let mut order: Vec<usize> = (0..n).collect();
-        for k in (1..n).rev() {
-            let j = (rng.next() % (k as u64 + 1)) as usize;
-            order.swap(k, j);
-        }
-        cols.push(
-            order
-                .iter()
-                .map(|s| (*s as f64 + rng.unit()) / n as f64)
-                .collect(),
-        );
-    }
-    (0..n)
-        .map(|i| cols.iter().map(|c| c[i]).collect())
-        .collect()
-}
+pub use crate::sampling::latin_hypercube;
 
 /// The vehicle and mission of one case.
 fn case_inputs(

@@ -17,6 +17,38 @@ pub struct Deck {
     pub airfoils: Vec<(String, String)>,
 }
 
+/// Vortices per AVL strip (chordwise) and strips per half-span (spanwise), cosine-spaced
+/// both ways. AVL's work grows with the cube of their product (its influence matrix is
+/// factored every case), so a design study takes a coarser lattice than a table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Lattice {
+    pub chordwise: u32,
+    pub spanwise: u32,
+}
+
+impl Lattice {
+    /// What `tailless tables` uses: 12 × 26 on the half-span.
+    pub const TABLES: Lattice = Lattice {
+        chordwise: 12,
+        spanwise: 26,
+    };
+
+    /// Within AVL's limits for one surface (NVMAX 5000 vortices here, counting both sides).
+    pub fn check(&self) -> Result<(), String> {
+        let ok = (2..=40).contains(&self.chordwise)
+            && (4..=100).contains(&self.spanwise)
+            && 2 * self.chordwise * self.spanwise <= 5000;
+        if ok {
+            Ok(())
+        } else {
+            Err(format!(
+                "AVL lattice {} × {}: chordwise 2..40, spanwise 4..100, 2·chordwise·spanwise ≤ 5000",
+                self.chordwise, self.spanwise
+            ))
+        }
+    }
+}
+
 /// AVL's name and `SgnDup` for each control a kind stands for.
 fn avl_controls(kind: ControlKind) -> &'static [(&'static str, f64)] {
     match kind {
@@ -50,8 +82,14 @@ fn file_name(a: &Airfoil, k: usize) -> String {
 }
 
 /// The deck for `wing` with the moment reference at `cg_m` and the planform's
-/// reference area (m²), chord (m) and span (m).
-pub fn deck(title: &str, wing: &Wing, cg_m: [f64; 3], sref: f64, cref: f64, bref: f64) -> Deck {
+/// reference area (m²), chord (m) and span (m), on `lattice`.
+pub fn deck(
+    title: &str,
+    wing: &Wing,
+    cg_m: [f64; 3],
+    [sref, cref, bref]: [f64; 3],
+    lattice: Lattice,
+) -> Deck {
     let mut airfoils: Vec<(String, String, String)> = vec![]; // (name, file, text)
     let mut afile = |a: &Airfoil| -> String {
         let text = selig(a);
@@ -77,7 +115,8 @@ pub fn deck(title: &str, wing: &Wing, cg_m: [f64; 3], sref: f64, cref: f64, bref
     let _ = writeln!(d, "#CDp\n0.0\n#");
     let _ = writeln!(
         d,
-        "SURFACE\nWing\n#Nchord  Cspace   Nspan  Sspace\n12       1.0      26     1.0\n#\nYDUPLICATE\n0.0\n#\nANGLE\n0.0\n#"
+        "SURFACE\nWing\n#Nchord  Cspace   Nspan  Sspace\n{:<8} 1.0      {:<6} 1.0\n#\nYDUPLICATE\n0.0\n#\nANGLE\n0.0\n#",
+        lattice.chordwise, lattice.spanwise
     );
     for s in &wing.sections {
         // Stations along this section: its ends and every control's ends.

@@ -14,6 +14,9 @@ pub mod derivatives;
 mod executable;
 pub mod modes;
 pub mod parse;
+mod session;
+
+pub use session::AvlSession;
 
 use super::Program;
 use anyhow::{Context, Result, anyhow, bail};
@@ -352,6 +355,11 @@ fn optvl_run(
     if let Some(f) = run.failure("the optvl bridge") {
         bail!("{f}");
     }
+    batch_of(reply, dir, cases)
+}
+
+/// A bridge's reply as a batch, checked: trailing legs on, one answer per case.
+fn batch_of(reply: BridgeReply, dir: &Path, cases: &[Case]) -> Result<Batch> {
     if !reply.trailing_legs {
         bail!("optvl did not take LTRFORCE = .TRUE. (forces on the trailing legs)");
     }

@@ -4,6 +4,11 @@ Reads one JSON request on stdin, runs every case in this one process on the same
 and .mass files an `avl` executable would read, and prints one JSON object on stdout.
 A case that fails says why in its "error" field; the others still run.
 
+With --serve it stays open for many designs: one request per line (with "dir", the
+directory its files are in), one reply per line, until stdin closes. Each design gets a
+fresh solver: optvl loads a private copy of AVL's library per solver and never unloads
+it (about 7 MB each), so the caller restarts the server every so many designs.
+
 Forces on the trailing legs of the horseshoe vortices are included, as the stock AVL 3.40
 executable's defaults have it (LTRFORCE = .TRUE.); optvl would leave them out, which
 changes the lateral derivatives (Clb) and the Dutch roll.
@@ -20,8 +25,7 @@ def finite(x):
     return x
 
 
-def main():
-    req = json.load(sys.stdin)
+def solve(req):
     import optvl
     from optvl import OVLSolver
 
@@ -92,8 +96,31 @@ def main():
             out["cases"].append(res)
         except Exception as e:  # one case's failure is reported, not fatal
             out["cases"].append({"name": case.get("name", ""), "error": str(e)})
-    json.dump(out, sys.stdout)
+    return out
+
+
+def main():
+    json.dump(solve(json.load(sys.stdin)), sys.stdout)
+
+
+def serve():
+    import os
+
+    for line in sys.stdin:
+        if not line.strip():
+            continue
+        try:
+            req = json.loads(line)
+            os.chdir(req["dir"])
+            out = solve(req)
+        except Exception as e:  # the design fails, the server goes on
+            out = {"error": f"{type(e).__name__}: {e}"}
+        sys.stdout.write(json.dumps(out) + "\n")
+        sys.stdout.flush()
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["--serve"]:
+        serve()
+    else:
+        main()

@@ -1,0 +1,384 @@
+//! One case through the whole chain: the baseline's aircraft and drive files with the
+//! case's values written in, the propeller's map (shared between cases with the same
+//! propeller), the table pipeline (geometry, packing, mass, Xfoil, AVL, stall, bundle;
+//! its external runs cached by content across the study), then the mission in-process.
+//! A case never fails the study: what went wrong is its record's `failure`.
+
+use super::records::{Failure, Record};
+use super::study::{Key, Propeller, Study, Target, set, si};
+use anyhow::{Context, Result, anyhow, bail};
+use clap::Parser as _;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use tailless_analyses::aero::tables::StallReynolds;
+use tailless_core::math::Scalar;
+use tailless_core::mission::{Mission, NullRecorder, run};
+use tailless_core::vehicle::Vehicle;
+use tailless_formats::atomic::write_atomic;
+use tailless_formats::units;
+use tailless_pipeline::{AvlSession, Built, Settings, Tools, Viscous, build_with, hash};
+
+/// What every case shares.
+pub struct Shared {
+    pub study: Study,
+    pub aircraft: toml::Table,
+    pub drive: toml::Table,
+    pub mission: Mission,
+    pub tools: Tools,
+    /// Xfoil and AVL results, by content.
+    pub cache: PathBuf,
+    /// Propeller maps, by content.
+    pub props: PathBuf,
+    /// Each case's files and runs (`cases/<index>`).
+    pub cases: PathBuf,
+    pub keep_work: bool,
+}
+
+impl Shared {
+    pub fn new(
+        study: Study,
+        tools: Tools,
+        out: &Path,
+        cache: Option<&Path>,
+        keep_work: bool,
+    ) -> Result<Self> {
+        let read = |p: &Path| -> Result<toml::Table> {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            toml::from_str(&text).with_context(|| format!("{}", p.display()))
+        };
+        let ac_dir = study
+            .aircraft
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        let mut aircraft = read(&study.aircraft)?;
+        absolutize(&mut aircraft, &ac_dir);
+        let drive_path = aircraft
+            .get("drive")
+            .and_then(|d| d.as_str())
+            .map(PathBuf::from)
+            .ok_or_else(|| anyhow!("aircraft file: no drive"))?;
+        let mut drive = read(&drive_path)?;
+        absolutize(&mut drive, drive_path.parent().unwrap_or(Path::new(".")));
+        let mission = tailless_formats::missionfile::load(&study.mission)?;
+        Ok(Self {
+            study,
+            aircraft,
+            drive,
+            mission,
+            tools,
+            cache: cache.map_or_else(|| out.join("cache"), Path::to_path_buf),
+            props: out.join("props"),
+            cases: out.join("cases"),
+            keep_work,
+        })
+    }
+}
+
+/// File paths in a definition made absolute (those naming a file beside it), so the
+/// case's copy, written elsewhere, names the same files.
+fn absolutize(t: &mut toml::Table, dir: &Path) {
+    fn walk(v: &mut toml::Value, dir: &Path) {
+        match v {
+            toml::Value::String(s) => {
+                let p = dir.join(&*s);
+                if !s.is_empty() && p.is_file() {
+                    *s = std::path::absolute(&p)
+                        .unwrap_or(p)
+                        .to_string_lossy()
+                        .into_owned();
+                }
+            }
+            toml::Value::Array(a) => a.iter_mut().for_each(|x| walk(x, dir)),
+            toml::Value::Table(t) => t.iter_mut().for_each(|(_, x)| walk(x, dir)),
+            _ => {}
+        }
+    }
+    t.iter_mut().for_each(|(_, v)| walk(v, dir));
+}
+
+/// The value as the field takes it: text with the unit where one is given and the field
+/// reads units (the aircraft file), SI otherwise; an integer where the field is one.
+fn field_value(
+    old: Option<&toml::Value>,
+    v: f64,
+    unit: Option<&str>,
+    reads_units: bool,
+) -> Result<toml::Value> {
+    Ok(match (unit, old) {
+        (Some(u), _) if reads_units => toml::Value::String(format!("{v} {u}")),
+        (Some(u), _) => toml::Value::Float(si(v, u).map_err(|e| anyhow!(e))?),
+        (None, Some(toml::Value::Integer(_))) => toml::Value::Integer(v.round() as i64),
+        (None, _) => toml::Value::Float(v),
+    })
+}
+
+/// The propeller's map CSV for `p`, computed once per distinct propeller and RPM band.
+fn propeller_map(sh: &Shared, p: &Propeller, rpm_max: f64) -> Result<PathBuf> {
+    let rpm_max = (rpm_max / 500.0).ceil() * 500.0;
+    let step = ((rpm_max - 1000.0) / 20.0 / 100.0).ceil().max(1.0) * 100.0;
+    let args = [
+        "tailless".to_string(),
+        "prop".into(),
+        "map".into(),
+        "--native".into(),
+        "--diameter".into(),
+        format!("{}m", p.diameter_m),
+        "--pitch".into(),
+        format!("{}m", p.pitch_m),
+        "--blades".into(),
+        p.blades.to_string(),
+        "--style".into(),
+        p.style.into(),
+        "--rpm".into(),
+        format!("1000..{rpm_max}:{step}"),
+        "--advance-ratio".into(),
+        "0..0.99:0.03".into(),
+        "-o".into(),
+    ];
+    let key = hash(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let path = sh.props.join(format!("prop-{key}.csv"));
+    if path.is_file() {
+        return Ok(path);
+    }
+    std::fs::create_dir_all(&sh.props)?;
+    let mut args = args.to_vec();
+    args.push(path.display().to_string());
+    let cli = crate::cli::Cli::try_parse_from(&args).map_err(|e| anyhow!("{e}"))?;
+    let crate::cli::Command::Prop(crate::cli::PropCommand::Map(m)) = &cli.command else {
+        bail!("propeller map: not a map command");
+    };
+    crate::commands::prop::map(m)?;
+    Ok(path)
+}
+
+/// Runs case `index` with `values` (the study's variables, in their units).
+pub fn run_case(sh: &Shared, index: usize, values: &[f64], avl: &mut AvlSession) -> Record {
+    let mut rec = Record::new(&sh.study, index, values);
+    let dir = sh.cases.join(format!("{index:06}"));
+    let result = chain(sh, values, &dir, avl, &mut rec);
+    if let Err((stage, e)) = result {
+        rec.failure = Some(Failure {
+            stage: stage.into(),
+            reason: format!("{e:#}"),
+        });
+    }
+    if rec.failure.is_none() && !sh.keep_work {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    rec
+}
+
+type Staged<T> = std::result::Result<T, (&'static str, anyhow::Error)>;
+
+fn at<T>(stage: &'static str, r: Result<T>) -> Staged<T> {
+    r.map_err(|e| (stage, e))
+}
+
+fn chain(
+    sh: &Shared,
+    values: &[f64],
+    dir: &Path,
+    avl: &mut AvlSession,
+    rec: &mut Record,
+) -> Staged<()> {
+    let t = Instant::now();
+    let mut aircraft = sh.aircraft.clone();
+    let mut drive = sh.drive.clone();
+    let mut prop = sh.study.propeller;
+    let mut pitch_to_diameter = None;
+    for (v, &x) in sh.study.variables.iter().zip(values) {
+        let unit = v.unit.as_deref();
+        let r = match &v.target {
+            Target::Aircraft(keys) => write(&mut aircraft, keys, x, unit, true),
+            Target::Drive(keys) => write(&mut drive, keys, x, unit, false),
+            Target::PropellerDiameter | Target::PropellerPitch => {
+                let m = match unit {
+                    Some(u) => si(x, u).map_err(|e| anyhow!(e)),
+                    None => Ok(x),
+                };
+                m.map(|m| {
+                    if let Some(p) = prop.as_mut() {
+                        if v.target == Target::PropellerDiameter {
+                            p.diameter_m = m;
+                        } else {
+                            p.pitch_m = m;
+                        }
+                    }
+                })
+            }
+            Target::PropellerPitchToDiameter => {
+                pitch_to_diameter = Some(x);
+                Ok(())
+            }
+        };
+        at("files", r.with_context(|| format!("variable {}", v.name)))?;
+    }
+    if let (Some(p), Some(r)) = (prop.as_mut(), pitch_to_diameter) {
+        p.pitch_m = r * p.diameter_m;
+    }
+    at("files", std::fs::create_dir_all(dir).map_err(Into::into))?;
+    rec.seconds
+        .insert("files".into(), t.elapsed().as_secs_f64());
+    if let Some(p) = &prop {
+        let t = Instant::now();
+        let kv = drive
+            .get("motor")
+            .and_then(|m| m.get("kv_rpm_per_v"))
+            .and_then(toml::Value::as_float)
+            .unwrap_or(1000.0);
+        let series = drive
+            .get("battery")
+            .and_then(|b| b.get("series"))
+            .and_then(toml::Value::as_integer)
+            .unwrap_or(4) as f64;
+        // The fastest the motor can turn the propeller: Kv at a full cell's 4.2 V.
+        let rpm_max = (kv * series * 4.2).clamp(3000.0, 40_000.0);
+        let path = at("propeller", propeller_map(sh, p, rpm_max))?;
+        let table = toml::Value::Table(toml::Table::from_iter([
+            ("format".to_string(), toml::Value::String("csv".into())),
+            (
+                "files".to_string(),
+                toml::Value::Array(vec![toml::Value::String(path.display().to_string())]),
+            ),
+        ]));
+        drive.insert("propeller".into(), table);
+        rec.seconds
+            .insert("propeller".into(), t.elapsed().as_secs_f64());
+    }
+    let drive_path = dir.join("drive.toml");
+    let ac_path = dir.join("aircraft.toml");
+    aircraft.insert(
+        "drive".into(),
+        toml::Value::String(drive_path.display().to_string()),
+    );
+    aircraft.insert(
+        "mission".into(),
+        toml::Value::String(sh.study.mission.display().to_string()),
+    );
+    let written = toml::to_string(&drive)
+        .map_err(anyhow::Error::from)
+        .and_then(|d| write_atomic(&drive_path, d.as_bytes()))
+        .and_then(|()| {
+            toml::to_string(&aircraft)
+                .map_err(anyhow::Error::from)
+                .and_then(|a| write_atomic(&ac_path, a.as_bytes()))
+        });
+    at("files", written)?;
+    let settings = Settings {
+        aircraft: ac_path,
+        out: dir.to_path_buf(),
+        reference_altitude_m: units::length_m(&sh.study.tables.reference_altitude).unwrap_or(0.0),
+        laminar_fraction: sh.study.tables.laminar_fraction,
+        extra_cd0: sh.study.tables.extra_cd0,
+        stall_reynolds: StallReynolds::Mac,
+        viscous: Viscous::Buildup,
+        resolution: sh.study.resolution,
+        cache: Some(sh.cache.clone()),
+        quiet: true,
+        tools: sh.tools.clone(),
+    };
+    let built = build_with(&settings, avl).map_err(|e| (stage_of(&e), e))?;
+    for (stage, s) in &built.timings {
+        rec.seconds.insert((*stage).into(), *s);
+    }
+    table_responses(&built, &mut rec.responses);
+    let t = Instant::now();
+    let vehicle = at(
+        "mission",
+        Vehicle::from_bundle(&built.bundle)
+            .map(Box::new)
+            .map_err(|e| anyhow!("bundle: {e}")),
+    )?;
+    let pack = vehicle.powertrain().pack();
+    rec.responses.insert(
+        "cells".into(),
+        f64::from(pack.series()) * f64::from(pack.parallel()),
+    );
+    let flown = at(
+        "mission",
+        run(&vehicle, &sh.mission, &mut NullRecorder).map_err(|e| anyhow!("mission: {e}")),
+    )?;
+    let r = &mut rec.responses;
+    r.insert("endurance_s".into(), flown.total_time_s);
+    r.insert("time_to_climb_s".into(), flown.time_to_climb_s);
+    r.insert("energy_wh".into(), flown.energy_wh);
+    r.insert(
+        "min_cell_voltage_v".into(),
+        Scalar::to_f64(flown.min_cell_voltage_v),
+    );
+    r.insert(
+        "max_pack_current_a".into(),
+        Scalar::to_f64(flown.max_pack_current_a),
+    );
+    rec.seconds
+        .insert("mission".into(), t.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn write(
+    t: &mut toml::Table,
+    keys: &[Key],
+    x: f64,
+    unit: Option<&str>,
+    reads_units: bool,
+) -> Result<()> {
+    let old = super::study::lookup(t, keys).cloned();
+    set(t, keys, field_value(old.as_ref(), x, unit, reads_units)?)
+}
+
+/// Which stage of the table pipeline an error came from, by its message.
+fn stage_of(e: &anyhow::Error) -> &'static str {
+    let text = format!("{e:#}");
+    if text.contains("AVL trimmed only") {
+        "no trim"
+    } else if text.contains("pack") && (text.contains("cells") || text.contains("region")) {
+        "packing"
+    } else if text.contains("AVL") || text.contains("optvl") {
+        "avl"
+    } else if text.contains("Xfoil") || text.contains("xfoil") {
+        "xfoil"
+    } else {
+        "tables"
+    }
+}
+
+/// What the tables tell of the design, SI.
+fn table_responses(b: &Built, r: &mut BTreeMap<String, f64>) {
+    let h = &b.headline;
+    let mut put = |name: &str, v: Option<f64>| {
+        if let Some(v) = v.filter(|v| v.is_finite()) {
+            r.insert(name.into(), v);
+        }
+    };
+    put("mass_kg", h["mass_kg"].as_f64());
+    put("area_m2", Some(b.reference_area_m2));
+    put("mac_m", Some(b.mac_m));
+    put("static_margin", h["static_margin"].as_f64());
+    put("xnp_m", h["xnp_m"].as_f64());
+    put("cg_x_m", h["cg_m"][0].as_f64());
+    put("cl_alpha_per_rad", h["cl_alpha_per_rad"].as_f64());
+    let modes = h["modes"].as_array();
+    put(
+        "max_mode_real_per_s",
+        modes.and_then(|m| {
+            m.iter()
+                .filter_map(|m| m["real_per_s"].as_f64())
+                .reduce(f64::max)
+        }),
+    );
+    put("cl_max_sea_level", h["sea_level_stall"]["cl_max"].as_f64());
+    put(
+        "stall_speed_m_s",
+        h["sea_level_stall"]["stall_speed_m_s"].as_f64(),
+    );
+    let cd0 = b.tables.cd0_fit.a * 4e5f64.powf(b.tables.cd0_fit.b);
+    put("cd0_re_4e5", Some(cd0));
+    put("span_m", Some(b.span_m));
+    put(
+        "aspect_ratio",
+        Some(b.span_m * b.span_m / b.reference_area_m2),
+    );
+}
