@@ -5,7 +5,7 @@
 //! A case never fails the study: what went wrong is its record's `failure`.
 
 use super::records::{Failure, Record};
-use super::study::{Key, Propeller, Study, Target, set, si};
+use super::study::{Key, Propeller, Study, Target, component_mass_kg, quantity, set, si};
 use anyhow::{Context, Result, anyhow, bail};
 use clap::Parser as _;
 use std::collections::BTreeMap;
@@ -248,8 +248,63 @@ fn chain(
         rec.seconds
             .insert("propeller".into(), t.elapsed().as_secs_f64());
     }
+    let rules = sh.study.rules;
+    if rules.motor_from_kv {
+        let mass = component_mass_kg(&aircraft, "motor");
+        if let Some(m) = drive.get_mut("motor").and_then(toml::Value::as_table_mut) {
+            m.remove("resistance_ohm");
+            m.remove("no_load_current_a");
+            if let Some(kg) = mass {
+                m.insert("mass_kg".into(), toml::Value::Float(kg));
+            }
+        }
+    }
+    if rules.structure_scales_with_area {
+        let area = |t: &toml::Table| {
+            t.get("wing")
+                .and_then(|w| w.get("target_area"))
+                .and_then(|a| quantity(a, units::area_m2))
+        };
+        let scaled = (|| {
+            let base = area(&sh.aircraft)?;
+            let now = area(&aircraft)?;
+            let m = quantity(sh.aircraft.get("structure")?.get("mass")?, units::mass_kg)?;
+            Some(m * now / base)
+        })();
+        let Some(kg) = scaled else {
+            return Err((
+                "files",
+                anyhow!("rules.structure_scales_with_area: no wing.target_area or structure.mass"),
+            ));
+        };
+        if let Some(st) = aircraft.get_mut("structure").and_then(toml::Value::as_table_mut) {
+            st.insert("mass".into(), toml::Value::String(format!("{kg} kg")));
+        }
+        rec.responses.insert("structure_mass_kg".into(), kg);
+    }
     let drive_path = dir.join("drive.toml");
     let ac_path = dir.join("aircraft.toml");
+    if let Some(k) = rules.rating_from_static_current {
+        let t = Instant::now();
+        let (motor_a, esc_a) = at("rating", static_currents(&drive, &drive_path))?;
+        rec.responses.insert("static_motor_current_a".into(), motor_a);
+        let rated = |d: &toml::Table, part: &str| {
+            d.get(part)
+                .and_then(|p| p.get("max_current_a"))
+                .and_then(toml::Value::as_float)
+        };
+        for (part, current) in [("motor", motor_a), ("esc", esc_a)] {
+            if rated(&drive, part).is_some_and(|r| current > r)
+                && let Some(p) = drive.get_mut(part).and_then(toml::Value::as_table_mut)
+            {
+                p.insert("max_current_a".into(), toml::Value::Float(k * current));
+            }
+        }
+        if let Some(r) = rated(&drive, "motor") {
+            rec.responses.insert("motor_rating_a".into(), r);
+        }
+        rec.seconds.insert("rating".into(), t.elapsed().as_secs_f64());
+    }
     aircraft.insert(
         "drive".into(),
         toml::Value::String(drive_path.display().to_string()),
@@ -316,6 +371,28 @@ fn chain(
     rec.seconds
         .insert("mission".into(), t.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// The motor's and ESC's currents at full throttle, standing still at sea level, with a
+/// full pack: the drive written to `path` and read back as a mission would.
+fn static_currents(drive: &toml::Table, path: &Path) -> Result<(f64, f64)> {
+    write_atomic(path, toml::to_string(drive)?.as_bytes())?;
+    let d = tailless_formats::drive::DriveFile::load(path)?;
+    let c = tailless_core::propulsion::Conditions {
+        airspeed_m_s: Scalar::of(0.0),
+        density_kg_m3: Scalar::of(1.225),
+        capacity_used_ah: Scalar::of(0.0),
+        temperature_k: Scalar::of(288.15),
+        cell_state: tailless_core::battery::DynamicState::rest(),
+    };
+    let s = d
+        .powertrain
+        .solve_throttle(Scalar::of(1.0), &c)
+        .map_err(|e| anyhow!("full-throttle static point: {e}"))?;
+    Ok((
+        Scalar::to_f64(s.motor_current_a),
+        Scalar::to_f64(s.esc_current_a),
+    ))
 }
 
 fn write(

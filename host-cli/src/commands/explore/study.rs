@@ -30,6 +30,26 @@ struct StudyFile {
     /// all to hold for a case to pass.
     #[serde(default)]
     filters: Vec<String>,
+    #[serde(default)]
+    rules: Rules,
+}
+
+/// How a case's other fields follow its variables (the thesis's 10.5 assumptions).
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rules {
+    /// The motor's resistance and no-load current from its Kv (and the aircraft's
+    /// `motor` component mass) by the reduced-order regressions, not the drive file's
+    /// values (which belong to the baseline's Kv).
+    #[serde(default)]
+    pub motor_from_kv: bool,
+    /// The structure's mass in proportion to the wing's reference area (`structure.mode
+    /// = "mass"` and `wing.target_area` in the aircraft file).
+    #[serde(default)]
+    pub structure_scales_with_area: bool,
+    /// Where the motor's full-throttle static current (sea level) exceeds its rating,
+    /// the motor's and ESC's ratings are raised to this factor times it.
+    pub rating_from_static_current: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -254,6 +274,7 @@ pub struct Study {
     pub resolution: Resolution,
     pub tables: TablesSpec,
     pub filters: Vec<Filter>,
+    pub rules: Rules,
     method: Method,
     cases: Option<usize>,
     levels: Option<usize>,
@@ -296,10 +317,10 @@ impl Study {
         let f: StudyFile =
             toml::from_str(&text).with_context(|| format!("study file {}", path.display()))?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        Self::resolve(f, dir, &text).with_context(|| format!("study file {}", path.display()))
+        Self::resolve(f, dir).with_context(|| format!("study file {}", path.display()))
     }
 
-    fn resolve(f: StudyFile, dir: &Path, text: &str) -> Result<Self> {
+    fn resolve(f: StudyFile, dir: &Path) -> Result<Self> {
         let aircraft = std::path::absolute(dir.join(&f.aircraft))?;
         let ac_text = std::fs::read_to_string(&aircraft)
             .with_context(|| format!("aircraft: cannot read {}", aircraft.display()))?;
@@ -446,10 +467,29 @@ impl Study {
                 None => bail!("sampling.cases: how many cases"),
             },
         }
+        if f.rules.structure_scales_with_area {
+            let mode = ac.get("structure").and_then(|t| t.get("mode")).and_then(|m| m.as_str());
+            let area = ac.get("wing").and_then(|w| w.get("target_area"));
+            if mode != Some("mass") || area.is_none() {
+                bail!(
+                    "rules.structure_scales_with_area: the aircraft needs structure.mode = \"mass\" and wing.target_area"
+                );
+            }
+        }
+        if f.rules.motor_from_kv && component_mass_kg(&ac, "motor").is_none() {
+            bail!("rules.motor_from_kv: the aircraft needs a component named \"motor\" with a mass");
+        }
+        if let Some(k) = f.rules.rating_from_static_current
+            && !(1.0..=5.0).contains(&k)
+        {
+            bail!("rules.rating_from_static_current {k}: 1..5");
+        }
         let mission_text = std::fs::read_to_string(&mission)
             .with_context(|| format!("cannot read mission file {}", mission.display()))?;
+        // The study as parsed, not its text: comments and layout may change under a
+        // running study without orphaning its records.
         let id = hash(&[
-            text,
+            &format!("{f:?}"),
             &ac_text,
             &drive_text,
             &mission_text,
@@ -468,6 +508,7 @@ impl Study {
             resolution,
             tables: f.tables,
             filters,
+            rules: f.rules,
             method: f.sampling.method,
             cases: f.sampling.cases,
             levels: f.sampling.levels,
@@ -504,6 +545,26 @@ impl Study {
 
     pub fn method(&self) -> Method {
         self.method
+    }
+}
+
+/// The mass of the aircraft's component `name`, kg.
+pub fn component_mass_kg(ac: &toml::Table, name: &str) -> Option<f64> {
+    ac.get("component")?
+        .as_array()?
+        .iter()
+        .find(|c| c.get("name").and_then(|n| n.as_str()) == Some(name))?
+        .get("mass")
+        .and_then(|m| quantity(m, units::mass_kg))
+}
+
+/// A quantity field (text with a unit, or an SI number) in SI, by `parse`.
+pub fn quantity(v: &toml::Value, parse: fn(&str) -> Result<f64, String>) -> Option<f64> {
+    match v {
+        toml::Value::String(s) => parse(s).ok(),
+        toml::Value::Float(x) => Some(*x),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
     }
 }
 
