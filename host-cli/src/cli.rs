@@ -88,6 +88,29 @@ pub enum ExploreCommand {
     /// Join the records of a study's shards (or of runs of it) into one, checked: the same
     /// study, no case twice with different results; says which cases are missing.
     Merge(ExploreMergeArgs),
+    /// The study's analysis as one static HTML page and its SVGs: filters, the filtered
+    /// optimum against the baseline, the Pareto front, response surfaces and their
+    /// sensitivities, the responses against the variables, the planforms.
+    Report(ExploreReportArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ExploreReportArgs {
+    /// Record files (`records*.jsonl`) or output directories holding them.
+    #[arg(required = true, num_args = 1..)]
+    pub records: Vec<PathBuf>,
+    /// The study file the records are of (its variables, filters and baseline).
+    #[arg(long)]
+    pub study: PathBuf,
+    /// More filters, `name op number` (SI), beside the study's.
+    #[arg(long)]
+    pub filter: Vec<String>,
+    /// The baseline's record (default: `baseline.json` in the first directory given).
+    #[arg(long)]
+    pub baseline: Option<PathBuf>,
+    /// Output directory: report.html and its SVGs.
+    #[arg(long, short = 'o', default_value = "explore-report")]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Args)]

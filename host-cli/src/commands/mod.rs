@@ -52,6 +52,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Robustness(a) => robustness::run(a),
         Command::Explore(a) => match &a.command {
             Some(ExploreCommand::Merge(m)) => explore::merge(m),
+            Some(ExploreCommand::Report(r)) => explore::report(r),
             None => explore::run(&a.run),
         },
         Command::Propulsion(a) => match &a.sweep {

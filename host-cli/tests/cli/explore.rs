@@ -114,6 +114,39 @@ fn a_killed_study_resumes_and_merged_shards_equal_the_single_run() {
     let best = &resumed["best"]["responses"];
     assert!(f(best, "endurance_s") > 12_000.0, "{best}");
     assert!((f(best, "area_m2") - 0.7605).abs() < 1e-3, "{best}");
+    // The report: the optimum against the baseline (computed once per directory), the
+    // Pareto front, the plots, the two planforms to one scale.
+    let rep = dir.path().join("report");
+    let r = json(&[
+        "explore",
+        "report",
+        single.to_str().unwrap(),
+        "--study",
+        s.to_str().unwrap(),
+        "-o",
+        rep.to_str().unwrap(),
+    ]);
+    assert!(r["optimum"]["case"].is_u64(), "{r}");
+    assert!(
+        f(&r["baseline"]["responses"], "endurance_s") > 12_000.0,
+        "{r}"
+    );
+    assert!(!r["pareto"].as_array().unwrap().is_empty(), "{r}");
+    for file in [
+        "report.html",
+        "planforms.svg",
+        "pareto.svg",
+        "scatter_all.svg",
+        "scatter_filtered.svg",
+        "aircraft_optimum.toml",
+    ] {
+        assert!(rep.join(file).is_file(), "{file} missing");
+    }
+    let html = std::fs::read_to_string(rep.join("report.html")).unwrap();
+    assert!(
+        html.contains("Table 9") && html.contains("planforms.svg"),
+        "{html}"
+    );
     // Nothing left to do: a rerun runs nothing.
     let again = json(&args(&single).iter().map(String::as_str).collect::<Vec<_>>());
     assert_eq!(again["this_run"], 0, "{again}");

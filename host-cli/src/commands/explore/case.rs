@@ -156,8 +156,25 @@ fn propeller_map(sh: &Shared, p: &Propeller, rpm_max: f64) -> Result<PathBuf> {
 
 /// Runs case `index` with `values` (the study's variables, in their units).
 pub fn run_case(sh: &Shared, index: usize, values: &[f64], avl: &mut AvlSession) -> Record {
+    run_in(
+        sh,
+        index,
+        values,
+        &sh.cases.join(format!("{index:06}")),
+        avl,
+    )
+}
+
+/// The baseline itself (its own values), as case `index` (one past the study's last),
+/// in `cases/baseline`.
+pub fn run_baseline(sh: &Shared, index: usize, avl: &mut AvlSession) -> Result<Record> {
+    let values = sh.study.baseline_values(&sh.aircraft, &sh.drive)?;
+    Ok(run_in(sh, index, &values, &sh.cases.join("baseline"), avl))
+}
+
+fn run_in(sh: &Shared, index: usize, values: &[f64], dir: &Path, avl: &mut AvlSession) -> Record {
     let mut rec = Record::new(&sh.study, index, values);
-    let dir = sh.cases.join(format!("{index:06}"));
+    let dir = dir.to_path_buf();
     let result = chain(sh, values, &dir, avl, &mut rec);
     if let Err((stage, e)) = result {
         rec.failure = Some(Failure {
@@ -171,20 +188,17 @@ pub fn run_case(sh: &Shared, index: usize, values: &[f64], avl: &mut AvlSession)
     rec
 }
 
-type Staged<T> = std::result::Result<T, (&'static str, anyhow::Error)>;
-
-fn at<T>(stage: &'static str, r: Result<T>) -> Staged<T> {
-    r.map_err(|e| (stage, e))
+/// A case's aircraft and drive definitions and propeller: the baseline's with the case's
+/// values written in and the study's rules applied (all but the rating, which needs the
+/// drive solved).
+pub struct Applied {
+    pub aircraft: toml::Table,
+    pub drive: toml::Table,
+    pub propeller: Option<Propeller>,
+    pub structure_mass_kg: Option<f64>,
 }
 
-fn chain(
-    sh: &Shared,
-    values: &[f64],
-    dir: &Path,
-    avl: &mut AvlSession,
-    rec: &mut Record,
-) -> Staged<()> {
-    let t = Instant::now();
+pub fn apply(sh: &Shared, values: &[f64]) -> Result<Applied> {
     let mut aircraft = sh.aircraft.clone();
     let mut drive = sh.drive.clone();
     let mut prop = sh.study.propeller;
@@ -214,10 +228,76 @@ fn chain(
                 Ok(())
             }
         };
-        at("files", r.with_context(|| format!("variable {}", v.name)))?;
+        r.with_context(|| format!("variable {}", v.name))?;
     }
     if let (Some(p), Some(r)) = (prop.as_mut(), pitch_to_diameter) {
         p.pitch_m = r * p.diameter_m;
+    }
+    let rules = sh.study.rules;
+    let mut structure_mass_kg = None;
+    if rules.motor_from_kv {
+        let mass = component_mass_kg(&aircraft, "motor");
+        if let Some(m) = drive.get_mut("motor").and_then(toml::Value::as_table_mut) {
+            m.remove("resistance_ohm");
+            m.remove("no_load_current_a");
+            if let Some(kg) = mass {
+                m.insert("mass_kg".into(), toml::Value::Float(kg));
+            }
+        }
+    }
+    if rules.structure_scales_with_area {
+        let area = |t: &toml::Table| {
+            t.get("wing")
+                .and_then(|w| w.get("target_area"))
+                .and_then(|a| quantity(a, units::area_m2))
+        };
+        let scaled = (|| {
+            let base = area(&sh.aircraft)?;
+            let now = area(&aircraft)?;
+            let m = quantity(sh.aircraft.get("structure")?.get("mass")?, units::mass_kg)?;
+            Some(m * now / base)
+        })();
+        let kg = scaled.ok_or_else(|| {
+            anyhow!("rules.structure_scales_with_area: no wing.target_area or structure.mass")
+        })?;
+        if let Some(st) = aircraft
+            .get_mut("structure")
+            .and_then(toml::Value::as_table_mut)
+        {
+            st.insert("mass".into(), toml::Value::String(format!("{kg} kg")));
+        }
+        structure_mass_kg = Some(kg);
+    }
+    Ok(Applied {
+        aircraft,
+        drive,
+        propeller: prop,
+        structure_mass_kg,
+    })
+}
+
+type Staged<T> = std::result::Result<T, (&'static str, anyhow::Error)>;
+
+fn at<T>(stage: &'static str, r: Result<T>) -> Staged<T> {
+    r.map_err(|e| (stage, e))
+}
+
+fn chain(
+    sh: &Shared,
+    values: &[f64],
+    dir: &Path,
+    avl: &mut AvlSession,
+    rec: &mut Record,
+) -> Staged<()> {
+    let t = Instant::now();
+    let Applied {
+        mut aircraft,
+        mut drive,
+        propeller: prop,
+        structure_mass_kg,
+    } = at("files", apply(sh, values))?;
+    if let Some(kg) = structure_mass_kg {
+        rec.responses.insert("structure_mass_kg".into(), kg);
     }
     at("files", std::fs::create_dir_all(dir).map_err(Into::into))?;
     rec.seconds
@@ -249,45 +329,13 @@ fn chain(
             .insert("propeller".into(), t.elapsed().as_secs_f64());
     }
     let rules = sh.study.rules;
-    if rules.motor_from_kv {
-        let mass = component_mass_kg(&aircraft, "motor");
-        if let Some(m) = drive.get_mut("motor").and_then(toml::Value::as_table_mut) {
-            m.remove("resistance_ohm");
-            m.remove("no_load_current_a");
-            if let Some(kg) = mass {
-                m.insert("mass_kg".into(), toml::Value::Float(kg));
-            }
-        }
-    }
-    if rules.structure_scales_with_area {
-        let area = |t: &toml::Table| {
-            t.get("wing")
-                .and_then(|w| w.get("target_area"))
-                .and_then(|a| quantity(a, units::area_m2))
-        };
-        let scaled = (|| {
-            let base = area(&sh.aircraft)?;
-            let now = area(&aircraft)?;
-            let m = quantity(sh.aircraft.get("structure")?.get("mass")?, units::mass_kg)?;
-            Some(m * now / base)
-        })();
-        let Some(kg) = scaled else {
-            return Err((
-                "files",
-                anyhow!("rules.structure_scales_with_area: no wing.target_area or structure.mass"),
-            ));
-        };
-        if let Some(st) = aircraft.get_mut("structure").and_then(toml::Value::as_table_mut) {
-            st.insert("mass".into(), toml::Value::String(format!("{kg} kg")));
-        }
-        rec.responses.insert("structure_mass_kg".into(), kg);
-    }
     let drive_path = dir.join("drive.toml");
     let ac_path = dir.join("aircraft.toml");
     if let Some(k) = rules.rating_from_static_current {
         let t = Instant::now();
         let (motor_a, esc_a) = at("rating", static_currents(&drive, &drive_path))?;
-        rec.responses.insert("static_motor_current_a".into(), motor_a);
+        rec.responses
+            .insert("static_motor_current_a".into(), motor_a);
         let rated = |d: &toml::Table, part: &str| {
             d.get(part)
                 .and_then(|p| p.get("max_current_a"))
@@ -303,7 +351,8 @@ fn chain(
         if let Some(r) = rated(&drive, "motor") {
             rec.responses.insert("motor_rating_a".into(), r);
         }
-        rec.seconds.insert("rating".into(), t.elapsed().as_secs_f64());
+        rec.seconds
+            .insert("rating".into(), t.elapsed().as_secs_f64());
     }
     aircraft.insert(
         "drive".into(),

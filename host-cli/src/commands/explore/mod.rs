@@ -7,7 +7,11 @@
 
 mod case;
 mod records;
+mod report;
 mod study;
+mod surrogate;
+
+pub use report::report;
 
 use crate::cli::{ExploreMergeArgs, ExploreRunArgs};
 use crate::output::{Output, write_atomic};
@@ -71,6 +75,15 @@ pub fn run(a: &ExploreRunArgs) -> Result<Output> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_position((share - pending.len().min(share)) as u64);
+    // The baseline through the same chain, once per output directory: the report
+    // compares the optimum with it.
+    let baseline_path = a.out.join("baseline.json");
+    if !baseline_path.is_file() {
+        let mut avl = AvlSession::new(backend.clone(), false);
+        let mut b = case::run_baseline(&shared, total, &mut avl)?;
+        b.cases = total;
+        write_atomic(&baseline_path, serde_json::to_string_pretty(&b)?.as_bytes())?;
+    }
     let mut out = Appender::open(&records_path, complete)?;
     let t0 = Instant::now();
     let mut new: Vec<Record> = Vec::with_capacity(pending.len());

@@ -468,7 +468,10 @@ impl Study {
             },
         }
         if f.rules.structure_scales_with_area {
-            let mode = ac.get("structure").and_then(|t| t.get("mode")).and_then(|m| m.as_str());
+            let mode = ac
+                .get("structure")
+                .and_then(|t| t.get("mode"))
+                .and_then(|m| m.as_str());
             let area = ac.get("wing").and_then(|w| w.get("target_area"));
             if mode != Some("mass") || area.is_none() {
                 bail!(
@@ -477,7 +480,9 @@ impl Study {
             }
         }
         if f.rules.motor_from_kv && component_mass_kg(&ac, "motor").is_none() {
-            bail!("rules.motor_from_kv: the aircraft needs a component named \"motor\" with a mass");
+            bail!(
+                "rules.motor_from_kv: the aircraft needs a component named \"motor\" with a mass"
+            );
         }
         if let Some(k) = f.rules.rating_from_static_current
             && !(1.0..=5.0).contains(&k)
@@ -543,6 +548,49 @@ impl Study {
             .collect())
     }
 
+    /// The baseline's own value of every variable, in the variable's unit.
+    pub fn baseline_values(&self, aircraft: &toml::Table, drive: &toml::Table) -> Result<Vec<f64>> {
+        self.variables
+            .iter()
+            .map(|v| {
+                let from_file = |t: &toml::Table, keys: &[Key]| -> Result<f64> {
+                    let x = lookup(t, keys).ok_or_else(|| anyhow!("no value"))?;
+                    match &v.unit {
+                        Some(u) => {
+                            let (parse, one) = parser_of(u).map_err(|e| anyhow!(e))?;
+                            let si = quantity(x, parse)
+                                .ok_or_else(|| anyhow!("{x} is not a quantity in {u}'s kind"))?;
+                            Ok(si / one)
+                        }
+                        None => x
+                            .as_float()
+                            .or_else(|| x.as_integer().map(|i| i as f64))
+                            .ok_or_else(|| {
+                                anyhow!("{x} is not a number (give the variable a unit)")
+                            }),
+                    }
+                };
+                let in_unit = |m: f64| -> Result<f64> {
+                    Ok(match &v.unit {
+                        Some(u) => m / si(1.0, u).map_err(|e| anyhow!(e))?,
+                        None => m,
+                    })
+                };
+                let p = self.propeller.as_ref();
+                match &v.target {
+                    Target::Aircraft(k) => from_file(aircraft, k),
+                    Target::Drive(k) => from_file(drive, k),
+                    Target::PropellerDiameter => in_unit(p.map_or(0.0, |p| p.diameter_m)),
+                    Target::PropellerPitch => in_unit(p.map_or(0.0, |p| p.pitch_m)),
+                    Target::PropellerPitchToDiameter => {
+                        Ok(p.map_or(0.0, |p| p.pitch_m / p.diameter_m))
+                    }
+                }
+                .with_context(|| format!("variable {}: the baseline's value", v.name))
+            })
+            .collect()
+    }
+
     pub fn method(&self) -> Method {
         self.method
     }
@@ -605,10 +653,16 @@ pub fn set(t: &mut toml::Table, keys: &[Key], value: toml::Value) -> Result<()> 
     Ok(())
 }
 
+type Parse = fn(&str) -> Result<f64, String>;
+
 /// A value in `unit` in SI, by whichever of the files' quantity parsers takes the unit.
 pub fn si(value: f64, unit: &str) -> Result<f64, String> {
-    let text = format!("{value} {unit}");
-    type Parse = fn(&str) -> Result<f64, String>;
+    let (parse, _) = parser_of(unit)?;
+    parse(&format!("{value} {unit}"))
+}
+
+/// The quantity parser that reads `unit`, and one `unit` in SI.
+fn parser_of(unit: &str) -> Result<(Parse, f64), String> {
     let parsers: [Parse; 10] = [
         units::length_m,
         units::area_m2,
@@ -623,7 +677,7 @@ pub fn si(value: f64, unit: &str) -> Result<f64, String> {
     ];
     parsers
         .iter()
-        .find_map(|p| p(&text).ok())
+        .find_map(|p| p(&format!("1 {unit}")).ok().map(|one| (*p, one)))
         .ok_or_else(|| "not a length, area, angle, mass, speed, current, voltage, resistance, capacity or force unit".into())
 }
 
