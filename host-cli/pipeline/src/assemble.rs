@@ -39,14 +39,15 @@ pub fn stall_table(
         reynolds: s.stall_reynolds,
     };
     let mut stall: Vec<Stall> = vec![];
-    for &h in &STALL_ALTITUDES_M {
-        let air = air_at(h)?;
+    for air in crate::stall_airs()? {
+        let h = air.altitude_m;
         let found = stall_on(&sweeps.trimmed, clmax, &wing, air, "trimmed")
             .or_else(|| stall_on(&stick_points, clmax, &wing, air, "stick-fixed"));
         match found {
             Some(st) => stall.push(st),
             None => notes.push(format!(
-                "no stall found at {h} m: the strips stay below clmax over the swept CL"
+                "no stall found at {h} m ({:+} K): the strips stay below clmax over the swept CL",
+                air.temperature_offset_k
             )),
         }
     }
@@ -160,11 +161,11 @@ pub fn assemble(
     // Reynolds number, the elevon's as deflected at each trim.
     let stall = match (&profile, s.viscous) {
         (Some(p), crate::Viscous::Strips) if p.stall_by_altitude.len() >= 2 => {
-            if p.stall_by_altitude.len() < STALL_ALTITUDES_M.len() {
+            let rows = STALL_ALTITUDES_M.len() + 1;
+            if p.stall_by_altitude.len() < rows {
                 notes.push(format!(
-                    "the strips' stall found at {} of {} altitudes: the CLmax table covers those",
-                    p.stall_by_altitude.len(),
-                    STALL_ALTITUDES_M.len()
+                    "the strips' stall found at {} of {rows} rows: the CLmax table covers those",
+                    p.stall_by_altitude.len()
                 ));
             }
             p.stall_by_altitude.clone()
@@ -260,7 +261,7 @@ pub fn assemble(
         "modes": stability.modes,
         "cd0_a": stick_fixed.0, "cd0_b": stick_fixed.1, "k1": stick_fixed.2,
         "k2": stick_fixed.3,
-        "sea_level_stall": stall.iter().find(|s| s.altitude_m == 0.0),
+        "sea_level_stall": stall.iter().find(|s| s.altitude_m == 0.0 && s.temperature_offset_k == 0.0),
         "eigenvalues": stability.eigenvalues,
     });
     let tables = AeroTables {

@@ -160,12 +160,35 @@ pub struct Built {
     pub timings: Vec<(&'static str, f64)>,
 }
 
+/// A sea-level day at −30 °C (−45 K from standard), the coldest row of the stall table:
+/// its kinematic viscosity (1.08e-5 m²/s) is below the standard air's anywhere the
+/// atmosphere model reaches (1.35e-5 at −1000 m), and a cold day's at sea level reads
+/// past that: from +2.7 °C down, the robustness studies' cold days fell outside the
+/// table.
+pub const COLD_DAY_OFFSET_K: f64 = -45.0;
+
+/// The air of every row of the stall and CLmax table, in increasing kinematic viscosity:
+/// the cold sea-level day, then the standard air of each of [`STALL_ALTITUDES_M`].
+pub fn stall_airs() -> Result<Vec<AirAt>> {
+    let mut airs = vec![air_with(0.0, COLD_DAY_OFFSET_K)?];
+    for &h in &STALL_ALTITUDES_M {
+        airs.push(air_at(h)?);
+    }
+    Ok(airs)
+}
+
 /// The standard atmosphere at an altitude (m), as the stages use it.
 pub fn air_at(altitude_m: f64) -> Result<AirAt> {
-    let a = atmosphere::air(Scalar::of(altitude_m), Scalar::of(0.0))
+    air_with(altitude_m, 0.0)
+}
+
+/// The atmosphere at an altitude (m) on a day `offset_k` from standard.
+pub fn air_with(altitude_m: f64, offset_k: f64) -> Result<AirAt> {
+    let a = atmosphere::air(Scalar::of(altitude_m), Scalar::of(offset_k))
         .map_err(|e| anyhow!("atmosphere: {e}"))?;
     Ok(AirAt {
         altitude_m,
+        temperature_offset_k: offset_k,
         density: a.density_kg_m3.to_f64(),
         nu: a.kinematic_viscosity_m2_s.to_f64(),
     })

@@ -348,16 +348,14 @@ pub fn table(
     let sea = crate::air_at(0.0)?;
     let sea_speed = |cl: f64| sea.level_speed(weight_n, area_m2, cl);
     // The CLmax table's altitudes' air, for its stall and for the stick-fixed fit.
-    let table_air: Vec<AirAt> = crate::STALL_ALTITUDES_M
-        .iter()
-        .map(|&h| crate::air_at(h))
-        .collect::<Result<_>>()?;
+    let table_air: Vec<AirAt> = crate::stall_airs()?;
     let mut stall_by_altitude = vec![];
     for air in &table_air {
         let at = |cl: f64| air.level_speed(weight_n, area_m2, cl);
         if let Some(st) = strip_stall(&sections, trimmed, at, air.nu, !controls.is_empty()) {
             stall_by_altitude.push(Stall {
                 altitude_m: air.altitude_m,
+                temperature_offset_k: air.temperature_offset_k,
                 kinematic_viscosity_m2_s: air.nu,
                 cl_max: st.cl_max,
                 stall_speed_m_s: st.stall_speed_m_s,

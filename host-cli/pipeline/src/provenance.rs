@@ -58,13 +58,14 @@ pub fn text(
     );
     let _ = writeln!(
         t,
-        "\n[settings]\nreference_altitude_m = {}\nlaminar_fraction = {}\nextra_cd0 = {}\nstall_reynolds = \"{:?}\"\npolar_reynolds = {:?}\nstall_altitudes_m = {:?}",
+        "\n[settings]\nreference_altitude_m = {}\nlaminar_fraction = {}\nextra_cd0 = {}\nstall_reynolds = \"{:?}\"\npolar_reynolds = {:?}\nstall_altitudes_m = {:?}\ncold_day_offset_k = {:?}",
         s.reference_altitude_m,
         s.laminar_fraction,
         s.extra_cd0,
         s.stall_reynolds,
         POLAR_REYNOLDS,
-        STALL_ALTITUDES_M
+        STALL_ALTITUDES_M,
+        crate::COLD_DAY_OFFSET_K
     );
     Ok(t)
 }

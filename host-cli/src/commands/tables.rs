@@ -121,7 +121,11 @@ pub fn run(a: &TablesArgs) -> Result<Output> {
             l.total_buildup_cd
         );
     }
-    if let Some(s) = t.stall.iter().find(|s| s.altitude_m == 0.0) {
+    if let Some(s) = t
+        .stall
+        .iter()
+        .find(|s| s.altitude_m == 0.0 && s.temperature_offset_k == 0.0)
+    {
         let _ = writeln!(
             text,
             "  sea level: CLmax {:.3}, stall {:.2} m/s ({})",

@@ -57,6 +57,30 @@ fn committed_bundle_flies_the_mission_without_external_programs() {
     assert!((f(h, "static_margin") - 0.098).abs() < 0.005);
     let prov = std::fs::read_to_string(dir.join("provenance.toml")).unwrap();
     assert!(prov.contains("avl = \"optvl") && prov.contains("[inputs]"));
+    // A freezing sea-level day (0 °C, Table 12's 32 °F) and a cold one (−25 °C) read
+    // inside the CLmax table's viscosity axis: its cold-day row (−30 °C) covers them. From
+    // +2.7 °C down they fell outside it before that row.
+    let tmp = tempfile::tempdir().unwrap();
+    let mission = std::fs::read_to_string(dir.join("mission.toml")).unwrap();
+    for offset in ["-15.15 K", "-40 K"] {
+        let m = tmp.path().join("cold.toml");
+        std::fs::write(
+            &m,
+            mission.replace(
+                "temperature_offset = \"0 K\"",
+                &format!("temperature_offset = \"{offset}\""),
+            ),
+        )
+        .unwrap();
+        let v = json(&[
+            "mission",
+            "--vehicle",
+            dir.join("bundle.bin").to_str().unwrap(),
+            "--mission",
+            m.to_str().unwrap(),
+        ]);
+        assert!(f(&v, "total_time_s") > 10_000.0, "{offset}: {v}");
+    }
 }
 
 #[test]

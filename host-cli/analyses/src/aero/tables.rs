@@ -110,10 +110,12 @@ impl TrimPoint {
     }
 }
 
-/// Stall at one altitude.
+/// Stall at one altitude (and temperature offset from the standard day).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Stall {
     pub altitude_m: f64,
+    /// K from the standard atmosphere's temperature at that altitude.
+    pub temperature_offset_k: f64,
     pub kinematic_viscosity_m2_s: f64,
     pub cl_max: f64,
     pub stall_speed_m_s: f64,
@@ -128,6 +130,8 @@ pub struct Stall {
 #[derive(Debug, Clone, Copy)]
 pub struct AirAt {
     pub altitude_m: f64,
+    /// K from the standard atmosphere's temperature.
+    pub temperature_offset_k: f64,
     pub density: f64,
     pub nu: f64,
 }
@@ -178,6 +182,7 @@ pub fn stall_on(
     let v = speed(cl);
     Some(Stall {
         altitude_m: air.altitude_m,
+        temperature_offset_k: air.temperature_offset_k,
         kinematic_viscosity_m2_s: air.nu,
         cl_max: cl,
         stall_speed_m_s: v,
@@ -268,6 +273,7 @@ mod tests {
         };
         let air = AirAt {
             altitude_m: 0.0,
+            temperature_offset_k: 0.0,
             density: 1.225,
             nu: 1.46e-5,
         };
@@ -312,6 +318,7 @@ mod tests {
         };
         let air = AirAt {
             altitude_m: 0.0,
+            temperature_offset_k: 0.0,
             density: 1.225,
             nu: 1.46e-5,
         };
@@ -376,7 +383,7 @@ mod tests {
                 h in 0.0f64..4000.0,
             ) {
                 let clmax = ClmaxCurve { points: vec![(1e5, c1), (1e6, c2)], failed: vec![] };
-                let air = AirAt { altitude_m: h, density: 1.225 * (-h / 8500.0).exp(), nu: 1.46e-5 * (h / 7000.0).exp() };
+                let air = AirAt { altitude_m: h, temperature_offset_k: 0.0, density: 1.225 * (-h / 8500.0).exp(), nu: 1.46e-5 * (h / 7000.0).exp() };
                 let (s, mac) = (0.76, 0.31);
                 let st = |m: f64, c: &ClmaxCurve| {
                     let wing = StallWing { weight_n: m * G, area_m2: s, mac_m: mac, reynolds: StallReynolds::Mac };
