@@ -181,9 +181,12 @@ pub struct RobustnessArgs {
     /// Write one row per case: the inputs, every response, the failure if any.
     #[arg(long)]
     pub csv: Option<PathBuf>,
-    /// Write the endurance's histogram and the parameters' ranking as SVG.
+    /// Write the responses' histograms and the parameters' rankings as SVG.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// Write the study as a static page (report.html, robustness.svg, cases.csv) here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]

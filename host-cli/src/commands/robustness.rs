@@ -2,7 +2,7 @@
 
 use crate::cli::RobustnessArgs;
 use crate::flight::missionfile;
-use crate::flight::robustness::{Case, Knob, Uncertain, distribution, rank, run_study};
+use crate::flight::robustness::{Case, Knob, Shape, Uncertain, distribution, rank, run_study};
 use crate::flight::vehicle::VehicleFile;
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
@@ -47,6 +47,13 @@ struct ParamSpec {
     /// `cell_age`: the capacity lost per cycle (a fraction; 0.0008 is 20 % at 250).
     #[serde(default)]
     capacity_loss_per_cycle: Option<f64>,
+    /// "uniform" (default), "triangular" (with `mode`) or "normal" (with `mean` and
+    /// `sd`, truncated to the range); `mode`, `mean` and `sd` in the range's units.
+    #[serde(default)]
+    distribution: Option<String>,
+    mode: Option<toml::Value>,
+    mean: Option<toml::Value>,
+    sd: Option<toml::Value>,
 }
 
 const NAMES: &str = "sea_level_temperature (C, K, F), headwind (m/s, kt, ft/s), \
@@ -96,12 +103,43 @@ fn uncertain(p: &ParamSpec) -> Result<Uncertain> {
     let low = value(&p.range[0], parse).map_err(|e| anyhow!("parameter {}: range: {e}", p.name))?;
     let high =
         value(&p.range[1], parse).map_err(|e| anyhow!("parameter {}: range: {e}", p.name))?;
+    let field = |v: &Option<toml::Value>, what: &str| -> Result<f64> {
+        let v = v
+            .as_ref()
+            .ok_or_else(|| anyhow!("parameter {}: give {what}", p.name))?;
+        value(v, parse).map_err(|e| anyhow!("parameter {}: {what}: {e}", p.name))
+    };
+    let shape = match p.distribution.as_deref() {
+        None | Some("uniform") => Shape::Uniform,
+        Some("triangular") => Shape::Triangular {
+            mode: field(&p.mode, "mode")?,
+        },
+        Some("normal") => {
+            // A spread is a difference: 10 K of sd is 10 K whatever the scale's zero.
+            let mean = field(&p.mean, "mean")?;
+            let sd_text =
+                p.sd.as_ref()
+                    .ok_or_else(|| anyhow!("parameter {}: give sd", p.name))?;
+            let sd = match knob {
+                Knob::SeaLevelTemperatureK => value(sd_text, units::temperature_delta_k),
+                _ => value(sd_text, parse),
+            }
+            .map_err(|e| anyhow!("parameter {}: sd: {e}", p.name))?;
+            Shape::Normal { mean, sd }
+        }
+        Some(other) => bail!(
+            "parameter {}: distribution \"{other}\": uniform, triangular or normal",
+            p.name
+        ),
+    };
     let u = Uncertain {
         name: p.name.clone(),
         knob,
         low,
         high,
+        shape,
     };
+    u.check()?;
     if let Knob::EmptyWeightFraction { .. } = u.knob
         && !(low > 0.0 && high < 0.95)
     {
@@ -206,9 +244,27 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
         write_atomic(path, csv(&params, &all).as_bytes())?;
         let _ = writeln!(out, "wrote {}", path.display());
     }
+    let climb = rank(&params, &all, |c| c.time_to_climb_s);
+    let rankings: Vec<(&str, crate::flight::robustness::Ranking)> = [
+        ("endurance", ranking.clone()),
+        ("time to climb", climb.clone()),
+    ]
+    .into_iter()
+    .filter_map(|(n, r)| Some((n, r?)))
+    .collect();
     if let Some(path) = &a.svg {
-        write_atomic(path, svg(&all, ranking.as_ref()).as_bytes())?;
+        write_atomic(path, svg(&all, &rankings).as_bytes())?;
         let _ = writeln!(out, "wrote {}", path.display());
+    }
+    if let Some(dir) = &a.report {
+        std::fs::create_dir_all(dir)?;
+        write_atomic(&dir.join("robustness.svg"), svg(&all, &rankings).as_bytes())?;
+        write_atomic(&dir.join("cases.csv"), csv(&params, &all).as_bytes())?;
+        let page = report_html(
+            &a.study, &lv.name, &params, &all, &failures, &dists, &rankings, wall,
+        );
+        write_atomic(&dir.join("report.html"), page.as_bytes())?;
+        let _ = writeln!(out, "report: {}", dir.join("report.html").display());
     }
     Ok(Output {
         json: json!({
@@ -217,10 +273,91 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
             "cases_per_s": cases as f64 / wall.max(1e-9),
             "parameters": params,
             "failures": failures.iter().map(|(k, n)| json!({ "reason": k, "cases": n })).collect::<Vec<Value>>(),
-            "distributions": dists, "ranking_endurance": ranking,
+            "distributions": dists, "ranking_endurance": ranking, "ranking_time_to_climb": climb,
         }),
         text: out,
     })
+}
+
+/// The study as one static page, in the design study report's form: the parameters and
+/// their distributions, the failures, each response's percentiles, the rankings.
+#[allow(clippy::too_many_arguments)]
+fn report_html(
+    study: &Path,
+    vehicle: &str,
+    params: &[Uncertain],
+    cases: &[Case],
+    failures: &[(String, usize)],
+    dists: &serde_json::Map<String, Value>,
+    rankings: &[(&str, crate::flight::robustness::Ranking)],
+    wall: f64,
+) -> String {
+    let esc = |s: &str| {
+        s.replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;")
+    };
+    let flew = cases.iter().filter(|c| c.failure.is_none()).count();
+    let mut h = format!(
+        r#"<!doctype html><html><head><meta charset="utf-8"><title>Robustness: {v}</title>
+<style>body{{font-family:Helvetica,Arial,sans-serif;max-width:1100px;margin:24px auto;padding:0 16px;color:#222}}
+table{{border-collapse:collapse;margin:8px 0 20px}}td,th{{border:1px solid #ccc;padding:4px 10px;text-align:right}}
+th{{background:#f2f5f9}}td:first-child,th:first-child{{text-align:left}}img{{max-width:100%;border:1px solid #ddd}}</style></head><body>
+<h1>Robustness of {v}</h1><p>{s}: {n} cases, {flew} flew, {f} failed, in {wall:.2} s (every case in the core, in-process).</p>
+<h2>Parameters</h2><table><tr><th>parameter</th><th>low (SI)</th><th>high (SI)</th><th>distribution</th></tr>"#,
+        v = esc(vehicle),
+        s = esc(&study.display().to_string()),
+        n = cases.len(),
+        f = cases.len() - flew,
+    );
+    for p in params {
+        let shape = match p.shape {
+            Shape::Uniform => "uniform".to_string(),
+            Shape::Triangular { mode } => format!("triangular, mode {mode:.4}"),
+            Shape::Normal { mean, sd } => format!("normal {mean:.4} ± {sd:.4}, truncated"),
+        };
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{shape}</td></tr>",
+            esc(&p.name),
+            p.low,
+            p.high
+        );
+    }
+    h.push_str(
+        "</table><h2>Failures</h2><table><tr><th>reason (numbers as #)</th><th>cases</th></tr>",
+    );
+    for (k, n) in failures {
+        let _ = write!(h, "<tr><td>{}</td><td>{n}</td></tr>", esc(k));
+    }
+    h.push_str("</table><h2>Responses</h2><table><tr><th>response</th><th>P5</th><th>P50</th><th>P95</th><th>mean</th><th>min</th><th>max</th></tr>");
+    for (name, d) in dists {
+        let g = |k: &str| d[k].as_f64().unwrap_or(f64::NAN);
+        let _ = write!(
+            h,
+            "<tr><td>{name}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td></tr>",
+            g("p5"),
+            g("p50"),
+            g("p95"),
+            g("mean"),
+            g("min"),
+            g("max")
+        );
+    }
+    h.push_str("</table>");
+    for (name, r) in rankings {
+        let _ = write!(
+            h,
+            "<h2>What matters to the {name}</h2><p>Standardized regression coefficients (R² {:.3}): the change in the response, in its standard deviations, per standard deviation of each parameter.</p><table><tr><th>parameter</th><th>coefficient</th></tr>",
+            r.r2
+        );
+        for (p, c) in &r.coefficients {
+            let _ = write!(h, "<tr><td>{}</td><td>{c:+.3}</td></tr>", esc(p));
+        }
+        h.push_str("</table>");
+    }
+    h.push_str("<h2>Histograms and rankings</h2><img src=\"robustness.svg\"><p><a href=\"cases.csv\">cases.csv</a>: one row per case.</p></body></html>\n");
+    h
 }
 
 fn csv(params: &[Uncertain], cases: &[Case]) -> String {
@@ -247,57 +384,76 @@ fn csv(params: &[Uncertain], cases: &[Case]) -> String {
     s
 }
 
-fn svg(cases: &[Case], ranking: Option<&crate::flight::robustness::Ranking>) -> String {
-    let v: Vec<f64> = cases
-        .iter()
-        .filter_map(|c| c.endurance_s.map(|s| s / 60.0))
-        .collect();
-    let mut charts = vec![];
-    if let (Some(lo), Some(hi)) = (
-        v.iter().copied().reduce(f64::min),
-        v.iter().copied().reduce(f64::max),
-    ) {
-        let bins = 30usize;
-        let w = ((hi - lo) / bins as f64).max(1e-9);
-        let mut count = vec![0usize; bins];
-        for x in &v {
-            count[(((x - lo) / w) as usize).min(bins - 1)] += 1;
-        }
-        // The histogram as its outline: a step up and across each bin.
-        let mut pts = vec![(lo, 0.0)];
-        for (k, n) in count.iter().enumerate() {
-            let (a, b) = (lo + k as f64 * w, lo + (k + 1) as f64 * w);
-            pts.extend([(a, *n as f64), (b, *n as f64)]);
-        }
-        pts.push((hi, 0.0));
-        let mut c = Chart::new(
-            "Endurance over the cases",
-            "endurance (min)",
-            "cases per bin",
-        );
-        c.add(format!("{} cases", v.len()), pts, Style::Line, 0);
-        charts.push(c);
+/// A response's histogram as its outline (a step up and across each bin), in `scale`
+/// of SI.
+fn histogram(cases: &[Case], name: &str, get: Getter, unit: &str, scale: f64) -> Option<Chart> {
+    let v: Vec<f64> = cases.iter().filter_map(get).map(|x| x * scale).collect();
+    let (lo, hi) = (
+        v.iter().copied().reduce(f64::min)?,
+        v.iter().copied().reduce(f64::max)?,
+    );
+    let bins = 30usize;
+    let w = ((hi - lo) / bins as f64).max(1e-9);
+    let mut count = vec![0usize; bins];
+    for x in &v {
+        count[(((x - lo) / w) as usize).min(bins - 1)] += 1;
     }
-    if let Some(r) = ranking {
-        let mut c = Chart::new(
-            &format!("What matters to the endurance (R² {:.3})", r.r2),
-            "parameter, by rank",
-            "standardized regression coefficient",
-        );
-        // The zero line, half a rank beyond the first and last bars so neither sits on
-        // the frame.
-        let n = r.coefficients.len() as f64;
-        c.add("0", vec![(0.5, 0.0), (n + 0.5, 0.0)], Style::Dashed, 9);
-        for (k, (name, src)) in r.coefficients.iter().enumerate() {
-            let x = (k + 1) as f64;
-            c.add(
-                format!("{}. {name} ({src:+.2})", k + 1),
-                vec![(x, 0.0), (x, *src)],
-                Style::Line,
-                k,
-            );
-        }
-        charts.push(c);
+    let mut pts = vec![(lo, 0.0)];
+    for (k, n) in count.iter().enumerate() {
+        let (a, b) = (lo + k as f64 * w, lo + (k + 1) as f64 * w);
+        pts.extend([(a, *n as f64), (b, *n as f64)]);
     }
+    pts.push((hi, 0.0));
+    let d = distribution(&v)?;
+    let mut c = Chart::new(
+        &format!(
+            "{name} over the cases: P5 {:.4}, P50 {:.4}, P95 {:.4} {unit}",
+            d.p5, d.p50, d.p95
+        ),
+        &format!("{name} ({unit})"),
+        "cases per bin",
+    );
+    c.add(format!("{} cases", v.len()), pts, Style::Line, 0);
+    for (label, x, color) in [("P5", d.p5, 1), ("P50", d.p50, 2), ("P95", d.p95, 1)] {
+        let top = count.iter().copied().max().unwrap_or(1) as f64;
+        c.add(label, vec![(x, 0.0), (x, top)], Style::Dashed, color);
+    }
+    Some(c)
+}
+
+/// The standardized regression coefficients as bars, a zero line under them.
+fn ranking_chart(name: &str, r: &crate::flight::robustness::Ranking) -> Chart {
+    let mut c = Chart::new(
+        &format!("What matters to the {name} (R² {:.3})", r.r2),
+        "parameter, by rank",
+        "standardized regression coefficient",
+    );
+    // The zero line, half a rank beyond the first and last bars so neither sits on the
+    // frame.
+    let n = r.coefficients.len() as f64;
+    c.add("0", vec![(0.5, 0.0), (n + 0.5, 0.0)], Style::Dashed, 9);
+    for (k, (p, src)) in r.coefficients.iter().enumerate() {
+        let x = (k + 1) as f64;
+        c.add(
+            format!("{}. {p} ({src:+.2})", k + 1),
+            vec![(x, 0.0), (x, *src)],
+            Style::Line,
+            k,
+        );
+    }
+    c
+}
+
+/// Every response's histogram (endurance in minutes), then the rankings.
+fn svg(cases: &[Case], rankings: &[(&str, crate::flight::robustness::Ranking)]) -> String {
+    let mut charts: Vec<Chart> = [
+        ("endurance", RESPONSES[0].1, "min", 1.0 / 60.0),
+        ("time to climb", RESPONSES[3].1, "s", 1.0),
+        ("energy", RESPONSES[1].1, "W·h", 1.0),
+    ]
+    .into_iter()
+    .filter_map(|(n, g, u, k)| histogram(cases, n, g, u, k))
+    .collect();
+    charts.extend(rankings.iter().map(|(n, r)| ranking_chart(n, r)));
     stack(&charts)
 }

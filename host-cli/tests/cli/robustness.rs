@@ -98,3 +98,50 @@ fn a_bad_study_says_what_is_wrong() {
     let e = fails(&["robustness", s.to_str().unwrap()]);
     assert!(e.contains("baseline"), "{e}");
 }
+
+/// A parameter with a distribution: a normal secondary current (2 A ± 0.5 A, truncated
+/// to 0–7 A) puts the cases' currents around 2 A, so the endurance's spread is far
+/// narrower than the uniform 0–7 A gives; the report page carries the tables and plots.
+#[test]
+fn a_normal_parameter_narrows_the_spread_and_the_report_shows_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let uniform = study(
+        dir.path(),
+        "[[parameter]]\nname = \"secondary_current\"\nrange = [\"0 A\", \"7 A\"]\n",
+    );
+    let u = json(&["robustness", uniform.to_str().unwrap()]);
+    let normal = study(
+        dir.path(),
+        "[[parameter]]\nname = \"secondary_current\"\nrange = [\"0 A\", \"7 A\"]\ndistribution = \"normal\"\nmean = \"2 A\"\nsd = \"0.5 A\"\n",
+    );
+    let report = dir.path().join("report");
+    let n = json(&[
+        "robustness",
+        normal.to_str().unwrap(),
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    let spread = |r: &Value| {
+        let d = &r["distributions"]["endurance_s"];
+        f(d, "p95") - f(d, "p5")
+    };
+    assert!(
+        spread(&n) < 0.35 * spread(&u),
+        "{} vs {}",
+        spread(&n),
+        spread(&u)
+    );
+    assert_eq!(n["parameters"][0]["shape"]["kind"], "normal", "{n}");
+    let html = std::fs::read_to_string(report.join("report.html")).unwrap();
+    assert!(html.contains("normal 2.0000 ± 0.5000") && html.contains("robustness.svg"));
+    assert!(report.join("robustness.svg").is_file() && report.join("cases.csv").is_file());
+    let bad = study(
+        dir.path(),
+        "[[parameter]]\nname = \"secondary_current\"\nrange = [\"0 A\", \"7 A\"]\ndistribution = \"triangular\"\nmode = \"9 A\"\n",
+    );
+    let e = fails(&["robustness", bad.to_str().unwrap()]);
+    assert!(
+        e.contains("mode 9") && e.contains("outside the range"),
+        "{e}"
+    );
+}

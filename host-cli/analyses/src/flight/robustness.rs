@@ -39,6 +39,120 @@ pub struct Uncertain {
     /// The range sampled, in SI (fractions and cycles as they are).
     pub low: f64,
     pub high: f64,
+    /// How the values spread over the range.
+    pub shape: Shape,
+}
+
+/// A parameter's distribution over its range.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Shape {
+    Uniform,
+    /// Peaked at `mode`, falling linearly to the range's ends.
+    Triangular {
+        mode: f64,
+    },
+    /// Normal of `mean` and `sd`, truncated to the range.
+    Normal {
+        mean: f64,
+        sd: f64,
+    },
+}
+
+impl Uncertain {
+    /// The value at the quantile `u` in [0, 1) (a Latin-hypercube coordinate), by the
+    /// inverse of the distribution's CDF.
+    pub fn at(&self, u: f64) -> f64 {
+        let (a, b) = (self.low, self.high);
+        match self.shape {
+            Shape::Uniform => a + u * (b - a),
+            Shape::Triangular { mode: c } => {
+                let fc = if b > a { (c - a) / (b - a) } else { 0.5 };
+                if u < fc {
+                    a + (u * (b - a) * (c - a)).sqrt()
+                } else {
+                    b - ((1.0 - u) * (b - a) * (b - c)).sqrt()
+                }
+            }
+            Shape::Normal { mean, sd } => {
+                let (pa, pb) = (phi((a - mean) / sd), phi((b - mean) / sd));
+                let p = (pa + u * (pb - pa)).clamp(1e-300, 1.0 - 1e-16);
+                (mean + sd * phi_inverse(p)).clamp(a, b)
+            }
+        }
+    }
+
+    /// Checks the shape's numbers against the range.
+    pub fn check(&self) -> Result<()> {
+        match self.shape {
+            Shape::Uniform => Ok(()),
+            Shape::Triangular { mode } if (self.low..=self.high).contains(&mode) => Ok(()),
+            Shape::Triangular { mode } => bail!(
+                "{}: mode {mode} outside the range {} .. {}",
+                self.name,
+                self.low,
+                self.high
+            ),
+            Shape::Normal { mean, sd } if sd > 0.0 && mean.is_finite() => Ok(()),
+            Shape::Normal { sd, .. } => bail!("{}: sd {sd}: above 0", self.name),
+        }
+    }
+}
+
+/// The standard normal CDF.
+fn phi(z: f64) -> f64 {
+    0.5 * libm::erfc(-z / std::f64::consts::SQRT_2)
+}
+
+/// The standard normal quantile: Acklam's rational approximation (relative error below
+/// 1.2e-9), refined by one Halley step on [`phi`].
+fn phi_inverse(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969_683_028_665_376e1,
+        2.209_460_984_245_205e2,
+        -2.759_285_104_469_687e2,
+        1.383_577_518_672_69e2,
+        -3.066_479_806_614_716e1,
+        2.506_628_277_459_239,
+    ];
+    const B: [f64; 5] = [
+        -5.447_609_879_822_406e1,
+        1.615_858_368_580_409e2,
+        -1.556_989_798_598_866e2,
+        6.680_131_188_771_972e1,
+        -1.328_068_155_288_572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784_894_002_430_293e-3,
+        -3.223_964_580_411_365e-1,
+        -2.400_758_277_161_838,
+        -2.549_732_539_343_734,
+        4.374_664_141_464_968,
+        2.938_163_982_698_783,
+    ];
+    const D: [f64; 4] = [
+        7.784_695_709_041_462e-3,
+        3.224_671_290_700_398e-1,
+        2.445_134_137_142_996,
+        3.754_408_661_907_416,
+    ];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    let x = if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    };
+    let e = phi(x) - p;
+    let u = e * (2.0 * std::f64::consts::PI).sqrt() * (x * x / 2.0).exp();
+    x - u / (1.0 + x * u / 2.0)
 }
 
 /// One case: its inputs (in the order of the parameters) and what the mission gave.
@@ -122,6 +236,7 @@ pub fn run_study(
         bail!("cases {cases}: 1 .. 1000000");
     }
     for p in params {
+        p.check()?;
         if !(p.low.is_finite() && p.high.is_finite() && p.high >= p.low) {
             bail!(
                 "{}: range {} .. {} (low at most high)",
@@ -136,11 +251,7 @@ pub fn run_study(
         .par_iter()
         .enumerate()
         .map(|(index, u)| {
-            let inputs: Vec<f64> = params
-                .iter()
-                .zip(u)
-                .map(|(p, t)| p.low + t * (p.high - p.low))
-                .collect();
+            let inputs: Vec<f64> = params.iter().zip(u).map(|(p, t)| p.at(*t)).collect();
             let flown = case_inputs(base, mission, params, &inputs).and_then(|(v, m)| {
                 run(&v, &m, &mut NullRecorder).map_err(|e| anyhow!("mission: {e}"))
             });
@@ -290,6 +401,42 @@ mod tests {
         assert!(distribution(&[]).is_none());
     }
 
+    /// Quantiles worked by hand: a triangular's median, a normal's ±1σ (Φ(1) =
+    /// 0.841344746), truncation to the range, and the inverse CDF's round trip in the
+    /// tails.
+    #[test]
+    fn shapes_put_their_quantiles_where_the_cdf_says() {
+        let p = |shape| Uncertain {
+            name: "x".into(),
+            knob: Knob::HeadwindMS,
+            low: 0.0,
+            high: 10.0,
+            shape,
+        };
+        // Triangular 0..10 peaked at 2: F(2) = 0.2; the median solves
+        // 1 − (10 − x)²/80 = 0.5, x = 10 − √40.
+        let t = p(Shape::Triangular { mode: 2.0 });
+        assert!((t.at(0.2) - 2.0).abs() < 1e-12);
+        assert!((t.at(0.5) - (10.0 - 40f64.sqrt())).abs() < 1e-12);
+        assert!((t.at(0.05) - (0.05f64 * 10.0 * 2.0).sqrt()).abs() < 1e-12);
+        // Normal(5, 1) over 0..10 is barely truncated: its 84.13 % point is 6.
+        let n = p(Shape::Normal { mean: 5.0, sd: 1.0 });
+        assert!(
+            (n.at(0.841_344_746) - 6.0).abs() < 1e-6,
+            "{}",
+            n.at(0.841_344_746)
+        );
+        assert!((n.at(0.5) - 5.0).abs() < 1e-9);
+        // Normal(9, 2) truncated to 0..10: never above 10, its median below 9.
+        let n = p(Shape::Normal { mean: 9.0, sd: 2.0 });
+        assert!(n.at(0.999_999) <= 10.0 && n.at(0.5) < 9.0);
+        for q in [1e-10, 1e-4, 0.02, 0.3, 0.7, 0.99, 1.0 - 1e-9] {
+            assert!((phi(phi_inverse(q)) / q - 1.0).abs() < 1e-9, "{q}");
+        }
+        assert!(p(Shape::Triangular { mode: 11.0 }).check().is_err());
+        assert!(p(Shape::Normal { mean: 1.0, sd: 0.0 }).check().is_err());
+    }
+
     /// y = 3·a − 1·b + 0·c over a uniform design: the standardized coefficients are the
     /// slopes times the inputs' spreads over the response's, ranked by size.
     #[test]
@@ -301,6 +448,7 @@ mod tests {
                 knob: Knob::HeadwindMS,
                 low: 0.0,
                 high: 1.0,
+                shape: Shape::Uniform,
             })
             .collect();
         let cases: Vec<Case> = latin_hypercube(400, 3, 1)
