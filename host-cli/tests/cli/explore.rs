@@ -200,42 +200,32 @@ fn a_study_file_with_a_bad_variable_is_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
     let s = study(dir.path());
     let text = std::fs::read_to_string(&s).unwrap();
-    std::fs::write(&s, text.replace("section[0].sweep", "section[3].sweep")).unwrap();
-    let e = fails(&[
-        "explore",
-        s.to_str().unwrap(),
-        "-o",
-        dir.path().join("o").to_str().unwrap(),
-    ]);
-    assert!(
-        e.contains("variable sweep") && e.contains("section[3].sweep"),
-        "{e}"
-    );
-    std::fs::write(&s, text.replace("range = [7, 10]", "range = [10, 7]")).unwrap();
-    let e = fails(&[
-        "explore",
-        s.to_str().unwrap(),
-        "-o",
-        dir.path().join("o").to_str().unwrap(),
-    ]);
-    assert!(
-        e.contains("aspect_ratio") && e.contains("low ≤ high"),
-        "{e}"
-    );
-    std::fs::write(&s, text.replace("unit = \"deg\"", "unit = \"parsec\"")).unwrap();
-    let e = fails(&[
-        "explore",
-        s.to_str().unwrap(),
-        "-o",
-        dir.path().join("o").to_str().unwrap(),
-    ]);
-    assert!(e.contains("unit \"parsec\""), "{e}");
-    std::fs::write(&s, text.replace("chordwise = 6", "chordwise = 60")).unwrap();
-    let e = fails(&[
-        "explore",
-        s.to_str().unwrap(),
-        "-o",
-        dir.path().join("o").to_str().unwrap(),
-    ]);
-    assert!(e.contains("chordwise 2..40"), "{e}");
+    let out = dir.path().join("o");
+    // Each edit of the good study, and what the refusal must name.
+    for (from, to, says) in [
+        (
+            "section[0].sweep",
+            "section[3].sweep",
+            ["variable sweep", "section[3].sweep"],
+        ),
+        (
+            "range = [7, 10]",
+            "range = [10, 7]",
+            ["aspect_ratio", "low ≤ high"],
+        ),
+        (
+            "unit = \"deg\"",
+            "unit = \"parsec\"",
+            ["variable sweep", "unit \"parsec\""],
+        ),
+        (
+            "chordwise = 6",
+            "chordwise = 60",
+            ["[avl]", "chordwise 2..40"],
+        ),
+    ] {
+        std::fs::write(&s, text.replace(from, to)).unwrap();
+        let e = fails(&["explore", s.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        assert!(says.iter().all(|w| e.contains(w)), "{to}: {e}");
+    }
 }
