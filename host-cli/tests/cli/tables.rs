@@ -266,17 +266,25 @@ fn strip_profile_drag(out: &Path) {
         (f(with, "cl_max") - 1.213).abs() < 0.01
             && (f(with, "stall_speed_m_s") - 11.47).abs() < 0.05
     );
-    // The bundle's CLmax table is the strips' (deflected) at every altitude: sea level's
-    // is the stall above, and it falls faster with altitude than the MAC fit's (1.107
-    // against 1.138 at 6000 m).
+    // The bundle's CLmax table is the strips' (deflected) at every row: the −30 °C sea
+    // level day, then −1000 m to 10 000 m. Sea level's is the stall above, and it falls
+    // faster with altitude than the MAC fit's (1.107 against 1.138 at 6000 m).
     let table = twin["tables"]["stall"].as_array().unwrap();
-    assert_eq!(table.len(), 12);
+    assert_eq!(table.len(), 13);
     assert!(table.iter().all(|s| s["method"] == "strips"));
-    assert!((f(&table[1], "cl_max") - f(with, "cl_max")).abs() < 1e-9);
+    assert_eq!(
+        (
+            f(&table[0], "temperature_offset_k"),
+            f(&table[0], "altitude_m")
+        ),
+        (-45.0, 0.0)
+    );
+    assert!((f(&table[2], "cl_max") - f(with, "cl_max")).abs() < 1e-9);
+    assert_eq!(f(&table[8], "altitude_m"), 6000.0);
     assert!(
-        (f(&table[7], "cl_max") - 1.107).abs() < 0.01,
+        (f(&table[8], "cl_max") - 1.107).abs() < 0.01,
         "{}",
-        table[7]
+        table[8]
     );
     // The trimmed CD table against Reynolds number: at the loiter CL, the drag falls
     // from the lowest column to the highest (the strips' sections' Reynolds effect).
