@@ -5,7 +5,7 @@ use crate::flight::missionfile;
 use crate::flight::robustness::{Case, Knob, Shape, Uncertain, distribution, rank, run_study};
 use crate::flight::vehicle::VehicleFile;
 use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
+use crate::plot::{Chart, Style, esc, page_head, stack};
 use crate::units;
 use anyhow::{Context as _, Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -292,18 +292,11 @@ fn report_html(
     rankings: &[(&str, crate::flight::robustness::Ranking)],
     wall: f64,
 ) -> String {
-    let esc = |s: &str| {
-        s.replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('>', "&gt;")
-    };
     let flew = cases.iter().filter(|c| c.failure.is_none()).count();
-    let mut h = format!(
-        r#"<!doctype html><html><head><meta charset="utf-8"><title>Robustness: {v}</title>
-<style>body{{font-family:Helvetica,Arial,sans-serif;max-width:1100px;margin:24px auto;padding:0 16px;color:#222}}
-table{{border-collapse:collapse;margin:8px 0 20px}}td,th{{border:1px solid #ccc;padding:4px 10px;text-align:right}}
-th{{background:#f2f5f9}}td:first-child,th:first-child{{text-align:left}}img{{max-width:100%;border:1px solid #ddd}}</style></head><body>
-<h1>Robustness of {v}</h1><p>{s}: {n} cases, {flew} flew, {f} failed, in {wall:.2} s (every case in the core, in-process).</p>
+    let mut h = page_head(&format!("Robustness: {vehicle}"), 1100, "");
+    let _ = write!(
+        h,
+        r#"<h1>Robustness of {v}</h1><p>{s}: {n} cases, {flew} flew, {f} failed, in {wall:.2} s (every case in the core, in-process).</p>
 <h2>Parameters</h2><table><tr><th>parameter</th><th>low (SI)</th><th>high (SI)</th><th>distribution</th></tr>"#,
         v = esc(vehicle),
         s = esc(&study.display().to_string()),

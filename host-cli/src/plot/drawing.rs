@@ -1,5 +1,6 @@
 //! Drawings to scale (planforms, cuts): equal units on both axes, unlike [`super::Chart`].
 
+use super::esc;
 use std::fmt::Write;
 
 #[derive(Debug, Clone)]
@@ -42,12 +43,6 @@ pub struct Drawing {
 
 const W: f64 = 860.0;
 const MARGIN: f64 = 60.0;
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
 
 impl Drawing {
     pub fn to_svg(&self) -> String {

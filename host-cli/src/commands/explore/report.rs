@@ -13,7 +13,7 @@ use super::surrogate::Surface;
 use crate::cli::ExploreReportArgs;
 use crate::output::{Output, write_atomic};
 use crate::plot::drawing::{Drawing, Shape};
-use crate::plot::{Chart, Style, stack};
+use crate::plot::{Chart, Style, esc, page_head, stack};
 use anyhow::{Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -341,12 +341,6 @@ fn short(v: f64) -> String {
     }
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
-
 fn pareto_svg(
     passing: &[&Record],
     front: &[&Record],
@@ -553,13 +547,10 @@ struct Page<'a> {
 }
 
 fn html(p: &Page) -> String {
-    let mut h = format!(
-        r#"<!doctype html><html><head><meta charset="utf-8"><title>{0}</title>
-<style>body{{font-family:Helvetica,Arial,sans-serif;max-width:1400px;margin:24px auto;padding:0 16px;color:#222}}
-table{{border-collapse:collapse;margin:8px 0 20px}}td,th{{border:1px solid #ccc;padding:4px 10px;text-align:right}}
-th{{background:#f2f5f9}}td:first-child,th:first-child{{text-align:left}}img{{max-width:100%;border:1px solid #ddd;margin:6px 0}}
-.side{{display:flex;gap:12px}}.side img{{width:50%}}</style></head><body>
-<h1>{0}</h1>
+    let mut h = page_head(&p.study.name, 1400, "img{margin:6px 0}");
+    let _ = write!(
+        h,
+        r#"<h1>{0}</h1>
 <p>{1} cases: {2} flew through the whole chain, {3} failed; {4} pass every filter. Study id <code>{5}</code>.</p>
 "#,
         esc(&p.study.name),
