@@ -25,6 +25,36 @@ def finite(x):
     return x
 
 
+def strip_spans(solver):
+    """Index ranges of the strips of each surface that is not a YDUPLICATE image.
+
+    They are fixed by the geometry, so they are found once per solver: optvl's
+    get_strip_forces finds them again for each of its 25 arrays, which took longer
+    than the solve itself (half the bridge's time on a 6 x 12 lattice).
+    """
+    names = solver.surface_names
+    counts = solver.get_avl_fort_arr("SURF_I", "NJ")[: len(names)]
+    spans, start = [], 0
+    for name, n in zip(names, counts):
+        if "YDUP" not in name:
+            spans.append((start, start + int(n)))
+        start += int(n)
+    return spans
+
+
+def strip_rows(solver, spans):
+    """[y of the leading edge (m), chord (m), cl, width (m)] of each strip."""
+    y = solver.get_avl_fort_arr("STRP_R", "RLE")[:, 1]
+    chord = solver.get_avl_fort_arr("STRP_R", "CHORD")
+    cl = solver.get_avl_fort_arr("STRP_R", "CLSTRP")
+    width = solver.get_avl_fort_arr("STRP_R", "WSTRIP")
+    return [
+        [float(y[j]), float(chord[j]), float(cl[j]), float(width[j])]
+        for a, b in spans
+        for j in range(a, b)
+    ]
+
+
 def solve(req):
     import optvl
     from optvl import OVLSolver
@@ -32,6 +62,7 @@ def solve(req):
     solver = OVLSolver(geo_file=req["geometry"], mass_file=req.get("mass"))
     solver.set_avl_fort_arr("PLOT_L", "LTRFORCE", True)
     controls = list(solver.get_control_names())
+    spans = strip_spans(solver)
     out = {
         "optvl_version": getattr(optvl, "__version__", "unknown"),
         "trailing_legs": bool(solver.get_avl_fort_arr("PLOT_L", "LTRFORCE")),
@@ -62,12 +93,7 @@ def solve(req):
             f = solver.get_total_forces()
             d = solver.get_stab_derivs()
             c = solver.get_control_stab_derivs()
-            strips = []
-            for surf, s in solver.get_strip_forces().items():
-                if "YDUP" in surf:
-                    continue
-                for y, ch, cl, w in zip(s["Y LE"], s["chord"], s["CL"], s["width"]):
-                    strips.append([float(y), float(ch), float(cl), float(w)])
+            strips = strip_rows(solver, spans)
             res = {
                 "name": case.get("name", ""),
                 "beta_deg": finite(solver.get_variable("beta")),
