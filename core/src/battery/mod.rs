@@ -15,8 +15,8 @@ pub mod presets;
 pub use cell::{Cell, CellParams, Saturation, SocEstimate};
 pub use datasheet::DatasheetCurve;
 pub use dynamics::{DynamicState, Dynamics};
-pub use model::{Coefficients, OperatingPoint};
-pub use pack::Pack;
+pub use model::{AtState, Coefficients, OperatingPoint};
+pub use pack::{Pack, PackAt};
 
 /// 0 °C in kelvin.
 pub const ZERO_CELSIUS_K: f64 = 273.15;

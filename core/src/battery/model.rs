@@ -198,3 +198,81 @@ impl<S: Scalar> OperatingPoint<S> {
         }
     }
 }
+
+/// The cell at one capacity used and temperature: the terms of (54)–(59) that do not
+/// depend on the current, evaluated once for a search over the current (the circuit's
+/// solve tries a dozen currents at one battery state). Its voltage at a current is
+/// [`Coefficients::voltage_v`]'s to the bit: the same operations in the same order,
+/// with the same checks in the same order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AtState<'a, S> {
+    coefficients: &'a Coefficients<S>,
+    q_ah: S,
+    temperature_k: S,
+    e0_v: S,
+    resistance_ohm: S,
+    k_v: S,
+    /// `A·exp(−B·q)`, V.
+    exponential_v: S,
+}
+
+impl<S: Scalar> Coefficients<S> {
+    /// The cell at capacity used `q_ah` (A·h) and temperature `temperature_k` (K); nothing
+    /// is checked until [`AtState::voltage_v`].
+    pub fn at_state(&self, q_ah: S, temperature_k: S) -> AtState<'_, S> {
+        AtState {
+            coefficients: self,
+            q_ah,
+            temperature_k,
+            e0_v: self.e0_v(temperature_k),
+            resistance_ohm: self.resistance_ohm(temperature_k),
+            k_v: self.polarization_v(temperature_k),
+            exponential_v: self.a * (-self.b * q_ah).exp(),
+        }
+    }
+}
+
+impl<S: Scalar> AtState<'_, S> {
+    /// Terminal voltage (V) and maximum capacity `Q` (A·h) at a discharge current (A, ≥ 0).
+    pub fn voltage_v(&self, current_a: S) -> Result<(S, S), BatteryError> {
+        let c = self.coefficients;
+        let i = finite(current_a, "current_a")?;
+        let t = finite(self.temperature_k, "temperature_k")?;
+        if i < S::ZERO {
+            return Err(BatteryError::NegativeCurrent { current_a: real(i) });
+        }
+        if t <= S::ZERO {
+            return Err(BatteryError::InvalidParameter {
+                field: "temperature_k",
+                value: real(t),
+                min: 0.0,
+                max: Real::INFINITY,
+            });
+        }
+        let qmax = c.max_capacity_ah(i, t);
+        if !qmax.is_finite() || qmax <= S::ZERO {
+            return Err(BatteryError::NoCapacity {
+                capacity_ah: real(qmax),
+            });
+        }
+        let offset_v = self.e0_v - self.resistance_ohm * i;
+        let q = finite(self.q_ah, "capacity_used_ah")?;
+        if q < S::ZERO {
+            return Err(BatteryError::NegativeCapacityUsed {
+                capacity_used_ah: real(q),
+            });
+        }
+        if qmax - q <= qmax * S::of(EXHAUSTED_FRACTION) {
+            return Err(BatteryError::Exhausted {
+                capacity_used_ah: real(q),
+                max_capacity_ah: real(qmax),
+            });
+        }
+        let v = offset_v - self.k_v * qmax / (qmax - q) + self.exponential_v - c.c * q;
+        if v.is_finite() {
+            Ok((v, qmax))
+        } else {
+            Err(BatteryError::NonFiniteResult)
+        }
+    }
+}

@@ -1,5 +1,6 @@
 use super::cell::{Cell, SocEstimate};
 use super::dynamics::{DynamicState, Dynamics};
+use super::model::AtState;
 use crate::Real;
 use crate::error::BatteryError;
 
@@ -118,12 +119,40 @@ impl Pack {
         d: &Dynamics<Real>,
         cell: &DynamicState<Real>,
     ) -> Result<Real, BatteryError> {
+        self.at_state_with(q_pack_ah, ambient_k, d, cell)
+            .voltage_v(pack_current_a)
+    }
+
+    /// The pack at capacity used `q_pack_ah` (A·h), ambient `ambient_k` (K) and dynamic
+    /// state `cell`, for a search over the current: [`PackAt::voltage_v`] is
+    /// [`Pack::voltage_in_state_v`] to the bit, without the temperature's and the
+    /// charge's exponentials at every current tried.
+    pub fn at_state<'a>(
+        &'a self,
+        q_pack_ah: Real,
+        ambient_k: Real,
+        cell: &'a DynamicState<Real>,
+    ) -> PackAt<'a> {
+        self.at_state_with(q_pack_ah, ambient_k, &self.dynamics, cell)
+    }
+
+    fn at_state_with<'a>(
+        &'a self,
+        q_pack_ah: Real,
+        ambient_k: Real,
+        d: &'a Dynamics<Real>,
+        cell: &'a DynamicState<Real>,
+    ) -> PackAt<'a> {
         let np = Real::from(self.parallel);
-        let t = d.cell_temperature_k(cell, ambient_k);
-        let op = self.cell.coefficients().at(pack_current_a / np, t)?;
         let q = q_pack_ah / np;
-        let v = op.voltage_v(q)? - d.overpotential_v(cell, q, op.max_capacity_ah);
-        Ok(Real::from(self.series) * v)
+        let t = d.cell_temperature_k(cell, ambient_k);
+        PackAt {
+            pack: self,
+            dynamics: d,
+            cell,
+            q_ah: q,
+            at: self.cell.coefficients().at_state(q, t),
+        }
     }
 
     /// Advances the cells' dynamic state `cell` over `dt_s` (s) flown at the mean pack
@@ -222,5 +251,27 @@ impl Pack {
         self.cell
             .mass_kg()
             .map(|m| m * Real::from(self.series) * Real::from(self.parallel))
+    }
+}
+
+/// See [`Pack::at_state`].
+#[derive(Debug, Clone, Copy)]
+pub struct PackAt<'a> {
+    pack: &'a Pack,
+    dynamics: &'a Dynamics<Real>,
+    cell: &'a DynamicState<Real>,
+    /// Capacity used per cell, A·h.
+    q_ah: Real,
+    at: AtState<'a, Real>,
+}
+
+impl PackAt<'_> {
+    /// Pack terminal voltage (V) at a pack current (A).
+    pub fn voltage_v(&self, pack_current_a: Real) -> Result<Real, BatteryError> {
+        let p = self.pack;
+        let np = Real::from(p.parallel);
+        let (v, qmax) = self.at.voltage_v(pack_current_a / np)?;
+        let v = v - self.dynamics.overpotential_v(self.cell, self.q_ah, qmax);
+        Ok(Real::from(p.series) * v)
     }
 }

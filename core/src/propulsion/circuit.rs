@@ -20,7 +20,7 @@ use super::{
     PropellerPoint, Wire, rad_s_to_rpm,
 };
 use crate::Real;
-use crate::battery::{Cell, CellParams, DynamicState, Dynamics, Pack};
+use crate::battery::{Cell, CellParams, DynamicState, Dynamics, Pack, PackAt};
 use crate::error::{BatteryError, LoadError, PropulsionError};
 use crate::solve::find_root;
 use crate::table::read::Reader;
@@ -259,15 +259,11 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
         pel: Real,
         motor_voltage_v: Real,
         c: &Conditions,
+        battery: &PackAt<'_>,
     ) -> Result<Trial, PropulsionError> {
         let d = &self.drive;
         let pack_current_a = self.secondary_current_a + Real::from(self.drives) * x;
-        let pack_voltage_v = self.pack.voltage_in_state_v(
-            c.capacity_used_ah,
-            pack_current_a,
-            c.temperature_k,
-            &c.cell_state,
-        )?;
+        let pack_voltage_v = battery.voltage_v(pack_current_a)?;
         let wire_ohm = d.wire.resistance_ohm(x, c.temperature_k);
         let esc_voltage_v = pack_voltage_v - x * (wire_ohm + d.esc.resistance_ohm);
         if esc_voltage_v <= 0.0 {
@@ -321,20 +317,20 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
             other => other,
         };
         let mut evaluations = 0u32;
+        // The battery's state is fixed over the search: only the current changes.
+        let battery = self
+            .pack
+            .at_state(c.capacity_used_ah, c.temperature_k, &c.cell_state);
         let mut eval = |x: Real| {
             evaluations += 1;
-            self.trial(x, pel, m.voltage_v, c).map_err(unavailable)
+            self.trial(x, pel, m.voltage_v, c, &battery)
+                .map_err(unavailable)
         };
         let x = if pel <= 0.0 {
             0.0
         } else {
             // Step 1 of the thesis: x0 = Pel / Vpack(Isec).
-            let v_idle = self.pack.voltage_in_state_v(
-                c.capacity_used_ah,
-                self.secondary_current_a,
-                c.temperature_k,
-                &c.cell_state,
-            )?;
+            let v_idle = battery.voltage_v(self.secondary_current_a)?;
             let mut hi = (pel / v_idle).max(1e-6);
             let mut lo = 0.0;
             let mut g_prev = -pel;
@@ -364,7 +360,9 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
                 MAX_ITER,
             )?
         };
-        let t = self.trial(x, pel, m.voltage_v, c).map_err(unavailable)?;
+        let t = self
+            .trial(x, pel, m.voltage_v, c, &battery)
+            .map_err(unavailable)?;
         evaluations += 1;
         let ns = Real::from(self.pack.series());
         let cell_current_a = self.pack.cell_current_a(t.pack_current_a);

@@ -1,6 +1,8 @@
 use super::assert_rel;
 use proptest::prelude::*;
-use tailless_core::battery::{Cell, CellParams, DatasheetCurve, Pack, Saturation, presets};
+use tailless_core::battery::{
+    Cell, CellParams, DatasheetCurve, DynamicState, Pack, Saturation, presets,
+};
 use tailless_core::{BatteryError, Real};
 
 const T25: Real = 298.15;
@@ -328,6 +330,39 @@ proptest! {
         // Where the curve is flat, nearby q give the same f32 voltage: compare voltages too.
         let v_back = cell.voltage_v(est.capacity_used_ah, i, T25).unwrap();
         prop_assert!((v_back - v).abs() <= 2e-5 * v.abs().max(1.0) || (est.capacity_used_ah - q).abs() <= 1e-4 * q_cut, "{} vs {q}", est.capacity_used_ah);
+    }
+
+    /// The pack held at one battery state (the circuit's search over the current) gives
+    /// the cell equations' voltage to the bit, and the same error where they refuse:
+    /// with the temperature terms on, off the reference temperature, into exhaustion.
+    #[test]
+    fn pack_at_state_is_the_cell_equations_to_the_bit(
+        cell in arb_cell(), frac in 0.0f64..1.1, c in 0.0f64..3.0, t in 243.15f64..318.15,
+        arrhenius in any::<bool>(), series in 1u16..8, parallel in 1u16..4,
+    ) {
+        let p = CellParams {
+            alpha_k: if arrhenius { 3000.0 } else { 0.0 },
+            beta_k: if arrhenius { 2000.0 } else { 0.0 },
+            gamma_ah_per_k: if arrhenius { 0.004 } else { 0.0 },
+            e0_v_per_k: if arrhenius { 1e-3 } else { 0.0 },
+            ..*cell.params()
+        };
+        let cell = Cell::new(p).unwrap();
+        let pack = Pack::new(cell, series, parallel).unwrap();
+        let (np, ns) = (Real::from(parallel), Real::from(series));
+        let t = t as Real;
+        let q_pack = (frac as Real) * cell.rated_capacity_ah() * np;
+        let rest = DynamicState::rest();
+        let at = pack.at_state(q_pack, t, &rest);
+        for i_cell in [0.0, c as Real, 2.0 * c as Real] {
+            let i_pack = i_cell * np;
+            let got = at.voltage_v(i_pack);
+            let want = cell.voltage_v(q_pack / np, i_pack / np, t).map(|v| ns * v);
+            match (got, want) {
+                (Ok(a), Ok(b)) => prop_assert_eq!(a.to_bits(), b.to_bits(), "{} vs {}", a, b),
+                (a, b) => prop_assert_eq!(a, b),
+            }
+        }
     }
 
     /// More current, less capacity to cutoff (Peukert ≥ 1 and R > 0).
