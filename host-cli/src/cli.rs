@@ -105,7 +105,8 @@ pub struct ExploreReportArgs {
     /// More filters, `name op number` (SI), beside the study's.
     #[arg(long)]
     pub filter: Vec<String>,
-    /// The baseline's record (default: `baseline.json` in the first directory given).
+    /// The baseline's record (default: the first `baseline.json` in a directory given or
+    /// beside a records file given, where `tailless explore` writes it).
     #[arg(long)]
     pub baseline: Option<PathBuf>,
     /// Output directory: report.html and its SVGs.

@@ -132,6 +132,17 @@ fn a_killed_study_resumes_and_merged_shards_equal_the_single_run() {
         "{r}"
     );
     assert!(!r["pareto"].as_array().unwrap().is_empty(), "{r}");
+    // Given the records file rather than its directory, the baseline beside it is found.
+    let by_file = json(&[
+        "explore",
+        "report",
+        records.to_str().unwrap(),
+        "--study",
+        s.to_str().unwrap(),
+        "-o",
+        dir.path().join("report-by-file").to_str().unwrap(),
+    ]);
+    assert_eq!(by_file["baseline"], r["baseline"]);
     for file in [
         "report.html",
         "planforms.svg",

@@ -14,7 +14,7 @@ use crate::cli::ExploreReportArgs;
 use crate::output::{Output, write_atomic};
 use crate::plot::drawing::{Drawing, Shape};
 use crate::plot::{Chart, Style, esc, page_head, stack};
-use anyhow::{Result, anyhow, bail};
+use anyhow::{Context, Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -84,17 +84,32 @@ pub fn report(a: &ExploreReportArgs) -> Result<Output> {
     for f in &a.filter {
         filters.push(Filter::parse(f)?);
     }
+    // `explore` writes baseline.json into its output directory, beside the records.
     let baseline_path = a.baseline.clone().or_else(|| {
         a.records
             .iter()
-            .find(|p| p.is_dir())
-            .map(|d| d.join("baseline.json"))
+            .filter_map(|p| {
+                if p.is_dir() {
+                    Some(p.join("baseline.json"))
+                } else {
+                    p.parent().map(|d| d.join("baseline.json"))
+                }
+            })
+            .find(|b| b.is_file())
     });
-    let baseline: Option<Record> = baseline_path
-        .as_ref()
-        .and_then(|p| std::fs::read_to_string(p).ok())
-        .map(|t| serde_json::from_str(&t))
-        .transpose()?;
+    let baseline: Option<Record> = match &baseline_path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read the baseline {}", p.display()))?;
+            Some(serde_json::from_str(&text).with_context(|| format!("baseline {}", p.display()))?)
+        }
+        None => None,
+    };
+    if baseline.is_none() {
+        eprintln!(
+            "warning: no baseline.json beside the records: the report has no baseline (pass --baseline FILE)"
+        );
+    }
     std::fs::create_dir_all(&a.out)?;
     let vars: Vec<&str> = study.variables.iter().map(|v| v.name.as_str()).collect();
     let flown: Vec<&Record> = all.iter().filter(|r| r.failure.is_none()).collect();
@@ -609,6 +624,9 @@ fn html(p: &Page) -> String {
             );
         }
         h.push_str("</table>");
+        if p.baseline.is_none() {
+            h.push_str("<p>No baseline record was found beside the records (<code>baseline.json</code>, which <code>tailless explore</code> writes): pass <code>--baseline FILE</code>.</p>");
+        }
         if let Some(b) = p.baseline.and_then(|b| b.failure.as_ref()) {
             let _ = write!(
                 h,
