@@ -124,6 +124,19 @@ impl<S: Scalar> Coefficients<S> {
     /// that does not depend on the capacity used, evaluated once. Searches along the
     /// discharge curve (cutoff, inverse) then cost one exponential per step.
     pub fn at(&self, current_a: S, temperature_k: S) -> Result<OperatingPoint<S>, BatteryError> {
+        let (i, t, qmax) = self.checked_capacity(current_a, temperature_k)?;
+        Ok(OperatingPoint {
+            offset_v: self.e0_v(t) - self.resistance_ohm(t) * i,
+            k_v: self.polarization_v(t),
+            a: self.a,
+            b: self.b,
+            c: self.c,
+            max_capacity_ah: qmax,
+        })
+    }
+
+    /// The current (A) and temperature (K) checked, and `Q` (A·h) at them.
+    fn checked_capacity(&self, current_a: S, temperature_k: S) -> Result<(S, S, S), BatteryError> {
         let i = finite(current_a, "current_a")?;
         let t = finite(temperature_k, "temperature_k")?;
         if i < S::ZERO {
@@ -143,14 +156,38 @@ impl<S: Scalar> Coefficients<S> {
                 capacity_ah: real(qmax),
             });
         }
-        Ok(OperatingPoint {
-            offset_v: self.e0_v(t) - self.resistance_ohm(t) * i,
-            k_v: self.polarization_v(t),
-            a: self.a,
-            b: self.b,
-            c: self.c,
-            max_capacity_ah: qmax,
-        })
+        Ok((i, t, qmax))
+    }
+}
+
+/// (54)(55) at capacity used `q_ah` (A·h), checked to be below `Q`: `offset_v` is
+/// `E0 − R·I` (V), `exponential_v` gives `A·exp(−B·q)` (V) for the checked `q`.
+fn discharge_v<S: Scalar>(
+    q_ah: S,
+    max_capacity_ah: S,
+    offset_v: S,
+    k_v: S,
+    c: S,
+    exponential_v: impl FnOnce(S) -> S,
+) -> Result<S, BatteryError> {
+    let q = finite(q_ah, "capacity_used_ah")?;
+    if q < S::ZERO {
+        return Err(BatteryError::NegativeCapacityUsed {
+            capacity_used_ah: real(q),
+        });
+    }
+    let qmax = max_capacity_ah;
+    if qmax - q <= qmax * S::of(EXHAUSTED_FRACTION) {
+        return Err(BatteryError::Exhausted {
+            capacity_used_ah: real(q),
+            max_capacity_ah: real(qmax),
+        });
+    }
+    let v = offset_v - k_v * qmax / (qmax - q) + exponential_v(q) - c * q;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(BatteryError::NonFiniteResult)
     }
 }
 
@@ -176,26 +213,14 @@ impl<S: Scalar> OperatingPoint<S> {
 
     /// Terminal voltage (V) at capacity used `q_ah` (A·h).
     pub fn voltage_v(&self, q_ah: S) -> Result<S, BatteryError> {
-        let q = finite(q_ah, "capacity_used_ah")?;
-        if q < S::ZERO {
-            return Err(BatteryError::NegativeCapacityUsed {
-                capacity_used_ah: real(q),
-            });
-        }
-        let qmax = self.max_capacity_ah;
-        if qmax - q <= qmax * S::of(EXHAUSTED_FRACTION) {
-            return Err(BatteryError::Exhausted {
-                capacity_used_ah: real(q),
-                max_capacity_ah: real(qmax),
-            });
-        }
-        let v = self.offset_v - self.k_v * qmax / (qmax - q) + self.a * (-self.b * q).exp()
-            - self.c * q;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(BatteryError::NonFiniteResult)
-        }
+        discharge_v(
+            q_ah,
+            self.max_capacity_ah,
+            self.offset_v,
+            self.k_v,
+            self.c,
+            |q| self.a * (-self.b * q).exp(),
+        )
     }
 }
 
@@ -236,43 +261,11 @@ impl<S: Scalar> AtState<'_, S> {
     /// Terminal voltage (V) and maximum capacity `Q` (A·h) at a discharge current (A, ≥ 0).
     pub fn voltage_v(&self, current_a: S) -> Result<(S, S), BatteryError> {
         let c = self.coefficients;
-        let i = finite(current_a, "current_a")?;
-        let t = finite(self.temperature_k, "temperature_k")?;
-        if i < S::ZERO {
-            return Err(BatteryError::NegativeCurrent { current_a: real(i) });
-        }
-        if t <= S::ZERO {
-            return Err(BatteryError::InvalidParameter {
-                field: "temperature_k",
-                value: real(t),
-                min: 0.0,
-                max: Real::INFINITY,
-            });
-        }
-        let qmax = c.max_capacity_ah(i, t);
-        if !qmax.is_finite() || qmax <= S::ZERO {
-            return Err(BatteryError::NoCapacity {
-                capacity_ah: real(qmax),
-            });
-        }
+        let (i, _, qmax) = c.checked_capacity(current_a, self.temperature_k)?;
         let offset_v = self.e0_v - self.resistance_ohm * i;
-        let q = finite(self.q_ah, "capacity_used_ah")?;
-        if q < S::ZERO {
-            return Err(BatteryError::NegativeCapacityUsed {
-                capacity_used_ah: real(q),
-            });
-        }
-        if qmax - q <= qmax * S::of(EXHAUSTED_FRACTION) {
-            return Err(BatteryError::Exhausted {
-                capacity_used_ah: real(q),
-                max_capacity_ah: real(qmax),
-            });
-        }
-        let v = offset_v - self.k_v * qmax / (qmax - q) + self.exponential_v - c.c * q;
-        if v.is_finite() {
-            Ok((v, qmax))
-        } else {
-            Err(BatteryError::NonFiniteResult)
-        }
+        let v = discharge_v(self.q_ah, qmax, offset_v, self.k_v, c.c, |_| {
+            self.exponential_v
+        })?;
+        Ok((v, qmax))
     }
 }
