@@ -168,9 +168,12 @@ impl<const NJ: usize, const NR: usize> PropellerMapOf<NJ, NR> {
                 max,
             });
         }
-        let (j, ct, n, n2d4) = self.thrust_terms(airspeed_m_s, rpm, density_kg_m3)?;
+        let n = rpm / 60.0;
         let d = self.diameter_m;
+        let j = airspeed_m_s / (n * d);
+        let ct = self.ct.interpolate(j, rpm).map_err(named)?;
         let cp = self.cp.interpolate(j, rpm).map_err(named)?;
+        let n2d4 = density_kg_m3 * n * n * d * d * d * d;
         let thrust_n = ct * n2d4;
         let power_w = cp * n2d4 * n * d;
         let speed_rad_s = n * 2.0 * core::f64::consts::PI as Real;
@@ -190,22 +193,6 @@ impl<const NJ: usize, const NR: usize> PropellerMapOf<NJ, NR> {
             power_w,
             efficiency,
         })
-    }
-
-    /// `(J, CT, n (rev/s), ρ·n²·D⁴ (kg·m/s²))` at a point: what the thrust needs, without
-    /// the power's CP lookup, so the thrust search pays for one table, and its thrust is
-    /// [`PropellerMapOf::point`]'s to the bit.
-    fn thrust_terms(
-        &self,
-        airspeed_m_s: Real,
-        rpm: Real,
-        density_kg_m3: Real,
-    ) -> Result<(Real, Real, Real, Real), PropulsionError> {
-        let n = rpm / 60.0;
-        let d = self.diameter_m;
-        let j = airspeed_m_s / (n * d);
-        let ct = self.ct.interpolate(j, rpm).map_err(named)?;
-        Ok((j, ct, n, density_kg_m3 * n * n * d * d * d * d))
     }
 
     /// The lowest speed (RPM) the map covers at an airspeed: where `J` reaches its maximum.
@@ -244,12 +231,8 @@ impl<const NJ: usize, const NR: usize> PropellerMapOf<NJ, NR> {
             });
         }
         let lo = self.lowest_rpm_at(airspeed_m_s)?;
-        check("airspeed_m_s", airspeed_m_s, 0.0, 1000.0)?;
-        check("density_kg_m3", density_kg_m3, 1e-4, 10.0)?;
-        // rpm ≥ lo > 0 here, so point's own speed check has nothing to refuse.
         let thrust = |rpm: Real| -> Result<Real, PropulsionError> {
-            let (_, ct, _, n2d4) = self.thrust_terms(airspeed_m_s, rpm, density_kg_m3)?;
-            Ok(ct * n2d4 - thrust_n)
+            Ok(self.point(airspeed_m_s, rpm, density_kg_m3)?.thrust_n - thrust_n)
         };
         let mut a = lo;
         let mut fa = thrust(a)?;
