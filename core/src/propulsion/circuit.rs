@@ -16,7 +16,7 @@
 //! the lowest speed the map covers with non-negative thrust and its highest.
 
 use super::{
-    Esc, EscEfficiency, Gearbox, MAP_ADVANCE_RATIOS, MAP_SPEEDS, Motor, PropellerMapOf,
+    Esc, EscEfficiency, Gearbox, MAP_ADVANCE_RATIOS, MAP_SPEEDS, Motor, MotorState, PropellerMapOf,
     PropellerPoint, Wire, rad_s_to_rpm,
 };
 use crate::Real;
@@ -123,6 +123,17 @@ pub struct CircuitState {
     pub exceeded: RatingFlags,
     /// Battery-model evaluations the solve took.
     pub evaluations: u32,
+}
+
+/// The motor's operation and the ESC current found for it, before the rest of the state.
+#[derive(Debug, Clone, Copy)]
+struct Electrics {
+    motor_speed_rad_s: Real,
+    motor_torque_nm: Real,
+    motor: MotorState,
+    esc_current_a: Real,
+    trial: Trial,
+    evaluations: u32,
 }
 
 /// The circuit at a trial ESC current.
@@ -304,6 +315,30 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
         prop: PropellerPoint,
         c: &Conditions,
     ) -> Result<CircuitState, PropulsionError> {
+        // The battery's state is fixed over the search: only the current changes.
+        let battery = self
+            .pack
+            .at_state(c.capacity_used_ah, c.temperature_k, &c.cell_state);
+        self.solve_held(prop, c, &battery)
+    }
+
+    fn solve_held(
+        &self,
+        prop: PropellerPoint,
+        c: &Conditions,
+        battery: &PackAt<'_>,
+    ) -> Result<CircuitState, PropulsionError> {
+        let e = self.electrics(&prop, c, battery)?;
+        self.state(prop, e, c)
+    }
+
+    /// The motor's operation and the ESC current that feeds it (the current search).
+    fn electrics(
+        &self,
+        prop: &PropellerPoint,
+        c: &Conditions,
+        battery: &PackAt<'_>,
+    ) -> Result<Electrics, PropulsionError> {
         let n = Real::from(self.drives);
         let d = &self.drive;
         let (wm, qm) = d.gearbox.motor_side(prop.speed_rad_s, prop.torque_nm);
@@ -317,13 +352,9 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
             other => other,
         };
         let mut evaluations = 0u32;
-        // The battery's state is fixed over the search: only the current changes.
-        let battery = self
-            .pack
-            .at_state(c.capacity_used_ah, c.temperature_k, &c.cell_state);
         let mut eval = |x: Real| {
             evaluations += 1;
-            self.trial(x, pel, m.voltage_v, c, &battery)
+            self.trial(x, pel, m.voltage_v, c, battery)
                 .map_err(unavailable)
         };
         let x = if pel <= 0.0 {
@@ -361,9 +392,37 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
             )?
         };
         let t = self
-            .trial(x, pel, m.voltage_v, c, &battery)
+            .trial(x, pel, m.voltage_v, c, battery)
             .map_err(unavailable)?;
         evaluations += 1;
+        Ok(Electrics {
+            motor_speed_rad_s: wm,
+            motor_torque_nm: qm,
+            motor: m,
+            esc_current_a: x,
+            trial: t,
+            evaluations,
+        })
+    }
+
+    /// Every stage's state from the propeller point and the electrics that drive it.
+    fn state(
+        &self,
+        prop: PropellerPoint,
+        e: Electrics,
+        c: &Conditions,
+    ) -> Result<CircuitState, PropulsionError> {
+        let n = Real::from(self.drives);
+        let d = &self.drive;
+        let Electrics {
+            motor_speed_rad_s: wm,
+            motor_torque_nm: qm,
+            motor: m,
+            esc_current_a: x,
+            trial: t,
+            evaluations,
+        } = e;
+        let pel = m.electrical_power_w;
         let ns = Real::from(self.pack.series());
         let cell_current_a = self.pack.cell_current_a(t.pack_current_a);
         let cell = self.pack.cell();
@@ -444,14 +503,22 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
 
     /// The throttle (32) at a propeller speed (RPM), for the throttle search: throttles
     /// above one and an exhausted pack read as "more than any target" (2).
-    fn throttle_at(&self, rpm: Real, c: &Conditions) -> Result<Real, PropulsionError> {
+    /// Only the current search is needed for the throttle; the battery's state is held
+    /// for the whole throttle search.
+    fn throttle_at(
+        &self,
+        rpm: Real,
+        c: &Conditions,
+        battery: &PackAt<'_>,
+    ) -> Result<Real, PropulsionError> {
         let prop = self
             .drive
             .propeller
             .point(c.airspeed_m_s, rpm, c.density_kg_m3)?;
-        match self.solve_at(prop, c) {
-            Ok(s) if s.cell_voltage_v < self.pack.cell().cutoff_v() => Ok(2.0),
-            Ok(s) => Ok(s.throttle),
+        let ns = Real::from(self.pack.series());
+        match self.electrics(&prop, c, battery) {
+            Ok(e) if e.trial.pack_voltage_v / ns < self.pack.cell().cutoff_v() => Ok(2.0),
+            Ok(e) => Ok(e.trial.throttle),
             Err(PropulsionError::PowerUnavailable { .. }) => Ok(2.0),
             Err(e) => Err(e),
         }
@@ -477,8 +544,11 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
                 .speed_for_thrust(c.airspeed_m_s, 0.0, c.density_kg_m3)?
                 .rpm;
         }
-        let d_lo = self.throttle_at(rpm_lo, c)?;
-        let d_hi = self.throttle_at(rpm_hi, c)?;
+        let battery = self
+            .pack
+            .at_state(c.capacity_used_ah, c.temperature_k, &c.cell_state);
+        let d_lo = self.throttle_at(rpm_lo, c, &battery)?;
+        let d_hi = self.throttle_at(rpm_hi, c, &battery)?;
         if d_lo > throttle || d_hi < throttle {
             return Err(PropulsionError::ThrottleOffMap {
                 throttle,
@@ -487,14 +557,14 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
             });
         }
         let rpm = find_root::<Real, PropulsionError, _>(
-            |r| Ok(self.throttle_at(r, c)? - throttle),
+            |r| Ok(self.throttle_at(r, c, &battery)? - throttle),
             rpm_lo,
             rpm_hi,
             (rpm_hi - rpm_lo) * 2e-5,
             MAX_ITER,
         )?;
         let prop = map.point(c.airspeed_m_s, rpm, c.density_kg_m3)?;
-        self.checked(self.solve_at(prop, c)?)
+        self.checked(self.solve_held(prop, c, &battery)?)
     }
 
     /// The circuit for a propeller operating point already known (e.g. a whole loiter at
