@@ -10,7 +10,7 @@
 
 use std::f64::consts::PI;
 use tailless_design::blade::geometry::Geometry;
-use tailless_design::blade::section::SectionModel;
+use tailless_design::blade::section::{Lift, SectionModel};
 pub use tailless_design::blade::{Air, Performance};
 
 /// The root of `g` in a sign-changing bracket: regula falsi with Illinois' halving of the
@@ -71,24 +71,40 @@ pub struct Rotor {
 }
 
 /// One element's inputs: radius (m), chord (m), blade angle (rad), and the axial and
-/// tangential velocities the blade sees before induction (m/s).
+/// tangential velocities the blade sees before induction (m/s), and their resultant `u`
+/// (m/s), the velocity-triangle circle's diameter at every ψ.
 struct Element {
     r: f64,
     c: f64,
     beta: f64,
     ua: f64,
     ut: f64,
+    u: f64,
 }
 
-/// The circulation residual and what it implies, at one ψ.
+impl Element {
+    fn new(r: f64, c: f64, beta: f64, ua: f64, ut: f64) -> Self {
+        Element {
+            r,
+            c,
+            beta,
+            ua,
+            ut,
+            u: ua.hypot(ut),
+        }
+    }
+}
+
+/// The circulation residual at one ψ and the flow that gives it: all the ψ search needs
+/// (the drag, with its Reynolds number, is left until ψ is found).
 #[derive(Debug, Clone, Copy)]
-struct Balance {
+struct Inflow {
     residual: f64,
+    /// Resultant velocity at the blade, m/s.
     w: f64,
+    /// Inflow angle, rad.
     phi: f64,
-    cl: f64,
-    cd: f64,
-    stalled: bool,
+    lift: Lift,
 }
 
 impl Rotor {
@@ -112,18 +128,14 @@ impl Rotor {
         }
     }
 
-    fn balance(&self, e: &Element, psi: f64, air: &Air) -> Balance {
+    fn inflow(&self, e: &Element, psi: f64, air: &Air) -> Inflow {
         let g = &self.geometry;
-        let u = e.ua.hypot(e.ut);
-        let wa = 0.5 * e.ua + 0.5 * u * psi.sin();
-        let wt = 0.5 * e.ut + 0.5 * u * psi.cos();
+        let wa = 0.5 * e.ua + 0.5 * e.u * psi.sin();
+        let wt = 0.5 * e.ut + 0.5 * e.u * psi.cos();
         let vt = e.ut - wt;
         let w = wa.hypot(wt);
         let phi = wa.atan2(wt);
-        let re = air.density_kg_m3 * w * e.c / air.viscosity_pa_s;
-        let s = self
-            .section
-            .at(e.beta - phi, re, w / air.speed_of_sound_m_s);
+        let lift = self.section.lift(e.beta - phi, w / air.speed_of_sound_m_s);
         let b = f64::from(g.blades);
         let radius = g.radius_m;
         let xi = e.r / radius;
@@ -136,19 +148,24 @@ impl Rotor {
             * (4.0 * PI * e.r / b)
             * tip
             * (1.0 + (4.0 * lambda_w * radius / (PI * b * e.r)).powi(2)).sqrt();
-        Balance {
-            residual: gamma_wake - 0.5 * w * e.c * s.cl,
+        Inflow {
+            residual: gamma_wake - 0.5 * w * e.c * lift.cl,
             w,
             phi,
-            cl: s.cl,
-            cd: s.cd,
-            stalled: s.stalled,
+            lift,
         }
+    }
+
+    /// The section's drag at the flow found.
+    fn cd(&self, e: &Element, flow: &Inflow, air: &Air) -> f64 {
+        let re = air.density_kg_m3 * flow.w * e.c / air.viscosity_pa_s;
+        self.section
+            .drag(&flow.lift, re, flow.w / air.speed_of_sound_m_s)
     }
 
     /// The ψ that balances an element's circulation, or None (bounded work either way).
     fn solve_psi(&self, e: &Element, air: &Air) -> Option<f64> {
-        let g = |psi: f64| self.balance(e, psi, air).residual;
+        let g = |psi: f64| self.inflow(e, psi, air).residual;
         // ψ0: no induction. Thrusting elements (residual < 0 there) balance at a larger ψ,
         // windmilling ones at a smaller; scan that way, then bisect the bracket.
         let psi0 = e.ua.atan2(e.ut);
@@ -187,22 +204,17 @@ impl Rotor {
             let (c, beta) = g.at(xm);
             let r = xm * g.radius_m;
             let dr = (w[1] - w[0]) * g.radius_m;
-            let e = Element {
-                r,
-                c: c * g.radius_m,
-                beta,
-                ua: airspeed_m_s,
-                ut: omega * r,
-            };
+            let e = Element::new(r, c * g.radius_m, beta, airspeed_m_s, omega * r);
             let Some(psi) = self.solve_psi(&e, air) else {
                 unsolved += 1;
                 continue;
             };
-            let s = self.balance(&e, psi, air);
-            stalled += usize::from(s.stalled);
+            let s = self.inflow(&e, psi, air);
+            let (cl, cd) = (s.lift.cl, self.cd(&e, &s, air));
+            stalled += usize::from(s.lift.stalled);
             let q = 0.5 * air.density_kg_m3 * s.w * s.w * e.c * dr * b;
-            thrust += q * (s.cl * s.phi.cos() - s.cd * s.phi.sin());
-            torque += q * (s.cl * s.phi.sin() + s.cd * s.phi.cos()) * r;
+            thrust += q * (cl * s.phi.cos() - cd * s.phi.sin());
+            torque += q * (cl * s.phi.sin() + cd * s.phi.cos()) * r;
         }
         let n = rpm / 60.0;
         let d = g.diameter_m();

@@ -64,6 +64,18 @@ pub struct Coefficients {
     pub stalled: bool,
 }
 
+/// A section's lift at one angle and Mach number, and what its drag needs of it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lift {
+    pub cl: f64,
+    /// cl lost to stall (positive past CLmax, negative past CLmin).
+    pub cut: f64,
+    /// Prandtl–Glauert's √(1 − M²).
+    pub beta_pg: f64,
+    /// cl is past its linear range by more than half the stall width.
+    pub stalled: bool,
+}
+
 /// ln(1 + eˣ) without overflow.
 fn softplus(x: f64) -> f64 {
     if x > 30.0 { x } else { x.exp().ln_1p() }
@@ -77,6 +89,17 @@ impl SectionModel {
 
     /// cl and cd at angle of attack `alpha_rad`, Reynolds number and Mach number.
     pub fn at(&self, alpha_rad: f64, reynolds: f64, mach: f64) -> Coefficients {
+        let lift = self.lift(alpha_rad, mach);
+        Coefficients {
+            cl: lift.cl,
+            cd: self.drag(&lift, reynolds, mach),
+            stalled: lift.stalled,
+        }
+    }
+
+    /// cl alone (it does not depend on the Reynolds number), for the circulation balance,
+    /// which needs no drag until it is found.
+    pub fn lift(&self, alpha_rad: f64, mach: f64) -> Lift {
         let beta_pg = (1.0 - mach.clamp(0.0, 0.95).powi(2)).sqrt();
         let cl_linear = (self.cl0 + self.cl_alpha_per_rad * alpha_rad) / beta_pg;
         // Past CLmax (CLmin) the slope falls from cl_alpha to cl_alpha_stall over a cl
@@ -87,20 +110,25 @@ impl SectionModel {
         let under = w * softplus((self.cl_min - cl_linear) / w);
         let keep = self.cl_alpha_stall_per_rad / self.cl_alpha_per_rad;
         let cut = (1.0 - keep) * (over - under);
-        let cl = cl_linear - cut;
+        Lift {
+            cl: cl_linear - cut,
+            cut,
+            beta_pg,
+            stalled: over > 0.5 * w || under > 0.5 * w,
+        }
+    }
+
+    /// cd for the lift found at the same angle and Mach number.
+    pub fn drag(&self, lift: &Lift, reynolds: f64, mach: f64) -> f64 {
         let re_factor = (reynolds.max(1e3) / self.re_ref).powf(self.re_exp);
-        let mut cd = (self.cd_min + self.cd2 * (cl - self.cl_cd_min).powi(2)) * re_factor;
+        let mut cd = (self.cd_min + self.cd2 * (lift.cl - self.cl_cd_min).powi(2)) * re_factor;
         // Separated flow (XROTOR's post-stall term): 2·Δα², with Δα (rad) the angle of
         // attack the lost lift would have needed on the linear slope.
-        cd += 2.0 * (cut / (beta_pg * self.cl_alpha_per_rad)).powi(2);
+        cd += 2.0 * (lift.cut / (lift.beta_pg * self.cl_alpha_per_rad)).powi(2);
         if mach > self.mach_crit {
             cd += 10.0 * (mach - self.mach_crit).powi(3);
         }
-        Coefficients {
-            cl,
-            cd,
-            stalled: over > 0.5 * w || under > 0.5 * w,
-        }
+        cd
     }
 }
 
