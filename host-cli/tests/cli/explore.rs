@@ -162,13 +162,25 @@ fn a_killed_study_resumes_and_merged_shards_equal_the_single_run() {
     let again = json(&args(&single).iter().map(String::as_str).collect::<Vec<_>>());
     assert_eq!(again["this_run"], 0, "{again}");
 
-    // The same study in two shards, into one directory, merged.
+    // The same study in two shards, into one directory, merged. They run as a user types
+    // it, from the study's directory with relative paths (which each case's drive file
+    // and the AVL server, changing into each design's directory, must still resolve).
     let sharded = dir.path().join("sharded");
     for k in ["1/2", "2/2"] {
-        let mut a = args(&sharded);
-        a.extend(["--shard".into(), k.into()]);
-        let r = json(&a.iter().map(String::as_str).collect::<Vec<_>>());
+        let out = tailless()
+            .current_dir(dir.path())
+            .args(["explore", "study.toml", "-o", "sharded", "--cache", "cache"])
+            .args(["--shard", k, "--json"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let r: Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(r["done"], 3, "{r}");
+        assert_eq!(r["failed"], 0, "{r}");
     }
     let merged = dir.path().join("merged.jsonl");
     let m = json(&[

@@ -63,13 +63,20 @@ impl Shared {
         let mut drive = read(&drive_path)?;
         absolutize(&mut drive, drive_path.parent().unwrap_or(Path::new(".")));
         let mission = tailless_formats::missionfile::load(&study.mission)?;
+        // Every path a case writes into its drive file or sends to the AVL server (which
+        // changes into each design's directory) must name the same file from anywhere.
+        let absolute = |p: &Path| {
+            std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
+        };
+        let out = absolute(out)?;
+        let cache = cache.map(absolute).transpose()?;
         Ok(Self {
             study,
             aircraft,
             drive,
             mission,
             tools,
-            cache: cache.map_or_else(|| out.join("cache"), Path::to_path_buf),
+            cache: cache.unwrap_or_else(|| out.join("cache")),
             props: out.join("props"),
             cases: out.join("cases"),
             keep_work,
