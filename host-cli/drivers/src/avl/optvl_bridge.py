@@ -55,6 +55,45 @@ def strip_rows(solver, spans):
     ]
 
 
+def fortran_reader(solver):
+    """optvl's get_avl_fort_arr, with the common blocks looked up once.
+
+    The result getters (get_variable, get_control_deflection, get_control_stab_derivs)
+    re-read the reference data and decode the control names from Fortran characters on
+    every call; read through this, each case reads each value it sends once.
+    """
+    blocks = {}
+
+    def get(block, var, slicer=None):
+        b = blocks.get(block)
+        if b is None:
+            b = blocks[block] = getattr(solver.avl, block.upper())
+        val = getattr(b, var.upper())
+        val = val.ravel(order="F").reshape(val.shape[::-1], order="C")
+        if slicer is not None:
+            val = val[slicer]
+        if val.size == 1 and val.shape == ():
+            val = val.flatten()[0]
+        return val
+
+    return get
+
+
+def results(solver, get, controls):
+    """What get_total_forces, get_stab_derivs, get_control_stab_derivs, the controls'
+    deflections and α and β (degrees) give, by the same reads."""
+    forces = {k: get(*a)[()] for k, a in solver.case_var_to_fort_var.items()}
+    derivs = {k: get(*a)[()] for k, a in solver.case_stab_derivs_to_fort_var.items()}
+    span = slice(0, len(controls))
+    for key, a in solver.case_derivs_to_fort_var.items():
+        for name, v in zip(controls, get(*a, slicer=span)):
+            derivs[f"d{key}/d{name}"] = v[()]
+    dtr = get("CASE_R", "DTR")
+    delcon = get("CASE_R", "DELCON")
+    angles = (get("CASE_R", "ALFA") / dtr, get("CASE_R", "BETA") / dtr)
+    return forces, derivs, {n: delcon[i] for i, n in enumerate(controls)}, angles
+
+
 def solve(req):
     import optvl
     from optvl import OVLSolver
@@ -62,6 +101,7 @@ def solve(req):
     solver = OVLSolver(geo_file=req["geometry"], mass_file=req.get("mass"))
     solver.set_avl_fort_arr("PLOT_L", "LTRFORCE", True)
     controls = list(solver.get_control_names())
+    get = fortran_reader(solver)
     spans = strip_spans(solver)
     out = {
         "optvl_version": getattr(optvl, "__version__", "unknown"),
@@ -90,23 +130,21 @@ def solve(req):
                 for name in controls:
                     solver.set_constraint(name, name, float(case.get("controls", {}).get(name, 0.0)))
             solver.execute_run()
-            f = solver.get_total_forces()
-            d = solver.get_stab_derivs()
-            c = solver.get_control_stab_derivs()
+            f, d, deflections, (alpha, beta) = results(solver, get, controls)
             strips = strip_rows(solver, spans)
             res = {
                 "name": case.get("name", ""),
-                "beta_deg": finite(solver.get_variable("beta")),
-                "alpha_deg": finite(solver.get_variable("alpha")),
+                "beta_deg": finite(beta),
+                "alpha_deg": finite(alpha),
                 "cl": finite(f["CL"]),
                 "cdi": finite(f["CDi"]),
                 "cdff": finite(f["CDff"]),
                 "cm": finite(f["Cm"]),
                 "e": finite(f.get("e", 0.0)) if math.isfinite(float(f.get("e", 0.0))) else 0.0,
-                "controls": {n: finite(solver.get_control_deflection(n)) for n in controls},
+                "controls": {n: finite(v) for n, v in deflections.items()},
                 "xnp_m": finite(d["neutral point"]),
                 "static_margin": finite(d["static margin"]),
-                "derivatives": {k: float(v) for k, v in list(d.items()) + list(c.items()) if math.isfinite(float(v))},
+                "derivatives": {k: float(v) for k, v in d.items() if math.isfinite(float(v))},
                 "strips": strips,
             }
             if case.get("eigen"):
