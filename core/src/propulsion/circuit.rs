@@ -315,11 +315,13 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
         prop: PropellerPoint,
         c: &Conditions,
     ) -> Result<CircuitState, PropulsionError> {
-        // The battery's state is fixed over the search: only the current changes.
-        let battery = self
-            .pack
-            .at_state(c.capacity_used_ah, c.temperature_k, &c.cell_state);
-        self.solve_held(prop, c, &battery)
+        self.solve_held(prop, c, &self.held_battery(c))
+    }
+
+    /// The battery at the conditions' state, fixed over a search: only the current changes.
+    fn held_battery<'a>(&'a self, c: &'a Conditions) -> PackAt<'a> {
+        self.pack
+            .at_state(c.capacity_used_ah, c.temperature_k, &c.cell_state)
     }
 
     fn solve_held(
@@ -544,9 +546,7 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
                 .speed_for_thrust(c.airspeed_m_s, 0.0, c.density_kg_m3)?
                 .rpm;
         }
-        let battery = self
-            .pack
-            .at_state(c.capacity_used_ah, c.temperature_k, &c.cell_state);
+        let battery = self.held_battery(c);
         let d_lo = self.throttle_at(rpm_lo, c, &battery)?;
         let d_hi = self.throttle_at(rpm_hi, c, &battery)?;
         if d_lo > throttle || d_hi < throttle {
