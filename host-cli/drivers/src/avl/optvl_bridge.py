@@ -25,7 +25,7 @@ def finite(x):
     return x
 
 
-def strip_spans(solver):
+def strip_spans(solver, get):
     """Index ranges of the strips of each surface that is not a YDUPLICATE image.
 
     They are fixed by the geometry, so they are found once per solver: optvl's
@@ -33,7 +33,7 @@ def strip_spans(solver):
     than the solve itself (half the bridge's time on a 6 x 12 lattice).
     """
     names = solver.surface_names
-    counts = solver.get_avl_fort_arr("SURF_I", "NJ")[: len(names)]
+    counts = get("SURF_I", "NJ")[: len(names)]
     spans, start = [], 0
     for name, n in zip(names, counts):
         if "YDUP" not in name:
@@ -42,12 +42,12 @@ def strip_spans(solver):
     return spans
 
 
-def strip_rows(solver, spans):
+def strip_rows(get, spans):
     """[y of the leading edge (m), chord (m), cl, width (m)] of each strip."""
-    y = solver.get_avl_fort_arr("STRP_R", "RLE")[:, 1]
-    chord = solver.get_avl_fort_arr("STRP_R", "CHORD")
-    cl = solver.get_avl_fort_arr("STRP_R", "CLSTRP")
-    width = solver.get_avl_fort_arr("STRP_R", "WSTRIP")
+    y = get("STRP_R", "RLE")[:, 1]
+    chord = get("STRP_R", "CHORD")
+    cl = get("STRP_R", "CLSTRP")
+    width = get("STRP_R", "WSTRIP")
     return [
         [float(y[j]), float(chord[j]), float(cl[j]), float(width[j])]
         for a, b in spans
@@ -60,7 +60,8 @@ def fortran_reader(solver):
 
     The result getters (get_variable, get_control_deflection, get_control_stab_derivs)
     re-read the reference data and decode the control names from Fortran characters on
-    every call; read through this, each case reads each value it sends once.
+    every call; every read of the bridge goes through this, so each case reads each
+    value it sends once.
     """
     blocks = {}
 
@@ -102,10 +103,10 @@ def solve(req):
     solver.set_avl_fort_arr("PLOT_L", "LTRFORCE", True)
     controls = list(solver.get_control_names())
     get = fortran_reader(solver)
-    spans = strip_spans(solver)
+    spans = strip_spans(solver, get)
     out = {
         "optvl_version": getattr(optvl, "__version__", "unknown"),
-        "trailing_legs": bool(solver.get_avl_fort_arr("PLOT_L", "LTRFORCE")),
+        "trailing_legs": bool(get("PLOT_L", "LTRFORCE")),
         "controls": controls,
         "cases": [],
     }
@@ -131,7 +132,7 @@ def solve(req):
                     solver.set_constraint(name, name, float(case.get("controls", {}).get(name, 0.0)))
             solver.execute_run()
             f, d, deflections, (alpha, beta) = results(solver, get, controls)
-            strips = strip_rows(solver, spans)
+            strips = strip_rows(get, spans)
             res = {
                 "name": case.get("name", ""),
                 "beta_deg": finite(beta),
