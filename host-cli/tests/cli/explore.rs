@@ -167,18 +167,19 @@ fn a_killed_study_resumes_and_merged_shards_equal_the_single_run() {
     // and the AVL server, changing into each design's directory, must still resolve).
     let sharded = dir.path().join("sharded");
     for k in ["1/2", "2/2"] {
-        let out = tailless()
-            .current_dir(dir.path())
-            .args(["explore", "study.toml", "-o", "sharded", "--cache", "cache"])
-            .args(["--shard", k, "--json"])
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let r = json_in(
+            dir.path(),
+            &[
+                "explore",
+                "study.toml",
+                "-o",
+                "sharded",
+                "--cache",
+                "cache",
+                "--shard",
+                k,
+            ],
         );
-        let r: Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(r["done"], 3, "{r}");
         assert_eq!(r["failed"], 0, "{r}");
     }

@@ -16,7 +16,18 @@ fn fixture(name: &str) -> PathBuf {
 
 /// Runs with `--json`, expects success, returns the one JSON object on stdout.
 fn json(args: &[&str]) -> Value {
-    let out = tailless().args(args).arg("--json").output().unwrap();
+    json_from(tailless(), args)
+}
+
+/// [`json`] run from `dir`, as a user types relative paths there.
+fn json_in(dir: &Path, args: &[&str]) -> Value {
+    let mut cmd = tailless();
+    cmd.current_dir(dir);
+    json_from(cmd, args)
+}
+
+fn json_from(mut cmd: Command, args: &[&str]) -> Value {
+    let out = cmd.args(args).arg("--json").output().unwrap();
     assert!(
         out.status.success(),
         "{args:?} failed: {}",
