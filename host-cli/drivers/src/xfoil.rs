@@ -1,20 +1,40 @@
 //! Driving Xfoil (Debian's 6.99): one session per polar — load the airfoil, viscous at
 //! one Reynolds and Mach number, `PACC` into a polar file, then α swept outward from 0°
-//! (up, re-initialise the boundary layer, down), so each point starts from a converged
-//! neighbour. Points Xfoil does not converge on are simply absent from the polar; they
-//! are retried once in a second session, each from a fresh boundary layer, and then
-//! reported as skipped.
+//! (up, a fresh boundary layer, down), so each point starts from a converged neighbour.
+//! The session is a conversation ([`conversation`]): each point's answer is read before
+//! the next is asked, so a point that does not converge costs at most
+//! [`ITERATIONS_PER_ATTEMPT`] and is tried again from the next converged neighbour on
+//! its other side (see `sweep`). Points that never converge are absent from the polar
+//! and reported as skipped.
 //!
 //! Debian's Xfoil traps floating-point exceptions and dies with graphics off, so it runs
 //! with graphics on under a virtual display (`xvfb-run -a`) unless `DISPLAY` is set.
 
+mod conversation;
+
 use super::Program;
 use anyhow::{Context, Result, anyhow, bail};
-use std::fmt::Write as _;
+use conversation::Conversation;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 use tailless_formats::polar::{Polar, parse_pacc};
+
+/// Newton iterations (Xfoil's `ITER`) one attempt at a point may take. Points from a
+/// converged neighbour 0.5° away take 4–10 on the ITU aircraft's MH 78 (up to 32 near
+/// stall); one that has not converged in 30 rarely does in 200, which the scripted
+/// sessions this replaced spent on it, half of a polar's time at Re 1e5–2.25e5.
+pub const ITERATIONS_PER_ATTEMPT: usize = 30;
+
+/// Points in a row not converged after which the boundary layer starts afresh: past
+/// that, the sweep is only carrying a broken one along.
+const FAILURES_BEFORE_RESTART: usize = 3;
+
+/// How this driver sweeps, for cache keys: a polar cached from another way of sweeping
+/// is not this one's (the points that converge differ).
+pub fn sweep_identity() -> String {
+    format!("conversation iter{ITERATIONS_PER_ATTEMPT} restart{FAILURES_BEFORE_RESTART}")
+}
 
 /// Sessions started by this process, for distinct virtual-display numbers.
 static NEXT_DISPLAY: AtomicU32 = AtomicU32::new(0);
@@ -55,6 +75,8 @@ pub struct Flap {
 pub struct PolarRun {
     pub polar: Polar,
     pub skipped_alphas_deg: Vec<f64>,
+    /// Xfoil's Newton iterations over the session, failed attempts included.
+    pub iterations: usize,
     pub work_dir: PathBuf,
     /// The program as its banner names it, and its path: "XFOIL Version 6.99 (/usr/bin/xfoil)".
     pub program: String,
@@ -120,19 +142,15 @@ impl Xfoil {
         alphas.sort_by(f64::total_cmp);
         alphas.dedup();
         let (down, up): (Vec<f64>, Vec<f64>) = alphas.iter().partition(|&&a| a < 0.0);
-        let mut order = up.clone();
-        order.extend(down.iter().rev());
-        let first = self.session(dir, "run", req, &up, &down)?;
-        let mut rows = first.rows.clone();
-        let have =
-            |rows: &[(f64, f64, f64, f64)], a: f64| rows.iter().any(|r| (r.0 - a).abs() < 1e-3);
-        let missing: Vec<f64> = order.iter().copied().filter(|&a| !have(&rows, a)).collect();
-        if !missing.is_empty() {
-            let retry = self.retry_session(dir, req, &missing)?;
-            rows.extend(retry.rows.iter().filter(|r| !have(&first.rows, r.0)));
-        }
-        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let skipped: Vec<f64> = order.iter().copied().filter(|&a| !have(&rows, a)).collect();
+        let down: Vec<f64> = down.into_iter().rev().collect();
+        let (polar, iterations) = self.sweep(dir, req, &up, &down)?;
+        let have = |a: f64| polar.rows.iter().any(|r| (r.0 - a).abs() < 1e-3);
+        let skipped: Vec<f64> = up
+            .iter()
+            .chain(&down)
+            .copied()
+            .filter(|&a| !have(a))
+            .collect();
         let banner = std::fs::read_to_string(dir.join("run_stdout.txt"))
             .ok()
             .and_then(|t| {
@@ -142,20 +160,22 @@ impl Xfoil {
             })
             .unwrap_or_else(|| "XFOIL".into());
         Ok(PolarRun {
-            polar: Polar { rows, ..first },
+            polar,
             skipped_alphas_deg: skipped,
+            iterations,
             work_dir: dir.to_path_buf(),
             program: format!("{banner} ({})", self.program.executable.display()),
         })
     }
 
-    /// One session. Under `xvfb-run`, each session probes for a free display from its own
-    /// starting number (so concurrent sessions, in this process or others, do not race
-    /// for the same one), and a session whose virtual display failed to start is run
-    /// once more.
-    fn run(&self, dir: &Path, tag: &str, script: &str) -> Result<super::Session> {
+    /// A conversation with Xfoil in `dir`. Under `xvfb-run`, each session probes for a
+    /// free display from its own starting number (so concurrent sessions, in this process
+    /// or others, do not race for the same one), and a session whose virtual display
+    /// failed to start is started once more.
+    fn converse(&self, dir: &Path, header: &str) -> Result<Conversation> {
+        const READY: &str = "Polar accumulation enabled";
         if self.program.wrapper.is_empty() {
-            return self.program.session(dir, tag, script);
+            return Conversation::start(&self.program, dir, "run", header, READY);
         }
         let mut last = None;
         for _ in 0..2 {
@@ -163,14 +183,74 @@ impl Xfoil {
             let n = NEXT_DISPLAY.fetch_add(1, Ordering::Relaxed) % 20_000;
             let start = 100 + (std::process::id() % 500) * 40 + n % 40;
             p.wrapper.extend(["-n".into(), start.to_string().into()]);
-            let run = p.session(dir, tag, script)?;
-            let stderr = std::fs::read_to_string(&run.stderr_path).unwrap_or_default();
-            if !stderr.contains("Xvfb failed to start") {
-                return Ok(run);
+            match Conversation::start(&p, dir, "run", header, READY) {
+                Err(e) if e.to_string().contains("Xvfb failed to start") => last = Some(e),
+                started => return started,
             }
-            last = Some(run);
         }
-        last.ok_or_else(|| anyhow!("Xfoil: no session ran"))
+        Err(last.unwrap_or_else(|| anyhow!("Xfoil: no session ran")))
+    }
+
+    /// Both sweeps outward from 0° in one session (`up` ascending from the first α ≥ 0,
+    /// `down` descending from the first below), each point from its converged neighbour.
+    /// A point that fails is passed over; when the sweep next converges, the points
+    /// passed over are run again from there, nearest first, approaching them from the
+    /// other side (a stall's hysteresis often converges that way). After
+    /// [`FAILURES_BEFORE_RESTART`] in a row the boundary layer starts afresh. The polar
+    /// and the session's Newton iterations.
+    fn sweep(
+        &self,
+        dir: &Path,
+        req: &PolarRequest,
+        up: &[f64],
+        down: &[f64],
+    ) -> Result<(Polar, usize)> {
+        let file = "run.pol";
+        let _ = std::fs::remove_file(dir.join(file)); // PACC appends to an old file
+        let mut x = self.converse(dir, &Self::header(req, file))?;
+        for (k, seq) in [up, down].into_iter().enumerate() {
+            if k == 1 && !up.is_empty() && !seq.is_empty() {
+                x.fresh_boundary_layer()?;
+            }
+            let mut passed: Vec<f64> = vec![];
+            let mut in_a_row = 0;
+            for &a in seq {
+                if x.alfa(a)?.converged {
+                    in_a_row = 0;
+                    if !passed.is_empty() {
+                        for &b in passed.iter().rev() {
+                            if !x.alfa(b)?.converged {
+                                break;
+                            }
+                        }
+                        passed.clear();
+                        x.alfa(a)?; // back where the sweep goes on from
+                    }
+                } else {
+                    passed.push(a);
+                    in_a_row += 1;
+                    if in_a_row >= FAILURES_BEFORE_RESTART {
+                        x.fresh_boundary_layer()?;
+                        in_a_row = 0;
+                    }
+                }
+            }
+        }
+        let iterations = x.iterations;
+        x.finish()?;
+        let mut p = self.read_polar(dir, file, req)?;
+        // A point run again (to go back, or after a restart) is in the file twice.
+        let mut rows: Vec<(f64, f64, f64, f64)> = vec![];
+        for r in p.rows {
+            if !rows.iter().any(|q| (q.0 - r.0).abs() < 1e-3)
+                && up.iter().chain(down).any(|&a| (r.0 - a).abs() < 1e-3)
+            {
+                rows.push(r);
+            }
+        }
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        p.rows = rows;
+        Ok((p, iterations))
     }
 
     fn header(req: &PolarRequest, polar_file: &str) -> String {
@@ -183,7 +263,7 @@ impl Xfoil {
             )
         });
         format!(
-            "load airfoil.dat\n{flap}pane\noper\nvisc {}\nmach {}\nvpar\nn {}\nxtr {} {}\n\niter 200\npacc\n{polar_file}\n\n",
+            "load airfoil.dat\n{flap}pane\noper\nvisc {}\nmach {}\nvpar\nn {}\nxtr {} {}\n\niter {ITERATIONS_PER_ATTEMPT}\npacc\n{polar_file}\n\n",
             req.reynolds, req.mach, req.ncrit, req.xtr_top, req.xtr_bottom
         )
     }
@@ -203,52 +283,178 @@ impl Xfoil {
             Err(e) => Err(e),
         }
     }
+}
 
-    fn session(
-        &self,
-        dir: &Path,
-        tag: &str,
-        req: &PolarRequest,
-        up: &[f64],
-        down: &[f64],
-    ) -> Result<Polar> {
-        let file = format!("{tag}.pol");
-        let _ = std::fs::remove_file(dir.join(&file)); // PACC appends to an old file
-        let mut s = Self::header(req, &file);
-        for a in up {
-            let _ = writeln!(s, "alfa {a}");
+/// The sweep against a stand-in Xfoil (a Python script answering as 6.99 does: its OPER
+/// prompt, `rms:` lines, "Point added to stored polar" or "VISCAL:  Convergence failed",
+/// `INIT` as a toggle, PACC rows), so the order of points asked is what is tested.
+#[cfg(all(test, unix))]
+mod sweep_tests {
+    use super::*;
+
+    const FAKE: &str = r#"#!/usr/bin/env python3
+import sys, os
+cfg = dict(kv.split("=") for kv in "CONFIG".split(";") if kv)
+fail = [float(a) for a in cfg.get("FAKE_FAIL", "").split(",") if a]
+from_above = [float(a) for a in cfg.get("FAKE_FROM_ABOVE", "").split(",") if a]
+hang = cfg.get("FAKE_HANG")
+out = sys.stdout
+def prompt():
+    out.write("\n.OPERva   c>  "); out.flush()
+lblini = False; last = None; polar = None; want_file = False
+out.write(" XFOIL   c>  "); out.flush()
+for line in sys.stdin:
+    w = line.split()
+    if want_file:
+        polar = w[0]; want_file = False
+        with open(polar, "w") as f:
+            f.write(" Calculated polar for: FAKE\n Mach =   0.000     Re =     0.200 e 6     Ncrit =   9.000\n ------ --------\n")
+        out.write(" Polar accumulation enabled\n"); prompt(); continue
+    if not w: continue
+    c = w[0].lower()
+    if c == "pacc" and polar is None: want_file = True; continue
+    if c == "quit": break
+    if c == "init":
+        lblini = not lblini
+        out.write(" BLs are assumed to be initialized\n" if lblini else " BLs will be initialized on next point\n"); prompt(); continue
+    if c == "alfa":
+        a = float(w[1])
+        if hang and a == float(hang):
+            import time; time.sleep(600)
+        ok = a not in fail and not (a in from_above and (last is None or last < a))
+        n = 4 if ok else 30
+        for i in range(n): out.write(f"   {i+1}   rms: 0.1E-01   max: 0.1E+00\n")
+        if ok:
+            out.write(" Point added to stored polar  1\n")
+            with open(polar, "a") as f: f.write(f"  {a:.3f}  {0.1*a:.4f}  0.01000  0.00500  -0.0500\n")
+        else:
+            out.write(" VISCAL:  Convergence failed\n")
+        lblini = True; last = a
+        prompt(); continue
+    prompt()
+"#;
+
+    /// The stand-in with its failures (`FAKE_FAIL=1,2;FAKE_HANG=3`) written in.
+    fn fake(dir: &Path, config: &str, timeout_ms: u64) -> Xfoil {
+        std::fs::create_dir_all(dir).unwrap();
+        let exe = dir.join("xfoil");
+        std::fs::write(&exe, FAKE.replace("CONFIG", config)).unwrap();
+        std::process::Command::new("chmod")
+            .arg("+x")
+            .arg(&exe)
+            .status()
+            .unwrap();
+        Xfoil {
+            program: Program {
+                name: "Xfoil",
+                executable: exe,
+                wrapper: vec![],
+                timeout: Duration::from_millis(timeout_ms),
+            },
         }
-        if !down.is_empty() {
-            s.push_str("init\n");
-            for a in down.iter().rev() {
-                let _ = writeln!(s, "alfa {a}");
-            }
-        }
-        s.push_str("pacc\n\nquit\n");
-        let run = self.run(dir, tag, &s)?;
-        let p = self.read_polar(dir, &file, req)?;
-        if p.rows.is_empty()
-            && let Some(f) = run.failure("Xfoil")
-        {
-            bail!("{f}; it wrote no polar; see {}", run.stderr_path.display());
-        }
-        Ok(p)
     }
 
-    fn retry_session(&self, dir: &Path, req: &PolarRequest, alphas: &[f64]) -> Result<Polar> {
-        let file = "retry.pol";
-        let _ = std::fs::remove_file(dir.join(file));
-        let mut s = Self::header(req, file);
-        for a in alphas {
-            // A fresh boundary layer, and a run-up from half the angle, for each point.
-            let _ = writeln!(s, "init\nalfa {}\nalfa {a}", 0.5 * a);
-        }
-        s.push_str("pacc\n\nquit\n");
-        self.run(dir, "retry", &s)?;
-        let mut p = self.read_polar(dir, file, req)?;
-        // The run-up points are not what was asked for.
-        p.rows
-            .retain(|r| alphas.iter().any(|&a| (r.0 - a).abs() < 1e-3));
-        Ok(p)
+    fn run(
+        tag: &str,
+        env: &[(&str, &str)],
+        alphas: &[f64],
+        timeout_ms: u64,
+    ) -> (Result<PolarRun>, String) {
+        let dir = std::env::temp_dir().join(format!("tailless-xfoil-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let config: Vec<String> = env.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        let x = fake(&dir.join("bin"), &config.join(";"), timeout_ms);
+        std::fs::write(dir.join("foil.dat"), "FAKE\n1 0\n0 0\n1 0\n").unwrap();
+        let req = PolarRequest {
+            reynolds: 2e5,
+            mach: 0.0,
+            ncrit: 9.0,
+            xtr_top: 1.0,
+            xtr_bottom: 1.0,
+            flap: None,
+            alphas_deg: alphas.to_vec(),
+        };
+        let r = x.polar(&dir.join("foil.dat"), &req, &dir.join("work"));
+        let sent = std::fs::read_to_string(dir.join("work/run_stdin.txt")).unwrap_or_default();
+        (r, sent)
+    }
+
+    fn asked(sent: &str) -> Vec<String> {
+        sent.lines()
+            .filter(|l| l.starts_with("alfa") || *l == "init")
+            .map(str::to_string)
+            .collect()
+    }
+
+    /// A point that fails on the way up converges from the next point above: it is
+    /// asked again from there, and the sweep goes back to where it was.
+    #[test]
+    fn a_point_passed_over_is_run_again_from_above() {
+        let (r, sent) = run(
+            "above",
+            &[("FAKE_FROM_ABOVE", "2")],
+            &[-1.0, 0.0, 1.0, 2.0, 3.0, 4.0],
+            20_000,
+        );
+        let r = r.unwrap();
+        assert_eq!(
+            asked(&sent),
+            [
+                "alfa 0", "alfa 1", "alfa 2", "alfa 3", "alfa 2", "alfa 3", "alfa 4", "init",
+                "alfa -1"
+            ]
+        );
+        let alphas: Vec<f64> = r.polar.rows.iter().map(|r| r.0).collect();
+        assert_eq!(
+            alphas,
+            [-1.0, 0.0, 1.0, 2.0, 3.0, 4.0],
+            "each once, in order"
+        );
+        assert!(r.skipped_alphas_deg.is_empty());
+        assert_eq!(
+            r.iterations,
+            7 * 4 + 30,
+            "seven converged at 4, one failed at 30"
+        );
+    }
+
+    /// Three failures in a row start the boundary layer afresh; the points passed over
+    /// are still tried from the next converged one, nearest first, until one fails.
+    #[test]
+    fn three_failures_in_a_row_restart_the_boundary_layer() {
+        let (r, sent) = run(
+            "restart",
+            &[("FAKE_FAIL", "1,2"), ("FAKE_FROM_ABOVE", "3")],
+            &[0.0, 1.0, 2.0, 3.0, 4.0],
+            20_000,
+        );
+        let r = r.unwrap();
+        assert_eq!(
+            asked(&sent),
+            [
+                "alfa 0", "alfa 1", "alfa 2", "alfa 3", "init", "alfa 4", "alfa 3", "alfa 2",
+                "alfa 4"
+            ]
+        );
+        assert_eq!(r.skipped_alphas_deg, [1.0, 2.0]);
+        assert_eq!(r.polar.rows.len(), 3);
+    }
+
+    /// Only α below 0: no `INIT` before the down sweep (a fresh session's would turn
+    /// initialisation off, and the first point would run on no boundary layer).
+    #[test]
+    fn a_down_sweep_alone_sends_no_init() {
+        let (r, sent) = run("down", &[], &[-4.0, -3.0, -2.0, -1.0], 20_000);
+        assert_eq!(asked(&sent), ["alfa -1", "alfa -2", "alfa -3", "alfa -4"]);
+        assert_eq!(r.unwrap().polar.rows.len(), 4);
+    }
+
+    /// A session that stops answering is killed at the timeout, and says where its files are.
+    #[test]
+    fn a_hung_point_is_a_timeout() {
+        let (r, sent) = run("hang", &[("FAKE_HANG", "1")], &[0.0, 1.0, 2.0], 1500);
+        let e = format!("{:#}", r.unwrap_err());
+        assert!(e.contains("did not finish within 1.5 s"), "{e}");
+        assert!(sent.ends_with("alfa 1\n"), "{sent}");
     }
 }

@@ -12,7 +12,7 @@ use tailless_analyses::aero::tables::TrimPoint;
 use tailless_design::definition::Aircraft;
 use tailless_design::geometry::wing::ControlKind;
 use tailless_drivers::avl::deck::selig;
-use tailless_drivers::xfoil::Flap;
+use tailless_drivers::xfoil::{Flap, sweep_identity};
 use tailless_formats::polar::Polar;
 
 /// One trailing-edge control, where it is and its section's polars deflected.
@@ -104,8 +104,11 @@ pub fn control_polars(
                 .take_while(|a| *a <= a1 + 1e-9)
                 .collect();
             let setting = format!(
-                "n{} xtr{} {} flap{hinge}:{d} a{a0}..{a1}:0.5",
-                bl.ncrit, bl.xtr_top, bl.xtr_bottom
+                "n{} xtr{} {} flap{hinge}:{d} a{a0}..{a1}:0.5 {}",
+                bl.ncrit,
+                bl.xtr_top,
+                bl.xtr_bottom,
+                sweep_identity()
             );
             let key = format!("xfoil-{}", hash(&[&text, &re.to_string(), &setting]));
             let mut h = 0;

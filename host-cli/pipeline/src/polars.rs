@@ -11,7 +11,7 @@ use tailless_analyses::aero::tables::ClmaxCurve;
 use tailless_design::definition::Aircraft;
 use tailless_design::definition::BoundaryLayer;
 use tailless_drivers::avl::deck::selig;
-use tailless_drivers::xfoil::{Flap, PolarRequest, PolarRun, Xfoil};
+use tailless_drivers::xfoil::{Flap, PolarRequest, PolarRun, Xfoil, sweep_identity};
 use tailless_formats::polar::Polar;
 
 /// What the Xfoil stage found.
@@ -105,16 +105,14 @@ pub fn section_polars(
     let results: Vec<Result<PolarJob>> = jobs
         .par_iter()
         .map(|&(i, re)| {
-            // The default boundary layer keeps the key it always had (warm caches stay so).
             let bl = &ac.boundary_layer;
-            let setting = if bl.is_default() {
-                "n9 a-4..18:0.5".to_string()
-            } else {
-                format!(
-                    "n{} xtr{} {} a-4..18:0.5",
-                    bl.ncrit, bl.xtr_top, bl.xtr_bottom
-                )
-            };
+            let setting = format!(
+                "n{} xtr{} {} a-4..18:0.5 {}",
+                bl.ncrit,
+                bl.xtr_top,
+                bl.xtr_bottom,
+                sweep_identity()
+            );
             let key = format!("xfoil-{}", hash(&[&foils[i].1, &re.to_string(), &setting]));
             let mut h = 0;
             // The tool's identity travels with its cached result, for the provenance.

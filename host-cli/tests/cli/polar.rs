@@ -115,3 +115,27 @@ fn missing_xfoil_is_a_clear_error() {
     ]);
     assert!(e.contains("cannot start Xfoil"), "{e}");
 }
+
+/// A file Xfoil cannot read as an airfoil leaves its setup to the main menu, which
+/// would wait for ever: it is an error at once, with what Xfoil said, not a timeout.
+#[test]
+fn an_unreadable_airfoil_fails_at_once() {
+    if !have("xfoil") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let foil = dir.path().join("bad.dat");
+    std::fs::write(&foil, "GARBAGE\n1 2 3\nfoo bar\n").unwrap();
+    let start = std::time::Instant::now();
+    let e = fails(&[
+        "polar",
+        foil.to_str().unwrap(),
+        "--alpha",
+        "0..2:1",
+        "--work-dir",
+        dir.path().join("w").to_str().unwrap(),
+    ]);
+    assert!(e.contains("did not take its setup commands"), "{e}");
+    assert!(e.contains("not recognized"), "{e}");
+    assert!(start.elapsed().as_secs() < 10, "{:?}", start.elapsed());
+}

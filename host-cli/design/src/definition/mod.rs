@@ -81,13 +81,6 @@ impl Default for BoundaryLayer {
     }
 }
 
-impl BoundaryLayer {
-    /// Free transition at the default amplification.
-    pub fn is_default(&self) -> bool {
-        *self == Self::default()
-    }
-}
-
 /// Where and how the battery cells are packed.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Packing {
