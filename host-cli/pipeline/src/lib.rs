@@ -20,6 +20,7 @@ pub mod flaps;
 mod polars;
 pub mod profile;
 mod provenance;
+mod queue;
 mod sweeps;
 
 pub use assemble::{Assembled, assemble, stall_table};

@@ -3,7 +3,6 @@
 
 use super::{Dirs, POLAR_REYNOLDS, Progress, Tools, cached, hash};
 use anyhow::Result;
-use rayon::prelude::*;
 use serde_json::json;
 use std::time::Duration;
 use tailless_analyses::aero::polar::{Fits, fits};
@@ -98,39 +97,39 @@ pub fn section_polars(
         }
     }
     let alphas: Vec<f64> = (0..=44).map(|k| -4.0 + 0.5 * k as f64).collect();
-    let jobs: Vec<(usize, f64)> = (0..foils.len())
-        .flat_map(|i| POLAR_REYNOLDS.iter().map(move |&re| (i, re)))
+    // Reynolds number first: the lowest take the longest (non-converging points near
+    // stall), so they are started first and the fast ones fill in after.
+    let jobs: Vec<(usize, f64)> = POLAR_REYNOLDS
+        .iter()
+        .flat_map(|&re| (0..foils.len()).map(move |i| (i, re)))
         .collect();
     let runs_bar = progress.runs(jobs.len(), "  Xfoil {bar:30} {pos}/{len} polars");
-    let results: Vec<Result<PolarJob>> = jobs
-        .par_iter()
-        .map(|&(i, re)| {
-            let bl = &ac.boundary_layer;
-            let setting = format!(
-                "n{} xtr{} {} a-4..18:0.5 {}",
-                bl.ncrit,
-                bl.xtr_top,
-                bl.xtr_bottom,
-                sweep_identity()
-            );
-            let key = format!("xfoil-{}", hash(&[&foils[i].1, &re.to_string(), &setting]));
-            let mut h = 0;
-            // The tool's identity travels with its cached result, for the provenance.
-            let (polar, skipped, tool): (Polar, Vec<f64>, String) =
-                cached(&dirs.cache, &key, &mut h, || {
-                    let r = run_polar(
-                        tools,
-                        timeout,
-                        &dirs.work.join(format!("xfoil/{}-re{re:.0}", i)),
-                        &foils[i].1,
-                        &request(re, bl, None, &alphas),
-                    )?;
-                    Ok((r.polar, r.skipped_alphas_deg, r.program))
-                })?;
-            runs_bar.inc(1);
-            Ok((i, re, polar, skipped, h > 0, tool))
-        })
-        .collect();
+    let results: Vec<Result<PolarJob>> = crate::queue::in_order(&jobs, |&(i, re)| {
+        let bl = &ac.boundary_layer;
+        let setting = format!(
+            "n{} xtr{} {} a-4..18:0.5 {}",
+            bl.ncrit,
+            bl.xtr_top,
+            bl.xtr_bottom,
+            sweep_identity()
+        );
+        let key = format!("xfoil-{}", hash(&[&foils[i].1, &re.to_string(), &setting]));
+        let mut h = 0;
+        // The tool's identity travels with its cached result, for the provenance.
+        let (polar, skipped, tool): (Polar, Vec<f64>, String) =
+            cached(&dirs.cache, &key, &mut h, || {
+                let r = run_polar(
+                    tools,
+                    timeout,
+                    &dirs.work.join(format!("xfoil/{}-re{re:.0}", i)),
+                    &foils[i].1,
+                    &request(re, bl, None, &alphas),
+                )?;
+                Ok((r.polar, r.skipped_alphas_deg, r.program))
+            })?;
+        runs_bar.inc(1);
+        Ok((i, re, polar, skipped, h > 0, tool))
+    });
     runs_bar.finish_and_clear();
     let mut xfoil_tools: Vec<String> = vec![];
     let mut summaries: Vec<serde_json::Value> = vec![];
