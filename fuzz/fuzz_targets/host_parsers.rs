@@ -1,7 +1,7 @@
 //! Every parser of outside input on the host — discharge logs, propeller files (APC
 //! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and
 //! aircraft TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on
-//! what they give), XROTOR output, Xfoil polars, AVL's FT/ST/FS (strips)/eigenvalue
+//! what they give), XROTOR output, Xfoil polars and stdout, AVL's FT/ST/FS (strips)/eigenvalue
 //! listings and its stdout (mode vectors, C1 setups), thrust-stand logs (Tyto and plain
 //! CSV) — must answer any text with a value or an error, never a panic. The first byte
 //! picks the parser.
@@ -22,7 +22,7 @@ use tailless::propulsion::drive::{DriveFile, MotorFile};
 
 const FUZZ_DRIVE: &str = "[battery]\ncell = \"li-ion-8000-16c\"\nseries = 6\nparallel = 1\n[motor]\nkv_rpm_per_v = 490.0\nmax_current_a = 44.0\nresistance_ohm = 0.021\n[esc]\nmax_current_a = 60.0\n[wire]\nlength_m = 0.3\ndiameter_m = 0.002\n[propeller]\nformat = \"csv\"\nfiles = [\"p.csv\"]\n";
 use tailless::propulsion::propmap;
-use tailless::tools::{avl, xrotor};
+use tailless::tools::{avl, xfoil, xrotor};
 
 /// A geometry that validates must also solve: one point, static and in flight.
 fn blade(g: anyhow::Result<Geometry>) {
@@ -82,6 +82,13 @@ fuzz_target!(|data: &[u8]| {
             let _ = compare::parse_uiuc_reference(&text, "apce_11x7_kt0538_4997.txt");
             if let Ok(p) = polar::parse_pacc(&text, "x.pol") {
                 let _ = polar::fit(&[p]);
+            }
+            // Xfoil's stdout as the conversation reads it: answer by answer, prompt to prompt.
+            let mut rest: &str = &text;
+            while let Some(end) = xfoil::prompt_end(rest) {
+                let (answer, after) = rest.split_at(end);
+                let _ = xfoil::Answer::of(answer);
+                rest = after;
             }
         }
         12 => {

@@ -12,6 +12,8 @@
 
 mod conversation;
 
+pub use conversation::{Answer, prompt_end};
+
 use super::Program;
 use anyhow::{Context, Result, anyhow, bail};
 use conversation::Conversation;

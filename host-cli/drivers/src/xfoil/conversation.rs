@@ -23,6 +23,17 @@ pub struct Answer {
     pub iterations: usize,
 }
 
+impl Answer {
+    /// What Xfoil printed between an `ALFA` and its next prompt, read.
+    pub fn of(printed: &str) -> Self {
+        Answer {
+            converged: printed.contains("Point added to stored polar")
+                && !printed.contains("VISCAL:  Convergence failed"),
+            iterations: printed.matches("rms:").count(),
+        }
+    }
+}
+
 /// A running Xfoil in OPER, viscous, with polar accumulation on.
 pub struct Conversation {
     child: Child,
@@ -70,7 +81,7 @@ fn kill_group(child: &mut Child) {
 
 /// The OPER menu's prompt (`.OPERv   c>`, `.OPERva   c>`, …): Xfoil is waiting for the
 /// next command. Its end in `text`, if there.
-fn prompt_end(text: &str) -> Option<usize> {
+pub fn prompt_end(text: &str) -> Option<usize> {
     let mut from = 0;
     while let Some(i) = text[from..].find(".OPER") {
         let start = from + i + ".OPER".len();
@@ -268,14 +279,9 @@ impl Conversation {
     /// One operating point at `alpha_deg`, from whatever boundary layer the last left.
     pub fn alfa(&mut self, alpha_deg: f64) -> Result<Answer> {
         self.send(&format!("alfa {alpha_deg}\n"))?;
-        let out = self.until_prompt()?;
-        let iterations = out.matches("rms:").count();
-        self.iterations += iterations;
-        Ok(Answer {
-            converged: out.contains("Point added to stored polar")
-                && !out.contains("VISCAL:  Convergence failed"),
-            iterations,
-        })
+        let answer = Answer::of(&self.until_prompt()?);
+        self.iterations += answer.iterations;
+        Ok(answer)
     }
 
     /// The next point starts from a fresh boundary layer. Xfoil's `INIT` toggles whether
