@@ -119,7 +119,39 @@ fn tail(path: &Path, n: usize) -> String {
     lines[lines.len().saturating_sub(n)..].join(" / ")
 }
 
+/// The program's whole process group, if it is still running: `xvfb-run` is a script,
+/// and killing it alone left Xfoil and Xvfb running.
+pub(crate) fn kill_group(child: &mut std::process::Child) {
+    if matches!(child.try_wait(), Ok(Some(_))) {
+        return;
+    }
+    #[cfg(unix)]
+    let _ = Command::new("kill")
+        .args(["-KILL", "--", &format!("-{}", child.id())])
+        .stderr(Stdio::null())
+        .status();
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
 impl Program {
+    /// The program under its wrapper, in `dir`, in a process group of its own (so a
+    /// timeout's [`kill_group`] takes the wrapper's children with it).
+    pub(crate) fn command(&self, dir: &Path) -> Command {
+        let mut command = match self.wrapper.split_first() {
+            Some((w, rest)) => {
+                let mut c = Command::new(w);
+                c.args(rest).arg(&self.executable);
+                c
+            }
+            None => Command::new(&self.executable),
+        };
+        #[cfg(unix)]
+        std::os::unix::process::CommandExt::process_group(&mut command, 0);
+        command.current_dir(dir);
+        command
+    }
+
     /// Feeds `script` to the program's stdin, in `dir`, keeping `{tag}_stdin.txt`,
     /// `{tag}_stdout.txt` and `{tag}_stderr.txt` there. Past the timeout the program is
     /// killed and the error says so, with the end of its stderr.
@@ -128,25 +160,8 @@ impl Program {
         std::fs::write(dir.join(format!("{tag}_stdin.txt")), script)?;
         let stdout_path = dir.join(format!("{tag}_stdout.txt"));
         let stderr_path = dir.join(format!("{tag}_stderr.txt"));
-        let (exe, args): (&std::ffi::OsStr, Vec<&std::ffi::OsStr>) =
-            match self.wrapper.split_first() {
-                Some((w, rest)) => (
-                    w.as_os_str(),
-                    rest.iter()
-                        .map(OsString::as_os_str)
-                        .chain([self.executable.as_os_str()])
-                        .collect(),
-                ),
-                None => (self.executable.as_os_str(), vec![]),
-            };
-        let mut command = Command::new(exe);
-        // Its own process group, so a timeout takes the wrapper's children with it
-        // (`xvfb-run` is a script: killing it alone left Xfoil and Xvfb running).
-        #[cfg(unix)]
-        std::os::unix::process::CommandExt::process_group(&mut command, 0);
+        let mut command = self.command(dir);
         let mut child = command
-            .args(args)
-            .current_dir(dir)
             .stdin(Stdio::piped())
             .stdout(std::fs::File::create(&stdout_path)?)
             .stderr(std::fs::File::create(&stderr_path)?)
@@ -164,13 +179,7 @@ impl Program {
                 break status;
             }
             if start.elapsed() > self.timeout {
-                #[cfg(unix)]
-                let _ = Command::new("kill")
-                    .args(["-KILL", "--", &format!("-{}", child.id())])
-                    .stderr(Stdio::null())
-                    .status();
-                let _ = child.kill();
-                let _ = child.wait();
+                kill_group(&mut child);
                 bail!(
                     "{} did not finish within {:.1} s; its files are in {}{}",
                     self.name,

@@ -4,11 +4,11 @@
 //! [`super::sweep`]). Everything sent and everything printed is kept as the session's
 //! `{tag}_stdin.txt` and `{tag}_stdout.txt`, as a scripted session's are.
 
-use crate::Program;
+use crate::{Program, kill_group};
 use anyhow::{Context, Result, anyhow, bail};
 use std::io::{Read as _, Write as _};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::process::{Child, ChildStdin, Stdio};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
 use std::time::Instant;
 
@@ -64,21 +64,6 @@ impl Drop for Conversation {
     }
 }
 
-/// The whole process group: `xvfb-run` is a script, and killing it alone leaves Xfoil
-/// and Xvfb running.
-fn kill_group(child: &mut Child) {
-    if matches!(child.try_wait(), Ok(Some(_))) {
-        return;
-    }
-    #[cfg(unix)]
-    let _ = Command::new("kill")
-        .args(["-KILL", "--", &format!("-{}", child.id())])
-        .stderr(Stdio::null())
-        .status();
-    let _ = child.kill();
-    let _ = child.wait();
-}
-
 /// The OPER menu's prompt (`.OPERv   c>`, `.OPERva   c>`, …): Xfoil is waiting for the
 /// next command. Its end in `text`, if there.
 pub fn prompt_end(text: &str) -> Option<usize> {
@@ -110,25 +95,10 @@ impl Conversation {
         header: &str,
         ready: &str,
     ) -> Result<Self> {
-        let (exe, args): (&std::ffi::OsStr, Vec<&std::ffi::OsStr>) =
-            match program.wrapper.split_first() {
-                Some((w, rest)) => (
-                    w.as_os_str(),
-                    rest.iter()
-                        .map(|s| s.as_os_str())
-                        .chain([program.executable.as_os_str()])
-                        .collect(),
-                ),
-                None => (program.executable.as_os_str(), vec![]),
-            };
-        let mut command = Command::new(exe);
-        #[cfg(unix)]
-        std::os::unix::process::CommandExt::process_group(&mut command, 0);
         let stderr_path = dir.join(format!("{tag}_stderr.txt"));
         // gfortran buffers a piped stdout: without this a prompt never arrives.
-        let mut child = command
-            .args(args)
-            .current_dir(dir)
+        let mut child = program
+            .command(dir)
             .env("GFORTRAN_UNBUFFERED_PRECONNECTED", "y")
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
