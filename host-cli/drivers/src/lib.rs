@@ -48,10 +48,7 @@ pub const PLOTTING_OFF: &str = "plop\ng\n\n";
 impl Session {
     /// The exit code as words.
     pub fn status(&self) -> String {
-        match self.exit_code {
-            Some(c) => format!("status {c}"),
-            None => "a signal".to_string(),
-        }
+        exit_words(self.exit_code)
     }
 
     /// None when the program exited 0; else what went wrong, with the last lines it
@@ -107,10 +104,22 @@ pub fn on_path(name: &str) -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
+/// An exit code as words: "status 2", or "a signal" when there is none.
+pub(crate) fn exit_words(code: Option<i32>) -> String {
+    match code {
+        Some(c) => format!("status {c}"),
+        None => "a signal".to_string(),
+    }
+}
+
 /// The last `n` non-blank lines of a file, trimmed, for error messages.
 fn tail(path: &Path, n: usize) -> String {
     let text = std::fs::read(path).unwrap_or_default();
-    let text = String::from_utf8_lossy(&text);
+    last_lines(&String::from_utf8_lossy(&text), n)
+}
+
+/// The last `n` non-blank lines of `text`, trimmed, joined with " / ".
+pub(crate) fn last_lines(text: &str, n: usize) -> String {
     let lines: Vec<&str> = text
         .lines()
         .map(str::trim)

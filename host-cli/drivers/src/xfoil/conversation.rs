@@ -4,7 +4,7 @@
 //! [`super::sweep`]). Everything sent and everything printed is kept as the session's
 //! `{tag}_stdin.txt` and `{tag}_stdout.txt`, as a scripted session's are.
 
-use crate::{Program, kill_group};
+use crate::{Program, exit_words, kill_group, last_lines};
 use anyhow::{Context, Result, anyhow, bail};
 use std::io::{Read as _, Write as _};
 use std::path::{Path, PathBuf};
@@ -172,15 +172,9 @@ impl Conversation {
     }
 
     fn last_words(&self) -> String {
-        let lines: Vec<&str> = self
-            .printed
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty())
-            .collect();
         format!(
             "it printed last: «{}»; its files are in {}",
-            lines[lines.len().saturating_sub(3)..].join(" / "),
+            last_lines(&self.printed, 3),
             self.dir.display()
         )
     }
@@ -224,10 +218,7 @@ impl Conversation {
                 Err(RecvTimeoutError::Disconnected) => {
                     let status = self.child.wait().map_or_else(
                         |_| "an unknown status".to_string(),
-                        |s| match s.code() {
-                            Some(c) => format!("status {c}"),
-                            None => "a signal".to_string(),
-                        },
+                        |s| exit_words(s.code()),
                     );
                     let stderr =
                         std::fs::read_to_string(self.dir.join(format!("{}_stderr.txt", self.tag)))
@@ -270,31 +261,25 @@ impl Conversation {
         )
     }
 
-    /// Ends the session: leaves OPER (closing the polar file) and quits.
+    /// Ends the session: leaves OPER (closing the polar file) and quits; its output
+    /// ends when it has exited.
     pub fn finish(mut self) -> Result<()> {
         self.send("pacc\n\nquit\n")?;
-        let left = self.deadline.saturating_duration_since(Instant::now());
-        let start = Instant::now();
-        while start.elapsed() < left {
-            while let Ok(chunk) = self.chunks.try_recv() {
-                self.printed.push_str(&String::from_utf8_lossy(&chunk));
-            }
-            if self.child.try_wait()?.is_some() {
-                while let Ok(chunk) = self
-                    .chunks
-                    .recv_timeout(std::time::Duration::from_millis(50))
-                {
-                    self.printed.push_str(&String::from_utf8_lossy(&chunk));
+        loop {
+            let left = self.deadline.saturating_duration_since(Instant::now());
+            match self.chunks.recv_timeout(left) {
+                Ok(chunk) => self.printed.push_str(&String::from_utf8_lossy(&chunk)),
+                Err(RecvTimeoutError::Disconnected) => {
+                    let _ = self.child.wait();
+                    return Ok(());
                 }
-                return Ok(());
+                Err(RecvTimeoutError::Timeout) => bail!(
+                    "Xfoil did not quit within {:.1} s; {}",
+                    self.timeout_s,
+                    self.last_words()
+                ),
             }
-            std::thread::sleep(std::time::Duration::from_millis(2));
         }
-        bail!(
-            "Xfoil did not quit within {:.1} s; {}",
-            self.timeout_s,
-            self.last_words()
-        )
     }
 }
 
