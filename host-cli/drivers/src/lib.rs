@@ -9,6 +9,7 @@
 //! back as a new one.
 
 pub mod avl;
+pub mod display;
 pub mod xfoil;
 pub mod xrotor;
 
@@ -19,8 +20,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// A program to drive: its executable, a wrapper to run it under (e.g. `xvfb-run -a`),
-/// and how long one session may take.
+/// A program to drive: its executable, a wrapper to run it under (e.g. the Python of
+/// optvl's bridge), and how long one session may take.
 #[derive(Debug, Clone)]
 pub struct Program {
     pub name: &'static str,
@@ -128,8 +129,8 @@ pub(crate) fn last_lines(text: &str, n: usize) -> String {
     lines[lines.len().saturating_sub(n)..].join(" / ")
 }
 
-/// The program's whole process group, if it is still running: `xvfb-run` is a script,
-/// and killing it alone left Xfoil and Xvfb running.
+/// The program's whole process group, if it is still running: a wrapper (a script)
+/// killed alone leaves its children running, as `xvfb-run` left Xfoil and Xvfb.
 pub(crate) fn kill_group(child: &mut std::process::Child) {
     if matches!(child.try_wait(), Ok(Some(_))) {
         return;

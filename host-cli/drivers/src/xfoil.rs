@@ -8,7 +8,8 @@
 //! and reported as skipped.
 //!
 //! Debian's Xfoil traps floating-point exceptions and dies with graphics off, so it runs
-//! with graphics on under a virtual display (`xvfb-run -a`) unless `DISPLAY` is set.
+//! with graphics on, on this process's one virtual display ([`crate::display`]) unless
+//! `DISPLAY` is set.
 
 mod conversation;
 
@@ -18,7 +19,6 @@ use super::Program;
 use anyhow::{Context, Result, anyhow, bail};
 use conversation::Conversation;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Duration;
 use tailless_formats::polar::{Polar, parse_pacc};
 
@@ -38,13 +38,12 @@ pub fn sweep_identity() -> String {
     format!("conversation iter{ITERATIONS_PER_ATTEMPT} restart{FAILURES_BEFORE_RESTART}")
 }
 
-/// Sessions started by this process, for distinct virtual-display numbers.
-static NEXT_DISPLAY: AtomicU32 = AtomicU32::new(0);
-
 /// Xfoil and how to run it.
 #[derive(Debug, Clone)]
 pub struct Xfoil {
     pub program: Program,
+    /// The Xvfb to start the shared virtual display with, when there is no `DISPLAY`.
+    pub xvfb: Option<PathBuf>,
 }
 
 /// One polar to compute.
@@ -85,7 +84,7 @@ pub struct PolarRun {
 }
 
 impl Xfoil {
-    /// `xfoil` from `configured` or PATH, under `xvfb-run -a` when there is no display.
+    /// `xfoil` from `configured` or PATH, on a virtual display when there is no `DISPLAY`.
     pub fn find(configured: Option<PathBuf>, timeout: Duration) -> Result<Self> {
         let exe = configured
             .or_else(|| super::on_path("xfoil"))
@@ -93,21 +92,21 @@ impl Xfoil {
         if !exe.is_file() {
             bail!("cannot start Xfoil: {} is not a file", exe.display());
         }
-        let wrapper = if std::env::var_os("DISPLAY").is_some() {
-            vec![]
+        let xvfb = if std::env::var_os("DISPLAY").is_some() {
+            None
         } else {
-            let xvfb = super::on_path("xvfb-run").ok_or_else(|| {
-                anyhow!("xfoil needs a display: install xvfb (xvfb-run) or set DISPLAY")
-            })?;
-            vec![xvfb.into_os_string(), "-a".into()]
+            Some(super::on_path("Xvfb").ok_or_else(|| {
+                anyhow!("xfoil needs a display: install xvfb (Debian: apt-get install xvfb) or set DISPLAY")
+            })?)
         };
         Ok(Xfoil {
             program: Program {
                 name: "Xfoil",
                 executable: exe,
-                wrapper,
+                wrapper: vec![],
                 timeout,
             },
+            xvfb,
         })
     }
 
@@ -170,27 +169,15 @@ impl Xfoil {
         })
     }
 
-    /// A conversation with Xfoil in `dir`. Under `xvfb-run`, each session probes for a
-    /// free display from its own starting number (so concurrent sessions, in this process
-    /// or others, do not race for the same one), and a session whose virtual display
-    /// failed to start is started once more.
+    /// A conversation with Xfoil in `dir`, on the shared virtual display if there is no
+    /// `DISPLAY`.
     fn converse(&self, dir: &Path, header: &str) -> Result<Conversation> {
         const READY: &str = "Polar accumulation enabled";
-        if self.program.wrapper.is_empty() {
-            return Conversation::start(&self.program, dir, "run", header, READY);
-        }
-        let mut last = None;
-        for _ in 0..2 {
-            let mut p = self.program.clone();
-            let n = NEXT_DISPLAY.fetch_add(1, Ordering::Relaxed) % 20_000;
-            let start = 100 + (std::process::id() % 500) * 40 + n % 40;
-            p.wrapper.extend(["-n".into(), start.to_string().into()]);
-            match Conversation::start(&p, dir, "run", header, READY) {
-                Err(e) if e.to_string().contains("Xvfb failed to start") => last = Some(e),
-                started => return started,
-            }
-        }
-        Err(last.unwrap_or_else(|| anyhow!("Xfoil: no session ran")))
+        let display = match &self.xvfb {
+            Some(xvfb) => Some(crate::display::shared(xvfb)?),
+            None => None,
+        };
+        Conversation::start(&self.program, display.as_deref(), dir, "run", header, READY)
     }
 
     /// Both sweeps outward from 0° in one session (`up` ascending from the first α ≥ 0,
@@ -353,6 +340,7 @@ for line in sys.stdin:
                 wrapper: vec![],
                 timeout: Duration::from_millis(timeout_ms),
             },
+            xvfb: None,
         }
     }
 

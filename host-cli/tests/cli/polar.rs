@@ -139,3 +139,34 @@ fn an_unreadable_airfoil_fails_at_once() {
     assert!(e.contains("not recognized"), "{e}");
     assert!(start.elapsed().as_secs() < 10, "{:?}", start.elapsed());
 }
+
+/// Seven short sessions on two threads, ten times over, all on the process's one
+/// virtual display: one starting as the last left it must still open it (an X server
+/// resets when its last client leaves, unless told not to; a session starting during
+/// the reset died with "Cannot open display" in half the runs of these seven on MH 78;
+/// the race needs two sessions at once, and was not seen with the Clark Y's timing).
+#[test]
+fn short_sessions_back_to_back_all_open_the_display() {
+    if !have("xfoil") || !have("Xvfb") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for _ in 0..10 {
+        let mut cmd = tailless();
+        cmd.env_remove("DISPLAY").env("RAYON_NUM_THREADS", "2");
+        let out = json_from(
+            cmd,
+            &[
+                "polar",
+                fixture("airfoils/mh78.dat").to_str().unwrap(),
+                "--re",
+                "500000,600000,700000,800000,900000,1000000,1100000",
+                "--alpha",
+                "0..0:0.5",
+                "--work-dir",
+                dir.path().to_str().unwrap(),
+            ],
+        );
+        assert_eq!(out["polars"].as_array().map(Vec::len), Some(7), "{out}");
+    }
+}

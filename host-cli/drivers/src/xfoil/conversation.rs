@@ -86,10 +86,12 @@ pub fn prompt_end(text: &str) -> Option<usize> {
 }
 
 impl Conversation {
-    /// Starts `program` in `dir` and sends `header`, which must leave Xfoil at the OPER
-    /// prompt; returns once that prompt is reached after `ready` has been printed.
+    /// Starts `program` in `dir` (on X display `display`, if given) and sends `header`,
+    /// which must leave Xfoil at the OPER prompt; returns once that prompt is reached
+    /// after `ready` has been printed.
     pub fn start(
         program: &Program,
+        display: Option<&str>,
         dir: &Path,
         tag: &str,
         header: &str,
@@ -97,8 +99,11 @@ impl Conversation {
     ) -> Result<Self> {
         let stderr_path = dir.join(format!("{tag}_stderr.txt"));
         // gfortran buffers a piped stdout: without this a prompt never arrives.
-        let mut child = program
-            .command(dir)
+        let mut command = program.command(dir);
+        if let Some(d) = display {
+            command.env("DISPLAY", d);
+        }
+        let mut child = command
             .env("GFORTRAN_UNBUFFERED_PRECONNECTED", "y")
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
@@ -223,13 +228,13 @@ impl Conversation {
                     let stderr =
                         std::fs::read_to_string(self.dir.join(format!("{}_stderr.txt", self.tag)))
                             .unwrap_or_default();
+                    // A lost display is said on stderr ("Cannot open display", X errors).
                     bail!(
                         "Xfoil exited with {status} mid-session; {}{}",
                         self.last_words(),
-                        if stderr.contains("Xvfb failed to start") {
-                            " (Xvfb failed to start)"
-                        } else {
-                            ""
+                        match last_lines(&stderr, 2) {
+                            t if t.is_empty() => String::new(),
+                            t => format!("; stderr ends: «{t}»"),
                         }
                     );
                 }
