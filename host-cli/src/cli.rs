@@ -861,6 +861,10 @@ pub struct PolarArgs {
     /// The flap's hinge, chord fraction.
     #[arg(long, default_value = "0.75")]
     pub flap_hinge: f64,
+    /// End each sweep up this many degrees past the highest cl so far (the first
+    /// stall), in (0, 30]: for clmax without Xfoil's slow post-stall points.
+    #[arg(long)]
+    pub past_stall: Option<f64>,
     /// The xfoil executable (default: `xfoil` on PATH).
     #[arg(long)]
     pub xfoil: Option<PathBuf>,

@@ -61,6 +61,19 @@ pub struct PolarRequest {
     pub flap: Option<Flap>,
     /// α values, degrees (any order; swept outward from the one nearest 0).
     pub alphas_deg: Vec<f64>,
+    /// Ends the sweep up once it is this many degrees past the highest cl converged so
+    /// far: past the first stall only clmax was wanted, and the stalled points are
+    /// where Xfoil spends most (half of a polar's Newton iterations at Re 1e5–2.25e5).
+    /// `None`: every α is asked.
+    pub past_stall_deg: Option<f64>,
+    /// Going up, first every this many α of the list, each from the last, to the first
+    /// stall; then from a fresh boundary layer one such step below the highest of them,
+    /// every α. Below that the flow is attached and Xfoil's answer is the same however
+    /// it is reached (cl, cd and cm to the printed digits on MH 78 at the seven Reynolds
+    /// numbers of a bundle, from 1° and 2° steps and from a fresh boundary layer at
+    /// 4°–14.5°), so the points not asked there are ones clmax does not need. The
+    /// coarse rows from where the fine pass starts are dropped. `None` or 1: every α.
+    pub coarse_every: Option<usize>,
 }
 
 /// A trailing-edge flap: hinge at `hinge_x` of the chord, midway through the thickness
@@ -75,6 +88,7 @@ pub struct Flap {
 #[derive(Debug, Clone)]
 pub struct PolarRun {
     pub polar: Polar,
+    /// α asked and not converged (those left unasked past the stall are not among them).
     pub skipped_alphas_deg: Vec<f64>,
     /// Xfoil's Newton iterations over the session, failed attempts included.
     pub iterations: usize,
@@ -144,13 +158,17 @@ impl Xfoil {
         alphas.dedup();
         let (down, up): (Vec<f64>, Vec<f64>) = alphas.iter().partition(|&&a| a < 0.0);
         let down: Vec<f64> = down.into_iter().rev().collect();
-        let (polar, iterations) = self.sweep(dir, req, &up, &down)?;
+        let Swept {
+            polar,
+            iterations,
+            asked,
+        } = self.sweep(dir, req, &up, &down)?;
         let have = |a: f64| polar.rows.iter().any(|r| (r.0 - a).abs() < 1e-3);
         let skipped: Vec<f64> = up
             .iter()
             .chain(&down)
             .copied()
-            .filter(|&a| !have(a))
+            .filter(|&a| !have(a) && asked.contains(&a))
             .collect();
         let banner = std::fs::read_to_string(dir.join("run_stdout.txt"))
             .ok()
@@ -185,30 +203,46 @@ impl Xfoil {
     /// A point that fails is passed over; when the sweep next converges, the points
     /// passed over are run again from there, nearest first, approaching them from the
     /// other side (a stall's hysteresis often converges that way). After
-    /// [`FAILURES_BEFORE_RESTART`] in a row the boundary layer starts afresh. The polar
-    /// and the session's Newton iterations.
-    fn sweep(
-        &self,
-        dir: &Path,
-        req: &PolarRequest,
-        up: &[f64],
-        down: &[f64],
-    ) -> Result<(Polar, usize)> {
+    /// [`FAILURES_BEFORE_RESTART`] in a row the boundary layer starts afresh. With
+    /// [`PolarRequest::coarse_every`], a coarse pass up to the stall comes first, and the
+    /// sweep up starts from where it ends.
+    fn sweep(&self, dir: &Path, req: &PolarRequest, up: &[f64], down: &[f64]) -> Result<Swept> {
         let file = "run.pol";
         let _ = std::fs::remove_file(dir.join(file)); // PACC appends to an old file
         let mut x = self.converse(dir, &Self::header(req, file))?;
-        for (k, seq) in [up, down].into_iter().enumerate() {
+        // (rows the coarse pass wrote, α the fine pass starts at)
+        let mut coarse: Option<(usize, f64)> = None;
+        let mut fine_up = up;
+        if let Some(k) = req.coarse_every.filter(|&k| k > 1)
+            && !up.is_empty()
+        {
+            let start = coarse_pass(&mut x, up, k)?;
+            coarse = Some((x.rows_written, up.get(start).copied().unwrap_or(0.0)));
+            x.fresh_boundary_layer()?;
+            fine_up = up.get(start..).unwrap_or(up);
+        }
+        for (k, seq) in [fine_up, down].into_iter().enumerate() {
             if k == 1 && !up.is_empty() && !seq.is_empty() {
                 x.fresh_boundary_layer()?;
             }
             let mut passed: Vec<f64> = vec![];
             let mut in_a_row = 0;
+            let mut peak: Option<(f64, f64)> = None; // (α, cl) of the highest cl going up
             for &a in seq {
-                if x.alfa(a)?.converged {
+                if let (0, Some(margin), Some((at, _))) = (k, req.past_stall_deg, peak)
+                    && a > at + margin + 1e-9
+                {
+                    break;
+                }
+                let answer = x.alfa(a)?;
+                higher(&mut peak, a, answer);
+                if answer.converged {
                     in_a_row = 0;
                     if !passed.is_empty() {
                         for &b in passed.iter().rev() {
-                            if !x.alfa(b)?.converged {
+                            let again = x.alfa(b)?;
+                            higher(&mut peak, b, again);
+                            if !again.converged {
                                 break;
                             }
                         }
@@ -225,9 +259,9 @@ impl Xfoil {
                 }
             }
         }
-        let iterations = x.iterations;
+        let (iterations, asked) = (x.iterations, x.asked.clone());
         x.finish()?;
-        let mut p = self.read_polar(dir, file, req)?;
+        let mut p = self.read_polar(dir, file, req, coarse)?;
         // A point run again (to go back, or after a restart) is in the file twice.
         let mut rows: Vec<(f64, f64, f64, f64)> = vec![];
         for r in p.rows {
@@ -239,7 +273,11 @@ impl Xfoil {
         }
         rows.sort_by(|a, b| a.0.total_cmp(&b.0));
         p.rows = rows;
-        Ok((p, iterations))
+        Ok(Swept {
+            polar: p,
+            iterations,
+            asked,
+        })
     }
 
     fn header(req: &PolarRequest, polar_file: &str) -> String {
@@ -257,9 +295,21 @@ impl Xfoil {
         )
     }
 
-    fn read_polar(&self, dir: &Path, file: &str, req: &PolarRequest) -> Result<Polar> {
+    /// The polar file, without the first `coarse.0` rows' at or above `coarse.1`: the
+    /// coarse pass reached those by jumps up to the stall, where Xfoil's answer depends
+    /// on the way there, and the fine pass has its own.
+    fn read_polar(
+        &self,
+        dir: &Path,
+        file: &str,
+        req: &PolarRequest,
+        coarse: Option<(usize, f64)>,
+    ) -> Result<Polar> {
         let path = dir.join(file);
-        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        let mut text = std::fs::read_to_string(&path).unwrap_or_default();
+        if let Some((n, from)) = coarse {
+            text = without_first_rows_from(&text, n, from);
+        }
         match parse_pacc(&text, &path.display().to_string()) {
             Ok(p) => Ok(p),
             // Too few converged rows to parse is not fatal here: the caller reports them.
@@ -271,6 +321,61 @@ impl Xfoil {
             }),
             Err(e) => Err(e),
         }
+    }
+}
+
+/// `text` (a PACC polar file) without those of its first `n` rows whose α is `from` or
+/// more.
+fn without_first_rows_from(text: &str, n: usize, from: f64) -> String {
+    let mut out = String::with_capacity(text.len());
+    let (mut in_table, mut row) = (false, 0);
+    for line in text.split_inclusive('\n') {
+        let t = line.trim();
+        if in_table && !t.is_empty() {
+            let alpha = t
+                .split_whitespace()
+                .next()
+                .and_then(|w| w.parse::<f64>().ok());
+            row += 1;
+            if row <= n && alpha.is_some_and(|a| a >= from - 1e-9) {
+                continue;
+            }
+        }
+        in_table |= t.starts_with("------");
+        out.push_str(line);
+    }
+    out
+}
+
+/// What a session's sweep gave: the polar, Xfoil's Newton iterations, every α asked.
+struct Swept {
+    polar: Polar,
+    iterations: usize,
+    asked: Vec<f64>,
+}
+
+/// Up every `k`-th α of `up` from its first, each from the last, to the first stall (a
+/// point not converged, or no higher than the one before). The index in `up` one coarse
+/// step below the highest, where the fine pass starts (0 if none converged).
+fn coarse_pass(x: &mut Conversation, up: &[f64], k: usize) -> Result<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for i in (0..up.len()).step_by(k) {
+        let Some(&a) = up.get(i) else { break };
+        let answer = x.alfa(a)?;
+        match (answer.converged, answer.cl) {
+            (true, Some(cl)) if best.is_none_or(|b| cl > b.1) => best = Some((i, cl)),
+            _ => break,
+        }
+    }
+    Ok(best.map_or(0, |(i, _)| i.saturating_sub(k)))
+}
+
+/// `peak` raised to (α, cl) if `answer` converged above it.
+fn higher(peak: &mut Option<(f64, f64)>, alpha: f64, answer: Answer) {
+    if let (true, Some(cl)) = (answer.converged, answer.cl)
+        && peak.is_none_or(|p| cl > p.1)
+    {
+        *peak = Some((alpha, cl));
     }
 }
 
@@ -287,6 +392,13 @@ cfg = dict(kv.split("=") for kv in "CONFIG".split(";") if kv)
 fail = [float(a) for a in cfg.get("FAKE_FAIL", "").split(",") if a]
 from_above = [float(a) for a in cfg.get("FAKE_FROM_ABOVE", "").split(",") if a]
 hang = cfg.get("FAKE_HANG")
+peak = float(cfg.get("FAKE_PEAK", "90"))
+later = float(cfg.get("FAKE_LATER", "90"))  # from here cl rises above the first peak
+jumpy = "FAKE_JUMPY" in cfg  # past the peak, a point reached by a jump > 0.5° is 0.05 higher
+def cl_at(a):
+    if a >= later: return 0.1 * peak + 0.3 * (a - later + 1)
+    if a <= peak: return 0.1 * a
+    return 0.1 * peak - 0.2 * (a - peak) + (0.05 if jumpy and last is not None and abs(a - last) > 0.5 else 0)
 out = sys.stdout
 def prompt():
     out.write("\n.OPERva   c>  "); out.flush()
@@ -312,10 +424,11 @@ for line in sys.stdin:
             import time; time.sleep(600)
         ok = a not in fail and not (a in from_above and (last is None or last < a))
         n = 4 if ok else 30
-        for i in range(n): out.write(f"   {i+1}   rms: 0.1E-01   max: 0.1E+00\n")
+        cl = cl_at(a)
+        for i in range(n): out.write(f"   {i+1}   rms: 0.1E-01   max: 0.1E+00\n       a = {a:.3f}      CL = {cl:.4f}\n")
         if ok:
             out.write(" Point added to stored polar  1\n")
-            with open(polar, "a") as f: f.write(f"  {a:.3f}  {0.1*a:.4f}  0.01000  0.00500  -0.0500\n")
+            with open(polar, "a") as f: f.write(f"  {a:.3f}  {cl:.4f}  0.01000  0.00500  -0.0500\n")
         else:
             out.write(" VISCAL:  Convergence failed\n")
         lblini = True; last = a
@@ -350,6 +463,18 @@ for line in sys.stdin:
         alphas: &[f64],
         timeout_ms: u64,
     ) -> (Result<PolarRun>, String) {
+        run_to(tag, env, alphas, (None, None), timeout_ms)
+    }
+
+    /// [`run`] with the sweep up ended `past_stall_deg` past the highest cl, coarse
+    /// (every `coarse_every`-th α) below the stall.
+    fn run_to(
+        tag: &str,
+        env: &[(&str, &str)],
+        alphas: &[f64],
+        (past_stall_deg, coarse_every): (Option<f64>, Option<usize>),
+        timeout_ms: u64,
+    ) -> (Result<PolarRun>, String) {
         let dir = std::env::temp_dir().join(format!("tailless-xfoil-{tag}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let config: Vec<String> = env.iter().map(|(k, v)| format!("{k}={v}")).collect();
@@ -363,6 +488,8 @@ for line in sys.stdin:
             xtr_bottom: 1.0,
             flap: None,
             alphas_deg: alphas.to_vec(),
+            past_stall_deg,
+            coarse_every,
         };
         let r = x.polar(&dir.join("foil.dat"), &req, &dir.join("work"));
         let sent = std::fs::read_to_string(dir.join("work/run_stdin.txt")).unwrap_or_default();
@@ -437,6 +564,91 @@ for line in sys.stdin:
         let (r, sent) = run("down", &[], &[-4.0, -3.0, -2.0, -1.0], 20_000);
         assert_eq!(asked(&sent), ["alfa -1", "alfa -2", "alfa -3", "alfa -4"]);
         assert_eq!(r.unwrap().polar.rows.len(), 4);
+    }
+
+    /// Asked to end past the stall, the sweep up stops 2° past the highest cl, though cl
+    /// would rise above it again further up (as post-stall Xfoil solutions can); the
+    /// sweep down is whole. A point that failed (5°) and converges from above (5.5°)
+    /// with the higher cl moves the stop along with it.
+    #[test]
+    fn past_the_stall_the_sweep_up_ends() {
+        let alphas: Vec<f64> = (0..=24).map(|k| -2.0 + 0.5 * f64::from(k)).collect();
+        let (r, sent) = run_to(
+            "stall",
+            &[
+                ("FAKE_PEAK", "5"),
+                ("FAKE_LATER", "9"),
+                ("FAKE_FROM_ABOVE", "5"),
+            ],
+            &alphas,
+            (Some(2.0), None),
+            20_000,
+        );
+        let r = r.unwrap();
+        let up: Vec<String> = (0..=14)
+            .map(|k| format!("alfa {}", 0.5 * f64::from(k)))
+            .collect();
+        let mut want: Vec<&str> = up.iter().take(11).map(String::as_str).collect();
+        want.extend([
+            "alfa 5.5", "alfa 5", "alfa 5.5", "alfa 6", "alfa 6.5", "alfa 7",
+        ]);
+        want.extend(["init", "alfa -0.5", "alfa -1", "alfa -1.5", "alfa -2"]);
+        assert_eq!(asked(&sent), want);
+        let top = r.polar.rows.iter().map(|r| r.1).fold(f64::MIN, f64::max);
+        assert_eq!(top, 0.5, "the first stall's cl, not the one above 9°");
+        assert!(
+            r.skipped_alphas_deg.is_empty(),
+            "the α not asked are not reported as not converged: {:?}",
+            r.skipped_alphas_deg
+        );
+    }
+
+    /// Coarse below the stall: every 4th α (2°) up to the first that is lower than the
+    /// one before (6°, reached by a jump and so 0.05 higher than from 5.5°), then afresh
+    /// from one coarse step below the highest (2°), every α to 2° past the stall. The
+    /// coarse rows from 2° up give way to the fine ones; the α not asked below 2° are
+    /// not reported as skipped.
+    #[test]
+    fn coarse_below_the_stall_then_every_alpha_from_a_fresh_boundary_layer() {
+        let alphas: Vec<f64> = (0..=20).map(|k| 0.5 * f64::from(k)).collect();
+        let (r, sent) = run_to(
+            "coarse",
+            &[("FAKE_PEAK", "5"), ("FAKE_JUMPY", "1")],
+            &alphas,
+            (Some(2.0), Some(4)),
+            20_000,
+        );
+        let r = r.unwrap();
+        let mut want: Vec<String> = ["alfa 0", "alfa 2", "alfa 4", "alfa 6", "init"]
+            .map(String::from)
+            .to_vec();
+        want.extend((4..=14).map(|k| format!("alfa {}", 0.5 * f64::from(k))));
+        assert_eq!(asked(&sent), want);
+        let rows: Vec<(f64, f64)> = r.polar.rows.iter().map(|r| (r.0, r.1)).collect();
+        let mut expect = vec![(0.0, 0.0)];
+        expect.extend((4..=14).map(|k| {
+            let a = 0.5 * f64::from(k);
+            (
+                a,
+                if a <= 5.0 {
+                    0.1 * a
+                } else {
+                    0.5 - 0.2 * (a - 5.0)
+                },
+            )
+        }));
+        assert_eq!(rows.len(), expect.len(), "{rows:?}");
+        for (got, want) in rows.iter().zip(&expect) {
+            assert!(
+                (got.0 - want.0).abs() < 1e-9 && (got.1 - want.1).abs() < 1e-4,
+                "{rows:?}"
+            );
+        }
+        assert!(
+            r.skipped_alphas_deg.is_empty(),
+            "{:?}",
+            r.skipped_alphas_deg
+        );
     }
 
     /// A session that stops answering is killed at the timeout, and says where its files are.

@@ -68,6 +68,8 @@ pub struct Settings {
     pub stall_reynolds: StallReynolds,
     /// Where the trimmed CD table's wing profile drag comes from.
     pub viscous: Viscous,
+    /// How much of each section polar Xfoil is asked for.
+    pub polars: PolarExtent,
     /// AVL's lattice and sweep steps.
     pub resolution: Resolution,
     /// Where external runs are cached (default `OUT/cache`): a study's designs share one.
@@ -98,6 +100,22 @@ pub enum Viscous {
     /// Each AVL strip's section cd from the Xfoil polars at its own cl and Reynolds
     /// number ([`profile`]).
     Strips,
+}
+
+/// How much of each section polar Xfoil is asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PolarExtent {
+    /// α −4° to 18° every 0.5°: what the polar plots show and the strips' drag reads.
+    Full,
+    /// What clmax needs, which is all a bundle with the buildup's drag reads of a polar:
+    /// α from 0° up every 2° to the first stall, then every 0.5° from a fresh boundary
+    /// layer 2° below the highest of those, to 2° past the stall (see
+    /// [`PolarRequest::coarse_every`](tailless_drivers::xfoil::PolarRequest)). On the ITU
+    /// aircraft: 1126 Newton iterations against [`Full`](Self::Full)'s 3146, the same
+    /// clmax at every Reynolds number, and every point it gives equal to Full's to the
+    /// printed digits.
+    ToStall,
 }
 
 /// The external programs and how long one session may run.
@@ -287,6 +305,11 @@ pub fn build(s: &Settings) -> Result<Built> {
 /// [`build`] with the AVL given: a study passes one long-lived session per worker.
 pub fn build_with(s: &Settings, avl: &mut AvlSession) -> Result<Built> {
     s.resolution.check()?;
+    if s.viscous == Viscous::Strips && s.polars == PolarExtent::ToStall {
+        bail!(
+            "the strips' drag reads whole polars: polars to the stall only go with the buildup's drag"
+        );
+    }
     let ac = Aircraft::load(&s.aircraft)?;
     let dirs = Dirs {
         work: s.out.join("work"),
@@ -302,7 +325,7 @@ pub fn build_with(s: &Settings, avl: &mut AvlSession) -> Result<Built> {
     clock.lap("geometry");
 
     progress.stage("Xfoil polars");
-    let sections = section_polars(&ac, &s.tools, timeout, &dirs, &progress)?;
+    let sections = section_polars(&ac, s.polars, &s.tools, timeout, &dirs, &progress)?;
     progress.done();
     clock.lap("xfoil");
 
@@ -437,6 +460,7 @@ mod tests {
             extra_cd0: 0.004,
             stall_reynolds: tailless_analyses::aero::tables::StallReynolds::Mac,
             viscous: Viscous::Buildup,
+            polars: PolarExtent::Full,
             resolution: Resolution::TABLES,
             cache: None,
             quiet: true,

@@ -1,7 +1,7 @@
 //! Stage 2: Xfoil polars of every distinct section airfoil at every Reynolds number, in
 //! parallel, their fits (MODELS §8) and the section clmax curve.
 
-use super::{Dirs, POLAR_REYNOLDS, Progress, Tools, cached, hash};
+use super::{Dirs, POLAR_REYNOLDS, PolarExtent, Progress, Tools, cached, hash};
 use anyhow::Result;
 use serde_json::json;
 use std::time::Duration;
@@ -44,7 +44,8 @@ impl SectionPolars {
     }
 }
 
-/// The request for one polar at `re` with the aircraft's boundary layer.
+/// The request for one polar at `re` with the aircraft's boundary layer, every α of
+/// `alphas` asked.
 pub(crate) fn request(
     re: f64,
     bl: &BoundaryLayer,
@@ -59,6 +60,8 @@ pub(crate) fn request(
         xtr_bottom: bl.xtr_bottom,
         flap,
         alphas_deg: alphas.to_vec(),
+        past_stall_deg: None,
+        coarse_every: None,
     }
 }
 
@@ -82,8 +85,18 @@ pub(crate) fn run_polar(
 /// and which Xfoil made it.
 type PolarJob = (usize, f64, Polar, Vec<f64>, bool, String);
 
+/// Degrees past the first stall a [`PolarExtent::ToStall`] sweep goes on: at Re 3.4e5
+/// the MH 78's cl dips 1.5 % below its peak for a degree and comes back within 0.2 %
+/// of it before it falls for good.
+const PAST_STALL_DEG: f64 = 2.0;
+
+/// Below the stall a [`PolarExtent::ToStall`] sweep goes up every 2° (every 4th α) first
+/// (see [`PolarRequest::coarse_every`]).
+const COARSE_EVERY: usize = 4;
+
 pub fn section_polars(
     ac: &Aircraft,
+    extent: PolarExtent,
     tools: &Tools,
     timeout: Duration,
     dirs: &Dirs,
@@ -96,7 +109,20 @@ pub fn section_polars(
             foils.push((s.root_airfoil.name.clone(), text));
         }
     }
-    let alphas: Vec<f64> = (0..=44).map(|k| -4.0 + 0.5 * k as f64).collect();
+    let (alphas, past_stall, coarse, extent_key): (Vec<f64>, _, _, _) = match extent {
+        PolarExtent::Full => (
+            (0..=44).map(|k| -4.0 + 0.5 * k as f64).collect(),
+            None,
+            None,
+            "a-4..18:0.5".to_string(),
+        ),
+        PolarExtent::ToStall => (
+            (0..=36).map(|k| 0.5 * k as f64).collect(),
+            Some(PAST_STALL_DEG),
+            Some(COARSE_EVERY),
+            format!("a0..18:0.5 stall+{PAST_STALL_DEG} coarse{COARSE_EVERY}"),
+        ),
+    };
     // Reynolds number first: the lowest take the longest (non-converging points near
     // stall), so they are started first and the fast ones fill in after.
     let jobs: Vec<(usize, f64)> = POLAR_REYNOLDS
@@ -107,7 +133,7 @@ pub fn section_polars(
     let results: Vec<Result<PolarJob>> = crate::queue::in_order(&jobs, |&(i, re)| {
         let bl = &ac.boundary_layer;
         let setting = format!(
-            "n{} xtr{} {} a-4..18:0.5 {}",
+            "n{} xtr{} {} {extent_key} {}",
             bl.ncrit,
             bl.xtr_top,
             bl.xtr_bottom,
@@ -123,7 +149,11 @@ pub fn section_polars(
                     timeout,
                     &dirs.work.join(format!("xfoil/{}-re{re:.0}", i)),
                     &foils[i].1,
-                    &request(re, bl, None, &alphas),
+                    &PolarRequest {
+                        past_stall_deg: past_stall,
+                        coarse_every: coarse,
+                        ..request(re, bl, None, &alphas)
+                    },
                 )?;
                 Ok((r.polar, r.skipped_alphas_deg, r.program))
             })?;
@@ -184,4 +214,85 @@ pub fn section_polars(
         xfoil_tools,
         hits,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The MH 78 polar at `re` every 0.5° from `from`°, whole or to the stall.
+    fn polar(dir: &std::path::Path, re: f64, from: f64, to_stall: bool) -> PolarRun {
+        let root =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tables/itu-tailless");
+        let text = std::fs::read_to_string(root.join("mh78.dat")).unwrap();
+        let bl = BoundaryLayer {
+            ncrit: 9.0,
+            xtr_top: 1.0,
+            xtr_bottom: 1.0,
+        };
+        let steps = ((18.0 - from) / 0.5) as usize;
+        let alphas: Vec<f64> = (0..=steps).map(|k| from + 0.5 * k as f64).collect();
+        let req = PolarRequest {
+            past_stall_deg: to_stall.then_some(PAST_STALL_DEG),
+            coarse_every: to_stall.then_some(COARSE_EVERY),
+            ..request(re, &bl, None, &alphas)
+        };
+        let tools = Tools {
+            xfoil: None,
+            avl: None,
+            python: None,
+            timeout_s: 120.0,
+        };
+        let tag = if to_stall { "to-stall" } else { "whole" };
+        run_polar(
+            &tools,
+            Duration::from_secs(120),
+            &dir.join(format!("{tag}-{re}")),
+            &text,
+            &req,
+        )
+        .unwrap()
+    }
+
+    /// With real Xfoil: the sweep to the stall finds the whole sweep's clmax on MH 78 at
+    /// Re 1e5 (an abrupt stall at 6°) and 5e5 (a gradual one at 16.5°, between the 2°
+    /// steps, after a 2° step that fails at 10°), every point it gives is the whole
+    /// sweep's to the printed digits, and it costs far fewer Newton iterations. A sweep
+    /// in 2° steps alone would miss 16.5°; one stopped at the first failure, 10°.
+    #[test]
+    fn the_sweep_to_the_stall_finds_the_whole_sweeps_clmax() {
+        if tailless_drivers::on_path("xfoil").is_none() {
+            assert!(
+                std::env::var_os("TAILLESS_REQUIRE_TOOLS").is_none(),
+                "xfoil is required (TAILLESS_REQUIRE_TOOLS) but not on PATH"
+            );
+            eprintln!("xfoil not on PATH: test skipped");
+            return;
+        }
+        let dir = tempfile::tempdir().unwrap();
+        for (re, clmax, at) in [(1e5, 0.7706, 6.0), (5e5, 1.4747, 16.5)] {
+            let whole = polar(dir.path(), re, -4.0, false);
+            let to_stall = polar(dir.path(), re, 0.0, true);
+            let top = |p: &PolarRun| {
+                p.polar.rows.iter().fold(
+                    (0.0, f64::MIN),
+                    |b, r| if r.1 > b.1 { (r.0, r.1) } else { b },
+                )
+            };
+            assert_eq!(top(&whole), (at, clmax), "Re {re}: the whole sweep's clmax");
+            assert_eq!(top(&to_stall), (at, clmax), "Re {re}");
+            for r in &to_stall.polar.rows {
+                assert!(
+                    whole.polar.rows.contains(r),
+                    "Re {re}: {r:?} is not the whole sweep's row there"
+                );
+            }
+            assert!(
+                (to_stall.iterations as f64) < 0.75 * whole.iterations as f64,
+                "Re {re}: {} iterations to the stall against {} whole",
+                to_stall.iterations,
+                whole.iterations
+            );
+        }
+    }
 }

@@ -39,6 +39,11 @@ pub fn run(a: &PolarArgs) -> Result<Output> {
     if a.re.is_empty() {
         bail!("--re: give one or more Reynolds numbers");
     }
+    if let Some(d) = a.past_stall
+        && !(d > 0.0 && d <= 30.0)
+    {
+        bail!("--past-stall {d}° outside (0, 30]");
+    }
     if !(a.timeout > 0.0 && a.timeout <= 3600.0) {
         bail!("--timeout {} s outside (0, 3600]", a.timeout);
     }
@@ -57,6 +62,8 @@ pub fn run(a: &PolarArgs) -> Result<Output> {
                         deflection_deg: d,
                     }),
                     alphas_deg: alphas.clone(),
+                    past_stall_deg: a.past_stall,
+                    coarse_every: None,
                 };
                 xfoil.polar(&a.airfoil, &req, &a.work_dir.join(format!("re{re:.0}")))
             })

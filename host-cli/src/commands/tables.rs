@@ -28,6 +28,7 @@ fn settings(a: &TablesArgs) -> Settings {
         extra_cd0: a.extra_cd0,
         stall_reynolds: a.stall_reynolds.into(),
         viscous: a.viscous.into(),
+        polars: tailless_pipeline::PolarExtent::Full,
         resolution: tailless_pipeline::Resolution::TABLES,
         cache: None,
         quiet: false,

@@ -51,6 +51,59 @@ fn real_xfoil_reproduces_the_fixture_polar() {
     assert!(std::fs::read_to_string(svg).unwrap().contains("Re 200000"));
 }
 
+/// `--past-stall 2` on the Clark Y at Re 2e5: the sweep up ends at 14.5°, 2° past its
+/// clmax at 12.5°, so nothing above is asked (nor called skipped), and its rows to 14°
+/// are the fixture's; a margin of 0 is refused, naming the flag and the range.
+#[test]
+fn past_the_stall_the_polar_ends() {
+    if !have("xfoil") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let work = dir.path().join("w");
+    let v = json(&[
+        "polar",
+        fixture("xfoil/clarky.dat").to_str().unwrap(),
+        "--re",
+        "200000",
+        "--alpha",
+        "0..18:0.5",
+        "--past-stall",
+        "2",
+        "--work-dir",
+        work.to_str().unwrap(),
+    ]);
+    let p = &v["polars"][0];
+    let rows = p["rows"].as_array().unwrap();
+    let last = rows.last().and_then(|r| r[0].as_f64());
+    assert_eq!(last, Some(14.5), "{p}");
+    assert_eq!(p["skipped_alpha_deg"], serde_json::json!([]), "{p}");
+    assert_eq!(f(&p["fits"], "cl_max"), 1.3968, "{p}");
+    let sent = std::fs::read_to_string(work.join("re200000/run_stdin.txt")).unwrap();
+    assert!(
+        sent.contains("alfa 14.5\n") && !sent.contains("alfa 15\n"),
+        "{sent}"
+    );
+    let fixture_text = std::fs::read_to_string(fixture("xfoil/clarky_re200k.pol")).unwrap();
+    let expected = tailless::aero::polar::parse_pacc(&fixture_text, "fixture").unwrap();
+    let mut compared = 0;
+    for r in rows {
+        let (a, cl) = (r[0].as_f64().unwrap(), r[1].as_f64().unwrap());
+        if let Some(e) = expected.rows.iter().find(|e| e.0 == a) {
+            assert!((cl - e.1).abs() < 0.02, "α {a}: cl {cl} vs {}", e.1);
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 29, "0° to 14° (the fixture's end)");
+    let e = fails(&[
+        "polar",
+        fixture("xfoil/clarky.dat").to_str().unwrap(),
+        "--past-stall",
+        "0",
+    ]);
+    assert!(e.contains("--past-stall 0° outside (0, 30]"), "{e}");
+}
+
 /// Forced transition near the leading edge (a trip, a rough painted nose) turns the whole
 /// chord turbulent: more drag at every α than free transition, whose laminar run is long
 /// at Re 2e5; the trip is in the session's script; a trip off the chord is refused.

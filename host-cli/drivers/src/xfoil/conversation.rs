@@ -16,11 +16,14 @@ use std::time::Instant;
 const SETUP_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
 
 /// What Xfoil printed for one `ALFA`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Answer {
     pub converged: bool,
     /// Newton iterations it took (or spent failing).
     pub iterations: usize,
+    /// The section lift coefficient of the last iteration (`CL =`, four decimals as the
+    /// polar file's), the converged one when `converged`.
+    pub cl: Option<f64>,
 }
 
 impl Answer {
@@ -30,6 +33,12 @@ impl Answer {
             converged: printed.contains("Point added to stored polar")
                 && !printed.contains("VISCAL:  Convergence failed"),
             iterations: printed.matches("rms:").count(),
+            cl: printed
+                .rsplit("CL =")
+                .next()
+                .filter(|_| printed.contains("CL ="))
+                .and_then(|t| t.split_whitespace().next())
+                .and_then(|w| w.parse().ok()),
         }
     }
 }
@@ -49,6 +58,10 @@ pub struct Conversation {
     timeout_s: f64,
     /// Newton iterations over the session.
     pub iterations: usize,
+    /// Every α asked, in order.
+    pub asked: Vec<f64>,
+    /// Points Xfoil added to the polar file (one row each).
+    pub rows_written: usize,
     in_setup: bool,
 }
 
@@ -145,6 +158,8 @@ impl Conversation {
             tag: tag.to_string(),
             timeout_s: program.timeout.as_secs_f64(),
             iterations: 0,
+            asked: vec![],
+            rows_written: 0,
             in_setup: false,
         };
         c.send(header)?;
@@ -247,6 +262,8 @@ impl Conversation {
         self.send(&format!("alfa {alpha_deg}\n"))?;
         let answer = Answer::of(&self.until_prompt()?);
         self.iterations += answer.iterations;
+        self.asked.push(alpha_deg);
+        self.rows_written += usize::from(answer.converged);
         Ok(answer)
     }
 
@@ -290,7 +307,33 @@ impl Conversation {
 
 #[cfg(test)]
 mod tests {
-    use super::prompt_end;
+    use super::{Answer, prompt_end};
+
+    /// The end of Xfoil 6.99's answer to `ALFA 0` on MH 78 at Re 1e5 (the ITU bundle's
+    /// session): the polar file's row says cl 0.2623.
+    const CONVERGED: &str = "   6   rms: 0.9738E-03   max: 0.9721E-02   D at   52  1
+       a =  0.000      CL =  0.2623
+      Cm =  0.0016     CD =  0.02051   =>   CDf =  0.00843    CDp =  0.01208
+
+   7   rms: 0.9172E-05   max: -.5686E-04   D at   51  1
+       a =  0.000      CL =  0.2623
+      Cm =  0.0016     CD =  0.02051   =>   CDf =  0.00844    CDp =  0.01207
+      9.000   10.1468   0.020510   0.003249   0.007807   0.004559    0.4051     #
+
+ Point added to stored polar  1
+ Point written to save file  run.pol
+";
+
+    #[test]
+    fn an_answer_gives_its_verdict_iterations_and_last_cl() {
+        let a = Answer::of(CONVERGED);
+        assert_eq!((a.converged, a.iterations, a.cl), (true, 2, Some(0.2623)));
+        let failed = "  30   rms: 0.1E-01   max: 0.1E+00\n       a = 16.000      CL =  0.9512\n VISCAL:  Convergence failed\n      9.000   28.3101   0.064622\n";
+        let a = Answer::of(failed);
+        assert_eq!((a.converged, a.cl), (false, Some(0.9512)));
+        assert_eq!(Answer::of(" Polar accumulation enabled\n").cl, None);
+        assert_eq!(Answer::of("  CL = ****").cl, None);
+    }
 
     #[test]
     fn the_oper_prompt_is_found_and_other_prompts_are_not() {
