@@ -175,7 +175,8 @@ pub struct Built {
     pub hits: usize,
     pub runs: usize,
     pub notes: Vec<String>,
-    /// Wall time of each stage, s, in order.
+    /// Wall time of each stage, s, in order (Xfoil's overlaps the parasite drag's and
+    /// AVL's, so they add up to more than the build's).
     pub timings: Vec<(&'static str, f64)>,
 }
 
@@ -324,20 +325,33 @@ pub fn build_with(s: &Settings, avl: &mut AvlSession) -> Result<Built> {
     progress.done();
     clock.lap("geometry");
 
-    progress.stage("Xfoil polars");
-    let sections = section_polars(&ac, s.polars, &s.tools, timeout, &dirs, &progress)?;
-    progress.done();
-    clock.lap("xfoil");
-
-    progress.stage("parasite drag");
-    let (parasite, cd0_fit) = parasite(&ac, s)?;
-    progress.done();
-    clock.lap("parasite");
-
-    progress.stage("AVL sweeps");
-    let sweeps = avl_sweeps(avl, &s.resolution, &geometry, &dirs)?;
-    progress.done();
-    clock.lap("avl");
+    // The section polars, the parasite drag and the AVL sweeps need only the geometry:
+    // Xfoil runs beside AVL, not before it (a cold design's two long waits, overlapped).
+    progress.stage("Xfoil polars, parasite drag, AVL sweeps");
+    let (sections, parasite_and_fit, sweeps) = std::thread::scope(|scope| {
+        let xfoil = scope.spawn(|| {
+            let t = std::time::Instant::now();
+            let r = section_polars(&ac, s.polars, &s.tools, timeout, &dirs, &progress);
+            (r, t.elapsed().as_secs_f64())
+        });
+        let t = std::time::Instant::now();
+        let parasite = parasite(&ac, s);
+        let parasite_s = t.elapsed().as_secs_f64();
+        let sweeps = avl_sweeps(avl, &s.resolution, &geometry, &dirs);
+        let avl_s = t.elapsed().as_secs_f64() - parasite_s;
+        let xfoil = xfoil
+            .join()
+            .unwrap_or_else(|_| (Err(anyhow!("the Xfoil stage panicked")), 0.0));
+        clock.overlapped(&[("xfoil", xfoil.1), ("parasite", parasite_s), ("avl", avl_s)]);
+        (xfoil.0, parasite, sweeps)
+    });
+    // Errors in stage order: a study records the first stage that failed.
+    let sections = sections?;
+    let (parasite, cd0_fit) = parasite_and_fit?;
+    let sweeps = sweeps?;
+    for _ in 0..3 {
+        progress.done();
+    }
 
     progress.stage("Xfoil polars of the controls deflected");
     // Only where the trimmed table is to hold the strips' drag: they are five times the
@@ -413,6 +427,12 @@ impl Clock {
         let now = std::time::Instant::now();
         self.laps.push((what, (now - self.last).as_secs_f64()));
         self.last = now;
+    }
+
+    /// Stages that ran at once, each with its own wall time; the next lap starts now.
+    fn overlapped(&mut self, stages: &[(&'static str, f64)]) {
+        self.laps.extend_from_slice(stages);
+        self.last = std::time::Instant::now();
     }
 }
 
