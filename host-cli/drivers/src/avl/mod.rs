@@ -253,11 +253,10 @@ impl Backend {
         match self {
             Backend::Executable(avl) => executable::identify(avl, dir, deck),
             Backend::Optvl(python) => {
-                let run = python.session(
-                    dir,
-                    "optvl_probe",
-                    "import optvl\nprint('optvl', getattr(optvl, '__version__', 'unknown'))\n",
-                )?;
+                // The installed distribution's version, read without importing optvl:
+                // its import (numpy, its Fortran) is most of a probe's 0.4 s, and the
+                // bridge imports it again for the cases.
+                let run = python.session(dir, "optvl_probe", OPTVL_VERSION_PROBE)?;
                 let out = std::fs::read_to_string(&run.stdout_path).unwrap_or_default();
                 if let Some(e) = optvl_missing(python, &run) {
                     return Err(e);
@@ -316,6 +315,16 @@ impl Backend {
 const OPTVL_PRECISION: &str = "double";
 
 /// The error for a Python that has no optvl, when its session says so.
+/// Prints `optvl VERSION` from the package's metadata, or says on stderr, as a failed
+/// import would, that there is no optvl.
+const OPTVL_VERSION_PROBE: &str = "from importlib.metadata import version, PackageNotFoundError
+import sys
+try:
+    print('optvl', version('optvl'))
+except PackageNotFoundError:
+    sys.exit(\"No module named 'optvl'\")
+";
+
 fn optvl_missing(python: &Program, run: &super::Session) -> Option<anyhow::Error> {
     let stderr = std::fs::read_to_string(&run.stderr_path).unwrap_or_default();
     stderr.contains("No module named 'optvl'").then(|| {
