@@ -944,8 +944,30 @@ pub struct TablesArgs {
     /// Reynolds number. bundle.json carries both either way.
     #[arg(long, value_enum, default_value = "buildup")]
     pub viscous: ViscousArg,
+    /// How much of each section polar Xfoil is asked for: whole (α −4° to 18° every
+    /// 0.5°), or to-stall, only what clmax needs (2° steps to the first stall, then every
+    /// 0.5° from 2° below it to 2° past it; a third of the work on MH 78, buildup drag
+    /// only). clmax is then the first stall's, which at a low Reynolds number can be below
+    /// the whole sweep's when Xfoil finds a higher branch past the stall.
+    #[arg(long, value_enum, default_value = "whole")]
+    pub polars: PolarsArg,
     #[command(flatten)]
     pub tools: ToolArgs,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum PolarsArg {
+    Whole,
+    ToStall,
+}
+
+impl From<PolarsArg> for tailless_pipeline::PolarExtent {
+    fn from(v: PolarsArg) -> Self {
+        match v {
+            PolarsArg::Whole => Self::Whole,
+            PolarsArg::ToStall => Self::ToStall,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]

@@ -103,18 +103,22 @@ pub enum Viscous {
 }
 
 /// How much of each section polar Xfoil is asked for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PolarExtent {
-    /// α −4° to 18° every 0.5°: what the polar plots show and the strips' drag reads.
-    Full,
+    /// α −4° to 18° every 0.5°: what the polar plots show and the strips' drag reads;
+    /// clmax is the highest cl anywhere in it.
+    #[default]
+    Whole,
     /// What clmax needs, which is all a bundle with the buildup's drag reads of a polar:
     /// α from 0° up every 2° to the first stall, then every 0.5° from a fresh boundary
     /// layer 2° below the highest of those, to 2° past the stall (see
-    /// [`PolarRequest::coarse_every`](tailless_drivers::xfoil::PolarRequest)). On the ITU
-    /// aircraft: 1126 Newton iterations against [`Full`](Self::Full)'s 3146, the same
-    /// clmax at every Reynolds number, and every point it gives equal to Full's to the
-    /// printed digits.
+    /// [`PolarRequest::coarse_every`](tailless_drivers::xfoil::PolarRequest)). clmax is
+    /// then the first stall's. On the ITU aircraft's MH 78: 1126 Newton iterations
+    /// against [`Whole`](Self::Whole)'s 3146, the same clmax at all 7 Reynolds numbers,
+    /// and every point equal to Whole's to the printed digits. On the Davis B24 the
+    /// same at 6 of 7; at Re 1e5 Xfoil finds, past a first stall (0.845 at 6°) and four
+    /// failed points, a branch with 1.252 at 11.5° that the whole sweep takes as clmax.
     ToStall,
 }
 
@@ -480,7 +484,7 @@ mod tests {
             extra_cd0: 0.004,
             stall_reynolds: tailless_analyses::aero::tables::StallReynolds::Mac,
             viscous: Viscous::Buildup,
-            polars: PolarExtent::Full,
+            polars: PolarExtent::Whole,
             resolution: Resolution::TABLES,
             cache: None,
             quiet: true,

@@ -110,7 +110,7 @@ pub fn section_polars(
         }
     }
     let (alphas, past_stall, coarse, extent_key): (Vec<f64>, _, _, _) = match extent {
-        PolarExtent::Full => (
+        PolarExtent::Whole => (
             (0..=44).map(|k| -4.0 + 0.5 * k as f64).collect(),
             None,
             None,

@@ -28,7 +28,7 @@ fn settings(a: &TablesArgs) -> Settings {
         extra_cd0: a.extra_cd0,
         stall_reynolds: a.stall_reynolds.into(),
         viscous: a.viscous.into(),
-        polars: tailless_pipeline::PolarExtent::Full,
+        polars: a.polars.into(),
         resolution: tailless_pipeline::Resolution::TABLES,
         cache: None,
         quiet: false,
@@ -420,6 +420,7 @@ pub fn stall(a: &StallArgs) -> Result<Output> {
         extra_cd0: 0.005,
         stall_reynolds: a.stall_reynolds,
         viscous: crate::cli::ViscousArg::Buildup,
+        polars: crate::cli::PolarsArg::Whole,
         tools: a.tools.clone(),
     }))?;
     let air = air_at(a.altitude)?;

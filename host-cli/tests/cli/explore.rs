@@ -20,6 +20,8 @@ seed = 5
 [avl]
 chordwise = 6
 spanwise = 12
+[tables]
+polars = "to_stall"
 [propeller]
 diameter = "12 in"
 pitch = "8 in"
@@ -246,6 +248,11 @@ fn a_study_file_with_a_bad_variable_is_refused_by_name() {
             "chordwise = 6",
             "chordwise = 60",
             ["[avl]", "chordwise 2..40"],
+        ),
+        (
+            "polars = \"to_stall\"",
+            "polars = \"sideways\"",
+            ["sideways", "`whole` or `to_stall`"],
         ),
     ] {
         std::fs::write(&s, text.replace(from, to)).unwrap();

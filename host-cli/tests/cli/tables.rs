@@ -338,6 +338,31 @@ fn a_failed_run_leaves_the_old_bundle() {
     );
 }
 
+/// The strips' drag reads the whole of each polar: asked with polars to the stall only,
+/// the run is refused before any program runs, and the old bundle stays.
+#[test]
+fn polars_to_the_stall_are_refused_with_the_strips_drag() {
+    let out = tempfile::tempdir().unwrap();
+    std::fs::write(out.path().join("bundle.bin"), b"old").unwrap();
+    let e = fails(&[
+        "tables",
+        itu().join("aircraft.toml").to_str().unwrap(),
+        "-o",
+        out.path().to_str().unwrap(),
+        "--viscous",
+        "strips",
+        "--polars",
+        "to-stall",
+        "--xfoil",
+        "/nonexistent/xfoil",
+    ]);
+    assert!(e.contains("strips' drag reads whole polars"), "{e}");
+    assert_eq!(
+        std::fs::read(out.path().join("bundle.bin")).unwrap(),
+        b"old"
+    );
+}
+
 #[test]
 fn a_wing_the_elevon_cannot_trim_to_stall_stalls_stick_fixed() {
     if !have("xfoil") || !have("python3") {

@@ -17,9 +17,7 @@ use tailless_core::mission::{Mission, NullRecorder, run};
 use tailless_core::vehicle::Vehicle;
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::units;
-use tailless_pipeline::{
-    AvlSession, Built, PolarExtent, Settings, Tools, Viscous, build_with, hash,
-};
+use tailless_pipeline::{AvlSession, Built, Settings, Tools, Viscous, build_with, hash};
 
 /// What every case shares.
 pub struct Shared {
@@ -388,8 +386,7 @@ fn chain(
         extra_cd0: sh.study.tables.extra_cd0,
         stall_reynolds: StallReynolds::Mac,
         viscous: Viscous::Buildup,
-        // A case's bundle reads only each polar's clmax (see PolarExtent::ToStall).
-        polars: PolarExtent::ToStall,
+        polars: sh.study.tables.polars,
         resolution: sh.study.resolution,
         cache: Some(sh.cache.clone()),
         quiet: true,

@@ -136,6 +136,9 @@ pub struct TablesSpec {
     /// Altitude of the trimmed CD table's air (m, or with a unit).
     #[serde(default = "zero")]
     pub reference_altitude: String,
+    /// "whole" (the default, as `tailless tables`) or "to_stall": see `--polars`.
+    #[serde(default)]
+    pub polars: tailless_pipeline::PolarExtent,
 }
 
 fn half() -> f64 {
@@ -154,6 +157,7 @@ impl Default for TablesSpec {
             laminar_fraction: half(),
             extra_cd0: extra(),
             reference_altitude: zero(),
+            polars: tailless_pipeline::PolarExtent::Whole,
         }
     }
 }
