@@ -333,15 +333,23 @@ pub fn build_with(s: &Settings, avl: &mut AvlSession) -> Result<Built> {
     // Xfoil runs beside AVL, not before it (a cold design's two long waits, overlapped).
     progress.stage("Xfoil polars, parasite drag, AVL sweeps");
     let (sections, parasite_and_fit, sweeps) = std::thread::scope(|scope| {
+        let (checked, xfoil_found) = std::sync::mpsc::channel();
         let xfoil = scope.spawn(|| {
             let t = std::time::Instant::now();
-            let r = section_polars(&ac, s.polars, &s.tools, timeout, &dirs, &progress);
+            let r = section_polars(&ac, s.polars, &s.tools, timeout, &dirs, &progress, checked);
             (r, t.elapsed().as_secs_f64())
         });
+        // AVL only once Xfoil is there (or not needed): a missing Xfoil is said at once,
+        // not after AVL's cases.
+        let go = xfoil_found.recv().is_ok();
         let t = std::time::Instant::now();
         let parasite = parasite(&ac, s);
         let parasite_s = t.elapsed().as_secs_f64();
-        let sweeps = avl_sweeps(avl, &s.resolution, &geometry, &dirs);
+        let sweeps = if go {
+            avl_sweeps(avl, &s.resolution, &geometry, &dirs)
+        } else {
+            Err(anyhow!("AVL not run: the section polars failed"))
+        };
         let avl_s = t.elapsed().as_secs_f64() - parasite_s;
         let xfoil = xfoil
             .join()

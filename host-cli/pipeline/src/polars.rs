@@ -94,6 +94,10 @@ const PAST_STALL_DEG: f64 = 2.0;
 /// (see [`PolarRequest::coarse_every`]).
 const COARSE_EVERY: usize = 4;
 
+/// Every polar of every section airfoil, from the cache or Xfoil. `checked` is sent
+/// once Xfoil is known to be there, or not needed (every polar cached); it is dropped
+/// unsent if Xfoil is needed and cannot be started, so a caller waiting on it learns at
+/// once.
 pub fn section_polars(
     ac: &Aircraft,
     extent: PolarExtent,
@@ -101,6 +105,7 @@ pub fn section_polars(
     timeout: Duration,
     dirs: &Dirs,
     progress: &Progress,
+    checked: std::sync::mpsc::Sender<()>,
 ) -> Result<SectionPolars> {
     let mut foils: Vec<(String, String)> = vec![];
     for s in &ac.wing.sections {
@@ -129,17 +134,26 @@ pub fn section_polars(
         .iter()
         .flat_map(|&re| (0..foils.len()).map(move |i| (i, re)))
         .collect();
+    let bl = &ac.boundary_layer;
+    let setting = format!(
+        "n{} xtr{} {} {extent_key} {}",
+        bl.ncrit,
+        bl.xtr_top,
+        bl.xtr_bottom,
+        sweep_identity()
+    );
+    let key_of =
+        |i: usize, re: f64| format!("xfoil-{}", hash(&[&foils[i].1, &re.to_string(), &setting]));
+    if jobs
+        .iter()
+        .any(|&(i, re)| !dirs.cache.join(format!("{}.json", key_of(i, re))).is_file())
+    {
+        Xfoil::find(tools.xfoil.clone(), timeout)?;
+    }
+    let _ = checked.send(());
     let runs_bar = progress.runs(jobs.len(), "  Xfoil {bar:30} {pos}/{len} polars");
     let results: Vec<Result<PolarJob>> = crate::queue::in_order(&jobs, |&(i, re)| {
-        let bl = &ac.boundary_layer;
-        let setting = format!(
-            "n{} xtr{} {} {extent_key} {}",
-            bl.ncrit,
-            bl.xtr_top,
-            bl.xtr_bottom,
-            sweep_identity()
-        );
-        let key = format!("xfoil-{}", hash(&[&foils[i].1, &re.to_string(), &setting]));
+        let key = key_of(i, re);
         let mut h = 0;
         // The tool's identity travels with its cached result, for the provenance.
         let (polar, skipped, tool): (Polar, Vec<f64>, String) =

@@ -319,48 +319,36 @@ fn strip_profile_drag(out: &Path) {
     assert!((t - 15_642.0).abs() < 60.0, "{t}");
 }
 
+/// A run that fails leaves the old bundle: Xfoil missing, or polars to the stall asked
+/// with the strips' drag (which reads the whole of each polar; refused before any
+/// program runs).
 #[test]
 fn a_failed_run_leaves_the_old_bundle() {
     let out = tempfile::tempdir().unwrap();
     std::fs::write(out.path().join("bundle.bin"), b"old").unwrap();
-    let e = fails(&[
-        "tables",
-        itu().join("aircraft.toml").to_str().unwrap(),
-        "-o",
-        out.path().to_str().unwrap(),
-        "--xfoil",
-        "/nonexistent/xfoil",
-    ]);
-    assert!(e.contains("Xfoil"), "{e}");
-    assert_eq!(
-        std::fs::read(out.path().join("bundle.bin")).unwrap(),
-        b"old"
-    );
-}
-
-/// The strips' drag reads the whole of each polar: asked with polars to the stall only,
-/// the run is refused before any program runs, and the old bundle stays.
-#[test]
-fn polars_to_the_stall_are_refused_with_the_strips_drag() {
-    let out = tempfile::tempdir().unwrap();
-    std::fs::write(out.path().join("bundle.bin"), b"old").unwrap();
-    let e = fails(&[
-        "tables",
-        itu().join("aircraft.toml").to_str().unwrap(),
-        "-o",
-        out.path().to_str().unwrap(),
-        "--viscous",
-        "strips",
-        "--polars",
-        "to-stall",
-        "--xfoil",
-        "/nonexistent/xfoil",
-    ]);
-    assert!(e.contains("strips' drag reads whole polars"), "{e}");
-    assert_eq!(
-        std::fs::read(out.path().join("bundle.bin")).unwrap(),
-        b"old"
-    );
+    for (extra, says) in [
+        (&[][..], "Xfoil"),
+        (
+            &["--viscous", "strips", "--polars", "to-stall"][..],
+            "strips' drag reads whole polars",
+        ),
+    ] {
+        let ac = itu().join("aircraft.toml");
+        let mut args = vec![
+            "tables",
+            ac.to_str().unwrap(),
+            "-o",
+            out.path().to_str().unwrap(),
+        ];
+        args.extend(["--xfoil", "/nonexistent/xfoil"]);
+        args.extend(extra);
+        let e = fails(&args);
+        assert!(e.contains(says), "{e}");
+        assert_eq!(
+            std::fs::read(out.path().join("bundle.bin")).unwrap(),
+            b"old"
+        );
+    }
 }
 
 #[test]
