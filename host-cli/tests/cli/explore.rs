@@ -260,3 +260,28 @@ fn a_study_file_with_a_bad_variable_is_refused_by_name() {
         assert!(says.iter().all(|w| e.contains(w)), "{to}: {e}");
     }
 }
+
+/// A baseline that fails (here Xfoil missing) is said on stderr and in the summary, and
+/// the next run tries it again rather than keeping the failure: it may have been the
+/// machine's, not the design's.
+#[test]
+fn a_failed_baseline_is_said_and_run_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = study(dir.path());
+    let out = dir.path().join("o");
+    for run in 0..2 {
+        let o = tailless()
+            .args(["explore", s.to_str().unwrap(), "-o", out.to_str().unwrap()])
+            .args(["--limit", "0", "--xfoil", "/nonexistent/xfoil", "--json"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "run {run}");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            stderr.contains("the baseline failed at xfoil"),
+            "run {run}: {stderr}"
+        );
+        let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(v["baseline_failure"]["stage"], "xfoil", "run {run}: {v}");
+    }
+}

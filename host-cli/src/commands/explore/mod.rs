@@ -77,13 +77,28 @@ pub fn run(a: &ExploreRunArgs) -> Result<Output> {
     bar.set_position((share - pending.len().min(share)) as u64);
     // The baseline through the same chain, once per output directory: the report
     // compares the optimum with it.
+    // A failed one is run again: its failure may have been the machine's (Xfoil
+    // missing), not the design's.
     let baseline_path = a.out.join("baseline.json");
-    if !baseline_path.is_file() {
-        let mut avl = AvlSession::new(backend.clone(), false);
-        let mut b = case::run_baseline(&shared, total, &mut avl)?;
-        b.cases = total;
-        write_atomic(&baseline_path, serde_json::to_string_pretty(&b)?.as_bytes())?;
-    }
+    let kept: Option<Record> = std::fs::read_to_string(&baseline_path)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let baseline_failure = match kept {
+        Some(b) if b.failure.is_none() => None,
+        _ => {
+            let mut avl = AvlSession::new(backend.clone(), false);
+            let mut b = case::run_baseline(&shared, total, &mut avl)?;
+            b.cases = total;
+            write_atomic(&baseline_path, serde_json::to_string_pretty(&b)?.as_bytes())?;
+            if let Some(f) = &b.failure {
+                eprintln!(
+                    "warning: the baseline failed at {}: {}; the report has nothing to compare the optimum with (it is run again next time)",
+                    f.stage, f.reason
+                );
+            }
+            b.failure
+        }
+    };
     let mut out = Appender::open(&records_path, complete)?;
     let t0 = Instant::now();
     let mut new: Vec<Record> = Vec::with_capacity(pending.len());
@@ -162,7 +177,7 @@ pub fn run(a: &ExploreRunArgs) -> Result<Output> {
     let all = records::join(vec![(records_path.clone(), all)])?;
     let csv_path = records_path.with_extension("csv");
     write_atomic(&csv_path, records::csv(&all).as_bytes())?;
-    summary(
+    let mut out = summary(
         &shared.study,
         &all,
         &new,
@@ -170,7 +185,12 @@ pub fn run(a: &ExploreRunArgs) -> Result<Output> {
         processes,
         share,
         &records_path,
-    )
+    )?;
+    if let Some(f) = &baseline_failure {
+        let _ = writeln!(out.text, "  baseline failed at {}: {}", f.stage, f.reason);
+    }
+    out.json["baseline_failure"] = serde_json::to_value(&baseline_failure)?;
+    Ok(out)
 }
 
 /// The counts, the failures by reason, the time by stage, the filtered best.
