@@ -314,7 +314,6 @@ impl Backend {
 /// optvl computes in double precision.
 const OPTVL_PRECISION: &str = "double";
 
-/// The error for a Python that has no optvl, when its session says so.
 /// Prints `optvl VERSION` from the package's metadata, or says on stderr, as a failed
 /// import would, that there is no optvl.
 const OPTVL_VERSION_PROBE: &str = "from importlib.metadata import version, PackageNotFoundError
@@ -325,6 +324,7 @@ except PackageNotFoundError:
     sys.exit(\"No module named 'optvl'\")
 ";
 
+/// The error for a Python that has no optvl, when its session says so.
 fn optvl_missing(python: &Program, run: &super::Session) -> Option<anyhow::Error> {
     let stderr = std::fs::read_to_string(&run.stderr_path).unwrap_or_default();
     stderr.contains("No module named 'optvl'").then(|| {

@@ -75,10 +75,9 @@ pub fn run(a: &ExploreRunArgs) -> Result<Output> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_position((share - pending.len().min(share)) as u64);
-    // The baseline through the same chain, once per output directory: the report
-    // compares the optimum with it.
-    // A failed one is run again: its failure may have been the machine's (Xfoil
-    // missing), not the design's.
+    // The baseline through the same chain, once per output directory (the report
+    // compares the optimum with it); a failed one is run again, as its failure may have
+    // been the machine's (Xfoil missing), not the design's.
     let baseline_path = a.out.join("baseline.json");
     let kept: Option<Record> = std::fs::read_to_string(&baseline_path)
         .ok()
