@@ -216,8 +216,8 @@ impl Xfoil {
         if let Some(k) = req.coarse_every.filter(|&k| k > 1)
             && !up.is_empty()
         {
-            let start = coarse_pass(&mut x, up, k)?;
-            coarse = Some((x.rows_written, up.get(start).copied().unwrap_or(0.0)));
+            let (start, rows) = coarse_pass(&mut x, up, k)?;
+            coarse = Some((rows, up.get(start).copied().unwrap_or(0.0)));
             x.fresh_boundary_layer()?;
             fine_up = up.get(start..).unwrap_or(up);
         }
@@ -356,18 +356,20 @@ struct Swept {
 
 /// Up every `k`-th α of `up` from its first, each from the last, to the first stall (a
 /// point not converged, or no higher than the one before). The index in `up` one coarse
-/// step below the highest, where the fine pass starts (0 if none converged).
-fn coarse_pass(x: &mut Conversation, up: &[f64], k: usize) -> Result<usize> {
-    let mut best: Option<(usize, f64)> = None;
+/// step below the highest, where the fine pass starts (0 if none converged), and the
+/// rows the pass added to the polar file (one per converged point).
+fn coarse_pass(x: &mut Conversation, up: &[f64], k: usize) -> Result<(usize, usize)> {
+    let (mut best, mut rows): (Option<(usize, f64)>, usize) = (None, 0);
     for i in (0..up.len()).step_by(k) {
         let Some(&a) = up.get(i) else { break };
         let answer = x.alfa(a)?;
+        rows += usize::from(answer.converged);
         match (answer.converged, answer.cl) {
             (true, Some(cl)) if best.is_none_or(|b| cl > b.1) => best = Some((i, cl)),
             _ => break,
         }
     }
-    Ok(best.map_or(0, |(i, _)| i.saturating_sub(k)))
+    Ok((best.map_or(0, |(i, _)| i.saturating_sub(k)), rows))
 }
 
 /// `peak` raised to (α, cl) if `answer` converged above it.

@@ -34,10 +34,8 @@ impl Answer {
                 && !printed.contains("VISCAL:  Convergence failed"),
             iterations: printed.matches("rms:").count(),
             cl: printed
-                .rsplit("CL =")
-                .next()
-                .filter(|_| printed.contains("CL ="))
-                .and_then(|t| t.split_whitespace().next())
+                .rsplit_once("CL =")
+                .and_then(|(_, t)| t.split_whitespace().next())
                 .and_then(|w| w.parse().ok()),
         }
     }
@@ -60,8 +58,6 @@ pub struct Conversation {
     pub iterations: usize,
     /// Every α asked, in order.
     pub asked: Vec<f64>,
-    /// Points Xfoil added to the polar file (one row each).
-    pub rows_written: usize,
     in_setup: bool,
 }
 
@@ -159,7 +155,6 @@ impl Conversation {
             timeout_s: program.timeout.as_secs_f64(),
             iterations: 0,
             asked: vec![],
-            rows_written: 0,
             in_setup: false,
         };
         c.send(header)?;
@@ -263,7 +258,6 @@ impl Conversation {
         let answer = Answer::of(&self.until_prompt()?);
         self.iterations += answer.iterations;
         self.asked.push(alpha_deg);
-        self.rows_written += usize::from(answer.converged);
         Ok(answer)
     }
 
