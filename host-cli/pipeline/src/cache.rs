@@ -17,6 +17,15 @@ pub fn hash(parts: &[&str]) -> String {
     format!("{h:016x}")
 }
 
+/// Whether `dir` holds a value under `key` (readable or not: [`cached`] decides).
+pub(crate) fn is_cached(dir: &Path, key: &str) -> bool {
+    entry(dir, key).is_file()
+}
+
+fn entry(dir: &Path, key: &str) -> std::path::PathBuf {
+    dir.join(format!("{key}.json"))
+}
+
 /// The value cached under `key` in `dir` (counted in `hits`), else `compute`'s, stored.
 pub fn cached<T: serde::Serialize + serde::de::DeserializeOwned>(
     dir: &Path,
@@ -24,7 +33,7 @@ pub fn cached<T: serde::Serialize + serde::de::DeserializeOwned>(
     hits: &mut usize,
     compute: impl FnOnce() -> Result<T>,
 ) -> Result<T> {
-    let path = dir.join(format!("{key}.json"));
+    let path = entry(dir, key);
     if let Some(v) = std::fs::read_to_string(&path)
         .ok()
         .and_then(|t| serde_json::from_str(&t).ok())

@@ -146,7 +146,7 @@ pub fn section_polars(
         |i: usize, re: f64| format!("xfoil-{}", hash(&[&foils[i].1, &re.to_string(), &setting]));
     if jobs
         .iter()
-        .any(|&(i, re)| !dirs.cache.join(format!("{}.json", key_of(i, re))).is_file())
+        .any(|&(i, re)| !crate::cache::is_cached(&dirs.cache, &key_of(i, re)))
     {
         Xfoil::find(tools.xfoil.clone(), timeout)?;
     }
