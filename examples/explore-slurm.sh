@@ -14,6 +14,7 @@
 #SBATCH --job-name=tailless-explore
 #SBATCH --cpus-per-task=1
 #SBATCH --output=tailless-explore-%A_%a.out
+#SBATCH --error=tailless-explore-%A_%a.err
 set -euo pipefail
 study=${1:?usage: sbatch --array=1-N explore-slurm.sh STUDY OUT [CACHE]}
 out=${2:?usage: sbatch --array=1-N explore-slurm.sh STUDY OUT [CACHE]}

@@ -13,7 +13,7 @@ study=$root/tests/slurm/study.toml
 "$bin" --json explore "$study" -o "$work/single" --cache "$work/cache" > "$work/single.json"
 python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print("single run:", d["done"], "cases,", d["failed"], "failed,", round(d["wall_s"], 1), "s")' "$work/single.json"
 sbatch --wait --array=1-3 --export=ALL,TAILLESS="$bin" --chdir="$work" \
-  --output="$work/task-%a.out" "$root/examples/explore-slurm.sh" "$study" "$work/sharded" "$work/cache"
+  --output="$work/task-%a.out" --error="$work/task-%a.err" "$root/examples/explore-slurm.sh" "$study" "$work/sharded" "$work/cache"
 for t in "$work"/task-*.out; do
   python3 -c 'import json,sys; d=json.load(open(sys.argv[1])); print(sys.argv[1].rsplit("/",1)[1], d["done"], "of", d["cases"], "cases")' "$t"
 done
