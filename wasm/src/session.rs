@@ -136,7 +136,8 @@ impl Session {
     /// (`li-ion-8000-16c`, `molicel-p42a`, …). On an error the drive is unchanged and the
     /// message names the section, field and range.
     pub fn set_drive(&mut self, toml: &str) -> Result<Value> {
-        let file: DriveFile = toml::from_str(toml).map_err(|e| format!("drive: {e}"))?;
+        let file: DriveFile = toml::from_str(toml)
+            .map_err(|e| tailless_formats::keys::toml_error("drive", toml, &e).to_string())?;
         let (v, notes) = self.rebuild(Some(&file), self.propeller.as_deref())?;
         self.drive = Some(file);
         self.redriven = v;

@@ -51,7 +51,8 @@ pub const DEFAULT_CELL: &str = "lipo-enertech-2280";
 
 impl CellFile {
     pub fn parse(text: &str, origin: &str) -> Result<Self> {
-        let f: CellFile = toml::from_str(text).with_context(|| format!("cell file {origin}"))?;
+        let f: CellFile = toml::from_str(text)
+            .map_err(|e| crate::keys::toml_error(&format!("cell file {origin}"), text, &e))?;
         Cell::new(f.params).map_err(|e| anyhow!("cell file {origin}: {e}"))?;
         if let Some(d) = &f.dynamics {
             d.validate()

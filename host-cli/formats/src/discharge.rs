@@ -100,6 +100,14 @@ impl Discharge {
             line,
             msg,
         };
+        if let Some((line, key, near)) =
+            crate::comments::misspelt(text, &["pack", "capacity_after_gaps_ah", "chamber_c"])
+        {
+            return Err(bad(
+                line,
+                format!("unknown directive `# {key} = …` (did you mean `# {near} = …`?)"),
+            ));
+        }
         let mut lines = text
             .lines()
             .enumerate()

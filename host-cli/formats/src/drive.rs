@@ -142,7 +142,9 @@ impl MotorFile {
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read motor file {}", path.display()))?;
-        toml::from_str(&text).with_context(|| format!("motor file {}", path.display()))
+        toml::from_str(&text).map_err(|e| {
+            crate::keys::toml_error(&format!("motor file {}", path.display()), &text, &e)
+        })
     }
 }
 
@@ -151,7 +153,9 @@ impl DriveFile {
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read drive file {}", path.display()))?;
-        toml::from_str(&text).with_context(|| format!("drive file {}", path.display()))
+        toml::from_str(&text).map_err(|e| {
+            crate::keys::toml_error(&format!("drive file {}", path.display()), &text, &e)
+        })
     }
 
     /// This drive with `m`'s motor, and its ESC's law where `m` gives one.

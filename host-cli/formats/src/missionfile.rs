@@ -3,7 +3,7 @@
 //! "min_power" or "min_thrust".
 
 use crate::fields::Fields;
-use crate::units;
+use crate::{keys, units};
 use anyhow::{Result, anyhow, bail};
 use std::path::Path;
 use tailless_core::Real;
@@ -39,17 +39,60 @@ fn energy_j(s: &str) -> Result<f64, String> {
         .map_err(|_| format!("'{s}' is not an energy (J, kJ)"))
 }
 
+/// The keys each segment kind takes, beside [`SEGMENT_KEYS`].
+const KIND_KEYS: [(&str, &[&str]); 10] = [
+    ("launch", &["energy", "angle", "throttle", "max_sink"]),
+    (
+        "takeoff",
+        &[
+            "throttle",
+            "ground_cl",
+            "rolling_friction",
+            "wing_height",
+            "rotation",
+            "obstacle",
+        ],
+    ),
+    ("climb", &["to_altitude", "speed", "throttle"]),
+    ("accelerate", &["to_speed", "throttle"]),
+    ("turn", &["angle", "speed", "load_factor"]),
+    ("cruise", &["distance", "speed"]),
+    ("loiter", &["duration", "speed"]),
+    (
+        "loiter_until_discharged",
+        &["cutoff_multiple", "speed", "max_duration"],
+    ),
+    ("glide", &["to_altitude", "speed"]),
+    ("landing", &["ground_cl", "braking_friction", "free_roll"]),
+];
+
+/// The keys every segment takes.
+const SEGMENT_KEYS: [&str; 3] = ["kind", "start_altitude", "drop_payload"];
+
+/// The keys of `[settings]`.
+const SETTINGS_KEYS: [&str; 8] = [
+    "headwind",
+    "temperature_offset",
+    "cd0_increment",
+    "start_altitude",
+    "start_capacity_used",
+    "level_step_s",
+    "climb_step_s",
+    "dynamic_step_s",
+];
+
 pub fn parse(text: &str, origin: &Path) -> Result<Mission> {
-    let table: Table =
-        toml::from_str(text).map_err(|e| anyhow!("mission file {}: {e}", origin.display()))?;
-    for key in table.keys() {
-        if key != "settings" && key != "segment" {
-            bail!(
-                "mission file {}: unknown table '{key}' (use [settings] and [[segment]])",
-                origin.display()
-            );
-        }
-    }
+    let table: Table = toml::from_str(text)
+        .map_err(|e| keys::toml_error(&format!("mission file {}", origin.display()), text, &e))?;
+    read(&table, origin).map_err(|e| keys::locate(e, &table, text))
+}
+
+fn read(table: &Table, origin: &Path) -> Result<Mission> {
+    keys::only(
+        table,
+        &format!("mission file {}", origin.display()),
+        &["settings", "segment"],
+    )?;
     let empty = Table::new();
     let st = match table.get("settings") {
         Some(Value::Table(t)) => t,
@@ -61,8 +104,9 @@ pub fn parse(text: &str, origin: &Path) -> Result<Mission> {
     };
     let f = Fields {
         t: st,
-        at: format!("{} [settings]", origin.display()),
+        at: format!("mission file {} [settings]", origin.display()),
     };
+    keys::only(st, &f.at, &SETTINGS_KEYS)?;
     let d = MissionSettings::default();
     let settings = MissionSettings {
         headwind_m_s: Real::of(f.quantity("headwind", units::speed_m_s)?.unwrap_or(0.0)),
@@ -114,8 +158,15 @@ pub fn parse(text: &str, origin: &Path) -> Result<Mission> {
         let kind_name = t.get("kind").and_then(Value::as_str).unwrap_or("");
         let f = Fields {
             t,
-            at: format!("{} segment {k} ({kind_name})", origin.display()),
+            at: format!(
+                "mission file {} segment {k} ({kind_name})",
+                origin.display()
+            ),
         };
+        if let Some((_, own)) = KIND_KEYS.iter().find(|(name, _)| *name == kind_name) {
+            let known: Vec<&str> = SEGMENT_KEYS.iter().chain(own.iter()).copied().collect();
+            keys::only(t, &f.at, &known)?;
+        }
         let r = |v: f64| Real::of(v);
         let kind = match kind_name {
             "launch" => SegmentKind::Launch {
@@ -168,10 +219,13 @@ pub fn parse(text: &str, origin: &Path) -> Result<Mission> {
                 braking_friction: r(f.number("braking_friction", Some(0.3), 0.0, 1.0)?),
                 free_roll_s: r(f.quantity("free_roll", duration_s)?.unwrap_or(1.0)),
             },
-            other => bail!(
-                "{}: kind = '{other}': use launch, takeoff, climb, accelerate, turn, cruise, loiter, loiter_until_discharged, glide or landing",
-                f.at
-            ),
+            other => {
+                let names: Vec<&str> = KIND_KEYS.iter().map(|(n, _)| *n).collect();
+                let near = keys::closest(other, &names)
+                    .map(|n| format!(" (did you mean '{n}'?)"))
+                    .unwrap_or_default();
+                bail!("{}: kind = '{other}'{near}: use {}", f.at, names.join(", "))
+            }
         };
         let drop_payload = match t.get("drop_payload") {
             Some(Value::String(s)) => Some(

@@ -276,6 +276,14 @@ pub fn parse_csv_grid(
     diameter_m: Option<f64>,
     density_kg_m3: Option<f64>,
 ) -> Result<Measured> {
+    if let Some((line, key, near)) =
+        crate::comments::misspelt(text, &["diameter_m", "density_kg_m3"])
+    {
+        bail!(
+            "{}, line {line}: unknown directive `# {key} = …` (did you mean `# {near} = …`?)",
+            path.display()
+        );
+    }
     let diameter_m = diameter_m
         .or_else(|| comment_value(text, "diameter_m"))
         .ok_or_else(|| {

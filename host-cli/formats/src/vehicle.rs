@@ -94,8 +94,9 @@ impl VehicleFile {
         }
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read vehicle file {}", path.display()))?;
-        let f: VehicleFile =
-            toml::from_str(&text).with_context(|| format!("vehicle file {}", path.display()))?;
+        let f: VehicleFile = toml::from_str(&text).map_err(|e| {
+            crate::keys::toml_error(&format!("vehicle file {}", path.display()), &text, &e)
+        })?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let drive = DriveFile::load(&dir.join(&f.drive))?;
         let payloads = payloads(f.payloads.iter().map(|p| (p.name.as_str(), p.mass_kg)))?;

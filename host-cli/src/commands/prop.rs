@@ -17,6 +17,7 @@ use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+use tailless_formats::keys;
 
 const INCH: f64 = 0.0254;
 
@@ -42,8 +43,8 @@ fn style_of(a: &PropellerArgs, name: &str) -> String {
 fn read_section(path: &Path) -> Result<SectionModel> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read section file {}", path.display()))?;
-    let s: SectionModel =
-        toml::from_str(&text).with_context(|| format!("section file {}", path.display()))?;
+    let s: SectionModel = toml::from_str(&text)
+        .map_err(|e| keys::toml_error(&format!("section file {}", path.display()), &text, &e))?;
     if !(s.cl_alpha_per_rad > 0.0 && s.cl_max > s.cl_min && s.cd_min > 0.0 && s.re_ref > 0.0) {
         bail!(
             "section file {}: needs cl_alpha_per_rad > 0, cl_max > cl_min, cd_min > 0, re_ref > 0",

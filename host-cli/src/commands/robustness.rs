@@ -14,6 +14,7 @@ use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use tailless_formats::keys;
 
 /// The study file.
 #[derive(Debug, Deserialize)]
@@ -165,8 +166,8 @@ const RESPONSES: [(&str, Getter); 4] = [
 pub fn run(a: &RobustnessArgs) -> Result<Output> {
     let text = std::fs::read_to_string(&a.study)
         .with_context(|| format!("cannot read study file {}", a.study.display()))?;
-    let study: Study =
-        toml::from_str(&text).with_context(|| format!("study file {}", a.study.display()))?;
+    let study: Study = toml::from_str(&text)
+        .map_err(|e| keys::toml_error(&format!("study file {}", a.study.display()), &text, &e))?;
     let dir = a.study.parent().unwrap_or(Path::new("."));
     let vehicle_path: PathBuf = dir.join(&study.vehicle);
     let mission_path: PathBuf = dir.join(&study.mission);

@@ -74,6 +74,7 @@ mod browser_api;
 mod estimate;
 mod explore;
 mod geometry;
+mod input_keys;
 mod mission;
 mod polar;
 mod prop;

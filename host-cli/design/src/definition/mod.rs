@@ -119,15 +119,7 @@ fn tables<'a>(t: &'a Table, key: &str, at: &str) -> Result<Vec<&'a Table>> {
 }
 
 fn only(t: &Table, at: &str, allowed: &[&str]) -> Result<()> {
-    for k in t.keys() {
-        if !allowed.contains(&k.as_str()) {
-            bail!(
-                "{at}: unknown field '{k}' (allowed: {})",
-                allowed.join(", ")
-            );
-        }
-    }
-    Ok(())
+    tailless_formats::keys::only(t, at, allowed)
 }
 
 fn string(f: &Fields, key: &str) -> Result<Option<String>> {
@@ -194,9 +186,18 @@ impl Aircraft {
     }
 
     pub fn parse(text: &str, dir: &Path, origin: &Path) -> Result<Self> {
-        let root: Table =
-            toml::from_str(text).map_err(|e| anyhow!("aircraft file {}: {e}", origin.display()))?;
-        let at = origin.display().to_string();
+        let root: Table = toml::from_str(text).map_err(|e| {
+            tailless_formats::keys::toml_error(
+                &format!("aircraft file {}", origin.display()),
+                text,
+                &e,
+            )
+        })?;
+        Self::read(&root, dir, origin).map_err(|e| tailless_formats::keys::locate(e, &root, text))
+    }
+
+    fn read(root: &Table, dir: &Path, origin: &Path) -> Result<Self> {
+        let at = format!("aircraft file {}", origin.display());
         only(
             &root,
             &at,

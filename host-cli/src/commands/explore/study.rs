@@ -7,6 +7,7 @@ use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use tailless_analyses::sampling::{self, Method};
+use tailless_formats::keys;
 use tailless_formats::units;
 use tailless_pipeline::{Lattice, Resolution, hash};
 
@@ -318,8 +319,8 @@ impl Study {
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read study file {}", path.display()))?;
-        let f: StudyFile =
-            toml::from_str(&text).with_context(|| format!("study file {}", path.display()))?;
+        let f: StudyFile = toml::from_str(&text)
+            .map_err(|e| keys::toml_error(&format!("study file {}", path.display()), &text, &e))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         Self::resolve(f, dir).with_context(|| format!("study file {}", path.display()))
     }
