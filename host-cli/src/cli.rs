@@ -224,7 +224,7 @@ pub struct MotorFitArgs {
     pub bench: Vec<PathBuf>,
     /// The motor's Kv, RPM/V (a datasheet's): the ESC's end points are then fitted. The
     /// stand cannot tell Kv from the ESC's duty, so give this or --esc-endpoints.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub kv: Option<f64>,
     /// The ESC's calibrated end points, µs, `LOW,HIGH`: Kv is then fitted.
     #[arg(long)]
@@ -242,7 +242,7 @@ pub struct MotorFitArgs {
     #[arg(long, value_enum, default_value = "all")]
     pub rows: HalfArg,
     /// The motor's rated current (A, mA); default 1.5 × the highest current measured.
-    #[arg(long, value_parser = units::current_a)]
+    #[arg(long, value_parser = units::current_a, allow_hyphen_values = true)]
     pub max_current: Option<f64>,
     /// Write the motor file here (TOML: `[motor]` and `[esc]`, usable as
     /// `tailless drive check --motor`, or pasted into a drive file).
@@ -290,10 +290,10 @@ pub struct DriveCheckArgs {
     #[arg(long, value_enum, default_value = "all")]
     pub rows: HalfArg,
     /// Air density at the stand, kg/m³ (the logs do not record it).
-    #[arg(long, default_value_t = 1.225)]
+    #[arg(long, default_value_t = 1.225, allow_hyphen_values = true)]
     pub density: f64,
     /// Air temperature at the stand (C, K, F; bare number: °C).
-    #[arg(long, default_value = "15C", value_parser = units::temperature_k)]
+    #[arg(long, default_value = "15C", value_parser = units::temperature_k, allow_hyphen_values = true)]
     pub temperature: f64,
     /// Write one row per bench step: throttle, bus_voltage_v, measured_/predicted_ pairs.
     #[arg(long)]
@@ -328,9 +328,9 @@ pub struct EstimateArgs {
     #[arg(long, requires = "vehicle")]
     pub mission: Option<PathBuf>,
     /// The simulated sensors' noise, 1σ: pack voltage (V) and pack current (A).
-    #[arg(long, default_value = "0.05V", value_parser = units::voltage_v)]
+    #[arg(long, default_value = "0.05V", value_parser = units::voltage_v, allow_hyphen_values = true)]
     pub noise_voltage: f64,
-    #[arg(long, default_value = "0.3", value_parser = units::number)]
+    #[arg(long, default_value = "0.3", value_parser = units::number, allow_hyphen_values = true)]
     pub noise_current: f64,
     /// A colder or warmer day for the simulated mission: added to the standard atmosphere's
     /// temperature (K, C, F differences).
@@ -348,9 +348,9 @@ pub struct EstimateArgs {
     pub current_offset: f64,
     /// PX4's BAT1_V_EMPTY and BAT1_V_CHARGED (V a cell) and BAT1_R_INTERNAL (ohm; negative:
     /// estimated online).
-    #[arg(long, default_value_t = 3.5)]
+    #[arg(long, default_value_t = 3.5, allow_hyphen_values = true)]
     pub px4_v_empty: f64,
-    #[arg(long, default_value_t = 4.05)]
+    #[arg(long, default_value_t = 4.05, allow_hyphen_values = true)]
     pub px4_v_charged: f64,
     #[arg(long, default_value_t = -1.0, allow_hyphen_values = true)]
     pub px4_r_internal: f64,
@@ -434,10 +434,10 @@ pub struct PerfArgs {
     #[arg(long, default_value = "0", value_parser = units::temperature_delta_k, allow_hyphen_values = true)]
     pub temperature_offset: f64,
     /// Pack capacity already used (Ah, mAh).
-    #[arg(long, default_value = "0", value_parser = units::capacity_ah)]
+    #[arg(long, default_value = "0", value_parser = units::capacity_ah, allow_hyphen_values = true)]
     pub capacity_used: f64,
     /// Throttle in [0, 1] (max-speed, climb, ceiling).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub throttle: f64,
 }
 
@@ -450,7 +450,7 @@ pub enum PerformanceCommand {
         #[command(flatten)]
         common: PerfArgs,
         /// True airspeed (m/s, ft/s, kt, km/h, mph).
-        #[arg(long, value_parser = units::speed_m_s)]
+        #[arg(long, value_parser = units::speed_m_s, allow_hyphen_values = true)]
         airspeed: Option<f64>,
     },
     /// Service ceiling: where the best climb rate at a throttle falls to 100 ft/min.
@@ -497,7 +497,7 @@ pub struct FlightArgs {
     #[arg(long, value_parser = units::temperature_k, allow_hyphen_values = true)]
     pub temperature: Option<f64>,
     /// Pack capacity already used (Ah, mAh).
-    #[arg(long, default_value = "0", value_parser = units::capacity_ah)]
+    #[arg(long, default_value = "0", value_parser = units::capacity_ah, allow_hyphen_values = true)]
     pub capacity_used: f64,
 }
 
@@ -507,13 +507,13 @@ pub struct PointArgs {
     #[command(flatten)]
     pub flight: FlightArgs,
     /// Total thrust of all drives (N, lbf, kgf, gf).
-    #[arg(long, value_parser = units::force_n, group = "prescribed")]
+    #[arg(long, value_parser = units::force_n, group = "prescribed", allow_hyphen_values = true)]
     pub thrust: Option<f64>,
     /// Throttle in [0, 1].
-    #[arg(long, group = "prescribed")]
+    #[arg(long, group = "prescribed", allow_hyphen_values = true)]
     pub throttle: Option<f64>,
     /// True airspeed (m/s, ft/s, kt, km/h, mph).
-    #[arg(long, default_value = "0", value_parser = units::speed_m_s)]
+    #[arg(long, default_value = "0", value_parser = units::speed_m_s, allow_hyphen_values = true)]
     pub airspeed: f64,
 }
 
@@ -591,10 +591,10 @@ pub struct SocArgs {
     #[command(flatten)]
     pub cell: CellArg,
     /// Measured cell terminal voltage (V, mV).
-    #[arg(long, value_parser = units::voltage_v)]
+    #[arg(long, value_parser = units::voltage_v, allow_hyphen_values = true)]
     pub voltage: f64,
     /// Cell current while measuring: A, mA or C-rate.
-    #[arg(long, value_parser = units::current)]
+    #[arg(long, value_parser = units::current, allow_hyphen_values = true)]
     pub current: Current,
     /// Cell temperature (C, K, F; bare number: °C).
     #[arg(long, default_value = "25C", value_parser = units::temperature_k, allow_hyphen_values = true)]
@@ -624,22 +624,22 @@ pub struct FitArgs {
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Nominal capacity (Ah, mAh): the start of the capacity fit.
-    #[arg(long, value_parser = units::capacity_ah)]
+    #[arg(long, value_parser = units::capacity_ah, allow_hyphen_values = true)]
     pub nominal_capacity: Option<f64>,
     /// Cutoff voltage (V, mV); default: the lowest voltage in the logs.
-    #[arg(long, value_parser = units::voltage_v)]
+    #[arg(long, value_parser = units::voltage_v, allow_hyphen_values = true)]
     pub cutoff: Option<f64>,
     /// Maximum continuous discharge rate from the datasheet, 1/h ("10" or "10C").
-    #[arg(long, value_parser = c_rating)]
+    #[arg(long, value_parser = c_rating, allow_hyphen_values = true)]
     pub c_rating: Option<f64>,
     /// Datasheet internal resistance (ohm, mohm): the resistance prior.
-    #[arg(long, value_parser = units::resistance_ohm)]
+    #[arg(long, value_parser = units::resistance_ohm, allow_hyphen_values = true)]
     pub resistance: Option<f64>,
     /// Fix the Peukert exponent instead of fitting it.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub peukert: Option<f64>,
     /// Cell mass for the fitted cell file (kg, g, lb, oz).
-    #[arg(long, value_parser = units::mass_kg)]
+    #[arg(long, value_parser = units::mass_kg, allow_hyphen_values = true)]
     pub mass: Option<f64>,
     /// Polarization dynamics to fit as well (for logs whose current changes: pulse tests,
     /// drive cycles): none, filter (Tremblay–Dessaint's resistance on the filtered
@@ -648,7 +648,7 @@ pub struct FitArgs {
     pub dynamics: String,
     /// How much each file counts, one per file in order, comma-separated (default 1 each;
     /// a file's count is also evened out by its length).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub weight: Vec<f64>,
     /// Fit the cell's heat capacity and thermal resistance too, its temperature a state
     /// heated by its losses: from a log's `# chamber_c = 25` line as the ambient, its
@@ -712,10 +712,10 @@ pub struct PropellerArgs {
     pub geometry: Option<PathBuf>,
     /// Diameter (in, m, mm): the parametric propeller's, or a UIUC geometry's whose name
     /// does not say it.
-    #[arg(long, value_parser = units::length_m)]
+    #[arg(long, value_parser = units::length_m, allow_hyphen_values = true)]
     pub diameter: Option<f64>,
     /// Pitch (in, m, mm) of the parametric propeller.
-    #[arg(long, value_parser = units::length_m, requires = "diameter")]
+    #[arg(long, value_parser = units::length_m, requires = "diameter", allow_hyphen_values = true)]
     pub pitch: Option<f64>,
     /// Number of blades (parametric).
     #[arg(long, default_value = "2")]
@@ -726,10 +726,10 @@ pub struct PropellerArgs {
     #[arg(long)]
     pub style: Option<String>,
     /// Hub radius (in, m, mm); default 15 % of the tip radius.
-    #[arg(long, value_parser = units::length_m)]
+    #[arg(long, value_parser = units::length_m, allow_hyphen_values = true)]
     pub hub_radius: Option<f64>,
     /// Chord multiplier on the style's chord distribution.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub solidity_scale: Option<f64>,
     /// Fit the parametric regressions without these measured propellers (e.g. apce_11x7),
     /// to check the parametric model on a propeller it has not seen.
@@ -759,7 +759,7 @@ pub struct PropellerArgs {
     #[arg(long, conflicts_with = "xrotor")]
     pub native: bool,
     /// Longest an XROTOR session may run, s.
-    #[arg(long, default_value = "300")]
+    #[arg(long, default_value = "300", allow_hyphen_values = true)]
     pub xrotor_timeout: f64,
     /// Where XROTOR's deck, scripts and outputs are kept (default: beside the output,
     /// or ./xrotor-run).
@@ -772,10 +772,10 @@ pub struct PropPointArgs {
     #[command(flatten)]
     pub propeller: PropellerArgs,
     /// Rotational speed, RPM.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub rpm: f64,
     /// True airspeed (m/s, ft/s, kt, km/h, mph).
-    #[arg(long, default_value = "0", value_parser = units::speed_m_s)]
+    #[arg(long, default_value = "0", value_parser = units::speed_m_s, allow_hyphen_values = true)]
     pub airspeed: f64,
 }
 
@@ -839,37 +839,42 @@ pub struct PolarArgs {
     /// Airfoil coordinates (Selig or Lednicer .dat).
     pub airfoil: PathBuf,
     /// Reynolds numbers, comma-separated (e.g. 1e5,2e5,4e5).
-    #[arg(long, value_delimiter = ',', default_value = "200000")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "200000",
+        allow_hyphen_values = true
+    )]
     pub re: Vec<f64>,
     /// Angles of attack `a..b:step`, degrees.
     #[arg(long, default_value = "-4..14:0.5", allow_hyphen_values = true)]
     pub alpha: String,
-    #[arg(long, default_value = "0")]
+    #[arg(long, default_value = "0", allow_hyphen_values = true)]
     pub mach: f64,
     /// e^N transition amplification (9: a clean wind tunnel).
-    #[arg(long, default_value = "9")]
+    #[arg(long, default_value = "9", allow_hyphen_values = true)]
     pub ncrit: f64,
     /// Forced transition on the upper and lower surfaces, chord fractions (1: free).
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     pub xtr_top: f64,
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     pub xtr_bottom: f64,
     /// Deflect a plain trailing-edge flap (an elevon) by this much, degrees, trailing
     /// edge down positive, before the run.
     #[arg(long, allow_hyphen_values = true)]
     pub flap_deflection: Option<f64>,
     /// The flap's hinge, chord fraction.
-    #[arg(long, default_value = "0.75")]
+    #[arg(long, default_value = "0.75", allow_hyphen_values = true)]
     pub flap_hinge: f64,
     /// End each sweep up this many degrees past the highest cl so far (the first
     /// stall), in (0, 30]: for clmax without Xfoil's slow post-stall points.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub past_stall: Option<f64>,
     /// The xfoil executable (default: `xfoil` on PATH).
     #[arg(long)]
     pub xfoil: Option<PathBuf>,
     /// Longest one Xfoil session may run, s.
-    #[arg(long, default_value = "120")]
+    #[arg(long, default_value = "120", allow_hyphen_values = true)]
     pub timeout: f64,
     /// Where each polar's script, output and PACC file are kept (default ./xfoil-run).
     #[arg(long, default_value = "xfoil-run")]
@@ -890,7 +895,7 @@ pub struct AeroArgs {
     #[arg(long)]
     pub trim: bool,
     /// True airspeed (m/s, ft/s, kt, km/h, mph).
-    #[arg(long, default_value = "20", value_parser = units::speed_m_s)]
+    #[arg(long, default_value = "20", value_parser = units::speed_m_s, allow_hyphen_values = true)]
     pub airspeed: f64,
     /// Geopotential altitude (m, ft, km).
     #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
@@ -911,7 +916,7 @@ pub struct AeroArgs {
     #[arg(long)]
     pub python: Option<PathBuf>,
     /// Longest one AVL process may run, s.
-    #[arg(long, default_value = "120")]
+    #[arg(long, default_value = "120", allow_hyphen_values = true)]
     pub timeout: f64,
     /// Where the deck, mass file, request and reply are kept.
     #[arg(long, default_value = "aero-run")]
@@ -930,10 +935,10 @@ pub struct TablesArgs {
     #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
     pub reference_altitude: f64,
     /// Laminar fraction of the wing's chord for skin friction, 0..1.
-    #[arg(long, default_value = "0.5")]
+    #[arg(long, default_value = "0.5", allow_hyphen_values = true)]
     pub laminar_fraction: f64,
     /// Parasite drag not on the wing (pod, motor, gaps), referred to the wing area.
-    #[arg(long, default_value = "0.005")]
+    #[arg(long, default_value = "0.005", allow_hyphen_values = true)]
     pub extra_cd0: f64,
     /// Reynolds number each strip's clmax is read at for stall: the MAC's (MODELS §8) or
     /// the strip's own chord (tips stall first).
@@ -998,7 +1003,7 @@ pub struct ToolArgs {
     #[arg(long)]
     pub python: Option<PathBuf>,
     /// Longest one external session may run, s.
-    #[arg(long, default_value = "300")]
+    #[arg(long, default_value = "300", allow_hyphen_values = true)]
     pub timeout: f64,
 }
 

@@ -7,7 +7,7 @@ fn main() -> ExitCode {
     match tailless::run(&cli.command).and_then(|out| out.print(cli.json)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", tailless::output::error_text(&e));
             ExitCode::FAILURE
         }
     }

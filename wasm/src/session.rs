@@ -23,7 +23,7 @@ use tailless_formats::report::{
     CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, curve_at, js,
     max_speed_json, rating_warnings, stall_json, state_json, summary_json,
 };
-use tailless_formats::{missionfile, propmap};
+use tailless_formats::{flown, missionfile, propmap};
 
 /// The ITU example aircraft's bundle: what the page opens on.
 pub const ITU_BUNDLE: &[u8] = include_bytes!("../../tables/itu-tailless/bundle.bin");
@@ -654,11 +654,10 @@ impl MissionFlight {
             .state
             .advance(&self.vehicle, &self.mission, &mut self.series, max_steps)
             .map_err(|e| {
-                let k = self.state.segment();
-                match self.mission.segments().get(k) {
-                    Some(seg) => format!("mission, segment {k} ({}): {e}", seg.kind.name()),
-                    None => format!("mission: {e}"),
-                }
+                format!(
+                    "mission, {}",
+                    flown::failure(&self.vehicle, &self.mission, &self.state, &e)
+                )
             })?;
         Ok(FlightProgress {
             finished: p == Progress::Finished,

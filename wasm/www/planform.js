@@ -53,13 +53,16 @@ export function drawPlanform(box, p) {
   for (const side of [1, -1]) {
     svg.append(el("line", { x1: X(side * g.mac_y_m), x2: X(side * g.mac_y_m), y1: Y(g.mac_le_x_m), y2: Y(g.mac_le_x_m + g.mac_m), stroke: "#8250df", "stroke-width": 1.5 }));
   }
-  const mark = (x, color, label, dy) => {
+  // The CG and the C-point lie a few pixels apart: one label on each side of the centre
+  // line, each with a white halo, so neither sits on the other's mark.
+  const mark = (x, color, label, side) => {
     svg.append(el("line", { x1: X(-0.12), x2: X(0.12), y1: Y(x), y2: Y(x), stroke: color, "stroke-width": 2 }));
     svg.append(el("circle", { cx: X(0), cy: Y(x), r: 4, fill: color }));
-    svg.append(el("text", { x: X(0.14), y: Y(x) + dy, "font-size": 11, fill: color }, label));
+    svg.append(el("text", { x: X(side * 0.14), y: Y(x) + 4, "font-size": 11, fill: color, "text-anchor": side < 0 ? "end" : "start",
+      stroke: "#fff", "stroke-width": 3, "paint-order": "stroke" }, label));
   };
-  mark(p.cg_m[0], "#d1242f", `CG ${(p.cg_m[0] * 1000).toFixed(0)} mm`, 4);
-  mark(g.c_point_x_m, "#1a7f37", `C-point ${(g.c_point_x_m * 1000).toFixed(0)} mm (static margin ${(100 * p.static_margin_to_c_point).toFixed(1)} % MAC)`, 4);
+  mark(p.cg_m[0], "#D55E00", `CG ${(p.cg_m[0] * 1000).toFixed(0)} mm`, -1);
+  mark(g.c_point_x_m, "#009E73", `C-point ${(g.c_point_x_m * 1000).toFixed(0)} mm (static margin ${(100 * p.static_margin_to_c_point).toFixed(1)} % MAC)`, 1);
   svg.append(el("text", { x: pad, y: H - 8, "font-size": 11, fill: "#57606a" },
     `span ${g.span_m.toFixed(3)} m, area ${g.area_m2.toFixed(3)} m², MAC ${g.mac_m.toFixed(3)} m (purple); ${p.cells.length} cells (yellow), ${p.mass_kg.toFixed(3)} kg`));
   box.replaceChildren(svg);

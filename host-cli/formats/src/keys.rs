@@ -258,6 +258,16 @@ fn holder(t: &DeTable<'_>, offset: usize, name: &mut Vec<String>) -> bool {
 /// one), if near enough to be a slip: within 1 for short names, a third of the length for
 /// long ones; ties go to the first listed.
 pub fn closest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
+    // A word for the same thing is a nearer slip than a word one letter away (`weight`
+    // is `mass`, not `height`).
+    for (said, meant) in SYNONYMS {
+        let candidate = name.replace(said, meant);
+        if candidate != name
+            && let Some(k) = known.iter().find(|k| **k == candidate)
+        {
+            return Some(k);
+        }
+    }
     let limit = (name.chars().count() / 3).clamp(1, 3);
     known
         .iter()
@@ -266,6 +276,16 @@ pub fn closest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
         .min_by_key(|(d, _)| *d)
         .map(|(_, k)| k)
 }
+
+/// Words people use for the quantity a key names.
+const SYNONYMS: [(&str, &str); 6] = [
+    ("weight", "mass"),
+    ("velocity", "speed"),
+    ("airspeed", "speed"),
+    ("temp", "temperature"),
+    ("alt", "altitude"),
+    ("dist", "distance"),
+];
 
 /// Optimal-string-alignment distance: insertions, deletions, substitutions and swaps of
 /// adjacent characters.
@@ -316,6 +336,11 @@ mod tests {
         assert_eq!(closest("thorttle", &known), Some("throttle"));
         assert_eq!(closest("altitude", &known), None);
         assert_eq!(closest("mass", &known), None);
+        assert_eq!(closest("weight", &["height", "mass"]), Some("mass"));
+        assert_eq!(
+            closest("weight_kg", &["height", "mass_kg"]),
+            Some("mass_kg")
+        );
         assert_eq!(edit_distance("kitten", "sitting"), 3);
         assert_eq!(edit_distance("ab", "ba"), 1);
     }

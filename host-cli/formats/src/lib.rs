@@ -11,6 +11,7 @@ pub mod drive;
 pub mod fields;
 pub mod fit;
 pub mod flightlog;
+pub mod flown;
 pub mod keys;
 pub mod missionfile;
 pub mod polar;

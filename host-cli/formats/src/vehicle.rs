@@ -79,6 +79,25 @@ pub struct LoadedVehicle {
     pub vehicle: Vehicle,
 }
 
+/// What to call a bundle's vehicle: the aircraft's name from the `provenance.toml` that
+/// `tailless tables` writes beside it, else the file's stem ("bundle" is no name: then its
+/// directory's).
+fn bundle_name(path: &Path) -> String {
+    let stem = |p: &Path| p.file_stem().map(|s| s.to_string_lossy().into_owned());
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+    let from_provenance = dir
+        .and_then(|d| std::fs::read_to_string(d.join("provenance.toml")).ok())
+        .and_then(|t| t.parse::<toml::Table>().ok())
+        .and_then(|t| t.get("aircraft_name")?.as_str().map(str::to_string));
+    from_provenance
+        .or_else(|| stem(path).filter(|s| s != "bundle"))
+        .or_else(|| {
+            dir.and_then(|d| std::path::absolute(d).ok())
+                .and_then(|d| stem(&d))
+        })
+        .unwrap_or_else(|| "bundle".into())
+}
+
 impl VehicleFile {
     /// A vehicle TOML file, or a vehicle bundle (`.bin`, as `tailless bundle` writes).
     pub fn load(path: &Path) -> Result<LoadedVehicle> {
@@ -87,10 +106,10 @@ impl VehicleFile {
                 .with_context(|| format!("cannot read vehicle bundle {}", path.display()))?;
             let vehicle = Vehicle::from_bundle(&bytes)
                 .map_err(|e| anyhow!("vehicle bundle {}: {e}", path.display()))?;
-            let name = path
-                .file_stem()
-                .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-            return Ok(LoadedVehicle { name, vehicle });
+            return Ok(LoadedVehicle {
+                name: bundle_name(path),
+                vehicle,
+            });
         }
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read vehicle file {}", path.display()))?;

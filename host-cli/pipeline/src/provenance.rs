@@ -22,6 +22,8 @@ pub fn text(
         .map_or(0, |d| d.as_secs());
     let mut t = String::new();
     let _ = writeln!(t, "# How {}'s bundle was made (tailless tables).", ac.name);
+    // Read back by whatever flies the bundle beside it, to call the vehicle by its name.
+    let _ = writeln!(t, "aircraft_name = {:?}", ac.name);
     let _ = writeln!(t, "tailless_version = \"{}\"", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(t, "generated_unix_s = {now}");
     let _ = writeln!(

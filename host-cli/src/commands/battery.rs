@@ -5,7 +5,7 @@ use crate::battery::fit::{self, DynamicsFit, FileScore, FitOptions};
 use crate::cli::{CheckArgs, CurveArgs, FitArgs, SocArgs};
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style};
-use anyhow::Result;
+use anyhow::{Result, bail};
 use serde_json::json;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -18,6 +18,19 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
     let q0 = Scalar::to_f64(cell.nominal_capacity_ah());
+    if let Some(c) = a
+        .current
+        .iter()
+        .find(|c| c.amperes(q0).is_nan() || c.amperes(q0) <= 0.0)
+    {
+        bail!(
+            "--current {}: a discharge curve needs a current above 0 A",
+            match c {
+                tailless_formats::units::Current::Amperes(x) => format!("{x} A"),
+                tailless_formats::units::Current::CRate(x) => format!("{x}C"),
+            }
+        );
+    }
     let curves: Vec<Curve> = a
         .current
         .iter()
@@ -117,6 +130,7 @@ pub fn soc(a: &SocArgs) -> Result<Output> {
     let i = a
         .current
         .amperes(Scalar::to_f64(cell.nominal_capacity_ah()));
+    plausible_cell_voltage(&cell, &file.name, a.voltage, a.temperature)?;
     let est = cell.capacity_used_from_voltage(real(a.voltage), real(i), real(a.temperature))?;
     let saturation = match est.saturation {
         Saturation::None => "none",
@@ -143,6 +157,39 @@ pub fn soc(a: &SocArgs) -> Result<Output> {
         "saturation": saturation,
     });
     Ok(Output { json, text })
+}
+
+/// A voltage no cell of this kind shows (a pack's, most likely) is refused, with the
+/// series counts that would make it a cell's: taken as given it reads "full" or "empty".
+fn plausible_cell_voltage(cell: &Cell, name: &str, v: f64, temperature_k: f64) -> Result<()> {
+    let full = cell
+        .voltage_v(real(0.0), real(0.0), real(temperature_k))?
+        .to_f64();
+    let cutoff = cell.cutoff_v().to_f64();
+    // A rested full cell, a little above; a loaded one sags, but not to half its cutoff.
+    let (lo, hi) = (0.5 * cutoff, 1.1 * full);
+    if (lo..=hi).contains(&v) {
+        return Ok(());
+    }
+    let mut hint = String::new();
+    if v > hi {
+        let mid = 0.5 * (full + cutoff);
+        let n = (v / mid).round().max(2.0);
+        let counts: Vec<String> = [n - 1.0, n, n + 1.0]
+            .iter()
+            .filter(|&&k| k >= 2.0 && v / k <= full * 1.02 && v / k >= cutoff)
+            .map(|&k| format!("{k:.0}S → {:.3} V", v / k))
+            .collect();
+        if !counts.is_empty() {
+            hint = format!(
+                "; a pack's voltage? Divide by its cells in series: {}",
+                counts.join(", ")
+            );
+        }
+    }
+    bail!(
+        "--voltage {v} V is not a voltage cell {name} shows: it lies outside {lo:.2}–{hi:.2} V (half its {cutoff:.2} V cutoff to 1.1 × its {full:.3} V full){hint}"
+    )
 }
 
 fn read_all(paths: &[PathBuf]) -> Result<Vec<Discharge>> {

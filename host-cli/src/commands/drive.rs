@@ -228,9 +228,10 @@ pub fn check(a: &DriveCheckArgs) -> Result<Output> {
         .collect();
     let all: Vec<CheckRow> = runs.iter().flat_map(|r| r.1.clone()).collect();
     let mut text = format!(
-        "{} bench steps from {} files through {} ({} supply):\n",
+        "{} bench steps from {} {} through {} ({} supply):\n",
         all.len(),
         runs.len(),
+        if runs.len() == 1 { "file" } else { "files" },
         a.drive.display(),
         a.supply
     );
@@ -252,10 +253,11 @@ pub fn check(a: &DriveCheckArgs) -> Result<Output> {
         let res = residuals(rows);
         let _ = writeln!(
             text,
-            "  {}: {} steps, {} skipped",
+            "  {}: {} steps, {} skipped{}",
             path.display(),
             rows.len(),
-            skipped.len()
+            skipped.len(),
+            skip_reasons(rows)
         );
         let e = c.endpoints;
         match c.fitted {
@@ -353,6 +355,36 @@ fn csv(runs: &[(PathBuf, Vec<CheckRow>)]) -> String {
     out
 }
 
+/// ": 2 above the motor's 52 A rating" — the skipped steps' reasons, each once with its
+/// count; empty when none was skipped.
+fn skip_reasons(rows: &[CheckRow]) -> String {
+    let groups = super::group_failures(
+        rows.iter()
+            .enumerate()
+            .filter_map(|(k, r)| r.skipped.as_deref().map(|why| (k + 1, "", why))),
+    );
+    if groups.is_empty() {
+        return String::new();
+    }
+    let said: Vec<String> = groups
+        .iter()
+        .map(|g| {
+            let steps: Vec<String> = g.cases.iter().map(usize::to_string).collect();
+            let noun = if g.cases.len() == 1 { "step" } else { "steps" };
+            format!("{noun} {}: {}", steps.join(", "), short(&g.example))
+        })
+        .collect();
+    format!(" ({})", said.join("; "))
+}
+
+/// A skip reason's last clause without its range, numbers to four figures: short enough
+/// for a chart.
+fn short(why: &str) -> String {
+    let last = why.rsplit(": ").next().unwrap_or(why);
+    let cut = last.split(", [").next().unwrap_or(last);
+    crate::output::tidy_numbers(cut)
+}
+
 fn svg(runs: &[(PathBuf, Vec<CheckRow>)]) -> String {
     let charts: Vec<Chart> = [
         ("Rotation speed", "RPM", getters()[0].1),
@@ -379,7 +411,7 @@ fn svg(runs: &[(PathBuf, Vec<CheckRow>)]) -> String {
                 Style::Markers,
                 k,
             );
-            c.add(
+            let line = c.add(
                 format!("{name}, model"),
                 rows.iter()
                     .filter_map(|r| r.predicted.as_ref().and_then(get).map(|v| (r.duty, v)))
@@ -387,6 +419,15 @@ fn svg(runs: &[(PathBuf, Vec<CheckRow>)]) -> String {
                 Style::Line,
                 k,
             );
+            // Where the model's line stops short of the run, why.
+            let last = line.points.last().map_or(f64::NEG_INFINITY, |p| p.0);
+            if let Some(why) = rows
+                .iter()
+                .filter(|r| r.duty > last)
+                .find_map(|r| r.skipped.as_deref())
+            {
+                line.end_note = Some(format!("model stops: {}", short(why)));
+            }
         }
         c
     })

@@ -20,7 +20,7 @@ use tailless_core::estimator::baseline::Remaining;
 use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
-use tailless_core::mission::{SegmentKind, SpeedChoice, run as run_mission};
+use tailless_core::mission::{SegmentKind, SpeedChoice};
 use tailless_formats::replay::{
     Inputs, NAMES, Px4Settings, SCORED_AT, load_log, mean_worst, replay, runs_to_empty, scores,
 };
@@ -425,8 +425,8 @@ fn simulate(
         .with_settings(settings)
         .map_err(|e| anyhow!("mission {}: {e}", path.display()))?;
     let mut rec = Keep::default();
-    run_mission(&lv.vehicle, &m, &mut rec)
-        .map_err(|e| anyhow!("mission {}: {e}", path.display()))?;
+    tailless_formats::flown::fly(&lv.vehicle, &m, &mut rec)
+        .map_err(|e| anyhow!("mission {}, {e}", path.display()))?;
     let pack = lv.vehicle.powertrain().pack();
     let (series, parallel) = (pack.series(), pack.parallel());
     let np = f64::from(parallel);
@@ -599,7 +599,13 @@ fn plot(
                 )
             })
             .collect();
-        c.add(*name, pts, Style::Line, j + 1);
+        // The autopilots' methods pale, under ours: they are what it is read against.
+        let style = if *name == "tailless" {
+            Style::Line
+        } else {
+            Style::Faint
+        };
+        c.add(*name, pts, style, j + 1);
     }
     if !true_pts.is_empty() {
         c.add("true (the log's own end)", true_pts, Style::Dashed, 0);

@@ -3,15 +3,16 @@ use crate::cli::{BundleArgs, MissionArgs, PerfArgs, PerformanceCommand};
 use crate::flight::missionfile;
 use crate::flight::vehicle::{LoadedVehicle, VehicleFile};
 use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
+use crate::plot::{Axis, Chart, Style, stack};
 use anyhow::{Result, anyhow};
 use serde_json::json;
 use std::fmt::Write;
 use tailless_core::Real;
 use tailless_core::battery::{DynamicState, ZERO_CELSIUS_K};
 use tailless_core::math::Scalar;
-use tailless_core::mission::{Recorder, Step, run};
+use tailless_core::mission::{Mission, Recorder, SegmentKind, Step, Summary};
 use tailless_core::performance::{self as perf, Flight};
+use tailless_formats::flown::fly;
 use tailless_formats::report::{
     CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, max_speed_json,
     stall_json, summary_json,
@@ -32,8 +33,8 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
     let lv = VehicleFile::load(&a.vehicle)?;
     let m = missionfile::load(&a.mission)?;
     let mut rec = Keep::default();
-    let s = run(&lv.vehicle, &m, &mut rec)
-        .map_err(|e| anyhow!("mission {}: {e}", a.mission.display()))?;
+    let s = fly(&lv.vehicle, &m, &mut rec)
+        .map_err(|e| anyhow!("mission {}, {e}", a.mission.display()))?;
     let mut text = format!(
         "{}: {} segments, {:.1} min ({:.0} s), {:.1} Wh, min cell {:.3} V, max pack {:.1} A, time to climb {:.0} s\n\n  segment                    duration (s)  ground (m)   energy (Wh)  end            altitude (m)  used (Ah)\n",
         lv.name,
@@ -110,54 +111,124 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &a.svg {
-        let series = |f: fn(&Step) -> f64| -> Vec<(f64, f64)> {
-            rec.0
-                .iter()
-                .map(|p| (p.time_s.to_f64() / 60.0, f(p)))
-                .collect()
-        };
-        let panel = |title: &str, y: &str, pts: Vec<(f64, f64)>, color: usize| {
-            let mut c = Chart::new(title, "Time (min)", y);
-            c.add(title, pts, Style::Line, color);
-            c
-        };
-        let charts = [
-            panel(
-                "Altitude",
-                "Altitude (m)",
-                series(|p| p.altitude_m.to_f64()),
-                0,
-            ),
-            panel(
-                "Airspeed",
-                "Airspeed (m/s)",
-                series(|p| p.airspeed_m_s.to_f64()),
-                1,
-            ),
-            panel(
-                "Cell voltage",
-                "Cell voltage (V)",
-                series(|p| p.cell_voltage_v.to_f64()),
-                2,
-            ),
-            panel(
-                "Pack current",
-                "Pack current (A)",
-                series(|p| p.pack_current_a.to_f64()),
-                3,
-            ),
-            panel(
-                "Capacity used",
-                "Capacity used (A·h)",
-                series(|p| p.capacity_used_ah.to_f64()),
-                4,
-            ),
-        ];
-        write_atomic(path, stack(&charts).as_bytes())?;
+        write_atomic(path, mission_svg(&lv, &m, &s, &rec.0).as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     let json = summary_json(&s, rec.0.len());
     Ok(Output { json, text })
+}
+
+/// The mission's five panels (altitude, airspeed, cell voltage, pack current, capacity
+/// used), each with the segments' boundaries marked; the voltage panel with the cells'
+/// cutoff and the level the discharge loiter stops at, its end drawn from the cell model.
+fn mission_svg(lv: &LoadedVehicle, m: &Mission, s: &Summary, steps: &[Step]) -> String {
+    let series = |f: fn(&Step) -> f64| -> Vec<(f64, f64)> {
+        steps.iter().map(|p| (p.time_s / 60.0, f(p))).collect()
+    };
+    let mut starts = vec![];
+    let mut t = 0.0;
+    for g in &s.segments {
+        starts.push((t / 60.0, g.kind.name()));
+        t += g.duration_s;
+    }
+    let panel = |title: &str, y: &str, pts: Vec<(f64, f64)>| {
+        let mut c = Chart::new(title, "Time (min)", y);
+        c.add(title, pts, Style::Line, 0);
+        for (t, name) in &starts {
+            c.event(*t, *name);
+        }
+        c
+    };
+    let pack = lv.vehicle.powertrain().pack();
+    let cutoff = pack.cell().cutoff_v().to_f64();
+    let mut voltage = panel(
+        "Cell voltage",
+        "Cell voltage (V)",
+        dense_cell_voltage(lv, m, steps),
+    );
+    voltage.level(cutoff, format!("cutoff {cutoff:.2} V"), Axis::Left);
+    for g in &s.segments {
+        if let SegmentKind::LoiterUntilDischarged {
+            cutoff_multiple, ..
+        } = g.kind
+            && cutoff_multiple.to_f64() > 1.0
+        {
+            let stop = cutoff * cutoff_multiple.to_f64();
+            voltage.level(
+                stop,
+                format!(
+                    "loiter ends at {:.2} × cutoff, {stop:.2} V",
+                    cutoff_multiple.to_f64()
+                ),
+                Axis::Left,
+            );
+        }
+    }
+    stack(&[
+        panel(
+            "Altitude",
+            "Altitude (m)",
+            series(|p| p.altitude_m.to_f64()),
+        ),
+        panel(
+            "Airspeed",
+            "Airspeed (m/s)",
+            series(|p| p.airspeed_m_s.to_f64()),
+        ),
+        voltage,
+        panel(
+            "Pack current",
+            "Pack current (A)",
+            series(|p| p.pack_current_a.to_f64()),
+        ),
+        panel(
+            "Capacity used",
+            "Capacity used (A·h)",
+            series(|p| p.capacity_used_ah),
+        ),
+    ])
+}
+
+/// The cell voltage against time (min), with the cell model evaluated between recorded
+/// steps where the voltage moves: a loiter's 300 s steps would draw the knee at the end
+/// of the discharge as two straight lines. Between two steps of a segment the charge and
+/// current go linearly and the cells keep the first step's dynamic state (their RC
+/// branches settle in seconds, against minutes between steps).
+fn dense_cell_voltage(lv: &LoadedVehicle, m: &Mission, steps: &[Step]) -> Vec<(f64, f64)> {
+    let pack = lv.vehicle.powertrain().pack();
+    let series = f64::from(pack.series());
+    let offset = m.settings().temperature_offset_k;
+    let mut out = vec![];
+    for w in steps.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        out.push((a.time_s / 60.0, a.cell_voltage_v.to_f64()));
+        let moved = (b.cell_voltage_v - a.cell_voltage_v).to_f64().abs();
+        if a.segment != b.segment || moved < 0.01 {
+            continue;
+        }
+        let n = ((moved / 0.005).ceil() as usize).min(60);
+        for k in 1..n {
+            let f = k as f64 / n as f64;
+            let lerp = |x: f64, y: f64| x + f * (y - x);
+            let alt = lerp(a.altitude_m.to_f64(), b.altitude_m.to_f64());
+            let Ok(air) = tailless_core::atmosphere::air(real(alt), offset) else {
+                continue;
+            };
+            let v = pack.voltage_in_state_v(
+                real(lerp(a.capacity_used_ah, b.capacity_used_ah)),
+                real(lerp(a.pack_current_a.to_f64(), b.pack_current_a.to_f64())),
+                air.temperature_k,
+                &a.cell_state,
+            );
+            if let Ok(v) = v {
+                out.push((lerp(a.time_s, b.time_s) / 60.0, v.to_f64() / series));
+            }
+        }
+    }
+    if let Some(p) = steps.last() {
+        out.push((p.time_s / 60.0, p.cell_voltage_v.to_f64()));
+    }
+    out
 }
 
 fn flight(lv: &LoadedVehicle, a: &PerfArgs) -> Flight {

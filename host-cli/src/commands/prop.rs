@@ -351,6 +351,10 @@ fn coefficient_plot(title: &str, lines: &[(String, Vec<Performance>)], over: &[O
     let mut ct = Chart::new(&format!("CT — {title}"), "Advance ratio J", "CT");
     let mut cp = Chart::new("CP", "Advance ratio J", "CP");
     let mut eta = Chart::new("Efficiency", "Advance ratio J", "η");
+    // Lines of one propeller at rising speeds are a family in order: one ramp of colours.
+    for c in [&mut ct, &mut cp, &mut eta] {
+        c.sequential = over.is_empty();
+    }
     for (k, (label, pts)) in lines.iter().enumerate() {
         let xy = |f: fn(&Performance) -> f64| pts.iter().map(|p| (p.j, f(p))).collect();
         ct.add(label.clone(), xy(|p| p.ct), Style::Line, k);
@@ -653,9 +657,14 @@ pub fn regressions() -> Result<Output> {
     for s in &r.styles {
         let _ = writeln!(
             text,
-            "  {:<6} {} props ({}), {} stations: c/R R² {:.4}, β R² {:.4}; D {:.0}–{:.0} in, P/D {:.2}–{:.2}",
+            "  {:<6} {} {} ({}), {} stations: c/R R² {:.4}, β R² {:.4}; D {:.0}–{:.0} in, P/D {:.2}–{:.2}",
             s.style,
             s.propellers.len(),
+            if s.propellers.len() == 1 {
+                "propeller"
+            } else {
+                "propellers"
+            },
             s.propellers.join(", "),
             s.points,
             s.chord_r2,

@@ -14,6 +14,7 @@ use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use tailless_formats::flown::sig;
 use tailless_formats::keys;
 
 /// The study file.
@@ -190,16 +191,10 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
     let wall = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let flown = all.iter().filter(|c| c.failure.is_none()).count();
-    let mut failures: Vec<(String, usize)> = vec![];
-    for c in &all {
-        if let Some(f) = &c.failure {
-            let key = super::failure_pattern(f);
-            match failures.iter_mut().find(|(k, _)| *k == key) {
-                Some(e) => e.1 += 1,
-                None => failures.push((key, 1)),
-            }
-        }
-    }
+    let failures = super::group_failures(
+        all.iter()
+            .filter_map(|c| c.failure.as_deref().map(|f| (c.index, "", f))),
+    );
     let mut out = format!(
         "{}: {} cases ({} flew, {} failed) of {} × {} in {:.2} s ({:.0} cases/s), seed {seed}\n",
         a.study.display(),
@@ -211,8 +206,8 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
         wall,
         cases as f64 / wall.max(1e-9)
     );
-    for (k, n) in &failures {
-        let _ = writeln!(out, "  failed ({n}): {k}");
+    for g in &failures {
+        let _ = writeln!(out, "  failed: {}", g.line());
     }
     let _ = writeln!(
         out,
@@ -258,7 +253,7 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
         let _ = writeln!(out, "wrote {}", path.display());
     }
     if let Some(dir) = &a.report {
-        std::fs::create_dir_all(dir)?;
+        tailless_formats::atomic::make_dir(dir)?;
         write_atomic(&dir.join("robustness.svg"), svg(&all, &rankings).as_bytes())?;
         write_atomic(&dir.join("cases.csv"), csv(&params, &all).as_bytes())?;
         let page = report_html(
@@ -273,7 +268,7 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
             "cases": cases, "flew": flown, "seed": seed, "wall_s": wall,
             "cases_per_s": cases as f64 / wall.max(1e-9),
             "parameters": params,
-            "failures": failures.iter().map(|(k, n)| json!({ "reason": k, "cases": n })).collect::<Vec<Value>>(),
+            "failures": failures.iter().map(super::FailureGroup::json).collect::<Vec<Value>>(),
             "distributions": dists, "ranking_endurance": ranking, "ranking_time_to_climb": climb,
         }),
         text: out,
@@ -288,7 +283,7 @@ fn report_html(
     vehicle: &str,
     params: &[Uncertain],
     cases: &[Case],
-    failures: &[(String, usize)],
+    failures: &[super::FailureGroup],
     dists: &serde_json::Map<String, Value>,
     rankings: &[(&str, crate::flight::robustness::Ranking)],
     wall: f64,
@@ -319,10 +314,15 @@ fn report_html(
         );
     }
     h.push_str(
-        "</table><h2>Failures</h2><table><tr><th>reason (numbers as #)</th><th>cases</th></tr>",
+        "</table><h2>Failures</h2><table><tr><th>cases</th><th>reason (the first case's)</th></tr>",
     );
-    for (k, n) in failures {
-        let _ = write!(h, "<tr><td>{}</td><td>{n}</td></tr>", esc(k));
+    for g in failures {
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td style=\"text-align:left\">{}</td></tr>",
+            g.cases.len(),
+            esc(&g.line())
+        );
     }
     h.push_str("</table><h2>Responses</h2><table><tr><th>response</th><th>P5</th><th>P50</th><th>P95</th><th>mean</th><th>min</th><th>max</th></tr>");
     for (name, d) in dists {
@@ -401,39 +401,48 @@ fn histogram(cases: &[Case], name: &str, get: Getter, unit: &str, scale: f64) ->
     let d = distribution(&v)?;
     let mut c = Chart::new(
         &format!(
-            "{name} over the cases: P5 {:.4}, P50 {:.4}, P95 {:.4} {unit}",
-            d.p5, d.p50, d.p95
+            "{name} over {} cases: P5 {}, P50 {}, P95 {} {unit}",
+            v.len(),
+            sig(d.p5),
+            sig(d.p50),
+            sig(d.p95)
         ),
         &format!("{name} ({unit})"),
         "cases per bin",
     );
-    c.add(format!("{} cases", v.len()), pts, Style::Line, 0);
-    for (label, x, color) in [("P5", d.p5, 1), ("P50", d.p50, 2), ("P95", d.p95, 1)] {
-        let top = count.iter().copied().max().unwrap_or(1) as f64;
-        c.add(label, vec![(x, 0.0), (x, top)], Style::Dashed, color);
+    // The title says how many; a one-entry legend would say it again.
+    c.add("", pts, Style::Line, 0);
+    for (label, x) in [("P5", d.p5), ("P50", d.p50), ("P95", d.p95)] {
+        c.event(x, format!("{label} {}", sig(x)));
     }
     Some(c)
 }
 
 /// The standardized regression coefficients as bars, a zero line under them.
 fn ranking_chart(name: &str, r: &crate::flight::robustness::Ranking) -> Chart {
+    // Horizontal bars, the strongest on top, each named on the axis; positive and
+    // negative effects in two colours, the zero line marked.
     let mut c = Chart::new(
-        &format!("What matters to the {name} (R² {:.3})", r.r2),
-        "parameter, by rank",
-        "standardized regression coefficient",
+        &format!("What matters to the {name} (R² {:.2})", r.r2),
+        "standardized regression coefficient (effect of one σ of the parameter, in σ of the response)",
+        "",
     );
-    // The zero line, half a rank beyond the first and last bars so neither sits on the
-    // frame.
-    let n = r.coefficients.len() as f64;
-    c.add("0", vec![(0.5, 0.0), (n + 0.5, 0.0)], Style::Dashed, 9);
+    let n = r.coefficients.len();
     for (k, (p, src)) in r.coefficients.iter().enumerate() {
-        let x = (k + 1) as f64;
-        c.add(
-            format!("{}. {p} ({src:+.2})", k + 1),
-            vec![(x, 0.0), (x, *src)],
-            Style::Line,
-            k,
-        );
+        let y = (n - k) as f64;
+        c.y_names.push((y, format!("{p} ({src:+.2})")));
+        let color = usize::from(*src < 0.0);
+        c.add(p.to_string(), vec![(0.0, y), (*src, y)], Style::Bar, color);
+    }
+    // Half a bar beyond the first and last, so neither sits on the frame.
+    c.add(
+        "",
+        vec![(0.0, 0.4), (0.0, n as f64 + 0.6)],
+        Style::Dashed,
+        2,
+    );
+    for s in &mut c.series {
+        s.label.clear();
     }
     c
 }

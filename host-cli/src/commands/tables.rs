@@ -47,11 +47,16 @@ fn tools(t: &ToolArgs) -> Tools {
 
 pub fn run(a: &TablesArgs) -> Result<Output> {
     let started = Instant::now();
+    // A file where the output directory goes is said before the first Xfoil run, not
+    // after the last.
+    if a.out.is_file() {
+        tailless_formats::atomic::make_dir(&a.out)?;
+    }
     let b = build(&settings(a))?;
     let (svg, polar_svg) = charts(&b);
     let out = &a.out;
     // Every stage succeeded: now, and only now, the outputs.
-    std::fs::create_dir_all(out)?;
+    tailless_formats::atomic::make_dir(out)?;
     write_atomic(&out.join("bundle.bin"), &b.bundle)?;
     write_atomic(
         &out.join("bundle.json"),

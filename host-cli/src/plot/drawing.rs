@@ -98,6 +98,8 @@ impl Drawing {
             esc(&self.x_label),
             esc(&self.y_label)
         );
+        // Labels after every shape, so no later shape covers one.
+        let mut labels = String::new();
         for shape in &self.shapes {
             match shape {
                 Shape::Polygon {
@@ -131,8 +133,8 @@ impl Drawing {
                     );
                     if !label.is_empty() {
                         let _ = writeln!(
-                            s,
-                            r#"<text x="{:.1}" y="{:.1}" fill="{stroke}">{}</text>"#,
+                            labels,
+                            r##"<text x="{:.1}" y="{:.1}" stroke="#ffffff" stroke-width="3" paint-order="stroke" fill="{stroke}">{}</text>"##,
                             px(to.0) + 6.0,
                             py(to.1) + 4.0,
                             esc(label)
@@ -152,8 +154,8 @@ impl Drawing {
                         r#"<circle cx="{x:.1}" cy="{y:.1}" r="{r:.1}" fill="{color}" fill-opacity="0.35" stroke="{color}"/>"#
                     );
                     let _ = writeln!(
-                        s,
-                        r#"<text x="{:.1}" y="{:.1}" fill="{color}">{}</text>"#,
+                        labels,
+                        r##"<text x="{:.1}" y="{:.1}" stroke="#ffffff" stroke-width="3" paint-order="stroke" fill="{color}">{}</text>"##,
                         x + r + 4.0,
                         y + 4.0,
                         esc(label)
@@ -166,8 +168,8 @@ impl Drawing {
                         r#"<circle cx="{x:.1}" cy="{y:.1}" r="4" fill="{color}"/>"#
                     );
                     let _ = writeln!(
-                        s,
-                        r#"<text x="{:.1}" y="{:.1}" fill="{color}">{}</text>"#,
+                        labels,
+                        r##"<text x="{:.1}" y="{:.1}" stroke="#ffffff" stroke-width="3" paint-order="stroke" fill="{color}">{}</text>"##,
                         x + 7.0,
                         y - 6.0,
                         esc(label)
@@ -175,6 +177,7 @@ impl Drawing {
                 }
             }
         }
+        s.push_str(&labels);
         s.push_str("</svg>\n");
         s
     }

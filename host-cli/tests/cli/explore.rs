@@ -252,7 +252,7 @@ fn a_study_file_with_a_bad_variable_is_refused_by_name() {
         (
             "polars = \"to_stall\"",
             "polars = \"sideways\"",
-            ["sideways", "`whole` or `to_stall`"],
+            ["unknown value `sideways`", "whole, to_stall"],
         ),
     ] {
         std::fs::write(&s, text.replace(from, to)).unwrap();

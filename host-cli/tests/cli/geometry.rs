@@ -74,7 +74,10 @@ fn definition_errors_name_the_field() {
         "geometry",
         &write(&text.replace("twist_pivot", "twist_pivott")),
     ]);
-    assert!(e.contains("unknown field 'twist_pivott'"), "{e}");
+    assert!(
+        e.contains("unknown key `twist_pivott` (did you mean `twist_pivot`?)"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -194,7 +197,10 @@ fn a_body_is_described_weighed_and_checked() {
             pod.replace("name = \"pod\"", "name = \"pod\"\nkind = \"blimp\""),
             "kind: 'blimp'",
         ),
-        (pod.replace("mass", "weight"), "unknown field 'weight'"),
+        (
+            pod.replace("mass", "weight"),
+            "unknown key `weight` (did you mean `mass`?)",
+        ),
     ] {
         let e = fails(&["geometry", &write(&bad)]);
         assert!(e.contains("body[0]") && e.contains(says), "{e}");

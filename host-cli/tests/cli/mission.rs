@@ -63,6 +63,19 @@ fn the_itu_mission_prints_its_summary_and_plots() {
     ] {
         assert!(svg.contains(label), "{label}");
     }
+    // Each panel marks the segments' starts; the voltage panel names the cutoff and the
+    // loiter's stop, and draws the discharge's last steps (300 s apart, the last falling
+    // 0.56 V) as the model's curve rather than straight lines.
+    assert_eq!(svg.matches(">loiter_until_discharged</text>").count(), 5);
+    assert!(svg.contains(">cutoff 2.75 V</text>"), "no cutoff line");
+    assert!(svg.contains(">loiter ends at 1.05 × cutoff, 2.89 V</text>"));
+    let voltage = svg.split("<path").nth(3).unwrap();
+    let vertices = voltage.matches('L').count() as u64;
+    let steps = v["steps"].as_u64().unwrap();
+    assert!(
+        vertices > steps + 100,
+        "{vertices} vertices for {steps} steps"
+    );
 }
 
 #[test]
@@ -124,7 +137,12 @@ fn mission_file_errors_name_segment_and_field() {
         "--mission",
         m.to_str().unwrap(),
     ]);
-    assert!(e.contains("segment 1 starts at 100 m"), "{e}");
+    assert!(
+        e.contains(
+            "segment 1 (cruise), 1 min 00 s (60 s) and 1.2 km into the mission: starts at 100 m"
+        ),
+        "{e}"
+    );
 }
 
 #[test]

@@ -9,7 +9,7 @@ use serde::Serialize;
 use tailless_core::Real;
 use tailless_core::battery::{Cell, Pack};
 use tailless_core::math::Scalar;
-use tailless_core::mission::{Mission, NullRecorder, Segment, SegmentKind, run};
+use tailless_core::mission::{Mission, NullRecorder, Segment, SegmentKind};
 use tailless_core::propulsion::Powertrain;
 use tailless_core::vehicle::Vehicle;
 
@@ -252,9 +252,8 @@ pub fn run_study(
         .enumerate()
         .map(|(index, u)| {
             let inputs: Vec<f64> = params.iter().zip(u).map(|(p, t)| p.at(*t)).collect();
-            let flown = case_inputs(base, mission, params, &inputs).and_then(|(v, m)| {
-                run(&v, &m, &mut NullRecorder).map_err(|e| anyhow!("mission: {e}"))
-            });
+            let flown = case_inputs(base, mission, params, &inputs)
+                .and_then(|(v, m)| tailless_formats::flown::fly(&v, &m, &mut NullRecorder));
             progress();
             match flown {
                 Ok(s) => Case {

@@ -199,7 +199,7 @@ impl Aircraft {
     fn read(root: &Table, dir: &Path, origin: &Path) -> Result<Self> {
         let at = format!("aircraft file {}", origin.display());
         only(
-            &root,
+            root,
             &at,
             &[
                 "name",
@@ -215,7 +215,7 @@ impl Aircraft {
             ],
         )?;
         let top = Fields {
-            t: &root,
+            t: root,
             at: at.clone(),
         };
         let name = string(&top, "name")?.unwrap_or_else(|| "aircraft".into());
@@ -325,7 +325,7 @@ impl Aircraft {
         }
         let wing = wing.to_targets(target_area, target_ar);
         let mut components = vec![];
-        for (k, c) in tables(&root, "component", &at)?.into_iter().enumerate() {
+        for (k, c) in tables(root, "component", &at)?.into_iter().enumerate() {
             let cat = format!("{at} component[{k}]");
             only(
                 c,
@@ -372,7 +372,7 @@ impl Aircraft {
                 payload: matches!(c.get("payload"), Some(Value::Boolean(true))),
             });
         }
-        let bodies = body::parse_all(&root, &at)?;
+        let bodies = body::parse_all(root, &at)?;
         let boundary_layer = match root.get("boundary_layer") {
             None => BoundaryLayer::default(),
             Some(Value::Table(t)) => {

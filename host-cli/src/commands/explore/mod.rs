@@ -15,7 +15,7 @@ pub use report::report;
 
 use crate::cli::{ExploreMergeArgs, ExploreRunArgs};
 use crate::output::{Output, write_atomic};
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use records::{Appender, Record};
 use serde_json::json;
@@ -37,8 +37,7 @@ pub fn run(a: &ExploreRunArgs) -> Result<Output> {
     let study = Study::load(path)?;
     let points = study.points()?;
     let total = points.len();
-    std::fs::create_dir_all(&a.out)
-        .with_context(|| format!("cannot create {}", a.out.display()))?;
+    tailless_formats::atomic::make_dir(&a.out)?;
     let records_path = a.out.join(records::file_name(a.shard));
     let (before, complete) = records::read(&records_path)?;
     if let Some(r) = before.iter().find(|r| r.study != study.id) {
@@ -203,14 +202,11 @@ fn summary(
     records_path: &std::path::Path,
 ) -> Result<Output> {
     let failed: Vec<&Record> = all.iter().filter(|r| r.failure.is_some()).collect();
-    let mut reasons: BTreeMap<(String, String), usize> = BTreeMap::new();
-    for r in &failed {
-        if let Some(f) = &r.failure {
-            *reasons
-                .entry((f.stage.clone(), super::failure_pattern(&f.reason)))
-                .or_default() += 1;
-        }
-    }
+    let reasons = super::group_failures(failed.iter().filter_map(|r| {
+        r.failure
+            .as_ref()
+            .map(|f| (r.case, f.stage.as_str(), f.reason.as_str()))
+    }));
     let mut stages: BTreeMap<String, f64> = BTreeMap::new();
     for r in new {
         for (s, t) in &r.seconds {
@@ -253,8 +249,8 @@ fn summary(
         study.filters.len()
     );
     let _ = writeln!(text, "  records: {}", records_path.display());
-    for ((stage, why), n) in &reasons {
-        let _ = writeln!(text, "  failed ({n}) at {stage}: {why}");
+    for g in &reasons {
+        let _ = writeln!(text, "  failed at {}: {}", g.stage, g.line());
     }
     if stage_total > 0.0 {
         let _ = writeln!(text, "  time by stage (summed over this run's cases):");
@@ -285,7 +281,7 @@ fn summary(
             "cases": share, "done": all.len(), "this_run": new.len(), "wall_s": wall,
             "cases_per_s": rate, "avl_processes": processes, "failed": failed.len(),
             "passing": passing.len(),
-            "failures": reasons.iter().map(|((s, w), n)| json!({"stage": s, "reason": w, "cases": n})).collect::<Vec<_>>(),
+            "failures": reasons.iter().map(super::FailureGroup::json).collect::<Vec<_>>(),
             "seconds_by_stage": stages,
             "best": best.map(|(r, e)| json!({"case": r.case, "endurance_s": e, "inputs": r.inputs, "responses": r.responses})),
         }),

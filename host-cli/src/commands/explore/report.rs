@@ -110,7 +110,7 @@ pub fn report(a: &ExploreReportArgs) -> Result<Output> {
             "warning: no baseline.json beside the records: the report has no baseline (pass --baseline FILE)"
         );
     }
-    std::fs::create_dir_all(&a.out)?;
+    tailless_formats::atomic::make_dir(&a.out)?;
     let vars: Vec<&str> = study.variables.iter().map(|v| v.name.as_str()).collect();
     let flown: Vec<&Record> = all.iter().filter(|r| r.failure.is_none()).collect();
     let passing: Vec<&Record> = all.iter().filter(|r| passes(r, &filters)).collect();
@@ -122,14 +122,11 @@ pub fn report(a: &ExploreReportArgs) -> Result<Output> {
     let front = pareto(&passing);
 
     // Failures and filters.
-    let mut failures: std::collections::BTreeMap<(String, String), usize> = Default::default();
-    for r in &all {
-        if let Some(f) = &r.failure {
-            *failures
-                .entry((f.stage.clone(), super::super::failure_pattern(&f.reason)))
-                .or_default() += 1;
-        }
-    }
+    let failures = super::super::group_failures(all.iter().filter_map(|r| {
+        r.failure
+            .as_ref()
+            .map(|f| (r.case, f.stage.as_str(), f.reason.as_str()))
+    }));
     let mut removed = vec![];
     let mut left: Vec<&Record> = flown.clone();
     for f in &filters {
@@ -550,7 +547,7 @@ struct Page<'a> {
     all: &'a [Record],
     flown: usize,
     passing: usize,
-    failures: &'a std::collections::BTreeMap<(String, String), usize>,
+    failures: &'a [super::super::FailureGroup],
     removed: &'a [(String, usize, usize)],
     optimum: Option<&'a Record>,
     baseline: Option<&'a Record>,
@@ -575,13 +572,14 @@ fn html(p: &Page) -> String {
         p.passing,
         p.study.id
     );
-    h.push_str("<h2>Failures</h2><table><tr><th>stage</th><th>reason (numbers as #)</th><th>cases</th></tr>");
-    for ((stage, why), n) in p.failures {
+    h.push_str("<h2>Failures</h2><table><tr><th>stage</th><th>cases</th><th>reason (the first case's)</th></tr>");
+    for g in p.failures {
         let _ = write!(
             h,
-            "<tr><td>{}</td><td style=\"text-align:left\">{}</td><td>{n}</td></tr>",
-            esc(stage),
-            esc(why)
+            "<tr><td>{}</td><td>{}</td><td style=\"text-align:left\">{}</td></tr>",
+            esc(&g.stage),
+            g.cases.len(),
+            esc(&g.line())
         );
     }
     h.push_str("</table><h2>Filters</h2><table><tr><th>filter</th><th>fails it (of those that flew)</th><th>left after this and those above</th></tr>");
