@@ -4,6 +4,7 @@
 //! range. The logic is in [`session`], plain Rust tested natively; this file only turns
 //! its `Result<Value, String>` into what JavaScript receives.
 
+pub mod charts;
 pub mod session;
 
 use session::{ITU_MISSION, Session, Where};
@@ -29,6 +30,12 @@ pub fn air_density_kg_m3(altitude_m: Real, temperature_offset_k: Real) -> Result
     atmosphere::air(altitude_m, temperature_offset_k)
         .map(|a| a.density_kg_m3)
         .map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// A chart described in JSON (see [`charts`]) as SVG: the CLI's plotting, in the page.
+#[wasm_bindgen]
+pub fn chart_svg(spec_json: &str) -> Result<String, JsError> {
+    charts::chart_svg(spec_json).map_err(|e| JsError::new(&e))
 }
 
 /// The ITU endurance mission in the mission file format, to show and edit.
@@ -115,6 +122,11 @@ impl Calculator {
     /// Back to the bundle's propeller map.
     pub fn reset_propeller(&mut self) -> Result<String, JsError> {
         to_js(self.session.reset_propeller())
+    }
+
+    /// The propeller map flown now: CT, CP and η against J at each of its speeds.
+    pub fn propeller_map(&self) -> Result<String, JsError> {
+        to_js(self.session.propeller_map())
     }
 
     /// Mass, geometry, pack, drive and sea-level performance.

@@ -241,6 +241,33 @@ impl Session {
         Ok((Some(Box::new(v)), notes))
     }
 
+    /// The propeller map the vehicle flies (the bundle's, or the page's): at each of its
+    /// speeds (RPM), CT, CP and η = J·CT/CP against the advance ratio J, for the page to
+    /// draw before any other map is chosen.
+    pub fn propeller_map(&self) -> Result<Value> {
+        let p = &self.vehicle()?.powertrain().drive().propeller;
+        let (ct, cp) = (p.ct_grid(), p.cp_grid());
+        let j: Vec<f64> = ct.x_axis().points().iter().map(|x| js(*x)).collect();
+        let curves: Vec<Value> = ct
+            .y_axis()
+            .points()
+            .iter()
+            .enumerate()
+            .map(|(r, rpm)| {
+                let col = |g: &tailless_core::table::Grid2<_, _>, i: usize| {
+                    g.at(i, r).map_or(f64::NAN, js)
+                };
+                let cts: Vec<f64> = (0..j.len()).map(|i| col(ct, i)).collect();
+                let cps: Vec<f64> = (0..j.len()).map(|i| col(cp, i)).collect();
+                let eta: Vec<Option<f64>> = (0..j.len())
+                    .map(|i| (cts[i] > 0.0 && cps[i] > 0.0).then(|| j[i] * cts[i] / cps[i]))
+                    .collect();
+                json!({ "rpm": js(*rpm), "ct": cts, "cp": cps, "efficiency": eta })
+            })
+            .collect();
+        Ok(json!({ "advance_ratio": j, "curves": curves }))
+    }
+
     /// Mass, geometry, pack and drive, and the sea-level point performance.
     pub fn headline(&self) -> Result<Value> {
         let v = self.vehicle()?;
@@ -670,6 +697,26 @@ impl MissionFlight {
 
     /// The summary so far (the mission's, once finished) and the time series, in the
     /// CLI's `mission --json` form.
+    /// The cell voltage with the model's values between the steps where it moved, as the
+    /// CLI's `mission --svg` draws it: `{ time_s: [...], cell_voltage_v: [...] }`.
+    fn dense_cell_voltage(&self) -> Value {
+        let rec = &self.series;
+        let offset = self.mission.settings().temperature_offset_k;
+        let (mut t, mut v) = (vec![], vec![]);
+        let mut pending = rec.moved.iter().peekable();
+        for (i, (&ti, &vi)) in rec.time_s.iter().zip(&rec.cell_voltage_v).enumerate() {
+            while let Some((_, a, b)) = pending.next_if(|(at, _, _)| *at == i) {
+                for (tb, vb) in flown::cell_voltage_between(&self.vehicle, offset, a, b) {
+                    t.push(tb);
+                    v.push(vb);
+                }
+            }
+            t.push(ti);
+            v.push(vi);
+        }
+        json!({ "time_s": t, "cell_voltage_v": v })
+    }
+
     pub fn result(&self) -> Result<Value> {
         let rec = &self.series;
         let mut out = summary_json(&self.state.summary(), rec.time_s.len());
@@ -681,6 +728,7 @@ impl MissionFlight {
             "pack_current_a": rec.pack_current_a,
             "capacity_used_ah": rec.capacity_used_ah,
             "throttle": rec.throttle,
+            "cell_voltage_dense": self.dense_cell_voltage(),
         });
         Ok(out)
     }
@@ -764,10 +812,21 @@ struct Series {
     pack_current_a: Vec<f64>,
     capacity_used_ah: Vec<f64>,
     throttle: Vec<f64>,
+    /// The step before, and the pairs of steps the cell voltage moved between (with the
+    /// second's index), for [`flown::cell_voltage_between`] once the flight is read.
+    last: Option<Step>,
+    moved: Vec<(usize, Step, Step)>,
 }
 
 impl Recorder for Series {
     fn record(&mut self, s: &Step) {
+        if let Some(a) = self.last.take()
+            && a.segment == s.segment
+            && (s.cell_voltage_v - a.cell_voltage_v).to_f64().abs() >= 0.01
+        {
+            self.moved.push((self.time_s.len(), a, *s));
+        }
+        self.last = Some(*s);
         self.time_s.push(s.time_s);
         self.altitude_m.push(js(s.altitude_m));
         self.airspeed_m_s.push(js(s.airspeed_m_s));

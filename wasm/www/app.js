@@ -38,10 +38,18 @@ function table(id, rows) {
     const th = document.createElement("th");
     const td = document.createElement("td");
     th.textContent = k;
-    td.textContent = typeof v === "number" ? +v.toPrecision(6) : v ?? "—";
+    td.textContent = typeof v === "number" ? fmt(v) : v ?? "—";
     tr.append(th, td);
     return tr;
   }));
+}
+
+// A number as a person reads it: four significant figures, whole numbers from 1000 up
+// (16697 s, not 1.670e+4 s).
+function fmt(v) {
+  if (!Number.isFinite(v)) return String(v);
+  if (Math.abs(v) >= 1000) return String(Math.round(v));
+  return String(+v.toPrecision(4));
 }
 
 function listInto(id, lines) {
@@ -181,10 +189,11 @@ function battery() {
     const dischargeJson = calc.discharge(new Float64Array(currents), tk);
     $("discharge-chart").dataset.json = dischargeJson;
     const d = JSON.parse(dischargeJson);
+    const cutoff = JSON.parse(calc.headline()).pack.cell_cutoff_v;
     lineChart($("discharge-chart"), d.curves.map((c) => ({
       label: `${c.current_a} A: ${c.capacity_to_cutoff_ah.toFixed(3)} Ah`,
       points: c.capacity_ah.map((q, i) => [q, c.voltage_v[i]]),
-    })), { x: "capacity used (A·h)", left: "cell voltage (V)" });
+    })), { x: "capacity used (A·h)", left: "cell voltage (V)", levels: [{ y: cutoff, label: `cutoff ${cutoff} V` }], sequential: true });
   } catch (e) {
     $("discharge-chart").replaceChildren();
     show("battery-error", e);
@@ -221,11 +230,14 @@ async function replayLog() {
     rows.push(["samples flagged", String(r.flagged_samples)]);
     table("replay-result", rows);
     const c = r.chart;
-    const series = names.map((n) => ({ label: n, points: c.time_min.map((t, i) => [t, c[n][i]]) }));
-    if (r.runs_to_empty) series.push({ label: "true (the log's end)", points: c.time_min.map((t, i) => [t, c.truth[i] ?? NaN]) });
+    // The autopilots' methods pale, under ours: what it is read against.
+    const series = names.map((n) => ({ label: n, points: c.time_min.map((t, i) => [t, c[n][i]]), style: n === "tailless" ? "line" : "faint" })).reverse();
+    if (r.runs_to_empty) series.push({ label: "true (the log's end)", points: c.time_min.map((t, i) => [t, c.truth[i] ?? NaN]), style: "dashed" });
+    $("replay-out").hidden = false;
     lineChart($("replay-chart"), series, { x: "time (min)", left: "remaining time (min)" });
   } catch (e) {
     $("replay-chart").replaceChildren();
+    $("replay-out").hidden = true;
     delete $("replay-chart").dataset.json;
     table("replay-result", []);
     show("replay-error", e);
@@ -367,18 +379,22 @@ function drawMission(m, json, ms, finished) {
   ]);
   const ser = m.series;
   const at = (col) => ser.time_s.map((t, i) => [t / 60, ser[col][i]]);
+  // Each segment's start marked and named on every chart; the cells' cutoff on the voltage.
+  let t = 0;
+  const events = m.segments.map((s) => { const e = { x: t / 60, label: s.kind }; t += s.duration_s; return e; });
+  const cutoff = JSON.parse(calc.headline()).pack.cell_cutoff_v;
   lineChart($("altitude-chart"), [
     { label: "altitude (m)", points: at("altitude_m") },
     { label: "airspeed (m/s)", points: at("airspeed_m_s"), axis: "right" },
-  ], { x: "time (min)", left: "altitude (m)", right: "airspeed (m/s)" });
+  ], { x: "time (min)", left: "altitude (m)", right: "airspeed (m/s)", events });
   lineChart($("voltage-chart"), [
-    { label: "cell voltage (V)", points: at("cell_voltage_v") },
+    { label: "cell voltage (V)", points: ser.cell_voltage_dense.time_s.map((t, i) => [t / 60, ser.cell_voltage_dense.cell_voltage_v[i]]) },
     { label: "pack current (A)", points: at("pack_current_a"), axis: "right" },
-  ], { x: "time (min)", left: "cell voltage (V)", right: "current (A)" });
+  ], { x: "time (min)", left: "cell voltage (V)", right: "current (A)", events, levels: [{ y: cutoff, label: `cutoff ${cutoff} V` }] });
   lineChart($("capacity-chart"), [
     { label: "capacity used (A·h)", points: at("capacity_used_ah") },
     { label: "throttle", points: at("throttle"), axis: "right" },
-  ], { x: "time (min)", left: "capacity used (A·h)", right: "throttle" });
+  ], { x: "time (min)", left: "capacity used (A·h)", right: "throttle", events });
 }
 
 // A cell typed in: one field per parameter of a cell file's [params], named by its unit
@@ -486,7 +502,20 @@ async function applyPropellerData(f, source) {
   $("prop-summary").textContent = `${out.propeller} (${spec.format}): ${c.rpms.length} speeds ${c.rpms[0]}–${c.rpms[c.rpms.length - 1]} RPM, ` +
     `J ${c.advance_ratio_axis[0].toFixed(2)}–${c.advance_ratio_axis[1].toFixed(2)}, diameter ${(out.headline.drive.propeller_diameter_m / 0.0254).toFixed(1)} in.`;
   listInto("prop-notes", c.notes);
-  $("prop-chart").replaceChildren();
+  drawMap();
+}
+
+// The map the vehicle flies now, whatever its source: CT and η against J at up to five of
+// its speeds, one ramp of colours from the slowest.
+function drawMap() {
+  const m = JSON.parse(calc.propeller_map());
+  const step = Math.max(1, Math.ceil(m.curves.length / 5));
+  const pick = m.curves.filter((_, k) => k % step === 0);
+  // One legend entry a speed: CT solid on the left axis, η dashed on the right, one colour.
+  lineChart($("prop-chart"), pick.flatMap((c, k) => [
+    { label: `${c.rpm} RPM`, points: m.advance_ratio.map((j, i) => [j, c.ct[i]]), color: k },
+    { label: "", points: m.advance_ratio.map((j, i) => [j, c.efficiency[i] ?? NaN]), axis: "right", color: k },
+  ]), { x: "advance ratio J", left: "CT (solid lines)", right: "η (dashed lines)", sequential: true });
 }
 
 async function applyPropeller() {
@@ -499,7 +528,7 @@ async function applyPropeller() {
     const source = f.elements.prop_source.value;
     if (source === "bundle") {
       calc.reset_propeller();
-      $("prop-chart").replaceChildren();
+      drawMap();
       return;
     }
     if (source !== "dxp") {
@@ -519,16 +548,7 @@ async function applyPropeller() {
     $("prop-summary").dataset.ms = ms.toFixed(1);
     $("prop-summary").textContent = `${lastMap.propeller}: ${lastMap.points} points over ${lastMap.rpms} speeds in ${ms.toFixed(0)} ms; ${lastMap.skipped.length} skipped.`;
     listInto("prop-notes", [...lastMap.warnings, ...lastMap.skipped.map((k) => `skipped ${k.airspeed_m_s} m/s, ${k.rpm} RPM: ${k.reason}`)]);
-    const rows = lastMap.csv.split("\n").filter((l) => l && !l.startsWith("#")).slice(1).map((l) => l.split(",").map(Number));
-    const rpms = [...new Set(rows.map((r) => r[1]))];
-    const pick = rpms.filter((_, k) => k % Math.max(1, Math.ceil(rpms.length / 4)) === 0);
-    lineChart($("prop-chart"), pick.flatMap((rpm) => {
-      const at = rows.filter((r) => r[1] === rpm);
-      return [
-        { label: `CT ${rpm} RPM`, points: at.map((r) => [r[7], r[5]]) },
-        { label: `η ${rpm} RPM`, points: at.filter((r) => r[5] > 0).map((r) => [r[7], r[8]]), axis: "right" },
-      ];
-    }), { x: "advance ratio J", left: "CT", right: "η" });
+    drawMap();
   } catch (e) {
     lastMap = null;
     $("prop-chart").replaceChildren();
@@ -546,13 +566,17 @@ function saveState() {
   history.replaceState(null, "", `?${q}`);
   try { localStorage.setItem("tailless", q.toString()); } catch { /* private mode: the URL still holds it */ }
 }
+// Where the inputs came from ("link", "kept" or ""), for the status line to say.
 function restoreState() {
   let q = new URLSearchParams(location.search);
-  if (![...q.keys()].length) {
+  let from = [...q.keys()].length ? "link" : "";
+  if (!from) {
     try { q = new URLSearchParams(localStorage.getItem("tailless") ?? ""); } catch { /* none kept */ }
+    if ([...q.keys()].length) from = "kept";
   }
   for (const id of FORMS) for (const e of $(id).elements) if (e.name && q.has(e.name)) e.value = q.get(e.name);
   if (q.has("mission")) $("mission-toml").value = q.get("mission");
+  return from;
 }
 
 async function loadBundle(file) {
@@ -570,6 +594,7 @@ async function loadBundle(file) {
 
 function everything() {
   headline();
+  try { drawMap(); } catch (e) { show("prop-error", e); }
   point();
   performancePoint();
   curves();
@@ -585,7 +610,7 @@ async function main() {
   // The typed cell starts as the example's; the state restored may overwrite any field.
   cellFields("li-ion-8000-16c");
   let builtinCell = $("drive-form").elements.cell.value;
-  restoreState();
+  const restored = restoreState();
   $("cell-params").hidden = $("drive-form").elements.cell.value !== "custom";
   $("drive-form").elements.cell.addEventListener("change", (e) => {
     const custom = e.target.value === "custom";
@@ -599,7 +624,10 @@ async function main() {
   if ($("prop-form").elements.prop_source.value === "file") $("prop-form").elements.prop_source.value = "bundle";
   if ($("prop-form").elements.prop_source.value !== "bundle") await applyPropeller();
   everything();
-  $("status").textContent = "Ready: the ITU example, computed in this page.";
+  $("status").textContent = {
+    link: "Ready: the inputs from the link, on the ITU example's bundle, computed in this page.",
+    kept: "Ready: your inputs from the last visit, on the ITU example's bundle, computed in this page.",
+  }[restored] ?? "Ready: the ITU example, computed in this page.";
   $("status").dataset.ready = "1";
   $("status").dataset.ms = performance.now().toFixed(1);
   // Each input re-renders what depends on it within the frame; the time it took is kept

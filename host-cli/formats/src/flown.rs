@@ -3,10 +3,12 @@
 //! named as the table and axis it is, with the way out). The core's errors are small
 //! `Copy` values that fit a microcontroller; the words are added here, on the host.
 
+use tailless_core::Real;
+use tailless_core::atmosphere;
 use tailless_core::error::{AxisId, FlightError, TableError};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{
-    Mission, MissionRunOf, MissionState, Progress, Recorder, SegmentKind, Summary,
+    Mission, MissionRunOf, MissionState, Progress, Recorder, SegmentKind, Step, Summary,
 };
 use tailless_core::vehicle::VehicleOf;
 
@@ -137,6 +139,45 @@ pub fn explain<const NJ: usize, const NR: usize>(v: &VehicleOf<NJ, NR>, e: &Flig
         );
     }
     e.to_string()
+}
+
+/// The cell voltage (V) the model gives at times strictly between two recorded steps of
+/// one segment where the voltage moved by 10 mV or more, every 5 mV of the move (at most
+/// 60), as (time s, cell V); none otherwise. A loiter's 300 s steps would draw the knee at
+/// the end of a discharge as two straight lines. Between the steps the charge, current
+/// and altitude go linearly and the cells keep the first step's dynamic state (their RC
+/// branches settle in seconds, against minutes between steps). At the second step it is
+/// that step's own voltage to the bit.
+pub fn cell_voltage_between<const NJ: usize, const NR: usize>(
+    v: &VehicleOf<NJ, NR>,
+    temperature_offset_k: Real,
+    a: &Step,
+    b: &Step,
+) -> Vec<(f64, f64)> {
+    let moved = (b.cell_voltage_v - a.cell_voltage_v).to_f64().abs();
+    if a.segment != b.segment || moved < 0.01 {
+        return vec![];
+    }
+    let pack = v.powertrain().pack();
+    let series = f64::from(pack.series());
+    let n = ((moved / 0.005).ceil() as usize).min(60);
+    (1..n)
+        .filter_map(|k| {
+            let f = k as f64 / n as f64;
+            let lerp = |x: f64, y: f64| x + f * (y - x);
+            let alt = lerp(a.altitude_m.to_f64(), b.altitude_m.to_f64());
+            let air = atmosphere::air(Real::of(alt), temperature_offset_k).ok()?;
+            let volts = pack
+                .voltage_in_state_v(
+                    Real::of(lerp(a.capacity_used_ah, b.capacity_used_ah)),
+                    Real::of(lerp(a.pack_current_a.to_f64(), b.pack_current_a.to_f64())),
+                    air.temperature_k,
+                    &a.cell_state,
+                )
+                .ok()?;
+            Some((lerp(a.time_s, b.time_s), volts.to_f64() / series))
+        })
+        .collect()
 }
 
 /// Four significant figures, as a person reads a number.

@@ -12,7 +12,7 @@ use tailless_core::battery::{DynamicState, ZERO_CELSIUS_K};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, Recorder, SegmentKind, Step, Summary};
 use tailless_core::performance::{self as perf, Flight};
-use tailless_formats::flown::fly;
+use tailless_formats::flown::{cell_voltage_between, fly};
 use tailless_formats::report::{
     CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, max_speed_json,
     stall_json, summary_json,
@@ -189,41 +189,15 @@ fn mission_svg(lv: &LoadedVehicle, m: &Mission, s: &Summary, steps: &[Step]) -> 
     ])
 }
 
-/// The cell voltage against time (min), with the cell model evaluated between recorded
-/// steps where the voltage moves: a loiter's 300 s steps would draw the knee at the end
-/// of the discharge as two straight lines. Between two steps of a segment the charge and
-/// current go linearly and the cells keep the first step's dynamic state (their RC
-/// branches settle in seconds, against minutes between steps).
+/// The cell voltage against time (min), the model's between recorded steps where the
+/// voltage moves ([`cell_voltage_between`]).
 fn dense_cell_voltage(lv: &LoadedVehicle, m: &Mission, steps: &[Step]) -> Vec<(f64, f64)> {
-    let pack = lv.vehicle.powertrain().pack();
-    let series = f64::from(pack.series());
     let offset = m.settings().temperature_offset_k;
     let mut out = vec![];
     for w in steps.windows(2) {
-        let (a, b) = (&w[0], &w[1]);
-        out.push((a.time_s / 60.0, a.cell_voltage_v.to_f64()));
-        let moved = (b.cell_voltage_v - a.cell_voltage_v).to_f64().abs();
-        if a.segment != b.segment || moved < 0.01 {
-            continue;
-        }
-        let n = ((moved / 0.005).ceil() as usize).min(60);
-        for k in 1..n {
-            let f = k as f64 / n as f64;
-            let lerp = |x: f64, y: f64| x + f * (y - x);
-            let alt = lerp(a.altitude_m.to_f64(), b.altitude_m.to_f64());
-            let Ok(air) = tailless_core::atmosphere::air(real(alt), offset) else {
-                continue;
-            };
-            let v = pack.voltage_in_state_v(
-                real(lerp(a.capacity_used_ah, b.capacity_used_ah)),
-                real(lerp(a.pack_current_a.to_f64(), b.pack_current_a.to_f64())),
-                air.temperature_k,
-                &a.cell_state,
-            );
-            if let Ok(v) = v {
-                out.push((lerp(a.time_s, b.time_s) / 60.0, v.to_f64() / series));
-            }
-        }
+        out.push((w[0].time_s / 60.0, w[0].cell_voltage_v.to_f64()));
+        let between = cell_voltage_between(&lv.vehicle, offset, &w[0], &w[1]);
+        out.extend(between.into_iter().map(|(t, v)| (t / 60.0, v)));
     }
     if let Some(p) = steps.last() {
         out.push((p.time_s / 60.0, p.cell_voltage_v.to_f64()));

@@ -51,6 +51,36 @@ try {
   const readyMs = Number(await page.getAttribute("#status", "data-ms"));
   const json = async (sel) => JSON.parse(await page.getAttribute(sel, "data-json"));
 
+  // Every chart as a person reads it: the legend outside the plot's frame, no two legend
+  // entries in one colour, the propeller's map drawn before any map is chosen, the
+  // estimator's chart and downloads hidden until a log is given, the discharge's end
+  // drawn finely (the model between the loiter's 300 s steps).
+  const charts = await page.evaluate(() => [...document.querySelectorAll("figure svg")].map((svg) => {
+    const frame = [...svg.querySelectorAll("rect")].find((r) => r.getAttribute("stroke") === "#333333");
+    const top = frame ? Number(frame.getAttribute("y")) : NaN;
+    const host = svg.parentElement.id;
+    const legend = [...svg.querySelectorAll("text")].filter((t) => t.previousElementSibling?.tagName === "line"
+      && Number(t.getAttribute("y")) < top + 1 && t.previousElementSibling.getAttribute("stroke-width") === "2");
+    const inside = [...svg.querySelectorAll("text")].filter((t) => legend.includes(t) && Number(t.getAttribute("y")) > top);
+    const colours = legend.map((t) => t.previousElementSibling.getAttribute("stroke"));
+    return { host, top, legend: legend.length, inside: inside.length, colours: new Set(colours).size };
+  }));
+  for (const c of charts.filter((c) => c.host !== "planform")) {
+    if (!(c.top > 0)) fail(`${c.host}: no plot frame`);
+    if (c.inside) fail(`${c.host}: ${c.inside} legend entries inside the plot`);
+    if (c.colours !== c.legend) fail(`${c.host}: ${c.legend} legend entries in ${c.colours} colours`);
+  }
+  if (!charts.some((c) => c.host === "prop-chart")) fail("the propeller chart is empty at load");
+  const entries = charts.reduce((n, c) => n + c.legend, 0);
+  if (entries < 12) fail(`only ${entries} legend entries found in ${charts.length} charts: the legend check saw nothing`);
+  console.log(`charts: ${charts.length} drawn at load, ${entries} legend entries, all above their plots and each its own colour`);
+  if (!(await page.locator("#replay-out").isHidden())) fail("the estimator's chart and downloads show before any log");
+  const denseVoltage = await page.evaluate(() => document.querySelector("#voltage-chart path").getAttribute("d").split("L").length);
+  const steps = JSON.parse(await page.getAttribute("#mission-summary", "data-json")).steps;
+  if (!(denseVoltage > steps + 100)) fail(`voltage chart: ${denseVoltage} vertices for ${steps} steps: the discharge's end not drawn finely`);
+  const status = await page.textContent("#status");
+  if (!status.includes("the ITU example")) fail(`status at a plain load: ${status}`);
+
   // The planform, drawn: both halves, the 20 packed cells, CG and C-point.
   const cells = await page.locator("#planform .cell").count();
   if (cells !== 20) fail(`planform: ${cells} cells drawn, the pack has 20`);
