@@ -71,6 +71,7 @@ mod atmosphere;
 mod battery;
 mod bench;
 mod browser_api;
+mod errors;
 mod estimate;
 mod explore;
 mod geometry;
