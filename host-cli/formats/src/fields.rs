@@ -39,7 +39,7 @@ impl Fields<'_> {
 
     pub fn need(&self, key: &str, parse: fn(&str) -> Result<f64, String>) -> Result<f64> {
         self.quantity(key, parse)?
-            .ok_or_else(|| self.err(key, "missing"))
+            .ok_or_else(|| self.err(key, "missing: this table needs it"))
     }
 
     pub fn number(&self, key: &str, default: Option<f64>, min: f64, max: f64) -> Result<f64> {

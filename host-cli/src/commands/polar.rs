@@ -19,6 +19,10 @@ pub(super) fn polar_charts(title: &str, polars: &[&Polar]) -> [Chart; 3] {
         Chart::new("Drag polar", "cl", "cd"),
         Chart::new("Pitching moment", "α (deg)", "cm"),
     );
+    // Polars at rising Reynolds numbers are a family in order: one ramp of colours.
+    for c in [&mut cl_a, &mut cd_cl, &mut cm_a] {
+        c.sequential = true;
+    }
     for (k, p) in polars.iter().enumerate() {
         let label = format!("Re {:.0}", p.reynolds);
         let xy = |f: fn(&Row) -> (f64, f64)| p.rows.iter().map(f).collect();
