@@ -3,14 +3,10 @@
 //! never the same reason twice, and no number with more digits than a person reads.
 
 use super::{fails, tailless};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 fn repo(p: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join(p)
-        .to_string_lossy()
-        .into_owned()
+    super::repo(p).to_string_lossy().into_owned()
 }
 
 /// What is wrong with an error message, if anything.

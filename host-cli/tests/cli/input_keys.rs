@@ -1,14 +1,10 @@
 //! Every kind of input file refuses a key it does not know: a key slipped into any of its
 //! tables fails the command that reads it, and the error names the key and its line.
 
-use super::tailless;
+use super::{repo, tailless};
 use proptest::prelude::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use toml::{Table, Value};
-
-fn repo(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
-}
 
 /// One file kind: the shipped example's directory and file, and the command that reads it
 /// (with `{f}` for the file, run in a copy of the directory).

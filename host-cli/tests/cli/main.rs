@@ -8,6 +8,11 @@ fn tailless() -> Command {
     Command::cargo_bin("tailless").unwrap()
 }
 
+/// A path from the repository's root.
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
+}
+
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/fixtures")
