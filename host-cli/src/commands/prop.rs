@@ -347,7 +347,26 @@ fn overlay(st: &Setup, refs: &[Reference]) -> Result<Vec<Overlay>> {
     Ok(out)
 }
 
+/// "12.000 × 8.000 in" as a person writes it, "12 × 8 in": a decimal's trailing zeros
+/// dropped (the map CSV's header keeps the name as it is, for the page to match).
+fn plain_numbers(s: &str) -> String {
+    let mut out = String::new();
+    for word in s.split(' ') {
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        match word.parse::<f64>() {
+            Ok(_) if word.contains('.') => {
+                out.push_str(word.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => out.push_str(word),
+        }
+    }
+    out
+}
+
 fn coefficient_plot(title: &str, lines: &[(String, Vec<Performance>)], over: &[Overlay]) -> String {
+    let title = plain_numbers(title);
     let mut ct = Chart::new(&format!("CT — {title}"), "Advance ratio J", "CT");
     let mut cp = Chart::new("CP", "Advance ratio J", "CP");
     let mut eta = Chart::new("Efficiency", "Advance ratio J", "η");
@@ -701,4 +720,17 @@ pub fn regressions() -> Result<Output> {
     );
     let json = json!({ "fits": r, "held_out_apce_11x7": held.styles });
     Ok(Output { json, text })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn titles_say_numbers_plainly() {
+        assert_eq!(
+            super::plain_numbers("parametric 12.000 × 8.000 in, 2 blades, style apce"),
+            "parametric 12 × 8 in, 2 blades, style apce"
+        );
+        assert_eq!(super::plain_numbers("9.000 × 6.300 in"), "9 × 6.3 in");
+        assert_eq!(super::plain_numbers("apce_11x7 10.0"), "apce_11x7 10");
+    }
 }

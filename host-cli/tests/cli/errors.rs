@@ -65,7 +65,14 @@ fn every_family_of_error_says_where_once_and_plainly() {
         std::fs::write(&p, text).unwrap();
         p.to_string_lossy().into_owned()
     };
-    let bundle = repo("tables/itu-tailless/bundle.bin");
+    // A bundle is one core width's: the f64 core flies the vehicle file, whose polar has no
+    // table to leave, so the bare-speed case is the f32 core's.
+    let f32_core = std::mem::size_of::<tailless_core::Real>() == 4;
+    let bundle = repo(if f32_core {
+        "tables/itu-tailless/bundle.bin"
+    } else {
+        "tables/itu-tailless/vehicle.toml"
+    });
     let drive = repo("tables/itu-tailless/drive.toml");
     let aircraft = repo("tables/itu-tailless/aircraft.toml");
     let mission = std::fs::read_to_string(repo("tables/itu-tailless/mission.toml")).unwrap();
@@ -100,16 +107,6 @@ fn every_family_of_error_says_where_once_and_plainly() {
                 long_cruise,
             ],
             "segment 2 (cruise)",
-        ),
-        (
-            vec![
-                "mission".into(),
-                "--vehicle".into(),
-                bundle.clone(),
-                "--mission".into(),
-                bare_speed,
-            ],
-            "CL =",
         ),
         (
             vec![
@@ -312,6 +309,19 @@ fn every_family_of_error_says_where_once_and_plainly() {
             "",
         ),
     ];
+    let mut cases = cases;
+    if f32_core {
+        cases.push((
+            vec![
+                "mission".into(),
+                "--vehicle".into(),
+                bundle.clone(),
+                "--mission".into(),
+                bare_speed,
+            ],
+            "CL =",
+        ));
+    }
     let mut seen = 0;
     for (args, says) in &cases {
         let refs: Vec<&str> = args.iter().map(String::as_str).collect();
@@ -329,13 +339,31 @@ fn every_family_of_error_says_where_once_and_plainly() {
 fn a_studys_failures_are_said_in_a_cases_own_words() {
     // Sea-level temperature swept far enough that some launches sink: their reason is
     // the first such case's, with its numbers, and which cases.
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("robustness.toml");
+    let text = std::fs::read_to_string(repo("tables/itu-tailless/robustness.toml")).unwrap();
+    // Its vehicle and mission by absolute path; the vehicle file for the f64 core (a
+    // bundle is one core width's).
+    let vehicle = if std::mem::size_of::<tailless_core::Real>() == 4 {
+        "bundle.bin"
+    } else {
+        "vehicle.toml"
+    };
+    let text = text
+        .replace(
+            "vehicle = \"bundle.bin\"",
+            &format!(
+                "vehicle = {:?}",
+                repo(&format!("tables/itu-tailless/{vehicle}"))
+            ),
+        )
+        .replace(
+            "mission = \"mission.toml\"",
+            &format!("mission = {:?}", repo("tables/itu-tailless/mission.toml")),
+        );
+    std::fs::write(&study, text).unwrap();
     let out = tailless()
-        .args([
-            "robustness",
-            &repo("tables/itu-tailless/robustness.toml"),
-            "--cases",
-            "300",
-        ])
+        .args(["robustness", study.to_str().unwrap(), "--cases", "300"])
         .output()
         .unwrap();
     assert!(out.status.success());

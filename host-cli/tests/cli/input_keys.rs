@@ -20,7 +20,9 @@ const KINDS: [Kind; 9] = [
         name: "mission",
         dir: "tables/itu-tailless",
         file: "mission.toml",
-        args: &["mission", "--vehicle", "bundle.bin", "--mission", "{f}"],
+        // The vehicle file, not the bundle: a bundle is one core width's, and this runs
+        // on both.
+        args: &["mission", "--vehicle", "vehicle.toml", "--mission", "{f}"],
     },
     Kind {
         name: "vehicle",
@@ -127,6 +129,13 @@ fn workspace(k: &Kind) -> tempfile::TempDir {
         "motor.toml" => std::fs::write(tmp.path().join(k.file), MOTOR).unwrap(),
         "section.toml" => std::fs::write(tmp.path().join(k.file), SECTION).unwrap(),
         _ => {}
+    }
+    // The robustness study flies the f32 core's bundle; the f64 core, the vehicle file.
+    let study = tmp.path().join("robustness.toml");
+    if std::mem::size_of::<tailless_core::Real>() == 8 && study.exists() {
+        let text = std::fs::read_to_string(&study).unwrap();
+        let text = text.replace("vehicle = \"bundle.bin\"", "vehicle = \"vehicle.toml\"");
+        std::fs::write(&study, text).unwrap();
     }
     tmp
 }
