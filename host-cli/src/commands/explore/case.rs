@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tailless_analyses::aero::tables::StallReynolds;
 use tailless_core::math::Scalar;
-use tailless_core::mission::{Mission, NullRecorder, run};
+use tailless_core::mission::{Mission, NullRecorder};
 use tailless_core::vehicle::Vehicle;
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::units;
@@ -411,7 +411,7 @@ fn chain(
     );
     let flown = at(
         "mission",
-        run(&vehicle, &sh.mission, &mut NullRecorder).map_err(|e| anyhow!("mission: {e}")),
+        tailless_formats::flown::fly(&vehicle, &sh.mission, &mut NullRecorder),
     )?;
     let r = &mut rec.responses;
     r.insert("endurance_s".into(), flown.total_time_s);

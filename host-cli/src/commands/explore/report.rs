@@ -670,7 +670,7 @@ fn html(p: &Page) -> String {
 }
 
 fn cell(v: Option<f64>) -> String {
-    v.map_or_else(|| "—".into(), |v| format!("{v:.4}"))
+    v.map_or_else(|| "—".into(), tailless_formats::flown::sig)
 }
 
 fn pct(b: Option<f64>, x: Option<f64>) -> String {
