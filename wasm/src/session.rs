@@ -821,8 +821,7 @@ struct Series {
 impl Recorder for Series {
     fn record(&mut self, s: &Step) {
         if let Some(a) = self.last.take()
-            && a.segment == s.segment
-            && (s.cell_voltage_v - a.cell_voltage_v).to_f64().abs() >= 0.01
+            && flown::voltage_moved(&a, s)
         {
             self.moved.push((self.time_s.len(), a, *s));
         }

@@ -154,10 +154,10 @@ pub fn cell_voltage_between<const NJ: usize, const NR: usize>(
     a: &Step,
     b: &Step,
 ) -> Vec<(f64, f64)> {
-    let moved = (b.cell_voltage_v - a.cell_voltage_v).to_f64().abs();
-    if a.segment != b.segment || moved < 0.01 {
+    if !voltage_moved(a, b) {
         return vec![];
     }
+    let moved = (b.cell_voltage_v - a.cell_voltage_v).to_f64().abs();
     let pack = v.powertrain().pack();
     let series = f64::from(pack.series());
     let n = ((moved / 0.005).ceil() as usize).min(60);
@@ -178,6 +178,13 @@ pub fn cell_voltage_between<const NJ: usize, const NR: usize>(
             Some((lerp(a.time_s, b.time_s), volts.to_f64() / series))
         })
         .collect()
+}
+
+/// Whether [`cell_voltage_between`] has points to give between `a` and `b`: steps of one
+/// segment the cell voltage moved 10 mV or more between. A recorder that cannot hold the
+/// vehicle asks this to keep only the pairs it will need.
+pub fn voltage_moved(a: &Step, b: &Step) -> bool {
+    a.segment == b.segment && (b.cell_voltage_v - a.cell_voltage_v).to_f64().abs() >= 0.01
 }
 
 /// Four significant figures, as a person reads a number.

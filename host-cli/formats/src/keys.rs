@@ -33,16 +33,8 @@ impl fmt::Display for UnknownKey {
         if let Some(line) = self.line {
             write!(f, ", line {line}")?;
         }
-        write!(f, ": unknown key `{}`", self.key)?;
         let known: Vec<&str> = self.known.iter().map(String::as_str).collect();
-        if let Some(near) = closest(&self.key, &known) {
-            write!(f, " (did you mean `{near}`?)")?;
-        }
-        if known.is_empty() {
-            write!(f, "; this table takes no keys")
-        } else {
-            write!(f, "; known keys: {}", known.join(", "))
-        }
+        write!(f, ": {}", refusal("unknown key", &self.key, &known))
     }
 }
 
@@ -180,26 +172,32 @@ pub fn toml_error(what: &str, text: &str, e: &toml::de::Error) -> anyhow::Error 
         if let Some(rest) = msg.strip_prefix(prefix)
             && let Some((name, expected)) = rest.split_once('`')
         {
-            let known = backticked(expected);
-            out.push_str(&format!("{noun} `{name}`"));
-            if let Some(near) = closest(name, &known) {
-                out.push_str(&format!(" (did you mean `{near}`?)"));
-            }
-            if known.is_empty() {
-                out.push_str("; this table takes no keys");
-            } else {
-                let what = if noun == "unknown key" {
-                    "known keys"
-                } else {
-                    "use one of"
-                };
-                out.push_str(&format!("; {what}: {}", known.join(", ")));
-            }
+            out.push_str(&refusal(noun, name, &backticked(expected)));
             return anyhow!(out);
         }
     }
     out.push_str(msg);
     anyhow!(out)
+}
+
+/// "unknown key `throtle` (did you mean `throttle`?); known keys: …", for a key or (with
+/// `noun` "unknown value") a value not among `known`.
+fn refusal(noun: &str, name: &str, known: &[&str]) -> String {
+    let mut out = format!("{noun} `{name}`");
+    if let Some(near) = closest(name, known) {
+        out.push_str(&format!(" (did you mean `{near}`?)"));
+    }
+    if known.is_empty() {
+        out.push_str("; this table takes no keys");
+    } else {
+        let what = if noun == "unknown key" {
+            "known keys"
+        } else {
+            "use one of"
+        };
+        out.push_str(&format!("; {what}: {}", known.join(", ")));
+    }
+    out
 }
 
 fn backticked(s: &str) -> Vec<&str> {

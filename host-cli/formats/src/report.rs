@@ -299,7 +299,7 @@ impl Curve {
 pub fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) -> Result<Curve> {
     // A zero current "discharges" nothing: a curve of it would be drawn, and mean nothing.
     if current_a.is_nan() || current_a <= 0.0 {
-        anyhow::bail!("current {current_a} A: a discharge curve needs a current above 0 A");
+        anyhow::bail!("a discharge curve needs a current above 0 A, not {current_a} A");
     }
     let (i, t) = (Real::of(current_a), Real::of(temperature_k));
     let q_end = cell

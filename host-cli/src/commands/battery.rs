@@ -5,7 +5,7 @@ use crate::battery::fit::{self, DynamicsFit, FileScore, FitOptions};
 use crate::cli::{CheckArgs, CurveArgs, FitArgs, SocArgs};
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style};
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use serde_json::json;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
@@ -18,23 +18,16 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
     let q0 = Scalar::to_f64(cell.nominal_capacity_ah());
-    if let Some(c) = a
-        .current
-        .iter()
-        .find(|c| c.amperes(q0).is_nan() || c.amperes(q0) <= 0.0)
-    {
-        bail!(
-            "--current {}: a discharge curve needs a current above 0 A",
-            match c {
-                tailless_formats::units::Current::Amperes(x) => format!("{x} A"),
-                tailless_formats::units::Current::CRate(x) => format!("{x}C"),
-            }
-        );
-    }
+    // Each current's failure names it as typed (a zero one, refused by `curve_at`, too).
     let curves: Vec<Curve> = a
         .current
         .iter()
-        .map(|c| curve_at(&cell, c.amperes(q0), a.temperature, a.points))
+        .map(|c| {
+            curve_at(&cell, c.amperes(q0), a.temperature, a.points).with_context(|| match c {
+                tailless_formats::units::Current::Amperes(x) => format!("--current {x} A"),
+                tailless_formats::units::Current::CRate(x) => format!("--current {x}C"),
+            })
+        })
         .collect::<Result<_>>()?;
     let first = &curves[0];
     let pr = &file.params;
