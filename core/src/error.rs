@@ -288,6 +288,12 @@ pub enum BatteryError {
     NonFiniteResult,
     /// An internal root search failed.
     Solve(SolveError),
+    /// An equivalent-circuit cell's open-circuit voltage does not rise with the state of
+    /// charge between this point and the one before it.
+    OcvNotIncreasing {
+        soc_index: usize,
+        temperature_index: usize,
+    },
 }
 
 impl fmt::Display for BatteryError {
@@ -333,6 +339,13 @@ impl fmt::Display for BatteryError {
             Self::WornOut => f.write_str("ageing derate leaves no rated capacity"),
             Self::NonFiniteResult => f.write_str("cell voltage is not finite at these inputs"),
             Self::Solve(e) => write!(f, "cell inverse: {e}"),
+            Self::OcvNotIncreasing {
+                soc_index,
+                temperature_index,
+            } => write!(
+                f,
+                "ocv_v at temperature {temperature_index}, state of charge point {soc_index} is not above the point before it: the open-circuit voltage must rise with the charge"
+            ),
         }
     }
 }

@@ -8,6 +8,7 @@
 mod cell;
 mod datasheet;
 pub mod dynamics;
+pub mod ecm;
 pub mod model;
 mod pack;
 pub mod presets;
@@ -15,6 +16,7 @@ pub mod presets;
 pub use cell::{Cell, CellParams, Saturation, SocEstimate};
 pub use datasheet::DatasheetCurve;
 pub use dynamics::{DynamicState, Dynamics};
+pub use ecm::{EcmParams, EcmState, Held, ToCutoff};
 pub use model::{AtState, Coefficients, OperatingPoint};
 pub use pack::{Pack, PackAt};
 

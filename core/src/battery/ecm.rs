@@ -1,0 +1,676 @@
+//! The tabulated equivalent-circuit cell (MODELS §2's battery-management circuit, in the
+//! form battery engineers fit to lab tests): open-circuit voltage, series resistance and
+//! up to two RC branches, each a table over state of charge and temperature.
+//!
+//! `V = OCV(z, T) − η0(i) − v1 − v2 − h`, with `z = 1 − q/Q(T)` the state of charge,
+//! `η0 = R0(z, T)·i` (or, with `r0_current_a = I*` > 0, the Butler–Volmer-like
+//! `R0·I*·asinh(i/I*)`: a resistance that falls at high current as charge transfer's does),
+//! `vₖ` the RC branches (`dvₖ/dt = (Rₖ·i − vₖ)/τₖ`, stepped exactly with the current held)
+//! and `h` an optional one-state hysteresis.
+//!
+//! How the tables are read:
+//! - along the state of charge, linearly between points;
+//! - along the temperature, linearly in `1/T` — and the resistances and time constants in
+//!   `ln`, so between two points a resistance follows the Arrhenius law `R ∝ exp(E/T)`
+//!   through both, which is what a thermally activated resistance does;
+//! - outside the table the values are held at the edge, except the resistances below the
+//!   coldest temperature, which go on along the Arrhenius law with the table's own
+//!   `activation_k` (a held resistance would make a cold cell look far too good). Either
+//!   way the answer carries a [`Held`] flag; nothing is extrapolated silently.
+
+use crate::Real;
+use crate::error::BatteryError;
+use crate::math::Scalar;
+use serde::{Deserialize, Serialize};
+
+/// State-of-charge points a table may have.
+pub const ECM_SOC_POINTS: usize = 12;
+/// Temperatures a table may have.
+pub const ECM_TEMPERATURES: usize = 4;
+
+/// One table over (temperature, state of charge): `values[t][z]`.
+pub type EcmTable<S> = [[S; ECM_SOC_POINTS]; ECM_TEMPERATURES];
+
+/// Everything that defines an equivalent-circuit cell, as a cell file's `[ecm]` holds it.
+/// Only the first `soc_points` state-of-charge points and `temperature_points`
+/// temperatures of each table are used.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EcmParams<S> {
+    /// Cutoff voltage, V.
+    pub cutoff_v: S,
+    /// State-of-charge points, fraction 0–1, strictly increasing.
+    pub soc: [S; ECM_SOC_POINTS],
+    pub soc_points: u8,
+    /// Temperatures, K, strictly increasing.
+    pub temperature_k: [S; ECM_TEMPERATURES],
+    pub temperature_points: u8,
+    /// Open-circuit voltage, V; increasing with the state of charge at each temperature.
+    pub ocv_v: EcmTable<S>,
+    /// Series resistance `R0`, Ω.
+    pub r0_ohm: EcmTable<S>,
+    /// The RC branches' resistances, Ω (all 0: no branch), and time constants, s.
+    pub r1_ohm: EcmTable<S>,
+    pub tau1_s: EcmTable<S>,
+    pub r2_ohm: EcmTable<S>,
+    pub tau2_s: EcmTable<S>,
+    /// Charge from full to `z = 0` at each temperature, A·h.
+    pub capacity_ah: [S; ECM_TEMPERATURES],
+    /// `E/R` of the resistances' Arrhenius law below the coldest temperature, K.
+    pub activation_k: S,
+    /// Butler–Volmer current scale `I*`, A (0: `R0` is linear in the current).
+    pub r0_current_a: S,
+    /// Hysteresis: its full amplitude, V (0: none), and how fast it follows the current's
+    /// sign, per A·h passed.
+    pub hysteresis_v: S,
+    pub hysteresis_per_ah: S,
+    /// The cell's heat capacity, J/K, and thermal resistance to the air, K/W: with both
+    /// above 0 the cell's temperature is a state heated by its losses.
+    pub heat_capacity_j_per_k: S,
+    pub thermal_resistance_k_per_w: S,
+}
+
+/// Which edges of the tables a value was held at (or, for a resistance below the
+/// coldest temperature, carried along the Arrhenius law from).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Held(pub u8);
+
+impl Held {
+    pub const NONE: Self = Self(0);
+    /// The state of charge is below the table's lowest point (the cell is past empty).
+    pub const SOC_LOW: Self = Self(1);
+    /// Above the table's highest point.
+    pub const SOC_HIGH: Self = Self(2);
+    /// The temperature is below the coldest of the table.
+    pub const COLD: Self = Self(4);
+    /// Above the warmest.
+    pub const HOT: Self = Self(8);
+
+    pub fn contains(self, o: Self) -> bool {
+        self.0 & o.0 == o.0 && o.0 != 0
+    }
+
+    pub fn is_none(self) -> bool {
+        self.0 == 0
+    }
+
+    #[must_use]
+    pub fn with(self, o: Self) -> Self {
+        Self(self.0 | o.0)
+    }
+}
+
+/// What the cell carries from step to step.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct EcmState<S> {
+    /// Charge used from full, A·h (f64 whatever `Real` is: a running sum).
+    pub charge_used_ah: f64,
+    /// The RC branches' voltages, V.
+    pub rc_v: [S; 2],
+    /// Hysteresis voltage, V (taken off the terminal voltage).
+    pub hysteresis_v: S,
+    /// Cell temperature, K, for a thermal cell; 0 until the first step takes the ambient's.
+    pub temperature_k: S,
+}
+
+impl<S: Scalar> EcmState<S> {
+    /// A rested cell with `charge_used_ah` (A·h) taken from full.
+    pub fn rested(charge_used_ah: f64) -> Self {
+        Self {
+            charge_used_ah,
+            rc_v: [S::ZERO; 2],
+            hysteresis_v: S::ZERO,
+            temperature_k: S::ZERO,
+        }
+    }
+}
+
+/// Where a point falls in one axis: the lower index, the weight of the upper point and
+/// whether it was held below or above the axis.
+#[derive(Debug, Clone, Copy)]
+struct Span<S> {
+    i: usize,
+    w: S,
+    below: S,
+    low: bool,
+    high: bool,
+}
+
+fn span<S: Scalar>(axis: &[S], x: S) -> Span<S> {
+    let n = axis.len();
+    let first = axis.first().copied().unwrap_or(S::ZERO);
+    let last = axis.last().copied().unwrap_or(S::ZERO);
+    if n < 2 || x.partial_cmp(&first) != Some(core::cmp::Ordering::Greater) {
+        return Span {
+            i: 0,
+            w: S::ZERO,
+            below: first - x,
+            low: n >= 2 && x < first,
+            high: false,
+        };
+    }
+    if x.partial_cmp(&last) != Some(core::cmp::Ordering::Less) {
+        return Span {
+            i: n - 2,
+            w: S::ONE,
+            below: S::ZERO,
+            low: false,
+            high: x > last,
+        };
+    }
+    let mut i = 0;
+    // Bounded by the axis length; tables have at most a dozen points.
+    while i + 2 < n && axis.get(i + 1).is_some_and(|&a| x >= a) {
+        i += 1;
+    }
+    let a = axis.get(i).copied().unwrap_or(first);
+    let b = axis.get(i + 1).copied().unwrap_or(last);
+    Span {
+        i,
+        w: (x - a) / (b - a),
+        below: S::ZERO,
+        low: false,
+        high: false,
+    }
+}
+
+/// How a table's values are blended along the temperature.
+#[derive(Clone, Copy, PartialEq)]
+enum Blend {
+    Linear,
+    /// In `ln`: resistances and time constants.
+    Log,
+}
+
+/// The tables at one (state of charge, temperature), weights found once and reused for
+/// every table.
+#[derive(Debug, Clone, Copy)]
+pub struct Lookup<S> {
+    z: Span<S>,
+    t: Span<S>,
+    /// `1/T − 1/T_coldest` when colder than the table, 1/K: the Arrhenius run-on.
+    cold_run: S,
+    pub held: Held,
+}
+
+/// The cell's parameters at one state, as the step and the voltage use them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EcmAt<S> {
+    pub ocv_v: S,
+    pub r0_ohm: S,
+    pub r_ohm: [S; 2],
+    pub tau_s: [S; 2],
+    pub held: Held,
+}
+
+fn at<S: Scalar>(row: &[S; ECM_SOC_POINTS], z: &Span<S>) -> S {
+    let a = row.get(z.i).copied().unwrap_or(S::ZERO);
+    let b = row.get(z.i + 1).copied().unwrap_or(a);
+    a + (b - a) * z.w
+}
+
+impl<S: Scalar> EcmParams<S> {
+    fn soc_axis(&self) -> &[S] {
+        self.soc
+            .get(..usize::from(self.soc_points))
+            .unwrap_or(&self.soc)
+    }
+
+    fn temperature_axis(&self) -> &[S] {
+        self.temperature_k
+            .get(..usize::from(self.temperature_points))
+            .unwrap_or(&self.temperature_k)
+    }
+
+    /// The weights of a state of charge (fraction) and temperature (K).
+    pub fn lookup(&self, soc: S, temperature_k: S) -> Lookup<S> {
+        let z = span(self.soc_axis(), soc);
+        let ts = self.temperature_axis();
+        // In 1/T, so the axis is reversed: the coldest point has the largest 1/T. Spans
+        // are found on T and the weight recomputed in 1/T.
+        let mut t = span(ts, temperature_k);
+        if t.w > S::ZERO && t.w < S::ONE {
+            let a = ts.get(t.i).copied().unwrap_or(temperature_k);
+            let b = ts.get(t.i + 1).copied().unwrap_or(temperature_k);
+            t.w = (S::ONE / a - S::ONE / temperature_k) / (S::ONE / a - S::ONE / b);
+        }
+        let coldest = ts.first().copied().unwrap_or(temperature_k);
+        let cold_run = if t.low {
+            S::ONE / temperature_k - S::ONE / coldest
+        } else {
+            S::ZERO
+        };
+        let mut held = Held::NONE;
+        for (flag, on) in [
+            (Held::SOC_LOW, z.low),
+            (Held::SOC_HIGH, z.high),
+            (Held::COLD, t.low),
+            (Held::HOT, t.high),
+        ] {
+            if on {
+                held = held.with(flag);
+            }
+        }
+        let _ = z.below;
+        Lookup {
+            z,
+            t,
+            cold_run,
+            held,
+        }
+    }
+
+    fn blend(&self, table: &EcmTable<S>, l: &Lookup<S>, how: Blend) -> S {
+        let lo = table.get(l.t.i).map_or(S::ZERO, |r| at(r, &l.z));
+        let hi = table.get(l.t.i + 1).map_or(lo, |r| at(r, &l.z));
+        // At a table temperature (or held at an edge) the row itself, without a
+        // logarithm's round trip: and two transcendentals fewer on the common path.
+        if l.t.w == S::ZERO {
+            return lo;
+        }
+        if l.t.w == S::ONE {
+            return hi;
+        }
+        match how {
+            Blend::Linear => lo + (hi - lo) * l.t.w,
+            Blend::Log => {
+                let (a, b) = (lo.max(S::of(1e-12)).ln(), hi.max(S::of(1e-12)).ln());
+                (a + (b - a) * l.t.w).exp()
+            }
+        }
+    }
+
+    /// The cell's tables at state of charge `soc` (fraction) and temperature (K).
+    pub fn at(&self, soc: S, temperature_k: S) -> EcmAt<S> {
+        let l = self.lookup(soc, temperature_k);
+        let cold = if l.cold_run > S::ZERO {
+            (self.activation_k * l.cold_run).exp()
+        } else {
+            S::ONE
+        };
+        let r = |t: &EcmTable<S>| self.blend(t, &l, Blend::Log) * cold;
+        let tau = |t: &EcmTable<S>| self.blend(t, &l, Blend::Log);
+        EcmAt {
+            ocv_v: self.blend(&self.ocv_v, &l, Blend::Linear),
+            r0_ohm: r(&self.r0_ohm),
+            r_ohm: [r(&self.r1_ohm), r(&self.r2_ohm)],
+            tau_s: [tau(&self.tau1_s), tau(&self.tau2_s)],
+            held: l.held,
+        }
+    }
+
+    /// Charge from full to `z = 0` at a temperature (K), A·h: linear in `1/T` between the
+    /// table's temperatures, held outside them.
+    pub fn capacity_at_ah(&self, temperature_k: S) -> S {
+        let l = self.lookup(S::ONE, temperature_k);
+        let a = self.capacity_ah.get(l.t.i).copied().unwrap_or(S::ONE);
+        let b = self.capacity_ah.get(l.t.i + 1).copied().unwrap_or(a);
+        a + (b - a) * l.t.w
+    }
+
+    /// The capacity at the warmest temperature of the table, A·h: what a state of charge
+    /// is a fraction of on the cell's label.
+    pub fn rated_capacity_ah(&self) -> S {
+        let n = usize::from(self.temperature_points).clamp(1, ECM_TEMPERATURES);
+        self.capacity_ah.get(n - 1).copied().unwrap_or(S::ONE)
+    }
+
+    /// The series overpotential `η0` (V) at a current (A, discharge positive).
+    pub fn series_v(&self, r0_ohm: S, current_a: S) -> S {
+        let s = self.r0_current_a;
+        if s > S::ZERO {
+            let x = current_a.abs() / s;
+            let asinh = (x + (x * x + S::ONE).sqrt()).ln();
+            let v = r0_ohm * s * asinh;
+            if current_a < S::ZERO { S::ZERO - v } else { v }
+        } else {
+            r0_ohm * current_a
+        }
+    }
+
+    /// Whether the cell's temperature is a state.
+    pub fn is_thermal(&self) -> bool {
+        self.heat_capacity_j_per_k > S::ZERO && self.thermal_resistance_k_per_w > S::ZERO
+    }
+}
+
+/// `exp(−dt/τ)`; 0 for `τ = 0` (the branch follows at once).
+fn decay<S: Scalar>(dt_s: S, tau_s: S) -> S {
+    if tau_s > S::ZERO {
+        (S::ZERO - dt_s / tau_s).exp()
+    } else {
+        S::ZERO
+    }
+}
+
+/// One RC branch over a step at current `i` held, its resistance going linearly from
+/// `ra` to `rb` (as a table read along a steady discharge does), exactly:
+/// `v = rb·i + (v0 − ra·i)·e^(−x) − (rb − ra)·i·(1 − e^(−x))/x`, `x = dt/τ`. With `ra = rb`
+/// it is the constant branch's `R·i + (v0 − R·i)·e^(−x)`.
+fn branch_step<S: Scalar>(v0: S, ra: S, rb: S, tau_s: S, i: S, dt_s: S) -> S {
+    if tau_s.partial_cmp(&S::ZERO) != Some(core::cmp::Ordering::Greater) {
+        return rb * i;
+    }
+    let x = dt_s / tau_s;
+    let e = (S::ZERO - x).exp();
+    // (1 − e^−x)/x loses its digits to cancellation for tiny x; its series is exact there.
+    let lag = if x < S::of(1e-3) {
+        S::ONE - x * S::of(0.5)
+    } else {
+        (S::ONE - e) / x
+    };
+    rb * i + (v0 - ra * i) * e - (rb - ra) * i * lag
+}
+
+impl<S: Scalar> EcmParams<S> {
+    /// The temperature (K) the tables are read at: the cell's own when thermal (once a
+    /// step has set it), else the ambient.
+    pub fn cell_temperature_k(&self, state: &EcmState<S>, ambient_k: S) -> S {
+        if self.is_thermal() && state.temperature_k > S::ZERO {
+            state.temperature_k
+        } else {
+            ambient_k
+        }
+    }
+
+    /// State of charge (fraction; below 0 past empty) after `charge_used_ah` (A·h) at a
+    /// temperature (K).
+    pub fn soc(&self, charge_used_ah: f64, temperature_k: S) -> S {
+        let q = self.capacity_at_ah(temperature_k).to_f64();
+        S::of(1.0 - charge_used_ah / q)
+    }
+
+    /// Terminal voltage (V) of the cell in `state` at the current `current_a` (A,
+    /// discharge positive) and ambient `ambient_k` (K), and which edges it was held at.
+    pub fn terminal_v(&self, state: &EcmState<S>, current_a: S, ambient_k: S) -> (S, Held) {
+        let t = self.cell_temperature_k(state, ambient_k);
+        let p = self.at(self.soc(state.charge_used_ah, t), t);
+        let [v1, v2] = state.rc_v;
+        let v = p.ocv_v - self.series_v(p.r0_ohm, current_a) - v1 - v2 - state.hysteresis_v;
+        (v, p.held)
+    }
+
+    /// Heat the cell makes, W: the current through everything between the open-circuit
+    /// voltage and the terminals (never below 0: a charging pulse does not cool it).
+    pub fn heat_w(&self, state: &EcmState<S>, current_a: S, ambient_k: S) -> S {
+        let t = self.cell_temperature_k(state, ambient_k);
+        let p = self.at(self.soc(state.charge_used_ah, t), t);
+        let [v1, v2] = state.rc_v;
+        let drop = self.series_v(p.r0_ohm, current_a) + v1 + v2;
+        (current_a * drop).max(S::ZERO)
+    }
+
+    /// Advances `state` by `dt_s` (s, ≥ 0) at `current_a` (A, discharge positive) held
+    /// over the step, at the ambient `ambient_k` (K). The temperature first (heated by
+    /// the step's starting losses), then each branch exactly, `v ← R·i + (v − R·i)·e^(−dt/τ)`,
+    /// its resistance taken as linear from the step's starting charge to its
+    /// final one, exactly ([`branch_step`]; a step of a minute then moves a branch within
+    /// a fraction of a millivolt of sixty one-second steps), then the hysteresis and the
+    /// charge.
+    pub fn step(&self, state: &mut EcmState<S>, current_a: S, ambient_k: S, dt_s: S) {
+        if self.is_thermal() {
+            if state.temperature_k <= S::ZERO {
+                state.temperature_k = ambient_k;
+            }
+            let heat = self.heat_w(state, current_a, ambient_k);
+            let target = ambient_k + heat * self.thermal_resistance_k_per_w;
+            let a = decay(
+                dt_s,
+                self.thermal_resistance_k_per_w * self.heat_capacity_j_per_k,
+            );
+            state.temperature_k = target + (state.temperature_k - target) * a;
+        }
+        let t = self.cell_temperature_k(state, ambient_k);
+        let dq_ah = current_a.to_f64() * dt_s.to_f64() / 3600.0;
+        let start = self.at(self.soc(state.charge_used_ah, t), t);
+        let end = self.at(self.soc(state.charge_used_ah + dq_ah, t), t);
+        for (k, v) in state.rc_v.iter_mut().enumerate() {
+            let ra = start.r_ohm.get(k).copied().unwrap_or(S::ZERO);
+            let rb = end.r_ohm.get(k).copied().unwrap_or(S::ZERO);
+            let ta = start.tau_s.get(k).copied().unwrap_or(S::ZERO);
+            let tb = end.tau_s.get(k).copied().unwrap_or(S::ZERO);
+            *v = branch_step(*v, ra, rb, S::of(0.5) * (ta + tb), current_a, dt_s);
+        }
+        if self.hysteresis_v > S::ZERO {
+            // Plett's one-state hysteresis: towards +M on discharge (the voltage below
+            // the mean OCV), −M on charge, at a rate per charge passed.
+            let target = if current_a > S::ZERO {
+                self.hysteresis_v
+            } else if current_a < S::ZERO {
+                S::ZERO - self.hysteresis_v
+            } else {
+                state.hysteresis_v
+            };
+            let a = (S::ZERO - self.hysteresis_per_ah * S::of(dq_ah.abs())).exp();
+            state.hysteresis_v = target + (state.hysteresis_v - target) * a;
+        }
+        state.charge_used_ah += dq_ah;
+    }
+}
+
+/// Steps across the full charge a cutoff search takes at most: 0.5 % of the charge each.
+pub const CUTOFF_STEPS: u32 = 200;
+/// Bisections of the last step: the crossing to 2⁻²⁴ of a step.
+const CUTOFF_BISECTIONS: u32 = 24;
+
+/// What a cell still delivers before its cutoff, from a state at a constant load.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ToCutoff {
+    /// Charge, A·h.
+    pub charge_ah: f64,
+    /// Energy, W·h.
+    pub energy_wh: f64,
+    /// Time, s.
+    pub time_s: f64,
+    /// Whether the terminal voltage reached the cutoff; false when the tables' empty end
+    /// (`z` below the lowest state of charge plus a further 10 %) came first.
+    pub reached_cutoff: bool,
+    /// Every edge the tables were held at on the way.
+    pub held: Held,
+}
+
+impl<S: Scalar> EcmParams<S> {
+    /// Charge, energy and time to the cutoff from `from` at a constant `current_a` (A, > 0)
+    /// and ambient `ambient_k` (K), the RC branches, hysteresis and temperature evolving
+    /// as a mission's steps would. Steps of 0.5 % of the charge, each exact for the
+    /// branches; the step that crosses the cutoff is bisected. Bounded:
+    /// `1.1·`[`CUTOFF_STEPS`] steps and 24 bisections.
+    pub fn to_cutoff(
+        &self,
+        from: &EcmState<S>,
+        current_a: S,
+        ambient_k: S,
+    ) -> Result<ToCutoff, BatteryError> {
+        if !(current_a.is_finite() && ambient_k.is_finite()) {
+            return Err(BatteryError::NonFiniteInput {
+                field: "current_a or temperature_k",
+            });
+        }
+        if current_a <= S::ZERO {
+            return Err(invalid(
+                "current_a",
+                Real::of(current_a.to_f64()),
+                Real::MIN_POSITIVE,
+                Real::INFINITY,
+            ));
+        }
+        let cutoff = self.cutoff_v;
+        let i = current_a.to_f64();
+        let q_full = self
+            .capacity_at_ah(self.cell_temperature_k(from, ambient_k))
+            .to_f64();
+        let dt = S::of(q_full / f64::from(CUTOFF_STEPS) * 3600.0 / i);
+        let (v0, mut held) = self.terminal_v(from, current_a, ambient_k);
+        let mut answer = ToCutoff {
+            charge_ah: 0.0,
+            energy_wh: 0.0,
+            time_s: 0.0,
+            reached_cutoff: true,
+            held,
+        };
+        if v0 <= cutoff {
+            return Ok(answer);
+        }
+        let lowest = self.soc_axis().first().copied().unwrap_or(S::ZERO).to_f64() - 0.1;
+        let mut state = *from;
+        let mut v_prev = v0.to_f64();
+        for _ in 0..CUTOFF_STEPS + CUTOFF_STEPS / 10 {
+            let mut next = state;
+            self.step(&mut next, current_a, ambient_k, dt);
+            let (v, h) = self.terminal_v(&next, current_a, ambient_k);
+            held = held.with(h);
+            if v <= cutoff {
+                let (mut lo, mut hi) = (0.0f64, 1.0f64);
+                let mut v_end = v.to_f64();
+                for _ in 0..CUTOFF_BISECTIONS {
+                    let mid = 0.5 * (lo + hi);
+                    let mut probe = state;
+                    self.step(&mut probe, current_a, ambient_k, dt * S::of(mid));
+                    let (vm, _) = self.terminal_v(&probe, current_a, ambient_k);
+                    if vm <= cutoff {
+                        hi = mid;
+                        v_end = vm.to_f64();
+                    } else {
+                        lo = mid;
+                    }
+                }
+                let part = dt.to_f64() * hi;
+                answer.time_s += part;
+                answer.energy_wh += 0.5 * (v_prev + v_end) * i * part / 3600.0;
+                answer.charge_ah = answer.time_s * i / 3600.0;
+                answer.held = held;
+                return Ok(answer);
+            }
+            answer.time_s += dt.to_f64();
+            answer.energy_wh += 0.5 * (v_prev + v.to_f64()) * i * dt.to_f64() / 3600.0;
+            v_prev = v.to_f64();
+            state = next;
+            let t = self.cell_temperature_k(&state, ambient_k);
+            if self.soc(state.charge_used_ah, t).to_f64() < lowest {
+                break;
+            }
+        }
+        answer.charge_ah = answer.time_s * i / 3600.0;
+        answer.reached_cutoff = false;
+        answer.held = held;
+        Ok(answer)
+    }
+}
+
+/// Range checks of an [`EcmParams`] before the cell is used.
+impl EcmParams<Real> {
+    pub fn validate(&self) -> Result<(), BatteryError> {
+        let nz = usize::from(self.soc_points);
+        let nt = usize::from(self.temperature_points);
+        if !(2..=ECM_SOC_POINTS).contains(&nz) {
+            return Err(invalid(
+                "soc_points",
+                Real::from(self.soc_points),
+                2.0,
+                12.0,
+            ));
+        }
+        if !(1..=ECM_TEMPERATURES).contains(&nt) {
+            return Err(invalid(
+                "temperature_points",
+                Real::from(self.temperature_points),
+                1.0,
+                4.0,
+            ));
+        }
+        check_axis("soc", self.soc_axis(), 0.0, 1.0)?;
+        check_axis("temperature_k", self.temperature_axis(), 200.0, 400.0)?;
+        check_range("cutoff_v", self.cutoff_v, 0.5, 5.0)?;
+        check_range("activation_k", self.activation_k, 0.0, 2e4)?;
+        check_range("r0_current_a", self.r0_current_a, 0.0, 1e4)?;
+        check_range("hysteresis_v", self.hysteresis_v, 0.0, 0.5)?;
+        check_range("hysteresis_per_ah", self.hysteresis_per_ah, 0.0, 1e4)?;
+        check_range(
+            "heat_capacity_j_per_k",
+            self.heat_capacity_j_per_k,
+            0.0,
+            2e3,
+        )?;
+        check_range(
+            "thermal_resistance_k_per_w",
+            self.thermal_resistance_k_per_w,
+            0.0,
+            1e3,
+        )?;
+        for t in 0..nt {
+            check_range(
+                "capacity_ah",
+                self.capacity_ah.get(t).copied().unwrap_or(Real::NAN),
+                1e-4,
+                1000.0,
+            )?;
+            for (field, table, min, max) in [
+                ("ocv_v", &self.ocv_v, 0.5, 5.0),
+                ("r0_ohm", &self.r0_ohm, 1e-6, 10.0),
+                ("r1_ohm", &self.r1_ohm, 0.0, 10.0),
+                ("tau1_s", &self.tau1_s, 0.0, 86_400.0),
+                ("r2_ohm", &self.r2_ohm, 0.0, 10.0),
+                ("tau2_s", &self.tau2_s, 0.0, 86_400.0),
+            ] {
+                let row = table.get(t).map_or(&[][..], |r| r.get(..nz).unwrap_or(r));
+                for &v in row {
+                    check_range(field, v, min, max)?;
+                }
+            }
+            // An OCV that falls as the cell charges has no inverse: the estimator and
+            // the cutoff search would find two answers.
+            let row = self
+                .ocv_v
+                .get(t)
+                .map_or(&[][..], |r| r.get(..nz).unwrap_or(r));
+            for (k, w) in row.windows(2).enumerate() {
+                if let [a, b] = *w
+                    && b <= a
+                {
+                    return Err(BatteryError::OcvNotIncreasing {
+                        soc_index: k + 1,
+                        temperature_index: t,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn invalid(field: &'static str, value: Real, min: Real, max: Real) -> BatteryError {
+    BatteryError::InvalidParameter {
+        field,
+        value,
+        min,
+        max,
+    }
+}
+
+fn check_range(field: &'static str, v: Real, min: Real, max: Real) -> Result<(), BatteryError> {
+    if v.is_finite() && v >= min && v <= max {
+        Ok(())
+    } else {
+        Err(invalid(field, v, min, max))
+    }
+}
+
+fn check_axis(
+    field: &'static str,
+    axis: &[Real],
+    min: Real,
+    max: Real,
+) -> Result<(), BatteryError> {
+    let mut last = Real::NEG_INFINITY;
+    for &v in axis {
+        check_range(field, v, min, max)?;
+        if v <= last {
+            return Err(invalid(field, v, last, max));
+        }
+        last = v;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests;
