@@ -563,6 +563,43 @@ pub enum BatteryCommand {
     Check(CheckArgs),
     /// Fit cell parameters to measured discharges (CSV logs), all files at once.
     Fit(Box<FitArgs>),
+    /// Charge and energy a cell delivers to its cutoff at constant loads and temperatures.
+    Capacity(CapacityArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct CapacityArgs {
+    #[command(flatten)]
+    pub cell: CellArg,
+    /// Discharge current(s): A, mA, or C-rate ("2C"); comma-separated.
+    #[arg(long, default_value = "1C", value_parser = units::current, value_delimiter = ',', num_args = 1..)]
+    pub current: Vec<Current>,
+    /// Cell temperature(s) (C, K, F; bare number: °C); comma-separated.
+    #[arg(long, default_value = "25C", value_parser = units::temperature_k, value_delimiter = ',', allow_hyphen_values = true)]
+    pub temperature: Vec<f64>,
+    /// State of charge to start from, rested: a fraction (0.6) or percent (60%).
+    #[arg(long, default_value = "100%", value_parser = fraction)]
+    pub from_soc: f64,
+    /// Write the answers as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+}
+
+fn fraction(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let (v, scale) = match t.strip_suffix('%') {
+        Some(p) => (p.trim(), 0.01),
+        None => (t, 1.0),
+    };
+    let v: f64 = v
+        .parse()
+        .map_err(|_| format!("'{s}' is not a state of charge such as 0.6 or 60%"))?;
+    let v = v * scale;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("state of charge '{s}' is outside 0–100 %"))
+    }
 }
 
 #[derive(Debug, Args)]
@@ -646,6 +683,17 @@ pub struct FitArgs {
     /// current), rc (one RC branch), rc2 (two) or both (the filter and one RC branch).
     #[arg(long, default_value = "none", value_parser = ["none", "filter", "rc", "rc2", "both"])]
     pub dynamics: String,
+    /// Which model: tremblay (the thesis's equations), ecm (tables of OCV, R0 and RC
+    /// branches over charge and temperature, beside the Tremblay fit) or auto (ecm when
+    /// the logs carry current steps or several temperatures).
+    #[arg(long, default_value = "auto", value_parser = ["auto", "tremblay", "ecm"])]
+    pub model: String,
+    /// RC branches of the equivalent circuit (1 or 2).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=2))]
+    pub branches: u8,
+    /// Write the fitted tables (OCV, R0, R1 against charge, one curve per temperature).
+    #[arg(long)]
+    pub tables_svg: Option<PathBuf>,
     /// How much each file counts, one per file in order, comma-separated (default 1 each;
     /// a file's count is also evened out by its length).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]

@@ -13,10 +13,11 @@
 //! - along the temperature, linearly in `1/T` — and the resistances and time constants in
 //!   `ln`, so between two points a resistance follows the Arrhenius law `R ∝ exp(E/T)`
 //!   through both, which is what a thermally activated resistance does;
-//! - outside the table the values are held at the edge, except the resistances below the
-//!   coldest temperature, which go on along the Arrhenius law with the table's own
-//!   `activation_k` (a held resistance would make a cold cell look far too good). Either
-//!   way the answer carries a [`Held`] flag; nothing is extrapolated silently.
+//! - outside the table the values are held at the edge, except the resistances outside
+//!   its temperatures, which go on along the Arrhenius law with the table's own
+//!   `activation_k` (a held resistance would make a colder cell look far too good, a
+//!   warmer one too poor). Either way the answer carries a [`Held`] flag; nothing is
+//!   extrapolated silently.
 
 use crate::Real;
 use crate::error::BatteryError;
@@ -56,7 +57,7 @@ pub struct EcmParams<S> {
     pub tau2_s: EcmTable<S>,
     /// Charge from full to `z = 0` at each temperature, A·h.
     pub capacity_ah: [S; ECM_TEMPERATURES],
-    /// `E/R` of the resistances' Arrhenius law below the coldest temperature, K.
+    /// `E/R` of the resistances' Arrhenius law outside the table's temperatures, K.
     pub activation_k: S,
     /// Butler–Volmer current scale `I*`, A (0: `R0` is linear in the current).
     pub r0_current_a: S,
@@ -141,12 +142,13 @@ fn span<S: Scalar>(axis: &[S], x: S) -> Span<S> {
     let first = axis.first().copied().unwrap_or(S::ZERO);
     let last = axis.last().copied().unwrap_or(S::ZERO);
     if n < 2 || x.partial_cmp(&first) != Some(core::cmp::Ordering::Greater) {
+        // A one-point axis (a table of one temperature) holds everywhere off its point.
         return Span {
             i: 0,
             w: S::ZERO,
             below: first - x,
-            low: n >= 2 && x < first,
-            high: false,
+            low: n >= 1 && x < first,
+            high: n == 1 && x > first,
         };
     }
     if x.partial_cmp(&last) != Some(core::cmp::Ordering::Less) {
@@ -188,7 +190,7 @@ enum Blend {
 pub struct Lookup<S> {
     z: Span<S>,
     t: Span<S>,
-    /// `1/T − 1/T_coldest` when colder than the table, 1/K: the Arrhenius run-on.
+    /// `1/T − 1/T_edge` outside the table's temperatures, 1/K: the Arrhenius run-on.
     cold_run: S,
     pub held: Held,
 }
@@ -235,8 +237,11 @@ impl<S: Scalar> EcmParams<S> {
             t.w = (S::ONE / a - S::ONE / temperature_k) / (S::ONE / a - S::ONE / b);
         }
         let coldest = ts.first().copied().unwrap_or(temperature_k);
+        let warmest = ts.last().copied().unwrap_or(temperature_k);
         let cold_run = if t.low {
             S::ONE / temperature_k - S::ONE / coldest
+        } else if t.high {
+            S::ONE / temperature_k - S::ONE / warmest
         } else {
             S::ZERO
         };
@@ -244,8 +249,10 @@ impl<S: Scalar> EcmParams<S> {
         for (flag, on) in [
             (Held::SOC_LOW, z.low),
             (Held::SOC_HIGH, z.high),
-            (Held::COLD, t.low),
-            (Held::HOT, t.high),
+            // Within half a kelvin of the edge is the edge's own temperature (a table's
+            // 25.2 °C read at 25 °C): computed on the law, not flagged.
+            (Held::COLD, t.low && temperature_k < coldest - S::of(0.5)),
+            (Held::HOT, t.high && temperature_k > warmest + S::of(0.5)),
         ] {
             if on {
                 held = held.with(flag);
@@ -283,7 +290,7 @@ impl<S: Scalar> EcmParams<S> {
     /// The cell's tables at state of charge `soc` (fraction) and temperature (K).
     pub fn at(&self, soc: S, temperature_k: S) -> EcmAt<S> {
         let l = self.lookup(soc, temperature_k);
-        let cold = if l.cold_run > S::ZERO {
+        let cold = if l.cold_run != S::ZERO {
             (self.activation_k * l.cold_run).exp()
         } else {
             S::ONE
@@ -554,6 +561,34 @@ impl<S: Scalar> EcmParams<S> {
         answer.reached_cutoff = false;
         answer.held = held;
         Ok(answer)
+    }
+}
+
+impl<S: Copy> EcmParams<S> {
+    /// The same cell with every number passed through `f` (the host fits in `f64`, the
+    /// core flies [`Real`]).
+    pub fn map<T: Copy>(&self, f: impl Fn(S) -> T) -> EcmParams<T> {
+        let t = |t: &EcmTable<S>| t.map(|row| row.map(&f));
+        EcmParams {
+            cutoff_v: f(self.cutoff_v),
+            soc: self.soc.map(&f),
+            soc_points: self.soc_points,
+            temperature_k: self.temperature_k.map(&f),
+            temperature_points: self.temperature_points,
+            ocv_v: t(&self.ocv_v),
+            r0_ohm: t(&self.r0_ohm),
+            r1_ohm: t(&self.r1_ohm),
+            tau1_s: t(&self.tau1_s),
+            r2_ohm: t(&self.r2_ohm),
+            tau2_s: t(&self.tau2_s),
+            capacity_ah: self.capacity_ah.map(&f),
+            activation_k: f(self.activation_k),
+            r0_current_a: f(self.r0_current_a),
+            hysteresis_v: f(self.hysteresis_v),
+            hysteresis_per_ah: f(self.hysteresis_per_ah),
+            heat_capacity_j_per_k: f(self.heat_capacity_j_per_k),
+            thermal_resistance_k_per_w: f(self.thermal_resistance_k_per_w),
+        }
     }
 }
 

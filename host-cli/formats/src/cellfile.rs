@@ -1,11 +1,12 @@
 //! Cell TOML files (`tables/cells/*.toml`): a name, where the numbers come from, and the
-//! `[params]` table of [`CellParams`] — the same names `battery fit` prints.
+//! `[params]` table of [`CellParams`] — the same names `battery fit` prints — and, for a
+//! cell fitted as an equivalent circuit, its tables in `[ecm]` ([`EcmParams`]).
 
 use anyhow::{Context, Result, anyhow};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tailless_core::Real;
-use tailless_core::battery::{Cell, CellParams, Dynamics};
+use tailless_core::battery::{Cell, CellParams, Dynamics, EcmParams};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -20,6 +21,10 @@ pub struct CellFile {
     /// Polarization dynamics (`[dynamics]`): absent, the static model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dynamics: Option<Dynamics<Real>>,
+    /// The tabulated equivalent circuit (`[ecm]`): when present, the model `battery check`
+    /// and `battery capacity` use; `[params]` stays the Tremblay fit of the same logs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ecm: Option<EcmParams<Real>>,
 }
 
 /// Cells shipped with tailless, usable by name wherever a cell file is asked for.
@@ -57,6 +62,10 @@ impl CellFile {
         if let Some(d) = &f.dynamics {
             d.validate()
                 .map_err(|e| anyhow!("cell file {origin}: [dynamics] {e}"))?;
+        }
+        if let Some(e) = &f.ecm {
+            e.validate()
+                .map_err(|e| anyhow!("cell file {origin}: [ecm] {e}"))?;
         }
         Ok(f)
     }

@@ -347,6 +347,7 @@ impl DriveFile {
                 source: "the drive file's [battery.params]".into(),
                 params,
                 dynamics: None,
+                ecm: None,
             }
         } else if cell_spec.exists() {
             CellFile::load(&cell_spec.display().to_string())?

@@ -374,6 +374,41 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
     for n in &notes {
         let _ = writeln!(text, "  note: {n}");
     }
+    let mut json = json!({ "files": scores_json(&scores), "notes": notes });
+    if let Some(p) = &file.ecm {
+        let ecm = super::battery_ecm::scores(p, &files);
+        text = format!(
+            "{} against {} discharge log(s)\nequivalent circuit ([ecm]):\n{}Tremblay ([params]), the same logs:\n{}",
+            file.name,
+            files.len(),
+            super::battery_ecm::scores_text(&ecm),
+            scores_text(&scores)
+        );
+        for n in &notes {
+            let _ = writeln!(text, "  note: {n}");
+        }
+        json["ecm"] = json!({ "files": ecm });
+        if let Some(path) = &a.svg {
+            let title = format!(
+                "{}: voltage error against charge (last 10 % of each log in markers)",
+                file.name
+            );
+            write_atomic(
+                path,
+                super::battery_ecm::error_svg(&title, p, &files).as_bytes(),
+            )?;
+            let _ = writeln!(text, "wrote {}", path.display());
+        }
+        write_comparison(
+            &mut text,
+            "",
+            (&cell, file.dynamics.as_ref()),
+            &files,
+            None,
+            a.csv.as_deref(),
+        )?;
+        return Ok(Output { json, text });
+    }
     let title = format!("{}: model against measured discharges", file.name);
     write_comparison(
         &mut text,
@@ -383,10 +418,7 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
         a.svg.as_deref(),
         a.csv.as_deref(),
     )?;
-    Ok(Output {
-        json: json!({ "files": scores_json(&scores), "notes": notes }),
-        text,
-    })
+    Ok(Output { json, text })
 }
 
 pub fn fit(a: &FitArgs) -> Result<Output> {
@@ -465,6 +497,44 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
     for n in &notes {
         let _ = writeln!(text, "  note: {n}");
     }
+    let use_ecm = match a.model.as_str() {
+        "ecm" => true,
+        "tremblay" => false,
+        _ => super::battery_ecm::wants_ecm(&files),
+    };
+    let ecm = if use_ecm {
+        let r = super::battery_ecm::fit(&files, a.nominal_capacity, a.cutoff, a.branches)?;
+        let p = crate::battery::ecm_fit::to_real(&r.params);
+        p.validate()
+            .map_err(|e| anyhow::anyhow!("the fitted equivalent circuit: {e}"))?;
+        let why = if a.model == "auto" {
+            " (auto: the logs carry current steps or several temperatures)"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            text,
+            "equivalent circuit{why}: {} temperature(s), {} charge points, {} RC branch(es); {} iterations\n{}{}",
+            p.temperature_points,
+            p.soc_points,
+            a.branches,
+            r.iterations,
+            super::battery_ecm::scores_text(&r.files),
+            super::battery_ecm::tables_text(&r)
+        );
+        for n in &r.notes {
+            let _ = writeln!(text, "  note: {n}");
+        }
+        Some((r, p))
+    } else {
+        if a.model == "auto" {
+            let _ = writeln!(
+                text,
+                "model: Tremblay (auto: one temperature and no current steps in the logs; --model ecm for the tables)"
+            );
+        }
+        None
+    };
     if let Some(path) = &a.out {
         let names: Vec<String> = a.files.iter().map(|f| f.display().to_string()).collect();
         let rms: Vec<String> = report
@@ -487,6 +557,7 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
             source,
             params,
             dynamics: report.dynamics,
+            ecm: ecm.as_ref().map(|(_, p)| *p),
         };
         let mut comment = a.note.join("\n");
         comment.push_str("\nFitted by `tailless battery fit`; temperature terms (alpha_k, beta_k, gamma_ah_per_k)\nare not fitted when the logs are all at one temperature.");
@@ -494,15 +565,44 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
         let _ = writeln!(text, "wrote {}", path.display());
     }
     let title = format!("{}: fit against measured discharges", a.name);
+    let svg = match &ecm {
+        Some((_, p)) => {
+            if let Some(path) = &a.svg {
+                let title = format!(
+                    "{}: voltage error against charge (last 10 % of each log in markers)",
+                    a.name
+                );
+                write_atomic(
+                    path,
+                    super::battery_ecm::error_svg(&title, p, &files).as_bytes(),
+                )?;
+                let _ = writeln!(text, "wrote {}", path.display());
+            }
+            None
+        }
+        None => a.svg.as_deref(),
+    };
+    if let Some(path) = &a.tables_svg {
+        let Some((_, p)) = &ecm else {
+            bail!("--tables-svg draws the equivalent circuit's tables: fit with --model ecm");
+        };
+        write_atomic(path, super::battery_ecm::tables_svg(&a.name, p).as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
     write_comparison(
         &mut text,
         &title,
         (&cell, report.dynamics.as_ref()),
         &files,
-        a.svg.as_deref(),
+        svg,
         a.csv.as_deref(),
     )?;
     let json = json!({
+        "model": if ecm.is_some() { "ecm" } else { "tremblay" },
+        "ecm": ecm.as_ref().map(|(r, _)| json!({
+            "params": r.params, "files": r.files, "tables": r.tables, "notes": r.notes,
+            "iterations": r.iterations, "converged": r.converged,
+        })),
         "params": report.params,
         "files": scores_json(&report.files),
         "resistance_prior": prior,

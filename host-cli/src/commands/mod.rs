@@ -3,6 +3,7 @@
 mod aero;
 mod atmosphere;
 mod battery;
+mod battery_ecm;
 mod drive;
 mod estimate;
 mod explore;
@@ -31,6 +32,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Battery(BatteryCommand::Soc(a)) => battery::soc(a),
         Command::Battery(BatteryCommand::Check(a)) => battery::check(a),
         Command::Battery(BatteryCommand::Fit(a)) => battery::fit(a),
+        Command::Battery(BatteryCommand::Capacity(a)) => battery_ecm::capacity(a),
         Command::Mission(a) => flight::mission(a),
         Command::Estimate(a) => estimate::run(a),
         Command::Bundle(a) => flight::bundle(a),

@@ -480,3 +480,133 @@ fn the_cells_heating_follows_its_measured_temperature_on_unseen_drive_cycles() {
         );
     }
 }
+
+#[test]
+fn an_equivalent_circuit_is_fitted_checked_and_asked_its_charge_to_cutoff() {
+    let dir = tempfile::tempdir().unwrap();
+    let cell = dir.path().join("efset.toml");
+    let cell_s = cell.to_str().unwrap();
+    let logs = [
+        "efset18650_25C_derived.csv",
+        "efset18650_n10C_derived.csv",
+        "efset18650_n30C_derived.csv",
+    ];
+    let mut args: Vec<String> = logs.iter().map(|l| fix(l)).collect();
+    args.splice(0..0, ["battery".to_string(), "fit".into()]);
+    for a in [
+        "--nominal-capacity",
+        "3Ah",
+        "--model",
+        "ecm",
+        "--name",
+        "efset",
+        "--out",
+        cell_s,
+    ] {
+        args.push(a.into());
+    }
+    let tables = dir.path().join("tables.svg");
+    args.extend(["--tables-svg".into(), tables.display().to_string()]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let v = json(&refs);
+    assert_eq!(v["model"], "ecm");
+    assert_eq!(v["ecm"]["params"]["temperature_points"], 2);
+    let text = std::fs::read_to_string(&cell).unwrap();
+    assert!(text.contains("[ecm]") && text.contains("[params]"));
+    assert!(std::fs::read_to_string(&tables).unwrap().contains("<svg"));
+    // The cell file read back: the tables score the logs, beside the Tremblay fit.
+    let svg = dir.path().join("error.svg");
+    let v = json(&[
+        "battery",
+        "check",
+        "--cell",
+        cell_s,
+        &fix("efset18650_n20C_derived.csv"),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    let s = &v["ecm"]["files"][0];
+    assert!(s["rms_mv"].as_f64().unwrap() > 0.0 && s["last_tenth_rms_mv"].is_number());
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("last 10 %"));
+    // Charge to cutoff: less at a higher current and in the cold.
+    let v = json(&[
+        "battery",
+        "capacity",
+        "--cell",
+        cell_s,
+        "--current",
+        "1A,3A",
+        "--temperature",
+        "-20C,25C",
+    ]);
+    let q: Vec<f64> = v["answers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["charge_ah"].as_f64().unwrap())
+        .collect();
+    assert_eq!(q.len(), 4);
+    assert!(q[1] <= q[0] && q[3] < q[2] && q[0] < q[2], "{q:?}");
+    assert!(q.iter().all(|x| x.is_finite() && *x > 0.0));
+    // From half charge, about half as much at 25 °C and 1 A.
+    let v = json(&[
+        "battery",
+        "capacity",
+        "--cell",
+        cell_s,
+        "--current",
+        "1A",
+        "--from-soc",
+        "50%",
+    ]);
+    let half = v["answers"][0]["charge_ah"].as_f64().unwrap();
+    assert!((half / q[2] - 0.5).abs() < 0.1, "{half} of {}", q[2]);
+    // Bad input says what and where.
+    let out = tailless()
+        .args([
+            "battery",
+            "capacity",
+            "--cell",
+            cell_s,
+            "--from-soc",
+            "120%",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("0–100 %"));
+    let out = tailless()
+        .args([
+            "battery",
+            "fit",
+            &fix("enertech_1C.csv"),
+            "--model",
+            "tremblay",
+            "--tables-svg",
+            tables.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--model ecm"));
+}
+
+#[test]
+fn a_tremblay_cell_answers_charge_to_cutoff_too() {
+    let v = json(&[
+        "battery",
+        "capacity",
+        "--cell",
+        "molicel-p42a",
+        "--current",
+        "2A,5A",
+    ]);
+    assert_eq!(v["model"], "tremblay");
+    let q: Vec<f64> = v["answers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["charge_ah"].as_f64().unwrap())
+        .collect();
+    assert!(q[1] < q[0] && q[0] > 3.0 && q[0] < 4.5, "{q:?}");
+}

@@ -58,11 +58,24 @@ fn resistance_follows_arrhenius_between_temperatures_and_beyond_the_coldest() {
     let want = 0.04 * Scalar::exp(3000.0f64 * (1.0 / 263.0 - 1.0 / 273.0));
     assert!((p.r0_ohm - want).abs() < 1e-12 && (want - 0.0608).abs() < 1e-3);
     assert!(p.held.contains(Held::COLD));
-    // Above the warmest: held at 20 mΩ, flagged; past empty the OCV is held at 3.0 V.
+    // Above the warmest: on along the law too, flagged; past empty the OCV is held at 3.0 V.
     let p = c.at(-0.2, 320.0);
-    assert_eq!(p.r0_ohm, 0.02);
+    let want = 0.02 * Scalar::exp(3000.0f64 * (1.0 / 320.0 - 1.0 / 298.0));
+    assert!((p.r0_ohm - want).abs() < 1e-12);
     assert!(p.held.contains(Held::HOT) && p.held.contains(Held::SOC_LOW));
     assert!((p.ocv_v - 3.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_table_of_one_temperature_carries_its_resistance_along_the_law_off_it() {
+    let mut c = cell();
+    c.temperature_points = 1;
+    let p = c.at(0.5, 263.0);
+    let want = 0.04 * Scalar::exp(3000.0f64 * (1.0 / 263.0 - 1.0 / 273.0));
+    assert!((p.r0_ohm - want).abs() < 1e-12 && p.held.contains(Held::COLD));
+    let p = c.at(0.5, 283.0);
+    assert!(p.r0_ohm < 0.04 && p.held.contains(Held::HOT));
+    assert!(c.at(0.5, 273.0).held.is_none());
 }
 
 #[test]
@@ -223,28 +236,7 @@ fn bad_tables_are_named() {
 }
 
 fn to_real(c: &EcmParams<f64>) -> EcmParams<Real> {
-    let r = |v: f64| v as Real;
-    let t = |t: &EcmTable<f64>| t.map(|row| row.map(r));
-    EcmParams {
-        cutoff_v: r(c.cutoff_v),
-        soc: c.soc.map(r),
-        soc_points: c.soc_points,
-        temperature_k: c.temperature_k.map(r),
-        temperature_points: c.temperature_points,
-        ocv_v: t(&c.ocv_v),
-        r0_ohm: t(&c.r0_ohm),
-        r1_ohm: t(&c.r1_ohm),
-        tau1_s: t(&c.tau1_s),
-        r2_ohm: t(&c.r2_ohm),
-        tau2_s: t(&c.tau2_s),
-        capacity_ah: c.capacity_ah.map(r),
-        activation_k: r(c.activation_k),
-        r0_current_a: r(c.r0_current_a),
-        hysteresis_v: r(c.hysteresis_v),
-        hysteresis_per_ah: r(c.hysteresis_per_ah),
-        heat_capacity_j_per_k: r(c.heat_capacity_j_per_k),
-        thermal_resistance_k_per_w: r(c.thermal_resistance_k_per_w),
-    }
+    c.map(|v| v as Real)
 }
 
 proptest::proptest! {

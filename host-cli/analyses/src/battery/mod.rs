@@ -2,4 +2,5 @@
 //! fitting.
 
 pub use tailless_formats::{cellfile, discharge};
+pub mod ecm_fit;
 pub mod fit;
