@@ -8,7 +8,8 @@
 //!   clustered within [`SAME_TEMPERATURE_K`]; the state-of-charge axis is [`SOC_NODES`],
 //!   dense towards empty, where the cutoff is decided;
 //! - the OCV at the reference temperature (the slow discharge's, else the warmest) is
-//!   parameterised by its increments, so it rises with the charge; at the others it is that
+//!   parameterised by its increments from the cutoff at state of charge 0 (empty is the
+//!   rested cell at its cutoff), so it rises with the charge; at the others it is that
 //!   row plus a smooth offset;
 //! - resistances and time constants are fitted in `ln`; time constants per temperature
 //!   (they vary little with the charge);
@@ -28,7 +29,7 @@ mod lm;
 pub mod replay;
 
 use crate::battery::discharge::Discharge;
-use replay::{Heat, Plan, Score, file_temperature_k, observed_rows, plan, run, score};
+use replay::{Heat, Plan, Score, file_temperature_k, observed_rows, plan, run_scaled};
 use serde::Serialize;
 use tailless_core::battery::EcmParams;
 use tailless_core::battery::ecm::{ECM_SOC_POINTS, ECM_TEMPERATURES, EcmTable};
@@ -52,8 +53,14 @@ pub const PRIOR_ACTIVATION_K: f64 = 3000.0;
 /// the thermal resistance's, K/W.
 pub const PRIOR_HEAT_J_PER_K_PER_AH: f64 = 15.0;
 pub const PRIOR_THERMAL_K_PER_W: f64 = 12.0;
+/// Without current steps, the `ln` change of a resistance across the whole charge that
+/// counts as one sigma (a random walk over the charge nodes).
+pub const FLAT_SLOPE: f64 = 0.3;
 /// Voltage noise the residuals are scaled by, V.
 pub const SIGMA_V: f64 = 0.005;
+/// How far the slow discharge's charge count may scale from the tables' (`ln`, one
+/// sigma).
+pub const SLOW_SCALE_SIGMA: f64 = 0.05;
 /// Residuals read per log.
 const OBSERVED_PER_FILE: usize = 700;
 /// A log at most this C-rate (mean loaded current over capacity, 1/h) is a slow
@@ -95,6 +102,8 @@ pub struct EcmFitReport {
     /// Each log's charge after its gaps as the fit took it, A·h (resynchronised or given).
     #[serde(skip)]
     pub charge_after_gaps: Vec<Option<Vec<f64>>>,
+    /// Each log's charge scale the fit allowed it (1: the tables' own cell).
+    pub charge_scales: Vec<f64>,
 }
 
 /// Where each parameter sits in θ.
@@ -106,6 +115,8 @@ struct Layout {
     thermal: bool,
     butler_volmer: bool,
     cutoff_v: f64,
+    /// The log whose charge count is scaled (the slow discharge).
+    scaled: Option<usize>,
 }
 
 const OFFSET_KNOTS: [f64; 4] = [0.0, 0.2, 0.5, 1.0];
@@ -137,8 +148,12 @@ impl Layout {
     fn heat(&self) -> usize {
         self.bv() + usize::from(self.butler_volmer)
     }
-    fn len(&self) -> usize {
+    /// The slow discharge's charge scale (`ln`), when there is one beside other logs.
+    fn scale(&self) -> usize {
         self.heat() + if self.thermal { 2 } else { 0 }
+    }
+    fn len(&self) -> usize {
+        self.scale() + usize::from(self.scaled.is_some())
     }
 
     /// The temperature node a parameter belongs to, None for those of every node.
@@ -175,7 +190,9 @@ impl Layout {
         let nt = self.nt();
         let zero: EcmTable<f64> = [[0.0; ECM_SOC_POINTS]; ECM_TEMPERATURES];
         let mut ocv_ref = [0.0; ECM_SOC_POINTS];
-        let mut v = th[self.ocv()];
+        // State of charge 0 is the rested cell at its cutoff: the OCV's first point is
+        // the cutoff, and the capacity the charge from full to there.
+        let mut v = self.cutoff_v;
         for (j, o) in ocv_ref.iter_mut().enumerate() {
             if j > 0 {
                 v += th[self.ocv() + j].exp();
@@ -193,20 +210,29 @@ impl Layout {
             } else {
                 let j = if t > self.reference { t - 1 } else { t };
                 let s = self.offsets() + j * OFFSET_KNOTS.len();
-                [th[s], th[s + 1], th[s + 2], th[s + 3]]
+                // Empty is the cutoff at every temperature too.
+                [0.0, th[s + 1], th[s + 2], th[s + 3]]
             };
+            // Every value inside the range a cell accepts, whatever the solver tries: a fit
+            // never ends on a cell the core refuses.
             for (j, &z) in SOC_NODES.iter().enumerate() {
-                ocv[t][j] = ocv_ref[j] + hat_interp(&OFFSET_KNOTS, &off, z);
-                r0[t][j] = th[self.r0() + t * ECM_SOC_POINTS + j].exp();
+                ocv[t][j] = (ocv_ref[j] + hat_interp(&OFFSET_KNOTS, &off, z)).clamp(0.6, 4.9);
+                r0[t][j] = th[self.r0() + t * ECM_SOC_POINTS + j]
+                    .exp()
+                    .clamp(2e-6, 9.0);
             }
             for k in 0..self.branches {
                 let s = self.branch(k);
                 for j in 0..ECM_SOC_POINTS {
-                    rb[k][t][j] = th[s + t * ECM_SOC_POINTS + j].exp();
-                    tau[k][t][j] = th[s + nt * ECM_SOC_POINTS + t].exp();
+                    rb[k][t][j] = th[s + t * ECM_SOC_POINTS + j].exp().clamp(0.0, 9.0);
+                    tau[k][t][j] = th[s + nt * ECM_SOC_POINTS + t].exp().clamp(0.05, 80_000.0);
                 }
             }
-            capacity[t] = th[self.capacity() + t].exp();
+            capacity[t] = th[self.capacity() + t].exp().clamp(1e-3, 900.0);
+            // The OCV strictly rising along the charge at every temperature.
+            for j in 1..ECM_SOC_POINTS {
+                ocv[t][j] = ocv[t][j].max(ocv[t][j - 1] + 1e-4);
+            }
         }
         let mut temperature_k = [0.0; ECM_TEMPERATURES];
         temperature_k[..nt].copy_from_slice(&self.temps);
@@ -223,7 +249,10 @@ impl Layout {
             PRIOR_ACTIVATION_K
         };
         let (heat_c, heat_r) = if self.thermal {
-            (th[self.heat()].exp(), th[self.heat() + 1].exp())
+            (
+                th[self.heat()].exp().clamp(0.1, 1900.0),
+                th[self.heat() + 1].exp().clamp(0.01, 900.0),
+            )
         } else {
             (0.0, 0.0)
         };
@@ -242,7 +271,7 @@ impl Layout {
             capacity_ah: capacity,
             activation_k,
             r0_current_a: if self.butler_volmer {
-                th[self.bv()].exp()
+                th[self.bv()].exp().clamp(1e-3, 9e3)
             } else {
                 0.0
             },
@@ -347,6 +376,8 @@ struct FitProblem<'a> {
     nodes: Vec<Vec<usize>>,
     theta0: Vec<f64>,
     prior_sigma: Vec<f64>,
+    /// Whether any log steps its current.
+    steps: bool,
 }
 
 impl FitProblem<'_> {
@@ -390,6 +421,21 @@ impl FitProblem<'_> {
         for k in 0..l.branches {
             smooth(l.branch(k), 0.3, &mut r);
         }
+        if !self.steps {
+            // Constant currents alone cannot tell a resistance rising towards empty from
+            // an OCV falling there (both lower the voltage alike at one current): the
+            // resistances are then held nearly flat in the charge, and the OCV takes the
+            // shape. A ln-slope of FLAT_SLOPE over the whole charge is one sigma.
+            for start in core::iter::once(l.r0()).chain((0..l.branches).map(|k| l.branch(k))) {
+                for t in 0..nt {
+                    let row = &th[start + t * ECM_SOC_POINTS..start + (t + 1) * ECM_SOC_POINTS];
+                    for j in 1..ECM_SOC_POINTS {
+                        let dz = SOC_NODES[j] - SOC_NODES[j - 1];
+                        r.push((row[j] - row[j - 1]) / (FLAT_SLOPE * dz.sqrt()));
+                    }
+                }
+            }
+        }
         // The OCV's increments along the charge: smooth in ln but free to steepen near empty.
         for j in 2..ECM_SOC_POINTS {
             r.push((th[j] - th[j - 1]) / 1.5);
@@ -399,7 +445,12 @@ impl FitProblem<'_> {
 
     fn file_residuals(&self, f: usize, th: &[f64]) -> Vec<f64> {
         let p = self.layout.params(th);
-        let (v, _, _) = run(&p, &self.plans[f]);
+        let scale = if self.layout.scaled == Some(f) {
+            th[self.layout.scale()].exp()
+        } else {
+            1.0
+        };
+        let (v, _, _) = run_scaled(&p, &self.plans[f], scale);
         let d = &self.files[f];
         let w = self.weights[f] / SIGMA_V;
         v.into_iter()
@@ -425,6 +476,11 @@ impl lm::Problem for FitProblem<'_> {
     }
 
     fn touches(&self, p: usize) -> Vec<usize> {
+        if let Some(f) = self.layout.scaled
+            && p == self.layout.scale()
+        {
+            return vec![f, self.files.len()];
+        }
         let mut out: Vec<usize> = match self.layout.node_of(p) {
             None => (0..self.files.len()).collect(),
             Some(t) => (0..self.files.len())
@@ -571,9 +627,13 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
         charge_after_gaps.push(Some(after));
     }
     let steps = has_current_steps(files);
-    let thermal = files
-        .iter()
-        .any(|d| matches!(Heat::of(d), Heat::Ambient(_)));
+    // Self-heating shows in the voltage only through the resistance's temperature
+    // dependence, which logs at one temperature cannot give: there the cell is held at
+    // the chamber's.
+    let thermal = temps.len() >= 2
+        && files
+            .iter()
+            .any(|d| matches!(Heat::of(d), Heat::Ambient(_)));
     // Pulses at three or more amplitudes tell a resistance falling with the current.
     let mut levels: Vec<i64> = files
         .iter()
@@ -592,6 +652,7 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
         thermal,
         butler_volmer,
         cutoff_v: cutoff,
+        scaled: slow.map(|(k, _)| k).filter(|_| files.len() > 1),
     };
     let n = layout.len();
     let mut th = vec![0.0; n];
@@ -601,8 +662,9 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
         .iter()
         .map(|z| ocv_of((1.0 - z) * q_ref))
         .collect();
-    th[0] = ocv_nodes[0].min(cutoff + 0.05);
-    let mut last = th[0];
+    th[0] = cutoff;
+    sigma[0] = 1e-3;
+    let mut last = cutoff;
     for j in 1..ECM_SOC_POINTS {
         let inc = (ocv_nodes[j] - last).max(2e-3);
         th[j] = inc.ln();
@@ -633,11 +695,7 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
             sigma[s + temps.len() * ECM_SOC_POINTS + t] = if steps { 1.0 } else { 0.2 };
         }
         th[layout.capacity() + t] = q_ref.ln();
-        sigma[layout.capacity() + t] = if t == reference && slow.is_some() {
-            0.01
-        } else {
-            0.05
-        };
+        sigma[layout.capacity() + t] = 0.05;
     }
     if butler_volmer {
         th[layout.bv()] = (3.0 * capacity).ln();
@@ -648,6 +706,13 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
         sigma[layout.heat()] = 0.5;
         th[layout.heat() + 1] = PRIOR_THERMAL_K_PER_W.ln();
         sigma[layout.heat() + 1] = 0.7;
+    }
+    if layout.scaled.is_some() {
+        // The slow discharge gives the OCV's shape over the state of charge; it is often
+        // run weeks from the other tests, on a cell aged by then (the Panasonic set's C/20
+        // is two months after its drive cycles): its charge count may scale, and the
+        // tables' capacity is the other logs'.
+        sigma[layout.scale()] = SLOW_SCALE_SIGMA;
     }
     let observed: Vec<Vec<usize>> = files
         .iter()
@@ -676,6 +741,7 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
         nodes,
         theta0: th.clone(),
         prior_sigma: sigma,
+        steps,
     };
     let max_iter = if opts.max_iterations == 0 {
         40
@@ -716,10 +782,27 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
             sol.iterations
         ));
     }
+    let charge_scales: Vec<f64> = (0..files.len())
+        .map(|f| {
+            if layout.scaled == Some(f) {
+                sol.theta[layout.scale()].exp()
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    if let Some(f) = layout.scaled {
+        notes.push(format!(
+            "{}: the slow discharge's charge count scaled by {:.4} to the other logs' cell (its OCV shape kept, its capacity theirs)",
+            files[f].path.display(),
+            charge_scales[f]
+        ));
+    }
     let scores: Vec<Score> = files
         .iter()
         .zip(&charge_after_gaps)
-        .map(|(d, g)| score(&params, d, g.as_deref(), capacity))
+        .zip(&charge_scales)
+        .map(|((d, g), &k)| replay::score_scaled(&params, d, g.as_deref(), capacity, k))
         .collect();
     let tables = coverage(
         &params,
@@ -737,6 +820,7 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
         evaluations: sol.evaluations,
         converged: sol.converged,
         charge_after_gaps,
+        charge_scales,
     })
 }
 

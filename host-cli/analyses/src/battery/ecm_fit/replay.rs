@@ -184,6 +184,16 @@ pub fn plan(d: &Discharge, charge_after_gaps: Option<&[f64]>, observe: &[usize])
 
 /// The model's voltage at each observed row of the plan, in order, and every edge held.
 pub fn run<S: Scalar>(p: &EcmParams<S>, plan: &Plan) -> (Vec<(usize, f64)>, Held, EcmState<S>) {
+    run_scaled(p, plan, 1.0)
+}
+
+/// [`run`] with the log's charge count scaled by `charge_scale`: a fit's allowance for a
+/// log of the same cell tested at another age (labs run their tests over months).
+pub fn run_scaled<S: Scalar>(
+    p: &EcmParams<S>,
+    plan: &Plan,
+    charge_scale: f64,
+) -> (Vec<(usize, f64)>, Held, EcmState<S>) {
     let mut out = Vec::new();
     let mut state = EcmState::<S>::rested(0.0);
     let mut held = Held::NONE;
@@ -194,7 +204,7 @@ pub fn run<S: Scalar>(p: &EcmParams<S>, plan: &Plan) -> (Vec<(usize, f64)>, Held
         };
         if s.rest {
             let temperature = state.temperature_k;
-            state = EcmState::rested(s.charge_ah);
+            state = EcmState::rested(s.charge_ah * charge_scale);
             // A measured log restarts the thermal state where it was measured; an
             // ambient one where it was.
             state.temperature_k = match plan.heat {
@@ -203,7 +213,7 @@ pub fn run<S: Scalar>(p: &EcmParams<S>, plan: &Plan) -> (Vec<(usize, f64)>, Held
                 Heat::Ambient(t) => S::of(t),
             };
         } else {
-            state.charge_used_ah = s.charge_ah;
+            state.charge_used_ah = s.charge_ah * charge_scale;
         }
         if plan.heat == Heat::Measured {
             state.temperature_k = S::of(s.temperature_k);
@@ -213,7 +223,7 @@ pub fn run<S: Scalar>(p: &EcmParams<S>, plan: &Plan) -> (Vec<(usize, f64)>, Held
             p.step(&mut state, i, S::of(ambient), S::of(s.dt_s));
         }
         if let Some(row) = s.observe {
-            state.charge_used_ah = plan.charge_ah[row];
+            state.charge_used_ah = plan.charge_ah[row] * charge_scale;
             let (v, h) = p.terminal_v(&state, i, S::of(ambient));
             held = held.with(h);
             out.push((row, v.to_f64()));
@@ -266,9 +276,19 @@ pub fn predict<S: Scalar>(
     d: &Discharge,
     after_gaps: Option<&[f64]>,
 ) -> (Vec<Option<f64>>, Held, Plan) {
+    predict_scaled(p, d, after_gaps, 1.0)
+}
+
+/// [`predict`] with the log's charge count scaled (see [`run_scaled`]).
+pub fn predict_scaled<S: Scalar>(
+    p: &EcmParams<S>,
+    d: &Discharge,
+    after_gaps: Option<&[f64]>,
+    charge_scale: f64,
+) -> (Vec<Option<f64>>, Held, Plan) {
     let all: Vec<usize> = (0..d.len()).collect();
     let plan = plan(d, after_gaps, &all);
-    let (v, held, _) = run(p, &plan);
+    let (v, held, _) = run_scaled(p, &plan, charge_scale);
     let mut out = vec![None; d.len()];
     for (row, v) in v {
         out[row] = Some(v);
@@ -284,7 +304,18 @@ pub fn score<S: Scalar>(
     after_gaps: Option<&[f64]>,
     capacity_ah: f64,
 ) -> Score {
-    let (model, held, plan) = predict(p, d, after_gaps);
+    score_scaled(p, d, after_gaps, capacity_ah, 1.0)
+}
+
+/// [`score`] of a log whose charge count the fit scaled (the slow discharge's).
+pub fn score_scaled<S: Scalar>(
+    p: &EcmParams<S>,
+    d: &Discharge,
+    after_gaps: Option<&[f64]>,
+    capacity_ah: f64,
+    charge_scale: f64,
+) -> Score {
+    let (model, held, plan) = predict_scaled(p, d, after_gaps, charge_scale);
     let q_end = plan.charge_ah.iter().copied().fold(0.0, f64::max);
     let mut all = (0.0, 0usize, 0.0f64);
     let mut tail = (0.0, 0usize);
