@@ -56,6 +56,18 @@ pub const PRIOR_THERMAL_K_PER_W: f64 = 12.0;
 /// Without current steps, the `ln` change of a resistance across the whole charge that
 /// counts as one sigma (a random walk over the charge nodes).
 pub const FLAT_SLOPE: f64 = 0.3;
+/// The `ln` change across the whole charge of a resistance's ratio between two
+/// temperatures that counts as one sigma.
+pub const RATIO_SLOPE: f64 = 0.5;
+/// How far a temperature's capacity may sit from the reference's (`ln`, one sigma).
+pub const CAPACITY_T_SIGMA: f64 = 0.02;
+/// How far (`ln`) a resistance row may sit off its table's Arrhenius law, one sigma.
+pub const ARRHENIUS_SIGMA: f64 = 0.15;
+/// What one log's residuals count as against the priors: this many independent points.
+/// Its samples are hundreds, but their errors run together along a smooth discharge; counted
+/// as independent they would outvote every prior and the tables would fit each log's
+/// quirks (and read nonsense between them).
+pub const EFFECTIVE_POINTS: f64 = 60.0;
 /// Voltage noise the residuals are scaled by, V.
 pub const SIGMA_V: f64 = 0.005;
 /// How far the slow discharge's charge count may scale from the tables' (`ln`, one
@@ -152,8 +164,16 @@ impl Layout {
     fn scale(&self) -> usize {
         self.heat() + if self.thermal { 2 } else { 0 }
     }
-    fn len(&self) -> usize {
+    /// `ln E/R` of each resistance table (R0, then the branches), with two temperatures
+    /// or more.
+    fn arrhenius(&self) -> usize {
         self.scale() + usize::from(self.scaled.is_some())
+    }
+    fn arrhenius_count(&self) -> usize {
+        if self.nt() >= 2 { 1 + self.branches } else { 0 }
+    }
+    fn len(&self) -> usize {
+        self.arrhenius() + self.arrhenius_count()
     }
 
     /// The temperature node a parameter belongs to, None for those of every node.
@@ -236,15 +256,19 @@ impl Layout {
         }
         let mut temperature_k = [0.0; ECM_TEMPERATURES];
         temperature_k[..nt].copy_from_slice(&self.temps);
+        // Beyond the logs' temperatures the resistances go on along the law of the
+        // coldest two: a cell's ln R steepens against 1/T as it gets colder (the
+        // electrolyte's conductivity is not one Arrhenius law), so the coldest interval is
+        // the best guess for colder still. The total resistance's slope, its median over
+        // the charge.
         let activation_k = if nt >= 2 {
-            // The R0 table's own Arrhenius slope, coldest to warmest, averaged over the
-            // charge.
-            let (a, b) = (self.temps[0], self.temps[nt - 1]);
-            let mean: f64 = (0..ECM_SOC_POINTS)
-                .map(|j| (r0[0][j] / r0[nt - 1][j]).ln())
-                .sum::<f64>()
-                / ECM_SOC_POINTS as f64;
-            (mean / (1.0 / a - 1.0 / b)).clamp(0.0, 2e4)
+            let (a, b) = (self.temps[0], self.temps[1]);
+            let total = |t: usize, j: usize| r0[t][j] + rb[0][t][j] + rb[1][t][j];
+            let mut slopes: Vec<f64> = (0..ECM_SOC_POINTS)
+                .map(|j| (total(0, j) / total(1, j)).ln() / (1.0 / a - 1.0 / b))
+                .collect();
+            slopes.sort_by(f64::total_cmp);
+            slopes[ECM_SOC_POINTS / 2].clamp(0.0, 2e4)
         } else {
             PRIOR_ACTIVATION_K
         };
@@ -378,6 +402,8 @@ struct FitProblem<'a> {
     prior_sigma: Vec<f64>,
     /// Whether any log steps its current.
     steps: bool,
+    /// The OCV of the full cell, V, when a log at the reference temperature starts rested.
+    full_ocv_v: Option<f64>,
 }
 
 impl FitProblem<'_> {
@@ -417,6 +443,46 @@ impl FitProblem<'_> {
                 }
             }
         };
+        // Each temperature's row against the reference's: their ratio smooth and nearly
+        // flat in the charge, so where a colder log never reached (a test stopped at 80 %
+        // depth of discharge) the row follows the reference's shape, not the prior's.
+        let ratio = |start: usize, r: &mut Vec<f64>| {
+            for t in (0..nt).filter(|&t| t != l.reference) {
+                let d = |j: usize| {
+                    th[start + t * ECM_SOC_POINTS + j]
+                        - th[start + l.reference * ECM_SOC_POINTS + j]
+                };
+                for j in 1..ECM_SOC_POINTS {
+                    let dz = SOC_NODES[j] - SOC_NODES[j - 1];
+                    r.push((d(j) - d(j - 1)) / (RATIO_SLOPE * dz.sqrt()));
+                }
+            }
+        };
+        ratio(l.r0(), &mut r);
+        for k in 0..l.branches {
+            ratio(l.branch(k), &mut r);
+        }
+        // Each resistance table on an Arrhenius law through its reference row, E/R its
+        // own (fitted), a row off it by ARRHENIUS_SIGMA in ln costing one sigma: across
+        // temperatures a table is one law and small departures, so a temperature between
+        // or beyond the logs' reads what the law says.
+        if l.arrhenius_count() > 0 {
+            let x_ref = 1.0 / l.temps[l.reference];
+            for (k, start) in core::iter::once(l.r0())
+                .chain((0..l.branches).map(|k| l.branch(k)))
+                .enumerate()
+            {
+                let e = th[l.arrhenius() + k].exp();
+                for t in (0..nt).filter(|&t| t != l.reference) {
+                    let shift = e * (1.0 / l.temps[t] - x_ref);
+                    for j in 0..ECM_SOC_POINTS {
+                        let d = th[start + t * ECM_SOC_POINTS + j]
+                            - th[start + l.reference * ECM_SOC_POINTS + j];
+                        r.push((d - shift) / ARRHENIUS_SIGMA);
+                    }
+                }
+            }
+        }
         smooth(l.r0(), 0.15, &mut r);
         for k in 0..l.branches {
             smooth(l.branch(k), 0.3, &mut r);
@@ -435,6 +501,14 @@ impl FitProblem<'_> {
                     }
                 }
             }
+        }
+        for t in (0..nt).filter(|&t| t != l.reference) {
+            r.push((th[l.capacity() + t] - th[l.capacity() + l.reference]) / CAPACITY_T_SIGMA);
+        }
+        if let Some(v) = self.full_ocv_v {
+            // A log that starts rested reads the full cell's OCV.
+            let top: f64 = th[1..ECM_SOC_POINTS].iter().map(|x| x.exp()).sum::<f64>() + l.cutoff_v;
+            r.push((top - v) / 0.005);
         }
         // The OCV's increments along the charge: smooth in ln but free to steepen near empty.
         for j in 2..ECM_SOC_POINTS {
@@ -695,7 +769,13 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
             sigma[s + temps.len() * ECM_SOC_POINTS + t] = if steps { 1.0 } else { 0.2 };
         }
         th[layout.capacity() + t] = q_ref.ln();
-        sigma[layout.capacity() + t] = 0.05;
+        // The other temperatures' capacities are tied to the reference's in the priors:
+        // a cold cell keeps its charge; its resistance keeps it from the terminals.
+        sigma[layout.capacity() + t] = if t == reference { 0.05 } else { f64::INFINITY };
+    }
+    for k in 0..layout.arrhenius_count() {
+        th[layout.arrhenius() + k] = PRIOR_ACTIVATION_K.ln();
+        sigma[layout.arrhenius() + k] = 0.7;
     }
     if butler_volmer {
         th[layout.bv()] = (3.0 * capacity).ln();
@@ -726,7 +806,7 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
         .collect();
     let weights: Vec<f64> = observed
         .iter()
-        .map(|o| (OBSERVED_PER_FILE as f64 / o.len().max(1) as f64).sqrt())
+        .map(|o| (EFFECTIVE_POINTS / o.len().max(1) as f64).sqrt())
         .collect();
     let nodes: Vec<Vec<usize>> = files
         .iter()
@@ -742,6 +822,12 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
         theta0: th.clone(),
         prior_sigma: sigma,
         steps,
+        full_ocv_v: files
+            .iter()
+            .filter(|d| (file_temperature_k(d) - temps[reference]).abs() <= SAME_TEMPERATURE_K)
+            .filter(|d| d.current_a.first().is_some_and(|i| i.abs() < 1e-3))
+            .filter_map(|d| d.voltage_v.first().copied())
+            .reduce(f64::max),
     };
     let max_iter = if opts.max_iterations == 0 {
         40
