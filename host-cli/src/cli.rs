@@ -548,7 +548,7 @@ pub struct AtmosphereArgs {
 #[derive(Debug, Args)]
 pub struct CellArg {
     /// Cell TOML file, or a built-in cell: generic-li-ion, lipo-enertech-2280, molicel-p42a,
-    /// li-ion-8000-16c, panasonic-18650pf.
+    /// li-ion-8000-16c, panasonic-18650pf, efset-18650.
     #[arg(long, default_value = DEFAULT_CELL)]
     pub cell: String,
 }

@@ -28,7 +28,7 @@ pub struct CellFile {
 }
 
 /// Cells shipped with tailless, usable by name wherever a cell file is asked for.
-pub const BUILTIN: [(&str, &str); 5] = [
+pub const BUILTIN: [(&str, &str); 6] = [
     (
         "generic-li-ion",
         include_str!("../../../tables/cells/generic-li-ion.toml"),
@@ -48,6 +48,10 @@ pub const BUILTIN: [(&str, &str); 5] = [
     (
         "panasonic-18650pf",
         include_str!("../../../tables/cells/panasonic-18650pf.toml"),
+    ),
+    (
+        "efset-18650",
+        include_str!("../../../tables/cells/efset-18650.toml"),
     ),
 ];
 

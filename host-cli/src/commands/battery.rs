@@ -395,7 +395,7 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
             );
             write_atomic(
                 path,
-                super::battery_ecm::error_svg(&title, p, &files).as_bytes(),
+                super::battery_ecm::error_svg(&title, p, &files, None).as_bytes(),
             )?;
             let _ = writeln!(text, "wrote {}", path.display());
         }
@@ -566,7 +566,7 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
     }
     let title = format!("{}: fit against measured discharges", a.name);
     let svg = match &ecm {
-        Some((_, p)) => {
+        Some((r, p)) => {
             if let Some(path) = &a.svg {
                 let title = format!(
                     "{}: voltage error against charge (last 10 % of each log in markers)",
@@ -574,7 +574,8 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
                 );
                 write_atomic(
                     path,
-                    super::battery_ecm::error_svg(&title, p, &files).as_bytes(),
+                    super::battery_ecm::error_svg(&title, p, &files, Some(&r.charge_scales))
+                        .as_bytes(),
                 )?;
                 let _ = writeln!(text, "wrote {}", path.display());
             }

@@ -3,7 +3,7 @@
 
 use crate::battery::cellfile::CellFile;
 use crate::battery::discharge::Discharge;
-use crate::battery::ecm_fit::replay::{Score, predict};
+use crate::battery::ecm_fit::replay::{Score, predict_scaled};
 use crate::battery::ecm_fit::{self, EcmFitOptions, EcmFitReport, resync};
 use crate::cli::CapacityArgs;
 use crate::output::{Output, write_atomic};
@@ -149,10 +149,16 @@ pub fn scores(p: &EcmParams<Real>, files: &[Discharge]) -> Vec<Score> {
 
 /// The voltage error against the charge used, one colour per log, its last tenth of the
 /// charge drawn in markers: where the cutoff is decided.
-pub fn error_svg(title: &str, p: &EcmParams<Real>, files: &[Discharge]) -> String {
+pub fn error_svg(
+    title: &str,
+    p: &EcmParams<Real>,
+    files: &[Discharge],
+    charge_scales: Option<&[f64]>,
+) -> String {
     let mut chart = Chart::new(title, "Charge used (A·h)", "Model − measured (mV)");
     for (k, d) in files.iter().enumerate() {
-        let (model, _, plan) = predict(p, d, resync(p, d).as_deref());
+        let scale = charge_scales.and_then(|s| s.get(k)).copied().unwrap_or(1.0);
+        let (model, _, plan) = predict_scaled(p, d, resync(p, d).as_deref(), scale);
         let q_end = plan.charge_ah.iter().copied().fold(0.0, f64::max);
         let mut body = vec![];
         let mut tail = vec![];
@@ -185,15 +191,32 @@ pub fn tables_svg(name: &str, p: &EcmParams<Real>) -> String {
     let nt = usize::from(p.temperature_points);
     let nz = usize::from(p.soc_points);
     let mut charts = vec![];
-    for (table, label, scale, values) in [
-        ("open-circuit voltage", "OCV (V)", 1.0, &p.ocv_v),
-        ("series resistance R0", "R0 (mΩ)", 1e3, &p.r0_ohm),
-        ("first RC branch R1", "R1 (mΩ)", 1e3, &p.r1_ohm),
+    for (table, label, log, values) in [
+        ("open-circuit voltage", "OCV (V)", false, &p.ocv_v),
+        (
+            "series resistance R0",
+            "R0 (mΩ, log scale)",
+            true,
+            &p.r0_ohm,
+        ),
+        ("first RC branch R1", "R1 (mΩ, log scale)", true, &p.r1_ohm),
+        ("second RC branch R2", "R2 (mΩ, log scale)", true, &p.r2_ohm),
     ] {
+        if log && (0..nt).all(|t| values[t][..nz].iter().all(|v| *v <= 0.0)) {
+            continue;
+        }
         let mut c = Chart::new(&format!("{name}: {table}"), "State of charge (%)", label);
+        // Resistances span decades towards empty: drawn on a log axis, ticks named in mΩ.
+        let y = |v: f64| if log { (v * 1e3).max(1e-3).log10() } else { v };
+        if log {
+            c.y_names = (-1..=4)
+                .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
+                .map(|v| (v.log10(), format!("{v}")))
+                .collect();
+        }
         for t in 0..nt {
             let pts: Vec<(f64, f64)> = (0..nz)
-                .map(|j| (p.soc[j].to_f64() * 100.0, values[t][j].to_f64() * scale))
+                .map(|j| (p.soc[j].to_f64() * 100.0, y(values[t][j].to_f64())))
                 .collect();
             c.add(
                 format!("{:.0} °C", p.temperature_k[t].to_f64() - 273.15),

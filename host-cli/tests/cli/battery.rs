@@ -559,33 +559,25 @@ fn an_equivalent_circuit_is_fitted_checked_and_asked_its_charge_to_cutoff() {
     let half = v["answers"][0]["charge_ah"].as_f64().unwrap();
     assert!((half / q[2] - 0.5).abs() < 0.1, "{half} of {}", q[2]);
     // Bad input says what and where.
-    let out = tailless()
-        .args([
-            "battery",
-            "capacity",
-            "--cell",
-            cell_s,
-            "--from-soc",
-            "120%",
-        ])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("0–100 %"));
-    let out = tailless()
-        .args([
-            "battery",
-            "fit",
-            &fix("enertech_1C.csv"),
-            "--model",
-            "tremblay",
-            "--tables-svg",
-            tables.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--model ecm"));
+    let err = fails(&[
+        "battery",
+        "capacity",
+        "--cell",
+        cell_s,
+        "--from-soc",
+        "120%",
+    ]);
+    assert!(err.contains("0–100 %"), "{err}");
+    let err = fails(&[
+        "battery",
+        "fit",
+        &fix("enertech_1C.csv"),
+        "--model",
+        "tremblay",
+        "--tables-svg",
+        tables.to_str().unwrap(),
+    ]);
+    assert!(err.contains("--model ecm"), "{err}");
 }
 
 #[test]
@@ -606,4 +598,79 @@ fn a_tremblay_cell_answers_charge_to_cutoff_too() {
         .map(|a| a["charge_ah"].as_f64().unwrap())
         .collect();
     assert!(q[1] < q[0] && q[0] > 3.0 && q[0] < 4.5, "{q:?}");
+}
+
+/// The Panasonic HPPC as the lab publishes it (no charge after its 13 time gaps), with its
+/// C/20 and 1C discharges: the fit resynchronises each gap from the rested voltage, and the
+/// tables predict the 25 °C drive cycles they never saw. Measured: LA92 18.1 mV RMS,
+/// 36.3 mV over its last 10 %, HWFET about 30 / 80 mV (the goal is 15 / 30: not met yet;
+/// with the file's own gap charges LA92 is 10.5 / 18.5); these bounds keep them from
+/// getting worse.
+#[test]
+fn the_lab_hppc_is_resynchronised_and_the_tables_predict_an_unseen_drive_cycle() {
+    let dir = tempfile::tempdir().unwrap();
+    let raw = dir.path().join("hppc.csv");
+    let text = std::fs::read_to_string(fix("pan18650pf_25C_HPPC_derived.csv")).unwrap();
+    let published: String = text
+        .lines()
+        .filter(|l| !l.starts_with("# capacity_after_gaps_ah"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    std::fs::write(&raw, published).unwrap();
+    let cell = dir.path().join("cell.toml");
+    let v = json(&[
+        "battery",
+        "fit",
+        &fix("pan18650pf_25C_C20_discharge_derived.csv"),
+        raw.to_str().unwrap(),
+        &fix("pan18650pf_25C_1C_derived.csv"),
+        "--nominal-capacity",
+        "2.9Ah",
+        "--out",
+        cell.to_str().unwrap(),
+    ]);
+    assert_eq!(v["model"], "ecm", "auto picks the tables for pulses");
+    let notes: Vec<String> = v["ecm"]["notes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n.as_str().unwrap().to_string())
+        .collect();
+    let resync = notes
+        .iter()
+        .find(|n| n.contains("resynchronised"))
+        .expect("the gaps' charge resynchronised");
+    // The published set starts (A·h) against what the fit found from the rested voltages.
+    let found: Vec<f64> = resync
+        .rsplit('(')
+        .next()
+        .unwrap()
+        .trim_end_matches(')')
+        .split(", ")
+        .map(|x| x.parse().unwrap())
+        .collect();
+    let truth = [
+        0.145, 0.290, 0.580, 0.870, 1.160, 1.450, 1.740, 2.030, 2.175, 2.320, 2.465, 2.610, 2.755,
+    ];
+    assert_eq!(found.len(), truth.len());
+    for (f, t) in found.iter().zip(truth) {
+        // Within 0.13 A·h: the first row after a gap is not fully rested near empty.
+        assert!((f - t).abs() < 0.13, "{f} against {t}: {resync}");
+    }
+    let v = json(&[
+        "battery",
+        "check",
+        "--cell",
+        cell.to_str().unwrap(),
+        &fix("pan18650pf_25C_LA92_derived.csv"),
+        &fix("pan18650pf_25C_HWFETa_derived.csv"),
+    ]);
+    let ecm = &v["ecm"]["files"];
+    let (la92, hwfet) = (&ecm[0], &ecm[1]);
+    assert!(f(la92, "rms_mv") < 20.0, "{la92}");
+    assert!(f(la92, "last_tenth_rms_mv") < 40.0, "{la92}");
+    assert!(f(hwfet, "rms_mv") < 40.0, "{hwfet}");
+    // Beside the Tremblay fit of the same logs, on the same unseen cycles: better.
+    let tremblay = &v["files"];
+    assert!(f(la92, "rms_mv") < f(&tremblay[0], "rms_mv"), "{v}");
 }

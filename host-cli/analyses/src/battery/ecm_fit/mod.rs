@@ -60,7 +60,7 @@ pub const FLAT_SLOPE: f64 = 0.3;
 /// temperatures that counts as one sigma.
 pub const RATIO_SLOPE: f64 = 0.5;
 /// How far a temperature's capacity may sit from the reference's (`ln`, one sigma).
-pub const CAPACITY_T_SIGMA: f64 = 0.02;
+pub const CAPACITY_T_SIGMA: f64 = 0.01;
 /// How far (`ln`) a resistance row may sit off its table's Arrhenius law, one sigma.
 pub const ARRHENIUS_SIGMA: f64 = 0.15;
 /// What one log's residuals count as against the priors: this many independent points.
@@ -677,17 +677,7 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
             charge_after_gaps.push(None);
             continue;
         }
-        let after: Vec<f64> = d
-            .gaps
-            .iter()
-            .map(|&k| {
-                if d.current_a[k].abs() <= 0.01 * capacity {
-                    invert(&ocv_of, d.voltage_v[k], q_ref)
-                } else {
-                    d.capacity_ah[k]
-                }
-            })
-            .collect();
+        let after = gap_charges(d, 0.01 * capacity, |v| invert(&ocv_of, v, q_ref));
         notes.push(format!(
             "{}: {} gaps in time; the charge after each resynchronised from its rested voltage through the OCV ({})",
             d.path.display(),
@@ -893,9 +883,9 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
     let tables = coverage(
         &params,
         files,
-        &problem.plans,
         &observed,
         &charge_after_gaps,
+        &charge_scales,
     );
     Ok(EcmFitReport {
         params,
@@ -916,9 +906,9 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
 fn coverage(
     p: &EcmParams<f64>,
     files: &[Discharge],
-    plans: &[Plan],
     observed: &[Vec<usize>],
     after_gaps: &[Option<Vec<f64>>],
+    charge_scales: &[f64],
 ) -> Vec<TableReport> {
     let nt = usize::from(p.temperature_points);
     let temps = &p.temperature_k[..nt];
@@ -928,9 +918,12 @@ fn coverage(
         vec![[0.0f64; ECM_SOC_POINTS]; nt],
     ];
     let mut sums = [(0.0f64, 0usize); 3];
-    for ((d, plan), (rows, g)) in files.iter().zip(plans).zip(observed.iter().zip(after_gaps)) {
-        let (model, _, full) = replay::predict(p, d, g.as_deref());
-        let _ = plan;
+    for ((d, &charge_scale), (rows, g)) in files
+        .iter()
+        .zip(charge_scales)
+        .zip(observed.iter().zip(after_gaps))
+    {
+        let (model, _, full) = replay::predict_scaled(p, d, g.as_deref(), charge_scale);
         let scale = d
             .current_a
             .iter()
@@ -1031,23 +1024,27 @@ pub fn resync<S: tailless_core::math::Scalar>(p: &EcmParams<S>, d: &Discharge) -
     }
     let t = S::of(file_temperature_k(d));
     let q = p.capacity_at_ah(t).to_f64();
-    // Only a row read at rest is the OCV; a gap that resumes under load keeps the count.
-    Some(
-        d.gaps
-            .iter()
-            .map(|&k| {
-                if d.current_a[k].abs() <= 0.01 * q {
-                    invert(
-                        |qq| p.at(S::of(1.0 - qq / q), t).ocv_v.to_f64(),
-                        d.voltage_v[k],
-                        q,
-                    )
-                } else {
-                    d.capacity_ah[k]
-                }
-            })
-            .collect(),
-    )
+    Some(gap_charges(d, 0.01 * q, |v| {
+        invert(|qq| p.at(S::of(1.0 - qq / q), t).ocv_v.to_f64(), v, q)
+    }))
+}
+
+/// The charge (A·h) at each gap's first row, from the OCV read there when the log is at
+/// rest (an HPPC set starts rested), else the log's own count. `charge_of` inverts the
+/// OCV; a current within `rest_a` (A) of 0 is a rest. (The 20-minute rest at the end of
+/// a set reads lower still against the OCV than its first row does: the Panasonic cell's
+/// relaxation outlasts it near empty. Tried and left.)
+fn gap_charges(d: &Discharge, rest_a: f64, charge_of: impl Fn(f64) -> f64) -> Vec<f64> {
+    d.gaps
+        .iter()
+        .map(|&k| {
+            if d.current_a[k].abs() <= rest_a {
+                charge_of(d.voltage_v[k])
+            } else {
+                d.capacity_ah[k]
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]
