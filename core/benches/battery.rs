@@ -12,10 +12,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use tailless_core::Real;
 use tailless_core::atmosphere::air;
-use tailless_core::battery::ecm::{ECM_SOC_POINTS, ECM_TEMPERATURES};
-use tailless_core::battery::{
-    Cell, CellParams, DynamicState, Dynamics, EcmParams, EcmState, presets,
-};
+use tailless_core::battery::{Cell, CellParams, DynamicState, Dynamics, EcmState, presets};
 use tailless_core::table::Grid2;
 
 fn lipo() -> Cell {
@@ -138,45 +135,8 @@ fn atmosphere_and_tables(c: &mut Criterion) {
     });
 }
 
-/// An equivalent-circuit cell as `battery fit --model ecm` writes one: 12 charge points,
-/// three temperatures, two branches, thermal.
-fn ecm_cell() -> EcmParams<Real> {
-    let z: [Real; ECM_SOC_POINTS] = [
-        0.0, 0.03, 0.06, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.65, 0.8, 1.0,
-    ];
-    let table = |f: &dyn Fn(Real, usize) -> Real| {
-        let mut t = [[0.0 as Real; ECM_SOC_POINTS]; ECM_TEMPERATURES];
-        for (k, row) in t.iter_mut().enumerate() {
-            for (v, &zz) in row.iter_mut().zip(&z) {
-                *v = f(zz, k);
-            }
-        }
-        t
-    };
-    EcmParams {
-        cutoff_v: 2.5,
-        soc: z,
-        soc_points: 12,
-        temperature_k: [263.15, 283.15, 298.15, 0.0],
-        temperature_points: 3,
-        ocv_v: table(&|z, _| 2.5 + 0.7 * z + 0.9 * (1.0 - libm::expf((-z / 0.08) as f32) as Real)),
-        r0_ohm: table(&|z, k| (0.03 + 0.03 * (1.0 - z)) * (3 - k) as Real),
-        r1_ohm: table(&|z, k| (0.01 + 0.02 * (1.0 - z)) * (3 - k) as Real),
-        tau1_s: table(&|_, _| 20.0),
-        r2_ohm: table(&|_, k| 0.015 * (3 - k) as Real),
-        tau2_s: table(&|_, _| 400.0),
-        capacity_ah: [2.9; ECM_TEMPERATURES],
-        activation_k: 3000.0,
-        r0_current_a: 20.0,
-        hysteresis_v: 0.0,
-        hysteresis_per_ah: 0.0,
-        heat_capacity_j_per_k: 45.0,
-        thermal_resistance_k_per_w: 12.0,
-    }
-}
-
 fn ecm(c: &mut Criterion) {
-    let cell = ecm_cell();
+    let cell = tailless_core::battery::ecm::example();
     cell.validate().unwrap();
     let mut state = EcmState::<Real>::rested(1.0);
     // One sample of a drive cycle: the cell stepped over a second (temperature, both

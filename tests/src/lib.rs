@@ -206,6 +206,7 @@ pub fn for_each_case(mut f: impl FnMut(&str, u32, Real)) {
         let cut = cell.and_then(|c| c.capacity_to_cutoff_ah(i, t));
         f("cell_to_cutoff_ah", k as u32, cut.unwrap_or(Real::NAN));
     }
+    ecm_cases(&mut f);
     let xs = [0.0, 5.0, 10.0, 20.0];
     let ys = [1000.0, 3000.0, 6000.0];
     let z = [
@@ -227,6 +228,46 @@ pub fn for_each_case(mut f: impl FnMut(&str, u32, Real)) {
             k as u32,
             g.as_ref()
                 .map_or(Real::NAN, |g| g.inverse_y(x, 5.0).unwrap_or(Real::NAN)),
+        );
+    }
+}
+
+/// The equivalent-circuit example cell: a pulsed minute-by-minute load stepped through
+/// its tables between and beyond their temperatures (the logs, the exponentials, the
+/// Arrhenius run-on), its terminal voltage after each; and charge and energy to cutoff.
+fn ecm_cases(f: &mut impl FnMut(&str, u32, Real)) {
+    use tailless_core::battery::EcmState;
+    let cell = tailless_core::battery::ecm::example();
+    let mut s = EcmState::<Real>::rested(0.0);
+    for (k, (i, t)) in [
+        (3.0, 298.15),
+        (0.0, 290.0),
+        (8.0, 275.0),
+        (-2.0, 255.0),
+        (5.0, 310.0),
+        (1.0, 283.15),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        cell.step(&mut s, i, t, 60.0);
+        f("ecm_terminal_v", k as u32, cell.terminal_v(&s, i, t).0);
+        f("ecm_cell_temperature_k", k as u32, s.temperature_k);
+    }
+    for (k, (i, t)) in [(2.0, 290.0), (10.0, 263.15), (1.0, 253.15)]
+        .into_iter()
+        .enumerate()
+    {
+        let r = cell.to_cutoff(&EcmState::rested(0.2), i, t);
+        f(
+            "ecm_to_cutoff_ah",
+            k as u32,
+            r.map_or(Real::NAN, |r| r.charge_ah as Real),
+        );
+        f(
+            "ecm_to_cutoff_wh",
+            k as u32,
+            r.map_or(Real::NAN, |r| r.energy_wh as Real),
         );
     }
 }

@@ -592,6 +592,46 @@ impl<S: Copy> EcmParams<S> {
     }
 }
 
+/// An 18650-like cell as `battery fit --model ecm` writes one (12 charge points, three
+/// temperatures, two branches, a Butler–Volmer R0, thermal): what the benchmarks and the
+/// firmware's instruction count measure, the same cell on every target.
+pub fn example() -> EcmParams<Real> {
+    const Z: [Real; ECM_SOC_POINTS] = [
+        0.0, 0.03, 0.06, 0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.65, 0.8, 1.0,
+    ];
+    let table = |f: &dyn Fn(Real, Real) -> Real| {
+        let mut t = [[0.0; ECM_SOC_POINTS]; ECM_TEMPERATURES];
+        for (k, row) in t.iter_mut().take(3).enumerate() {
+            // Colder rows three, two and one times the warmest's resistance.
+            let cold = (3 - k) as Real;
+            for (v, &z) in row.iter_mut().zip(&Z) {
+                *v = f(z, cold);
+            }
+        }
+        t
+    };
+    EcmParams {
+        cutoff_v: 2.5,
+        soc: Z,
+        soc_points: ECM_SOC_POINTS as u8,
+        temperature_k: [263.15, 283.15, 298.15, 0.0],
+        temperature_points: 3,
+        ocv_v: table(&|z, _| 2.5 + 0.7 * z + 0.9 * (1.0 - Scalar::exp(-z / 0.08))),
+        r0_ohm: table(&|z, c| (0.03 + 0.03 * (1.0 - z)) * c),
+        r1_ohm: table(&|z, c| (0.01 + 0.02 * (1.0 - z)) * c),
+        tau1_s: table(&|_, _| 20.0),
+        r2_ohm: table(&|_, c| 0.015 * c),
+        tau2_s: table(&|_, _| 400.0),
+        capacity_ah: [2.9; ECM_TEMPERATURES],
+        activation_k: 3000.0,
+        r0_current_a: 20.0,
+        hysteresis_v: 0.0,
+        hysteresis_per_ah: 0.0,
+        heat_capacity_j_per_k: 45.0,
+        thermal_resistance_k_per_w: 12.0,
+    }
+}
+
 /// Range checks of an [`EcmParams`] before the cell is used.
 impl EcmParams<Real> {
     pub fn validate(&self) -> Result<(), BatteryError> {

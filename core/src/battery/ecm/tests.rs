@@ -255,3 +255,14 @@ proptest::proptest! {
         proptest::prop_assert!(a.charge_ah.is_finite() && a.energy_wh >= 0.0);
     }
 }
+
+#[test]
+fn the_example_cell_is_valid_and_answers() {
+    let c = example();
+    assert!(c.validate().is_ok());
+    let r = c.to_cutoff(&EcmState::rested(0.0), 2.0, 290.0).unwrap();
+    assert!(
+        r.reached_cutoff && r.charge_ah > 2.0 && r.charge_ah < 2.9,
+        "{r:?}"
+    );
+}
