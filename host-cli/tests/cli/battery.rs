@@ -674,3 +674,53 @@ fn the_lab_hppc_is_resynchronised_and_the_tables_predict_an_unseen_drive_cycle()
     let tremblay = &v["files"];
     assert!(f(la92, "rms_mv") < f(&tremblay[0], "rms_mv"), "{v}");
 }
+
+/// Bad tables in a cell file are refused naming what is wrong, and a temperature beyond
+/// every log's is answered, flagged, never a NaN.
+#[test]
+fn a_bad_ecm_table_is_refused_and_a_temperature_beyond_the_tables_is_flagged() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = std::fs::read_to_string(repo("tables/cells/efset-18650.toml")).unwrap();
+    let ocv_line = good.lines().find(|l| l.starts_with("ocv_v = ")).unwrap();
+    // A hole: one row a value short.
+    let holed = good.replacen(ocv_line, &ocv_line.replacen("[2.5, ", "[", 1), 1);
+    let path = dir.path().join("holed.toml");
+    std::fs::write(&path, holed).unwrap();
+    let err = fails(&["battery", "capacity", "--cell", path.to_str().unwrap()]);
+    assert!(
+        err.contains("[ecm]") && err.contains("line") && err.contains("length 11"),
+        "{err}"
+    );
+    // An OCV that falls as the cell charges.
+    let values: Vec<&str> = ocv_line
+        .trim_start_matches("ocv_v = [[")
+        .split("], [")
+        .next()
+        .unwrap()
+        .split(", ")
+        .collect();
+    let swapped = ocv_line.replacen(values[3], values[5], 1);
+    let path = dir.path().join("falling.toml");
+    std::fs::write(&path, good.replacen(ocv_line, &swapped, 1)).unwrap();
+    let err = fails(&["battery", "capacity", "--cell", path.to_str().unwrap()]);
+    assert!(err.contains("[ecm]") && err.contains("must rise"), "{err}");
+    // Colder than any log: on the Arrhenius law, said so.
+    let v = json(&[
+        "battery",
+        "capacity",
+        "--cell",
+        "efset-18650",
+        "--temperature",
+        "-40C,-30C",
+    ]);
+    let a = &v["answers"];
+    assert!(
+        a[0]["note"]
+            .as_str()
+            .unwrap()
+            .contains("colder than the tables"),
+        "{v}"
+    );
+    assert!(a[1]["note"].as_str().unwrap().is_empty(), "{v}");
+    assert!(f(&a[0], "charge_ah") < f(&a[1], "charge_ah"), "{v}");
+}
