@@ -582,13 +582,15 @@ fn an_equivalent_circuit_is_fitted_checked_and_asked_its_charge_to_cutoff() {
 
 #[test]
 fn a_tremblay_cell_answers_charge_to_cutoff_too() {
+    // The shipped Enertech fit has no [ecm]: Tremblay answers. The cell's own 1C log
+    // (2.28 A) delivered 2.289 A·h, its 2C log 2.245 A·h.
     let v = json(&[
         "battery",
         "capacity",
         "--cell",
-        "molicel-p42a",
+        "lipo-enertech-2280",
         "--current",
-        "2A,5A",
+        "2.28A,4.56A",
     ]);
     assert_eq!(v["model"], "tremblay");
     let q: Vec<f64> = v["answers"]
@@ -597,7 +599,14 @@ fn a_tremblay_cell_answers_charge_to_cutoff_too() {
         .iter()
         .map(|a| a["charge_ah"].as_f64().unwrap())
         .collect();
-    assert!(q[1] < q[0] && q[0] > 3.0 && q[0] < 4.5, "{q:?}");
+    assert!(q[1] < q[0], "{q:?}");
+    assert!(
+        (q[0] - 2.289).abs() < 0.03 && (q[1] - 2.245).abs() < 0.05,
+        "{q:?}"
+    );
+    // A preset with its equivalent circuit answers by it.
+    let v = json(&["battery", "capacity", "--cell", "molicel-p42a"]);
+    assert_eq!(v["model"], "ecm");
 }
 
 /// The Panasonic HPPC as the lab publishes it (no charge after its 13 time gaps), with its
