@@ -209,8 +209,16 @@ pub fn tables_svg(name: &str, p: &EcmParams<Real>) -> String {
         // Resistances span decades towards empty: drawn on a log axis, ticks named in mΩ.
         let y = |v: f64| if log { (v * 1e3).max(1e-3).log10() } else { v };
         if log {
+            // Names only within the values drawn: one outside the axis would be drawn
+            // outside the plot (into the next chart of the stack).
+            let drawn: Vec<f64> = (0..nt)
+                .flat_map(|t| values[t][..nz].iter().map(|v| y(v.to_f64())))
+                .collect();
+            let lo = drawn.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = drawn.iter().copied().fold(f64::NEG_INFINITY, f64::max);
             c.y_names = (-1..=4)
                 .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
+                .filter(|v| (lo..=hi).contains(&v.log10()))
                 .map(|v| (v.log10(), format!("{v}")))
                 .collect();
         }
