@@ -85,7 +85,11 @@ pub enum BundleError {
     /// The input does not start with the bundle magic bytes.
     BadMagic,
     /// A bundle written by another format version.
-    UnsupportedVersion { found: u16, supported: u16 },
+    UnsupportedVersion {
+        found: u16,
+        oldest: u16,
+        newest: u16,
+    },
     /// The bundle holds another kind of payload than the one asked for.
     WrongKind { found: u16, expected: u16 },
     /// Written by a core of another scalar width (f32 vs the `f64` feature).
@@ -107,9 +111,13 @@ impl fmt::Display for BundleError {
                 write!(f, "bundle truncated: needs {needed} bytes, has {available}")
             }
             Self::BadMagic => f.write_str("not a tailless bundle (bad magic bytes)"),
-            Self::UnsupportedVersion { found, supported } => write!(
+            Self::UnsupportedVersion {
+                found,
+                oldest,
+                newest,
+            } => write!(
                 f,
-                "bundle format version {found} is not supported (this build reads version {supported}); regenerate it"
+                "bundle format version {found} is not supported (this build reads versions {oldest} to {newest}); regenerate it"
             ),
             Self::ScalarWidth {
                 found_bits,

@@ -3,13 +3,13 @@
 
 use crate::Real;
 use crate::aero::Aerodynamics;
-use crate::battery::{Cell, CellParams, Dynamics, Pack};
+use crate::battery::{Cell, CellParams, Dynamics, EcmParams, Pack};
 use crate::error::{FlightError, LoadError};
 use crate::propulsion::DriveOf;
 use crate::propulsion::PowertrainOf;
 use crate::propulsion::PropellerMapOf;
 use crate::propulsion::{Esc, Gearbox, MAP_ADVANCE_RATIOS, MAP_SPEEDS, Motor, Wire};
-use crate::table::bundle::{BundleKind, payload_of};
+use crate::table::bundle::{BundleKind, versioned_payload_of};
 use crate::table::read::Reader;
 use heapless::{String, Vec};
 use serde::{Deserialize, Serialize};
@@ -107,7 +107,8 @@ impl<const NJ: usize, const NR: usize> VehicleOf<NJ, NR> {
     /// already here, checking every part as [`Vehicle::new`] does. On an error the
     /// contents are partly overwritten: callers keep them from use ([`VehicleStore`]).
     fn read_bundle(&mut self, bundle: &[u8]) -> Result<(), LoadError> {
-        let mut r = Reader::new(payload_of(bundle, VEHICLE_KIND)?);
+        let (version, payload) = versioned_payload_of(bundle, VEHICLE_KIND)?;
+        let mut r = Reader::new(payload);
         self.mass_kg = r.real()?;
         self.cg_m = [r.real()?, r.real()?, r.real()?];
         self.reference_area_m2 = r.real()?;
@@ -124,6 +125,12 @@ impl<const NJ: usize, const NR: usize> VehicleOf<NJ, NR> {
             self.payloads
                 .push(payload)
                 .map_err(|_| FlightError::CapacityExceeded)?;
+        }
+        let pack = &mut self.powertrain.pack;
+        if version >= 4 && r.some()? {
+            pack.equivalent_circuit_storage().read_into(&mut r)?;
+        } else {
+            pack.remove_equivalent_circuit();
         }
         r.finish()?;
         Ok(self.check()?)
@@ -236,6 +243,10 @@ pub struct VehicleSpecOf<const NJ: usize, const NR: usize> {
     pub drives: u8,
     pub secondary_current_a: Real,
     pub payloads: Vec<Payload, MAX_PAYLOADS>,
+    /// The cells' tabulated equivalent circuit, when they fly on one (then `cell` gives
+    /// only the ratings); last, and new in format 4, so a format-3 vehicle is the same
+    /// bytes without it.
+    pub equivalent_circuit: Option<EcmParams<Real>>,
 }
 
 /// The bundle form of a [`Vehicle`].
@@ -272,13 +283,15 @@ impl<const NJ: usize, const NR: usize> VehicleSpecOf<NJ, NR> {
             drives: pt.drives,
             secondary_current_a: pt.secondary_current_a,
             payloads: v.payloads.clone(),
+            equivalent_circuit: pt.pack.equivalent_circuit().copied(),
         }
     }
 
     /// Validates every part and assembles the vehicle.
     pub fn build(&self) -> Result<VehicleOf<NJ, NR>, FlightError> {
         let cell = Cell::new(self.cell)?;
-        let pack = Pack::new(cell, self.series, self.parallel)?.with_dynamics(self.dynamics)?;
+        let mut pack = Pack::new(cell, self.series, self.parallel)?.with_dynamics(self.dynamics)?;
+        pack.set_equivalent_circuit(self.equivalent_circuit.as_ref())?;
         let drive = DriveOf {
             wire: self.wire,
             esc: self.esc,

@@ -553,6 +553,27 @@ pub struct CellArg {
     pub cell: String,
 }
 
+/// Which of a cell file's models answers (`--model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CellModelArg {
+    /// The tabulated equivalent circuit when the file has `[ecm]`, else Tremblay's.
+    Auto,
+    /// Tremblay–Dessaint's `[params]`.
+    Tremblay,
+    /// The `[ecm]` tables (an error without them).
+    Ecm,
+}
+
+impl From<CellModelArg> for tailless_formats::cellfile::CellModel {
+    fn from(a: CellModelArg) -> Self {
+        match a {
+            CellModelArg::Auto => Self::Auto,
+            CellModelArg::Tremblay => Self::Tremblay,
+            CellModelArg::Ecm => Self::Ecm,
+        }
+    }
+}
+
 #[derive(Debug, Subcommand)]
 pub enum BatteryCommand {
     /// Constant-current discharge curves of a cell, to its cutoff.
@@ -571,6 +592,10 @@ pub enum BatteryCommand {
 pub struct CapacityArgs {
     #[command(flatten)]
     pub cell: CellArg,
+    /// Which of the cell file's models: auto (its [ecm] tables when it has them), tremblay
+    /// or ecm.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub model: CellModelArg,
     /// Discharge current(s): A, mA, or C-rate ("2C"); comma-separated.
     #[arg(long, default_value = "1C", value_parser = units::current, value_delimiter = ',', num_args = 1..)]
     pub current: Vec<Current>,
@@ -606,6 +631,10 @@ fn fraction(s: &str) -> Result<f64, String> {
 pub struct CurveArgs {
     #[command(flatten)]
     pub cell: CellArg,
+    /// Which of the cell file's models: auto (its [ecm] tables when it has them), tremblay
+    /// or ecm.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub model: CellModelArg,
     /// Discharge current(s): A, mA, or C-rate ("2C"); repeat or separate by commas.
     #[arg(long, default_value = "1C", value_parser = units::current, value_delimiter = ',', num_args = 1..)]
     pub current: Vec<Current>,

@@ -23,7 +23,7 @@ import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-COPIED = ["tables", "examples", "host-cli/tests/fixtures"]
+COPIED = ["tables", "examples", "host-cli/tests/fixtures", "tests/data"]
 # A line starting so is not run, for this reason.
 SKIPPED = {
     "bash .ci/run": "this is CI itself",

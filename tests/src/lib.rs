@@ -19,6 +19,10 @@ use tailless_core::vehicle::{Vehicle, VehicleStore};
 /// every target decodes it.
 pub const ITU_BUNDLE: &[u8] = include_bytes!("../../tables/itu-tailless/bundle.bin");
 
+/// The ITU aircraft on Molicel P42A cells flying their tabulated equivalent circuit
+/// (`tests/data/itu-molicel/`, format 4, f32 core).
+pub const ITU_MOLICEL_BUNDLE: &[u8] = include_bytes!("../data/itu-molicel/bundle.bin");
+
 /// The ITU endurance mission of `tables/itu-tailless/mission.toml`, in SI.
 pub fn itu_mission() -> Option<Mission> {
     let seg = |kind| Segment {
@@ -129,6 +133,54 @@ fn itu_cases(f: &mut impl FnMut(&str, u32, Real)) {
     }
 }
 
+/// The ITU mission on the table cell: the bundle's circuit decoded, a thrust solve part
+/// way down the charge, and the mission's sums to the table cell's end.
+fn itu_table_cell_cases(f: &mut impl FnMut(&str, u32, Real)) {
+    if core::mem::size_of::<Real>() != 4 {
+        return;
+    }
+    let mut store = VehicleStore::new();
+    let Ok(v) = store.load(ITU_MOLICEL_BUNDLE) else {
+        f("itu_ecm_bundle_decoded", 0, Real::NAN);
+        return;
+    };
+    let pt = v.powertrain();
+    let c = Conditions {
+        airspeed_m_s: 19.812,
+        density_kg_m3: 1.19,
+        capacity_used_ah: 9.0,
+        temperature_k: 278.15,
+        cell_state: DynamicState {
+            rc_v: [0.02, 0.01],
+            temperature_k: 290.0,
+            ..DynamicState::rest()
+        },
+    };
+    f(
+        "itu_ecm_thrust_solve_pack_current_a",
+        0,
+        pt.solve_thrust(4.0, &c)
+            .map_or(Real::NAN, |s| s.pack_current_a),
+    );
+    let summary = itu_mission().and_then(|m| run(v, &m, &mut NullRecorder).ok());
+    let s = summary.as_ref();
+    f(
+        "itu_ecm_mission_total_time_s",
+        0,
+        s.map_or(Real::NAN, |s| s.total_time_s as Real),
+    );
+    f(
+        "itu_ecm_mission_energy_wh",
+        0,
+        s.map_or(Real::NAN, |s| s.energy_wh as Real),
+    );
+    f(
+        "itu_ecm_mission_min_cell_voltage_v",
+        0,
+        s.map_or(Real::NAN, |s| s.min_cell_voltage_v),
+    );
+}
+
 /// Every golden case as the line `golden/core-f32.txt` holds: `name[k] bits value`, the
 /// bits those of the value as an f32. The host, wasm32 and thumbv7em all print with this.
 pub fn render(w: &mut impl core::fmt::Write) -> core::fmt::Result {
@@ -207,6 +259,7 @@ pub fn for_each_case(mut f: impl FnMut(&str, u32, Real)) {
         f("cell_to_cutoff_ah", k as u32, cut.unwrap_or(Real::NAN));
     }
     ecm_cases(&mut f);
+    itu_table_cell_cases(&mut f);
     let xs = [0.0, 5.0, 10.0, 20.0];
     let ys = [1000.0, 3000.0, 6000.0];
     let z = [

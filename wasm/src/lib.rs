@@ -213,6 +213,21 @@ impl Calculator {
         to_js(self.session.discharge(currents_a, temperature_k, 60))
     }
 
+    /// What one cell of the pack delivers to its cutoff from a rested state of charge
+    /// `from_soc` (fraction) at each cell current (A) and a temperature (K): charge (A·h),
+    /// energy (W·h), time (s), and what the answer leans on.
+    pub fn charge_to_cutoff(
+        &self,
+        currents_a: &[f64],
+        temperature_k: f64,
+        from_soc: f64,
+    ) -> Result<String, JsError> {
+        to_js(
+            self.session
+                .charge_to_cutoff(currents_a, temperature_k, from_soc),
+        )
+    }
+
     /// A log (discharge CSV, PX4 ULog, ArduPilot DataFlash) through the on-board estimator
     /// and the autopilots' methods: `cell` empty for the vehicle's pack, else a built-in
     /// cell; `series`/`parallel` 0 for the log's (or the vehicle's) own.

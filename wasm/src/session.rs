@@ -308,8 +308,9 @@ impl Session {
             "pack": {
                 "series": pack.series(),
                 "parallel": pack.parallel(),
-                "cell_capacity_ah": js(cell.rated_capacity_ah()),
-                "cell_cutoff_v": js(cell.cutoff_v()),
+                "cell_capacity_ah": js(pack.rated_capacity_ah() / Real::from(pack.parallel())),
+                "cell_cutoff_v": js(pack.cutoff_v()),
+                "cell_model": if pack.equivalent_circuit().is_some() { "ecm" } else { "tremblay" },
                 "cell_max_current_a": js(cell.max_current_a()),
             },
             "drive": {
@@ -483,13 +484,50 @@ impl Session {
 
     /// The pack's cell discharged at constant cell currents (A) at a temperature (K).
     pub fn discharge(&self, currents_a: &[f64], temperature_k: f64, points: u32) -> Result<Value> {
-        let cell = self.vehicle()?.powertrain().pack().cell();
+        let one = self.one_cell()?;
         let curves = currents_a
             .iter()
-            .map(|&i| curve_at(cell, i, temperature_k, points).map(|c| c.to_json()))
+            .map(|&i| curve_at(&one, i, temperature_k, points).map(|c| c.to_json()))
             .collect::<anyhow::Result<Vec<_>>>()
             .map_err(|e| format!("{e:#}"))?;
         Ok(json!({ "temperature_k": temperature_k, "curves": curves }))
+    }
+
+    /// One cell of the vehicle's pack, of its kind (a 1S1P pack).
+    fn one_cell(&self) -> Result<tailless_core::battery::Pack> {
+        let pack = self.vehicle()?.powertrain().pack();
+        let mut one = tailless_core::battery::Pack::new(*pack.cell(), 1, 1)
+            .and_then(|p| p.with_dynamics(*pack.dynamics()))
+            .map_err(|e| format!("{e}"))?;
+        one.set_equivalent_circuit(pack.equivalent_circuit())
+            .map_err(|e| format!("{e}"))?;
+        Ok(one)
+    }
+
+    /// What one cell of the pack still delivers to its cutoff from `from_soc` (fraction)
+    /// rested, at each cell current (A) and a temperature (K): `battery capacity`'s
+    /// answers, the number the estimator uses.
+    pub fn charge_to_cutoff(
+        &self,
+        currents_a: &[f64],
+        temperature_k: f64,
+        from_soc: f64,
+    ) -> Result<Value> {
+        let one = self.one_cell()?;
+        let answers = currents_a
+            .iter()
+            .map(|&i| {
+                tailless_formats::report::charge_to_cutoff(&one, from_soc, i, temperature_k)
+                    .map(|r| r.to_json())
+            })
+            .collect::<anyhow::Result<Vec<_>>>()
+            .map_err(|e| format!("{e:#}"))?;
+        Ok(json!({
+            "model": if one.equivalent_circuit().is_some() { "ecm" } else { "tremblay" },
+            "from_soc": from_soc,
+            "temperature_k": temperature_k,
+            "answers": answers,
+        }))
     }
 
     /// A log (discharge CSV, PX4 ULog, ArduPilot DataFlash) through the on-board

@@ -186,6 +186,17 @@ function battery() {
     const currents = f.elements.currents.value.split(",").map((s) => s.trim()).filter(Boolean).map(Number);
     if (!currents.length || currents.some((c) => !Number.isFinite(c))) throw new Error(`currents: '${f.elements.currents.value}' is not a list of numbers`);
     const tk = temperatureK(number(f, "temperature"), f.elements.temperature_unit.value);
+    const fromSoc = number(f, "from_soc");
+    if (!(fromSoc >= 0 && fromSoc <= 100)) throw new Error(`from charge: ${f.elements.from_soc.value} % is outside 0 to 100 %`);
+    const cutJson = calc.charge_to_cutoff(new Float64Array(currents), tk, fromSoc / 100);
+    $("cutoff-result").dataset.json = cutJson;
+    const cut = JSON.parse(cutJson);
+    const model = cut.model === "ecm" ? "the cell's equivalent circuit" : "the Tremblay cell";
+    $("cutoff-title").textContent = `Charge to cutoff from ${fmt(fromSoc)} % (${model})`;
+    table("cutoff-result", cut.answers.map((a) => [
+      `${fmt(a.current_a)} A at ${fmt(a.temperature_c)} °C`,
+      `${a.charge_ah.toFixed(3)} A·h, ${a.energy_wh.toFixed(2)} W·h, ${fmt(a.time_s / 60)} min${a.note ? ` (${a.note})` : ""}`,
+    ]));
     const dischargeJson = calc.discharge(new Float64Array(currents), tk);
     $("discharge-chart").dataset.json = dischargeJson;
     const d = JSON.parse(dischargeJson);
@@ -196,6 +207,7 @@ function battery() {
     })), { x: "capacity used (A·h)", left: "cell voltage (V)", levels: [{ y: cutoff, label: `cutoff ${cutoff} V` }], sequential: true });
   } catch (e) {
     $("discharge-chart").replaceChildren();
+    $("cutoff-result").replaceChildren();
     show("battery-error", e);
   }
 }

@@ -53,6 +53,8 @@ pub struct Dynamics<S> {
 pub struct DynamicState<S> {
     pub filtered_current_a: S,
     pub rc_v: [S; RC_BRANCHES],
+    /// The equivalent circuit's hysteresis voltage, V (0 for a Tremblay cell).
+    pub hysteresis_v: S,
     /// The cell's temperature, K, when [`Dynamics::is_thermal`]; 0 until the first
     /// [`Dynamics::heat`] takes the ambient's.
     pub temperature_k: S,
@@ -64,6 +66,7 @@ impl<S: Scalar> DynamicState<S> {
         Self {
             filtered_current_a: S::ZERO,
             rc_v: [S::ZERO; RC_BRANCHES],
+            hysteresis_v: S::ZERO,
             temperature_k: S::ZERO,
         }
     }

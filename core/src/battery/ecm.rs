@@ -713,6 +713,74 @@ impl EcmParams<Real> {
     }
 }
 
+impl EcmParams<Real> {
+    /// Storage to read into; not a cell.
+    pub(crate) const ZERO: Self = Self {
+        cutoff_v: 0.0,
+        soc: [0.0; ECM_SOC_POINTS],
+        soc_points: 0,
+        temperature_k: [0.0; ECM_TEMPERATURES],
+        temperature_points: 0,
+        ocv_v: [[0.0; ECM_SOC_POINTS]; ECM_TEMPERATURES],
+        r0_ohm: [[0.0; ECM_SOC_POINTS]; ECM_TEMPERATURES],
+        r1_ohm: [[0.0; ECM_SOC_POINTS]; ECM_TEMPERATURES],
+        tau1_s: [[0.0; ECM_SOC_POINTS]; ECM_TEMPERATURES],
+        r2_ohm: [[0.0; ECM_SOC_POINTS]; ECM_TEMPERATURES],
+        tau2_s: [[0.0; ECM_SOC_POINTS]; ECM_TEMPERATURES],
+        capacity_ah: [0.0; ECM_TEMPERATURES],
+        activation_k: 0.0,
+        r0_current_a: 0.0,
+        hysteresis_v: 0.0,
+        hysteresis_per_ah: 0.0,
+        heat_capacity_j_per_k: 0.0,
+        thermal_resistance_k_per_w: 0.0,
+    };
+
+    /// Reads one from a bundle payload into this storage, in the order declared above
+    /// (postcard's layout of the serde derive: arrays without a length, `u8` as a byte),
+    /// then validates it.
+    pub(crate) fn read_into(
+        &mut self,
+        r: &mut crate::table::read::Reader<'_>,
+    ) -> Result<(), crate::error::LoadError> {
+        self.cutoff_v = r.real()?;
+        for v in &mut self.soc {
+            *v = r.real()?;
+        }
+        self.soc_points = r.u8()?;
+        for v in &mut self.temperature_k {
+            *v = r.real()?;
+        }
+        self.temperature_points = r.u8()?;
+        for table in [
+            &mut self.ocv_v,
+            &mut self.r0_ohm,
+            &mut self.r1_ohm,
+            &mut self.tau1_s,
+            &mut self.r2_ohm,
+            &mut self.tau2_s,
+        ] {
+            for v in table.iter_mut().flatten() {
+                *v = r.real()?;
+            }
+        }
+        for v in &mut self.capacity_ah {
+            *v = r.real()?;
+        }
+        for v in [
+            &mut self.activation_k,
+            &mut self.r0_current_a,
+            &mut self.hysteresis_v,
+            &mut self.hysteresis_per_ah,
+            &mut self.heat_capacity_j_per_k,
+            &mut self.thermal_resistance_k_per_w,
+        ] {
+            *v = r.real()?;
+        }
+        Ok(self.validate()?)
+    }
+}
+
 fn invalid(field: &'static str, value: Real, min: Real, max: Real) -> BatteryError {
     BatteryError::InvalidParameter {
         field,

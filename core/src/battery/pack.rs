@@ -1,19 +1,32 @@
-use super::cell::{Cell, SocEstimate};
+use super::cell::{Cell, Saturation, SocEstimate};
 use super::dynamics::{DynamicState, Dynamics};
+use super::ecm::{EcmParams, EcmState, ToCutoff};
 use super::model::AtState;
 use crate::Real;
 use crate::error::BatteryError;
+use crate::math::Scalar;
 
 /// `series × parallel` identical cells (27)(28): the pack voltage is `ns·V`, the pack
-/// current `np·I`, the pack capacity `np·q`. The cells' polarization dynamics and
-/// temperature ([`Dynamics`]) are the static model's unless [`Pack::with_dynamics`]
-/// gives them; their state ([`DynamicState`], one cell's, all cells alike) is the caller's.
+/// current `np·I`, the pack capacity `np·q`.
+///
+/// The cells are one of two kinds behind the one interface below, which missions, the
+/// propulsion circuit and the bundle use alike:
+/// - the Tremblay–Dessaint cell ([`Cell`]), with its polarization dynamics and
+///   temperature ([`Dynamics`]) the static model's unless [`Pack::with_dynamics`] gives
+///   them;
+/// - the tabulated equivalent circuit ([`EcmParams`]), when
+///   [`Pack::set_equivalent_circuit`] gives one: then it alone answers the voltage, the
+///   steps and the cutoff, and the [`Cell`] only the ratings (its C-rate's current limit,
+///   its mass).
+///
+/// The cells' state ([`DynamicState`], one cell's, all cells alike) is the caller's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pack {
     cell: Cell,
     series: u16,
     parallel: u16,
     dynamics: Dynamics<Real>,
+    equivalent_circuit: Option<EcmParams<Real>>,
 }
 
 impl Pack {
@@ -30,9 +43,25 @@ impl Pack {
             heat_capacity_j_per_k: 0.0,
             thermal_resistance_k_per_w: 0.0,
         },
+        equivalent_circuit: None,
     };
 
     pub fn new(cell: Cell, series: u16, parallel: u16) -> Result<Self, BatteryError> {
+        let mut p = Self::EMPTY;
+        p.rebuild(cell, series, parallel, Dynamics::default())?;
+        Ok(p)
+    }
+
+    /// Makes this storage the pack of `series × parallel` `cell`s with `dynamics`
+    /// (validated), without an equivalent circuit: in place, so a bundle's reader never
+    /// holds a second pack (and its room for the circuit's tables) on the stack.
+    pub(crate) fn rebuild(
+        &mut self,
+        cell: Cell,
+        series: u16,
+        parallel: u16,
+        dynamics: Dynamics<Real>,
+    ) -> Result<(), BatteryError> {
         for (field, n) in [("series", series), ("parallel", parallel)] {
             if n == 0 {
                 return Err(BatteryError::InvalidParameter {
@@ -43,12 +72,71 @@ impl Pack {
                 });
             }
         }
-        Ok(Self {
-            cell,
-            series,
-            parallel,
-            dynamics: Dynamics::default(),
-        })
+        dynamics.validate()?;
+        self.cell = cell;
+        self.series = series;
+        self.parallel = parallel;
+        self.dynamics = dynamics;
+        self.equivalent_circuit = None;
+        Ok(())
+    }
+
+    /// Gives the cells a tabulated equivalent circuit (validated), or takes it away.
+    pub fn set_equivalent_circuit(
+        &mut self,
+        circuit: Option<&EcmParams<Real>>,
+    ) -> Result<(), BatteryError> {
+        if let Some(c) = circuit {
+            c.validate()?;
+        }
+        self.equivalent_circuit = circuit.copied();
+        Ok(())
+    }
+
+    /// Takes the equivalent circuit away, leaving the Tremblay cell.
+    pub fn remove_equivalent_circuit(&mut self) -> Option<EcmParams<Real>> {
+        self.equivalent_circuit.take()
+    }
+
+    /// Storage for an equivalent circuit read in place (a bundle's): validated by its
+    /// reader.
+    pub(crate) fn equivalent_circuit_storage(&mut self) -> &mut EcmParams<Real> {
+        self.equivalent_circuit.insert(EcmParams::ZERO)
+    }
+
+    /// The cells' tabulated equivalent circuit, when they are that kind.
+    pub fn equivalent_circuit(&self) -> Option<&EcmParams<Real>> {
+        self.equivalent_circuit.as_ref()
+    }
+
+    /// The cells' cutoff voltage, V.
+    pub fn cutoff_v(&self) -> Real {
+        self.equivalent_circuit
+            .as_ref()
+            .map_or(self.cell.cutoff_v(), |e| e.cutoff_v)
+    }
+
+    /// The pack's rated capacity, A·h: what a state of charge is a fraction of.
+    pub fn rated_capacity_ah(&self) -> Real {
+        let cell = self
+            .equivalent_circuit
+            .as_ref()
+            .map_or(self.cell.rated_capacity_ah(), |e| e.rated_capacity_ah());
+        cell * Real::from(self.parallel)
+    }
+
+    /// Whether the cells have no state to step: a static Tremblay cell.
+    pub fn is_static(&self) -> bool {
+        self.equivalent_circuit.is_none() && self.dynamics.is_static()
+    }
+
+    /// The cells' temperature (K) the models use in the state `cell` at the ambient
+    /// `ambient_k` (K): the state's when the cells heat themselves, else the ambient.
+    pub fn cell_temperature_k(&self, cell: &DynamicState<Real>, ambient_k: Real) -> Real {
+        match &self.equivalent_circuit {
+            Some(e) => e.cell_temperature_k(&ecm_state(0.0, cell), ambient_k),
+            None => self.dynamics.cell_temperature_k(cell, ambient_k),
+        }
     }
 
     /// The same pack with its cells' dynamics (validated).
@@ -87,6 +175,14 @@ impl Pack {
         pack_current_a: Real,
         temperature_k: Real,
     ) -> Result<Real, BatteryError> {
+        if self.equivalent_circuit.is_some() {
+            return self.voltage_in_state_v(
+                q_pack_ah,
+                pack_current_a,
+                temperature_k,
+                &DynamicState::rest(),
+            );
+        }
         self.terminal_v(
             q_pack_ah,
             pack_current_a,
@@ -145,14 +241,29 @@ impl Pack {
     ) -> PackAt<'a> {
         let np = Real::from(self.parallel);
         let q = q_pack_ah / np;
-        let t = d.cell_temperature_k(cell, ambient_k);
-        PackAt {
-            pack: self,
-            dynamics: d,
-            cell,
-            q_ah: q,
-            at: self.cell.coefficients().at_state(q, t),
-        }
+        let cells = match &self.equivalent_circuit {
+            Some(e) => {
+                let s = ecm_state(q.to_f64(), cell);
+                let t = e.cell_temperature_k(&s, ambient_k);
+                let p = e.at(e.soc(s.charge_used_ah, t), t);
+                let [v1, v2] = cell.rc_v;
+                CellsAt::Table {
+                    circuit: e,
+                    ocv_less_states_v: p.ocv_v - v1 - v2 - cell.hysteresis_v,
+                    r0_ohm: p.r0_ohm,
+                }
+            }
+            None => CellsAt::Tremblay {
+                dynamics: d,
+                cell,
+                q_ah: q,
+                at: self
+                    .cell
+                    .coefficients()
+                    .at_state(q, d.cell_temperature_k(cell, ambient_k)),
+            },
+        };
+        PackAt { pack: self, cells }
     }
 
     /// Advances the cells' dynamic state `cell` over `dt_s` (s) flown at the mean pack
@@ -166,12 +277,20 @@ impl Pack {
         ambient_k: Real,
         dt_s: Real,
     ) {
+        let np = Real::from(self.parallel);
+        let i = pack_current_a / np;
+        if let Some(e) = &self.equivalent_circuit {
+            let mut s = ecm_state((q_pack_ah / np).to_f64(), cell);
+            e.step(&mut s, i, ambient_k, dt_s);
+            cell.rc_v = s.rc_v;
+            cell.hysteresis_v = s.hysteresis_v;
+            cell.temperature_k = s.temperature_k;
+            return;
+        }
         let d = &self.dynamics;
         if d.is_static() {
             return;
         }
-        let np = Real::from(self.parallel);
-        let i = pack_current_a / np;
         let c = self.cell.coefficients();
         let mut heat = 0.0;
         if d.is_thermal() {
@@ -188,10 +307,72 @@ impl Pack {
         pack_current_a: Real,
         temperature_k: Real,
     ) -> Result<Real, BatteryError> {
+        if self.equivalent_circuit.is_some() {
+            let full = self.to_cutoff(0.0, &DynamicState::rest(), pack_current_a, temperature_k)?;
+            return Ok(Real::of(full.charge_ah));
+        }
         Ok(Real::from(self.parallel)
             * self
                 .cell
                 .capacity_to_cutoff_ah(self.cell_current_a(pack_current_a), temperature_k)?)
+    }
+
+    /// What the pack still delivers before its cells' cutoff from pack capacity used
+    /// `q_pack_ah` (A·h) and the cells' state `cell`, at a constant pack current (A) and
+    /// the ambient `ambient_k` (K): charge (A·h) and energy (W·h) of the pack, and time
+    /// (s). The equivalent circuit's steps to the cutoff
+    /// ([`EcmParams::to_cutoff`]), its branches, hysteresis and heating evolving; the
+    /// Tremblay cell's closed form from rest (its dynamics settle within the first
+    /// minutes of a long discharge), the energy by its own quadrature.
+    pub fn to_cutoff(
+        &self,
+        q_pack_ah: Real,
+        cell: &DynamicState<Real>,
+        pack_current_a: Real,
+        ambient_k: Real,
+    ) -> Result<ToCutoff, BatteryError> {
+        let (ns, np) = (f64::from(self.series), f64::from(self.parallel));
+        let i = pack_current_a / Real::of(np);
+        if !(i.is_finite() && i > 0.0) {
+            return Err(BatteryError::InvalidParameter {
+                field: "current_a",
+                value: i,
+                min: Real::MIN_POSITIVE,
+                max: Real::INFINITY,
+            });
+        }
+        let mut answer = match &self.equivalent_circuit {
+            Some(e) => e.to_cutoff(&ecm_state(q_pack_ah.to_f64() / np, cell), i, ambient_k)?,
+            None => {
+                let t = self.dynamics.cell_temperature_k(cell, ambient_k);
+                let q0 = q_pack_ah / Real::of(np);
+                let q_end = self.cell.capacity_to_cutoff_ah(i, t)?;
+                let op = self.cell.coefficients().at(i, t)?;
+                // Simpson's rule over the static curve from here to the cutoff.
+                let h = (q_end - q0).max(0.0) / TREMBLAY_ENERGY_INTERVALS as Real;
+                let mut sum = 0.0f64;
+                for k in 0..=TREMBLAY_ENERGY_INTERVALS {
+                    let w = match k {
+                        0 | TREMBLAY_ENERGY_INTERVALS => 1.0,
+                        k if k % 2 == 1 => 4.0,
+                        _ => 2.0,
+                    };
+                    let q = (q0 + k as Real * h).min(q_end);
+                    sum += w * op.voltage_v(q)?.to_f64();
+                }
+                let charge = h.to_f64() * f64::from(TREMBLAY_ENERGY_INTERVALS);
+                ToCutoff {
+                    charge_ah: charge,
+                    energy_wh: sum * h.to_f64() / 3.0,
+                    time_s: charge * 3600.0 / i.to_f64(),
+                    reached_cutoff: true,
+                    held: super::ecm::Held::NONE,
+                }
+            }
+        };
+        answer.charge_ah *= np;
+        answer.energy_wh *= np * ns;
+        Ok(answer)
     }
 
     /// Pack capacity used (A·h) from a measured pack voltage (V) and current (A), the
@@ -222,8 +403,55 @@ impl Pack {
         ambient_k: Real,
         cell: &DynamicState<Real>,
     ) -> Result<SocEstimate, BatteryError> {
+        if let Some(e) = &self.equivalent_circuit {
+            return self.estimate_on_table(e, pack_voltage_v, pack_current_a, ambient_k, cell);
+        }
         let t = self.dynamics.cell_temperature_k(cell, ambient_k);
         self.estimate(pack_voltage_v, pack_current_a, t, &self.dynamics, cell)
+    }
+
+    /// The inverse on the equivalent circuit: bisection on the charge used between full
+    /// and the tables' empty end (the terminal voltage falls with the charge used, the
+    /// OCV being increasing in the state of charge), bounded at [`INVERSE_BISECTIONS`].
+    fn estimate_on_table(
+        &self,
+        e: &EcmParams<Real>,
+        pack_voltage_v: Real,
+        pack_current_a: Real,
+        ambient_k: Real,
+        cell: &DynamicState<Real>,
+    ) -> Result<SocEstimate, BatteryError> {
+        if !pack_voltage_v.is_finite() {
+            return Err(BatteryError::NonFiniteInput { field: "voltage_v" });
+        }
+        let np = Real::from(self.parallel);
+        let v = pack_voltage_v / Real::from(self.series);
+        let i = pack_current_a / np;
+        let t = e.cell_temperature_k(&ecm_state(0.0, cell), ambient_k);
+        let q_full = e.capacity_at_ah(t).to_f64();
+        let model = |q: f64| e.terminal_v(&ecm_state(q, cell), i, ambient_k).0;
+        let (q, saturation) = if v >= model(0.0) {
+            (0.0, Saturation::Full)
+        } else if v <= model(q_full) {
+            (q_full, Saturation::Empty)
+        } else {
+            let (mut lo, mut hi) = (0.0, q_full);
+            for _ in 0..INVERSE_BISECTIONS {
+                let mid = 0.5 * (lo + hi);
+                if model(mid) > v {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            (0.5 * (lo + hi), Saturation::None)
+        };
+        let rated = e.rated_capacity_ah().to_f64();
+        Ok(SocEstimate {
+            capacity_used_ah: Real::of(q) * np,
+            state_of_charge: Real::of((1.0 - q / rated).clamp(0.0, 1.0)),
+            saturation,
+        })
     }
 
     fn estimate(
@@ -254,24 +482,75 @@ impl Pack {
     }
 }
 
+/// Simpson intervals of the Tremblay cell's energy to cutoff (even).
+const TREMBLAY_ENERGY_INTERVALS: u32 = 64;
+
+/// Bisections of the equivalent circuit's voltage inverse: the charge to 2⁻³⁰ of the
+/// capacity, below f32's resolution.
+const INVERSE_BISECTIONS: u32 = 30;
+
+/// The equivalent circuit's state for a cell `charge_used_ah` (A·h) from full in the
+/// dynamic state `s`.
+fn ecm_state(charge_used_ah: f64, s: &DynamicState<Real>) -> EcmState<Real> {
+    EcmState {
+        charge_used_ah,
+        rc_v: s.rc_v,
+        hysteresis_v: s.hysteresis_v,
+        temperature_k: s.temperature_k,
+    }
+}
+
 /// See [`Pack::at_state`].
 #[derive(Debug, Clone, Copy)]
 pub struct PackAt<'a> {
     pack: &'a Pack,
-    dynamics: &'a Dynamics<Real>,
-    cell: &'a DynamicState<Real>,
-    /// Capacity used per cell, A·h.
-    q_ah: Real,
-    at: AtState<'a, Real>,
+    cells: CellsAt<'a>,
+}
+
+/// One cell's model at the state, whichever kind it is.
+#[derive(Debug, Clone, Copy)]
+enum CellsAt<'a> {
+    Tremblay {
+        dynamics: &'a Dynamics<Real>,
+        cell: &'a DynamicState<Real>,
+        /// Capacity used per cell, A·h.
+        q_ah: Real,
+        at: AtState<'a, Real>,
+    },
+    Table {
+        circuit: &'a EcmParams<Real>,
+        /// `OCV − v1 − v2 − h`, V: all but the series drop, which the current decides.
+        ocv_less_states_v: Real,
+        r0_ohm: Real,
+    },
 }
 
 impl PackAt<'_> {
     /// Pack terminal voltage (V) at a pack current (A).
     pub fn voltage_v(&self, pack_current_a: Real) -> Result<Real, BatteryError> {
         let p = self.pack;
-        let np = Real::from(p.parallel);
-        let (v, qmax) = self.at.voltage_v(pack_current_a / np)?;
-        let v = v - self.dynamics.overpotential_v(self.cell, self.q_ah, qmax);
+        let i = pack_current_a / Real::from(p.parallel);
+        let v = match &self.cells {
+            CellsAt::Tremblay {
+                dynamics,
+                cell,
+                q_ah,
+                at,
+            } => {
+                let (v, qmax) = at.voltage_v(i)?;
+                v - dynamics.overpotential_v(cell, *q_ah, qmax)
+            }
+            CellsAt::Table {
+                circuit,
+                ocv_less_states_v,
+                r0_ohm,
+            } => {
+                if !i.is_finite() {
+                    return Err(BatteryError::NonFiniteInput { field: "current_a" });
+                }
+                ocv_less_states_v - circuit.series_v(*r0_ohm, i)
+            }
+        };
         Ok(Real::from(p.series) * v)
     }
 }

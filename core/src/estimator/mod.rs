@@ -269,8 +269,11 @@ const KAPPA_RANGE: (Real, Real) = (-0.5, 0.5);
 
 impl Estimator {
     /// An estimator for `pack`, started on the first sample it is given: its charge from
-    /// that voltage (best at rest), its scales at 1.
-    pub fn new(pack: Pack, cfg: EstimatorConfig) -> Self {
+    /// that voltage (best at rest), its scales at 1. The filter's model is the Tremblay
+    /// cell's: a pack whose cells fly on a tabulated equivalent circuit is filtered on
+    /// their Tremblay parameters (its `[params]`).
+    pub fn new(mut pack: Pack, cfg: EstimatorConfig) -> Self {
+        pack.remove_equivalent_circuit();
         Self {
             pack,
             cfg,

@@ -351,7 +351,7 @@ fn settle<R: Recorder, const NJ: usize, const NR: usize>(
 ) -> Result<DynamicState<Real>, FlightError> {
     let pack = &c.v.powertrain.pack;
     let mut cell = y0.cell;
-    if pack.dynamics().is_static() || dt <= 0.0 {
+    if pack.is_static() || dt <= 0.0 {
         return Ok(cell);
     }
     let air = c.flight(y0.h, y0.q).air()?;

@@ -24,8 +24,8 @@ pub struct Step {
     pub pack_current_a: Real,
     pub cell_voltage_v: Real,
     pub throttle: Real,
-    /// The cells' dynamic state (filtered current, RC voltages, temperature; at rest for
-    /// a static cell model).
+    /// The cells' dynamic state (filtered current or hysteresis, RC voltages, temperature;
+    /// at rest for a static cell model).
     pub cell_state: DynamicState<Real>,
     /// The full circuit, when the drive was running.
     pub circuit: Option<CircuitState>,

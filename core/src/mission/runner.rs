@@ -389,7 +389,7 @@ impl MissionState {
                 max_duration_s,
             } => {
                 let speed = c.speed(speed)?;
-                let v_end = cutoff_multiple * c.v.powertrain.pack.cell().cutoff_v();
+                let v_end = cutoff_multiple * c.v.powertrain.pack.cutoff_v();
                 let level = c.level(speed)?;
                 quasi(
                     c,

@@ -219,7 +219,7 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
         let cell = Cell::new(CellParams::read(r)?)?;
         let (series, parallel) = (r.u16()?, r.u16()?);
         let dynamics = Dynamics::read(r)?;
-        self.pack = Pack::new(cell, series, parallel)?.with_dynamics(dynamics)?;
+        self.pack.rebuild(cell, series, parallel, dynamics)?;
         let d = &mut self.drive;
         d.wire = Wire::read(r)?;
         d.esc = Esc::read(r)?;
@@ -430,10 +430,7 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
         let cell = self.pack.cell();
         // The open-circuit voltage at the cells' temperature: the battery's losses are
         // its sag and its overpotential alike.
-        let t_cell = self
-            .pack
-            .dynamics()
-            .cell_temperature_k(&c.cell_state, c.temperature_k);
+        let t_cell = self.pack.cell_temperature_k(&c.cell_state, c.temperature_k);
         let v_rest = self.pack.voltage_v(c.capacity_used_ah, 0.0, t_cell)?;
         let (wp, qp) = (prop.speed_rad_s, prop.torque_nm);
         let motor_shaft = m.shaft_power_w;
@@ -479,7 +476,7 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
     }
 
     fn checked(&self, s: CircuitState) -> Result<CircuitState, PropulsionError> {
-        let cutoff_v = self.pack.cell().cutoff_v();
+        let cutoff_v = self.pack.cutoff_v();
         if s.cell_voltage_v < cutoff_v {
             return Err(PropulsionError::BelowCutoff {
                 cell_voltage_v: s.cell_voltage_v,
@@ -519,7 +516,7 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
             .point(c.airspeed_m_s, rpm, c.density_kg_m3)?;
         let ns = Real::from(self.pack.series());
         match self.electrics(&prop, c, battery) {
-            Ok(e) if e.trial.pack_voltage_v / ns < self.pack.cell().cutoff_v() => Ok(2.0),
+            Ok(e) if e.trial.pack_voltage_v / ns < self.pack.cutoff_v() => Ok(2.0),
             Ok(e) => Ok(e.trial.throttle),
             Err(PropulsionError::PowerUnavailable { .. }) => Ok(2.0),
             Err(e) => Err(e),

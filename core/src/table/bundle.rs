@@ -19,8 +19,13 @@ use crate::error::BundleError;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: [u8; 4] = *b"TLLS";
-/// Bumped whenever any payload type's encoding changes.
-pub const FORMAT_VERSION: u16 = 3;
+/// Bumped whenever any payload type's encoding changes. 4: a vehicle may end with its
+/// cells' tabulated equivalent circuit.
+pub const FORMAT_VERSION: u16 = 4;
+/// The oldest version still read: 3's payloads are 4's less that trailing circuit, so a
+/// format-3 vehicle loads as the Tremblay cell it was. (Format 2's trimmed CD had no
+/// Reynolds-number axis, format 1 no cell dynamics: read as 3 they would be misaligned.)
+pub const OLDEST_FORMAT_VERSION: u16 = 3;
 pub const HEADER_LEN: usize = 12;
 pub const CRC_LEN: usize = 4;
 
@@ -98,10 +103,11 @@ pub fn open(bytes: &[u8]) -> Result<(Header, &[u8]), BundleError> {
         ]
     };
     let version = u16::from_le_bytes(word(4));
-    if version != FORMAT_VERSION {
+    if !(OLDEST_FORMAT_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(BundleError::UnsupportedVersion {
             found: version,
-            supported: FORMAT_VERSION,
+            oldest: OLDEST_FORMAT_VERSION,
+            newest: FORMAT_VERSION,
         });
     }
     let kind = u16::from_le_bytes(word(6));
@@ -139,6 +145,11 @@ pub fn open(bytes: &[u8]) -> Result<(Header, &[u8]), BundleError> {
 
 /// Checks the envelope, the scalar width and the kind; returns the payload bytes.
 pub fn payload_of(bytes: &[u8], expected_kind: u16) -> Result<&[u8], BundleError> {
+    Ok(versioned_payload_of(bytes, expected_kind)?.1)
+}
+
+/// [`payload_of`] with the bundle's format version, for a payload whose layout grew.
+pub fn versioned_payload_of(bytes: &[u8], expected_kind: u16) -> Result<(u16, &[u8]), BundleError> {
     let (header, payload) = open(bytes)?;
     let width = header.kind & F64_KIND_FLAG;
     if width != WIDTH_FLAG {
@@ -154,7 +165,7 @@ pub fn payload_of(bytes: &[u8], expected_kind: u16) -> Result<&[u8], BundleError
             expected: expected_kind,
         });
     }
-    Ok(payload)
+    Ok((header.version, payload))
 }
 
 /// Checks the envelope and decodes its payload as `T`, by value through serde: for

@@ -1,7 +1,7 @@
 use super::assert_rel;
 use proptest::prelude::*;
 use tailless_core::battery::{
-    Cell, CellParams, DatasheetCurve, DynamicState, Pack, Saturation, presets,
+    Cell, CellParams, DatasheetCurve, DynamicState, EcmState, Pack, Saturation, ecm, presets,
 };
 use tailless_core::{BatteryError, Real};
 
@@ -375,4 +375,95 @@ proptest! {
             prop_assert!(hi <= lo, "{hi} > {lo}");
         }
     }
+}
+
+/// A 3S2P pack of the core's example equivalent-circuit cell.
+fn table_pack() -> Pack {
+    let mut p = Pack::new(generic(), 3, 2).unwrap();
+    p.set_equivalent_circuit(Some(&ecm::example())).unwrap();
+    p
+}
+
+#[test]
+fn a_pack_on_the_equivalent_circuit_answers_with_its_cells_tables() {
+    // Every pack answer is the cell's own, scaled by 3 in series and 2 in parallel: the
+    // voltage at a state, a step, the cutoff and the voltage's inverse.
+    let e = ecm::example();
+    let p = table_pack();
+    assert_eq!(p.cutoff_v(), 2.5);
+    assert_eq!(p.rated_capacity_ah(), 2.0 * e.rated_capacity_ah());
+    assert!(!p.is_static());
+    let mut pack_state = DynamicState::rest();
+    let mut cell = EcmState::rested(0.4);
+    for (i, dt) in [(4.0, 30.0), (9.0, 5.0), (0.0, 120.0), (6.0, 60.0)] {
+        // The pack's charge is 2 × the cell's; its current 2 × the cell's.
+        let q_pack = (2.0 * cell.charge_used_ah) as Real;
+        p.advance(&mut pack_state, q_pack, 2.0 * i, 283.15, dt);
+        e.step(&mut cell, i, 283.15, dt);
+        assert_eq!(pack_state.rc_v, cell.rc_v);
+        assert_eq!(pack_state.temperature_k, cell.temperature_k);
+        let q_pack = (2.0 * cell.charge_used_ah) as Real;
+        let v = p
+            .voltage_in_state_v(q_pack, 2.0 * i, 283.15, &pack_state)
+            .unwrap();
+        let (vc, _) = e.terminal_v(&cell, i, 283.15);
+        assert_rel(v, 3.0 * f64::from(vc), 1e-6);
+        // The search's form is the same voltage to the bit.
+        let at = p.at_state(q_pack, 283.15, &pack_state);
+        assert_eq!(at.voltage_v(2.0 * i).unwrap(), v);
+    }
+    // The cell's temperature is its own once it heats, above a 10 °C ambient.
+    assert!(p.cell_temperature_k(&pack_state, 283.15) > 283.2);
+    // Charge and energy to cutoff: the cell's × 2 and × 6.
+    let q_pack = (2.0 * cell.charge_used_ah) as Real;
+    let pack_cut = p.to_cutoff(q_pack, &pack_state, 8.0, 283.15).unwrap();
+    let cell_cut = e.to_cutoff(&cell, 4.0, 283.15).unwrap();
+    assert_rel(pack_cut.charge_ah, 2.0 * cell_cut.charge_ah, 1e-6);
+    assert_rel(pack_cut.energy_wh, 6.0 * cell_cut.energy_wh, 1e-6);
+    assert!(pack_cut.reached_cutoff);
+    // From rest and full: the pack's capacity to cutoff.
+    let full = e.to_cutoff(&EcmState::rested(0.0), 4.0, 283.15).unwrap();
+    assert_rel(
+        p.capacity_to_cutoff_ah(8.0, 283.15).unwrap(),
+        2.0 * full.charge_ah,
+        1e-6,
+    );
+    // The inverse finds the charge that gave a voltage, in the same state.
+    let v = p.voltage_in_state_v(3.1, 5.0, 283.15, &pack_state).unwrap();
+    let back = p
+        .capacity_used_from_voltage_in_state(v, 5.0, 283.15, &pack_state)
+        .unwrap();
+    assert!((back.capacity_used_ah - 3.1).abs() < 1e-4, "{back:?}");
+    assert_eq!(back.saturation, Saturation::None);
+    let high = p
+        .capacity_used_from_voltage_in_state(20.0, 5.0, 283.15, &pack_state)
+        .unwrap();
+    assert_eq!(high.saturation, Saturation::Full);
+}
+
+#[test]
+fn a_tremblay_pack_answers_charge_and_energy_to_cutoff_from_where_it_is() {
+    // From full, the cell's own capacity and energy to cutoff (× 2, × 6); from 1 A·h
+    // used, 1 A·h less charge and less energy than that.
+    let p = Pack::new(generic(), 3, 2).unwrap();
+    let c = generic();
+    let full = p.to_cutoff(0.0, &DynamicState::rest(), 2.0, T25).unwrap();
+    let q = c.capacity_to_cutoff_ah(1.0, T25).unwrap();
+    assert_rel(full.charge_ah, 2.0 * f64::from(q), 1e-5);
+    assert_rel(
+        full.energy_wh,
+        6.0 * f64::from(c.energy_to_cutoff_wh(1.0, T25).unwrap()),
+        1e-4,
+    );
+    assert_rel(full.time_s, f64::from(q) * 3600.0, 1e-5);
+    let part = p.to_cutoff(1.0, &DynamicState::rest(), 2.0, T25).unwrap();
+    assert_rel(part.charge_ah, full.charge_ah - 1.0, 1e-5);
+    assert!(part.energy_wh < full.energy_wh - 3.0 * 3.0);
+    assert!(matches!(
+        p.to_cutoff(0.0, &DynamicState::rest(), 0.0, T25),
+        Err(BatteryError::InvalidParameter {
+            field: "current_a",
+            ..
+        })
+    ));
 }

@@ -21,12 +21,12 @@ fn round_trip() {
 
 #[test]
 fn header_layout_is_fixed() {
-    // Snapshot of the envelope layout: magic, version 3, kind 1, payload length, CRC.
+    // Snapshot of the envelope layout: magic, version 4, kind 1, payload length, CRC.
     let bytes = cell_bundle();
     let n = bytes.len() - HEADER_LEN - 4;
     // Kind 1, with the high bit set when the scalars are f64.
     let kind_hi = if cfg!(feature = "f64") { 0x80 } else { 0 };
-    assert_eq!(&bytes[..8], &[b'T', b'L', b'L', b'S', 3, 0, 1, kind_hi]);
+    assert_eq!(&bytes[..8], &[b'T', b'L', b'L', b'S', 4, 0, 1, kind_hi]);
     assert_eq!(
         u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
         n
@@ -43,12 +43,13 @@ fn distinct_errors_for_each_failure() {
     assert_eq!(decode::<CellParams>(&bad_magic), Err(BundleError::BadMagic));
 
     let mut newer = good.clone();
-    newer[4] = 4;
+    newer[4] = 5;
     assert_eq!(
         decode::<CellParams>(&newer),
         Err(BundleError::UnsupportedVersion {
-            found: 4,
-            supported: 3
+            found: 5,
+            oldest: 3,
+            newest: 4
         })
     );
     // Format 2 vehicles' trimmed CD had no Reynolds-number axis (format 1 no cell
@@ -59,7 +60,8 @@ fn distinct_errors_for_each_failure() {
         decode::<CellParams>(&older),
         Err(BundleError::UnsupportedVersion {
             found: 2,
-            supported: 3
+            oldest: 3,
+            newest: 4
         })
     );
 

@@ -8,7 +8,9 @@ use tailless_core::propulsion::{Drive, Esc, EscEfficiency, Gearbox, Motor, Power
 use tailless_core::table::bundle::{FORMAT_VERSION, HEADER_LEN, MAGIC, encode};
 use tailless_core::table::{Grid1, Grid2, crc32};
 use tailless_core::vehicle::{Payload, Vehicle, VehicleSpec, VehicleStore};
-use tailless_core::{BundleError, FlightError, LoadError, Real, TableError};
+use tailless_core::{
+    BatteryError, BundleError, FlightError, LoadError, PropulsionError, Real, TableError,
+};
 
 /// Trimmed CD on `cl` at three Reynolds numbers (columns `ln Re`), its CD0 falling with
 /// Reynolds number as `Re^-0.2`.
@@ -342,4 +344,82 @@ fn trimmed_drag_follows_the_reynolds_number() {
         Err(FlightError::Table(TableError::OutOfDomain { .. }))
     ));
     assert!(a.cd(0.3, Real::NAN, true).is_err());
+}
+
+#[test]
+fn a_vehicle_on_an_equivalent_circuit_travels_in_a_bundle() {
+    // The table cell is the bundle's last part (format 4): written and read back whole,
+    // and into storage that held a Tremblay vehicle (and back), nothing left over.
+    let plain = rich();
+    let mut parts = plain.parts();
+    let pt = plain.powertrain();
+    let mut pack = *pt.pack();
+    pack.set_equivalent_circuit(Some(&tailless_core::battery::ecm::example()))
+        .unwrap();
+    parts.powertrain = Powertrain::new(
+        pack,
+        pt.drive().clone(),
+        pt.drives(),
+        pt.secondary_current_a(),
+    )
+    .unwrap();
+    let v = Vehicle::new(parts).unwrap();
+    let bytes = bundle_of(&v);
+    assert_eq!(bytes[4], 4);
+    let mut store = VehicleStore::new();
+    assert_eq!(store.load(&bytes).unwrap(), &v);
+    assert_eq!(store.load(&bundle_of(&plain)).unwrap(), &plain);
+    assert_eq!(store.load(&bytes).unwrap(), &v);
+    // 1262 B more than the Tremblay vehicle's in f32: 315 scalars (the cutoff, 12 + 4
+    // axis points, six 4 × 12 tables, 4 capacities, six constants) and the 2 point counts.
+    let extra = bytes.len() - bundle_of(&plain).len();
+    assert_eq!(extra, 315 * core::mem::size_of::<Real>() + 2);
+    // A table with a falling OCV in the bundle is refused by name.
+    let mut bad = *v.powertrain().pack().equivalent_circuit().unwrap();
+    bad.ocv_v[1][4] = bad.ocv_v[1][3] - 0.01;
+    let p = payload(&bytes);
+    // The circuit after its tag: the cutoff and 12 charge points, their count, 4
+    // temperatures, their count, then the OCV table row by row.
+    let size = core::mem::size_of::<Real>();
+    let start = p.len() - (315 * size + 2);
+    let at = start + (13 + 4 + 12 + 4) * size + 2;
+    let mut changed = p.clone();
+    changed[at..at + real_bytes(0.0).len()].copy_from_slice(&real_bytes(bad.ocv_v[1][4]));
+    assert!(matches!(
+        store.load(&rewrap(&bytes, &changed)),
+        Err(LoadError::Invalid(FlightError::Propulsion(
+            PropulsionError::Battery(BatteryError::OcvNotIncreasing {
+                soc_index: 4,
+                temperature_index: 1
+            })
+        )))
+    ));
+}
+
+#[test]
+fn a_format_3_vehicle_loads_as_the_tremblay_cell_it_was() {
+    // A format-3 payload is format 4's without the trailing circuit: rewrapped as 3 it
+    // loads as the same vehicle.
+    let v = rich();
+    let bytes = bundle_of(&v);
+    let p = payload(&bytes);
+    assert_eq!(
+        p.last(),
+        Some(&0),
+        "format 4 ends with the absent circuit's tag"
+    );
+    let mut old = rewrap(&bytes, &p[..p.len() - 1]);
+    old[4] = 3;
+    let n = old.len() - 4;
+    let crc = crc32(&old[..n]);
+    old[n..].copy_from_slice(&crc.to_le_bytes());
+    assert_eq!(Vehicle::from_bundle(&old).unwrap(), v);
+    // And the ITU tailless bundle as tailless wrote it in format 3 (f32 scalars).
+    if !cfg!(feature = "f64") {
+        let itu = include_bytes!("../fixtures/itu-tailless-format3.bin");
+        assert_eq!(itu[4], 3);
+        let loaded = Vehicle::from_bundle(itu).unwrap();
+        assert!(loaded.powertrain().pack().equivalent_circuit().is_none());
+        assert_eq!(loaded.powertrain().pack().cutoff_v(), 2.75);
+    }
 }

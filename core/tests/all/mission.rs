@@ -902,3 +902,101 @@ fn the_inverse_in_the_cells_state_reads_the_charge_through_the_sag() {
     );
     assert!(worst_static > 1.0, "static: {worst_static} A·h off");
 }
+
+/// The test wing with its 5S4P pack on the core's example equivalent-circuit cell.
+fn table_wing() -> tailless_core::vehicle::Vehicle {
+    let v = wing();
+    let pt = v.powertrain();
+    let mut pack = *pt.pack();
+    pack.set_equivalent_circuit(Some(&tailless_core::battery::ecm::example()))
+        .unwrap();
+    let mut parts = v.parts();
+    parts.powertrain = tailless_core::propulsion::Powertrain::new(
+        pack,
+        pt.drive().clone(),
+        pt.drives(),
+        pt.secondary_current_a(),
+    )
+    .unwrap();
+    tailless_core::vehicle::Vehicle::new(parts).unwrap()
+}
+
+#[test]
+fn a_mission_flies_the_tabulated_cell_to_its_own_cutoff() {
+    let v = table_wing();
+    let mut rec = Keep::default();
+    let s = run(&v, &itu_mission(MissionSettings::default()), &mut rec).unwrap();
+    let loiter = s.segments[2];
+    assert!(
+        matches!(
+            loiter.end_reason,
+            EndReason::CellVoltage | EndReason::PowerLimit
+        ),
+        "{loiter:?}"
+    );
+    let last = rec.0.last().unwrap();
+    // The table cell's cutoff (2.5 V), not the Tremblay cell's (2.75 V).
+    if loiter.end_reason == EndReason::CellVoltage {
+        assert_rel(last.cell_voltage_v, 1.05 * 2.5, 2e-3);
+    }
+    // Every recorded voltage is the table cell's in the recorded state: the mission's
+    // steps and the pack's answers are one model.
+    let pack = v.powertrain().pack();
+    for st in rec.0.iter().step_by(50) {
+        let Some(c) = st.circuit else { continue };
+        let want = pack
+            .voltage_in_state_v(
+                st.capacity_used_ah as Real,
+                c.pack_current_a,
+                288.15 - 0.0065 * st.altitude_m,
+                &st.cell_state,
+            )
+            .unwrap()
+            / 5.0;
+        assert!((st.cell_voltage_v - want).abs() < 2e-3, "{st:?} {want}");
+    }
+    // The branches carry the load's overpotential and the cell warms above the air.
+    assert!(last.cell_state.rc_v[0] > 0.0 && last.cell_state.rc_v[1] > 0.0);
+    assert!(last.cell_state.temperature_k > 288.15 - 0.0065 * 304.8);
+    // 4 × 2.9 A·h of cells: nearly all of it flown, none beyond.
+    let q = loiter.capacity_used_end_ah;
+    assert!(q > 0.85 * 11.6 && q < 11.6, "{q}");
+    let tremblay = run(
+        &wing(),
+        &itu_mission(MissionSettings::default()),
+        &mut NullRecorder,
+    )
+    .unwrap();
+    assert!((tremblay.total_time_s - s.total_time_s).abs() > 60.0);
+}
+
+#[test]
+fn the_tabulated_cell_flies_the_same_at_one_and_sixty_second_steps() {
+    // A 50-minute loiter: the cell voltage at its end within 1 mV whether the level steps
+    // are 1 s or 60 s (the branches are stepped exactly, their resistance linear over
+    // the step).
+    let v = table_wing();
+    let end_v = |h: Real| {
+        let mut rec = Keep::default();
+        let m = Mission::new(
+            &[seg(SegmentKind::Loiter {
+                duration_s: 3000.0,
+                speed: SpeedChoice::Fixed(16.0),
+            })],
+            MissionSettings {
+                level_step_s: h,
+                ..MissionSettings::default()
+            },
+        )
+        .unwrap();
+        run(&v, &m, &mut rec).unwrap();
+        let last = rec.0.last().unwrap();
+        (last.cell_voltage_v, last.capacity_used_ah)
+    };
+    let (fine, q_fine) = end_v(1.0);
+    let (coarse, q_coarse) = end_v(60.0);
+    assert!((fine - coarse).abs() < 1e-3, "{fine} vs {coarse}");
+    // The charge within 0.05 %: the circuit is solved with the branches' voltages of the
+    // step's start, a lag a minute's step feels (2e-4 here).
+    assert_rel(q_coarse, q_fine, 5e-4);
+}

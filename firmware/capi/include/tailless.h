@@ -15,12 +15,13 @@
 #endif
 
 // Bytes of a [`TaillessVehicle`]: room for the largest vehicle the core loads, on 32-
-// and 64-bit targets (12 000 B on thumbv7em, 12 544 B on x86_64: the trimmed CD
-// table against CL and Reynolds number is 1.3 KB of it).
-#define TAILLESS_VEHICLE_SIZE 13312
+// and 64-bit targets (13 816 B on x86_64: the trimmed CD table against CL and Reynolds
+// number is 1.3 KB of it, the pack's room for a tabulated equivalent circuit 1.3 KB).
+#define TAILLESS_VEHICLE_SIZE 14336
 
-// Bytes of a [`TaillessEstimator`], with room for the estimator to grow.
-#define TAILLESS_ESTIMATOR_SIZE 768
+// Bytes of a [`TaillessEstimator`], with room for the estimator to grow (its pack holds
+// room for a tabulated equivalent circuit, 1.3 KB).
+#define TAILLESS_ESTIMATOR_SIZE 2048
 
 // Flag bits of [`TaillessEstimate::flags`] (the core's `estimator::flag`).
 #define TAILLESS_FLAG_NON_FINITE_INPUT 1

@@ -30,11 +30,12 @@ use tailless_core::estimator::{Estimate, Estimator, EstimatorConfig, Measurement
 use tailless_core::vehicle::VehicleStore;
 
 /// Bytes of a [`TaillessVehicle`]: room for the largest vehicle the core loads, on 32-
-/// and 64-bit targets (12 000 B on thumbv7em, 12 544 B on x86_64: the trimmed CD
-/// table against CL and Reynolds number is 1.3 KB of it).
-pub const TAILLESS_VEHICLE_SIZE: usize = 13_312;
-/// Bytes of a [`TaillessEstimator`], with room for the estimator to grow.
-pub const TAILLESS_ESTIMATOR_SIZE: usize = 768;
+/// and 64-bit targets (13 816 B on x86_64: the trimmed CD table against CL and Reynolds
+/// number is 1.3 KB of it, the pack's room for a tabulated equivalent circuit 1.3 KB).
+pub const TAILLESS_VEHICLE_SIZE: usize = 14_336;
+/// Bytes of a [`TaillessEstimator`], with room for the estimator to grow (its pack holds
+/// room for a tabulated equivalent circuit, 1.3 KB).
+pub const TAILLESS_ESTIMATOR_SIZE: usize = 2_048;
 
 /// Whether this build's state fits the header's storage: always with the f32 core the C
 /// ABI is for; a host study's `f64` core doubles the state and its calls answer

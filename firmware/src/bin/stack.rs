@@ -20,13 +20,16 @@ use tailless_firmware::measure;
 
 /// (entry point, the budget it must meet in bytes, the ceiling CI enforces): every
 /// entry point now meets its budget, so the two are the same.
-const BUDGETS: [(&str, usize, usize); 5] = [
+const BUDGETS: [(&str, usize, usize); 7] = [
     ("bundle_decode", 4096, 4096),
     ("circuit_solve", 2048, 2048),
     ("mission_step", 4096, 4096),
     ("mission_run", 4096, 4096),
     // The estimator's state and one update's stack within 8 KiB of RAM (issue 15).
     ("estimator_update", 4096, 4096),
+    // The same vehicle on cells flying their tabulated equivalent circuit.
+    ("bundle_decode_table_cell", 4096, 4096),
+    ("mission_run_table_cell", 4096, 4096),
 ];
 
 fn run() -> Result<bool, core::fmt::Error> {
@@ -89,6 +92,26 @@ fn run() -> Result<bool, core::fmt::Error> {
     let estimator_used = measure(|| {
         black_box(est.update(black_box(&sample(1.0))));
     });
+    // The table cell's vehicle into the same storage.
+    let table_decode_used = measure(|| {
+        black_box(
+            store
+                .load(black_box(tailless_tests::ITU_MOLICEL_BUNDLE))
+                .is_ok(),
+        );
+    });
+    let Some(vehicle) = store.vehicle() else {
+        writeln!(out, "# the ITU Molicel bundle does not load")?;
+        return Ok(false);
+    };
+    let table_run_used = measure(|| {
+        black_box(tailless_core::mission::run(
+            vehicle,
+            &mission,
+            &mut NullRecorder,
+        ))
+        .ok();
+    });
     let mut ok = true;
     for ((name, budget, ceiling), used) in BUDGETS.iter().zip([
         decode_used,
@@ -96,6 +119,8 @@ fn run() -> Result<bool, core::fmt::Error> {
         step_used,
         run_used,
         estimator_used,
+        table_decode_used,
+        table_run_used,
     ]) {
         let verdict = if used > *ceiling {
             "FAIL: above the ceiling"

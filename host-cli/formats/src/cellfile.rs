@@ -6,7 +6,7 @@ use anyhow::{Context, Result, anyhow};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tailless_core::Real;
-use tailless_core::battery::{Cell, CellParams, Dynamics, EcmParams};
+use tailless_core::battery::{Cell, CellParams, Dynamics, EcmParams, Pack};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -25,6 +25,19 @@ pub struct CellFile {
     /// and `battery capacity` use; `[params]` stays the Tremblay fit of the same logs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ecm: Option<EcmParams<Real>>,
+}
+
+/// Which of a cell file's models a pack flies (`model` in a drive file's `[battery]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CellModel {
+    /// The tabulated equivalent circuit when the file has `[ecm]`, else Tremblay's.
+    #[default]
+    Auto,
+    /// Tremblay–Dessaint's `[params]` (and `[dynamics]`), whatever else the file has.
+    Tremblay,
+    /// The `[ecm]` tables; an error when the file has none.
+    Ecm,
 }
 
 /// Cells shipped with tailless, usable by name wherever a cell file is asked for.
@@ -92,6 +105,38 @@ impl CellFile {
 
     pub fn cell(&self) -> Result<Cell> {
         Cell::new(self.params).map_err(|e| anyhow!("cell {}: {e}", self.name))
+    }
+
+    /// The tabulated equivalent circuit `model` asks for: the file's `[ecm]` for
+    /// [`CellModel::Auto`] when it has one, none for [`CellModel::Tremblay`]; an error for
+    /// [`CellModel::Ecm`] on a file without one.
+    pub fn equivalent_circuit(&self, model: CellModel) -> Result<Option<&EcmParams<Real>>> {
+        match (model, &self.ecm) {
+            (CellModel::Tremblay, _) => Ok(None),
+            (_, Some(e)) => Ok(Some(e)),
+            (CellModel::Auto, None) => Ok(None),
+            (CellModel::Ecm, None) => Err(anyhow!(
+                "cell {}: model = \"ecm\" but the cell file has no [ecm] tables (fit them with `tailless battery fit --model ecm`, or use model = \"tremblay\")",
+                self.name
+            )),
+        }
+    }
+
+    /// `series × parallel` of this cell on the model `model` asks for, the Tremblay cell
+    /// with `dynamics` (else the file's `[dynamics]`) when that is the one.
+    pub fn pack(
+        &self,
+        series: u16,
+        parallel: u16,
+        model: CellModel,
+        dynamics: Option<Dynamics<Real>>,
+    ) -> Result<Pack> {
+        let mut pack = Pack::new(self.cell()?, series, parallel)
+            .and_then(|p| p.with_dynamics(dynamics.or(self.dynamics).unwrap_or_default()))
+            .map_err(|e| anyhow!("cell {}: {e}", self.name))?;
+        pack.set_equivalent_circuit(self.equivalent_circuit(model)?)
+            .map_err(|e| anyhow!("cell {}: [ecm] {e}", self.name))?;
+        Ok(pack)
     }
 
     /// TOML text, with `comment` lines (provenance) above it.

@@ -3,14 +3,14 @@
 //! are relative to the drive file. See `tables/itu-tailless/drive.toml` for an example
 //! with every field explained.
 
-use crate::cellfile::CellFile;
+use crate::cellfile::{CellFile, CellModel};
 use crate::propmap::{self, Coverage, Measured};
 use crate::regress;
 use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use tailless_core::Real;
-use tailless_core::battery::{CellParams, Dynamics, Pack};
+use tailless_core::battery::{CellParams, Dynamics};
 use tailless_core::math::Scalar;
 use tailless_core::propulsion::{
     Drive, Esc, EscEfficiency, Gearbox, Motor, Powertrain, PropellerMap, Wire,
@@ -59,6 +59,10 @@ pub struct BatterySpec {
     /// over the cell file's own.
     #[serde(default)]
     pub dynamics: Option<Dynamics<Real>>,
+    /// Which of the cell file's models the pack flies: `auto` (its `[ecm]` tables when it
+    /// has them, else Tremblay's `[params]`), `tremblay` or `ecm`.
+    #[serde(default)]
+    pub model: CellModel,
     pub series: u16,
     pub parallel: u16,
 }
@@ -354,16 +358,18 @@ impl DriveFile {
         } else {
             CellFile::load(&self.battery.cell)?
         };
-        let dynamics = self.battery.dynamics.or(cell_file.dynamics);
-        let pack = Pack::new(
-            cell_file.cell().map_err(|e| field("battery", e))?,
-            self.battery.series,
-            self.battery.parallel,
-        )
-        .and_then(|p| p.with_dynamics(dynamics.unwrap_or_default()))
-        .map_err(|e| field("battery", e))?;
+        let b = &self.battery;
+        let pack = cell_file
+            .pack(b.series, b.parallel, b.model, b.dynamics)
+            .map_err(|e| anyhow!("battery: {e:#}"))?;
         let m = &self.motor;
         let mut notes = vec![];
+        if pack.equivalent_circuit().is_some() && b.dynamics.is_some() {
+            notes.push(format!(
+                "battery: [battery.dynamics] is the Tremblay cell's and is not used: the cells fly their tabulated equivalent circuit ([ecm] of {}; model = \"tremblay\" flies the dynamics)",
+                cell_file.name
+            ));
+        }
         let resistance = match (m.resistance_ohm, m.mass_kg) {
             (Some(r), _) => r,
             (None, Some(mass)) => {

@@ -1,10 +1,10 @@
 //! The machine-readable results, one form for the CLI's `--json` and the browser's API:
 //! the same field names, with their units, and the same numbers.
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, anyhow};
 use serde_json::{Map, Value, json};
 use tailless_core::Real;
-use tailless_core::battery::Cell;
+use tailless_core::battery::{DynamicState, EcmParams, EcmState, Held, Pack, ZERO_CELSIUS_K};
 use tailless_core::math::Scalar;
 use tailless_core::mission::Summary;
 use tailless_core::performance::{self as perf, Breguet, Climb, Flight};
@@ -272,6 +272,96 @@ pub fn summary_json(s: &Summary, steps: usize) -> Value {
     })
 }
 
+/// The held-edge mask of an equivalent circuit's answer in words ("" when none).
+pub fn held_text(h: Held) -> String {
+    let mut out = vec![];
+    for (flag, name) in [
+        (Held::SOC_LOW, "below the lowest charge"),
+        (Held::SOC_HIGH, "above full"),
+        (
+            Held::COLD,
+            "colder than the tables (resistances on the Arrhenius law)",
+        ),
+        (
+            Held::HOT,
+            "warmer than the tables (resistances on the Arrhenius law)",
+        ),
+    ] {
+        if h.contains(flag) {
+            out.push(name);
+        }
+    }
+    out.join(", ")
+}
+
+/// What one cell still delivers before its cutoff from a rested state of charge, at a
+/// constant current and temperature: the number the estimator uses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChargeToCutoff {
+    pub current_a: f64,
+    pub temperature_k: f64,
+    /// Charge, A·h; energy, W·h; time, s.
+    pub charge_ah: f64,
+    pub energy_wh: f64,
+    pub time_s: f64,
+    /// What the answer leans on: the tables' edges held, or their empty end reached
+    /// before the cutoff ("" when nothing).
+    pub note: String,
+}
+
+impl ChargeToCutoff {
+    pub fn to_json(&self) -> Value {
+        json!({
+            "current_a": self.current_a,
+            "temperature_c": self.temperature_k - ZERO_CELSIUS_K,
+            "charge_ah": self.charge_ah,
+            "energy_wh": self.energy_wh,
+            "time_s": self.time_s,
+            "note": self.note,
+        })
+    }
+}
+
+/// [`ChargeToCutoff`] of a one-cell pack (either kind) from `from_soc` (fraction) rested:
+/// the equivalent circuit's state of charge is of its capacity at the temperature, the
+/// Tremblay cell's of its rated capacity.
+pub fn charge_to_cutoff(
+    cell: &Pack,
+    from_soc: f64,
+    current_a: f64,
+    temperature_k: f64,
+) -> Result<ChargeToCutoff> {
+    if !(0.0..=1.0).contains(&from_soc) {
+        anyhow::bail!("the state of charge to start from is {from_soc}; give 0 to 1 (0 to 100 %)");
+    }
+    let t = Real::of(temperature_k);
+    let full = match cell.equivalent_circuit() {
+        Some(e) => e.capacity_at_ah(t).to_f64(),
+        None => cell.rated_capacity_ah().to_f64(),
+    };
+    let from = Real::of((1.0 - from_soc) * full);
+    let r = cell
+        .to_cutoff(from, &DynamicState::rest(), Real::of(current_a), t)
+        .map_err(|e| {
+            anyhow!(
+                "{current_a} A at {:.1} °C: {e}",
+                temperature_k - ZERO_CELSIUS_K
+            )
+        })?;
+    let mut note = held_text(r.held);
+    if !r.reached_cutoff {
+        note = format!("the tables' empty end before the cutoff; {note}");
+    }
+    Ok(ChargeToCutoff {
+        current_a,
+        temperature_k,
+        charge_ah: r.charge_ah,
+        energy_wh: r.energy_wh,
+        time_s: r.time_s,
+        note,
+    })
+}
+
 /// A discharge curve of one cell: capacity used (A·h) and terminal voltage (V) to the cutoff.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Curve {
@@ -294,13 +384,19 @@ impl Curve {
     }
 }
 
-/// A constant-current discharge (A) at a temperature (K) to the cutoff, `points` points
-/// denser towards the knee.
-pub fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) -> Result<Curve> {
+/// A constant-current discharge (A) at a temperature (K) of a one-cell pack to the
+/// cutoff, `points` points denser towards the knee: the Tremblay cell's static curve, or
+/// the equivalent circuit stepped from rest (its branches charging up as a lab's
+/// discharge does, the cell heating itself).
+pub fn curve_at(cell: &Pack, current_a: f64, temperature_k: f64, points: u32) -> Result<Curve> {
     // A zero current "discharges" nothing: a curve of it would be drawn, and mean nothing.
     if current_a.is_nan() || current_a <= 0.0 {
         anyhow::bail!("a discharge curve needs a current above 0 A, not {current_a} A");
     }
+    if let Some(e) = cell.equivalent_circuit() {
+        return table_curve(e, current_a, temperature_k, points);
+    }
+    let cell = cell.cell();
     let (i, t) = (Real::of(current_a), Real::of(temperature_k));
     let q_end = cell
         .capacity_to_cutoff_ah(i, t)
@@ -309,9 +405,7 @@ pub fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) ->
     let mut capacity_ah = Vec::new();
     let mut voltage_v = Vec::new();
     for k in 0..points {
-        // Denser towards the end, where the voltage falls off the knee.
-        let s = k as Real / (points - 1) as Real;
-        let q = q_end * (0.3 * s + 0.7 * (1.0 - (1.0 - s) * (1.0 - s)));
+        let q = q_end * knee_spaced(k, points) as Real;
         capacity_ah.push(js(q));
         voltage_v.push(js(cell.voltage_v(q.min(q_end), i, t)?));
     }
@@ -321,5 +415,46 @@ pub fn curve_at(cell: &Cell, current_a: f64, temperature_k: f64, points: u32) ->
         voltage_v,
         capacity_to_cutoff_ah: js(q_end),
         energy_wh,
+    })
+}
+
+/// The fraction of the way to the end of the `k`-th of `points`: denser towards the end,
+/// where the voltage falls off the knee.
+fn knee_spaced(k: u32, points: u32) -> f64 {
+    let s = f64::from(k) / f64::from(points.max(2) - 1);
+    0.3 * s + 0.7 * (1.0 - (1.0 - s) * (1.0 - s))
+}
+
+fn table_curve(
+    e: &EcmParams<Real>,
+    current_a: f64,
+    temperature_k: f64,
+    points: u32,
+) -> Result<Curve> {
+    let (i, t) = (Real::of(current_a), Real::of(temperature_k));
+    let cut = e
+        .to_cutoff(&EcmState::rested(0.0), i, t)
+        .map_err(|err| anyhow!("discharge at {current_a} A: {err}"))?;
+    // Steps of at most 0.5 % of the charge between the points, as the cutoff's search
+    // takes them.
+    let most = e.capacity_at_ah(t).to_f64() / 200.0;
+    let mut s = EcmState::rested(0.0);
+    let mut capacity_ah = Vec::new();
+    let mut voltage_v = Vec::new();
+    for k in 0..points {
+        let q = cut.charge_ah * knee_spaced(k, points);
+        while s.charge_used_ah < q - 1e-12 {
+            let dq = (q - s.charge_used_ah).min(most);
+            e.step(&mut s, i, t, Real::of(dq * 3600.0 / current_a));
+        }
+        capacity_ah.push(s.charge_used_ah);
+        voltage_v.push(js(e.terminal_v(&s, i, t).0));
+    }
+    Ok(Curve {
+        current_a,
+        capacity_ah,
+        voltage_v,
+        capacity_to_cutoff_ah: cut.charge_ah,
+        energy_wh: cut.energy_wh,
     })
 }

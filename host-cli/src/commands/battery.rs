@@ -14,16 +14,26 @@ use tailless_core::battery::{Cell, CellParams, Dynamics, Saturation};
 use tailless_core::math::Scalar;
 use tailless_formats::report::{Curve, curve_at};
 
+/// The model a one-cell pack answers on, in words.
+pub fn model_name(cell: &tailless_core::battery::Pack) -> &'static str {
+    if cell.equivalent_circuit().is_some() {
+        "equivalent circuit ([ecm], stepped from rest)"
+    } else {
+        "Tremblay ([params], static curve)"
+    }
+}
+
 pub fn curve(a: &CurveArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
+    let one = file.pack(1, 1, a.model.into(), None)?;
     let q0 = Scalar::to_f64(cell.nominal_capacity_ah());
     // Each current's failure names it as typed (a zero one, refused by `curve_at`, too).
     let curves: Vec<Curve> = a
         .current
         .iter()
         .map(|c| {
-            curve_at(&cell, c.amperes(q0), a.temperature, a.points).with_context(|| match c {
+            curve_at(&one, c.amperes(q0), a.temperature, a.points).with_context(|| match c {
                 tailless_formats::units::Current::Amperes(x) => format!("--current {x} A"),
                 tailless_formats::units::Current::CRate(x) => format!("--current {x}C"),
             })
@@ -31,8 +41,10 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
         .collect::<Result<_>>()?;
     let first = &curves[0];
     let pr = &file.params;
+    let table = one.equivalent_circuit().is_some();
     let mut warnings: Vec<String> = Vec::new();
-    if pr.alpha_k == 0.0
+    if !table
+        && pr.alpha_k == 0.0
         && pr.beta_k == 0.0
         && pr.gamma_ah_per_k == 0.0
         && (a.temperature - pr.reference_temperature_k.to_f64()).abs() > 0.5
@@ -44,12 +56,13 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
             pr.reference_temperature_k.to_f64() - 273.15
         ));
     }
+    let model = model_name(&one);
     let mut text = format!(
-        "{} ({}), {:.3} Ah nominal, cutoff {:.2} V, at {:.1} °C\n\n  current (A)   C-rate   to cutoff (Ah)   energy (Wh)   mean voltage (V)\n",
+        "{} ({}), {:.3} Ah nominal, cutoff {:.2} V, at {:.1} °C, {model}\n\n  current (A)   C-rate   to cutoff (Ah)   energy (Wh)   mean voltage (V)\n",
         file.name,
         file.chemistry,
         q0,
-        cell.cutoff_v(),
+        one.cutoff_v(),
         a.temperature - 273.15
     );
     for c in &curves {
@@ -108,6 +121,7 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
     }
     let mut json = first.to_json();
     json["cell"] = json!(file.name);
+    json["model"] = json!(if table { "ecm" } else { "tremblay" });
     json["temperature_k"] = json!(a.temperature);
     json["curves"] = curves.iter().map(Curve::to_json).collect();
     json["warnings"] = json!(warnings);
@@ -389,14 +403,10 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
         }
         json["ecm"] = json!({ "files": ecm });
         if let Some(path) = &a.svg {
-            let title = format!(
-                "{}: voltage error against charge (last 10 % of each log in markers)",
-                file.name
-            );
-            write_atomic(
-                path,
-                super::battery_ecm::error_svg(&title, p, &files, None).as_bytes(),
-            )?;
+            let svg = super::battery_ecm::error_svg(&file.name, &files, |_, d| {
+                super::battery_ecm::ecm_series(p, d, 1.0)
+            });
+            write_atomic(path, svg.as_bytes())?;
             let _ = writeln!(text, "wrote {}", path.display());
         }
         write_comparison(
@@ -409,13 +419,24 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
         )?;
         return Ok(Output { json, text });
     }
-    let title = format!("{}: model against measured discharges", file.name);
+    // The error against the charge, its last tenth marked: where the Tremblay form is
+    // weakest, as the equivalent circuit's check draws it.
+    if let Some(path) = &a.svg {
+        let svg = super::battery_ecm::error_svg(&file.name, &files, |_, d| {
+            (
+                d.capacity_ah.clone(),
+                fit::predict_with(&cell, file.dynamics.as_ref(), d),
+            )
+        });
+        write_atomic(path, svg.as_bytes())?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
     write_comparison(
         &mut text,
-        &title,
+        "",
         (&cell, file.dynamics.as_ref()),
         &files,
-        a.svg.as_deref(),
+        None,
         a.csv.as_deref(),
     )?;
     Ok(Output { json, text })
@@ -568,15 +589,11 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
     let svg = match &ecm {
         Some((r, p)) => {
             if let Some(path) = &a.svg {
-                let title = format!(
-                    "{}: voltage error against charge (last 10 % of each log in markers)",
-                    a.name
-                );
-                write_atomic(
-                    path,
-                    super::battery_ecm::error_svg(&title, p, &files, Some(&r.charge_scales))
-                        .as_bytes(),
-                )?;
+                let svg = super::battery_ecm::error_svg(&a.name, &files, |k, d| {
+                    let scale = r.charge_scales.get(k).copied().unwrap_or(1.0);
+                    super::battery_ecm::ecm_series(p, d, scale)
+                });
+                write_atomic(path, svg.as_bytes())?;
                 let _ = writeln!(text, "wrote {}", path.display());
             }
             None

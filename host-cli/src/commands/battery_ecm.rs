@@ -8,12 +8,13 @@ use crate::battery::ecm_fit::{self, EcmFitOptions, EcmFitReport, resync};
 use crate::cli::CapacityArgs;
 use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
-use anyhow::{Result, anyhow};
+use anyhow::{Context, Result};
 use serde_json::json;
 use std::fmt::Write;
 use tailless_core::Real;
-use tailless_core::battery::{EcmParams, EcmState, Held};
+use tailless_core::battery::{EcmParams, Held};
 use tailless_core::math::Scalar;
+use tailless_formats::report::{ChargeToCutoff, charge_to_cutoff, held_text};
 
 /// Whether `auto` picks the equivalent circuit: the logs carry current steps (pulses, a
 /// drive cycle) or lie at several temperatures.
@@ -47,29 +48,6 @@ pub fn fit(
     )
 }
 
-/// The held-edge mask in words.
-fn held_text(h: u8) -> String {
-    let h = Held(h);
-    let mut out = vec![];
-    for (flag, name) in [
-        (Held::SOC_LOW, "below the lowest charge"),
-        (Held::SOC_HIGH, "above full"),
-        (
-            Held::COLD,
-            "colder than the tables (resistances on the Arrhenius law)",
-        ),
-        (
-            Held::HOT,
-            "warmer than the tables (resistances on the Arrhenius law)",
-        ),
-    ] {
-        if h.contains(flag) {
-            out.push(name);
-        }
-    }
-    out.join(", ")
-}
-
 pub fn scores_text(scores: &[Score]) -> String {
     let mut t = String::from(
         "  file                                      T (°C)   points   rms (mV)   max (mV)   last 10 % rms (mV)   charge to cutoff: log / model (A·h), error (% of capacity)\n",
@@ -98,7 +76,7 @@ pub fn scores_text(scores: &[Score]) -> String {
                 t,
                 "  note: {}: read where the tables are held: {}",
                 short(&s.path),
-                held_text(s.held)
+                held_text(Held(s.held))
             );
         }
     }
@@ -149,24 +127,29 @@ pub fn scores(p: &EcmParams<Real>, files: &[Discharge]) -> Vec<Score> {
 
 /// The voltage error against the charge used, one colour per log, its last tenth of the
 /// charge drawn in markers: where the cutoff is decided.
+/// The model's voltage error against the charge used, one line per log and its last
+/// tenth of charge in markers: where a model's end of discharge shows. `series` gives a
+/// log's charge used (A·h) and the model's voltage (V) at each of its rows.
 pub fn error_svg(
-    title: &str,
-    p: &EcmParams<Real>,
+    cell_name: &str,
     files: &[Discharge],
-    charge_scales: Option<&[f64]>,
+    series: impl Fn(usize, &Discharge) -> (Vec<f64>, Vec<Option<f64>>),
 ) -> String {
-    let mut chart = Chart::new(title, "Charge used (A·h)", "Model − measured (mV)");
+    let title =
+        format!("{cell_name}: voltage error against charge (last 10 % of each log in markers)");
+    let mut chart = Chart::new(&title, "Charge used (A·h)", "Model − measured (mV)");
     for (k, d) in files.iter().enumerate() {
-        let scale = charge_scales.and_then(|s| s.get(k)).copied().unwrap_or(1.0);
-        let (model, _, plan) = predict_scaled(p, d, resync(p, d).as_deref(), scale);
-        let q_end = plan.charge_ah.iter().copied().fold(0.0, f64::max);
+        let (charge_ah, model) = series(k, d);
+        let q_end = charge_ah.iter().copied().fold(0.0, f64::max);
         let mut body = vec![];
         let mut tail = vec![];
         let stride = (d.len() / 1500).max(1);
         for (i, m) in model.iter().enumerate().step_by(stride) {
-            let Some(m) = m else { continue };
-            let point = (plan.charge_ah[i], (m - d.voltage_v[i]) * 1e3);
-            if plan.charge_ah[i] >= 0.9 * q_end {
+            let (Some(m), Some(&q)) = (m, charge_ah.get(i)) else {
+                continue;
+            };
+            let point = (q, (m - d.voltage_v[i]) * 1e3);
+            if q >= 0.9 * q_end {
                 tail.push(point);
             } else {
                 body.push(point);
@@ -183,6 +166,17 @@ pub fn error_svg(
     }
     chart.level(0.0, "", crate::plot::Axis::Left);
     chart.to_svg()
+}
+
+/// [`error_svg`]'s series of an equivalent circuit over a log, at the log's charge scale
+/// (a slow discharge's own, from the fit).
+pub fn ecm_series(
+    p: &EcmParams<Real>,
+    d: &Discharge,
+    charge_scale: f64,
+) -> (Vec<f64>, Vec<Option<f64>>) {
+    let (model, _, plan) = predict_scaled(p, d, resync(p, d).as_deref(), charge_scale);
+    (plan.charge_ah, model)
 }
 
 /// OCV, R0 and R1 against the state of charge, one curve per temperature of the tables.
@@ -240,73 +234,40 @@ pub fn tables_svg(name: &str, p: &EcmParams<Real>) -> String {
 
 pub fn capacity(a: &CapacityArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
+    let one = file.pack(1, 1, a.model.into(), None)?;
     let mut rows = vec![];
     let mut text = String::new();
-    let model = if file.ecm.is_some() {
-        "equivalent circuit ([ecm])"
-    } else {
-        "Tremblay ([params]; no [ecm] tables)"
-    };
     let _ = writeln!(
         text,
-        "{}: charge and energy to the cutoff from {:.0} % charge, rested, {model}",
+        "{}: charge and energy to the cutoff from {:.0} % charge, rested, {}",
         file.name,
-        a.from_soc * 100.0
+        a.from_soc * 100.0,
+        super::battery::model_name(&one)
     );
     let _ = writeln!(
         text,
         "  current (A)   T (°C)   charge (A·h)   energy (W·h)   time (min)   note"
     );
+    // A C-rate is of the label's capacity: the tables' at their warmest, else [params]'.
+    let q0 = match one.equivalent_circuit() {
+        Some(e) => e.rated_capacity_ah().to_f64(),
+        None => file.cell()?.nominal_capacity_ah().to_f64(),
+    };
     for &t in &a.temperature {
         for c in &a.current {
-            let row = match &file.ecm {
-                Some(p) => {
-                    let q0 = p.rated_capacity_ah().to_f64();
-                    let i = c.amperes(q0);
-                    let from = (1.0 - a.from_soc) * p.capacity_at_ah(Real::of(t)).to_f64();
-                    let r = p
-                        .to_cutoff(&EcmState::rested(from), Real::of(i), Real::of(t))
-                        .map_err(|e| anyhow!("--current {i} A at {:.1} °C: {e}", t - 273.15))?;
-                    let mut note = held_text(r.held.0);
-                    if !r.reached_cutoff {
-                        note = format!("tables' empty end before the cutoff; {note}");
-                    }
-                    (i, t, r.charge_ah, r.energy_wh, r.time_s, note)
-                }
-                None => {
-                    let cell = file.cell()?;
-                    let q0 = cell.nominal_capacity_ah().to_f64();
-                    let i = c.amperes(q0);
-                    let full = cell
-                        .capacity_to_cutoff_ah(Real::of(i), Real::of(t))
-                        .map_err(|e| anyhow!("--current {i} A at {:.1} °C: {e}", t - 273.15))?
-                        .to_f64();
-                    let energy = cell
-                        .energy_to_cutoff_wh(Real::of(i), Real::of(t))
-                        .map_err(|e| anyhow!("--current {i} A at {:.1} °C: {e}", t - 273.15))?
-                        .to_f64();
-                    let used = (1.0 - a.from_soc) * cell.rated_capacity_ah().to_f64();
-                    let q = (full - used).max(0.0);
-                    let e = energy * q / full.max(1e-9);
-                    let note = if a.from_soc < 1.0 {
-                        "energy pro rata from full".to_string()
-                    } else {
-                        String::new()
-                    };
-                    (i, t, q, e, q / i * 3600.0, note)
-                }
-            };
+            let r = charge_to_cutoff(&one, a.from_soc, c.amperes(q0), t)
+                .with_context(|| "--current, --temperature or --from-soc")?;
             let _ = writeln!(
                 text,
                 "  {:>11.3}   {:>6.1}   {:>12.4}   {:>12.3}   {:>10.1}   {}",
-                row.0,
-                row.1 - 273.15,
-                row.2,
-                row.3,
-                row.4 / 60.0,
-                row.5
+                r.current_a,
+                r.temperature_k - 273.15,
+                r.charge_ah,
+                r.energy_wh,
+                r.time_s / 60.0,
+                r.note
             );
-            rows.push(row);
+            rows.push(r);
         }
     }
     if let Some(path) = &a.csv {
@@ -315,12 +276,12 @@ pub fn capacity(a: &CapacityArgs) -> Result<Output> {
             let _ = writeln!(
                 csv,
                 "{},{},{},{},{},\"{}\"",
-                r.0,
-                r.1 - 273.15,
-                r.2,
-                r.3,
-                r.4,
-                r.5
+                r.current_a,
+                r.temperature_k - 273.15,
+                r.charge_ah,
+                r.energy_wh,
+                r.time_s,
+                r.note
             );
         }
         write_atomic(path, csv.as_bytes())?;
@@ -329,12 +290,9 @@ pub fn capacity(a: &CapacityArgs) -> Result<Output> {
     Ok(Output {
         json: json!({
             "cell": file.name,
-            "model": if file.ecm.is_some() { "ecm" } else { "tremblay" },
+            "model": if one.equivalent_circuit().is_some() { "ecm" } else { "tremblay" },
             "from_soc": a.from_soc,
-            "answers": rows.iter().map(|r| json!({
-                "current_a": r.0, "temperature_c": r.1 - 273.15, "charge_ah": r.2,
-                "energy_wh": r.3, "time_s": r.4, "note": r.5,
-            })).collect::<Vec<_>>(),
+            "answers": rows.iter().map(ChargeToCutoff::to_json).collect::<Vec<_>>(),
         }),
         text,
     })

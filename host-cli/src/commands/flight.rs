@@ -61,13 +61,17 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
     }
     if let Some(path) = &a.csv {
         // Cells with dynamics: their state too (the RC branches' voltages, the filtered
-        // current, the cells' temperature), so the sag and its recovery can be read.
+        // current or the table cell's hysteresis, the cells' temperature), so the sag and
+        // its recovery can be read.
         let pack = lv.vehicle.powertrain().pack();
-        let dynamic = !pack.dynamics().is_static();
+        let dynamic = !pack.is_static();
+        let table = pack.equivalent_circuit().is_some();
         let mut csv = String::from(
             "segment,time_s,altitude_m,airspeed_m_s,air_distance_m,ground_distance_m,capacity_used_ah,energy_wh,gamma_rad,cl,cd,pack_current_a,cell_voltage_v,throttle",
         );
-        if dynamic {
+        if table {
+            csv.push_str(",hysteresis_v,rc1_v,rc2_v,cell_temperature_c");
+        } else if dynamic {
             csv.push_str(",filtered_current_a,rc1_v,rc2_v,cell_temperature_c");
         }
         csv.push('\n');
@@ -95,11 +99,15 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
                 let ambient =
                     tailless_core::atmosphere::air(p.altitude_m, m.settings().temperature_offset_k)
                         .map_or(f64::NAN, |air| air.temperature_k.to_f64());
-                let t = pack.dynamics().cell_temperature_k(c, real(ambient));
+                let t = pack.cell_temperature_k(c, real(ambient));
                 let _ = write!(
                     csv,
                     ",{},{},{},{}",
-                    js(c.filtered_current_a),
+                    js(if table {
+                        c.hysteresis_v
+                    } else {
+                        c.filtered_current_a
+                    }),
                     js(c.rc_v[0]),
                     js(c.rc_v[1]),
                     t.to_f64() - ZERO_CELSIUS_K

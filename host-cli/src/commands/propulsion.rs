@@ -58,6 +58,16 @@ fn warnings(s: &CircuitState, d: &LoadedDrive) -> Vec<String> {
     rating_warnings(s, &d.powertrain)
 }
 
+/// Which model the pack's cells fly: `ecm` (their tabulated equivalent circuit) or
+/// `tremblay`.
+fn cell_model(pack: &tailless_core::battery::Pack) -> &'static str {
+    if pack.equivalent_circuit().is_some() {
+        "ecm"
+    } else {
+        "tremblay"
+    }
+}
+
 pub fn point(a: &PointArgs) -> Result<Output> {
     let st = setup(&a.flight)?;
     let p = &st.drive.powertrain;
@@ -75,14 +85,16 @@ pub fn point(a: &PointArgs) -> Result<Output> {
     obj.insert("density_kg_m3".into(), json!(js(real(st.density_kg_m3))));
     obj.insert("temperature_k".into(), json!(js(real(st.temperature_k))));
     obj.insert("capacity_used_ah".into(), json!(st.capacity_used_ah));
+    obj.insert("cell_model".into(), json!(cell_model(p.pack())));
     obj.insert("warnings".into(), json!(warn));
     obj.insert("propeller_map".into(), coverage_json(&st.drive));
     let mut text = format!(
-        "{} drive(s), {}S{}P {}, at {:.1} m/s, {:.0} m, {:.1} °C, {:.2} Ah used\n",
+        "{} drive(s), {}S{}P {} ({}), at {:.1} m/s, {:.0} m, {:.1} °C, {:.2} Ah used\n",
         p.drives(),
         p.pack().series(),
         p.pack().parallel(),
         st.drive.cell_name,
+        cell_model(p.pack()),
         a.airspeed,
         st.altitude_m,
         st.temperature_k - 273.15,

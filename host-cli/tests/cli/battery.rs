@@ -49,6 +49,8 @@ fn soc_inverts_the_curve() {
         "curve",
         "--cell",
         "molicel-p42a",
+        "--model",
+        "tremblay",
         "--current",
         "4.2A",
     ]);
@@ -604,9 +606,77 @@ fn a_tremblay_cell_answers_charge_to_cutoff_too() {
         (q[0] - 2.289).abs() < 0.03 && (q[1] - 2.245).abs() < 0.05,
         "{q:?}"
     );
-    // A preset with its equivalent circuit answers by it.
+    // From part way: the charge less exactly what was taken (the state of charge is of
+    // the rated capacity), and less energy than pro rata (the upper part is the higher
+    // voltage).
+    let from = |soc: &str| {
+        let a = json(&[
+            "battery",
+            "capacity",
+            "--cell",
+            "lipo-enertech-2280",
+            "--current",
+            "2.28A",
+            "--from-soc",
+            soc,
+        ]);
+        (
+            f(&a["answers"][0], "charge_ah"),
+            f(&a["answers"][0], "energy_wh"),
+        )
+    };
+    let ((q50, e50), (q75, _)) = (from("50%"), from("75%"));
+    let e0 = f(&v["answers"][0], "energy_wh");
+    assert!(
+        ((q[0] - q50) - 2.0 * (q[0] - q75)).abs() < 1e-5,
+        "{q50} {q75} {}",
+        q[0]
+    );
+    assert!(
+        e50 < e0 * q50 / q[0] && e50 > 0.8 * e0 * q50 / q[0],
+        "{e50} of {e0}"
+    );
+    // A preset with its equivalent circuit answers by it, unless told otherwise.
     let v = json(&["battery", "capacity", "--cell", "molicel-p42a"]);
     assert_eq!(v["model"], "ecm");
+    let v = json(&[
+        "battery",
+        "capacity",
+        "--cell",
+        "molicel-p42a",
+        "--model",
+        "tremblay",
+    ]);
+    assert_eq!(v["model"], "tremblay");
+    let e = fails(&[
+        "battery",
+        "capacity",
+        "--cell",
+        "lipo-enertech-2280",
+        "--model",
+        "ecm",
+    ]);
+    assert!(e.contains("no [ecm] tables"), "{e}");
+    // Its check plots the error against the charge, the last tenth marked, as a table
+    // cell's does.
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("check.svg");
+    json(&[
+        "battery",
+        "check",
+        "--cell",
+        "lipo-enertech-2280",
+        &fix("enertech_2C.csv"),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    let svg = std::fs::read_to_string(svg).unwrap();
+    assert!(
+        svg.contains("Model − measured (mV)")
+            && svg.contains("enertech_2C.csv, last 10 % of its charge"),
+        "{}",
+        &svg[..400.min(svg.len())]
+    );
 }
 
 /// The Panasonic HPPC as the lab publishes it (no charge after its 13 time gaps), with its

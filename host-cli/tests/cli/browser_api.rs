@@ -172,6 +172,70 @@ fn discharge_curves_are_the_cells() {
 }
 
 #[test]
+fn charge_to_cutoff_on_a_table_cell_is_the_clis() {
+    // The ITU aircraft on Molicel P42A cells flying their [ecm] tables: the page's answer
+    // from the bundle's cells is `battery capacity`'s from the cell file, to the bit; its
+    // curves are the tables' too.
+    if !f32_core() {
+        return;
+    }
+    let mut s = Session::itu().unwrap();
+    let bytes = std::fs::read("../tests/data/itu-molicel/bundle.bin").unwrap();
+    let h = s.load(&bytes, "itu-molicel.bin").unwrap();
+    assert_eq!(h["pack"]["cell_model"], "ecm");
+    assert_eq!(h["pack"]["cell_cutoff_v"], serde_json::json!(2.52));
+    let page = s.charge_to_cutoff(&[2.0, 10.0], 273.15, 0.6).unwrap();
+    let cli = json(&[
+        "battery",
+        "capacity",
+        "--cell",
+        "molicel-p42a",
+        "--current",
+        "2A,10A",
+        "--temperature",
+        "0C",
+        "--from-soc",
+        "60%",
+    ]);
+    assert_eq!(page["model"], "ecm");
+    assert_eq!(cli["answers"], page["answers"]);
+    // 0 °C is colder than the one temperature the preset was fitted at: said.
+    assert!(
+        page["answers"][0]["note"]
+            .as_str()
+            .unwrap()
+            .contains("colder")
+    );
+    let curves = s.discharge(&[4.2], 298.15, 30).unwrap();
+    let cli_curve = json(&[
+        "battery",
+        "curve",
+        "--cell",
+        "molicel-p42a",
+        "--current",
+        "4.2A",
+        "--points",
+        "30",
+    ]);
+    assert_eq!(cli_curve["model"], "ecm");
+    for f in [
+        "capacity_ah",
+        "voltage_v",
+        "capacity_to_cutoff_ah",
+        "energy_wh",
+    ] {
+        assert_eq!(cli_curve["curves"][0][f], curves["curves"][0][f], "{f}");
+    }
+    // The Tremblay ITU pack answers too, from a state of charge outside 0–100 % refused.
+    s.load(&std::fs::read(BUNDLE).unwrap(), "bundle.bin")
+        .unwrap();
+    let t = s.charge_to_cutoff(&[3.0], 298.15, 1.0).unwrap();
+    assert_eq!(t["model"], "tremblay");
+    let e = s.charge_to_cutoff(&[3.0], 298.15, 1.5).unwrap_err();
+    assert!(e.contains("1.5") && e.contains("0 to 1"), "{e}");
+}
+
+#[test]
 fn a_drive_from_parts_is_the_drive_files() {
     if !f32_core() {
         return;

@@ -361,3 +361,95 @@ fn a_cell_with_dynamics_sags_in_the_climb_and_recovers_in_the_loiter() {
         climb_end["cell_temperature_c"]
     );
 }
+
+/// The ITU vehicle's files in a fresh directory, its drive's cell replaced by `battery`
+/// lines.
+fn itu_with_battery(battery: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for file in ["vehicle.toml", "prop_12x8_map.csv", "mission.toml"] {
+        std::fs::copy(itu(file), dir.path().join(file)).unwrap();
+    }
+    let drive = std::fs::read_to_string(itu("drive.toml"))
+        .unwrap()
+        .replacen("cell = \"li-ion-8000-16c\"\n", battery, 1);
+    std::fs::write(dir.path().join("drive.toml"), drive).unwrap();
+    dir
+}
+
+#[test]
+fn a_drive_on_a_tabulated_cell_flies_it_and_its_bundle_carries_it() {
+    // The Molicel P42A preset has [ecm] tables beside its Tremblay [params]: a drive
+    // flies the tables unless it asks for Tremblay, says so, and the bundle carries them.
+    let fly = |battery: &str| {
+        let dir = itu_with_battery(battery);
+        let p = |f: &str| dir.path().join(f).display().to_string();
+        let point = json(&[
+            "propulsion",
+            "--drive",
+            &p("drive.toml"),
+            "--throttle",
+            "0.8",
+            "--airspeed",
+            "15",
+            "--altitude",
+            "1000 ft",
+            "--capacity-used",
+            "2Ah",
+        ]);
+        let b = json(&["bundle", "--vehicle", &p("vehicle.toml"), "-o", &p("v.bin")]);
+        let from_bundle = json(&[
+            "mission",
+            "--vehicle",
+            &p("v.bin"),
+            "--mission",
+            &p("mission.toml"),
+        ]);
+        let csv = dir.path().join("m.csv");
+        let from_toml = json(&[
+            "mission",
+            "--vehicle",
+            &p("vehicle.toml"),
+            "--mission",
+            &p("mission.toml"),
+            "--csv",
+            csv.to_str().unwrap(),
+        ]);
+        assert_eq!(from_toml["total_time_s"], from_bundle["total_time_s"]);
+        let header = std::fs::read_to_string(csv)
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .to_string();
+        (point, b["bytes"].as_u64().unwrap(), from_toml, header)
+    };
+    let (point, bytes, table, header) = fly("cell = \"molicel-p42a\"\n");
+    let (point_t, bytes_t, tremblay, header_t) =
+        fly("cell = \"molicel-p42a\"\nmodel = \"tremblay\"\n");
+    assert_eq!(point["cell_model"], "ecm");
+    assert_eq!(point_t["cell_model"], "tremblay");
+    // 315 f32 scalars and two counts more in the bundle.
+    assert_eq!(bytes - bytes_t, 1262);
+    assert!(
+        header.ends_with(",hysteresis_v,rc1_v,rc2_v,cell_temperature_c"),
+        "{header}"
+    );
+    assert!(!header_t.contains("rc1_v"), "{header_t}");
+    // Two models of one cell: the same flight within a few per cent, not to the second.
+    let (a, b) = (f(&table, "total_time_s"), f(&tremblay, "total_time_s"));
+    assert!(
+        (a - b).abs() > 10.0 && (a / b - 1.0).abs() < 0.1,
+        "{a} vs {b}"
+    );
+    assert!(f(&point, "pack_voltage_v") != f(&point_t, "pack_voltage_v"));
+    // A drive that asks for tables its cell does not have is told which.
+    let dir = itu_with_battery("cell = \"li-ion-8000-16c\"\nmodel = \"ecm\"\n");
+    let e = fails(&[
+        "mission",
+        "--vehicle",
+        dir.path().join("vehicle.toml").to_str().unwrap(),
+        "--mission",
+        dir.path().join("mission.toml").to_str().unwrap(),
+    ]);
+    assert!(e.contains("no [ecm] tables"), "{e}");
+}

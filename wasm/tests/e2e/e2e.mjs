@@ -253,6 +253,23 @@ try {
   await page.setInputFiles("#bundle", { name: "f64.bin", mimeType: "application/octet-stream", buffer: wide });
   await errorAt("#bundle-error", ["64-bit", "32-bit"], "a bundle of the other scalar width");
   if (!(await page.textContent("#headline")).includes("itu-tailless")) fail("the example is not back after a refused bundle");
+  // The ITU aircraft on Molicel P42A cells flying their equivalent circuit: the charge to
+  // cutoff from 60 % at 2 and 10 A, 0 °C, is `battery capacity`'s, and the page says the
+  // tables were read colder than they reach.
+  const molicel = readFileSync(join(root, "tests/data/itu-molicel/bundle.bin"));
+  await page.setInputFiles("#bundle", { name: "itu-molicel.bin", mimeType: "application/octet-stream", buffer: molicel });
+  await page.waitForFunction(() => document.querySelector("#headline").textContent.includes("itu-molicel.bin"));
+  await page.fill("#battery-form [name=currents]", "2, 10");
+  await page.fill("#battery-form [name=temperature]", "0");
+  await page.fill("#battery-form [name=from_soc]", "60");
+  await page.waitForFunction(() => JSON.parse(document.querySelector("#cutoff-result").dataset.json || "{}").from_soc === 0.6
+    && JSON.parse(document.querySelector("#cutoff-result").dataset.json).temperature_k === 273.15);
+  const cutoff = await json("#cutoff-result");
+  if (cutoff.model !== "ecm") fail(`charge to cutoff: model ${cutoff.model}, want the bundle's equivalent circuit`);
+  if (JSON.stringify(cutoff.answers) !== JSON.stringify(cli("capacity_molicel.json").answers)) fail("charge to cutoff: not the CLI's battery capacity");
+  if (!(await page.textContent("#cutoff-result")).includes("colder than the tables")) fail("charge to cutoff: the cold hold not said");
+  await page.locator("#battery").screenshot({ path: join(shots, "battery.png") });
+  for (const [name, v] of [["currents", "1, 3, 8"], ["temperature", "25"], ["from_soc", "100"]]) await page.fill(`#battery-form [name=${name}]`, v);
   // Dropped as a file, the real bundle loads.
   const dt = await page.evaluateHandle((bytes) => {
     const d = new DataTransfer();

@@ -209,9 +209,19 @@ fn case_inputs(
                 c.capacity_ah *= keep;
                 c.nominal_capacity_ah = c.nominal_capacity_ah.map(|q| q * keep);
                 let cell = Cell::new(c).map_err(|e| anyhow!("cell_age: {e}"))?;
+                let old = base.powertrain().pack();
                 pack = Pack::new(cell, pack.series(), pack.parallel())
-                    .and_then(|p| p.with_dynamics(*base.powertrain().pack().dynamics()))
+                    .and_then(|p| p.with_dynamics(*old.dynamics()))
                     .map_err(|e| anyhow!("cell_age: {e}"))?;
+                // The tabulated cell ages as its capacities shrink alike.
+                if let Some(e) = old.equivalent_circuit() {
+                    let mut aged = *e;
+                    for q in &mut aged.capacity_ah {
+                        *q *= keep;
+                    }
+                    pack.set_equivalent_circuit(Some(&aged))
+                        .map_err(|e| anyhow!("cell_age: {e}"))?;
+                }
             }
         }
     }
