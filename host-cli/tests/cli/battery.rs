@@ -288,9 +288,13 @@ fn drive_cycles_and_pulse_tests_replay_through_the_static_model() {
 fn fit_then_check(logs: &[&str], dynamics: &str, predict: &[&str]) -> Vec<f64> {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cell.toml");
+    // The Tremblay cell's figures: the tables, which `auto` would fit beside it for the
+    // pulses, are tested on their own.
     let v = fit_logs(
         logs,
         &[
+            "--model",
+            "tremblay",
             "--nominal-capacity",
             "2.9Ah",
             "--dynamics",
@@ -347,7 +351,7 @@ fn the_cold_drive_cycle_from_warmer_ones() {
 /// and the reason said (the fit used to stop with e0_v = −2.5 outside [0.1, 10]).
 #[test]
 fn temperatures_fit_their_terms_and_never_an_invalid_cell() {
-    let cap = ["--nominal-capacity", "3.0Ah"];
+    let cap = ["--model", "tremblay", "--nominal-capacity", "3.0Ah"];
     let v = fit_logs(
         &["efset18650_25C_derived.csv", "efset18650_n10C_derived.csv"],
         &cap,
@@ -448,6 +452,8 @@ fn the_cells_heating_follows_its_measured_temperature_on_unseen_drive_cycles() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cell.toml");
     let flags = [
+        "--model",
+        "tremblay",
         "--nominal-capacity",
         "2.9Ah",
         "--dynamics",
