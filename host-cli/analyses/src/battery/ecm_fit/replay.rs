@@ -315,7 +315,14 @@ pub fn score_scaled<S: Scalar>(
     capacity_ah: f64,
     charge_scale: f64,
 ) -> Score {
-    let (model, held, plan) = predict_scaled(p, d, after_gaps, charge_scale);
+    // One replay for the voltages and the charge to cutoff alike, at the log's scale.
+    let all_rows: Vec<usize> = (0..d.len()).collect();
+    let plan = plan(d, after_gaps, &all_rows);
+    let (replayed, held, end) = run_scaled(p, &plan, charge_scale);
+    let mut model = vec![None; d.len()];
+    for &(row, v) in &replayed {
+        model[row] = Some(v);
+    }
     let q_end = plan.charge_ah.iter().copied().fold(0.0, f64::max);
     let mut all = (0.0, 0usize, 0.0f64);
     let mut tail = (0.0, 0usize);
@@ -333,7 +340,8 @@ pub fn score_scaled<S: Scalar>(
     let cutoff = p.cutoff_v.to_f64();
     let lowest_loaded = lowest_loaded_v(d);
     let charge_to_cutoff = (lowest_loaded < cutoff + REACHES_CUTOFF_V).then(|| {
-        let model_ah = charge_at_model_cutoff(p, d, &plan).unwrap_or(q_end);
+        let model_ah =
+            charge_at_model_cutoff(p, d, &plan, &replayed, &end, charge_scale).unwrap_or(q_end);
         ChargeToCutoff {
             measured_ah: q_end,
             model_ah,
@@ -356,12 +364,18 @@ pub fn score_scaled<S: Scalar>(
 /// voltage the log ended at under load (its lowest loaded voltage, or the cutoff if that
 /// is higher: a 1 Hz average of a test stopped at 2.5 V reads a little above it), going on
 /// at the log's last loaded current past its end if it has not by then, A·h.
-fn charge_at_model_cutoff<S: Scalar>(p: &EcmParams<S>, d: &Discharge, plan: &Plan) -> Option<f64> {
+fn charge_at_model_cutoff<S: Scalar>(
+    p: &EcmParams<S>,
+    d: &Discharge,
+    plan: &Plan,
+    replayed: &[(usize, f64)],
+    end: &EcmState<S>,
+    charge_scale: f64,
+) -> Option<f64> {
     let lowest_loaded = lowest_loaded_v(d);
     let level = lowest_loaded.max(p.cutoff_v.to_f64());
-    let (v, _, end) = run(p, plan);
     let mut prev: Option<(f64, f64)> = None;
-    for (row, m) in v {
+    for &(row, m) in replayed {
         let q = plan.charge_ah[row];
         if d.current_a[row] > 0.05 && m <= level {
             // Between the last loaded row above the level and this one, linearly.
@@ -383,6 +397,7 @@ fn charge_at_model_cutoff<S: Scalar>(p: &EcmParams<S>, d: &Discharge, plan: &Pla
         cutoff_v: S::of(level),
         ..*p
     };
-    let r = to.to_cutoff(&end, S::of(last), ambient).ok()?;
-    Some(end.charge_used_ah + r.charge_ah)
+    let r = to.to_cutoff(end, S::of(last), ambient).ok()?;
+    // Back in the log's own count (the replay's charge is the scaled one).
+    Some((end.charge_used_ah + r.charge_ah) / charge_scale)
 }
