@@ -428,8 +428,11 @@ fn a_drive_on_a_tabulated_cell_flies_it_and_its_bundle_carries_it() {
         fly("cell = \"molicel-p42a\"\nmodel = \"tremblay\"\n");
     assert_eq!(point["cell_model"], "ecm");
     assert_eq!(point_t["cell_model"], "tremblay");
-    // 315 f32 scalars and two counts more in the bundle.
-    assert_eq!(bytes - bytes_t, 1262);
+    // 315 scalars and two counts more in the bundle.
+    assert_eq!(
+        bytes - bytes_t,
+        315 * core::mem::size_of::<tailless_core::Real>() as u64 + 2
+    );
     assert!(
         header.ends_with(",hysteresis_v,rc1_v,rc2_v,cell_temperature_c"),
         "{header}"
