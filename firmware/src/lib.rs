@@ -1,6 +1,8 @@
-//! What the firmware binaries share: leaving QEMU with an exit code over semihosting, and
-//! measuring a call's stack by painting.
+//! What the firmware binaries share: leaving QEMU with an exit code over semihosting,
+//! measuring a call's stack by painting, and counting instructions on SysTick.
 #![no_std]
+
+pub mod clock;
 
 use cortex_m_semihosting::debug;
 

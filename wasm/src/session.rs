@@ -310,7 +310,7 @@ impl Session {
                 "parallel": pack.parallel(),
                 "cell_capacity_ah": js(pack.rated_capacity_ah() / Real::from(pack.parallel())),
                 "cell_cutoff_v": js(pack.cutoff_v()),
-                "cell_model": if pack.equivalent_circuit().is_some() { "ecm" } else { "tremblay" },
+                "cell_model": tailless_formats::report::cell_model(pack),
                 "cell_max_current_a": js(cell.max_current_a()),
             },
             "drive": {
@@ -523,7 +523,7 @@ impl Session {
             .collect::<anyhow::Result<Vec<_>>>()
             .map_err(|e| format!("{e:#}"))?;
         Ok(json!({
-            "model": if one.equivalent_circuit().is_some() { "ecm" } else { "tremblay" },
+            "model": tailless_formats::report::cell_model(&one),
             "from_soc": from_soc,
             "temperature_k": temperature_k,
             "answers": answers,

@@ -2,6 +2,7 @@ use super::dynamics::{DynamicState, Dynamics};
 use super::model::Coefficients;
 use crate::Real;
 use crate::error::{BatteryError, BundleError};
+use crate::math::Scalar;
 use crate::solve::find_root;
 use crate::table::bundle::BundleKind;
 use crate::table::read::Reader;
@@ -453,23 +454,35 @@ impl Cell {
         current_a: Real,
         temperature_k: Real,
     ) -> Result<Real, BatteryError> {
+        Ok(Real::of(
+            self.to_cutoff_from_ah(0.0, current_a, temperature_k)?.1,
+        ))
+    }
+
+    /// Charge (A·h) and energy (W·h) the cell still delivers from capacity used `q0_ah`
+    /// to its cutoff at a constant current (A) and temperature (K), on the static curve:
+    /// the energy `∫V dq` by composite Simpson over 128 intervals, summed in f64.
+    pub fn to_cutoff_from_ah(
+        &self,
+        q0_ah: Real,
+        current_a: Real,
+        temperature_k: Real,
+    ) -> Result<(f64, f64), BatteryError> {
         const N: u32 = 128;
         let q_end = self.capacity_to_cutoff_ah(current_a, temperature_k)?;
         let op = self.coeffs.at(current_a, temperature_k)?;
-        let dq = q_end / N as Real;
-        let mut sum = 0.0;
+        let dq = (q_end - q0_ah).max(0.0) / N as Real;
+        let mut sum = 0.0f64;
         for k in 0..=N {
-            let w = if k == 0 || k == N {
-                1.0
-            } else if k % 2 == 1 {
-                4.0
-            } else {
-                2.0
+            let w = match k {
+                0 | N => 1.0,
+                k if k % 2 == 1 => 4.0,
+                _ => 2.0,
             };
-            let q = (k as Real * dq).min(q_end);
-            sum += w * op.voltage_v(q)?;
+            let q = (q0_ah + k as Real * dq).min(q_end);
+            sum += w * op.voltage_v(q)?.to_f64();
         }
-        Ok(sum * dq / 3.0)
+        Ok((dq.to_f64() * f64::from(N), sum * dq.to_f64() / 3.0))
     }
 
     /// Capacity used (A·h) from a measured terminal voltage (V) at a current (A) and

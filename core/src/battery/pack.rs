@@ -5,6 +5,7 @@ use super::model::AtState;
 use crate::Real;
 use crate::error::BatteryError;
 use crate::math::Scalar;
+use crate::solve::find_root;
 
 /// `series × parallel` identical cells (27)(28): the pack voltage is `ns·V`, the pack
 /// current `np·I`, the pack capacity `np·q`.
@@ -346,24 +347,10 @@ impl Pack {
             None => {
                 let t = self.dynamics.cell_temperature_k(cell, ambient_k);
                 let q0 = q_pack_ah / Real::of(np);
-                let q_end = self.cell.capacity_to_cutoff_ah(i, t)?;
-                let op = self.cell.coefficients().at(i, t)?;
-                // Simpson's rule over the static curve from here to the cutoff.
-                let h = (q_end - q0).max(0.0) / TREMBLAY_ENERGY_INTERVALS as Real;
-                let mut sum = 0.0f64;
-                for k in 0..=TREMBLAY_ENERGY_INTERVALS {
-                    let w = match k {
-                        0 | TREMBLAY_ENERGY_INTERVALS => 1.0,
-                        k if k % 2 == 1 => 4.0,
-                        _ => 2.0,
-                    };
-                    let q = (q0 + k as Real * h).min(q_end);
-                    sum += w * op.voltage_v(q)?.to_f64();
-                }
-                let charge = h.to_f64() * f64::from(TREMBLAY_ENERGY_INTERVALS);
+                let (charge, energy_wh) = self.cell.to_cutoff_from_ah(q0, i, t)?;
                 ToCutoff {
                     charge_ah: charge,
-                    energy_wh: sum * h.to_f64() / 3.0,
+                    energy_wh,
                     time_s: charge * 3600.0 / i.to_f64(),
                     reached_cutoff: true,
                     held: super::ecm::Held::NONE,
@@ -410,9 +397,9 @@ impl Pack {
         self.estimate(pack_voltage_v, pack_current_a, t, &self.dynamics, cell)
     }
 
-    /// The inverse on the equivalent circuit: bisection on the charge used between full
+    /// The inverse on the equivalent circuit: a bracketed root on the charge used between full
     /// and the tables' empty end (the terminal voltage falls with the charge used, the
-    /// OCV being increasing in the state of charge), bounded at [`INVERSE_BISECTIONS`].
+    /// OCV being increasing in the state of charge), bounded at [`INVERSE_MAX_ITER`] steps.
     fn estimate_on_table(
         &self,
         e: &EcmParams<Real>,
@@ -435,16 +422,14 @@ impl Pack {
         } else if v <= model(q_full) {
             (q_full, Saturation::Empty)
         } else {
-            let (mut lo, mut hi) = (0.0, q_full);
-            for _ in 0..INVERSE_BISECTIONS {
-                let mid = 0.5 * (lo + hi);
-                if model(mid) > v {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            (0.5 * (lo + hi), Saturation::None)
+            let q = find_root::<f64, BatteryError, _>(
+                |q| Ok((model(q) - v).to_f64()),
+                0.0,
+                q_full,
+                q_full * INVERSE_TOLERANCE,
+                INVERSE_MAX_ITER,
+            )?;
+            (q, Saturation::None)
         };
         let rated = e.rated_capacity_ah().to_f64();
         Ok(SocEstimate {
@@ -482,12 +467,10 @@ impl Pack {
     }
 }
 
-/// Simpson intervals of the Tremblay cell's energy to cutoff (even).
-const TREMBLAY_ENERGY_INTERVALS: u32 = 64;
-
-/// Bisections of the equivalent circuit's voltage inverse: the charge to 2⁻³⁰ of the
-/// capacity, below f32's resolution.
-const INVERSE_BISECTIONS: u32 = 30;
+/// The equivalent circuit's voltage inverse: the charge to 1e-9 of the capacity (below
+/// f32's resolution), in at most as many steps as a bisection to it would take.
+const INVERSE_TOLERANCE: f64 = 1e-9;
+const INVERSE_MAX_ITER: u32 = 40;
 
 /// The equivalent circuit's state for a cell `charge_used_ah` (A·h) from full in the
 /// dynamic state `s`.

@@ -4,22 +4,19 @@
 //! of a 6S quadcopter flight) replayed, each estimate printed as the host replays print
 //! it (CI diffs them bit for bit), and the instructions each update takes.
 //!
-//! Instructions: QEMU runs with `-icount shift=10` (the runner in .cargo/config.toml), so
-//! its virtual clock advances 2¹⁰ ns per instruction executed, and SysTick counts that
-//! clock; the ticks per instruction are calibrated here on a block of 1000 `nop`s.
+//! Instructions: counted on SysTick under QEMU's `-icount` ([`tailless_firmware::clock`]).
 #![no_std]
 #![no_main]
 
 use core::fmt::Write as _;
-use cortex_m::peripheral::SYST;
-use cortex_m::peripheral::syst::SystClkSource;
-use cortex_m_rt::entry;
+use cortex_m_rt::{entry, exception};
 use cortex_m_semihosting::hio;
 use tailless_capi::{
     TAILLESS_ESTIMATOR_SIZE, TAILLESS_VEHICLE_SIZE, TaillessEstimate, TaillessEstimator,
     TaillessMeasurement, TaillessStatus, TaillessVehicle, replay_line,
 };
 use tailless_core::estimator::Estimate;
+use tailless_firmware::clock::{self, now};
 
 const SAMPLES: &str = include_str!("../../data/ardupilot_copter_bat.csv");
 /// The log's samples replayed: a few hundred, as a demo's output should be read.
@@ -34,29 +31,12 @@ static mut ESTIMATOR: TaillessEstimator = TaillessEstimator {
     opaque: [0; TAILLESS_ESTIMATOR_SIZE],
 };
 
-/// SysTick's count, which runs down, 24 bits.
-fn ticks() -> u32 {
-    SYST::get_current()
-}
-
-fn elapsed(from: u32, to: u32) -> u32 {
-    from.wrapping_sub(to) & 0x00FF_FFFF
-}
-
-fn thousand_nops() {
-    // SAFETY: nops: no memory, registers or flags touched.
-    unsafe { core::arch::asm!(".rept 1000", "nop", ".endr", options(nomem, nostack)) };
-}
-
 fn run() -> Result<bool, core::fmt::Error> {
     let mut out = hio::hstdout().map_err(|_| core::fmt::Error)?;
     let Some(mut p) = cortex_m::Peripherals::take() else {
         return Ok(false);
     };
-    p.SYST.set_clock_source(SystClkSource::Core);
-    p.SYST.set_reload(0x00FF_FFFF);
-    p.SYST.clear_current();
-    p.SYST.enable_counter();
+    clock::start(&mut p.SYST);
 
     let (vehicle, estimator) = (&raw mut VEHICLE, &raw mut ESTIMATOR);
     let bundle = tailless_tests::ITU_BUNDLE;
@@ -88,16 +68,11 @@ fn run() -> Result<bool, core::fmt::Error> {
         out,
         "# stack: tailless_vehicle_load {load_stack} B, tailless_estimator_init {init_stack} B"
     )?;
-    // Calibration: the ticks of 1000 nops, less those of an empty measurement.
-    let (a, b) = (ticks(), ticks());
-    let empty = elapsed(a, b);
-    let t0 = ticks();
-    thousand_nops();
-    let nops = elapsed(t0, ticks()).saturating_sub(empty);
-    let per_instruction = nops as f32 / 1000.0;
+    let per_instruction = clock::ticks_per_instruction();
+    let empty = clock::empty_ticks();
 
     let mut total: u64 = 0;
-    let (mut most, mut n) = (0u32, 0u32);
+    let (mut most, mut n) = (0u64, 0u32);
     let mut e = TaillessEstimate {
         time_s: 0.0,
         charge_used_ah: 0.0,
@@ -134,16 +109,16 @@ fn run() -> Result<bool, core::fmt::Error> {
             m.pack_current_a,
             m.temperature_k,
         );
-        let t = ticks();
+        let t = now();
         // SAFETY: the estimator was made above; `c` and `e` live for the call.
         let s = unsafe { tailless_capi::tailless_estimator_update(estimator, &c, &mut e) };
-        let spent = elapsed(t, ticks()).saturating_sub(empty);
+        let spent = (now() - t).saturating_sub(empty);
         if s != TaillessStatus::Ok {
             return Ok(false);
         }
         // The first sample starts the filter from the voltage: not an update's cost.
         if k > 0 {
-            total += u64::from(spent);
+            total += spent;
             most = most.max(spent);
             n += 1;
         }
@@ -191,6 +166,11 @@ fn core_estimate(e: &TaillessEstimate) -> Estimate {
         current_offset_sigma_a: e.current_offset_sigma_a,
         flags: e.flags,
     }
+}
+
+#[exception]
+fn SysTick() {
+    clock::on_wrap();
 }
 
 #[entry]

@@ -12,9 +12,9 @@ use cortex_m_semihosting::hio;
 use tailless_core::battery::DynamicState;
 use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
-use tailless_core::mission::{MissionRun, NullRecorder};
+use tailless_core::mission::{Mission, MissionRun, NullRecorder};
 use tailless_core::propulsion::Conditions;
-use tailless_core::vehicle::{VehicleSpec, VehicleStore};
+use tailless_core::vehicle::{Vehicle, VehicleSpec, VehicleStore};
 
 use tailless_firmware::measure;
 
@@ -31,6 +31,18 @@ const BUDGETS: [(&str, usize, usize); 7] = [
     ("bundle_decode_table_cell", 4096, 4096),
     ("mission_run_table_cell", 4096, 4096),
 ];
+
+/// The stack of one whole mission's run on `vehicle`.
+fn mission_run_used(vehicle: &Vehicle, mission: &Mission) -> usize {
+    measure(|| {
+        black_box(tailless_core::mission::run(
+            vehicle,
+            mission,
+            &mut NullRecorder,
+        ))
+        .ok();
+    })
+}
 
 fn run() -> Result<bool, core::fmt::Error> {
     let mut out = hio::hstdout().map_err(|_| core::fmt::Error)?;
@@ -72,14 +84,7 @@ fn run() -> Result<bool, core::fmt::Error> {
             break;
         }
     }
-    let run_used = measure(|| {
-        black_box(tailless_core::mission::run(
-            vehicle,
-            &mission,
-            &mut NullRecorder,
-        ))
-        .ok();
-    });
+    let run_used = mission_run_used(vehicle, &mission);
     // The ITU pack's estimator, caller-owned in this frame; one sample taken, then one
     // measured (its first update is the start from the voltage, the cheaper path).
     let mut est = Estimator::new(*vehicle.powertrain().pack(), EstimatorConfig::default());
@@ -104,14 +109,7 @@ fn run() -> Result<bool, core::fmt::Error> {
         writeln!(out, "# the ITU Molicel bundle does not load")?;
         return Ok(false);
     };
-    let table_run_used = measure(|| {
-        black_box(tailless_core::mission::run(
-            vehicle,
-            &mission,
-            &mut NullRecorder,
-        ))
-        .ok();
-    });
+    let table_run_used = mission_run_used(vehicle, &mission);
     let mut ok = true;
     for ((name, budget, ceiling), used) in BUDGETS.iter().zip([
         decode_used,

@@ -272,6 +272,25 @@ pub fn summary_json(s: &Summary, steps: usize) -> Value {
     })
 }
 
+/// Which model a pack's cells fly, as JSON names it: `ecm` (their tabulated equivalent
+/// circuit) or `tremblay`.
+pub fn cell_model(pack: &Pack) -> &'static str {
+    if pack.equivalent_circuit().is_some() {
+        "ecm"
+    } else {
+        "tremblay"
+    }
+}
+
+/// [`cell_model`] in words, with how a curve of it is drawn.
+pub fn cell_model_text(pack: &Pack) -> &'static str {
+    if pack.equivalent_circuit().is_some() {
+        "equivalent circuit ([ecm], stepped from rest)"
+    } else {
+        "Tremblay ([params], static curve)"
+    }
+}
+
 /// The held-edge mask of an equivalent circuit's answer in words ("" when none).
 pub fn held_text(h: Held) -> String {
     let mut out = vec![];

@@ -14,15 +14,6 @@ use tailless_core::battery::{Cell, CellParams, Dynamics, Saturation};
 use tailless_core::math::Scalar;
 use tailless_formats::report::{Curve, curve_at};
 
-/// The model a one-cell pack answers on, in words.
-pub fn model_name(cell: &tailless_core::battery::Pack) -> &'static str {
-    if cell.equivalent_circuit().is_some() {
-        "equivalent circuit ([ecm], stepped from rest)"
-    } else {
-        "Tremblay ([params], static curve)"
-    }
-}
-
 pub fn curve(a: &CurveArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
@@ -56,7 +47,7 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
             pr.reference_temperature_k.to_f64() - 273.15
         ));
     }
-    let model = model_name(&one);
+    let model = tailless_formats::report::cell_model_text(&one);
     let mut text = format!(
         "{} ({}), {:.3} Ah nominal, cutoff {:.2} V, at {:.1} °C, {model}\n\n  current (A)   C-rate   to cutoff (Ah)   energy (Wh)   mean voltage (V)\n",
         file.name,
@@ -121,7 +112,7 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
     }
     let mut json = first.to_json();
     json["cell"] = json!(file.name);
-    json["model"] = json!(if table { "ecm" } else { "tremblay" });
+    json["model"] = json!(tailless_formats::report::cell_model(&one));
     json["temperature_k"] = json!(a.temperature);
     json["curves"] = curves.iter().map(Curve::to_json).collect();
     json["warnings"] = json!(warnings);

@@ -242,7 +242,7 @@ pub fn capacity(a: &CapacityArgs) -> Result<Output> {
         "{}: charge and energy to the cutoff from {:.0} % charge, rested, {}",
         file.name,
         a.from_soc * 100.0,
-        super::battery::model_name(&one)
+        tailless_formats::report::cell_model_text(&one)
     );
     let _ = writeln!(
         text,
@@ -290,7 +290,7 @@ pub fn capacity(a: &CapacityArgs) -> Result<Output> {
     Ok(Output {
         json: json!({
             "cell": file.name,
-            "model": if one.equivalent_circuit().is_some() { "ecm" } else { "tremblay" },
+            "model": tailless_formats::report::cell_model(&one),
             "from_soc": a.from_soc,
             "answers": rows.iter().map(ChargeToCutoff::to_json).collect::<Vec<_>>(),
         }),

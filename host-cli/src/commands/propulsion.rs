@@ -58,16 +58,6 @@ fn warnings(s: &CircuitState, d: &LoadedDrive) -> Vec<String> {
     rating_warnings(s, &d.powertrain)
 }
 
-/// Which model the pack's cells fly: `ecm` (their tabulated equivalent circuit) or
-/// `tremblay`.
-fn cell_model(pack: &tailless_core::battery::Pack) -> &'static str {
-    if pack.equivalent_circuit().is_some() {
-        "ecm"
-    } else {
-        "tremblay"
-    }
-}
-
 pub fn point(a: &PointArgs) -> Result<Output> {
     let st = setup(&a.flight)?;
     let p = &st.drive.powertrain;
@@ -85,7 +75,10 @@ pub fn point(a: &PointArgs) -> Result<Output> {
     obj.insert("density_kg_m3".into(), json!(js(real(st.density_kg_m3))));
     obj.insert("temperature_k".into(), json!(js(real(st.temperature_k))));
     obj.insert("capacity_used_ah".into(), json!(st.capacity_used_ah));
-    obj.insert("cell_model".into(), json!(cell_model(p.pack())));
+    obj.insert(
+        "cell_model".into(),
+        json!(tailless_formats::report::cell_model(p.pack())),
+    );
     obj.insert("warnings".into(), json!(warn));
     obj.insert("propeller_map".into(), coverage_json(&st.drive));
     let mut text = format!(
@@ -94,7 +87,7 @@ pub fn point(a: &PointArgs) -> Result<Output> {
         p.pack().series(),
         p.pack().parallel(),
         st.drive.cell_name,
-        cell_model(p.pack()),
+        tailless_formats::report::cell_model(p.pack()),
         a.airspeed,
         st.altitude_m,
         st.temperature_k - 273.15,
