@@ -656,6 +656,10 @@ pub struct CurveArgs {
 pub struct SocArgs {
     #[command(flatten)]
     pub cell: CellArg,
+    /// Which of the cell file's models: auto (its [ecm] tables when it has them, the
+    /// branches settled at the current), tremblay or ecm.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub model: CellModelArg,
     /// Measured cell terminal voltage (V, mV).
     #[arg(long, value_parser = units::voltage_v, allow_hyphen_values = true)]
     pub voltage: f64,

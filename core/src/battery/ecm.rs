@@ -397,6 +397,17 @@ impl<S: Scalar> EcmParams<S> {
         (v, p.held)
     }
 
+    /// Terminal voltage (V) with `charge_used_ah` (A·h) taken, its branches settled at a
+    /// steady `current_a` (A, discharge positive; each at `R_k·I`) at the cell temperature
+    /// `temperature_k` (K), no hysteresis: the table cell's static curve, what a
+    /// constant-current discharge reads once its slowest branch has charged.
+    pub fn settled_v(&self, charge_used_ah: f64, current_a: S, temperature_k: S) -> (S, Held) {
+        let p = self.at(self.soc(charge_used_ah, temperature_k), temperature_k);
+        let [r1, r2] = p.r_ohm;
+        let v = p.ocv_v - self.series_v(p.r0_ohm, current_a) - (r1 + r2) * current_a;
+        (v, p.held)
+    }
+
     /// Heat the cell makes, W: the current through everything between the open-circuit
     /// voltage and the terminals (never below 0: a charging pulse does not cool it).
     pub fn heat_w(&self, state: &EcmState<S>, current_a: S, ambient_k: S) -> S {

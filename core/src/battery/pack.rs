@@ -362,14 +362,22 @@ impl Pack {
         Ok(answer)
     }
 
-    /// Pack capacity used (A·h) from a measured pack voltage (V) and current (A), the
-    /// cells at rest (static model).
+    /// Pack capacity used (A·h) from a measured pack voltage (V) and current (A) at the
+    /// cell temperature `temperature_k` (K), on the static model: the Tremblay cell's curve,
+    /// or the table cell with its branches settled at that current
+    /// ([`EcmParams::settled_v`]).
     pub fn capacity_used_from_voltage(
         &self,
         pack_voltage_v: Real,
         pack_current_a: Real,
         temperature_k: Real,
     ) -> Result<SocEstimate, BatteryError> {
+        if let Some(e) = &self.equivalent_circuit {
+            let i = self.cell_current_a(pack_current_a);
+            return self.estimate_on_table(e, pack_voltage_v, temperature_k, |q| {
+                e.settled_v(q, i, temperature_k).0
+            });
+        }
         self.estimate(
             pack_voltage_v,
             pack_current_a,
@@ -391,32 +399,33 @@ impl Pack {
         cell: &DynamicState<Real>,
     ) -> Result<SocEstimate, BatteryError> {
         if let Some(e) = &self.equivalent_circuit {
-            return self.estimate_on_table(e, pack_voltage_v, pack_current_a, ambient_k, cell);
+            let i = self.cell_current_a(pack_current_a);
+            let t = e.cell_temperature_k(&ecm_state(0.0, cell), ambient_k);
+            return self.estimate_on_table(e, pack_voltage_v, t, |q| {
+                e.terminal_v(&ecm_state(q, cell), i, ambient_k).0
+            });
         }
         let t = self.dynamics.cell_temperature_k(cell, ambient_k);
         self.estimate(pack_voltage_v, pack_current_a, t, &self.dynamics, cell)
     }
 
-    /// The inverse on the equivalent circuit: a bracketed root on the charge used between full
-    /// and the tables' empty end (the terminal voltage falls with the charge used, the
-    /// OCV being increasing in the state of charge), bounded at [`INVERSE_MAX_ITER`] steps.
+    /// The inverse on the equivalent circuit: a bracketed root on the charge used between
+    /// full and the tables' empty end at the cell temperature `cell_temperature_k` (K) of
+    /// the cell voltage `model(q)` (the terminal voltage falls with the charge used, the OCV
+    /// being increasing in the state of charge), bounded at [`INVERSE_MAX_ITER`] steps.
     fn estimate_on_table(
         &self,
         e: &EcmParams<Real>,
         pack_voltage_v: Real,
-        pack_current_a: Real,
-        ambient_k: Real,
-        cell: &DynamicState<Real>,
+        cell_temperature_k: Real,
+        model: impl Fn(f64) -> Real,
     ) -> Result<SocEstimate, BatteryError> {
         if !pack_voltage_v.is_finite() {
             return Err(BatteryError::NonFiniteInput { field: "voltage_v" });
         }
         let np = Real::from(self.parallel);
         let v = pack_voltage_v / Real::from(self.series);
-        let i = pack_current_a / np;
-        let t = e.cell_temperature_k(&ecm_state(0.0, cell), ambient_k);
-        let q_full = e.capacity_at_ah(t).to_f64();
-        let model = |q: f64| e.terminal_v(&ecm_state(q, cell), i, ambient_k).0;
+        let q_full = e.capacity_at_ah(cell_temperature_k).to_f64();
         let (q, saturation) = if v >= model(0.0) {
             (0.0, Saturation::Full)
         } else if v <= model(q_full) {

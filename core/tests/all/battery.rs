@@ -442,6 +442,38 @@ fn a_pack_on_the_equivalent_circuit_answers_with_its_cells_tables() {
 }
 
 #[test]
+fn the_table_packs_static_inverse_reads_a_long_constant_discharge() {
+    // Forty minutes at 1 A from 0.3 A·h (six of the slow branch's time constants), the branches charging as the cell steps: by then
+    // the terminal voltage is the settled one (each branch at R_k·I) but for the drift of
+    // the tables along the charge, and the static inverse of the pack's voltage reads the
+    // charge actually used. With the branches left at rest it would read them as charge
+    // (0.4 A·h here).
+    let e = ecm::example();
+    let p = table_pack();
+    let mut cell = EcmState::rested(0.3);
+    for _ in 0..2400 {
+        e.step(&mut cell, 1.0, 283.15, 1.0);
+    }
+    let t = e.cell_temperature_k(&cell, 283.15);
+    let (settled, _) = e.settled_v(cell.charge_used_ah, 1.0, t);
+    let (v, _) = e.terminal_v(&cell, 1.0, 283.15);
+    assert!((settled - v).abs() < 5e-4, "{settled} vs {v}");
+    let back = p.capacity_used_from_voltage(3.0 * v, 2.0, t).unwrap();
+    let used = 2.0 * cell.charge_used_ah;
+    assert!(
+        (f64::from(back.capacity_used_ah) - used).abs() < 1e-3,
+        "{back:?} vs {used}"
+    );
+    let at_rest = p
+        .capacity_used_from_voltage_in_state(3.0 * v, 2.0, 283.15, &DynamicState::rest())
+        .unwrap();
+    assert!(
+        f64::from(at_rest.capacity_used_ah) - used > 0.2,
+        "{at_rest:?}"
+    );
+}
+
+#[test]
 fn a_tremblay_pack_answers_charge_and_energy_to_cutoff_from_where_it_is() {
     // From full, the cell's own capacity and energy to cutoff (× 2, × 6); from 1 A·h
     // used, 1 A·h less charge and less energy than that.

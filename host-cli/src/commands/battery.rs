@@ -125,11 +125,12 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
 pub fn soc(a: &SocArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
     let cell = file.cell()?;
+    let one = file.pack(1, 1, a.model.into(), None)?;
     let i = a
         .current
         .amperes(Scalar::to_f64(cell.nominal_capacity_ah()));
-    plausible_cell_voltage(&cell, &file.name, a.voltage, a.temperature)?;
-    let est = cell.capacity_used_from_voltage(real(a.voltage), real(i), real(a.temperature))?;
+    plausible_cell_voltage(&one, &file.name, a.voltage, a.temperature)?;
+    let est = one.capacity_used_from_voltage(real(a.voltage), real(i), real(a.temperature))?;
     let saturation = match est.saturation {
         Saturation::None => "none",
         Saturation::Full => "full",
@@ -140,8 +141,9 @@ pub fn soc(a: &SocArgs) -> Result<Output> {
         Saturation::Full => " (voltage above the full cell's: reported full)",
         Saturation::Empty => " (voltage below the model's usable range: reported empty)",
     };
+    let model = tailless_formats::report::cell_model(&one);
     let text = format!(
-        "{}: {:.3} V at {:.3} A, {:.1} °C\ncapacity used    {:.4} Ah\nstate of charge  {:.1} %{note}\n",
+        "{} ({model}): {:.3} V at {:.3} A, {:.1} °C\ncapacity used    {:.4} Ah\nstate of charge  {:.1} %{note}\n",
         file.name,
         a.voltage,
         i,
@@ -153,13 +155,19 @@ pub fn soc(a: &SocArgs) -> Result<Output> {
         "capacity_used_ah": js(est.capacity_used_ah),
         "state_of_charge": js(est.state_of_charge),
         "saturation": saturation,
+        "model": model,
     });
     Ok(Output { json, text })
 }
 
 /// A voltage no cell of this kind shows (a pack's, most likely) is refused, with the
 /// series counts that would make it a cell's: taken as given it reads "full" or "empty".
-fn plausible_cell_voltage(cell: &Cell, name: &str, v: f64, temperature_k: f64) -> Result<()> {
+fn plausible_cell_voltage(
+    cell: &tailless_core::battery::Pack,
+    name: &str,
+    v: f64,
+    temperature_k: f64,
+) -> Result<()> {
     let full = cell
         .voltage_v(real(0.0), real(0.0), real(temperature_k))?
         .to_f64();

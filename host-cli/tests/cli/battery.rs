@@ -63,6 +63,8 @@ fn soc_inverts_the_curve() {
         "soc",
         "--cell",
         "molicel-p42a",
+        "--model",
+        "tremblay",
         "--voltage",
         &u.to_string(),
         "--current",
@@ -70,6 +72,36 @@ fn soc_inverts_the_curve() {
     ]);
     assert!((f(&s, "capacity_used_ah") - q).abs() < 2e-3, "{s} vs {q}");
     assert_eq!(s["saturation"], "none");
+    assert_eq!(s["model"], "tremblay");
+    // The cell's tables (its [ecm], the default): their curve, stepped from rest, inverted
+    // with the branches settled at the current, past the first minutes of the discharge.
+    let c = json(&[
+        "battery",
+        "curve",
+        "--cell",
+        "molicel-p42a",
+        "--current",
+        "2.5A",
+    ]);
+    assert_eq!(c["model"], "ecm");
+    for k in [25, 50, 75] {
+        let (q, u) = (
+            c["capacity_ah"][k].as_f64().unwrap(),
+            c["voltage_v"][k].as_f64().unwrap(),
+        );
+        let s = json(&[
+            "battery",
+            "soc",
+            "--cell",
+            "molicel-p42a",
+            "--voltage",
+            &u.to_string(),
+            "--current",
+            "2.5",
+        ]);
+        assert_eq!(s["model"], "ecm");
+        assert!((f(&s, "capacity_used_ah") - q).abs() < 1e-3, "{s} vs {q}");
+    }
     let full = json(&[
         "battery",
         "soc",
