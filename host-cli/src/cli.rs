@@ -682,7 +682,8 @@ pub struct CheckArgs {
     /// Write a plot of the model against the data.
     #[arg(long)]
     pub svg: Option<PathBuf>,
-    /// Write every sample with the model's voltage and the error, as CSV.
+    /// Write every sample with the model's voltage and the error, as CSV (a cell with
+    /// [ecm] tables: theirs, then the Tremblay cell's in tremblay_v, tremblay_error_mv).
     #[arg(long)]
     pub csv: Option<PathBuf>,
 }
@@ -749,7 +750,8 @@ pub struct FitArgs {
     /// Write a plot of the fit against the data.
     #[arg(long)]
     pub svg: Option<PathBuf>,
-    /// Write every sample with the fitted model's voltage and the error, as CSV.
+    /// Write every sample with the fitted model's voltage and the error, as CSV (when
+    /// the tables are fitted: theirs, then the Tremblay fit's in tremblay_v, tremblay_error_mv).
     #[arg(long)]
     pub csv: Option<PathBuf>,
     /// A line for the cell file's header comment (where the logs come from); repeatable.

@@ -275,25 +275,50 @@ fn scores_json(scores: &[FileScore]) -> serde_json::Value {
 }
 
 /// Every sample of every file beside the model's voltage, for a person to inspect.
-fn residuals_csv((cell, dynamics): Model<'_>, files: &[Discharge]) -> String {
-    let mut out = String::from("path,time_s,current_a,capacity_ah,voltage_v,model_v,error_mv\n");
-    for d in files {
-        for (k, model) in fit::predict_with(cell, dynamics, d).into_iter().enumerate() {
-            let (m, e) = model.map_or((String::new(), String::new()), |m| {
-                (
-                    format!("{m}"),
-                    format!("{:.3}", (m - d.voltage_v[k]) * 1000.0),
-                )
-            });
-            let _ = writeln!(
+/// Every sample with the model's voltage and error. With the cell's tables, `model_v` is
+/// theirs (as `check` and `fit` score them) and the Tremblay cell's follows in
+/// `tremblay_v`, `tremblay_error_mv`.
+fn residuals_csv(
+    (cell, dynamics): Model<'_>,
+    ecm: Option<Tables<'_>>,
+    files: &[Discharge],
+) -> String {
+    let mut out = String::from("path,time_s,current_a,capacity_ah,voltage_v,model_v,error_mv");
+    out.push_str(if ecm.is_some() {
+        ",tremblay_v,tremblay_error_mv\n"
+    } else {
+        "\n"
+    });
+    let cells = |m: Option<f64>, v: f64| {
+        m.map_or((String::new(), String::new()), |m| {
+            (format!("{m}"), format!("{:.3}", (m - v) * 1000.0))
+        })
+    };
+    for (f, d) in files.iter().enumerate() {
+        let tremblay = fit::predict_with(cell, dynamics, d);
+        let table = ecm.map(|(p, scales)| {
+            super::battery_ecm::ecm_series(p, d, scales.get(f).copied().unwrap_or(1.0)).1
+        });
+        for (k, t) in tremblay.into_iter().enumerate() {
+            let v = d.voltage_v[k];
+            let _ = write!(
                 out,
-                "{},{},{},{},{},{m},{e}",
+                "{},{},{},{},{v}",
                 d.path.display(),
                 d.time_s[k],
                 d.current_a[k],
                 d.capacity_ah[k],
-                d.voltage_v[k]
             );
+            let (tm, te) = cells(t, v);
+            match &table {
+                Some(table) => {
+                    let (m, e) = cells(table.get(k).copied().flatten(), v);
+                    let _ = writeln!(out, ",{m},{e},{tm},{te}");
+                }
+                None => {
+                    let _ = writeln!(out, ",{tm},{te}");
+                }
+            }
         }
     }
     out
@@ -302,11 +327,14 @@ fn residuals_csv((cell, dynamics): Model<'_>, files: &[Discharge]) -> String {
 /// The optional plot and per-sample CSV of a model against measured discharges.
 /// The cell and its dynamics (if any), as a comparison needs them.
 type Model<'a> = (&'a Cell, Option<&'a Dynamics<Real>>);
+/// The cell's tables and, per log, the charge scale a fit gave it (1 where none).
+type Tables<'a> = (&'a tailless_core::battery::EcmParams<Real>, &'a [f64]);
 
 fn write_comparison(
     text: &mut String,
     title: &str,
     model: Model<'_>,
+    ecm: Option<Tables<'_>>,
     files: &[Discharge],
     svg: Option<&Path>,
     csv: Option<&Path>,
@@ -316,7 +344,7 @@ fn write_comparison(
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = csv {
-        write_atomic(path, residuals_csv(model, files).as_bytes())?;
+        write_atomic(path, residuals_csv(model, ecm, files).as_bytes())?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
     Ok(())
@@ -412,6 +440,7 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
             &mut text,
             "",
             (&cell, file.dynamics.as_ref()),
+            Some((p, &[])),
             &files,
             None,
             a.csv.as_deref(),
@@ -434,6 +463,7 @@ pub fn check(a: &CheckArgs) -> Result<Output> {
         &mut text,
         "",
         (&cell, file.dynamics.as_ref()),
+        None,
         &files,
         None,
         a.csv.as_deref(),
@@ -610,6 +640,7 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
         &mut text,
         &title,
         (&cell, report.dynamics.as_ref()),
+        ecm.as_ref().map(|(r, p)| (p, r.charge_scales.as_slice())),
         &files,
         svg,
         a.csv.as_deref(),

@@ -551,7 +551,7 @@ fn an_equivalent_circuit_is_fitted_checked_and_asked_its_charge_to_cutoff() {
     assert!(text.contains("[ecm]") && text.contains("[params]"));
     assert!(std::fs::read_to_string(&tables).unwrap().contains("<svg"));
     // The cell file read back: the tables score the logs, beside the Tremblay fit.
-    let svg = dir.path().join("error.svg");
+    let (svg, csv) = (dir.path().join("error.svg"), dir.path().join("samples.csv"));
     let v = json(&[
         "battery",
         "check",
@@ -560,10 +560,34 @@ fn an_equivalent_circuit_is_fitted_checked_and_asked_its_charge_to_cutoff() {
         &fix("efset18650_n20C_derived.csv"),
         "--svg",
         svg.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
     ]);
     let s = &v["ecm"]["files"][0];
     assert!(s["rms_mv"].as_f64().unwrap() > 0.0 && s["last_tenth_rms_mv"].is_number());
     assert!(std::fs::read_to_string(&svg).unwrap().contains("last 10 %"));
+    // The samples' CSV is the tables' (the scores' own errors), the Tremblay cell's beside.
+    let csv = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "path,time_s,current_a,capacity_ah,voltage_v,model_v,error_mv,tremblay_v,tremblay_error_mv"
+        )
+    );
+    let column = |c: usize| -> Vec<f64> {
+        csv.lines()
+            .skip(1)
+            .filter_map(|l| l.split(',').nth(c)?.parse().ok())
+            .collect()
+    };
+    let rms = |e: Vec<f64>| (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+    assert!(
+        (rms(column(6)) - f(s, "rms_mv")).abs() < 0.01,
+        "{}",
+        rms(column(6))
+    );
+    assert!((rms(column(8)) - f(&v["files"][0], "rms_mv")).abs() < 0.01);
     // Charge to cutoff: less at a higher current at 25 °C, less in the cold.
     let v = json(&[
         "battery",
