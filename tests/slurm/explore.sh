@@ -21,7 +21,13 @@ done
 cmp "$work/single/records.csv" "$work/merged.csv"
 echo "slurm: 3 array tasks merged equal the single run ($(($(wc -l < "$work/merged.csv") - 1)) cases)"
 # The GNU parallel example, two shards on this machine, into its own directory.
-PATH="$(dirname "$bin"):$PATH" bash "$root/examples/explore-parallel.sh" "$study" "$work/parallel" 2 : "$work/cache" > "$work/parallel.out"
+PATH="$(dirname "$bin"):$PATH" bash "$root/examples/explore-parallel.sh" "$study" "$work/parallel" 2 : "$work/cache" \
+  > "$work/parallel.out" 2> "$work/parallel.err"
+# Shards into one directory each run the baseline, at once: in one place they took each
+# other's files away mid-run (Xfoil died, optvl printed nothing) and the report lost it.
+for err in "$work"/task-*.err "$work/parallel.err"; do
+  if grep -H "baseline failed" "$err"; then echo "a shard's baseline failed"; exit 1; fi
+done
 "$bin" explore merge "$work/parallel" -o "$work/parallel.jsonl"
 cmp "$work/single/records.csv" "$work/parallel.csv"
 echo "GNU parallel: 2 shards merged equal the single run"

@@ -173,10 +173,21 @@ pub fn run_case(sh: &Shared, index: usize, values: &[f64], avl: &mut AvlSession)
 }
 
 /// The baseline itself (its own values), as case `index` (one past the study's last),
-/// in `cases/baseline`.
-pub fn run_baseline(sh: &Shared, index: usize, avl: &mut AvlSession) -> Result<Record> {
+/// in `cases/baseline`, or `cases/baseline-K-of-N` for shard K of N: shards writing into
+/// one output directory (GNU parallel, a job array) may each run it at once, and one's
+/// clean-up must not take the other's files away mid-run.
+pub fn run_baseline(
+    sh: &Shared,
+    index: usize,
+    shard: Option<(usize, usize)>,
+    avl: &mut AvlSession,
+) -> Result<Record> {
     let values = sh.study.baseline_values(&sh.aircraft, &sh.drive)?;
-    Ok(run_in(sh, index, &values, &sh.cases.join("baseline"), avl))
+    let dir = match shard {
+        Some((k, n)) => format!("baseline-{k}-of-{n}"),
+        None => "baseline".into(),
+    };
+    Ok(run_in(sh, index, &values, &sh.cases.join(dir), avl))
 }
 
 fn run_in(sh: &Shared, index: usize, values: &[f64], dir: &Path, avl: &mut AvlSession) -> Record {

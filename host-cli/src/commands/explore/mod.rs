@@ -85,7 +85,7 @@ pub fn run(a: &ExploreRunArgs) -> Result<Output> {
         Some(b) if b.failure.is_none() => None,
         _ => {
             let mut avl = AvlSession::new(backend.clone(), false);
-            let mut b = case::run_baseline(&shared, total, &mut avl)?;
+            let mut b = case::run_baseline(&shared, total, a.shard, &mut avl)?;
             b.cases = total;
             write_atomic(&baseline_path, serde_json::to_string_pretty(&b)?.as_bytes())?;
             if let Some(f) = &b.failure {
