@@ -378,6 +378,17 @@ impl Pack {
                 e.settled_v(q, i, temperature_k).0
             });
         }
+        self.capacity_used_from_curve(pack_voltage_v, pack_current_a, temperature_k)
+    }
+
+    /// [`Pack::capacity_used_from_voltage`] on the Tremblay cell's static curve, whatever
+    /// else the pack has: for the estimator, which filters on that cell.
+    pub(crate) fn capacity_used_from_curve(
+        &self,
+        pack_voltage_v: Real,
+        pack_current_a: Real,
+        temperature_k: Real,
+    ) -> Result<SocEstimate, BatteryError> {
         self.estimate(
             pack_voltage_v,
             pack_current_a,
@@ -400,7 +411,7 @@ impl Pack {
     ) -> Result<SocEstimate, BatteryError> {
         if let Some(e) = &self.equivalent_circuit {
             let i = self.cell_current_a(pack_current_a);
-            let t = e.cell_temperature_k(&ecm_state(0.0, cell), ambient_k);
+            let t = self.cell_temperature_k(cell, ambient_k);
             return self.estimate_on_table(e, pack_voltage_v, t, |q| {
                 e.terminal_v(&ecm_state(q, cell), i, ambient_k).0
             });

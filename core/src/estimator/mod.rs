@@ -389,18 +389,14 @@ impl Estimator {
         let i = m.pack_current_a.max(0.0);
         // On the Tremblay cell's own curve, the cell this filter runs on (its pack carries
         // no tables: `new` strips them), without the pack's table-cell path in its code.
-        let (ns, np) = (
-            Real::from(self.pack.series()),
-            Real::from(self.pack.parallel()),
-        );
-        let (q, flags) = match self.pack.cell().capacity_used_from_voltage(
-            m.pack_voltage_v / ns,
-            i / np,
-            m.temperature_k,
-        ) {
-            Ok(e) => (e.capacity_used_ah * np, 0),
-            Err(_) => (0.0, flag::OUTSIDE_MODEL),
-        };
+        let (q, flags) =
+            match self
+                .pack
+                .capacity_used_from_curve(m.pack_voltage_v, i, m.temperature_k)
+            {
+                Ok(e) => (e.capacity_used_ah, 0),
+                Err(_) => (0.0, flag::OUTSIDE_MODEL),
+            };
         self.q_ah = wide(q);
         let slope = self.slope_v_per_ah(q, i, m.temperature_k).abs().max(1e-3);
         let sq = self.cfg.voltage_sigma_v / slope;
