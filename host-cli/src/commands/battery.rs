@@ -274,10 +274,9 @@ fn scores_json(scores: &[FileScore]) -> serde_json::Value {
         .collect()
 }
 
-/// Every sample of every file beside the model's voltage, for a person to inspect.
-/// Every sample with the model's voltage and error. With the cell's tables, `model_v` is
-/// theirs (as `check` and `fit` score them) and the Tremblay cell's follows in
-/// `tremblay_v`, `tremblay_error_mv`.
+/// Every sample of every file with the model's voltage and error, for a person to
+/// inspect. With the cell's tables, `model_v` is theirs (as `check` and `fit` score them)
+/// and the Tremblay cell's follows in `tremblay_v`, `tremblay_error_mv`.
 fn residuals_csv(
     (cell, dynamics): Model<'_>,
     ecm: Option<Tables<'_>>,

@@ -125,8 +125,6 @@ pub fn scores(p: &EcmParams<Real>, files: &[Discharge]) -> Vec<Score> {
         .collect()
 }
 
-/// The voltage error against the charge used, one colour per log, its last tenth of the
-/// charge drawn in markers: where the cutoff is decided.
 /// The model's voltage error against the charge used, one line per log and its last
 /// tenth of charge in markers: where a model's end of discharge shows. `series` gives a
 /// log's charge used (A·h) and the model's voltage (V) at each of its rows.
