@@ -4,12 +4,12 @@
 use crate::Real;
 use crate::aero::Aerodynamics;
 use crate::battery::{Cell, CellParams, Dynamics, EcmParams, Pack};
-use crate::error::{FlightError, LoadError};
+use crate::error::{BundleError, FlightError, LoadError};
 use crate::propulsion::DriveOf;
 use crate::propulsion::PowertrainOf;
 use crate::propulsion::PropellerMapOf;
 use crate::propulsion::{Esc, Gearbox, MAP_ADVANCE_RATIOS, MAP_SPEEDS, Motor, Wire};
-use crate::table::bundle::{BundleKind, versioned_payload_of};
+use crate::table::bundle::{BundleKind, FORMAT_VERSION, versioned_payload_of};
 use crate::table::read::Reader;
 use heapless::{String, Vec};
 use serde::{Deserialize, Serialize};
@@ -128,7 +128,18 @@ impl<const NJ: usize, const NR: usize> VehicleOf<NJ, NR> {
         }
         let pack = &mut self.powertrain.pack;
         if version >= 4 && r.some()? {
-            pack.equivalent_circuit_storage().read_into(&mut r)?;
+            let circuit = pack.equivalent_circuit_storage();
+            circuit.read_into(&mut r)?;
+            if version == 4 && !circuit.one_capacity() {
+                // Format 4 read the OCV on each temperature's own capacity: this cell
+                // would read differently now, and silently.
+                return Err(BundleError::UnsupportedVersion {
+                    found: version,
+                    oldest: FORMAT_VERSION,
+                    newest: FORMAT_VERSION,
+                }
+                .into());
+            }
         } else {
             pack.remove_equivalent_circuit();
         }

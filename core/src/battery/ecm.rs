@@ -2,11 +2,19 @@
 //! form battery engineers fit to lab tests): open-circuit voltage, series resistance and
 //! up to two RC branches, each a table over state of charge and temperature.
 //!
-//! `V = OCV(z, T) − η0(i) − v1 − v2 − h`, with `z = 1 − q/Q(T)` the state of charge,
-//! `η0 = R0(z, T)·i` (or, with `r0_current_a = I*` > 0, the Butler–Volmer-like
+//! `V = OCV(z, T) − η0(i) − v1 − v2 − h`, with `z = 1 − q/Q` the state of charge on the
+//! rated capacity `Q` (the warmest temperature's), `η0 = R0(a, T)·i` (or, with `r0_current_a = I*` > 0, the Butler–Volmer-like
 //! `R0·I*·asinh(i/I*)`: a resistance that falls at high current as charge transfer's does),
-//! `vₖ` the RC branches (`dvₖ/dt = (Rₖ·i − vₖ)/τₖ`, stepped exactly with the current held)
-//! and `h` an optional one-state hysteresis.
+//! `vₖ` the RC branches (`dvₖ/dt = (Rₖ(a, T)·i − vₖ)/τₖ`, stepped exactly with the current
+//! held) and `h` an optional one-state hysteresis.
+//!
+//! Two fractions of the charge: the OCV is read at `z`, the charge on the rated capacity,
+//! because the open-circuit voltage is the electrodes' thermodynamics and follows the
+//! lithium moved whatever the temperature; the resistances and time constants at
+//! `a = 1 − q/Q(T)`, the charge on the capacity accessible at `T`, because what raises
+//! them near empty is an electrode running out of reachable lithium, and a cold cell runs
+//! out sooner (slower diffusion): its resistance knee moves to less charge while its OCV
+//! does not. With one capacity at every temperature the two are one.
 //!
 //! How the tables are read:
 //! - along the state of charge, linearly between points;
@@ -188,7 +196,10 @@ enum Blend {
 /// every table.
 #[derive(Debug, Clone, Copy)]
 pub struct Lookup<S> {
+    /// Along the charge on the accessible capacity (resistances, time constants) and on
+    /// the rated one (the OCV).
     z: Span<S>,
+    z_ocv: Span<S>,
     t: Span<S>,
     /// `1/T − 1/T_edge` outside the table's temperatures, 1/K: the Arrhenius run-on.
     cold_run: S,
@@ -205,7 +216,7 @@ pub struct EcmAt<S> {
     pub held: Held,
 }
 
-fn at<S: Scalar>(row: &[S; ECM_SOC_POINTS], z: &Span<S>) -> S {
+fn on_row<S: Scalar>(row: &[S; ECM_SOC_POINTS], z: &Span<S>) -> S {
     let a = row.get(z.i).copied().unwrap_or(S::ZERO);
     let b = row.get(z.i + 1).copied().unwrap_or(a);
     a + (b - a) * z.w
@@ -224,9 +235,11 @@ impl<S: Scalar> EcmParams<S> {
             .unwrap_or(&self.temperature_k)
     }
 
-    /// The weights of a state of charge (fraction) and temperature (K).
-    pub fn lookup(&self, soc: S, temperature_k: S) -> Lookup<S> {
+    /// The weights of the states of charge on the rated capacity (`soc_ocv`) and on the
+    /// accessible one (`soc`), fractions, and of the temperature (K).
+    fn lookup(&self, soc_ocv: S, soc: S, temperature_k: S) -> Lookup<S> {
         let z = span(self.soc_axis(), soc);
+        let z_ocv = span(self.soc_axis(), soc_ocv);
         let ts = self.temperature_axis();
         // In 1/T, so the axis is reversed: the coldest point has the largest 1/T. Spans
         // are found on T and the weight recomputed in 1/T.
@@ -247,8 +260,8 @@ impl<S: Scalar> EcmParams<S> {
         };
         let mut held = Held::NONE;
         for (flag, on) in [
-            (Held::SOC_LOW, z.low),
-            (Held::SOC_HIGH, z.high),
+            (Held::SOC_LOW, z.low || z_ocv.low),
+            (Held::SOC_HIGH, z.high || z_ocv.high),
             // Within half a kelvin of the edge is the edge's own temperature (a table's
             // 25.2 °C read at 25 °C): computed on the law, not flagged.
             (Held::COLD, t.low && temperature_k < coldest - S::of(0.5)),
@@ -261,6 +274,7 @@ impl<S: Scalar> EcmParams<S> {
         let _ = z.below;
         Lookup {
             z,
+            z_ocv,
             t,
             cold_run,
             held,
@@ -268,8 +282,12 @@ impl<S: Scalar> EcmParams<S> {
     }
 
     fn blend(&self, table: &EcmTable<S>, l: &Lookup<S>, how: Blend) -> S {
-        let lo = table.get(l.t.i).map_or(S::ZERO, |r| at(r, &l.z));
-        let hi = table.get(l.t.i + 1).map_or(lo, |r| at(r, &l.z));
+        let z = match how {
+            Blend::Linear => &l.z_ocv,
+            Blend::Log => &l.z,
+        };
+        let lo = table.get(l.t.i).map_or(S::ZERO, |r| on_row(r, z));
+        let hi = table.get(l.t.i + 1).map_or(lo, |r| on_row(r, z));
         // At a table temperature (or held at an edge) the row itself, without a
         // logarithm's round trip: and two transcendentals fewer on the common path.
         if l.t.w == S::ZERO {
@@ -287,9 +305,13 @@ impl<S: Scalar> EcmParams<S> {
         }
     }
 
-    /// The cell's tables at state of charge `soc` (fraction) and temperature (K).
-    pub fn at(&self, soc: S, temperature_k: S) -> EcmAt<S> {
-        let l = self.lookup(soc, temperature_k);
+    /// The cell's tables with `charge_used_ah` (A·h) taken from full at a temperature (K).
+    pub fn at(&self, charge_used_ah: f64, temperature_k: S) -> EcmAt<S> {
+        let l = self.lookup(
+            self.ocv_soc(charge_used_ah),
+            self.soc(charge_used_ah, temperature_k),
+            temperature_k,
+        );
         let cold = if l.cold_run != S::ZERO {
             (self.activation_k * l.cold_run).exp()
         } else {
@@ -306,17 +328,18 @@ impl<S: Scalar> EcmParams<S> {
         }
     }
 
-    /// Charge from full to `z = 0` at a temperature (K), A·h: linear in `1/T` between the
-    /// table's temperatures, held outside them.
+    /// The capacity accessible at a temperature (K), A·h: the charge from full to the
+    /// resistance tables' state of charge 0; linear in `1/T` between the table's
+    /// temperatures, held outside them.
     pub fn capacity_at_ah(&self, temperature_k: S) -> S {
-        let l = self.lookup(S::ONE, temperature_k);
+        let l = self.lookup(S::ONE, S::ONE, temperature_k);
         let a = self.capacity_ah.get(l.t.i).copied().unwrap_or(S::ONE);
         let b = self.capacity_ah.get(l.t.i + 1).copied().unwrap_or(a);
         a + (b - a) * l.t.w
     }
 
     /// The capacity at the warmest temperature of the table, A·h: what a state of charge
-    /// is a fraction of on the cell's label.
+    /// is a fraction of on the cell's label, and the OCV table's.
     pub fn rated_capacity_ah(&self) -> S {
         let n = usize::from(self.temperature_points).clamp(1, ECM_TEMPERATURES);
         self.capacity_ah.get(n - 1).copied().unwrap_or(S::ONE)
@@ -333,6 +356,14 @@ impl<S: Scalar> EcmParams<S> {
         } else {
             r0_ohm * current_a
         }
+    }
+
+    /// Whether every temperature of the table has the same capacity (then the OCV's and
+    /// the resistances' states of charge are one).
+    pub fn one_capacity(&self) -> bool {
+        let n = usize::from(self.temperature_points).clamp(1, ECM_TEMPERATURES);
+        let q = self.capacity_ah.get(..n).unwrap_or(&self.capacity_ah);
+        q.iter().all(|&c| Some(&c) == q.first())
     }
 
     /// Whether the cell's temperature is a state.
@@ -380,10 +411,17 @@ impl<S: Scalar> EcmParams<S> {
         }
     }
 
-    /// State of charge (fraction; below 0 past empty) after `charge_used_ah` (A·h) at a
-    /// temperature (K).
+    /// State of charge on the capacity accessible at a temperature (K) (fraction; below 0
+    /// past empty) after `charge_used_ah` (A·h): where the resistance tables are read.
     pub fn soc(&self, charge_used_ah: f64, temperature_k: S) -> S {
         let q = self.capacity_at_ah(temperature_k).to_f64();
+        S::of(1.0 - charge_used_ah / q)
+    }
+
+    /// State of charge on the rated capacity (fraction) after `charge_used_ah` (A·h):
+    /// where the OCV table is read.
+    pub fn ocv_soc(&self, charge_used_ah: f64) -> S {
+        let q = self.rated_capacity_ah().to_f64();
         S::of(1.0 - charge_used_ah / q)
     }
 
@@ -391,7 +429,7 @@ impl<S: Scalar> EcmParams<S> {
     /// discharge positive) and ambient `ambient_k` (K), and which edges it was held at.
     pub fn terminal_v(&self, state: &EcmState<S>, current_a: S, ambient_k: S) -> (S, Held) {
         let t = self.cell_temperature_k(state, ambient_k);
-        let p = self.at(self.soc(state.charge_used_ah, t), t);
+        let p = self.at(state.charge_used_ah, t);
         let [v1, v2] = state.rc_v;
         let v = p.ocv_v - self.series_v(p.r0_ohm, current_a) - v1 - v2 - state.hysteresis_v;
         (v, p.held)
@@ -402,7 +440,7 @@ impl<S: Scalar> EcmParams<S> {
     /// `temperature_k` (K), no hysteresis: the table cell's static curve, what a
     /// constant-current discharge reads once its slowest branch has charged.
     pub fn settled_v(&self, charge_used_ah: f64, current_a: S, temperature_k: S) -> (S, Held) {
-        let p = self.at(self.soc(charge_used_ah, temperature_k), temperature_k);
+        let p = self.at(charge_used_ah, temperature_k);
         let [r1, r2] = p.r_ohm;
         let v = p.ocv_v - self.series_v(p.r0_ohm, current_a) - (r1 + r2) * current_a;
         (v, p.held)
@@ -412,7 +450,7 @@ impl<S: Scalar> EcmParams<S> {
     /// voltage and the terminals (never below 0: a charging pulse does not cool it).
     pub fn heat_w(&self, state: &EcmState<S>, current_a: S, ambient_k: S) -> S {
         let t = self.cell_temperature_k(state, ambient_k);
-        let p = self.at(self.soc(state.charge_used_ah, t), t);
+        let p = self.at(state.charge_used_ah, t);
         let [v1, v2] = state.rc_v;
         let drop = self.series_v(p.r0_ohm, current_a) + v1 + v2;
         (current_a * drop).max(S::ZERO)
@@ -440,8 +478,8 @@ impl<S: Scalar> EcmParams<S> {
         }
         let t = self.cell_temperature_k(state, ambient_k);
         let dq_ah = current_a.to_f64() * dt_s.to_f64() / 3600.0;
-        let start = self.at(self.soc(state.charge_used_ah, t), t);
-        let end = self.at(self.soc(state.charge_used_ah + dq_ah, t), t);
+        let start = self.at(state.charge_used_ah, t);
+        let end = self.at(state.charge_used_ah + dq_ah, t);
         for (k, v) in state.rc_v.iter_mut().enumerate() {
             let ra = start.r_ohm.get(k).copied().unwrap_or(S::ZERO);
             let rb = end.r_ohm.get(k).copied().unwrap_or(S::ZERO);

@@ -246,7 +246,7 @@ impl Pack {
             Some(e) => {
                 let s = ecm_state(q.to_f64(), cell);
                 let t = e.cell_temperature_k(&s, ambient_k);
-                let p = e.at(e.soc(s.charge_used_ah, t), t);
+                let p = e.at(s.charge_used_ah, t);
                 let [v1, v2] = cell.rc_v;
                 CellsAt::Table {
                     circuit: e,

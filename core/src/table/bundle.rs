@@ -19,12 +19,16 @@ use crate::error::BundleError;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: [u8; 4] = *b"TLLS";
-/// Bumped whenever any payload type's encoding changes. 4: a vehicle may end with its
-/// cells' tabulated equivalent circuit.
-pub const FORMAT_VERSION: u16 = 4;
+/// Bumped whenever any payload type's encoding or meaning changes. 4: a vehicle may end
+/// with its cells' tabulated equivalent circuit. 5: that circuit reads its OCV on the
+/// charge over the rated capacity and its resistances on the capacity accessible at the
+/// temperature (format 4 read both on the latter); the encoding is 4's.
+pub const FORMAT_VERSION: u16 = 5;
 /// The oldest version still read: 3's payloads are 4's less that trailing circuit, so a
-/// format-3 vehicle loads as the Tremblay cell it was. (Format 2's trimmed CD had no
-/// Reynolds-number axis, format 1 no cell dynamics: read as 3 they would be misaligned.)
+/// format-3 vehicle loads as the Tremblay cell it was; a format-4 circuit with one
+/// capacity at every temperature reads alike in 4 and 5, and one whose capacity varies is
+/// refused. (Format 2's trimmed CD had no Reynolds-number axis, format 1 no cell
+/// dynamics: read as 3 they would be misaligned.)
 pub const OLDEST_FORMAT_VERSION: u16 = 3;
 pub const HEADER_LEN: usize = 12;
 pub const CRC_LEN: usize = 4;

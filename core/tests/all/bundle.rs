@@ -21,12 +21,12 @@ fn round_trip() {
 
 #[test]
 fn header_layout_is_fixed() {
-    // Snapshot of the envelope layout: magic, version 4, kind 1, payload length, CRC.
+    // Snapshot of the envelope layout: magic, version 5, kind 1, payload length, CRC.
     let bytes = cell_bundle();
     let n = bytes.len() - HEADER_LEN - 4;
     // Kind 1, with the high bit set when the scalars are f64.
     let kind_hi = if cfg!(feature = "f64") { 0x80 } else { 0 };
-    assert_eq!(&bytes[..8], &[b'T', b'L', b'L', b'S', 4, 0, 1, kind_hi]);
+    assert_eq!(&bytes[..8], &[b'T', b'L', b'L', b'S', 5, 0, 1, kind_hi]);
     assert_eq!(
         u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
         n
@@ -43,13 +43,13 @@ fn distinct_errors_for_each_failure() {
     assert_eq!(decode::<CellParams>(&bad_magic), Err(BundleError::BadMagic));
 
     let mut newer = good.clone();
-    newer[4] = 5;
+    newer[4] = 6;
     assert_eq!(
         decode::<CellParams>(&newer),
         Err(BundleError::UnsupportedVersion {
-            found: 5,
+            found: 6,
             oldest: 3,
-            newest: 4
+            newest: 5
         })
     );
     // Format 2 vehicles' trimmed CD had no Reynolds-number axis (format 1 no cell
@@ -61,7 +61,7 @@ fn distinct_errors_for_each_failure() {
         Err(BundleError::UnsupportedVersion {
             found: 2,
             oldest: 3,
-            newest: 4
+            newest: 5
         })
     );
 

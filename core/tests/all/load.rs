@@ -348,7 +348,7 @@ fn trimmed_drag_follows_the_reynolds_number() {
 
 #[test]
 fn a_vehicle_on_an_equivalent_circuit_travels_in_a_bundle() {
-    // The table cell is the bundle's last part (format 4): written and read back whole,
+    // The table cell is the bundle's last part (since format 4): written and read back whole,
     // and into storage that held a Tremblay vehicle (and back), nothing left over.
     let plain = rich();
     let mut parts = plain.parts();
@@ -365,7 +365,7 @@ fn a_vehicle_on_an_equivalent_circuit_travels_in_a_bundle() {
     .unwrap();
     let v = Vehicle::new(parts).unwrap();
     let bytes = bundle_of(&v);
-    assert_eq!(bytes[4], 4);
+    assert_eq!(bytes[4], 5);
     let mut store = VehicleStore::new();
     assert_eq!(store.load(&bytes).unwrap(), &v);
     assert_eq!(store.load(&bundle_of(&plain)).unwrap(), &plain);
@@ -394,6 +394,47 @@ fn a_vehicle_on_an_equivalent_circuit_travels_in_a_bundle() {
             })
         )))
     ));
+}
+
+#[test]
+fn a_format_4_table_cell_loads_only_when_format_5_reads_it_alike() {
+    // Format 5 reads the OCV on the rated capacity, 4 on each temperature's: a format-4
+    // cell with one capacity at every temperature is the same cell, one whose capacity
+    // varies would read differently and is refused.
+    let plain = rich();
+    let with = |capacity: [Real; 4]| {
+        let mut parts = plain.parts();
+        let pt = plain.powertrain();
+        let mut pack = *pt.pack();
+        let mut e = tailless_core::battery::ecm::example();
+        e.capacity_ah = capacity;
+        pack.set_equivalent_circuit(Some(&e)).unwrap();
+        parts.powertrain = Powertrain::new(
+            pack,
+            pt.drive().clone(),
+            pt.drives(),
+            pt.secondary_current_a(),
+        )
+        .unwrap();
+        let v = Vehicle::new(parts).unwrap();
+        let mut old = bundle_of(&v);
+        old[4] = 4;
+        let n = old.len() - 4;
+        let crc = crc32(&old[..n]);
+        old[n..].copy_from_slice(&crc.to_le_bytes());
+        (v, old)
+    };
+    let (v, old) = with([2.9; 4]);
+    assert_eq!(Vehicle::from_bundle(&old).unwrap(), v);
+    let (_, old) = with([2.6, 2.8, 2.9, 2.9]);
+    assert_eq!(
+        Vehicle::from_bundle(&old),
+        Err(LoadError::Bundle(BundleError::UnsupportedVersion {
+            found: 4,
+            oldest: 5,
+            newest: 5
+        }))
+    );
 }
 
 #[test]

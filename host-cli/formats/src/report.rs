@@ -341,9 +341,8 @@ impl ChargeToCutoff {
     }
 }
 
-/// [`ChargeToCutoff`] of a one-cell pack (either kind) from `from_soc` (fraction) rested:
-/// the equivalent circuit's state of charge is of its capacity at the temperature, the
-/// Tremblay cell's of its rated capacity.
+/// [`ChargeToCutoff`] of a one-cell pack (either kind) from `from_soc` (fraction of its
+/// rated capacity) rested.
 pub fn charge_to_cutoff(
     cell: &Pack,
     from_soc: f64,
@@ -354,10 +353,7 @@ pub fn charge_to_cutoff(
         anyhow::bail!("the state of charge to start from is {from_soc}; give 0 to 1 (0 to 100 %)");
     }
     let t = Real::of(temperature_k);
-    let full = match cell.equivalent_circuit() {
-        Some(e) => e.capacity_at_ah(t).to_f64(),
-        None => cell.rated_capacity_ah().to_f64(),
-    };
+    let full = cell.rated_capacity_ah().to_f64() / f64::from(cell.parallel());
     let from = Real::of((1.0 - from_soc) * full);
     let r = cell
         .to_cutoff(from, &DynamicState::rest(), Real::of(current_a), t)

@@ -44,7 +44,7 @@ fn resistance_follows_arrhenius_between_temperatures_and_beyond_the_coldest() {
     // 285 K: the weight in 1/T, (1/273 − 1/285)/(1/273 − 1/298) = 0.50189; R = 40 mΩ·½^w.
     let w = (1.0 / 273.0 - 1.0 / 285.0) / (1.0 / 273.0 - 1.0 / 298.0);
     assert!((w - 0.501_89).abs() < 1e-5, "{w}");
-    let p = c.at(0.5, 285.0);
+    let p = c.at(1.0, 285.0);
     assert!(
         (p.r0_ohm - 0.04 * Scalar::powf(0.5f64, w)).abs() < 1e-12,
         "{}",
@@ -54,12 +54,12 @@ fn resistance_follows_arrhenius_between_temperatures_and_beyond_the_coldest() {
     // A plain linear blend in T would give 30.4 mΩ; the Arrhenius one 28.25 mΩ.
     assert!((p.r0_ohm - 0.028_25).abs() < 1e-5, "{}", p.r0_ohm);
     // 263 K, ten below the table: carried on with E/R = 3000 K, flagged.
-    let p = c.at(0.5, 263.0);
+    let p = c.at(1.0, 263.0);
     let want = 0.04 * Scalar::exp(3000.0f64 * (1.0 / 263.0 - 1.0 / 273.0));
     assert!((p.r0_ohm - want).abs() < 1e-12 && (want - 0.0608).abs() < 1e-3);
     assert!(p.held.contains(Held::COLD));
     // Above the warmest: on along the law too, flagged; past empty the OCV is held at 3.0 V.
-    let p = c.at(-0.2, 320.0);
+    let p = c.at(2.4, 320.0);
     let want = 0.02 * Scalar::exp(3000.0f64 * (1.0 / 320.0 - 1.0 / 298.0));
     assert!((p.r0_ohm - want).abs() < 1e-12);
     assert!(p.held.contains(Held::HOT) && p.held.contains(Held::SOC_LOW));
@@ -70,12 +70,12 @@ fn resistance_follows_arrhenius_between_temperatures_and_beyond_the_coldest() {
 fn a_table_of_one_temperature_carries_its_resistance_along_the_law_off_it() {
     let mut c = cell();
     c.temperature_points = 1;
-    let p = c.at(0.5, 263.0);
+    let p = c.at(1.0, 263.0);
     let want = 0.04 * Scalar::exp(3000.0f64 * (1.0 / 263.0 - 1.0 / 273.0));
     assert!((p.r0_ohm - want).abs() < 1e-12 && p.held.contains(Held::COLD));
-    let p = c.at(0.5, 283.0);
+    let p = c.at(1.0, 283.0);
     assert!(p.r0_ohm < 0.04 && p.held.contains(Held::HOT));
-    assert!(c.at(0.5, 273.0).held.is_none());
+    assert!(c.at(1.0, 273.0).held.is_none());
 }
 
 #[test]
@@ -265,4 +265,42 @@ fn the_example_cell_is_valid_and_answers() {
         r.reached_cutoff && r.charge_ah > 2.0 && r.charge_ah < 2.9,
         "{r:?}"
     );
+}
+
+#[test]
+fn a_cold_cell_reads_its_ocv_on_the_charge_and_its_resistance_on_what_it_can_reach() {
+    // 2.0 A·h warm, 1.6 A·h reachable at 273 K; R0 at 273 K rising towards empty,
+    // 40 mΩ·(1 + 10·(0.2 − a)) below a = 0.2.
+    let mut c = cell();
+    c.capacity_ah = [1.6, 2.0, 0.0, 0.0];
+    for (r, z) in c.r0_ohm[0].iter_mut().zip(Z) {
+        *r = 0.04 * (1.0 + 10.0 * (0.2 - z).max(0.0));
+    }
+    // 1.44 A·h used at 273 K: z = 1 − 1.44/2.0 = 0.28, the OCV 3.0 + 1.2·0.28 = 3.336 V;
+    // a = 1 − 1.44/1.6 = 0.1, R0 = 40 mΩ·2 = 80 mΩ.
+    let p = c.at(1.44, 273.0);
+    assert!((p.ocv_v - 3.336).abs() < 1e-12, "{}", p.ocv_v);
+    assert!((p.r0_ohm - 0.08).abs() < 1e-12, "{}", p.r0_ohm);
+    assert!(p.held.is_none());
+    // Past the reachable capacity the resistance is held at its empty end, flagged, while
+    // the OCV still reads the charge: 1.7 A·h, z = 0.15, 3.18 V; R0 = 40 mΩ·3.
+    let p = c.at(1.7, 273.0);
+    assert!((p.ocv_v - 3.18).abs() < 1e-12 && (p.r0_ohm - 0.12).abs() < 1e-12);
+    assert!(p.held.contains(Held::SOC_LOW));
+    // Warm, the two fractions are one: 1.44 A·h is z = a = 0.28.
+    let p = c.at(1.44, 298.0);
+    assert!((p.ocv_v - 3.336).abs() < 1e-12 && (p.r0_ohm - 0.02).abs() < 1e-12);
+    // The cutoff (3.3 V) at 1 A: warm where 3.0 + 1.2·z − 0.02 = 3.3, z = 0.2667, 1.4667 A·h;
+    // cold where the rising resistance meets the OCV, before the OCV alone would allow.
+    let warm = c.to_cutoff(&EcmState::rested(0.0), 1.0, 298.0).unwrap();
+    assert!(
+        (warm.charge_ah - 1.466_667).abs() < 1e-4,
+        "{}",
+        warm.charge_ah
+    );
+    let cold = c.to_cutoff(&EcmState::rested(0.0), 1.0, 273.0).unwrap();
+    // 3.0 + 1.2·(1 − q/2) − 0.04·(1 + 10·(0.2 − (1 − q/1.6))) = 3.3 → q = 1.18/0.85 =
+    // 1.3882 A·h (a = 0.132, on the rise); a flat 40 mΩ would give 1.4333 A·h.
+    let q = 1.18 / 0.85;
+    assert!((cold.charge_ah - q).abs() < 1e-3, "{} {q}", cold.charge_ah);
 }

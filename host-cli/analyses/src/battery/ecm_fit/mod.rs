@@ -13,6 +13,9 @@
 //!   row plus a smooth offset;
 //! - resistances and time constants are fitted in `ln`; time constants per temperature
 //!   (they vary little with the charge);
+//! - each temperature's accessible capacity (where its resistance tables reach empty; the
+//!   OCV stays on the charge over the rated capacity) is fitted too, loosely tied to the
+//!   reference's ([`CAPACITY_T_SIGMA`]), never more when colder and smooth in `1/T`;
 //! - regularisation: second differences along the charge and along `1/T` are residuals
 //!   too, so sparse data cannot make a table wiggle, and each value has a weak prior (the
 //!   documented [`PRIOR_R0_V_PER_C`], [`PRIOR_TAU_S`], [`PRIOR_ACTIVATION_K`]) that holds
@@ -59,8 +62,15 @@ pub const FLAT_SLOPE: f64 = 0.3;
 /// The `ln` change across the whole charge of a resistance's ratio between two
 /// temperatures that counts as one sigma.
 pub const RATIO_SLOPE: f64 = 0.5;
-/// How far a temperature's capacity may sit from the reference's (`ln`, one sigma).
-pub const CAPACITY_T_SIGMA: f64 = 0.01;
+/// How far a temperature's accessible capacity may sit from the reference's (`ln`, one
+/// sigma): loosely tied, as cold cells reach 10–30 % less of their charge.
+pub const CAPACITY_T_SIGMA: f64 = 0.2;
+/// A colder temperature's accessible capacity above a warmer one's, `ln`, that counts as
+/// one sigma: nearly a constraint (a colder cell never reaches more of its charge).
+pub const CAPACITY_MONOTONE_SIGMA: f64 = 0.003;
+/// A middle temperature's accessible capacity off the line in `1/T` through its
+/// neighbours, `ln`, one sigma.
+pub const CAPACITY_SMOOTH_SIGMA: f64 = 0.05;
 /// How far (`ln`) a resistance row may sit off its table's Arrhenius law, one sigma.
 pub const ARRHENIUS_SIGMA: f64 = 0.15;
 /// What one log's residuals count as against the priors: this many independent points.
@@ -502,8 +512,19 @@ impl FitProblem<'_> {
                 }
             }
         }
+        // The accessible capacities: near the reference's, never more when colder, and
+        // smooth in 1/T, so that where one table's knee sits the next temperature's follows.
+        let lnq = |t: usize| th[l.capacity() + t];
         for t in (0..nt).filter(|&t| t != l.reference) {
-            r.push((th[l.capacity() + t] - th[l.capacity() + l.reference]) / CAPACITY_T_SIGMA);
+            r.push((lnq(t) - lnq(l.reference)) / CAPACITY_T_SIGMA);
+        }
+        for t in 1..nt {
+            r.push((lnq(t - 1) - lnq(t)).max(0.0) / CAPACITY_MONOTONE_SIGMA);
+        }
+        for t in 1..nt.saturating_sub(1) {
+            let x = |k: usize| 1.0 / l.temps[k];
+            let w = (x(t - 1) - x(t)) / (x(t - 1) - x(t + 1));
+            r.push((lnq(t) - (lnq(t - 1) + (lnq(t + 1) - lnq(t - 1)) * w)) / CAPACITY_SMOOTH_SIGMA);
         }
         if let Some(v) = self.full_ocv_v {
             // A log that starts rested reads the full cell's OCV.
@@ -759,8 +780,9 @@ pub fn fit(files: &[Discharge], opts: &EcmFitOptions) -> anyhow::Result<EcmFitRe
             sigma[s + temps.len() * ECM_SOC_POINTS + t] = if steps { 1.0 } else { 0.2 };
         }
         th[layout.capacity() + t] = q_ref.ln();
-        // The other temperatures' capacities are tied to the reference's in the priors:
-        // a cold cell keeps its charge; its resistance keeps it from the terminals.
+        // The other temperatures' accessible capacities are tied to the reference's in
+        // the priors (loosely: a cold cell reaches less of its charge, and its resistance
+        // knee comes sooner; its OCV stays on the charge).
         sigma[layout.capacity() + t] = if t == reference { 0.05 } else { f64::INFINITY };
     }
     for k in 0..layout.arrhenius_count() {
@@ -945,6 +967,7 @@ fn coverage(
                 Heat::Ambient(a) => a,
             };
             let z = 1.0 - full.charge_ah[k] / p.capacity_at_ah(t);
+            let z_ocv = 1.0 - full.charge_ah[k] / p.rated_capacity_ah();
             let e2 = ((m - d.voltage_v[k]) * 1e3).powi(2);
             let loaded = d.current_a[k].abs() > 0.05 * scale;
             for (kind, on) in [(0, true), (1, loaded), (2, since_step < 600.0)] {
@@ -956,6 +979,7 @@ fn coverage(
                 for (ti, wt) in
                     hat_weights(&temps.iter().map(|t| 1.0 / t).collect::<Vec<_>>(), 1.0 / t)
                 {
+                    let z = if kind == 0 { z_ocv } else { z };
                     for (zi, wz) in hat_weights(&SOC_NODES, z) {
                         reach[kind][ti][zi] += wt * wz;
                     }
@@ -1023,9 +1047,9 @@ pub fn resync<S: tailless_core::math::Scalar>(p: &EcmParams<S>, d: &Discharge) -
         return None;
     }
     let t = S::of(file_temperature_k(d));
-    let q = p.capacity_at_ah(t).to_f64();
+    let q = p.rated_capacity_ah().to_f64();
     Some(gap_charges(d, 0.01 * q, |v| {
-        invert(|qq| p.at(S::of(1.0 - qq / q), t).ocv_v.to_f64(), v, q)
+        invert(|qq| p.at(qq, t).ocv_v.to_f64(), v, q)
     }))
 }
 
