@@ -17,7 +17,8 @@ use tailless_core::propulsion::{Conditions, Powertrain, PropellerMap};
 use tailless_core::vehicle::{Vehicle, VehicleStore};
 use tailless_formats::drive::{DriveFile, PropellerSpec};
 use tailless_formats::replay::{
-    Inputs, NAMES, Px4Settings, load_log, mean_worst, replay, runs_to_empty, scores,
+    Inputs, LOAD_MODELS, NAMES, Px4Settings, Scored, load_log, mean_worst, replay, runs_to_empty,
+    scores,
 };
 use tailless_formats::report::{
     CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, curve_at, js,
@@ -585,14 +586,25 @@ impl Session {
         let np = f64::from(l.parallel);
         let mut scores_json = serde_json::Map::new();
         if empty {
-            for (n, points) in NAMES.iter().zip(scores(d, &run.rows, lowest.0, np)) {
-                let (mean, worst) = mean_worst(&points);
+            let capacity_ah = the_cell.nominal_capacity_ah().to_f64() * np;
+            for ((n, points), load) in NAMES
+                .iter()
+                .zip(scores(d, &run.rows, lowest.0, np))
+                .zip(LOAD_MODELS)
+            {
+                let (mean, worst) = mean_worst(&points, Scored::time_error_pct);
+                let charge = |p: &Scored| p.charge_error_pct(capacity_ah);
+                let (charge_mean, charge_worst) = mean_worst(&points, charge);
                 scores_json.insert(
                     (*n).into(),
                     json!({
+                        "charge_errors_pct": points.iter().map(|p| finite(charge(p))).collect::<Vec<_>>(),
+                        "mean_abs_charge_error_pct": charge_mean,
+                        "worst_abs_charge_error_pct": charge_worst,
                         "time_errors_pct": points.iter().map(|p| finite(p.time_error_pct())).collect::<Vec<_>>(),
                         "mean_abs_time_error_pct": mean,
                         "worst_abs_time_error_pct": worst,
+                        "load_model": load,
                     }),
                 );
             }

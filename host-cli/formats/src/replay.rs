@@ -193,7 +193,21 @@ impl Scored {
     pub fn time_error_pct(&self) -> f64 {
         100.0 * (self.remaining_s - self.true_remaining_s) / self.true_remaining_s
     }
+
+    /// The remaining charge's error, % of the pack's capacity `capacity_ah` (A·h): what
+    /// an operator reads off a gauge, and known whatever the future load.
+    pub fn charge_error_pct(&self, capacity_ah: f64) -> f64 {
+        100.0 * (self.remaining_ah - self.true_remaining_ah) / capacity_ah
+    }
 }
+
+/// How each estimator ([`NAMES`]) turns its charge into a remaining time: the load it
+/// assumes for the future, which a drive cycle's or a flight's next minutes may not keep.
+pub const LOAD_MODELS: [&str; 3] = [
+    "the power averaged over the last 300 s, run through the cell model to its cutoff",
+    "PX4: the charge left divided by the current averaged over 50 s",
+    "ArduPilot: the charge left divided by the current averaged over 10 s",
+];
 
 /// Each estimator ([`NAMES`]) at [`SCORED_AT`] of a log that runs to empty at `end`; the
 /// pack's parallel count turns the log's cell charge into the pack's.
@@ -227,11 +241,12 @@ pub fn scores(
     out
 }
 
-/// Mean and worst |time error| (%) of one estimator's scored points (finite ones).
-pub fn mean_worst(points: &[Scored]) -> (f64, f64) {
+/// Mean and worst |error| of one estimator's scored points (finite ones) on a metric:
+/// [`Scored::time_error_pct`] or a [`Scored::charge_error_pct`].
+pub fn mean_worst(points: &[Scored], metric: impl Fn(&Scored) -> f64) -> (f64, f64) {
     let errs: Vec<f64> = points
         .iter()
-        .map(Scored::time_error_pct)
+        .map(metric)
         .filter(|e| e.is_finite())
         .collect();
     let mean = errs.iter().map(|e| e.abs()).sum::<f64>() / errs.len().max(1) as f64;

@@ -22,7 +22,8 @@ use tailless_core::estimator::{EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{SegmentKind, SpeedChoice};
 use tailless_formats::replay::{
-    Inputs, NAMES, Px4Settings, SCORED_AT, load_log, mean_worst, replay, runs_to_empty, scores,
+    Inputs, LOAD_MODELS, NAMES, Px4Settings, SCORED_AT, Scored, load_log, mean_worst, replay,
+    runs_to_empty, scores,
 };
 
 /// The estimator's flag bits by name, bit 0 first.
@@ -184,12 +185,30 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         }
     );
     if empty {
+        let all = scores(&d, rows, end, np);
         let _ = writeln!(
             text,
-            "\n  remaining-time error (%) at          {}",
+            "\n  remaining-charge error (% of pack) at {}\n  (the pack's {capacity_ah:.3} A·h; the charge left is known whatever the load)",
             SCORED_AT.map(|f| format!("{:>6.0} %", 100.0 * f)).join(" ")
         );
-        for (name, points) in NAMES.iter().zip(scores(&d, rows, end, np)) {
+        for (name, points) in NAMES.iter().zip(&all) {
+            let (mean, worst) = mean_worst(points, |p| p.charge_error_pct(capacity_ah));
+            let _ = writeln!(
+                text,
+                "  {name:<35} {}   (mean |error| {mean:.1} %, worst {worst:.1} %)",
+                points
+                    .iter()
+                    .map(|p| format!("{:>+8.1}", p.charge_error_pct(capacity_ah)))
+                    .collect::<Vec<_>>()
+                    .join("")
+            );
+        }
+        let _ = writeln!(
+            text,
+            "\n  remaining-time error (%) at          {}\n  (each under its load model; a drive cycle's or a flight's next minutes may not keep it)",
+            SCORED_AT.map(|f| format!("{:>6.0} %", 100.0 * f)).join(" ")
+        );
+        for ((name, points), load) in NAMES.iter().zip(all).zip(LOAD_MODELS) {
             let at: Vec<Value> = points
                 .iter()
                 .map(|p| {
@@ -202,10 +221,13 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
                         "true_remaining_ah": p.true_remaining_ah,
                         "remaining_ah": p.remaining_ah,
                         "remaining_charge_error_ah": p.remaining_ah - p.true_remaining_ah,
+                        "remaining_charge_error_pct": p.charge_error_pct(capacity_ah),
                     })
                 })
                 .collect();
-            let (mean, worst) = mean_worst(&points);
+            let (mean, worst) = mean_worst(&points, Scored::time_error_pct);
+            let (charge_mean, charge_worst) =
+                mean_worst(&points, |p| p.charge_error_pct(capacity_ah));
             let _ = writeln!(
                 text,
                 "  {name:<35} {}   (mean |error| {mean:.1} %, worst {worst:.1} %)",
@@ -217,7 +239,14 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             );
             scores_json.insert(
                 (*name).into(),
-                json!({ "at": at, "mean_abs_time_error_pct": mean, "worst_abs_time_error_pct": worst }),
+                json!({
+                    "at": at,
+                    "mean_abs_charge_error_pct": charge_mean,
+                    "worst_abs_charge_error_pct": charge_worst,
+                    "mean_abs_time_error_pct": mean,
+                    "worst_abs_time_error_pct": worst,
+                    "load_model": load,
+                }),
             );
         }
     }

@@ -16,7 +16,9 @@ fn estimate(log: &Path, more: &[&str]) -> Value {
 /// The Panasonic HWFET at 25 °C, run to empty, through the three estimators with the
 /// shipped Panasonic cell: every sample in a tidy CSV, each scored at 20–80 % of the
 /// discharge. Measured (remaining-time error at 20/40/60/80 %): ours +2/−2/−17/−1 %
-/// (mean 5.4 %), PX4's +35/+9/−61/−100 % (51 %), ArduPilot's −1/0/−26/+72 % (25 %).
+/// (mean 5.4 %), PX4's +35/+9/−61/−100 % (51 %), ArduPilot's −1/0/−26/+72 % (25 %);
+/// remaining charge, mean / worst |error| of the pack's capacity: ours 1.3 / 2.0 %, PX4's
+/// 12.9 / 19.5 %, ArduPilot's 6.8 / 6.8 %.
 #[test]
 fn a_drive_cycle_to_empty_scores_ours_beside_the_autopilots() {
     let dir = tempfile::tempdir().unwrap();
@@ -36,6 +38,34 @@ fn a_drive_cycle_to_empty_scores_ours_beside_the_autopilots() {
     assert!(mean("tailless") < 7.0, "{}", v["scores"]["tailless"]);
     assert!(mean("tailless") < 0.3 * mean("px4"), "{}", v["scores"]);
     assert_eq!(v["scores"]["tailless"]["at"].as_array().unwrap().len(), 4);
+    // The charge an operator reads, as % of the pack: ours within 2.5 % at worst, and
+    // below both autopilots' means.
+    let charge = |name: &str, k: &str| f(&v["scores"][name], k);
+    assert!(
+        charge("tailless", "worst_abs_charge_error_pct") < 2.5,
+        "{}",
+        v["scores"]
+    );
+    for other in ["px4", "ardupilot"] {
+        assert!(
+            charge("tailless", "mean_abs_charge_error_pct")
+                < 0.5 * charge(other, "mean_abs_charge_error_pct"),
+            "{}",
+            v["scores"]
+        );
+    }
+    let at = &v["scores"]["tailless"]["at"][0];
+    assert!(
+        (f(at, "remaining_charge_error_pct") - 100.0 * f(at, "remaining_charge_error_ah") / 2.9)
+            .abs()
+            < 1e-6
+    );
+    assert!(
+        v["scores"]["tailless"]["load_model"]
+            .as_str()
+            .unwrap()
+            .contains("300 s")
+    );
     let text = std::fs::read_to_string(&csv).unwrap();
     let header = text.lines().next().unwrap();
     assert_eq!(
