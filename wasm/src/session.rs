@@ -663,6 +663,7 @@ impl Session {
             "at_end": Value::Object(at_end),
             "loiter_remaining_s": power.map(|_| finite(last.loiter_remaining_s.to_f64())),
             "flagged_samples": run.estimates.iter().filter(|e| e.flags != 0).count(),
+            "health": tailless_formats::replay::health(&run.estimates, d).json,
             "chart": {
                 "time_min": pick.iter().map(|&k| (d.time_s[k] - t0) / 60.0).collect::<Vec<_>>(),
                 "tailless": column(0),

@@ -239,6 +239,10 @@ async function replayLog() {
         + `at the end ${(100 * end.state_of_charge).toFixed(1)} %, ${end.remaining_ah.toFixed(3)} A·h, ${left}`]);
     }
     if (r.loiter_remaining_s !== null && r.loiter_remaining_s !== undefined) rows.push(["loiter left at the end", `${(r.loiter_remaining_s / 60).toFixed(1)} min (the vehicle's tables)`]);
+    const h = r.health;
+    const spans = h.model_mismatch.map((m) => `from ${(m.from_s / 60).toFixed(1)} min (${(100 * m.from_discharged_fraction).toFixed(0)} % of the charge)`);
+    rows.push(["health", (spans.length ? `MODEL MISMATCH ${spans.join(", ")}: the cell file and the pack disagree; counting the current alone. ` : "the model fits the pack. ")
+      + `Innovation ratio at most ${h.worst_innovation_ratio.toFixed(2)} (about 1 when it fits; limit ${h.limit.toFixed(1)})`]);
     rows.push(["samples flagged", String(r.flagged_samples)]);
     table("replay-result", rows);
     const c = r.chart;

@@ -110,6 +110,11 @@ pub struct EstimatorConfig {
     /// The remaining charge and times are to this multiple of the cells' cutoff voltage
     /// (1: the cutoff itself; 1.05: a landing reserve, as the thesis's missions keep).
     pub cutoff_multiple: Real,
+    /// The window (time constant, s) the voltage's normalised innovation (`y²/S`) is
+    /// averaged over, and the average above which the model and the pack disagree
+    /// ([`flag::MODEL_MISMATCH`]): a filter whose model fits reads about 1.
+    pub health_window_s: Real,
+    pub health_limit: Real,
 }
 
 impl Default for EstimatorConfig {
@@ -125,6 +130,8 @@ impl Default for EstimatorConfig {
             max_step_s: 10.0,
             current_average_tau_s: 300.0,
             cutoff_multiple: 1.0,
+            health_window_s: 300.0,
+            health_limit: HEALTH_LIMIT,
         }
     }
 }
@@ -150,6 +157,16 @@ pub mod flag {
     pub const CURRENT_STUCK: u16 = 1 << 7;
     /// The current sensor's offset, as learned, is beyond 2σ of nothing and 2 % of 1C.
     pub const CURRENT_OFFSET: u16 = 1 << 8;
+    /// The model and the pack disagree: the voltage's innovation beyond its stated
+    /// uncertainty over the health window ([`super::Estimate::innovation_ratio`] above the
+    /// limit), or the filter's charge running off the sensor's count (by more than a
+    /// third of it over a tenth of the capacity): the cell file and the pack differ
+    /// (another cell, a damaged or much aged one). The estimate counts the current alone,
+    /// at the last good capacity and offset, until they agree again (both below half).
+    pub const MODEL_MISMATCH: u16 = 1 << 9;
+    /// A learned resistance or capacity scale is pinned at its bound: the model cannot
+    /// reach the pack within what the filter allows.
+    pub const SCALE_AT_BOUND: u16 = 1 << 10;
 }
 
 /// What the estimator knows after a sample.
@@ -197,6 +214,10 @@ pub struct Estimate {
     /// The current sensor's offset as learned, A (the sensor reads this much high), 1σ.
     pub current_offset_a: Real,
     pub current_offset_sigma_a: Real,
+    /// The voltage's normalised innovation squared (`y²/S`), averaged over the health
+    /// window: about 1 when the model fits the pack; above the limit,
+    /// [`flag::MODEL_MISMATCH`].
+    pub innovation_ratio: Real,
     /// [`flag`] bits of the last sample.
     pub flags: u16,
 }
@@ -244,7 +265,43 @@ pub struct Estimator {
     /// about as much as the rest of an update); the other is the last sample's.
     flight: FlightEstimate,
     cruise_turn: bool,
+    health: Health,
     estimate: Estimate,
+}
+
+/// The model's agreement with the pack: the normalised innovation averaged (weighted as
+/// the current's average is), and the scales as they were while it was good.
+#[derive(Debug, Clone, Copy, Default)]
+struct Health {
+    sum: Real,
+    weight: Real,
+    /// The charge the filter moved off the sensor's count (the voltage's corrections and
+    /// the learned offset's share), and the sensor's count, pack A·h, each forgotten over
+    /// [`HEALTH_CHARGE_WINDOW`] of the pack's capacity counted.
+    corrected_ah: Real,
+    counted_ah: Real,
+    /// The sensor's count since the start, pack A·h: the share is read only after the
+    /// first window, while the voltage corrects the start's guess of the charge.
+    settled_ah: Real,
+    mismatch: bool,
+    good_rho: Real,
+    good_kappa: Real,
+    good_offset_a: Real,
+}
+
+impl Health {
+    /// One step's charge as the filter counted it (less the learned offset) and as the
+    /// sensor did, pack A·h, into the share's sums (forgotten over `window_ah`).
+    fn count(&mut self, filtered_ah: Real, sensor_ah: Real, window_ah: Real) {
+        let counted = sensor_ah.max(0.0);
+        // Saturating: only whether the first window has passed matters.
+        self.settled_ah = (self.settled_ah + counted).min(2.0 * window_ah);
+        if self.settled_ah > window_ah {
+            let forget = Scalar::exp(-counted / window_ah.max(1e-9));
+            self.corrected_ah = forget * self.corrected_ah + (filtered_ah - counted);
+            self.counted_ah = forget * self.counted_ah + counted;
+        }
+    }
 }
 
 /// The scales' bounds (as scale − 1): a resistance from a tenth to six times the model's,
@@ -265,6 +322,22 @@ const STUCK_JUMP_V: Real = 0.025;
 const SIMPSON_INTERVALS: usize = 8;
 /// States: charge, offset, resistance scale, capacity scale.
 const N: usize = 4;
+/// The default health limit: the normalised innovation averaged over the window. A
+/// filter that fits reads about 1; the shipped cells on their own logs read at most 2.9
+/// (the Panasonic LA92, its model error twice the stated 40 mV near empty); another cell's
+/// file reads 9 and more.
+pub const HEALTH_LIMIT: Real = 6.0;
+/// One sample's normalised innovation counts at most this much in the average: a spike
+/// the gate rejects is not a disagreement of the model.
+const HEALTH_SAMPLE_MAX: Real = 50.0;
+/// The voltage's share of the charge, over the window: the charge it moved the count by
+/// over the charge counted, beyond which the model and the pack disagree. A filter whose
+/// model fits moves the count a few per cent (a sensor's offset before it is learned, 10 %
+/// of a 1.6 A mean for a 0.15 A offset); another cell's file as much as the count itself.
+const HEALTH_CHARGE_SHARE: Real = 0.35;
+/// The share is read over this fraction of the pack's capacity counted (and only once
+/// half of it has been, after the first such fraction: the start's settling).
+const HEALTH_CHARGE_WINDOW: Real = 0.1;
 const KAPPA_RANGE: (Real, Real) = (-0.5, 0.5);
 
 impl Estimator {
@@ -298,6 +371,7 @@ impl Estimator {
             altitude_m: 0.0,
             flight: FlightEstimate::default(),
             cruise_turn: false,
+            health: Health::default(),
             estimate: Estimate::default(),
         }
     }
@@ -352,7 +426,7 @@ impl Estimator {
         if m.pack_current_a < 0.0 {
             flags |= flag::CHARGING;
         } else {
-            flags |= self.correct(m);
+            flags |= self.correct(m, r(dt));
         }
         self.last = Some((m.time_s, m.pack_current_a));
         self.publish(m, flags, false);
@@ -427,6 +501,14 @@ impl Estimator {
         let mean = 0.5 * (i0 + m.pack_current_a) - self.offset_a;
         let q_before = self.q_ah;
         self.q_ah = (self.q_ah + wide(mean * dt) / 3600.0).max(0.0);
+        let window_ah = HEALTH_CHARGE_WINDOW
+            * self.pack.cell().rated_capacity_ah()
+            * Real::from(self.pack.parallel());
+        self.health.count(
+            r(self.q_ah - q_before),
+            0.5 * (i0 + m.pack_current_a) * dt / 3600.0,
+            window_ah,
+        );
         self.pack
             .advance(&mut self.cell, r(q_before), mean, m.temperature_k, dt);
         // P ← F·P·Fᵀ, F = I but F[0][1] = −dt/3600: row and column 0 take −dt/3600 of 1's.
@@ -528,6 +610,60 @@ impl Estimator {
         )
     }
 
+    /// A sample past the model, into the health average as the largest disagreement.
+    fn outside(&mut self, dt: Real) -> u16 {
+        if self.watch(HEALTH_SAMPLE_MAX, 0.0, dt) {
+            flag::MODEL_MISMATCH
+        } else {
+            0
+        }
+    }
+
+    /// Takes one normalised innovation into the health average, and the charge the filter
+    /// moved off the sensor's count into the voltage's share; true while the model and
+    /// the pack disagree: the windowed innovation above the limit, or the share above
+    /// [`HEALTH_CHARGE_SHARE`]. Entering that, the scales and the offset go back to their
+    /// last good values: what the filter learned while the model drifted off the pack is
+    /// not the pack.
+    /// `correction_ah` is what this sample's voltage moves (or, while they disagree, would
+    /// move) the count by, pack A·h.
+    fn watch(&mut self, nis: Real, correction_ah: Real, dt: Real) -> bool {
+        let a = 1.0 - Scalar::exp(-dt / self.cfg.health_window_s.max(1e-3));
+        let window_ah = HEALTH_CHARGE_WINDOW
+            * self.pack.cell().rated_capacity_ah()
+            * Real::from(self.pack.parallel());
+        let h = &mut self.health;
+        if h.settled_ah > window_ah {
+            h.corrected_ah += correction_ah;
+        }
+        h.sum += a * (nis.min(HEALTH_SAMPLE_MAX) - h.sum);
+        h.weight += a * (1.0 - h.weight);
+        let ratio = if h.weight > 0.0 {
+            h.sum / h.weight
+        } else {
+            0.0
+        };
+        let share_off = h.counted_ah > 0.5 * window_ah
+            && Scalar::abs(h.corrected_ah) > HEALTH_CHARGE_SHARE * h.counted_ah;
+        let share_back = Scalar::abs(h.corrected_ah) < 0.5 * HEALTH_CHARGE_SHARE * h.counted_ah;
+        // A minute's worth of the window seen first: the first samples alone say little.
+        let seen = h.weight > 1.0 - Scalar::exp(-60.0 / self.cfg.health_window_s.max(1e-3));
+        if !h.mismatch && ((seen && ratio > self.cfg.health_limit) || share_off) {
+            h.mismatch = true;
+            self.rho = h.good_rho;
+            self.kappa = h.good_kappa;
+            self.offset_a = h.good_offset_a;
+        } else if h.mismatch && ratio < 0.5 * self.cfg.health_limit && share_back {
+            h.mismatch = false;
+        }
+        if !h.mismatch && ratio < 0.5 * self.cfg.health_limit && share_back {
+            h.good_rho = self.rho;
+            h.good_kappa = self.kappa;
+            h.good_offset_a = self.offset_a;
+        }
+        h.mismatch
+    }
+
     /// The static curve's slope at a pack charge and current, V per pack A·h (for the
     /// first sample's uncertainty).
     fn slope_v_per_ah(&self, q_pack: Real, i: Real, t: Real) -> Real {
@@ -536,16 +672,19 @@ impl Estimator {
         (v(q_pack + h) - v(q_pack - h)) / (2.0 * h)
     }
 
-    /// The voltage's correction: one scalar EKF update, gated.
-    fn correct(&mut self, m: &Measurement) -> u16 {
+    /// The voltage's correction: one scalar EKF update, gated; none while the model and
+    /// the pack disagree ([`Self::watch`]).
+    fn correct(&mut self, m: &Measurement, dt: Real) -> u16 {
         let ns = Real::from(self.pack.series());
         let z = m.pack_voltage_v / ns;
         let (q, rho, kappa) = (r(self.q_ah), self.rho, self.kappa);
+        // A loaded pack the model cannot place (past its curve's end while the pack still
+        // delivers) disagrees with it as much as a sample can.
         let Some(op) = self.operating_point(m) else {
-            return flag::OUTSIDE_MODEL;
+            return flag::OUTSIDE_MODEL | self.outside(dt);
         };
         let Some(h0) = self.model_v(&op, q, rho, kappa, m) else {
-            return flag::OUTSIDE_MODEL;
+            return flag::OUTSIDE_MODEL | self.outside(dt);
         };
         // Derivatives by central differences on the charge and the capacity scale; the
         // resistance scale enters linearly.
@@ -585,7 +724,13 @@ impl Estimator {
         let s = hv.iter().zip(&ph).map(|(h, p)| h * p).sum::<Real>()
             + self.cfg.voltage_sigma_v * self.cfg.voltage_sigma_v;
         let y = z - h0;
-        if s.is_nan() || s <= 0.0 || y * y > self.cfg.gate_sigmas * self.cfg.gate_sigmas * s {
+        if s.is_nan() || s <= 0.0 {
+            return flag::VOLTAGE_REJECTED;
+        }
+        if self.watch(y * y / s, ph[0] / s * y, dt) {
+            return flag::MODEL_MISMATCH;
+        }
+        if y * y > self.cfg.gate_sigmas * self.cfg.gate_sigmas * s {
             return flag::VOLTAGE_REJECTED;
         }
         // Near empty the model is at its worst (the resistance there doubles in a way the
@@ -703,12 +848,24 @@ impl Estimator {
                 .max(0.0),
         );
         let one_c = self.pack.cell().rated_capacity_ah() * np;
-        let flags = if Scalar::abs(self.offset_a) > 2.0 * offset_sigma
+        let mut flags = if Scalar::abs(self.offset_a) > 2.0 * offset_sigma
             && Scalar::abs(self.offset_a) > 0.02 * one_c
         {
             flags | flag::CURRENT_OFFSET
         } else {
             flags
+        };
+        if self.health.mismatch {
+            flags |= flag::MODEL_MISMATCH;
+        }
+        let pinned = |x: Real, (lo, hi): (Real, Real)| x <= lo + 1e-3 || x >= hi - 1e-3;
+        if pinned(self.rho, RHO_RANGE) || pinned(self.kappa, KAPPA_RANGE) {
+            flags |= flag::SCALE_AT_BOUND;
+        }
+        let innovation_ratio = if self.health.weight > 0.0 {
+            self.health.sum / self.health.weight
+        } else {
+            0.0
         };
         let flight = self.flight;
         self.estimate = Estimate {
@@ -738,6 +895,7 @@ impl Estimator {
             average_current_a: i,
             current_offset_a: self.offset_a,
             current_offset_sigma_a: offset_sigma,
+            innovation_ratio,
             flags,
         };
     }

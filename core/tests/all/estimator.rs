@@ -1,5 +1,5 @@
 use tailless_core::Real;
-use tailless_core::battery::{Cell, DynamicState, Dynamics, Pack, presets};
+use tailless_core::battery::{Cell, CellParams, DynamicState, Dynamics, Pack, presets};
 use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement, flag};
 use tailless_core::math::Scalar;
 
@@ -64,6 +64,8 @@ fn the_voltage_corrects_a_current_offset_that_counting_alone_carries() {
     for (k, (truth, m)) in log.iter().enumerate() {
         let e = *est.update(m);
         assert!(e.state_of_charge.is_finite() && e.remaining_ah.is_finite());
+        // An offset the filter learns is not the model disagreeing with the pack.
+        assert_eq!(e.flags & flag::MODEL_MISMATCH, 0, "at {} s", m.time_s);
         if k > 0 {
             counted += f64::from(m.pack_current_a) / 3600.0;
         }
@@ -426,4 +428,51 @@ fn the_tables_power_is_scaled_to_what_the_pack_delivers() {
     );
     assert_eq!(fly(needs.loiter_speed_m_s + 3.0, 0.0).power_scale, 1.0);
     assert_eq!(fly(needs.loiter_speed_m_s, 2.0).power_scale, 1.0);
+}
+
+#[test]
+fn a_wrong_cell_file_is_flagged_and_the_estimate_falls_back_to_counting() {
+    // The right cells: the windowed innovation about 1 or below (measured: at most 0.16)
+    // and never a mismatch. The pack flown on another cell's file instead of its own 1 A·h
+    // cells' (another 2 A·h cell: a curve 0.2 V higher, its cutoff 3.0 V), which the
+    // filter follows by learning a −1.1 A "offset" on a 1.6 A mean: flagged from 1.02 A·h
+    // used (34 % of the 3 A·h pack; the windowed innovation alone flags only from 1.85),
+    // its offset and scales back to their last good values, and from then
+    // each sample's charge is the count's step and the capacity scale stays put.
+    let log = flight(2.4, 0.0, 0.01);
+    let mut right = Estimator::new(pack(), EstimatorConfig::default());
+    let mut worst_ratio: Real = 0.0;
+    for (_, m) in &log {
+        let e = *right.update(m);
+        assert_eq!(e.flags & flag::MODEL_MISMATCH, 0, "at {} s", m.time_s);
+        worst_ratio = worst_ratio.max(e.innovation_ratio);
+    }
+    assert!(worst_ratio < 1.0, "{worst_ratio}");
+    let other = CellParams::basic(3.95, 3.0, 2.0, 0.02, 0.3, 3.0, 2.0);
+    let other = Pack::new(Cell::new(other).unwrap(), 4, 3).unwrap();
+    let mut wrong = Estimator::new(other, EstimatorConfig::default());
+    let mut first = None;
+    let mut before: Option<(f64, Real, Real)> = None;
+    for (k, (truth, m)) in log.iter().enumerate() {
+        let e = *wrong.update(m);
+        assert!(e.state_of_charge.is_finite() && e.remaining_ah.is_finite());
+        let flagged = e.flags & flag::MODEL_MISMATCH != 0;
+        if flagged && first.is_none() {
+            first = Some(*truth);
+        }
+        if flagged && let Some((q0, scale, offset)) = before {
+            // The count less the offset as learned (the offset too stays put).
+            let mean = 0.5 * (log[k - 1].1.pack_current_a + m.pack_current_a) - offset;
+            let counted = q0 + f64::from(mean) / 3600.0;
+            assert!(
+                (e.charge_used_ah - counted).abs() < 1e-9,
+                "at {} s",
+                m.time_s
+            );
+            assert_eq!((e.capacity_scale, e.current_offset_a), (scale, offset));
+        }
+        before = flagged.then_some((e.charge_used_ah, e.capacity_scale, e.current_offset_a));
+    }
+    let first = first.expect("the wrong cell file was never flagged");
+    assert!(first < 1.2, "flagged only from {first} A·h");
 }

@@ -20,8 +20,9 @@
 #define TAILLESS_VEHICLE_SIZE 14336
 
 // Bytes of a [`TaillessEstimator`], with room for the estimator to grow (its pack holds
-// room for a tabulated equivalent circuit, 1.3 KB).
-#define TAILLESS_ESTIMATOR_SIZE 2048
+// room for a tabulated equivalent circuit, 1.3 KB; 2 048 until its health monitor took
+// 36 B more than was left).
+#define TAILLESS_ESTIMATOR_SIZE 2304
 
 // Flag bits of [`TaillessEstimate::flags`] (the core's `estimator::flag`).
 #define TAILLESS_FLAG_NON_FINITE_INPUT 1
@@ -41,6 +42,13 @@
 #define TAILLESS_FLAG_CURRENT_STUCK (1 << 7)
 
 #define TAILLESS_FLAG_CURRENT_OFFSET (1 << 8)
+
+// The cell model and the pack disagree (a wrong cell file, a damaged cell): the estimate
+// counts the current alone at the last good capacity until they agree again.
+#define TAILLESS_FLAG_MODEL_MISMATCH (1 << 9)
+
+// A learned resistance or capacity scale is pinned at its bound.
+#define TAILLESS_FLAG_SCALE_AT_BOUND (1 << 10)
 
 // What a call did: 0 is success, every failure negative.
 enum TaillessStatus
@@ -164,6 +172,9 @@ typedef struct {
   // The current sensor's offset as learned, A, and its 1σ.
   float current_offset_a;
   float current_offset_sigma_a;
+  // The voltage's normalised innovation averaged over the health window: about 1 when
+  // the cell model fits the pack; above the limit, `TAILLESS_FLAG_MODEL_MISMATCH`.
+  float innovation_ratio;
   // `TAILLESS_FLAG_*` bits of the sample.
   uint16_t flags;
 } TaillessEstimate;

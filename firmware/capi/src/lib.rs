@@ -34,8 +34,9 @@ use tailless_core::vehicle::VehicleStore;
 /// number is 1.3 KB of it, the pack's room for a tabulated equivalent circuit 1.3 KB).
 pub const TAILLESS_VEHICLE_SIZE: usize = 14_336;
 /// Bytes of a [`TaillessEstimator`], with room for the estimator to grow (its pack holds
-/// room for a tabulated equivalent circuit, 1.3 KB).
-pub const TAILLESS_ESTIMATOR_SIZE: usize = 2_048;
+/// room for a tabulated equivalent circuit, 1.3 KB; 2 048 until its health monitor took
+/// 36 B more than was left).
+pub const TAILLESS_ESTIMATOR_SIZE: usize = 2_304;
 
 /// Whether this build's state fits the header's storage: always with the f32 core the C
 /// ABI is for; a host study's `f64` core doubles the state and its calls answer
@@ -190,6 +191,9 @@ pub struct TaillessEstimate {
     /// The current sensor's offset as learned, A, and its 1σ.
     pub current_offset_a: f32,
     pub current_offset_sigma_a: f32,
+    /// The voltage's normalised innovation averaged over the health window: about 1 when
+    /// the cell model fits the pack; above the limit, `TAILLESS_FLAG_MODEL_MISMATCH`.
+    pub innovation_ratio: f32,
     /// `TAILLESS_FLAG_*` bits of the sample.
     pub flags: u16,
 }
@@ -204,6 +208,11 @@ pub const TAILLESS_FLAG_OUTSIDE_MODEL: u16 = 1 << 5;
 pub const TAILLESS_FLAG_SAMPLE_DROPPED: u16 = 1 << 6;
 pub const TAILLESS_FLAG_CURRENT_STUCK: u16 = 1 << 7;
 pub const TAILLESS_FLAG_CURRENT_OFFSET: u16 = 1 << 8;
+/// The cell model and the pack disagree (a wrong cell file, a damaged cell): the estimate
+/// counts the current alone at the last good capacity until they agree again.
+pub const TAILLESS_FLAG_MODEL_MISMATCH: u16 = 1 << 9;
+/// A learned resistance or capacity scale is pinned at its bound.
+pub const TAILLESS_FLAG_SCALE_AT_BOUND: u16 = 1 << 10;
 
 const _: () = assert!(
     TAILLESS_FLAG_OUTSIDE_MODEL == tailless_core::estimator::flag::OUTSIDE_MODEL
@@ -215,6 +224,8 @@ const _: () = assert!(
         && TAILLESS_FLAG_SAMPLE_DROPPED == tailless_core::estimator::flag::SAMPLE_DROPPED
         && TAILLESS_FLAG_CURRENT_STUCK == tailless_core::estimator::flag::CURRENT_STUCK
         && TAILLESS_FLAG_CURRENT_OFFSET == tailless_core::estimator::flag::CURRENT_OFFSET
+        && TAILLESS_FLAG_MODEL_MISMATCH == tailless_core::estimator::flag::MODEL_MISMATCH
+        && TAILLESS_FLAG_SCALE_AT_BOUND == tailless_core::estimator::flag::SCALE_AT_BOUND
 );
 const _: () = assert!(size_of::<TaillessMeasurement>() == 48);
 
@@ -288,6 +299,7 @@ pub fn estimate(e: &Estimate) -> TaillessEstimate {
         average_current_a: narrow(e.average_current_a),
         current_offset_a: narrow(e.current_offset_a),
         current_offset_sigma_a: narrow(e.current_offset_sigma_a),
+        innovation_ratio: narrow(e.innovation_ratio),
         flags: e.flags,
     }
 }

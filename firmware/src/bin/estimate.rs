@@ -100,6 +100,7 @@ fn run() -> Result<bool, core::fmt::Error> {
         average_current_a: 0.0,
         current_offset_a: 0.0,
         current_offset_sigma_a: 0.0,
+        innovation_ratio: 0.0,
         flags: 0,
     };
     for (k, m) in tailless_capi::samples(SAMPLES).take(REPLAYED).enumerate() {
@@ -164,6 +165,7 @@ fn core_estimate(e: &TaillessEstimate) -> Estimate {
         average_current_a: e.average_current_a,
         current_offset_a: e.current_offset_a,
         current_offset_sigma_a: e.current_offset_sigma_a,
+        innovation_ratio: e.innovation_ratio,
         flags: e.flags,
     }
 }

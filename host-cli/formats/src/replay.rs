@@ -3,6 +3,8 @@
 //! same core the same way.
 
 use crate::discharge::Discharge;
+use serde_json::{Value, json};
+use std::fmt::Write as _;
 use tailless_core::Real;
 use tailless_core::battery::Pack;
 use tailless_core::estimator::baseline::{ArduPilot, ArduPilotParams, Px4, Px4Params, Remaining};
@@ -360,4 +362,102 @@ mod tests {
         .unwrap();
         assert!(l.altitude_m.len() == 2 && l.altitude_m.iter().all(|a| a.is_nan()));
     }
+}
+
+/// What the estimator's health said over the log: the largest windowed innovation ratio,
+/// and each span it flagged the model and the pack as disagreeing, with why.
+#[derive(Debug, Clone)]
+pub struct HealthReport {
+    pub text: String,
+    pub json: Value,
+}
+
+pub fn health(estimates: &[Estimate], d: &Discharge) -> HealthReport {
+    use tailless_core::estimator::flag;
+    let worst = estimates
+        .iter()
+        .map(|e| e.innovation_ratio.to_f64())
+        .fold(0.0f64, f64::max);
+    let t0 = d.time_s.first().copied().unwrap_or(0.0);
+    let q_end = d.capacity_ah.last().copied().unwrap_or(0.0).max(1e-9);
+    let mut spans: Vec<Value> = vec![];
+    let mut text = String::new();
+    let mut open: Option<usize> = None;
+    for (k, e) in estimates.iter().enumerate() {
+        let on = e.flags & flag::MODEL_MISMATCH != 0;
+        match (on, open) {
+            (true, None) => open = Some(k),
+            (false, Some(a)) => {
+                spans.push(span_json(estimates, d, a, k - 1, t0, q_end, &mut text));
+                open = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(a) = open {
+        spans.push(span_json(
+            estimates,
+            d,
+            a,
+            estimates.len() - 1,
+            t0,
+            q_end,
+            &mut text,
+        ));
+    }
+    let pinned = estimates
+        .iter()
+        .position(|e| e.flags & flag::SCALE_AT_BOUND != 0);
+    if let Some(k) = pinned {
+        let e = &estimates[k];
+        let _ = writeln!(
+            text,
+            "  a learned scale reached its bound at {:.0} s (resistance ×{:.2}, capacity ×{:.2}): the cell file cannot follow this pack",
+            d.time_s[k] - t0,
+            e.resistance_scale,
+            e.capacity_scale
+        );
+    }
+    let _ = writeln!(
+        text,
+        "\n  health: the voltage's innovation averaged over the window, at most {worst:.2} (about 1 when the model fits; the limit {:.1})",
+        tailless_core::estimator::HEALTH_LIMIT
+    );
+    HealthReport {
+        text,
+        json: json!({
+            "worst_innovation_ratio": worst,
+            "limit": tailless_core::estimator::HEALTH_LIMIT,
+            "model_mismatch": spans,
+            "scale_at_bound_from_s": pinned.map(|k| d.time_s[k] - t0),
+        }),
+    }
+}
+
+fn span_json(
+    estimates: &[Estimate],
+    d: &Discharge,
+    a: usize,
+    b: usize,
+    t0: f64,
+    q_end: f64,
+    text: &mut String,
+) -> Value {
+    let e = &estimates[a];
+    let _ = writeln!(
+        text,
+        "\n  model mismatch from {:.0} s to {:.0} s ({:.1} % into the log's charge): the voltage disagreed with the cell model by {:.1}σ RMS over the window; counting the current alone at capacity ×{:.3}",
+        d.time_s[a] - t0,
+        d.time_s[b] - t0,
+        100.0 * d.capacity_ah[a] / q_end,
+        e.innovation_ratio.to_f64().sqrt(),
+        e.capacity_scale
+    );
+    json!({
+        "from_s": d.time_s[a] - t0,
+        "to_s": d.time_s[b] - t0,
+        "from_discharged_fraction": d.capacity_ah[a] / q_end,
+        "innovation_ratio": e.innovation_ratio,
+        "capacity_scale": e.capacity_scale,
+    })
 }

@@ -27,7 +27,7 @@ use tailless_formats::replay::{
 };
 
 /// The estimator's flag bits by name, bit 0 first.
-const FLAG_NAMES: [&str; 9] = [
+const FLAG_NAMES: [&str; 11] = [
     "non_finite_input",
     "time_not_advancing",
     "time_jump",
@@ -37,6 +37,8 @@ const FLAG_NAMES: [&str; 9] = [
     "sample_dropped",
     "current_stuck",
     "current_offset",
+    "model_mismatch",
+    "scale_at_bound",
 ];
 /// A log runs to empty when its lowest voltage comes this close to the cell's cutoff, V.
 const EMPTY_WITHIN_V: f64 = 0.4;
@@ -323,6 +325,8 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             "worst_abs_error_pct": worst,
         });
     }
+    let health = tailless_formats::replay::health(&run.estimates, &d);
+    let _ = write!(text, "{}", health.text);
     let _ = writeln!(text, "  samples the estimator flagged: {flagged}");
     let mut flag_json = serde_json::Map::new();
     for (name, &count) in FLAG_NAMES.iter().zip(&flag_counts) {
@@ -361,6 +365,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             "runs_to_empty": empty,
             "end_time_s": empty.then(|| d.time_s[end]),
             "flagged_samples": flagged,
+            "health": health.json,
             "flags": Value::Object(flag_json),
             "scores": Value::Object(scores_json),
             "at_end": Value::Object(last),

@@ -224,3 +224,43 @@ fn a_simulated_itu_flight_predicts_its_loiter_time() {
     let header = text.lines().next().unwrap();
     assert!(header.ends_with(",tailless_loiter_remaining_s,tailless_cruise_remaining_s,tailless_range_m,true_loiter_remaining_s"), "{header}");
 }
+
+/// The Panasonic HWFET replayed on the wrong cell file (the 8 A·h 16C cell's): the health
+/// monitor says the model and the pack disagree and why, where its own cell reads an
+/// innovation ratio about 1 and no mismatch. Measured: the wrong file flagged from 3626 s
+/// (47 % of the log's charge), its windowed innovation up to 47; the right one at most
+/// 0.97.
+#[test]
+fn a_wrong_cell_file_raises_the_health_flag_and_says_why() {
+    let log = fixture("battery/pan18650pf_25C_HWFETa_derived.csv");
+    let right = estimate(&log, &[]);
+    assert!(
+        right["health"]["model_mismatch"]
+            .as_array()
+            .unwrap()
+            .is_empty()
+    );
+    assert!(f(&right["health"], "worst_innovation_ratio") < 2.0);
+    assert_eq!(right["flags"]["model_mismatch"], 0);
+    let args = [
+        "estimate",
+        "--cell",
+        "li-ion-8000-16c",
+        "--log",
+        log.to_str().unwrap(),
+    ];
+    let wrong = json(&args);
+    let spans = wrong["health"]["model_mismatch"].as_array().unwrap();
+    assert!(!spans.is_empty(), "{}", wrong["health"]);
+    assert!(
+        f(&spans[0], "from_discharged_fraction") < 0.6,
+        "{}",
+        wrong["health"]
+    );
+    assert!(f(&wrong["health"], "worst_innovation_ratio") > 6.0);
+    let out = tailless().args(args).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("model mismatch from"), "{text}");
+    assert!(text.contains("counting the current alone"), "{text}");
+}
