@@ -637,7 +637,7 @@ impl Session {
             })
             .collect();
         let last = run.estimates.last().copied().unwrap_or_default();
-        let at_end: serde_json::Map<String, Value> = NAMES
+        let mut at_end: serde_json::Map<String, Value> = NAMES
             .iter()
             .zip(run.rows.last().copied().unwrap_or_default())
             .map(|(n, r)| {
@@ -651,6 +651,9 @@ impl Session {
                 )
             })
             .collect();
+        if let Some(ours) = at_end.get_mut(NAMES[0]) {
+            ours["remaining_wh"] = json!(last.remaining_wh);
+        }
         Ok(json!({
             "log": name,
             "cell": cell_name,

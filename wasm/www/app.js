@@ -236,7 +236,8 @@ async function replayLog() {
       const end = r.at_end[n];
       const left = end.remaining_s === null ? "—" : `${(end.remaining_s / 60).toFixed(1)} min`;
       rows.push([n, (sc ? `remaining charge: mean |error| ${pct(sc.mean_abs_charge_error_pct)} of the pack, worst ${pct(sc.worst_abs_charge_error_pct)}; remaining time: mean |error| ${pct(sc.mean_abs_time_error_pct)}, worst ${pct(sc.worst_abs_time_error_pct)} (${sc.load_model}); ` : "")
-        + `at the end ${(100 * end.state_of_charge).toFixed(1)} %, ${end.remaining_ah.toFixed(3)} A·h, ${left}`]);
+        + `at the end ${(100 * end.state_of_charge).toFixed(1)} %, ${end.remaining_ah.toFixed(3)} A·h`
+        + (end.remaining_wh === undefined ? "" : `, ${end.remaining_wh.toFixed(2)} W·h`) + `, ${left}`]);
     }
     if (r.loiter_remaining_s !== null && r.loiter_remaining_s !== undefined) rows.push(["loiter left at the end", `${(r.loiter_remaining_s / 60).toFixed(1)} min (the vehicle's tables)`]);
     const h = r.health;

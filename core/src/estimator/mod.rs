@@ -189,6 +189,9 @@ pub struct Estimate {
     /// and its 1σ from the charge's.
     pub remaining_s: Real,
     pub remaining_sigma_s: Real,
+    /// Energy left before cutoff at the present averaged power, W·h (the model's voltage
+    /// from here to the cutoff; at no load, the charge left at the present voltage).
+    pub remaining_wh: Real,
     /// Where the estimator has the vehicle's needs ([`Estimator::set_flight_power`]; else
     /// all 0): the loiter (minimum-power) and best-range airspeeds at the present
     /// altitude, m/s, the pack power each takes, W, and the time to cutoff at each, s, 1σ.
@@ -323,9 +326,9 @@ const SIMPSON_INTERVALS: usize = 8;
 /// States: charge, offset, resistance scale, capacity scale.
 const N: usize = 4;
 /// The default health limit: the normalised innovation averaged over the window. A
-/// filter that fits reads about 1; the shipped cells on their own logs read at most 2.9
-/// (the Panasonic LA92, its model error twice the stated 40 mV near empty); another cell's
-/// file reads 9 and more.
+/// filter that fits reads about 1; the shipped cells on their own logs read at most 5.2
+/// (the efset cell at −20 °C, whose Tremblay model misses by 45 mV RMS there), the
+/// Panasonic cells under 2; another cell's file reaches 25–50.
 pub const HEALTH_LIMIT: Real = 6.0;
 /// One sample's normalised innovation counts at most this much in the average: a spike
 /// the gate rejects is not a disagreement of the model.
@@ -808,10 +811,10 @@ impl Estimator {
         } else {
             None
         };
-        let (remaining, remaining_s, remaining_sigma_s) = match at_power {
+        let (remaining, remaining_s, remaining_sigma_s, remaining_wh) = match at_power {
             Some((q, e)) => {
                 let per_ah = if q > 0.0 { e / q } else { 0.0 };
-                (q, e * 3600.0 / p, sq * per_ah * 3600.0 / p)
+                (q, e * 3600.0 / p, sq * per_ah * 3600.0 / p, e)
             }
             None => {
                 let to_cutoff = self.capacity_to_end_ah(i, t).map_or(0.0, |q| q * scale);
@@ -823,7 +826,7 @@ impl Estimator {
                         Real::INFINITY
                     }
                 };
-                (left, at(left), at(sq))
+                (left, at(left), at(sq), left * v)
             }
         };
         // Level this step: the altitude (where measured) moved less than 0.5 m/s.
@@ -879,6 +882,7 @@ impl Estimator {
             remaining_ah: remaining,
             remaining_s,
             remaining_sigma_s,
+            remaining_wh,
             loiter_speed_m_s: flight.loiter_speed_m_s,
             loiter_power_w: flight.loiter_power_w,
             loiter_remaining_s: flight.loiter_remaining_s,

@@ -75,6 +75,16 @@ fn the_voltage_corrects_a_current_offset_that_counting_alone_carries() {
     }
     let truth = log.last().unwrap().0;
     let e = est.estimate();
+    // The energy left: the charge left at a cell voltage between the cutoff and full
+    // (4S), and the time left that energy over the averaged power.
+    let power = e.average_current_a * log.last().unwrap().1.pack_voltage_v;
+    assert!(
+        e.remaining_wh > e.remaining_ah * 4.0 * 2.75 && e.remaining_wh < e.remaining_ah * 4.0 * 4.2,
+        "{} W·h for {} A·h",
+        e.remaining_wh,
+        e.remaining_ah
+    );
+    assert!((e.remaining_wh * 3600.0 / e.remaining_s - power).abs() < 0.1 * power);
     let counting_error = (counted - truth).abs();
     assert!(counting_error > 0.19, "{counting_error}");
     assert!(

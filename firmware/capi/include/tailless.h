@@ -147,6 +147,8 @@ typedef struct {
   // Time to cutoff at the present averaged current, s (infinite at no current), 1σ.
   float remaining_s;
   float remaining_sigma_s;
+  // Energy left before cutoff at the present averaged power, W·h.
+  float remaining_wh;
   // From the vehicle's tables at the present altitude: the loiter (minimum-power) and
   // best-range airspeeds, m/s, the pack power each takes, W, and the time to cutoff
   // flying each, s, each with its 1σ.

@@ -166,6 +166,8 @@ pub struct TaillessEstimate {
     /// Time to cutoff at the present averaged current, s (infinite at no current), 1σ.
     pub remaining_s: f32,
     pub remaining_sigma_s: f32,
+    /// Energy left before cutoff at the present averaged power, W·h.
+    pub remaining_wh: f32,
     /// From the vehicle's tables at the present altitude: the loiter (minimum-power) and
     /// best-range airspeeds, m/s, the pack power each takes, W, and the time to cutoff
     /// flying each, s, each with its 1σ.
@@ -283,6 +285,7 @@ pub fn estimate(e: &Estimate) -> TaillessEstimate {
         remaining_ah: narrow(e.remaining_ah),
         remaining_s: narrow(e.remaining_s),
         remaining_sigma_s: narrow(e.remaining_sigma_s),
+        remaining_wh: narrow(e.remaining_wh),
         loiter_speed_m_s: narrow(e.loiter_speed_m_s),
         loiter_power_w: narrow(e.loiter_power_w),
         loiter_remaining_s: narrow(e.loiter_remaining_s),

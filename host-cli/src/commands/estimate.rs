@@ -276,6 +276,15 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
                 }),
             );
         }
+        // Ours knows the energy too: the model's voltage from here to the cutoff.
+        if let (Some(e), Some(ours)) = (run.estimates.last(), last.get_mut(NAMES[0])) {
+            ours["remaining_wh"] = json!(e.remaining_wh);
+            let _ = writeln!(
+                text,
+                "  {:<22} {:.2} W·h of energy left at the averaged power",
+                NAMES[0], e.remaining_wh
+            );
+        }
     }
     // A simulated mission's loiter: the time it truly flew from each sample to its end,
     // against ours at the vehicle's loiter power (the autopilots have no such answer).
