@@ -313,6 +313,10 @@ pub struct EstimateArgs {
     /// the loiter and cruise times, the range and the return margin.
     #[arg(long, visible_alias = "bundle")]
     pub vehicle: Option<PathBuf>,
+    /// The cell file (TOML or built-in) the estimators are given instead of the vehicle's,
+    /// which the pack still is: the wrong cell file, a fault case the health flag is for.
+    #[arg(long, requires = "vehicle")]
+    pub estimator_cell: Option<String>,
     /// Cells in series and in parallel (default: the log's `# pack = 4S2P`, a ULog's
     /// `cell_count`, the vehicle's pack, else 1S1P; parallel 1 for a flight log).
     #[arg(long)]

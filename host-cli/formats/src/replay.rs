@@ -446,11 +446,12 @@ fn span_json(
     let e = &estimates[a];
     let _ = writeln!(
         text,
-        "\n  model mismatch from {:.0} s to {:.0} s ({:.1} % into the log's charge): the voltage disagreed with the cell model by {:.1}σ RMS over the window; counting the current alone at capacity ×{:.3}",
+        "\n  model mismatch from {:.0} s to {:.0} s ({:.1} % into the log's charge): the cell model and the pack disagree (the voltage's innovation ratio {:.2} against the limit {:.1}, or the filter's charge run off the sensor's count by over a third of it); counting the current alone at capacity ×{:.3}",
         d.time_s[a] - t0,
         d.time_s[b] - t0,
         100.0 * d.capacity_ah[a] / q_end,
-        e.innovation_ratio.to_f64().sqrt(),
+        e.innovation_ratio,
+        tailless_core::estimator::HEALTH_LIMIT,
         e.capacity_scale
     );
     json!({

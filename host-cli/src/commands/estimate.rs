@@ -101,9 +101,17 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         .as_ref()
         .or(a.mission.as_ref())
         .map_or(String::new(), |p| p.display().to_string());
-    let pack = Pack::new(cell, series, parallel)
-        .and_then(|p| p.with_dynamics(src.dynamics))
-        .map_err(|e| anyhow!("pack {series}S{parallel}P of {}: {e}", src.name))?;
+    // The estimators' cells: the pack's own, or the wrong file a fault case gives them.
+    let (est_name, est_cell, est_dynamics) = match &a.estimator_cell {
+        Some(c) => {
+            let f = CellFile::load(c)?;
+            (f.name.clone(), f.cell()?, f.dynamics.unwrap_or_default())
+        }
+        None => (src.name.clone(), cell, src.dynamics),
+    };
+    let pack = Pack::new(est_cell, series, parallel)
+        .and_then(|p| p.with_dynamics(est_dynamics))
+        .map_err(|e| anyhow!("pack {series}S{parallel}P of {est_name}: {e}"))?;
     if !a.current_offset.is_finite() {
         bail!("--current-offset {}: not a number", a.current_offset);
     }
@@ -186,6 +194,12 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             format!("does not run to empty (lowest {v_min:.3} V a cell): not scored",)
         }
     );
+    if a.estimator_cell.is_some() {
+        let _ = writeln!(
+            text,
+            "the estimators are given {est_name}'s cell file, not the pack's own (a fault case)"
+        );
+    }
     if empty {
         let all = scores(&d, rows, end, np);
         let _ = writeln!(
@@ -367,6 +381,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         json: json!({
             "log": log_name,
             "cell": src.name,
+            "estimator_cell": est_name,
             "series": series,
             "parallel": parallel,
             "samples": d.len(),

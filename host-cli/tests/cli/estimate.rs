@@ -264,3 +264,41 @@ fn a_wrong_cell_file_raises_the_health_flag_and_says_why() {
     assert!(text.contains("model mismatch from"), "{text}");
     assert!(text.contains("counting the current alone"), "{text}");
 }
+
+/// The ITU mission simulated on its own pack, the estimators given another cell's file:
+/// flagged within the first tenth of the charge (measured: from 172 s, 2.1 %), where on
+/// the pack's own file nothing is; the remaining time on its own file within 3 % from 20 %
+/// of the flight on (measured: worst 1.9 %).
+#[test]
+fn a_simulated_flight_on_the_wrong_cell_file_is_flagged_early() {
+    let (v, m) = (
+        repo("tables/itu-tailless/bundle.bin"),
+        repo("tables/itu-tailless/mission.toml"),
+    );
+    let base = [
+        "estimate",
+        "--vehicle",
+        v.to_str().unwrap(),
+        "--mission",
+        m.to_str().unwrap(),
+    ];
+    let own = json(&base);
+    assert!(
+        own["health"]["model_mismatch"]
+            .as_array()
+            .unwrap()
+            .is_empty()
+    );
+    assert!(f(&own["scores"]["tailless"], "worst_abs_time_error_pct") < 3.0);
+    let mut args = base.to_vec();
+    args.extend_from_slice(&["--estimator-cell", "generic-li-ion"]);
+    let wrong = json(&args);
+    assert_eq!(wrong["estimator_cell"], "generic-li-ion");
+    let spans = wrong["health"]["model_mismatch"].as_array().unwrap();
+    assert!(!spans.is_empty());
+    assert!(
+        f(&spans[0], "from_discharged_fraction") < 0.1,
+        "{}",
+        wrong["health"]
+    );
+}
