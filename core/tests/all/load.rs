@@ -346,16 +346,12 @@ fn trimmed_drag_follows_the_reynolds_number() {
     assert!(a.cd(0.3, Real::NAN, true).is_err());
 }
 
-#[test]
-fn a_vehicle_on_an_equivalent_circuit_travels_in_a_bundle() {
-    // The table cell is the bundle's last part (since format 4): written and read back whole,
-    // and into storage that held a Tremblay vehicle (and back), nothing left over.
-    let plain = rich();
+/// `plain` with its pack's cells on the table cell `e`.
+fn on_table_cell(plain: &Vehicle, e: &tailless_core::battery::EcmParams<Real>) -> Vehicle {
     let mut parts = plain.parts();
     let pt = plain.powertrain();
     let mut pack = *pt.pack();
-    pack.set_equivalent_circuit(Some(&tailless_core::battery::ecm::example()))
-        .unwrap();
+    pack.set_equivalent_circuit(Some(e)).unwrap();
     parts.powertrain = Powertrain::new(
         pack,
         pt.drive().clone(),
@@ -363,7 +359,25 @@ fn a_vehicle_on_an_equivalent_circuit_travels_in_a_bundle() {
         pt.secondary_current_a(),
     )
     .unwrap();
-    let v = Vehicle::new(parts).unwrap();
+    Vehicle::new(parts).unwrap()
+}
+
+/// A bundle relabelled as format `version`, its checksum made again.
+fn with_version(bytes: &[u8], version: u8) -> Vec<u8> {
+    let mut out = bytes.to_vec();
+    out[4] = version;
+    let n = out.len() - 4;
+    let crc = crc32(&out[..n]);
+    out[n..].copy_from_slice(&crc.to_le_bytes());
+    out
+}
+
+#[test]
+fn a_vehicle_on_an_equivalent_circuit_travels_in_a_bundle() {
+    // The table cell is the bundle's last part (since format 4): written and read back whole,
+    // and into storage that held a Tremblay vehicle (and back), nothing left over.
+    let plain = rich();
+    let v = on_table_cell(&plain, &tailless_core::battery::ecm::example());
     let bytes = bundle_of(&v);
     assert_eq!(bytes[4], 5);
     let mut store = VehicleStore::new();
@@ -403,25 +417,10 @@ fn a_format_4_table_cell_loads_only_when_format_5_reads_it_alike() {
     // varies would read differently and is refused.
     let plain = rich();
     let with = |capacity: [Real; 4]| {
-        let mut parts = plain.parts();
-        let pt = plain.powertrain();
-        let mut pack = *pt.pack();
         let mut e = tailless_core::battery::ecm::example();
         e.capacity_ah = capacity;
-        pack.set_equivalent_circuit(Some(&e)).unwrap();
-        parts.powertrain = Powertrain::new(
-            pack,
-            pt.drive().clone(),
-            pt.drives(),
-            pt.secondary_current_a(),
-        )
-        .unwrap();
-        let v = Vehicle::new(parts).unwrap();
-        let mut old = bundle_of(&v);
-        old[4] = 4;
-        let n = old.len() - 4;
-        let crc = crc32(&old[..n]);
-        old[n..].copy_from_slice(&crc.to_le_bytes());
+        let v = on_table_cell(&plain, &e);
+        let old = with_version(&bundle_of(&v), 4);
         (v, old)
     };
     let (v, old) = with([2.9; 4]);
@@ -449,11 +448,7 @@ fn a_format_3_vehicle_loads_as_the_tremblay_cell_it_was() {
         Some(&0),
         "format 4 ends with the absent circuit's tag"
     );
-    let mut old = rewrap(&bytes, &p[..p.len() - 1]);
-    old[4] = 3;
-    let n = old.len() - 4;
-    let crc = crc32(&old[..n]);
-    old[n..].copy_from_slice(&crc.to_le_bytes());
+    let old = with_version(&rewrap(&bytes, &p[..p.len() - 1]), 3);
     assert_eq!(Vehicle::from_bundle(&old).unwrap(), v);
     // And the ITU tailless bundle as tailless wrote it in format 3 (f32 scalars).
     if !cfg!(feature = "f64") {
