@@ -365,6 +365,10 @@ pub struct EstimateArgs {
     /// Predicted against true remaining time.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// Each estimator's remaining-charge error (% of the pack) against the log's
+    /// discharged fraction, where it runs to empty, as SVG.
+    #[arg(long)]
+    pub charge_svg: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

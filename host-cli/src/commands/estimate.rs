@@ -377,6 +377,18 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         )?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
+    if let Some(path) = &a.charge_svg {
+        if !empty {
+            bail!(
+                "--charge-svg: the log does not run to empty, so there is no truth to plot against"
+            );
+        }
+        write_atomic(
+            path,
+            charge_plot(&d, rows, end, np, capacity_ah, &src.name).as_bytes(),
+        )?;
+        let _ = writeln!(text, "wrote {}", path.display());
+    }
     Ok(Output {
         json: json!({
             "log": log_name,
@@ -681,6 +693,45 @@ fn plot(
             .map(|k| (t_min(k), (flight[k][0].to_f64() / 60.0).min(cap)))
             .collect();
         c.add("tailless loiter", ours, Style::Line, 5);
+    }
+    c.to_svg()
+}
+
+/// Each estimator's remaining-charge error, % of the pack's `capacity_ah`, against the
+/// fraction of the log's charge delivered (to its end at `end`), the ±2 % band marked.
+fn charge_plot(
+    d: &Discharge,
+    rows: &[Row],
+    end: usize,
+    parallel: f64,
+    capacity_ah: f64,
+    cell: &str,
+) -> String {
+    let mut c = Chart::new(
+        &format!("Remaining-charge error: {cell}"),
+        "Discharged (fraction of the log's charge)",
+        "Remaining-charge error (% of the pack)",
+    );
+    let q_end = d.capacity_ah[end].max(1e-9);
+    let step = (end / 2000).max(1);
+    for (j, name) in NAMES.iter().enumerate().rev() {
+        let pts: Vec<(f64, f64)> = (0..=end)
+            .step_by(step)
+            .map(|k| {
+                let truth = (q_end - d.capacity_ah[k]) * parallel;
+                let err = 100.0 * (rows[k][j].remaining_ah.to_f64() - truth) / capacity_ah;
+                (d.capacity_ah[k] / q_end, err.clamp(-50.0, 50.0))
+            })
+            .collect();
+        let style = if *name == "tailless" {
+            Style::Line
+        } else {
+            Style::Faint
+        };
+        c.add(*name, pts, style, j + 1);
+    }
+    for (label, y) in [("+2 % of the pack", 2.0), ("−2 %", -2.0)] {
+        c.add(label, vec![(0.0, y), (1.0, y)], Style::Dashed, 0);
     }
     c.to_svg()
 }

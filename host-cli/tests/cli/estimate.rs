@@ -23,6 +23,7 @@ fn estimate(log: &Path, more: &[&str]) -> Value {
 fn a_drive_cycle_to_empty_scores_ours_beside_the_autopilots() {
     let dir = tempfile::tempdir().unwrap();
     let (csv, svg) = (dir.path().join("e.csv"), dir.path().join("e.svg"));
+    let charge_svg = dir.path().join("charge.svg");
     let log = fixture("battery/pan18650pf_25C_HWFETa_derived.csv");
     let v = estimate(
         &log,
@@ -31,8 +32,13 @@ fn a_drive_cycle_to_empty_scores_ours_beside_the_autopilots() {
             csv.to_str().unwrap(),
             "--svg",
             svg.to_str().unwrap(),
+            "--charge-svg",
+            charge_svg.to_str().unwrap(),
         ],
     );
+    let charge_svg = std::fs::read_to_string(charge_svg).unwrap();
+    assert!(charge_svg.contains("Remaining-charge error (% of the pack)"));
+    assert!(charge_svg.contains(">ardupilot</text>") && charge_svg.contains("+2 % of the pack"));
     assert_eq!(v["runs_to_empty"], true);
     let mean = |name: &str| f(&v["scores"][name], "mean_abs_time_error_pct");
     assert!(mean("tailless") < 7.0, "{}", v["scores"]["tailless"]);
