@@ -296,13 +296,15 @@ impl Health {
     /// One step's charge as the filter counted it (less the learned offset) and as the
     /// sensor did, pack A·h, into the share's sums (forgotten over `window_ah`).
     fn count(&mut self, filtered_ah: Real, sensor_ah: Real, window_ah: Real) {
-        let counted = sensor_ah.max(0.0);
+        // The window runs on the charge drawn; a regenerating step moves the count back
+        // as the sensor says, and only its offset's share is the filter's.
+        let drawn = sensor_ah.max(0.0);
         // Saturating: only whether the first window has passed matters.
-        self.settled_ah = (self.settled_ah + counted).min(2.0 * window_ah);
+        self.settled_ah = (self.settled_ah + drawn).min(2.0 * window_ah);
         if self.settled_ah > window_ah {
-            let forget = Scalar::exp(-counted / window_ah.max(1e-9));
-            self.corrected_ah = forget * self.corrected_ah + (filtered_ah - counted);
-            self.counted_ah = forget * self.counted_ah + counted;
+            let forget = Scalar::exp(-drawn / window_ah.max(1e-9));
+            self.corrected_ah = forget * self.corrected_ah + (filtered_ah - sensor_ah);
+            self.counted_ah = forget * self.counted_ah + drawn;
         }
     }
 }

@@ -248,6 +248,10 @@ fn a_wrong_cell_file_raises_the_health_flag_and_says_why() {
     );
     assert!(f(&right["health"], "worst_innovation_ratio") < 2.0);
     assert_eq!(right["flags"]["model_mismatch"], 0);
+    // The LA92's 3196 regenerating samples are the sensor's count too, not the filter's
+    // running off it (counted as the filter's, they flagged it from 14 % of its charge).
+    let la92 = estimate(&fixture("battery/pan18650pf_25C_LA92_derived.csv"), &[]);
+    assert_eq!(la92["flags"]["model_mismatch"], 0, "{}", la92["health"]);
     let args = [
         "estimate",
         "--cell",
