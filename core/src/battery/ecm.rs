@@ -235,11 +235,8 @@ impl<S: Scalar> EcmParams<S> {
             .unwrap_or(&self.temperature_k)
     }
 
-    /// The weights of the states of charge on the rated capacity (`soc_ocv`) and on the
-    /// accessible one (`soc`), fractions, and of the temperature (K).
-    fn lookup(&self, soc_ocv: S, soc: S, temperature_k: S) -> Lookup<S> {
-        let z = span(self.soc_axis(), soc);
-        let z_ocv = span(self.soc_axis(), soc_ocv);
+    /// Where a temperature (K) falls on the table's temperatures, weighted in `1/T`.
+    fn temperature_span(&self, temperature_k: S) -> Span<S> {
         let ts = self.temperature_axis();
         // In 1/T, so the axis is reversed: the coldest point has the largest 1/T. Spans
         // are found on T and the weight recomputed in 1/T.
@@ -249,6 +246,25 @@ impl<S: Scalar> EcmParams<S> {
             let b = ts.get(t.i + 1).copied().unwrap_or(temperature_k);
             t.w = (S::ONE / a - S::ONE / temperature_k) / (S::ONE / a - S::ONE / b);
         }
+        t
+    }
+
+    /// The accessible capacity at a temperature span, A·h.
+    fn capacity_on(&self, t: &Span<S>) -> S {
+        let a = self.capacity_ah.get(t.i).copied().unwrap_or(S::ONE);
+        let b = self.capacity_ah.get(t.i + 1).copied().unwrap_or(a);
+        a + (b - a) * t.w
+    }
+
+    /// The weights of `charge_used_ah` (A·h) on the rated capacity (the OCV's) and on the
+    /// one accessible at the temperature (K; the resistances'), and of the temperature:
+    /// its span found once, for the capacity and the tables.
+    fn lookup(&self, charge_used_ah: f64, temperature_k: S) -> Lookup<S> {
+        let ts = self.temperature_axis();
+        let t = self.temperature_span(temperature_k);
+        let accessible = self.capacity_on(&t).to_f64();
+        let z = span(self.soc_axis(), S::of(1.0 - charge_used_ah / accessible));
+        let z_ocv = span(self.soc_axis(), self.ocv_soc(charge_used_ah));
         let coldest = ts.first().copied().unwrap_or(temperature_k);
         let warmest = ts.last().copied().unwrap_or(temperature_k);
         let cold_run = if t.low {
@@ -307,11 +323,7 @@ impl<S: Scalar> EcmParams<S> {
 
     /// The cell's tables with `charge_used_ah` (A·h) taken from full at a temperature (K).
     pub fn at(&self, charge_used_ah: f64, temperature_k: S) -> EcmAt<S> {
-        let l = self.lookup(
-            self.ocv_soc(charge_used_ah),
-            self.soc(charge_used_ah, temperature_k),
-            temperature_k,
-        );
+        let l = self.lookup(charge_used_ah, temperature_k);
         let cold = if l.cold_run != S::ZERO {
             (self.activation_k * l.cold_run).exp()
         } else {
@@ -332,10 +344,7 @@ impl<S: Scalar> EcmParams<S> {
     /// resistance tables' state of charge 0; linear in `1/T` between the table's
     /// temperatures, held outside them.
     pub fn capacity_at_ah(&self, temperature_k: S) -> S {
-        let l = self.lookup(S::ONE, S::ONE, temperature_k);
-        let a = self.capacity_ah.get(l.t.i).copied().unwrap_or(S::ONE);
-        let b = self.capacity_ah.get(l.t.i + 1).copied().unwrap_or(a);
-        a + (b - a) * l.t.w
+        self.capacity_on(&self.temperature_span(temperature_k))
     }
 
     /// The capacity at the warmest temperature of the table, A·h: what a state of charge
