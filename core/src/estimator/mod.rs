@@ -307,6 +307,15 @@ impl Health {
             self.counted_ah = forget * self.counted_ah + drawn;
         }
     }
+
+    /// The windowed normalised innovation (0 before any).
+    fn ratio(&self) -> Real {
+        if self.weight > 0.0 {
+            self.sum / self.weight
+        } else {
+            0.0
+        }
+    }
 }
 
 /// The scales' bounds (as scale − 1): a resistance from a tenth to six times the model's,
@@ -503,15 +512,14 @@ impl Estimator {
     /// state stepped with it, the covariance carried through `F` (the charge's dependence
     /// on the offset, `−dt`) and grown by the noise and the scales' walk.
     fn predict(&mut self, m: &Measurement, i0: Real, dt: Real) -> u16 {
-        let mean = 0.5 * (i0 + m.pack_current_a) - self.offset_a;
+        let sensor_mean = 0.5 * (i0 + m.pack_current_a);
+        let mean = sensor_mean - self.offset_a;
         let q_before = self.q_ah;
         self.q_ah = (self.q_ah + wide(mean * dt) / 3600.0).max(0.0);
-        let window_ah = HEALTH_CHARGE_WINDOW
-            * self.pack.cell().rated_capacity_ah()
-            * Real::from(self.pack.parallel());
+        let window_ah = self.health_window_ah();
         self.health.count(
             r(self.q_ah - q_before),
-            0.5 * (i0 + m.pack_current_a) * dt / 3600.0,
+            sensor_mean * dt / 3600.0,
             window_ah,
         );
         self.pack
@@ -615,6 +623,13 @@ impl Estimator {
         )
     }
 
+    /// The charge the health's share is read over, pack A·h.
+    fn health_window_ah(&self) -> Real {
+        HEALTH_CHARGE_WINDOW
+            * self.pack.cell().rated_capacity_ah()
+            * Real::from(self.pack.parallel())
+    }
+
     /// A sample past the model, into the health average as the largest disagreement.
     fn outside(&mut self, dt: Real) -> u16 {
         if self.watch(HEALTH_SAMPLE_MAX, 0.0, dt) {
@@ -634,34 +649,29 @@ impl Estimator {
     /// move) the count by, pack A·h.
     fn watch(&mut self, nis: Real, correction_ah: Real, dt: Real) -> bool {
         let a = 1.0 - Scalar::exp(-dt / self.cfg.health_window_s.max(1e-3));
-        let window_ah = HEALTH_CHARGE_WINDOW
-            * self.pack.cell().rated_capacity_ah()
-            * Real::from(self.pack.parallel());
+        let window_ah = self.health_window_ah();
         let h = &mut self.health;
         if h.settled_ah > window_ah {
             h.corrected_ah += correction_ah;
         }
         h.sum += a * (nis.min(HEALTH_SAMPLE_MAX) - h.sum);
         h.weight += a * (1.0 - h.weight);
-        let ratio = if h.weight > 0.0 {
-            h.sum / h.weight
-        } else {
-            0.0
-        };
+        let ratio = h.ratio();
         let share_off = h.counted_ah > 0.5 * window_ah
             && Scalar::abs(h.corrected_ah) > HEALTH_CHARGE_SHARE * h.counted_ah;
         let share_back = Scalar::abs(h.corrected_ah) < 0.5 * HEALTH_CHARGE_SHARE * h.counted_ah;
         // A minute's worth of the window seen first: the first samples alone say little.
         let seen = h.weight > 1.0 - Scalar::exp(-60.0 / self.cfg.health_window_s.max(1e-3));
+        let agree = ratio < 0.5 * self.cfg.health_limit && share_back;
         if !h.mismatch && ((seen && ratio > self.cfg.health_limit) || share_off) {
             h.mismatch = true;
             self.rho = h.good_rho;
             self.kappa = h.good_kappa;
             self.offset_a = h.good_offset_a;
-        } else if h.mismatch && ratio < 0.5 * self.cfg.health_limit && share_back {
+        } else if h.mismatch && agree {
             h.mismatch = false;
         }
-        if !h.mismatch && ratio < 0.5 * self.cfg.health_limit && share_back {
+        if !h.mismatch && agree {
             h.good_rho = self.rho;
             h.good_kappa = self.kappa;
             h.good_offset_a = self.offset_a;
@@ -867,11 +877,7 @@ impl Estimator {
         if pinned(self.rho, RHO_RANGE) || pinned(self.kappa, KAPPA_RANGE) {
             flags |= flag::SCALE_AT_BOUND;
         }
-        let innovation_ratio = if self.health.weight > 0.0 {
-            self.health.sum / self.health.weight
-        } else {
-            0.0
-        };
+        let innovation_ratio = self.health.ratio();
         let flight = self.flight;
         self.estimate = Estimate {
             time_s: m.time_s,
