@@ -17,7 +17,7 @@ use tailless_core::propulsion::{Conditions, Powertrain, PropellerMap};
 use tailless_core::vehicle::{Vehicle, VehicleStore};
 use tailless_formats::drive::{DriveFile, PropellerSpec};
 use tailless_formats::replay::{
-    Inputs, LOAD_MODELS, NAMES, Px4Settings, Scored, load_log, mean_worst, replay, runs_to_empty,
+    Inputs, LOAD_MODELS, NAMES, Px4Settings, Scored, load_log, replay, runs_to_empty, score_fields,
     scores,
 };
 use tailless_formats::report::{
@@ -592,21 +592,22 @@ impl Session {
                 .zip(scores(d, &run.rows, lowest.0, np))
                 .zip(LOAD_MODELS)
             {
-                let (mean, worst) = mean_worst(&points, Scored::time_error_pct);
-                let charge = |p: &Scored| p.charge_error_pct(capacity_ah);
-                let (charge_mean, charge_worst) = mean_worst(&points, charge);
-                scores_json.insert(
-                    (*n).into(),
-                    json!({
-                        "charge_errors_pct": points.iter().map(|p| finite(charge(p))).collect::<Vec<_>>(),
-                        "mean_abs_charge_error_pct": charge_mean,
-                        "worst_abs_charge_error_pct": charge_worst,
-                        "time_errors_pct": points.iter().map(|p| finite(p.time_error_pct())).collect::<Vec<_>>(),
-                        "mean_abs_time_error_pct": mean,
-                        "worst_abs_time_error_pct": worst,
-                        "load_model": load,
-                    }),
+                let mut fields = score_fields(&points, capacity_ah, load);
+                let charge = |p: &Scored| finite(p.charge_error_pct(capacity_ah));
+                fields.insert(
+                    "charge_errors_pct".into(),
+                    json!(points.iter().map(charge).collect::<Vec<_>>()),
                 );
+                fields.insert(
+                    "time_errors_pct".into(),
+                    json!(
+                        points
+                            .iter()
+                            .map(|p| finite(p.time_error_pct()))
+                            .collect::<Vec<_>>()
+                    ),
+                );
+                scores_json.insert((*n).into(), Value::Object(fields));
             }
         }
         let t0 = d.time_s.first().copied().unwrap_or(0.0);

@@ -364,6 +364,29 @@ mod tests {
     }
 }
 
+/// One estimator's scores as the replay's JSON gives them: the mean and worst |error| of
+/// its remaining charge (% of the pack's `capacity_ah`, A·h) and time over its scored
+/// points, and the load model its time is under.
+pub fn score_fields(
+    points: &[Scored],
+    capacity_ah: f64,
+    load_model: &str,
+) -> serde_json::Map<String, Value> {
+    let (charge_mean, charge_worst) = mean_worst(points, |p| p.charge_error_pct(capacity_ah));
+    let (time_mean, time_worst) = mean_worst(points, Scored::time_error_pct);
+    let mut m = serde_json::Map::new();
+    for (k, v) in [
+        ("mean_abs_charge_error_pct", json!(charge_mean)),
+        ("worst_abs_charge_error_pct", json!(charge_worst)),
+        ("mean_abs_time_error_pct", json!(time_mean)),
+        ("worst_abs_time_error_pct", json!(time_worst)),
+        ("load_model", json!(load_model)),
+    ] {
+        m.insert(k.into(), v);
+    }
+    m
+}
+
 /// What the estimator's health said over the log: the largest windowed innovation ratio,
 /// and each span it flagged the model and the pack as disagreeing, with why.
 #[derive(Debug, Clone)]

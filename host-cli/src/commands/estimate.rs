@@ -23,7 +23,7 @@ use tailless_core::math::Scalar;
 use tailless_core::mission::{SegmentKind, SpeedChoice};
 use tailless_formats::replay::{
     Inputs, LOAD_MODELS, NAMES, Px4Settings, SCORED_AT, Scored, load_log, mean_worst, replay,
-    runs_to_empty, scores,
+    runs_to_empty, score_fields, scores,
 };
 
 /// The estimator's flag bits by name, bit 0 first.
@@ -242,8 +242,6 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
                 })
                 .collect();
             let (mean, worst) = mean_worst(&points, Scored::time_error_pct);
-            let (charge_mean, charge_worst) =
-                mean_worst(&points, |p| p.charge_error_pct(capacity_ah));
             let _ = writeln!(
                 text,
                 "  {name:<35} {}   (mean |error| {mean:.1} %, worst {worst:.1} %)",
@@ -253,17 +251,9 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
                     .collect::<Vec<_>>()
                     .join("")
             );
-            scores_json.insert(
-                (*name).into(),
-                json!({
-                    "at": at,
-                    "mean_abs_charge_error_pct": charge_mean,
-                    "worst_abs_charge_error_pct": charge_worst,
-                    "mean_abs_time_error_pct": mean,
-                    "worst_abs_time_error_pct": worst,
-                    "load_model": load,
-                }),
-            );
+            let mut fields = score_fields(&points, capacity_ah, load);
+            fields.insert("at".into(), Value::Array(at));
+            scores_json.insert((*name).into(), Value::Object(fields));
         }
     }
     // Where the log ends: what each would tell the pilot then.
@@ -385,7 +375,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         }
         write_atomic(
             path,
-            charge_plot(&d, rows, end, np, capacity_ah, &src.name).as_bytes(),
+            charge_plot(&d, rows, &truth, end, capacity_ah, &src.name).as_bytes(),
         )?;
         let _ = writeln!(text, "wrote {}", path.display());
     }
@@ -669,13 +659,7 @@ fn plot(
                 )
             })
             .collect();
-        // The autopilots' methods pale, under ours: they are what it is read against.
-        let style = if *name == "tailless" {
-            Style::Line
-        } else {
-            Style::Faint
-        };
-        c.add(*name, pts, style, j + 1);
+        c.add(*name, pts, style_of(name), j + 1);
     }
     if !true_pts.is_empty() {
         c.add("true (the log's own end)", true_pts, Style::Dashed, 0);
@@ -697,13 +681,22 @@ fn plot(
     c.to_svg()
 }
 
+/// The autopilots' methods pale, under ours: they are what it is read against.
+fn style_of(estimator: &str) -> Style {
+    if estimator == NAMES[0] {
+        Style::Line
+    } else {
+        Style::Faint
+    }
+}
+
 /// Each estimator's remaining-charge error, % of the pack's `capacity_ah`, against the
 /// fraction of the log's charge delivered (to its end at `end`), the ±2 % band marked.
 fn charge_plot(
     d: &Discharge,
     rows: &[Row],
+    truth: &dyn Fn(usize) -> Option<(f64, f64)>,
     end: usize,
-    parallel: f64,
     capacity_ah: f64,
     cell: &str,
 ) -> String {
@@ -717,18 +710,13 @@ fn charge_plot(
     for (j, name) in NAMES.iter().enumerate().rev() {
         let pts: Vec<(f64, f64)> = (0..=end)
             .step_by(step)
-            .map(|k| {
-                let truth = (q_end - d.capacity_ah[k]) * parallel;
-                let err = 100.0 * (rows[k][j].remaining_ah.to_f64() - truth) / capacity_ah;
-                (d.capacity_ah[k] / q_end, err.clamp(-50.0, 50.0))
+            .filter_map(|k| {
+                let (true_ah, _) = truth(k)?;
+                let err = 100.0 * (rows[k][j].remaining_ah.to_f64() - true_ah) / capacity_ah;
+                Some((d.capacity_ah[k] / q_end, err.clamp(-50.0, 50.0)))
             })
             .collect();
-        let style = if *name == "tailless" {
-            Style::Line
-        } else {
-            Style::Faint
-        };
-        c.add(*name, pts, style, j + 1);
+        c.add(*name, pts, style_of(name), j + 1);
     }
     for (label, y) in [("+2 % of the pack", 2.0), ("−2 %", -2.0)] {
         c.add(label, vec![(0.0, y), (1.0, y)], Style::Dashed, 0);

@@ -147,6 +147,14 @@ impl Layout {
     fn nt(&self) -> usize {
         self.temps.len()
     }
+
+    /// A middle temperature node `t`'s place between its neighbours, in `1/T` (0 at the
+    /// colder, 1 at the warmer): where the line through them is read for the smoothness
+    /// priors.
+    fn inner_weight(&self, t: usize) -> f64 {
+        let x = |k: usize| 1.0 / self.temps[k];
+        (x(t - 1) - x(t)) / (x(t - 1) - x(t + 1))
+    }
     // θ: [ocv0, ln Δocv (11)], [offsets (nt−1)·4], [ln R0 nt·12], [ln R1 nt·12],
     // [ln τ1 nt], ([ln R2 nt·12], [ln τ2 nt]), [ln Q nt], (ln I*), (ln C, ln Rth).
     fn ocv(&self) -> usize {
@@ -445,8 +453,7 @@ impl FitProblem<'_> {
             // Along 1/T: the middle temperatures on the Arrhenius line through their
             // neighbours, loosely.
             for t in 1..nt.saturating_sub(1) {
-                let x = |k: usize| 1.0 / l.temps[k];
-                let w = (x(t - 1) - x(t)) / (x(t - 1) - x(t + 1));
+                let w = l.inner_weight(t);
                 for j in 0..ECM_SOC_POINTS {
                     let at = |k: usize| th[start + k * ECM_SOC_POINTS + j];
                     r.push((at(t) - (at(t - 1) + (at(t + 1) - at(t - 1)) * w)) / (3.0 * sigma));
@@ -522,8 +529,7 @@ impl FitProblem<'_> {
             r.push((lnq(t - 1) - lnq(t)).max(0.0) / CAPACITY_MONOTONE_SIGMA);
         }
         for t in 1..nt.saturating_sub(1) {
-            let x = |k: usize| 1.0 / l.temps[k];
-            let w = (x(t - 1) - x(t)) / (x(t - 1) - x(t + 1));
+            let w = l.inner_weight(t);
             r.push((lnq(t) - (lnq(t - 1) + (lnq(t + 1) - lnq(t - 1)) * w)) / CAPACITY_SMOOTH_SIGMA);
         }
         if let Some(v) = self.full_ocv_v {
@@ -966,8 +972,7 @@ fn coverage(
                 Heat::Measured => d.temperature_k[k],
                 Heat::Ambient(a) => a,
             };
-            let z = 1.0 - full.charge_ah[k] / p.capacity_at_ah(t);
-            let z_ocv = 1.0 - full.charge_ah[k] / p.rated_capacity_ah();
+            let (z, z_ocv) = (p.soc(full.charge_ah[k], t), p.ocv_soc(full.charge_ah[k]));
             let e2 = ((m - d.voltage_v[k]) * 1e3).powi(2);
             let loaded = d.current_a[k].abs() > 0.05 * scale;
             for (kind, on) in [(0, true), (1, loaded), (2, since_step < 600.0)] {
