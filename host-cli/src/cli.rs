@@ -317,6 +317,11 @@ pub struct EstimateArgs {
     /// which the pack still is: the wrong cell file, a fault case the health flag is for.
     #[arg(long, requires = "vehicle")]
     pub estimator_cell: Option<String>,
+    /// Which of the cell file's models the estimator filters on: tremblay (the default,
+    /// the filter flown), ecm (its [ecm] tables: the six-state table filter, still in
+    /// trial) or auto (the tables when the file has them).
+    #[arg(long, value_enum, default_value = "tremblay")]
+    pub model: CellModelArg,
     /// Cells in series and in parallel (default: the log's `# pack = 4S2P`, a ULog's
     /// `cell_count`, the vehicle's pack, else 1S1P; parallel 1 for a flight log).
     #[arg(long)]

@@ -32,6 +32,12 @@ use crate::error::BatteryError;
 use crate::math::Scalar;
 use serde::{Deserialize, Serialize};
 
+mod at_temperature;
+mod cutoff;
+
+pub use at_temperature::{Scaled, TablesAt};
+pub use cutoff::CutoffRun;
+
 /// State-of-charge points a table may have.
 pub const ECM_SOC_POINTS: usize = 12;
 /// Temperatures a table may have.
@@ -216,6 +222,44 @@ pub struct EcmAt<S> {
     pub held: Held,
 }
 
+/// Where a cell's parameters are read at a charge (A·h used) and temperature (K): the
+/// tables themselves ([`EcmParams::at`]), or a copy of them at one temperature that an
+/// estimator reads cheaply ([`TablesAt`]).
+pub trait ReadTables<S> {
+    fn read(&self, cell: &EcmParams<S>, charge_used_ah: f64, temperature_k: S) -> EcmAt<S>;
+    /// The capacity accessible at the temperature, A·h.
+    fn capacity_ah(&self, cell: &EcmParams<S>, temperature_k: S) -> S;
+}
+
+impl<S: Scalar> ReadTables<S> for EcmParams<S> {
+    fn read(&self, _: &EcmParams<S>, charge_used_ah: f64, temperature_k: S) -> EcmAt<S> {
+        self.at(charge_used_ah, temperature_k)
+    }
+
+    fn capacity_ah(&self, _: &EcmParams<S>, temperature_k: S) -> S {
+        self.capacity_at_ah(temperature_k)
+    }
+}
+
+/// Two table values blended at weight `w` along the temperature: at a table temperature
+/// (or held at an edge) the value itself, without a logarithm's round trip (and two
+/// transcendentals fewer on the common path).
+fn blend_pair<S: Scalar>(lo: S, hi: S, w: S, how: Blend) -> S {
+    if w == S::ZERO {
+        return lo;
+    }
+    if w == S::ONE {
+        return hi;
+    }
+    match how {
+        Blend::Linear => lo + (hi - lo) * w,
+        Blend::Log => {
+            let (a, b) = (lo.max(S::of(1e-12)).ln(), hi.max(S::of(1e-12)).ln());
+            (a + (b - a) * w).exp()
+        }
+    }
+}
+
 fn on_row<S: Scalar>(row: &[S; ECM_SOC_POINTS], z: &Span<S>) -> S {
     let a = row.get(z.i).copied().unwrap_or(S::ZERO);
     let b = row.get(z.i + 1).copied().unwrap_or(a);
@@ -267,13 +311,7 @@ impl<S: Scalar> EcmParams<S> {
         let z_ocv = span(self.soc_axis(), self.ocv_soc(charge_used_ah));
         let coldest = ts.first().copied().unwrap_or(temperature_k);
         let warmest = ts.last().copied().unwrap_or(temperature_k);
-        let cold_run = if t.low {
-            S::ONE / temperature_k - S::ONE / coldest
-        } else if t.high {
-            S::ONE / temperature_k - S::ONE / warmest
-        } else {
-            S::ZERO
-        };
+        let cold_run = self.cold_run(&t, temperature_k);
         let mut held = Held::NONE;
         for (flag, on) in [
             (Held::SOC_LOW, z.low || z_ocv.low),
@@ -304,31 +342,37 @@ impl<S: Scalar> EcmParams<S> {
         };
         let lo = table.get(l.t.i).map_or(S::ZERO, |r| on_row(r, z));
         let hi = table.get(l.t.i + 1).map_or(lo, |r| on_row(r, z));
-        // At a table temperature (or held at an edge) the row itself, without a
-        // logarithm's round trip: and two transcendentals fewer on the common path.
-        if l.t.w == S::ZERO {
-            return lo;
+        blend_pair(lo, hi, l.t.w, how)
+    }
+
+    /// `1/T − 1/T_edge` outside the table's temperatures (1/K; 0 within): how far a
+    /// resistance runs on along the Arrhenius law.
+    fn cold_run(&self, t: &Span<S>, temperature_k: S) -> S {
+        let ts = self.temperature_axis();
+        let coldest = ts.first().copied().unwrap_or(temperature_k);
+        let warmest = ts.last().copied().unwrap_or(temperature_k);
+        if t.low {
+            S::ONE / temperature_k - S::ONE / coldest
+        } else if t.high {
+            S::ONE / temperature_k - S::ONE / warmest
+        } else {
+            S::ZERO
         }
-        if l.t.w == S::ONE {
-            return hi;
-        }
-        match how {
-            Blend::Linear => lo + (hi - lo) * l.t.w,
-            Blend::Log => {
-                let (a, b) = (lo.max(S::of(1e-12)).ln(), hi.max(S::of(1e-12)).ln());
-                (a + (b - a) * l.t.w).exp()
-            }
+    }
+
+    /// The Arrhenius factor of a cold run (1 within the table).
+    fn cold_factor(&self, cold_run: S) -> S {
+        if cold_run != S::ZERO {
+            (self.activation_k * cold_run).exp()
+        } else {
+            S::ONE
         }
     }
 
     /// The cell's tables with `charge_used_ah` (A·h) taken from full at a temperature (K).
     pub fn at(&self, charge_used_ah: f64, temperature_k: S) -> EcmAt<S> {
         let l = self.lookup(charge_used_ah, temperature_k);
-        let cold = if l.cold_run != S::ZERO {
-            (self.activation_k * l.cold_run).exp()
-        } else {
-            S::ONE
-        };
+        let cold = self.cold_factor(l.cold_run);
         let r = |t: &EcmTable<S>| self.blend(t, &l, Blend::Log) * cold;
         let tau = |t: &EcmTable<S>| self.blend(t, &l, Blend::Log);
         EcmAt {
@@ -437,8 +481,19 @@ impl<S: Scalar> EcmParams<S> {
     /// Terminal voltage (V) of the cell in `state` at the current `current_a` (A,
     /// discharge positive) and ambient `ambient_k` (K), and which edges it was held at.
     pub fn terminal_v(&self, state: &EcmState<S>, current_a: S, ambient_k: S) -> (S, Held) {
+        self.terminal_v_on(self, state, current_a, ambient_k)
+    }
+
+    /// [`Self::terminal_v`] with the tables read through `tables`.
+    pub fn terminal_v_on(
+        &self,
+        tables: &impl ReadTables<S>,
+        state: &EcmState<S>,
+        current_a: S,
+        ambient_k: S,
+    ) -> (S, Held) {
         let t = self.cell_temperature_k(state, ambient_k);
-        let p = self.at(state.charge_used_ah, t);
+        let p = tables.read(self, state.charge_used_ah, t);
         let [v1, v2] = state.rc_v;
         let v = p.ocv_v - self.series_v(p.r0_ohm, current_a) - v1 - v2 - state.hysteresis_v;
         (v, p.held)
@@ -458,8 +513,18 @@ impl<S: Scalar> EcmParams<S> {
     /// Heat the cell makes, W: the current through everything between the open-circuit
     /// voltage and the terminals (never below 0: a charging pulse does not cool it).
     pub fn heat_w(&self, state: &EcmState<S>, current_a: S, ambient_k: S) -> S {
+        self.heat_w_on(self, state, current_a, ambient_k)
+    }
+
+    fn heat_w_on(
+        &self,
+        tables: &impl ReadTables<S>,
+        state: &EcmState<S>,
+        current_a: S,
+        ambient_k: S,
+    ) -> S {
         let t = self.cell_temperature_k(state, ambient_k);
-        let p = self.at(state.charge_used_ah, t);
+        let p = tables.read(self, state.charge_used_ah, t);
         let [v1, v2] = state.rc_v;
         let drop = self.series_v(p.r0_ohm, current_a) + v1 + v2;
         (current_a * drop).max(S::ZERO)
@@ -473,11 +538,23 @@ impl<S: Scalar> EcmParams<S> {
     /// a fraction of a millivolt of sixty one-second steps), then the hysteresis and the
     /// charge.
     pub fn step(&self, state: &mut EcmState<S>, current_a: S, ambient_k: S, dt_s: S) {
+        self.step_on(self, state, current_a, ambient_k, dt_s);
+    }
+
+    /// [`Self::step`] with the tables read through `tables`.
+    pub fn step_on(
+        &self,
+        tables: &impl ReadTables<S>,
+        state: &mut EcmState<S>,
+        current_a: S,
+        ambient_k: S,
+        dt_s: S,
+    ) {
         if self.is_thermal() {
             if state.temperature_k <= S::ZERO {
                 state.temperature_k = ambient_k;
             }
-            let heat = self.heat_w(state, current_a, ambient_k);
+            let heat = self.heat_w_on(tables, state, current_a, ambient_k);
             let target = ambient_k + heat * self.thermal_resistance_k_per_w;
             let a = decay(
                 dt_s,
@@ -487,8 +564,8 @@ impl<S: Scalar> EcmParams<S> {
         }
         let t = self.cell_temperature_k(state, ambient_k);
         let dq_ah = current_a.to_f64() * dt_s.to_f64() / 3600.0;
-        let start = self.at(state.charge_used_ah, t);
-        let end = self.at(state.charge_used_ah + dq_ah, t);
+        let start = tables.read(self, state.charge_used_ah, t);
+        let end = tables.read(self, state.charge_used_ah + dq_ah, t);
         for (k, v) in state.rc_v.iter_mut().enumerate() {
             let ra = start.r_ohm.get(k).copied().unwrap_or(S::ZERO);
             let rb = end.r_ohm.get(k).copied().unwrap_or(S::ZERO);
@@ -539,86 +616,15 @@ impl<S: Scalar> EcmParams<S> {
     /// and ambient `ambient_k` (K), the RC branches, hysteresis and temperature evolving
     /// as a mission's steps would. Steps of 0.5 % of the charge, each exact for the
     /// branches; the step that crosses the cutoff is bisected. Bounded:
-    /// `1.1·`[`CUTOFF_STEPS`] steps and 24 bisections.
+    /// `1.1·`[`CUTOFF_STEPS`] steps and 24 bisections ([`CutoffRun`] run to its end).
     pub fn to_cutoff(
         &self,
         from: &EcmState<S>,
         current_a: S,
         ambient_k: S,
     ) -> Result<ToCutoff, BatteryError> {
-        if !(current_a.is_finite() && ambient_k.is_finite()) {
-            return Err(BatteryError::NonFiniteInput {
-                field: "current_a or temperature_k",
-            });
-        }
-        if current_a <= S::ZERO {
-            return Err(invalid(
-                "current_a",
-                Real::of(current_a.to_f64()),
-                Real::MIN_POSITIVE,
-                Real::INFINITY,
-            ));
-        }
-        let cutoff = self.cutoff_v;
-        let i = current_a.to_f64();
-        let q_full = self
-            .capacity_at_ah(self.cell_temperature_k(from, ambient_k))
-            .to_f64();
-        let dt = S::of(q_full / f64::from(CUTOFF_STEPS) * 3600.0 / i);
-        let (v0, mut held) = self.terminal_v(from, current_a, ambient_k);
-        let mut answer = ToCutoff {
-            charge_ah: 0.0,
-            energy_wh: 0.0,
-            time_s: 0.0,
-            reached_cutoff: true,
-            held,
-        };
-        if v0 <= cutoff {
-            return Ok(answer);
-        }
-        let lowest = self.soc_axis().first().copied().unwrap_or(S::ZERO).to_f64() - 0.1;
-        let mut state = *from;
-        let mut v_prev = v0.to_f64();
-        for _ in 0..CUTOFF_STEPS + CUTOFF_STEPS / 10 {
-            let mut next = state;
-            self.step(&mut next, current_a, ambient_k, dt);
-            let (v, h) = self.terminal_v(&next, current_a, ambient_k);
-            held = held.with(h);
-            if v <= cutoff {
-                let (mut lo, mut hi) = (0.0f64, 1.0f64);
-                let mut v_end = v.to_f64();
-                for _ in 0..CUTOFF_BISECTIONS {
-                    let mid = 0.5 * (lo + hi);
-                    let mut probe = state;
-                    self.step(&mut probe, current_a, ambient_k, dt * S::of(mid));
-                    let (vm, _) = self.terminal_v(&probe, current_a, ambient_k);
-                    if vm <= cutoff {
-                        hi = mid;
-                        v_end = vm.to_f64();
-                    } else {
-                        lo = mid;
-                    }
-                }
-                let part = dt.to_f64() * hi;
-                answer.time_s += part;
-                answer.energy_wh += 0.5 * (v_prev + v_end) * i * part / 3600.0;
-                answer.charge_ah = answer.time_s * i / 3600.0;
-                answer.held = held;
-                return Ok(answer);
-            }
-            answer.time_s += dt.to_f64();
-            answer.energy_wh += 0.5 * (v_prev + v.to_f64()) * i * dt.to_f64() / 3600.0;
-            v_prev = v.to_f64();
-            state = next;
-            let t = self.cell_temperature_k(&state, ambient_k);
-            if self.soc(state.charge_used_ah, t).to_f64() < lowest {
-                break;
-            }
-        }
-        answer.charge_ah = answer.time_s * i / 3600.0;
-        answer.reached_cutoff = false;
-        answer.held = held;
-        Ok(answer)
+        let mut run = CutoffRun::start(self, self, from, current_a, ambient_k)?;
+        Ok(run.advance(self, self, u32::MAX).unwrap_or(run.answer))
     }
 }
 

@@ -25,12 +25,14 @@
 
 pub mod baseline;
 pub mod flight;
+mod table;
 
 use crate::Real;
 use crate::battery::{DynamicState, OperatingPoint, Pack};
 use crate::math::{Scalar, r, wide};
 use crate::solve::{find_root, find_root_from};
 use flight::FlightPower;
+use table::TableFilter;
 
 /// What the autopilot measures at one instant. The last four are optional: NaN where
 /// the autopilot has no such sensor (see [`Measurement::new`]).
@@ -167,6 +169,10 @@ pub mod flag {
     /// A learned resistance or capacity scale is pinned at its bound: the model cannot
     /// reach the pack within what the filter allows.
     pub const SCALE_AT_BOUND: u16 = 1 << 10;
+    /// The pack was under load at power-up (above a twentieth of 1C): its charge was taken
+    /// from a loaded voltage, less sure than a rested one's. Raised until a tenth of the
+    /// capacity has been counted and the voltage has corrected it.
+    pub const NOT_RESTED: u16 = 1 << 11;
 }
 
 /// What the estimator knows after a sample.
@@ -269,6 +275,11 @@ pub struct Estimator {
     flight: FlightEstimate,
     cruise_turn: bool,
     health: Health,
+    /// The filter on the cells' tabulated equivalent circuit, when they have one (the
+    /// states above are then its charge, offset and scales; `p` and `cell` unused).
+    table: Option<TableFilter>,
+    /// The first sample was under load ([`flag::NOT_RESTED`]).
+    loaded_start: bool,
     estimate: Estimate,
 }
 
@@ -358,9 +369,24 @@ impl Estimator {
     /// An estimator for `pack`, started on the first sample it is given: its charge from
     /// that voltage (best at rest), its scales at 1. The filter's model is the Tremblay
     /// cell's: a pack whose cells fly on a tabulated equivalent circuit is filtered on
-    /// their Tremblay parameters (its `[params]`).
+    /// their Tremblay parameters (its `[params]`); [`Self::on_tables`] filters on the
+    /// tables themselves.
     pub fn new(mut pack: Pack, cfg: EstimatorConfig) -> Self {
         pack.remove_equivalent_circuit();
+        Self::on_model(pack, cfg)
+    }
+
+    /// An estimator on the cells' own model: their tabulated equivalent circuit when they
+    /// have one (six states, the tables read at the cells' temperature, the remaining
+    /// charge from the cell run forward), else as [`Self::new`]. Not yet the default: its
+    /// update is over the Cortex-M4F's budget and its health check's charge share trips
+    /// on a sensor offset (issue 35).
+    pub fn on_tables(pack: Pack, cfg: EstimatorConfig) -> Self {
+        Self::on_model(pack, cfg)
+    }
+
+    fn on_model(pack: Pack, cfg: EstimatorConfig) -> Self {
+        let table = pack.equivalent_circuit().map(|_| TableFilter::new());
         Self {
             pack,
             cfg,
@@ -386,6 +412,8 @@ impl Estimator {
             flight: FlightEstimate::default(),
             cruise_turn: false,
             health: Health::default(),
+            table,
+            loaded_start: false,
             estimate: Estimate::default(),
         }
     }
@@ -437,12 +465,16 @@ impl Estimator {
         }
         flags |= self.stuck(m, i0);
         flags |= self.predict(m, i0, r(dt));
+        flags |= self.read_tables(m);
         if m.pack_current_a < 0.0 {
             flags |= flag::CHARGING;
+        } else if self.table.is_some() {
+            flags |= self.correct_table(m, r(dt));
         } else {
             flags |= self.correct(m, r(dt));
         }
         self.last = Some((m.time_s, m.pack_current_a));
+        self.run_forward(m);
         self.publish(m, flags, false);
         &self.estimate
     }
@@ -475,6 +507,23 @@ impl Estimator {
     /// curve's slope there.
     fn start(&mut self, m: &Measurement) {
         let i = m.pack_current_a.max(0.0);
+        self.loaded_start = i > 0.05 * self.pack.rated_capacity_ah();
+        if self.table.is_some() {
+            let shape = self.shape();
+            let cell_k = self.cell_temperature_k(m);
+            let mut flags = 0;
+            if let (Some(cell), Some(t)) = (self.pack.equivalent_circuit(), &mut self.table) {
+                let (q, f) = t.start(cell, &shape, m.pack_voltage_v, m.pack_current_a, cell_k);
+                self.q_ah = q;
+                flags = f;
+            }
+            self.average_current_a = i;
+            self.average_power_w = i * m.pack_voltage_v;
+            self.last_cell_v = m.pack_voltage_v / Real::from(self.pack.series());
+            self.last = Some((m.time_s, m.pack_current_a));
+            self.publish(m, flags, true);
+            return;
+        }
         // On the Tremblay cell's own curve, the cell this filter runs on (its pack carries
         // no tables: `new` strips them), without the pack's table-cell path in its code.
         let (q, flags) =
@@ -508,9 +557,9 @@ impl Estimator {
         self.publish(m, flags, true);
     }
 
-    /// Counting: the charge by the mean of the two currents less the offset, the cells'
-    /// state stepped with it, the covariance carried through `F` (the charge's dependence
-    /// on the offset, `−dt`) and grown by the noise and the scales' walk.
+    /// Counting: the charge by the mean of the two currents less the offset, then the
+    /// model's own prediction (the table cell's, or the Tremblay cell's), and the
+    /// averages.
     fn predict(&mut self, m: &Measurement, i0: Real, dt: Real) -> u16 {
         let sensor_mean = 0.5 * (i0 + m.pack_current_a);
         let mean = sensor_mean - self.offset_a;
@@ -522,8 +571,48 @@ impl Estimator {
             sensor_mean * dt / 3600.0,
             window_ah,
         );
+        if self.table.is_some() {
+            let np = Real::from(self.pack.parallel());
+            let sample = table::Sample {
+                pack_v: m.pack_voltage_v,
+                cell_a: mean / np,
+                step_a: (m.pack_current_a - i0) / np,
+                cell_k: self.cell_temperature_k(m),
+                ambient_k: m.temperature_k,
+            };
+            let shape = self.shape();
+            let (q_ah, offset_a, rho, kappa) = (self.q_ah, self.offset_a, self.rho, self.kappa);
+            if let (Some(cell), Some(t)) = (self.pack.equivalent_circuit(), &mut self.table) {
+                let (mut q_ah, mut offset_a, mut rho, mut kappa) = (q_ah, offset_a, rho, kappa);
+                let x = table::States {
+                    q_ah: &mut q_ah,
+                    offset_a: &mut offset_a,
+                    rho: &mut rho,
+                    kappa: &mut kappa,
+                };
+                t.predict(cell, &x, &shape, q_before, &sample, dt);
+            }
+        } else {
+            self.predict_tremblay(q_before, mean, m.temperature_k, dt);
+        }
+        let a = 1.0 - Scalar::exp(-dt / self.cfg.current_average_tau_s.max(1e-3));
+        let i = self.current_a(m);
+        self.sum_current_a += a * (i - self.sum_current_a);
+        self.sum_power_w += a * (i * m.pack_voltage_v - self.sum_power_w);
+        self.average_weight += a * (1.0 - self.average_weight);
+        if self.average_weight > 0.0 {
+            self.average_current_a = self.sum_current_a / self.average_weight;
+            self.average_power_w = self.sum_power_w / self.average_weight;
+        }
+        0
+    }
+
+    /// The Tremblay cell's prediction: its dynamics stepped beside the filter, the
+    /// covariance carried through `F` (the charge's dependence on the offset, `−dt`) and
+    /// grown by the noise and the scales' walk.
+    fn predict_tremblay(&mut self, q_before: f64, mean: Real, ambient_k: Real, dt: Real) {
         self.pack
-            .advance(&mut self.cell, r(q_before), mean, m.temperature_k, dt);
+            .advance(&mut self.cell, r(q_before), mean, ambient_k, dt);
         // P ← F·P·Fᵀ, F = I but F[0][1] = −dt/3600: row and column 0 take −dt/3600 of 1's.
         let f = -dt / 3600.0;
         let p = self.p;
@@ -546,7 +635,7 @@ impl Estimator {
         // A stuck sensor's count is no better than a guess of a 1C current: the voltage
         // then carries the charge.
         let sigma_i = if self.stuck_jumps == 3 {
-            self.pack.cell().rated_capacity_ah() * Real::from(self.pack.parallel())
+            self.pack.rated_capacity_ah()
         } else {
             self.cfg.current_sigma_a
         };
@@ -558,16 +647,6 @@ impl Estimator {
                 *v += grow;
             }
         }
-        let a = 1.0 - Scalar::exp(-dt / self.cfg.current_average_tau_s.max(1e-3));
-        let i = self.current_a(m);
-        self.sum_current_a += a * (i - self.sum_current_a);
-        self.sum_power_w += a * (i * m.pack_voltage_v - self.sum_power_w);
-        self.average_weight += a * (1.0 - self.average_weight);
-        if self.average_weight > 0.0 {
-            self.average_current_a = self.sum_current_a / self.average_weight;
-            self.average_power_w = self.sum_power_w / self.average_weight;
-        }
-        0
     }
 
     /// The cells' temperature, K: measured where the autopilot has a sensor on them (and
@@ -575,6 +654,8 @@ impl Estimator {
     fn cell_temperature_k(&self, m: &Measurement) -> Real {
         if m.cell_temperature_k > 200.0 && m.cell_temperature_k < 400.0 {
             m.cell_temperature_k
+        } else if let (Some(cell), Some(t)) = (self.pack.equivalent_circuit(), &self.table) {
+            t.cell_temperature_k(cell, m.temperature_k)
         } else {
             self.pack
                 .dynamics()
@@ -679,10 +760,143 @@ impl Estimator {
         h.mismatch
     }
 
+    /// The pack and the settings as the table filter takes them.
+    fn shape(&self) -> table::Shape {
+        // A stuck sensor's count is no better than a guess of a 1C current (as the
+        // Tremblay filter's).
+        let current_sigma_a = if self.stuck_jumps == 3 {
+            self.pack.rated_capacity_ah()
+        } else {
+            self.cfg.current_sigma_a
+        };
+        table::Shape {
+            series: Real::from(self.pack.series()),
+            parallel: Real::from(self.pack.parallel()),
+            voltage_sigma_v: self.cfg.voltage_sigma_v,
+            current_sigma_a,
+            offset_sigma_a: self.cfg.current_offset_sigma_a,
+            resistance_sigma: self.cfg.resistance_scale_sigma,
+            capacity_sigma: self.cfg.capacity_scale_sigma,
+            walk_per_sqrt_s: self.cfg.scale_walk_per_sqrt_s,
+        }
+    }
+
+    /// The table filter's states, copied out (written back by [`Self::set_states`]).
+    fn states(&self) -> (f64, Real, Real, Real) {
+        (self.q_ah, self.offset_a, self.rho, self.kappa)
+    }
+
+    fn set_states(&mut self, (q_ah, offset_a, rho, kappa): (f64, Real, Real, Real)) {
+        (self.q_ah, self.offset_a, self.rho, self.kappa) = (q_ah, offset_a, rho, kappa);
+    }
+
+    /// The table filter's rows read towards the cells' temperature, and its charge from
+    /// the power-up sample once they are.
+    fn read_tables(&mut self, m: &Measurement) -> u16 {
+        let (shape, cell_k) = (self.shape(), self.cell_temperature_k(m));
+        let (mut q_ah, mut offset_a, mut rho, mut kappa) = self.states();
+        let (Some(cell), Some(t)) = (self.pack.equivalent_circuit(), &mut self.table) else {
+            return 0;
+        };
+        let mut x = table::States {
+            q_ah: &mut q_ah,
+            offset_a: &mut offset_a,
+            rho: &mut rho,
+            kappa: &mut kappa,
+        };
+        let flags = t.read_tables(cell, &mut x, &shape, cell_k);
+        self.set_states((q_ah, offset_a, rho, kappa));
+        flags
+    }
+
+    /// The table filter's voltage correction, gated and watched as the Tremblay
+    /// filter's ([`Self::correct`]).
+    fn correct_table(&mut self, m: &Measurement, dt: Real) -> u16 {
+        let shape = self.shape();
+        let now = table::Sample {
+            pack_v: m.pack_voltage_v,
+            cell_a: self.current_a(m) / shape.parallel,
+            step_a: 0.0,
+            cell_k: self.cell_temperature_k(m),
+            ambient_k: m.temperature_k,
+        };
+        let (mut q_ah, mut offset_a, mut rho, mut kappa) = self.states();
+        let innovation = {
+            let (Some(cell), Some(t)) = (self.pack.equivalent_circuit(), &self.table) else {
+                return 0;
+            };
+            if !t.is_ready() {
+                return 0;
+            }
+            let x = table::States {
+                q_ah: &mut q_ah,
+                offset_a: &mut offset_a,
+                rho: &mut rho,
+                kappa: &mut kappa,
+            };
+            t.innovation(cell, &x, &shape, &now)
+        };
+        let Some(inn) = innovation else {
+            return flag::OUTSIDE_MODEL | self.outside(dt);
+        };
+        let (y, var, ph, _) = inn;
+        if var.is_nan() || var <= 0.0 {
+            return flag::VOLTAGE_REJECTED;
+        }
+        let ph0 = ph.get(0).copied().unwrap_or(0.0);
+        if self.watch(y * y / var, ph0 / var * y, dt) {
+            return flag::MODEL_MISMATCH;
+        }
+        if y * y > self.cfg.gate_sigmas * self.cfg.gate_sigmas * var {
+            return flag::VOLTAGE_REJECTED;
+        }
+        let (mut q_ah, mut offset_a, mut rho, mut kappa) = self.states();
+        if let (Some(cell), Some(t)) = (self.pack.equivalent_circuit(), &mut self.table) {
+            let mut x = table::States {
+                q_ah: &mut q_ah,
+                offset_a: &mut offset_a,
+                rho: &mut rho,
+                kappa: &mut kappa,
+            };
+            t.update(
+                cell,
+                &mut x,
+                &shape,
+                inn,
+                LEARN_BELOW,
+                RHO_RANGE,
+                KAPPA_RANGE,
+            );
+        }
+        self.set_states((q_ah, offset_a, rho, kappa));
+        0
+    }
+
+    /// The table filter's forward runs, a few steps this sample.
+    fn run_forward(&mut self, m: &Measurement) {
+        let shape = self.shape();
+        let q_ah = self.q_ah;
+        if let (Some(cell), Some(t)) = (self.pack.equivalent_circuit(), &mut self.table) {
+            t.run_forward(cell, &shape, m.temperature_k, q_ah);
+        }
+    }
+
+    /// The charge's and the offset's 1σ (pack A·h, A).
+    fn sigmas(&self) -> (Real, Real) {
+        if let Some(t) = &self.table {
+            return t.sigmas();
+        }
+        let d = |k: usize| {
+            let v = self.p.get(k).and_then(|r| r.get(k)).copied().unwrap_or(0.0);
+            Scalar::sqrt(v.max(0.0))
+        };
+        (d(0), d(1))
+    }
+
     /// The static curve's slope at a pack charge and current, V per pack A·h (for the
     /// first sample's uncertainty).
     fn slope_v_per_ah(&self, q_pack: Real, i: Real, t: Real) -> Real {
-        let h = 0.01 * self.pack.cell().rated_capacity_ah() * Real::from(self.pack.parallel());
+        let h = 0.01 * self.pack.rated_capacity_ah();
         let v = |q: Real| self.pack.voltage_v(q.max(0.0), i, t).unwrap_or(0.0);
         (v(q_pack + h) - v(q_pack - h)) / (2.0 * h)
     }
@@ -703,7 +917,7 @@ impl Estimator {
         };
         // Derivatives by central differences on the charge and the capacity scale; the
         // resistance scale enters linearly.
-        let dq = 1e-3 * self.pack.cell().rated_capacity_ah() * Real::from(self.pack.parallel());
+        let dq = 1e-3 * self.pack.rated_capacity_ah();
         let dk: Real = 1e-3;
         let diff = |a: Option<Real>, b: Option<Real>, step: Real| match (a, b) {
             (Some(a), Some(b)) => (a - b) / (2.0 * step),
@@ -799,17 +1013,9 @@ impl Estimator {
     /// The estimate from the states: the state of charge against the learned capacity, and
     /// the charge and time to cutoff at the averaged current.
     fn publish(&mut self, m: &Measurement, flags: u16, first: bool) {
-        let np = Real::from(self.pack.parallel());
         let scale = 1.0 + self.kappa;
-        let rated = self.pack.cell().rated_capacity_ah() * np * scale;
-        let sq = Scalar::sqrt(
-            self.p
-                .first()
-                .and_then(|r| r.first())
-                .copied()
-                .unwrap_or(0.0)
-                .max(0.0),
-        );
+        let rated = self.pack.rated_capacity_ah() * scale;
+        let (sq, offset_sigma) = self.sigmas();
         let (i, p) = (self.average_current_a, self.average_power_w);
         let t = self.cell_temperature_k(m);
         // The averaged voltage (the averages' ratio), for the current a power draws here.
@@ -854,15 +1060,7 @@ impl Estimator {
             self.learn_power_scale(m, r(dt));
         }
         self.refresh_flight(m, v, t, sq, first);
-        let offset_sigma = Scalar::sqrt(
-            self.p
-                .get(1)
-                .and_then(|r| r.get(1))
-                .copied()
-                .unwrap_or(0.0)
-                .max(0.0),
-        );
-        let one_c = self.pack.cell().rated_capacity_ah() * np;
+        let one_c = self.pack.rated_capacity_ah();
         let mut flags = if Scalar::abs(self.offset_a) > 2.0 * offset_sigma
             && Scalar::abs(self.offset_a) > 0.02 * one_c
         {
@@ -872,6 +1070,9 @@ impl Estimator {
         };
         if self.health.mismatch {
             flags |= flag::MODEL_MISMATCH;
+        }
+        if self.loaded_start && self.health.settled_ah <= self.health_window_ah() {
+            flags |= flag::NOT_RESTED;
         }
         let pinned = |x: Real, (lo, hi): (Real, Real)| x <= lo + 1e-3 || x >= hi - 1e-3;
         if pinned(self.rho, RHO_RANGE) || pinned(self.kappa, KAPPA_RANGE) {
@@ -943,6 +1144,9 @@ impl Estimator {
         pack_v: Real,
         t: Real,
     ) -> Option<(Real, Real)> {
+        if let Some(table) = &mut self.table {
+            return table.left(which, power_w, pack_v, self.q_ah);
+        }
         let (ns, np) = (
             Real::from(self.pack.series()),
             Real::from(self.pack.parallel()),
@@ -980,6 +1184,11 @@ impl Estimator {
     /// and cell temperature (K) to the end voltage: the cutoff × the configured multiple.
     fn capacity_to_end_ah(&self, pack_current_a: Real, t: Real) -> Option<Real> {
         let np = Real::from(self.pack.parallel());
+        // The table cell's answers come from its forward runs; until the first, and at
+        // rest, the capacity it can reach at the cells' temperature.
+        if let Some(cell) = self.pack.equivalent_circuit() {
+            return Some(cell.capacity_at_ah(t) * np);
+        }
         let c = self.pack.cell();
         c.capacity_to_voltage_ah(
             self.cfg.cutoff_multiple * c.cutoff_v(),

@@ -14,6 +14,7 @@ mod atmosphere;
 mod battery;
 mod bundle;
 mod estimator;
+mod estimator_table;
 mod load;
 mod mission;
 mod performance;

@@ -35,8 +35,9 @@ use tailless_core::vehicle::VehicleStore;
 pub const TAILLESS_VEHICLE_SIZE: usize = 14_336;
 /// Bytes of a [`TaillessEstimator`], with room for the estimator to grow (its pack holds
 /// room for a tabulated equivalent circuit, 1.3 KB; 2 048 until its health monitor took
-/// 36 B more than was left).
-pub const TAILLESS_ESTIMATOR_SIZE: usize = 2_304;
+/// 36 B more than was left; 2 304 until the table cell's filter took its rows at the
+/// cells' temperature, its 6×6 covariance and its forward run, 0.7 KB).
+pub const TAILLESS_ESTIMATOR_SIZE: usize = 3_072;
 
 /// Whether this build's state fits the header's storage: always with the f32 core the C
 /// ABI is for; a host study's `f64` core doubles the state and its calls answer
@@ -215,6 +216,9 @@ pub const TAILLESS_FLAG_CURRENT_OFFSET: u16 = 1 << 8;
 pub const TAILLESS_FLAG_MODEL_MISMATCH: u16 = 1 << 9;
 /// A learned resistance or capacity scale is pinned at its bound.
 pub const TAILLESS_FLAG_SCALE_AT_BOUND: u16 = 1 << 10;
+/// The pack was under load at power-up: its charge came from a loaded voltage. Raised
+/// until a tenth of the capacity has been counted.
+pub const TAILLESS_FLAG_NOT_RESTED: u16 = 1 << 11;
 
 const _: () = assert!(
     TAILLESS_FLAG_OUTSIDE_MODEL == tailless_core::estimator::flag::OUTSIDE_MODEL
@@ -228,6 +232,7 @@ const _: () = assert!(
         && TAILLESS_FLAG_CURRENT_OFFSET == tailless_core::estimator::flag::CURRENT_OFFSET
         && TAILLESS_FLAG_MODEL_MISMATCH == tailless_core::estimator::flag::MODEL_MISMATCH
         && TAILLESS_FLAG_SCALE_AT_BOUND == tailless_core::estimator::flag::SCALE_AT_BOUND
+        && TAILLESS_FLAG_NOT_RESTED == tailless_core::estimator::flag::NOT_RESTED
 );
 const _: () = assert!(size_of::<TaillessMeasurement>() == 48);
 

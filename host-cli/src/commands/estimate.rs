@@ -15,19 +15,20 @@ use serde_json::{Value, json};
 use std::fmt::Write;
 use tailless_core::Real;
 use tailless_core::battery::Pack;
-use tailless_core::battery::{Cell, Dynamics};
+use tailless_core::battery::{Cell, Dynamics, EcmParams};
 use tailless_core::estimator::baseline::Remaining;
 use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{SegmentKind, SpeedChoice};
+use tailless_formats::cellfile::CellModel;
 use tailless_formats::replay::{
     Inputs, LOAD_MODELS, NAMES, Px4Settings, SCORED_AT, Scored, load_log, mean_worst, replay,
     runs_to_empty, score_fields, scores,
 };
 
 /// The estimator's flag bits by name, bit 0 first.
-const FLAG_NAMES: [&str; 11] = [
+const FLAG_NAMES: [&str; 12] = [
     "non_finite_input",
     "time_not_advancing",
     "time_jump",
@@ -39,6 +40,7 @@ const FLAG_NAMES: [&str; 11] = [
     "current_offset",
     "model_mismatch",
     "scale_at_bound",
+    "not_rested",
 ];
 /// A log runs to empty when its lowest voltage comes this close to the cell's cutoff, V.
 const EMPTY_WITHIN_V: f64 = 0.4;
@@ -51,7 +53,23 @@ struct Source {
     name: String,
     cell: Cell,
     dynamics: Dynamics<Real>,
+    /// The cells' tabulated equivalent circuit, when they have one.
+    ecm: Option<EcmParams<Real>>,
     vehicle: Option<LoadedVehicle>,
+}
+
+impl Source {
+    /// The equivalent circuit on the model asked for (as [`CellFile::equivalent_circuit`]).
+    fn equivalent_circuit(&self, model: CellModel) -> Result<Option<EcmParams<Real>>> {
+        match (model, self.ecm) {
+            (CellModel::Tremblay, _) => Ok(None),
+            (CellModel::Ecm, None) => bail!(
+                "--model ecm: cell {} has no [ecm] tables (fit them with `tailless battery fit --model ecm`)",
+                self.name
+            ),
+            (_, e) => Ok(e),
+        }
+    }
 }
 
 fn source(a: &EstimateArgs) -> Result<Source> {
@@ -65,6 +83,7 @@ fn source(a: &EstimateArgs) -> Result<Source> {
             name: lv.name.clone(),
             cell: *pack.cell(),
             dynamics: *pack.dynamics(),
+            ecm: pack.equivalent_circuit().copied(),
             vehicle: Some(lv),
         });
     }
@@ -73,6 +92,7 @@ fn source(a: &EstimateArgs) -> Result<Source> {
         name: file.name.clone(),
         cell: file.cell()?,
         dynamics: file.dynamics.unwrap_or_default(),
+        ecm: file.equivalent_circuit(CellModel::Auto)?.copied(),
         vehicle: None,
     })
 }
@@ -102,16 +122,30 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         .or(a.mission.as_ref())
         .map_or(String::new(), |p| p.display().to_string());
     // The estimators' cells: the pack's own, or the wrong file a fault case gives them.
-    let (est_name, est_cell, est_dynamics) = match &a.estimator_cell {
+    let model = CellModel::from(a.model);
+    let (est_name, est_cell, est_dynamics, est_ecm) = match &a.estimator_cell {
         Some(c) => {
             let f = CellFile::load(c)?;
-            (f.name.clone(), f.cell()?, f.dynamics.unwrap_or_default())
+            let ecm = f.equivalent_circuit(model)?.copied();
+            (
+                f.name.clone(),
+                f.cell()?,
+                f.dynamics.unwrap_or_default(),
+                ecm,
+            )
         }
-        None => (src.name.clone(), cell, src.dynamics),
+        None => (
+            src.name.clone(),
+            cell,
+            src.dynamics,
+            src.equivalent_circuit(model)?,
+        ),
     };
-    let pack = Pack::new(est_cell, series, parallel)
+    let mut pack = Pack::new(est_cell, series, parallel)
         .and_then(|p| p.with_dynamics(est_dynamics))
         .map_err(|e| anyhow!("pack {series}S{parallel}P of {est_name}: {e}"))?;
+    pack.set_equivalent_circuit(est_ecm.as_ref())
+        .map_err(|e| anyhow!("pack {series}S{parallel}P of {est_name}: [ecm] {e}"))?;
     if !a.current_offset.is_finite() {
         bail!("--current-offset {}: not a number", a.current_offset);
     }

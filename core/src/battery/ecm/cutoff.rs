@@ -1,0 +1,141 @@
+//! The cutoff search of [`EcmParams::to_cutoff`], resumable: an estimator runs it a few
+//! steps per sample, within its budget, and a mission to its end at once, the same steps
+//! and bisections either way.
+
+use super::{CUTOFF_BISECTIONS, CUTOFF_STEPS, EcmParams, EcmState, ReadTables, ToCutoff, invalid};
+use crate::Real;
+use crate::error::BatteryError;
+use crate::math::Scalar;
+
+/// A constant-current discharge from a state to the cutoff, part way.
+#[derive(Debug, Clone, Copy)]
+pub struct CutoffRun<S> {
+    state: EcmState<S>,
+    current_a: S,
+    ambient_k: S,
+    dt_s: S,
+    /// The state of charge below which the tables' empty end ends the run.
+    lowest: f64,
+    steps: u32,
+    v_prev: f64,
+    /// The bisection of the step that crossed: its bracket (fractions of the step), the
+    /// voltage at its upper end and the bisections done.
+    bisect: Option<(f64, f64, f64, u32)>,
+    done: bool,
+    pub(super) answer: ToCutoff,
+}
+
+impl<S: Scalar> CutoffRun<S> {
+    /// A run from `from` at `current_a` (A, > 0) and the ambient `ambient_k` (K), its
+    /// tables read through `tables`; done at once when the voltage is at the cutoff.
+    pub fn start(
+        cell: &EcmParams<S>,
+        tables: &impl ReadTables<S>,
+        from: &EcmState<S>,
+        current_a: S,
+        ambient_k: S,
+    ) -> Result<Self, BatteryError> {
+        if !(current_a.is_finite() && ambient_k.is_finite()) {
+            return Err(BatteryError::NonFiniteInput {
+                field: "current_a or temperature_k",
+            });
+        }
+        if current_a <= S::ZERO {
+            return Err(invalid(
+                "current_a",
+                Real::of(current_a.to_f64()),
+                Real::MIN_POSITIVE,
+                Real::INFINITY,
+            ));
+        }
+        let i = current_a.to_f64();
+        let q_full = tables
+            .capacity_ah(cell, cell.cell_temperature_k(from, ambient_k))
+            .to_f64();
+        let dt_s = S::of(q_full / f64::from(CUTOFF_STEPS) * 3600.0 / i);
+        let (v0, held) = cell.terminal_v_on(tables, from, current_a, ambient_k);
+        Ok(Self {
+            state: *from,
+            current_a,
+            ambient_k,
+            dt_s,
+            lowest: cell.soc_axis().first().copied().unwrap_or(S::ZERO).to_f64() - 0.1,
+            steps: 0,
+            v_prev: v0.to_f64(),
+            bisect: None,
+            done: v0 <= cell.cutoff_v,
+            answer: ToCutoff {
+                charge_ah: 0.0,
+                energy_wh: 0.0,
+                time_s: 0.0,
+                reached_cutoff: true,
+                held,
+            },
+        })
+    }
+
+    /// Whether the run has its answer.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// At most `work` steps or bisections more; the answer once the run has it.
+    pub fn advance(
+        &mut self,
+        cell: &EcmParams<S>,
+        tables: &impl ReadTables<S>,
+        work: u32,
+    ) -> Option<ToCutoff> {
+        let (cutoff, i) = (cell.cutoff_v, self.current_a.to_f64());
+        let (current, ambient) = (self.current_a, self.ambient_k);
+        let mut work = work;
+        while !self.done && work > 0 {
+            work -= 1;
+            if let Some((lo, hi, v_end, k)) = self.bisect {
+                let mid = 0.5 * (lo + hi);
+                let mut probe = self.state;
+                cell.step_on(tables, &mut probe, current, ambient, self.dt_s * S::of(mid));
+                let (vm, _) = cell.terminal_v_on(tables, &probe, current, ambient);
+                let (lo, hi, v_end) = if vm <= cutoff {
+                    (lo, mid, vm.to_f64())
+                } else {
+                    (mid, hi, v_end)
+                };
+                if k + 1 < CUTOFF_BISECTIONS {
+                    self.bisect = Some((lo, hi, v_end, k + 1));
+                    continue;
+                }
+                let part = self.dt_s.to_f64() * hi;
+                let a = &mut self.answer;
+                a.time_s += part;
+                a.energy_wh += 0.5 * (self.v_prev + v_end) * i * part / 3600.0;
+                a.charge_ah = a.time_s * i / 3600.0;
+                self.done = true;
+                break;
+            }
+            self.steps += 1;
+            let mut next = self.state;
+            cell.step_on(tables, &mut next, current, ambient, self.dt_s);
+            let (v, h) = cell.terminal_v_on(tables, &next, current, ambient);
+            self.answer.held = self.answer.held.with(h);
+            if v <= cutoff {
+                self.bisect = Some((0.0, 1.0, v.to_f64(), 0));
+                continue;
+            }
+            let dt = self.dt_s.to_f64();
+            self.answer.time_s += dt;
+            self.answer.energy_wh += 0.5 * (self.v_prev + v.to_f64()) * i * dt / 3600.0;
+            self.v_prev = v.to_f64();
+            self.state = next;
+            let t = cell.cell_temperature_k(&self.state, ambient);
+            let q = tables.capacity_ah(cell, t).to_f64();
+            let empty = S::of(1.0 - self.state.charge_used_ah / q).to_f64() < self.lowest;
+            if empty || self.steps >= CUTOFF_STEPS + CUTOFF_STEPS / 10 {
+                self.answer.charge_ah = self.answer.time_s * i / 3600.0;
+                self.answer.reached_cutoff = false;
+                self.done = true;
+            }
+        }
+        self.done.then_some(self.answer)
+    }
+}
