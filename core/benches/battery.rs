@@ -154,6 +154,31 @@ fn ecm(c: &mut Criterion) {
                 .unwrap()
         })
     });
+    // The table cell's filter: one sample of a drive (its prediction, its correction, one
+    // step of its forward run), from a state a minute into the drive.
+    let mut pack = tailless_core::battery::Pack::new(
+        tailless_core::battery::Cell::new(tailless_core::battery::presets::generic_li_ion())
+            .unwrap(),
+        4,
+        1,
+    )
+    .unwrap();
+    pack.set_equivalent_circuit(Some(&cell)).unwrap();
+    let mut est = tailless_core::estimator::Estimator::new(pack, Default::default());
+    let sample = |t: f64, i: Real| {
+        let v = 4.0 * (3.55 - 0.09 * i);
+        tailless_core::estimator::Measurement::new(t, v, i, 290.0)
+    };
+    for k in 0..60 {
+        est.update(&sample(f64::from(k), if k == 0 { 0.0 } else { 3.0 }));
+    }
+    c.bench_function("estimator update on the table cell", |b| {
+        b.iter_batched(
+            || est.clone(),
+            |mut e| *e.update(black_box(&sample(60.0, 3.0))),
+            criterion::BatchSize::SmallInput,
+        )
+    });
 }
 
 criterion_group!(benches, battery, ecm, atmosphere_and_tables);

@@ -317,10 +317,14 @@ pub struct EstimateArgs {
     /// which the pack still is: the wrong cell file, a fault case the health flag is for.
     #[arg(long, requires = "vehicle")]
     pub estimator_cell: Option<String>,
-    /// Which of the cell file's models the estimator filters on: tremblay (the default,
-    /// the filter flown), ecm (its [ecm] tables: the six-state table filter, still in
-    /// trial) or auto (the tables when the file has them).
-    #[arg(long, value_enum, default_value = "tremblay")]
+    /// 1σ of the current sensor's offset the estimator allows, A (0: the sensor has none,
+    /// and the offset is not a state). Default: 0 for a lab discharge CSV (a cycler's
+    /// current), 0.5 A for a flight log or a simulated mission (a power module's).
+    #[arg(long, value_parser = units::number)]
+    pub offset_sigma: Option<f64>,
+    /// Which of the cell file's models the estimator filters on: auto (its [ecm] tables
+    /// when it has them: the six-state table filter; else Tremblay's), tremblay or ecm.
+    #[arg(long, value_enum, default_value = "auto")]
     pub model: CellModelArg,
     /// Cells in series and in parallel (default: the log's `# pack = 4S2P`, a ULog's
     /// `cell_count`, the vehicle's pack, else 1S1P; parallel 1 for a flight log).

@@ -202,6 +202,7 @@ pub fn for_each_case(mut f: impl FnMut(&str, u32, Real)) {
     f("subnormal_product", 0, tiny);
     itu_cases(&mut f);
     estimator_cases(&mut f);
+    table_estimator_cases(&mut f);
     for (k, h) in [
         -500.0, 0.0, 304.8, 1000.0, 5000.0, 11_000.0, 15_000.0, 20_000.0, 32_000.0, 47_000.0,
     ]
@@ -383,6 +384,59 @@ fn estimator_cases(f: &mut impl FnMut(&str, u32, Real)) {
             f("estimator_current_offset_a", n, e.current_offset_a);
             f("estimator_remaining_ah", n, e.remaining_ah);
             f("px4_state_of_charge", n, b.state_of_charge);
+        }
+    }
+}
+
+/// The table cell's filter over five minutes its own cell makes: a 4S1P of the core's
+/// example cell (three temperatures, two branches, thermal) rested, then 6 A, 2 A and a
+/// 10 A burst every 50 s, every second; the remaining charge from its forward runs.
+fn table_estimator_cases(f: &mut impl FnMut(&str, u32, Real)) {
+    if core::mem::size_of::<Real>() != 4 {
+        return;
+    }
+    use tailless_core::battery::Pack;
+    use tailless_core::battery::ecm::example;
+    use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
+    let Ok(mut pack) = Cell::new(presets::generic_li_ion()).and_then(|c| Pack::new(c, 4, 1)) else {
+        f("table_estimator_charge_used_ah", 0, Real::NAN);
+        return;
+    };
+    if pack.set_equivalent_circuit(Some(&example())).is_err() {
+        f("table_estimator_charge_used_ah", 0, Real::NAN);
+        return;
+    }
+    let mut est = Estimator::new(pack, EstimatorConfig::default());
+    let mut state = DynamicState::rest();
+    let (mut q, mut i_prev) = (0.3 as Real, 0.0 as Real);
+    for k in 0..=300u32 {
+        let i: Real = match k {
+            0 => 0.0,
+            _ if k % 50 < 5 => 10.0,
+            1..=60 => 6.0,
+            _ => 2.0,
+        };
+        if k > 0 {
+            let mean = 0.5 * (i + i_prev);
+            pack.advance(&mut state, q, mean, 290.0, 1.0);
+            q += mean / 3600.0;
+        }
+        i_prev = i;
+        let v = pack
+            .voltage_in_state_v(q, i, 290.0, &state)
+            .unwrap_or(Real::NAN);
+        let e = *est.update(&Measurement::new(f64::from(k), v, i + 0.1, 290.0));
+        if k % 100 == 0 {
+            let n = k / 100;
+            f(
+                "table_estimator_charge_used_ah",
+                n,
+                Real::of(e.charge_used_ah),
+            );
+            f("table_estimator_soc_sigma", n, e.state_of_charge_sigma);
+            f("table_estimator_resistance_scale", n, e.resistance_scale);
+            f("table_estimator_remaining_ah", n, e.remaining_ah);
+            f("table_estimator_remaining_wh", n, e.remaining_wh);
         }
     }
 }

@@ -35,7 +35,7 @@ use serde::{Deserialize, Serialize};
 mod at_temperature;
 mod cutoff;
 
-pub use at_temperature::{Scaled, TablesAt};
+pub use at_temperature::{LnTables, TablesAt};
 pub use cutoff::CutoffRun;
 
 /// State-of-charge points a table may have.
@@ -492,11 +492,35 @@ impl<S: Scalar> EcmParams<S> {
         current_a: S,
         ambient_k: S,
     ) -> (S, Held) {
+        let (v, _, held) =
+            self.terminal_pair_on(tables, state, current_a, (current_a, S::ZERO), ambient_k);
+        (v, held)
+    }
+
+    /// Terminal voltages (V) at `current_a` and under a brief peak `(peak_a, fast_share)`
+    /// (A; 0–1) from one read of the tables: the series drop at the peak, and the fast
+    /// branch risen by `fast_share` of the way to its settled voltage at the peak (the
+    /// share a burst of its length charges), the slow one as it is.
+    pub fn terminal_pair_on(
+        &self,
+        tables: &impl ReadTables<S>,
+        state: &EcmState<S>,
+        current_a: S,
+        (peak_a, fast_share): (S, S),
+        ambient_k: S,
+    ) -> (S, S, Held) {
         let t = self.cell_temperature_k(state, ambient_k);
         let p = tables.read(self, state.charge_used_ah, t);
         let [v1, v2] = state.rc_v;
         let v = p.ocv_v - self.series_v(p.r0_ohm, current_a) - v1 - v2 - state.hysteresis_v;
-        (v, p.held)
+        let w = if peak_a == current_a {
+            v
+        } else {
+            let [r1, _] = p.r_ohm;
+            let fast = v1 + (r1 * peak_a - v1).max(S::ZERO) * fast_share;
+            p.ocv_v - self.series_v(p.r0_ohm, peak_a) - fast - v2 - state.hysteresis_v
+        };
+        (v, w, p.held)
     }
 
     /// Terminal voltage (V) with `charge_used_ah` (A·h) taken, its branches settled at a
@@ -541,7 +565,8 @@ impl<S: Scalar> EcmParams<S> {
         self.step_on(self, state, current_a, ambient_k, dt_s);
     }
 
-    /// [`Self::step`] with the tables read through `tables`.
+    /// [`Self::step`] with the tables read through `tables`; the parameters at the step's
+    /// start (what a filter's Jacobian of the step takes).
     pub fn step_on(
         &self,
         tables: &impl ReadTables<S>,
@@ -549,7 +574,7 @@ impl<S: Scalar> EcmParams<S> {
         current_a: S,
         ambient_k: S,
         dt_s: S,
-    ) {
+    ) -> EcmAt<S> {
         if self.is_thermal() {
             if state.temperature_k <= S::ZERO {
                 state.temperature_k = ambient_k;
@@ -587,6 +612,7 @@ impl<S: Scalar> EcmParams<S> {
             state.hysteresis_v = target + (state.hysteresis_v - target) * a;
         }
         state.charge_used_ah += dq_ah;
+        start
     }
 }
 

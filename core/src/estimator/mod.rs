@@ -93,7 +93,8 @@ pub struct EstimatorConfig {
     /// Panasonic drive cycles' model error is 30–40 mV RMS and slow, so 40 mV (20 mV
     /// pulled the charge 0.2 A·h off on the HWFET, chasing the model's error).
     pub voltage_sigma_v: Real,
-    /// 1σ of the current sensor's noise, pack A, and of its offset at the start (A).
+    /// 1σ of the current sensor's noise, pack A, and of its offset at the start (A; 0:
+    /// the sensor has no offset, which is then not a state: a lab cycler's current).
     pub current_sigma_a: Real,
     pub current_offset_sigma_a: Real,
     /// 1σ of the resistance and capacity scales at the start.
@@ -367,26 +368,23 @@ const KAPPA_RANGE: (Real, Real) = (-0.5, 0.5);
 
 impl Estimator {
     /// An estimator for `pack`, started on the first sample it is given: its charge from
-    /// that voltage (best at rest), its scales at 1. The filter's model is the Tremblay
-    /// cell's: a pack whose cells fly on a tabulated equivalent circuit is filtered on
-    /// their Tremblay parameters (its `[params]`); [`Self::on_tables`] filters on the
-    /// tables themselves.
-    pub fn new(mut pack: Pack, cfg: EstimatorConfig) -> Self {
+    /// that voltage (best at rest), its scales at 1. Its model is the cells' own: their
+    /// tabulated equivalent circuit when they have one (six states, the tables read at
+    /// the cells' temperature, the remaining charge from the cell run forward: [`table`]),
+    /// else the Tremblay cell with its dynamics stepped beside four states.
+    pub fn new(pack: Pack, cfg: EstimatorConfig) -> Self {
+        Self::on_model(pack, cfg)
+    }
+
+    /// The estimator on the cells' Tremblay parameters alone, a table cell's `[params]`
+    /// (the filter before the table cell's, for comparison).
+    pub fn on_tremblay(mut pack: Pack, cfg: EstimatorConfig) -> Self {
         pack.remove_equivalent_circuit();
         Self::on_model(pack, cfg)
     }
 
-    /// An estimator on the cells' own model: their tabulated equivalent circuit when they
-    /// have one (six states, the tables read at the cells' temperature, the remaining
-    /// charge from the cell run forward), else as [`Self::new`]. Not yet the default: its
-    /// update is over the Cortex-M4F's budget and its health check's charge share trips
-    /// on a sensor offset (issue 35).
-    pub fn on_tables(pack: Pack, cfg: EstimatorConfig) -> Self {
-        Self::on_model(pack, cfg)
-    }
-
     fn on_model(pack: Pack, cfg: EstimatorConfig) -> Self {
-        let table = pack.equivalent_circuit().map(|_| TableFilter::new());
+        let table = pack.equivalent_circuit().map(TableFilter::new);
         Self {
             pack,
             cfg,
@@ -579,6 +577,7 @@ impl Estimator {
                 step_a: (m.pack_current_a - i0) / np,
                 cell_k: self.cell_temperature_k(m),
                 ambient_k: m.temperature_k,
+                mean_a: self.average_current_a / np,
             };
             let shape = self.shape();
             let (q_ah, offset_a, rho, kappa) = (self.q_ah, self.offset_a, self.rho, self.kappa);
@@ -641,8 +640,18 @@ impl Estimator {
         };
         let sq = sigma_i * dt / 3600.0;
         let walk = self.cfg.scale_walk_per_sqrt_s;
+        // A sensor without an offset (its σ 0) has none to wander.
+        let offset_walk = if self.cfg.current_offset_sigma_a > 0.0 {
+            walk * walk * dt
+        } else {
+            0.0
+        };
         for k in 0..N {
-            let grow = if k == 0 { sq * sq } else { walk * walk * dt };
+            let grow = match k {
+                0 => sq * sq,
+                1 => offset_walk,
+                _ => walk * walk * dt,
+            };
             if let Some(v) = self.p.get_mut(k).and_then(|row| row.get_mut(k)) {
                 *v += grow;
             }
@@ -819,6 +828,7 @@ impl Estimator {
             step_a: 0.0,
             cell_k: self.cell_temperature_k(m),
             ambient_k: m.temperature_k,
+            mean_a: self.average_current_a / shape.parallel,
         };
         let (mut q_ah, mut offset_a, mut rho, mut kappa) = self.states();
         let innovation = {
@@ -839,7 +849,7 @@ impl Estimator {
         let Some(inn) = innovation else {
             return flag::OUTSIDE_MODEL | self.outside(dt);
         };
-        let (y, var, ph, _) = inn;
+        let (y, var, ph) = inn;
         if var.is_nan() || var <= 0.0 {
             return flag::VOLTAGE_REJECTED;
         }

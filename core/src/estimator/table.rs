@@ -14,7 +14,7 @@
 use super::flag;
 use crate::Real;
 use crate::battery::Held;
-use crate::battery::ecm::{CutoffRun, EcmParams, EcmState, ReadTables, Scaled, TablesAt};
+use crate::battery::ecm::{CutoffRun, EcmParams, EcmState, LnTables, ReadTables, TablesAt};
 use crate::math::{Scalar, r, wide};
 use crate::solve::find_root;
 use nalgebra::{SMatrix, SVector};
@@ -26,8 +26,15 @@ type Vector = SVector<Real, M>;
 
 /// A row is reread when the cells' temperature is this far from where it was read, K.
 const TOLERANCE_K: Real = 0.25;
-/// Entries of the tables reread a sample at most (a row's refresh over two samples).
-const REFRESH_ENTRIES: usize = 6;
+/// Entries of the tables reread a sample at most (one exponential each): the five rows
+/// read in `ln` in two samples, so that a log sampled every ten seconds while its cells
+/// warm by a kelvin a sample is read at their temperature.
+const REFRESH_ENTRIES: usize = 30;
+/// A forward run's steps across the full charge (2 % each: exact for the branches, the
+/// voltage's curvature between two is what the coarser steps miss) and its bisections of
+/// the last (to 1/1024 of a step).
+const FORWARD_STEPS: u32 = 25;
+const FORWARD_BISECTIONS: u32 = 8;
 /// Steps or bisections of the forward run a sample.
 const FORWARD_WORK: u32 = 1;
 /// The loads run forward: the present (averaged) power, the loiter's and the cruise's.
@@ -39,6 +46,9 @@ const BRANCH_SIGMA_V: Real = 1e-3;
 /// fraction of 1C (a constant current says nothing of it the charge does not).
 const EXCITING_STEP_C: Real = 0.1;
 const EXCITATION_TAU_S: Real = 60.0;
+/// The time constant the recent peak current decays with, s: a drive cycle's or a
+/// flight's peaks over the last five minutes.
+const PEAK_TAU_S: Real = 300.0;
 /// The capacity scale is learned only once this fraction of the capacity has been
 /// counted: it shows as the counted charge against the voltage's, nothing sooner.
 const CAPACITY_SEEN: Real = 0.1;
@@ -63,6 +73,7 @@ struct Load {
 
 #[derive(Debug, Clone, Copy)]
 pub(super) struct TableFilter {
+    ln: LnTables<Real>,
     pub(super) tables: TablesAt<Real>,
     /// The filter's cell: its branch voltages are states 4 and 5; its charge (cell A·h)
     /// follows the estimator's; hysteresis and temperature stepped with the current.
@@ -73,9 +84,18 @@ pub(super) struct TableFilter {
     first: Option<(Real, Real, f64)>,
     /// The largest current step (cell A) in the last minute or so, decaying.
     excitation_a: Real,
+    /// The largest cell current (A) of the last few minutes, decaying: where a varying
+    /// load's cutoff will come (in a peak, not at the mean).
+    peak_a: Real,
+    /// How long the present burst of current above the mean has lasted, s, and the
+    /// longest of the last few minutes' (decaying): how far a peak charges the fast branch.
+    burst_s: Real,
+    burst_max_s: Real,
     /// Pack charge counted since the start, A·h (saturating at the capacity's share).
     counted_ah: Real,
     run: Option<(usize, f64, CutoffRun<Real>)>,
+    /// This sample read table entries: the forward run waits (its budget is theirs).
+    reading: bool,
     loads: [Load; LOADS],
     turn: usize,
 }
@@ -89,6 +109,8 @@ pub(super) struct Sample {
     pub step_a: Real,
     pub cell_k: Real,
     pub ambient_k: Real,
+    /// The averaged cell current, A.
+    pub mean_a: Real,
 }
 
 /// The filter's states outside it (the estimator keeps them for both cells).
@@ -113,15 +135,20 @@ pub(super) struct Shape {
 }
 
 impl TableFilter {
-    pub(super) fn new() -> Self {
+    pub(super) fn new(cell: &EcmParams<Real>) -> Self {
         Self {
+            ln: LnTables::of(cell),
             tables: TablesAt::default(),
             state: EcmState::rested(0.0),
             p: Matrix::zeros(),
             first: None,
             excitation_a: 0.0,
+            peak_a: 0.0,
+            burst_s: 0.0,
+            burst_max_s: 0.0,
             counted_ah: 0.0,
             run: None,
+            reading: false,
             loads: [Load::default(); LOADS],
             turn: 0,
         }
@@ -142,10 +169,17 @@ impl TableFilter {
         pack_a: Real,
         cell_k: Real,
     ) -> (f64, u16) {
-        // No entries of the resistances yet: the OCV's row alone, whole.
-        self.tables.refresh(cell, cell_k, TOLERANCE_K, 0);
+        // The OCV's row, whole, and the first of the others.
+        self.tables
+            .refresh(cell, &self.ln, cell_k, TOLERANCE_K, REFRESH_ENTRIES);
         let (q, flags) = self.charge_from(cell, s, (pack_v, pack_a), cell_k);
         let q_pack = wide(q * s.parallel);
+        // Under load at power-up, the branches as the static curve has them (settled).
+        let at = cell.at(wide(q), cell_k);
+        let i_cell = pack_a.max(0.0) / s.parallel;
+        let [r1, r2] = at.r_ohm;
+        self.state = EcmState::rested(wide(q));
+        self.state.rc_v = [r1 * i_cell, r2 * i_cell];
         self.first = Some((pack_v, pack_a, q_pack));
         (q_pack, flags)
     }
@@ -198,9 +232,10 @@ impl TableFilter {
         s: &Shape,
         cell_k: Real,
     ) -> u16 {
-        let all = self
+        let (all, read) = self
             .tables
-            .refresh(cell, cell_k, TOLERANCE_K, REFRESH_ENTRIES);
+            .refresh(cell, &self.ln, cell_k, TOLERANCE_K, REFRESH_ENTRIES);
+        self.reading = read > 0;
         let Some((v, i, provisional)) = self.first else {
             return 0;
         };
@@ -214,9 +249,7 @@ impl TableFilter {
         let t = &self.tables;
         let cap = t.capacity_ah(cell, cell_k);
         let at = t.read(cell, wide(q0), cell_k);
-        self.state = EcmState::rested(*x.q_ah / wide(s.parallel));
-        let [r1, r2] = at.r_ohm;
-        self.state.rc_v = [r1 * i_cell, r2 * i_cell];
+        self.state.charge_used_ah = *x.q_ah / wide(s.parallel);
         let slope = (t.ocv_slope_v(cell, wide(q0)) / (cap * s.parallel))
             .abs()
             .max(1e-3);
@@ -250,16 +283,27 @@ impl TableFilter {
             (self.counted_ah + mean.cell_a * np * dt / 3600.0).min(cell.rated_capacity_ah() * np);
         let fade = Scalar::exp(-dt / EXCITATION_TAU_S);
         self.excitation_a = (self.excitation_a * fade).max(Scalar::abs(mean.step_a));
+        let fade_peak = Scalar::exp(-dt / PEAK_TAU_S);
+        let now_a = mean.cell_a + 0.5 * mean.step_a;
+        self.peak_a = (self.peak_a * fade_peak).max(now_a);
+        // A burst: the current nearer its recent peak than its mean, the peak clear of it.
+        let bursting = self.peak_a > 1.1 * mean.mean_a && now_a > 0.5 * (self.peak_a + mean.mean_a);
+        self.burst_max_s *= fade_peak;
+        if bursting {
+            self.burst_s += dt;
+        } else {
+            self.burst_max_s = self.burst_max_s.max(self.burst_s);
+            self.burst_s = 0.0;
+        }
         if !self.is_ready() {
+            // The one sample while the rows are read: the branches as they were.
+            self.state.charge_used_ah = *x.q_ah / wide(np);
             return;
         }
         self.tables.resistance_scale = 1.0 + *x.rho;
         self.tables.capacity_scale = 1.0 + *x.kappa;
         self.state.charge_used_ah = q_before_ah / wide(np);
-        let at = self
-            .tables
-            .read(cell, self.state.charge_used_ah, mean.cell_k);
-        cell.step_on(
+        let at = cell.step_on(
             &self.tables,
             &mut self.state,
             mean.cell_a,
@@ -267,20 +311,12 @@ impl TableFilter {
             dt,
         );
         self.state.charge_used_ah = *x.q_ah / wide(np);
-        let mut f = Matrix::identity();
-        let mut q = Matrix::zeros();
-        let sq = s.current_sigma_a * dt / 3600.0;
-        if let Some(v) = f.get_mut((0, 1)) {
-            *v = -dt / 3600.0;
-        }
-        let walk = s.walk_per_sqrt_s * s.walk_per_sqrt_s * dt;
-        let offset_walk = if s.offset_sigma_a > 0.0 { walk } else { 0.0 };
-        for (k, grow) in [(0, sq * sq), (1, offset_walk), (2, walk), (3, walk)] {
-            if let Some(v) = q.get_mut((k, k)) {
-                *v = grow;
-            }
-        }
-        for b in 0..2 {
+        // F is the identity but for three rows: the charge's on the offset (−dt), each
+        // branch's on itself (its decay) and on the resistance scale. F·P·Fᵀ as those
+        // rows' and then those columns' combinations: 72 products, not a dense 432.
+        let mut rows = [(0, 0, 1, 1.0, -dt / 3600.0); 3];
+        let mut noise = [0.0; 2];
+        for (b, (row, n)) in rows.iter_mut().skip(1).zip(&mut noise).enumerate() {
             let tau = at.tau_s.get(b).copied().unwrap_or(0.0);
             let rk = at.r_ohm.get(b).copied().unwrap_or(0.0);
             let e = if tau > 0.0 {
@@ -288,19 +324,51 @@ impl TableFilter {
             } else {
                 0.0
             };
-            let k = 4 + b;
-            if let Some(v) = f.get_mut((k, k)) {
-                *v = e;
-            }
-            if let Some(v) = f.get_mut((k, 2)) {
-                *v = (1.0 - e) * rk * mean.cell_a / (1.0 + *x.rho);
-            }
-            let noise = (1.0 - e) * rk * s.current_sigma_a / np;
-            if let Some(v) = q.get_mut((k, k)) {
-                *v = noise * noise + BRANCH_SIGMA_V * BRANCH_SIGMA_V * (1.0 - e);
+            *row = (
+                4 + b,
+                4 + b,
+                2,
+                e,
+                (1.0 - e) * rk * mean.cell_a / (1.0 + *x.rho),
+            );
+            let from_current = (1.0 - e) * rk * s.current_sigma_a / np;
+            *n = from_current * from_current + BRANCH_SIGMA_V * BRANCH_SIGMA_V * (1.0 - e);
+        }
+        // Column-major storage: a column is M consecutive entries. Rows 1 and 2 and
+        // columns 1 and 2 are never written, so the combinations' order is free.
+        let data = self.p.as_mut_slice();
+        for col in data.chunks_exact_mut(M) {
+            for &(k, _, j, a, c) in &rows {
+                let y = col.get(j).copied().unwrap_or(0.0);
+                if let Some(x) = col.get_mut(k) {
+                    *x = a * *x + c * y;
+                }
             }
         }
-        self.p = f * self.p * f.transpose() + q;
+        let column = |data: &[Real], j: usize| {
+            let mut out = [0.0; M];
+            if let Some(c) = data.chunks_exact(M).nth(j) {
+                out.iter_mut().zip(c).for_each(|(o, &v)| *o = v);
+            }
+            out
+        };
+        let (c1, c2) = (column(data, 1), column(data, 2));
+        for &(k, _, j, a, c) in &rows {
+            let src = if j == 1 { &c1 } else { &c2 };
+            if let Some(dst) = data.chunks_exact_mut(M).nth(k) {
+                dst.iter_mut()
+                    .zip(src)
+                    .for_each(|(x, &y)| *x = a * *x + c * y);
+            }
+        }
+        let sq = s.current_sigma_a * dt / 3600.0;
+        let walk = s.walk_per_sqrt_s * s.walk_per_sqrt_s * dt;
+        let offset_walk = if s.offset_sigma_a > 0.0 { walk } else { 0.0 };
+        let [n1, n2] = noise;
+        let grow = [sq * sq, offset_walk, walk, walk, n1, n2];
+        for (d, g) in data.iter_mut().step_by(M + 1).zip(grow) {
+            *d += g;
+        }
     }
 
     /// The voltage's innovation (V), its variance (V²) and `P·Hᵀ`, for the gate and the
@@ -311,7 +379,7 @@ impl TableFilter {
         x: &States<'_>,
         s: &Shape,
         now: &Sample,
-    ) -> Option<(Real, Real, Vector, Vector)> {
+    ) -> Option<(Real, Real, Vector)> {
         let np = s.parallel;
         let q_cell = *x.q_ah / wide(np);
         let at = self.tables.read(cell, q_cell, now.cell_k);
@@ -336,7 +404,7 @@ impl TableFilter {
         ]);
         let ph = self.p * h;
         let var = h.dot(&ph) + s.voltage_sigma_v * s.voltage_sigma_v;
-        Some((now.pack_v / s.series - h0, var, ph, h))
+        Some((now.pack_v / s.series - h0, var, ph))
     }
 
     /// The update with the innovation: gains gated by what the data excite (the scales
@@ -348,7 +416,7 @@ impl TableFilter {
         cell: &EcmParams<Real>,
         x: &mut States<'_>,
         s: &Shape,
-        (y, var, ph, h): (Real, Real, Vector, Vector),
+        (y, var, ph): (Real, Real, Vector),
         learn_below: Real,
         rho_range: (Real, Real),
         kappa_range: (Real, Real),
@@ -383,21 +451,19 @@ impl TableFilter {
         let [v1, v2] = self.state.rc_v;
         self.state.rc_v = [v1 + at(&dx, 4), v2 + at(&dx, 5)];
         self.state.charge_used_ah = *x.q_ah / wide(np);
-        // (I − K·H)·P·(I − K·H)ᵀ + K·σ²·Kᵀ, with P·Hᵀ = ph: m = P − K·phᵀ, then
-        // m − (m·H)·Kᵀ + σ²·K·Kᵀ.
-        let m = self.p - k * ph.transpose();
-        let mh = m * h;
-        let r2 = s.voltage_sigma_v * s.voltage_sigma_v;
-        let next = m - mh * k.transpose() + k * k.transpose() * r2;
-        self.p = (next + next.transpose()) * 0.5;
-    }
-
-    /// The tables as a forward run reads them: at every temperature, with the learned
-    /// scales.
-    fn scaled(&self) -> Scaled<Real> {
-        Scaled {
-            resistance_scale: self.tables.resistance_scale,
-            capacity_scale: self.tables.capacity_scale,
+        // Joseph's (I − K·H)·P·(I − K·H)ᵀ + K·σ²·Kᵀ, expanded with P·Hᵀ = ph and
+        // H·P·Hᵀ + σ² = var: P − K·phᵀ − ph·Kᵀ + var·K·Kᵀ, symmetric by construction,
+        // its lower triangle computed and mirrored.
+        let (k, ph): ([Real; M], [Real; M]) = (k.into(), ph.into());
+        let data = self.p.as_mut_slice();
+        for (j, col) in data.chunks_exact_mut(M).enumerate() {
+            let (kj, pj) = (
+                k.get(j).copied().unwrap_or(0.0),
+                ph.get(j).copied().unwrap_or(0.0),
+            );
+            for ((x, &ki), &pi) in col.iter_mut().zip(&k).zip(&ph) {
+                *x += var * ki * kj - ki * pj - pi * kj;
+            }
         }
     }
 
@@ -432,7 +498,7 @@ impl TableFilter {
         ambient_k: Real,
         q_ah: f64,
     ) {
-        if !self.is_ready() {
+        if !self.is_ready() || self.reading {
             return;
         }
         if self.run.is_none() {
@@ -447,20 +513,37 @@ impl TableFilter {
                 }
                 let floor = s.series * cell.cutoff_v;
                 let i = load.power_w / load.pack_v.max(floor) / s.parallel;
-                if let Ok(run) = CutoffRun::start(cell, &self.scaled(), &self.state, i, ambient_k) {
+                let fine = (FORWARD_STEPS, FORWARD_BISECTIONS);
+                let run =
+                    CutoffRun::start_with(cell, &self.tables, &self.state, (i, ambient_k), fine);
+                // The present load's cutoff comes in its peaks; a loiter's or a cruise's
+                // power is steady.
+                let peak = if which == 0 { self.peak_a } else { i };
+                // The fast branch charges for as long as the bursts last.
+                let burst = self.burst_max_s.max(self.burst_s);
+                let tau1 = self
+                    .tables
+                    .read(cell, self.state.charge_used_ah, ambient_k)
+                    .tau_s
+                    .first()
+                    .copied()
+                    .unwrap_or(0.0);
+                let share = if tau1 > 0.0 {
+                    1.0 - Scalar::exp(-burst / tau1)
+                } else {
+                    1.0
+                };
+                if let Ok(run) = run.map(|r| r.with_peak(cell, &self.tables, (peak, share))) {
+                    // Its start (a read of the voltage) is this sample's work.
                     self.run = Some((which, q_ah, run));
-                    break;
+                    return;
                 }
             }
         }
         let Some((which, from_ah, run)) = &mut self.run else {
             return;
         };
-        let scaled = Scaled {
-            resistance_scale: self.tables.resistance_scale,
-            capacity_scale: self.tables.capacity_scale,
-        };
-        if let Some(done) = run.advance(cell, &scaled, FORWARD_WORK) {
+        if let Some(done) = run.advance(cell, &self.tables, FORWARD_WORK) {
             let (ns, np) = (s.series, s.parallel);
             if let Some(load) = self.loads.get_mut(*which) {
                 load.answer = Some(Answer {

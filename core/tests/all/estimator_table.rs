@@ -1,7 +1,7 @@
 //! The filter on a tabulated equivalent-circuit cell, on discharges the cell makes itself.
 
 use tailless_core::Real;
-use tailless_core::battery::ecm::{CutoffRun, ReadTables, TablesAt, example};
+use tailless_core::battery::ecm::{CutoffRun, LnTables, ReadTables, TablesAt, example};
 use tailless_core::battery::{Cell, DynamicState, EcmState, Pack, presets};
 use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement, flag};
 
@@ -37,7 +37,12 @@ fn drive(start_ah: f64, to_ah: f64, offset_a: Real) -> Vec<(f64, DynamicState<Re
             q += f64::from(mean) / 3600.0;
         }
         i_prev = i;
-        let v = p.voltage_in_state_v(q as Real, i, AIR_K, &state).unwrap();
+        let Ok(v) = p.voltage_in_state_v(q as Real, i, AIR_K, &state) else {
+            break;
+        };
+        if v <= 4.0 * p.cutoff_v() {
+            break;
+        }
         out.push((
             q,
             state,
@@ -51,14 +56,11 @@ fn drive(start_ah: f64, to_ah: f64, offset_a: Real) -> Vec<(f64, DynamicState<Re
 }
 
 #[test]
-#[ignore = "open in issue 35: the table filter drifts 0.10 A·h off its own cell's drive"]
 fn the_table_filter_finds_a_partly_used_pack_from_its_rested_voltage() {
     // Rested at 0.8 A·h used, then 1.6 A·h of the drive: the filter within 1 % of the
-    // pack throughout. (With a 0.3 A offset on the sensor it raises MODEL_MISMATCH
-    // within five minutes and counts: the charge share of its health check is not yet
-    // right for this filter — open in issue 35.)
+    // pack throughout after its first ten minutes.
     let log = drive(0.8, 2.4, 0.0);
-    let mut est = Estimator::on_tables(pack(), EstimatorConfig::default());
+    let mut est = Estimator::new(pack(), EstimatorConfig::default());
     let mut worst = 0.0f64;
     for (k, (q, _, m)) in log.iter().enumerate() {
         let e = *est.update(m);
@@ -75,44 +77,37 @@ fn the_table_filter_finds_a_partly_used_pack_from_its_rested_voltage() {
 }
 
 #[test]
-fn the_table_filter_remaining_charge_is_the_cell_run_forward() {
-    // The remaining charge at the averaged power, against the truth's own run forward
-    // from its state at that power: the answer a linear extrapolation would miss by the
-    // tail's sag. Measured: within 1.5 % of the pack from 30 % on.
-    let log = drive(0.0, 2.2, 0.0);
-    let p = pack();
-    let cell = *p.equivalent_circuit().unwrap();
-    let mut est = Estimator::on_tables(p, EstimatorConfig::default());
-    let mut checked = 0;
-    for (k, (q, state, m)) in log.iter().enumerate() {
+fn the_table_filter_remaining_charge_is_the_drive_to_its_cutoff() {
+    // The drive run on to the cutoff (its 10 A bursts reach it first): the remaining
+    // charge against what the drive still took, from 30 % of it on. The forward run
+    // checks the cutoff in a burst (the recent peak current, its fast branch charged for
+    // the bursts' length); at the mean power alone it was 3.6 % of the pack late, with
+    // the fast branch settled in every burst 6.2 % early. Measured: 2.5 % at worst.
+    let log = drive(0.0, 10.0, 0.0);
+    let total = log.last().unwrap().0;
+    assert!(
+        total > 2.0 && total < 2.9,
+        "the drive took {total:.3} A·h to cutoff"
+    );
+    let mut est = Estimator::new(pack(), EstimatorConfig::default());
+    let mut worst = 0.0f64;
+    for (q, _, m) in &log {
         let e = *est.update(m);
-        if k < 1000 || k % 500 != 0 || e.average_current_a <= 0.0 {
-            continue;
+        if *q > 0.3 * total && *q < 0.9 * total {
+            worst = worst.max((f64::from(e.remaining_ah) - (total - q)).abs() / 2.9);
         }
-        let i = e.average_current_a;
-        let from = EcmState {
-            charge_used_ah: *q,
-            rc_v: state.rc_v,
-            hysteresis_v: state.hysteresis_v,
-            temperature_k: state.temperature_k,
-        };
-        let truth = cell.to_cutoff(&from, i, AIR_K).unwrap();
-        let err = (f64::from(e.remaining_ah) - truth.charge_ah).abs() / 2.9;
-        assert!(
-            err < 0.03,
-            "at {k} s remaining {} A·h, run forward {:.3}",
-            e.remaining_ah,
-            truth.charge_ah
-        );
-        checked += 1;
     }
-    assert!(checked >= 3);
+    assert!(
+        worst < 0.03,
+        "remaining charge off by {:.1} % of the pack",
+        100.0 * worst
+    );
 }
 
 #[test]
 fn a_pack_loaded_at_power_up_is_flagged_not_rested() {
     let log = drive(0.5, 0.9, 0.0);
-    let mut est = Estimator::on_tables(pack(), EstimatorConfig::default());
+    let mut est = Estimator::new(pack(), EstimatorConfig::default());
     // The first sample under load (the drive's second), then on.
     let flags: Vec<u16> = log
         .iter()
@@ -125,7 +120,7 @@ fn a_pack_loaded_at_power_up_is_flagged_not_rested() {
         0,
         "cleared once a tenth is counted"
     );
-    let mut rested = Estimator::on_tables(pack(), EstimatorConfig::default());
+    let mut rested = Estimator::new(pack(), EstimatorConfig::default());
     assert_eq!(rested.update(&log[0].2).flags & flag::NOT_RESTED, 0);
 }
 
@@ -151,8 +146,9 @@ fn a_cutoff_run_a_step_at_a_time_is_the_run_at_once_to_the_bit() {
 fn the_rows_read_at_a_temperature_are_the_tables_there() {
     let cell = example();
     let mut rows = TablesAt::default();
+    let ln = LnTables::of(&cell);
     for t in [283.15 as Real, 290.0, 265.0] {
-        while !rows.refresh(&cell, t, 0.25, 6) {}
+        while !rows.refresh(&cell, &ln, t, 0.25, 6).0 {}
         for q in [0.1, 1.0, 2.0, 2.7] {
             let a = cell.at(q, t);
             let b = rows.read(&cell, q, t);

@@ -36,8 +36,9 @@ pub const TAILLESS_VEHICLE_SIZE: usize = 14_336;
 /// Bytes of a [`TaillessEstimator`], with room for the estimator to grow (its pack holds
 /// room for a tabulated equivalent circuit, 1.3 KB; 2 048 until its health monitor took
 /// 36 B more than was left; 2 304 until the table cell's filter took its rows at the
-/// cells' temperature, its 6×6 covariance and its forward run, 0.7 KB).
-pub const TAILLESS_ESTIMATOR_SIZE: usize = 3_072;
+/// cells' temperature, the logarithms of its tables, its 6×6 covariance and its forward
+/// run, 1.7 KB).
+pub const TAILLESS_ESTIMATOR_SIZE: usize = 4_096;
 
 /// Whether this build's state fits the header's storage: always with the f32 core the C
 /// ABI is for; a host study's `f64` core doubles the state and its calls answer

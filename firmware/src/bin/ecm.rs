@@ -45,10 +45,10 @@ fn run() -> Result<bool, core::fmt::Error> {
         return Ok(false);
     };
     let cutoff = (now() - t0) as f32 / per_instruction;
-    let (mean, most) = filter_cost(&cell, per_instruction);
+    let (mean, most, worst_at) = filter_cost(&cell, per_instruction);
     writeln!(
         out,
-        "# ecm estimator on qemu mps2-an386: update mean {mean:.0}, most {most:.0} instructions \
+        "# ecm estimator on qemu mps2-an386: update mean {mean:.0}, most {most:.0} instructions (sample {worst_at}) \
          (the table-cell filter, 4S1P of the example cell, 300 samples of a load made by the cell itself)"
     )?;
     writeln!(
@@ -63,16 +63,17 @@ fn run() -> Result<bool, core::fmt::Error> {
 
 /// The table-cell filter's instructions per update (mean, most) over 300 one-second
 /// samples the cell itself makes: rest, 6 A for a minute, 2 A, a 10 A burst every 50 s.
-fn filter_cost(cell: &EcmParams<Real>, per_instruction: f32) -> (f32, f32) {
+fn filter_cost(cell: &EcmParams<Real>, per_instruction: f32) -> (f32, f32, u32) {
     let Ok(mut pack) = Cell::new(presets::generic_li_ion()).and_then(|c| Pack::new(c, 4, 1)) else {
-        return (f32::NAN, f32::NAN);
+        return (f32::NAN, f32::NAN, 0);
     };
     if pack.set_equivalent_circuit(Some(cell)).is_err() {
-        return (f32::NAN, f32::NAN);
+        return (f32::NAN, f32::NAN, 0);
     }
-    let mut est = Estimator::on_tables(pack, EstimatorConfig::default());
+    let mut est = Estimator::new(pack, EstimatorConfig::default());
     let mut state = DynamicState::rest();
     let (mut q, mut i_prev, mut sum, mut most) = (0.0 as Real, 0.0 as Real, 0.0f32, 0.0f32);
+    let mut worst_at = 0;
     for k in 0..300u32 {
         let i: Real = match k {
             0 => 0.0,
@@ -94,9 +95,12 @@ fn filter_cost(cell: &EcmParams<Real>, per_instruction: f32) -> (f32, f32) {
         let _ = est.update(&m);
         let n = (now() - t0) as f32 / per_instruction;
         sum += n;
-        most = most.max(n);
+        if n > most {
+            most = n;
+            worst_at = k;
+        }
     }
-    (sum / 300.0, most)
+    (sum / 300.0, most, worst_at)
 }
 
 #[exception]

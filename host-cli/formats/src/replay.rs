@@ -69,8 +69,7 @@ pub fn replay(
     let (ns, np) = (f64::from(series), f64::from(parallel));
     let capacity_ah = pack.cell().nominal_capacity_ah().to_f64() * np;
     let real = |x: f64| Real::of(x);
-    // On the cells' own model: the table filter when the pack carries the tables.
-    let mut ours = Estimator::on_tables(pack, cfg);
+    let mut ours = Estimator::new(pack, cfg);
     if let Some(p) = power {
         ours.set_flight_power(p);
     }

@@ -107,6 +107,8 @@ struct Flown {
     cutoff_multiple: f64,
     /// Sensor noise to add (pack V, pack A, 1σ).
     noise: (f64, f64),
+    /// Whether the current is a lab cycler's (a discharge CSV), which has no offset.
+    lab_current: bool,
 }
 
 pub fn run(a: &EstimateArgs) -> Result<Output> {
@@ -151,8 +153,17 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
     }
     let np = f64::from(parallel);
     let capacity_ah = cell.nominal_capacity_ah().to_f64() * np;
+    let offset_sigma = match a.offset_sigma {
+        Some(s) if !(s.is_finite() && (0.0..=100.0).contains(&s)) => {
+            bail!("--offset-sigma {s}: must be 0–100 A")
+        }
+        Some(s) => s,
+        None if flown.lab_current => 0.0,
+        None => f64::from(EstimatorConfig::default().current_offset_sigma_a),
+    };
     let cfg = EstimatorConfig {
         cutoff_multiple: real(flown.cutoff_multiple),
+        current_offset_sigma_a: real(offset_sigma),
         ..EstimatorConfig::default()
     };
     let power = match &src.vehicle {
@@ -478,6 +489,7 @@ fn read_log(a: &EstimateArgs, src: &Source) -> Result<(Discharge, u16, u16, Flow
             loiter: None,
             cutoff_multiple: 1.0,
             noise: (0.0, 0.0),
+            lab_current: !tailless_formats::flightlog::FlightLog::sniff(&bytes),
         },
     ))
 }
@@ -572,6 +584,7 @@ fn simulate(
             loiter,
             cutoff_multiple,
             noise: (a.noise_voltage, a.noise_current),
+            lab_current: false,
         },
     ))
 }

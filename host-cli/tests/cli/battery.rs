@@ -646,13 +646,15 @@ fn an_equivalent_circuit_is_fitted_checked_and_asked_its_charge_to_cutoff() {
 
 #[test]
 fn a_tremblay_cell_answers_charge_to_cutoff_too() {
-    // The shipped Enertech fit has no [ecm]: Tremblay answers. The cell's own 1C log
-    // (2.28 A) delivered 2.289 A·h, its 2C log 2.245 A·h.
+    // The shipped Enertech fit on Tremblay's model. The cell's own 1C log (2.28 A)
+    // delivered 2.289 A·h, its 2C log 2.245 A·h.
     let v = json(&[
         "battery",
         "capacity",
         "--cell",
         "lipo-enertech-2280",
+        "--model",
+        "tremblay",
         "--current",
         "2.28A,4.56A",
     ]);
@@ -677,6 +679,8 @@ fn a_tremblay_cell_answers_charge_to_cutoff_too() {
             "capacity",
             "--cell",
             "lipo-enertech-2280",
+            "--model",
+            "tremblay",
             "--current",
             "2.28A",
             "--from-soc",
@@ -714,7 +718,7 @@ fn a_tremblay_cell_answers_charge_to_cutoff_too() {
         "battery",
         "capacity",
         "--cell",
-        "lipo-enertech-2280",
+        "generic-li-ion",
         "--model",
         "ecm",
     ]);

@@ -12,6 +12,29 @@ use crate::math::Scalar;
 /// The tables: OCV, R0, R1, τ1, R2, τ2.
 const TABLES: usize = 6;
 
+/// The logarithms of the five tables read in `ln` (R0, R1, τ1, R2, τ2), taken once: a
+/// row's entry is then one exponential, not two logarithms and one.
+#[derive(Debug, Clone, Copy)]
+pub struct LnTables<S> {
+    ln: [EcmTable<S>; TABLES - 1],
+}
+
+impl<S: Scalar> LnTables<S> {
+    pub fn of(cell: &EcmParams<S>) -> Self {
+        // As `blend_pair` takes them, so that an entry is the tables' to the bit.
+        let ln = |t: &EcmTable<S>| t.map(|row| row.map(|v| v.max(S::of(1e-12)).ln()));
+        Self {
+            ln: [
+                ln(&cell.r0_ohm),
+                ln(&cell.r1_ohm),
+                ln(&cell.tau1_s),
+                ln(&cell.r2_ohm),
+                ln(&cell.tau2_s),
+            ],
+        }
+    }
+}
+
 /// The cell's tables at the temperatures they were last read at, with multiples on its
 /// resistances and capacities (what an estimator learns of an aged or cold pack).
 #[derive(Debug, Clone, Copy)]
@@ -22,6 +45,8 @@ pub struct TablesAt<S> {
     /// The row a refresh is writing, its next entry (0: none under way) and temperature.
     writing: (usize, usize),
     writing_k: S,
+    /// The capacity accessible at the temperature of the last refresh, A·h (unscaled).
+    accessible_ah: S,
     /// Multiples of the tables' resistances (R0, R1, R2) and of their capacities.
     pub resistance_scale: S,
     pub capacity_scale: S,
@@ -34,6 +59,7 @@ impl<S: Scalar> Default for TablesAt<S> {
             read_k: [S::ZERO; TABLES],
             writing: (0, 0),
             writing_k: S::ZERO,
+            accessible_ah: S::ONE,
             resistance_scale: S::ONE,
             capacity_scale: S::ONE,
         }
@@ -49,14 +75,17 @@ impl<S: Scalar> TablesAt<S> {
     /// Rereads the row furthest from `temperature_k` (K) when it is more than
     /// `tolerance_k` off, at most `entries` of its blended-in-`ln` entries this call (the
     /// OCV's, linear, a whole row at once): bounded work a sample, a row's refresh spread
-    /// over a few. True when every row is within the tolerance.
+    /// over a few. True when every row is within the tolerance; and the entries read in
+    /// `ln` this call.
     pub fn refresh(
         &mut self,
         cell: &EcmParams<S>,
+        ln: &LnTables<S>,
         temperature_k: S,
         tolerance_k: S,
         entries: usize,
-    ) -> bool {
+    ) -> (bool, usize) {
+        self.accessible_ah = cell.capacity_at_ah(temperature_k);
         let n = usize::from(cell.soc_points).min(ECM_SOC_POINTS);
         let mut budget = entries;
         // Each pass starts or finishes a row; six rows bound it.
@@ -76,7 +105,7 @@ impl<S: Scalar> TablesAt<S> {
                     }
                 }
                 if worst.1 <= tolerance_k {
-                    return true;
+                    return (true, entries - budget);
                 }
                 self.writing = (worst.0, 0);
                 self.writing_k = temperature_k;
@@ -84,27 +113,43 @@ impl<S: Scalar> TablesAt<S> {
             let (k, from) = self.writing;
             let linear = k == 0;
             if !linear && budget == 0 {
-                return false;
+                return (false, entries);
             }
             let to = if linear { n } else { (from + budget).min(n) };
             let t = cell.temperature_span(self.writing_k);
             let cold = cell.cold_factor(cell.cold_run(&t, self.writing_k));
-            let (table, how, factor): (&EcmTable<S>, Blend, S) = match k {
-                0 => (&cell.ocv_v, Blend::Linear, S::ONE),
-                1 => (&cell.r0_ohm, Blend::Log, cold),
-                2 => (&cell.r1_ohm, Blend::Log, cold),
-                3 => (&cell.tau1_s, Blend::Log, S::ONE),
-                4 => (&cell.r2_ohm, Blend::Log, cold),
-                _ => (&cell.tau2_s, Blend::Log, S::ONE),
+            let (table, factor): (&EcmTable<S>, S) = match k {
+                0 => (&cell.ocv_v, S::ONE),
+                1 => (&cell.r0_ohm, cold),
+                2 => (&cell.r1_ohm, cold),
+                3 => (&cell.tau1_s, S::ONE),
+                4 => (&cell.r2_ohm, cold),
+                _ => (&cell.tau2_s, S::ONE),
             };
-            let lo = table.get(t.i);
-            let hi = table.get(t.i + 1).or(lo);
+            let logs = k.checked_sub(1).and_then(|m| ln.ln.get(m));
+            fn row_of<S>(t: &EcmTable<S>, i: usize) -> Option<&[S; ECM_SOC_POINTS]> {
+                t.get(i).or(t.get(i.saturating_sub(1)))
+            }
+            let (lo, hi) = (table.get(t.i), row_of(table, t.i + 1));
+            let (lo_ln, hi_ln) = (
+                logs.and_then(|l| l.get(t.i)),
+                logs.and_then(|l| row_of(l, t.i + 1)),
+            );
+            let entry = |r: Option<&[S; ECM_SOC_POINTS]>, j: usize| {
+                r.and_then(|r| r.get(j)).copied().unwrap_or(S::ZERO)
+            };
             if let Some(row) = self.rows.get_mut(k) {
                 for j in from..to {
-                    let a = lo.and_then(|r| r.get(j)).copied().unwrap_or(S::ZERO);
-                    let b = hi.and_then(|r| r.get(j)).copied().unwrap_or(a);
-                    if let Some(v) = row.get_mut(j) {
-                        *v = blend_pair(a, b, t.w, how) * factor;
+                    let (a, b) = (entry(lo, j), entry(hi.or(lo), j));
+                    // As `blend_pair` blends, the logarithms taken beforehand.
+                    let v = if linear || t.w == S::ZERO || t.w == S::ONE {
+                        blend_pair(a, b, t.w, Blend::Linear)
+                    } else {
+                        let (la, lb) = (entry(lo_ln, j), entry(hi_ln.or(lo_ln), j));
+                        (la + (lb - la) * t.w).exp()
+                    };
+                    if let Some(x) = row.get_mut(j) {
+                        *x = v * factor;
                     }
                 }
             }
@@ -120,7 +165,7 @@ impl<S: Scalar> TablesAt<S> {
                 self.writing.1 = to;
             }
         }
-        false
+        (false, entries - budget)
     }
 
     /// The OCV's slope along the state of charge on the rated capacity at `charge_used_ah`
@@ -149,8 +194,7 @@ impl<S: Scalar> TablesAt<S> {
 }
 
 impl<S: Scalar> ReadTables<S> for TablesAt<S> {
-    /// The rows at the charge; the temperature only sets the accessible capacity (the
-    /// rows are at the temperature they were read at).
+    /// The rows at the charge, at the temperature they were read at.
     fn read(&self, cell: &EcmParams<S>, charge_used_ah: f64, temperature_k: S) -> EcmAt<S> {
         let cap = self.capacity_ah(cell, temperature_k).to_f64();
         let rated = (cell.rated_capacity_ah() * self.capacity_scale).to_f64();
@@ -176,31 +220,8 @@ impl<S: Scalar> ReadTables<S> for TablesAt<S> {
         }
     }
 
-    fn capacity_ah(&self, cell: &EcmParams<S>, temperature_k: S) -> S {
-        cell.capacity_at_ah(temperature_k) * self.capacity_scale
-    }
-}
-
-/// The tables themselves, at every temperature, with multiples on the resistances and the
-/// capacities: a forward run's reads, which follow the cells' heating (a cold pack warms
-/// by ten kelvin and more as it discharges, and its capacity with it).
-#[derive(Debug, Clone, Copy)]
-pub struct Scaled<S> {
-    pub resistance_scale: S,
-    pub capacity_scale: S,
-}
-
-impl<S: Scalar> ReadTables<S> for Scaled<S> {
-    fn read(&self, cell: &EcmParams<S>, charge_used_ah: f64, temperature_k: S) -> EcmAt<S> {
-        // z = 1 − q/(Q·c) is the unscaled table's at q/c.
-        let mut a = cell.at(charge_used_ah / self.capacity_scale.to_f64(), temperature_k);
-        let rs = self.resistance_scale;
-        a.r0_ohm = a.r0_ohm * rs;
-        a.r_ohm = a.r_ohm.map(|x| x * rs);
-        a
-    }
-
-    fn capacity_ah(&self, cell: &EcmParams<S>, temperature_k: S) -> S {
-        cell.capacity_at_ah(temperature_k) * self.capacity_scale
+    /// The capacity at the rows' temperature (the last refresh's), whatever `temperature_k`.
+    fn capacity_ah(&self, _: &EcmParams<S>, _: S) -> S {
+        self.accessible_ah * self.capacity_scale
     }
 }

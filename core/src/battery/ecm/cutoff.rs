@@ -12,6 +12,11 @@ use crate::math::Scalar;
 pub struct CutoffRun<S> {
     state: EcmState<S>,
     current_a: S,
+    /// The current the cutoff is checked at (A): the load's own, or the peaks a varying
+    /// load reaches on top of its mean (the cutoff comes in a peak).
+    peak_a: S,
+    /// The share of the fast branch's settled voltage a peak adds (its length's).
+    fast_share: S,
     ambient_k: S,
     dt_s: S,
     /// The state of charge below which the tables' empty end ends the run.
@@ -19,8 +24,11 @@ pub struct CutoffRun<S> {
     steps: u32,
     v_prev: f64,
     /// The bisection of the step that crossed: its bracket (fractions of the step), the
-    /// voltage at its upper end and the bisections done.
-    bisect: Option<(f64, f64, f64, u32)>,
+    /// voltages at its upper end (at the current; at the peak) and the bisections done.
+    bisect: Option<(f64, f64, (f64, S), u32)>,
+    /// Steps across the full charge and bisections of the last.
+    steps_full: u32,
+    bisections: u32,
     done: bool,
     pub(super) answer: ToCutoff,
 }
@@ -28,6 +36,7 @@ pub struct CutoffRun<S> {
 impl<S: Scalar> CutoffRun<S> {
     /// A run from `from` at `current_a` (A, > 0) and the ambient `ambient_k` (K), its
     /// tables read through `tables`; done at once when the voltage is at the cutoff.
+    /// [`CUTOFF_STEPS`] steps across the full charge, 24 bisections of the last.
     pub fn start(
         cell: &EcmParams<S>,
         tables: &impl ReadTables<S>,
@@ -35,6 +44,26 @@ impl<S: Scalar> CutoffRun<S> {
         current_a: S,
         ambient_k: S,
     ) -> Result<Self, BatteryError> {
+        Self::start_with(
+            cell,
+            tables,
+            from,
+            (current_a, ambient_k),
+            (CUTOFF_STEPS, CUTOFF_BISECTIONS),
+        )
+    }
+
+    /// [`Self::start`] with `steps` across the full charge and `bisections` of the last
+    /// (coarser for an estimator's budget: each step is exact for the branches whatever
+    /// its length).
+    pub fn start_with(
+        cell: &EcmParams<S>,
+        tables: &impl ReadTables<S>,
+        from: &EcmState<S>,
+        (current_a, ambient_k): (S, S),
+        (steps, bisections): (u32, u32),
+    ) -> Result<Self, BatteryError> {
+        let steps_full = steps.max(1);
         if !(current_a.is_finite() && ambient_k.is_finite()) {
             return Err(BatteryError::NonFiniteInput {
                 field: "current_a or temperature_k",
@@ -52,17 +81,21 @@ impl<S: Scalar> CutoffRun<S> {
         let q_full = tables
             .capacity_ah(cell, cell.cell_temperature_k(from, ambient_k))
             .to_f64();
-        let dt_s = S::of(q_full / f64::from(CUTOFF_STEPS) * 3600.0 / i);
+        let dt_s = S::of(q_full / f64::from(steps_full) * 3600.0 / i);
         let (v0, held) = cell.terminal_v_on(tables, from, current_a, ambient_k);
         Ok(Self {
             state: *from,
             current_a,
+            peak_a: current_a,
+            fast_share: S::ZERO,
             ambient_k,
             dt_s,
             lowest: cell.soc_axis().first().copied().unwrap_or(S::ZERO).to_f64() - 0.1,
             steps: 0,
             v_prev: v0.to_f64(),
             bisect: None,
+            steps_full,
+            bisections: bisections.max(1),
             done: v0 <= cell.cutoff_v,
             answer: ToCutoff {
                 charge_ah: 0.0,
@@ -72,6 +105,26 @@ impl<S: Scalar> CutoffRun<S> {
                 held,
             },
         })
+    }
+
+    /// The run with the cutoff checked at `peak_a` (A, above the run's current: a varying
+    /// load's peaks), which charge the fast branch by `fast_share` (0–1) of the way to its
+    /// settled voltage; the charge and energy still drawn at the run's current.
+    pub fn with_peak(
+        mut self,
+        cell: &EcmParams<S>,
+        tables: &impl ReadTables<S>,
+        (peak_a, fast_share): (S, S),
+    ) -> Self {
+        if peak_a.is_finite() && peak_a > self.current_a {
+            self.peak_a = peak_a;
+            self.fast_share = fast_share.max(S::ZERO).min(S::ONE);
+            let peak = (peak_a, self.fast_share);
+            let (_, w, _) =
+                cell.terminal_pair_on(tables, &self.state, self.current_a, peak, self.ambient_k);
+            self.done = self.done || w <= cell.cutoff_v;
+        }
+        self
     }
 
     /// Whether the run has its answer.
@@ -88,6 +141,7 @@ impl<S: Scalar> CutoffRun<S> {
     ) -> Option<ToCutoff> {
         let (cutoff, i) = (cell.cutoff_v, self.current_a.to_f64());
         let (current, ambient) = (self.current_a, self.ambient_k);
+        let peak = (self.peak_a, self.fast_share);
         let mut work = work;
         while !self.done && work > 0 {
             work -= 1;
@@ -95,20 +149,20 @@ impl<S: Scalar> CutoffRun<S> {
                 let mid = 0.5 * (lo + hi);
                 let mut probe = self.state;
                 cell.step_on(tables, &mut probe, current, ambient, self.dt_s * S::of(mid));
-                let (vm, _) = cell.terminal_v_on(tables, &probe, current, ambient);
-                let (lo, hi, v_end) = if vm <= cutoff {
-                    (lo, mid, vm.to_f64())
+                let (vm, wm, _) = cell.terminal_pair_on(tables, &probe, current, peak, ambient);
+                let (lo, hi, v_end) = if wm <= cutoff {
+                    (lo, mid, (vm.to_f64(), wm))
                 } else {
                     (mid, hi, v_end)
                 };
-                if k + 1 < CUTOFF_BISECTIONS {
+                if k + 1 < self.bisections {
                     self.bisect = Some((lo, hi, v_end, k + 1));
                     continue;
                 }
                 let part = self.dt_s.to_f64() * hi;
                 let a = &mut self.answer;
                 a.time_s += part;
-                a.energy_wh += 0.5 * (self.v_prev + v_end) * i * part / 3600.0;
+                a.energy_wh += 0.5 * (self.v_prev + v_end.0) * i * part / 3600.0;
                 a.charge_ah = a.time_s * i / 3600.0;
                 self.done = true;
                 break;
@@ -116,10 +170,10 @@ impl<S: Scalar> CutoffRun<S> {
             self.steps += 1;
             let mut next = self.state;
             cell.step_on(tables, &mut next, current, ambient, self.dt_s);
-            let (v, h) = cell.terminal_v_on(tables, &next, current, ambient);
+            let (v, w, h) = cell.terminal_pair_on(tables, &next, current, peak, ambient);
             self.answer.held = self.answer.held.with(h);
-            if v <= cutoff {
-                self.bisect = Some((0.0, 1.0, v.to_f64(), 0));
+            if w <= cutoff {
+                self.bisect = Some((0.0, 1.0, (v.to_f64(), w), 0));
                 continue;
             }
             let dt = self.dt_s.to_f64();
@@ -130,7 +184,7 @@ impl<S: Scalar> CutoffRun<S> {
             let t = cell.cell_temperature_k(&self.state, ambient);
             let q = tables.capacity_ah(cell, t).to_f64();
             let empty = S::of(1.0 - self.state.charge_used_ah / q).to_f64() < self.lowest;
-            if empty || self.steps >= CUTOFF_STEPS + CUTOFF_STEPS / 10 {
+            if empty || self.steps >= self.steps_full + self.steps_full / 10 {
                 self.answer.charge_ah = self.answer.time_s * i / 3600.0;
                 self.answer.reached_cutoff = false;
                 self.done = true;
