@@ -53,6 +53,10 @@ def main():
     check = "--check" in sys.argv
     stack, estimate, flash, header = (open(p, encoding="utf-8").read() for p in args[:4])
     f = figures(stack, estimate, flash, header, os.path.getsize(args[4]))
+    # The table cell's filter, from bin/ecm's line.
+    ecm = open(args[5], encoding="utf-8").read()
+    m = one(r"ecm estimator on qemu mps2-an386: update mean (\d+), most (\d+)", ecm, "table-cell update")
+    f["table_update_mean"], f["table_update_most"] = (int(x) for x in m.groups())
     page = open(TEMPLATE, encoding="utf-8").read()
     for k, v in f.items():
         page = page.replace(f"@{k}@", str(v))

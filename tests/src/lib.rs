@@ -388,28 +388,29 @@ fn estimator_cases(f: &mut impl FnMut(&str, u32, Real)) {
     }
 }
 
-/// The table cell's filter over five minutes its own cell makes: a 4S1P of the core's
-/// example cell (three temperatures, two branches, thermal) rested, then 6 A, 2 A and a
-/// 10 A burst every 50 s, every second; the remaining charge from its forward runs.
-fn table_estimator_cases(f: &mut impl FnMut(&str, u32, Real)) {
-    if core::mem::size_of::<Real>() != 4 {
-        return;
-    }
-    use tailless_core::battery::Pack;
-    use tailless_core::battery::ecm::example;
-    use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
-    let Ok(mut pack) = Cell::new(presets::generic_li_ion()).and_then(|c| Pack::new(c, 4, 1)) else {
-        f("table_estimator_charge_used_ah", 0, Real::NAN);
-        return;
-    };
-    if pack.set_equivalent_circuit(Some(&example())).is_err() {
-        f("table_estimator_charge_used_ah", 0, Real::NAN);
-        return;
-    }
-    let mut est = Estimator::new(pack, EstimatorConfig::default());
+/// A 4S1P of the core's example table cell (three temperatures, two branches, thermal).
+pub fn table_pack() -> Option<tailless_core::battery::Pack> {
+    let mut pack = Cell::new(presets::generic_li_ion())
+        .and_then(|c| tailless_core::battery::Pack::new(c, 4, 1))
+        .ok()?;
+    pack.set_equivalent_circuit(Some(&tailless_core::battery::ecm::example()))
+        .ok()?;
+    Some(pack)
+}
+
+/// A drive `pack` makes itself at 290 K from `start_ah` used (rested), every second for
+/// `seconds`: rest, then 6 A for a minute, 2 A, and a 10 A burst of 5 s every 50 s; each
+/// sample as the sensors read it, the current `offset_a` high.
+pub fn table_drive(
+    pack: &tailless_core::battery::Pack,
+    start_ah: Real,
+    seconds: u32,
+    offset_a: Real,
+    mut take: impl FnMut(u32, &tailless_core::estimator::Measurement),
+) {
     let mut state = DynamicState::rest();
-    let (mut q, mut i_prev) = (0.3 as Real, 0.0 as Real);
-    for k in 0..=300u32 {
+    let (mut q, mut i_prev) = (start_ah, 0.0 as Real);
+    for k in 0..seconds {
         let i: Real = match k {
             0 => 0.0,
             _ if k % 50 < 5 => 10.0,
@@ -425,7 +426,25 @@ fn table_estimator_cases(f: &mut impl FnMut(&str, u32, Real)) {
         let v = pack
             .voltage_in_state_v(q, i, 290.0, &state)
             .unwrap_or(Real::NAN);
-        let e = *est.update(&Measurement::new(f64::from(k), v, i + 0.1, 290.0));
+        let m = tailless_core::estimator::Measurement::new(f64::from(k), v, i + offset_a, 290.0);
+        take(k, &m);
+    }
+}
+
+/// The table cell's filter over five minutes of [`table_drive`] from 0.3 A·h used, the
+/// sensor 0.1 A high; the remaining charge from its forward runs.
+fn table_estimator_cases(f: &mut impl FnMut(&str, u32, Real)) {
+    if core::mem::size_of::<Real>() != 4 {
+        return;
+    }
+    use tailless_core::estimator::{Estimator, EstimatorConfig};
+    let Some(pack) = table_pack() else {
+        f("table_estimator_charge_used_ah", 0, Real::NAN);
+        return;
+    };
+    let mut est = Estimator::new(pack, EstimatorConfig::default());
+    table_drive(&pack, 0.3, 301, 0.1, |k, m| {
+        let e = *est.update(m);
         if k % 100 == 0 {
             let n = k / 100;
             f(
@@ -438,5 +457,5 @@ fn table_estimator_cases(f: &mut impl FnMut(&str, u32, Real)) {
             f("table_estimator_remaining_ah", n, e.remaining_ah);
             f("table_estimator_remaining_wh", n, e.remaining_wh);
         }
-    }
+    });
 }

@@ -546,27 +546,42 @@ impl Session {
     ) -> Result<Value> {
         let v = self.vehicle()?;
         let pack = *v.powertrain().pack();
-        let (cell_name, the_cell, dynamics, power) = if cell.is_empty() {
+        // The cells' own model, as `tailless estimate` takes it: their tables when they
+        // have them.
+        let (cell_name, the_cell, dynamics, tables, power) = if cell.is_empty() {
             let power = FlightPower::of(v, v.mass_kg()).ok();
             (
                 "the vehicle's pack".to_string(),
                 *pack.cell(),
                 *pack.dynamics(),
+                pack.equivalent_circuit().copied(),
                 power,
             )
         } else {
             let f =
                 tailless_formats::cellfile::CellFile::load(cell).map_err(|e| format!("{e:#}"))?;
             let c = f.cell().map_err(|e| format!("{e:#}"))?;
-            (f.name.clone(), c, f.dynamics.unwrap_or_default(), None)
+            let tables = f
+                .equivalent_circuit(tailless_formats::cellfile::CellModel::Auto)
+                .map_err(|e| format!("{e:#}"))?
+                .copied();
+            (
+                f.name.clone(),
+                c,
+                f.dynamics.unwrap_or_default(),
+                tables,
+                None,
+            )
         };
         let default_pack = cell.is_empty().then(|| (pack.series(), pack.parallel()));
         let l = load_log(log, Path::new(name), series, parallel, default_pack, 25.0)
             .map_err(|e| format!("{e:#}"))?;
         let d = &l.discharge;
-        let pack = tailless_core::battery::Pack::new(the_cell, l.series, l.parallel)
+        let mut pack = tailless_core::battery::Pack::new(the_cell, l.series, l.parallel)
             .and_then(|p| p.with_dynamics(dynamics))
             .map_err(|e| format!("pack {}S{}P: {e}", l.series, l.parallel))?;
+        pack.set_equivalent_circuit(tables.as_ref())
+            .map_err(|e| format!("pack {}S{}P: [ecm] {e}", l.series, l.parallel))?;
         let inputs = Inputs {
             altitude_m: l.altitude_m.clone(),
             airspeed_m_s: l.airspeed_m_s.clone(),
@@ -576,7 +591,10 @@ impl Session {
             d,
             pack,
             power,
-            EstimatorConfig::default(),
+            EstimatorConfig {
+                current_offset_sigma_a: Real::of(tailless_formats::replay::offset_sigma_for(log)),
+                ..EstimatorConfig::default()
+            },
             Px4Settings::default(),
             &inputs,
         );

@@ -229,6 +229,8 @@ pub trait ReadTables<S> {
     fn read(&self, cell: &EcmParams<S>, charge_used_ah: f64, temperature_k: S) -> EcmAt<S>;
     /// The capacity accessible at the temperature, A·h.
     fn capacity_ah(&self, cell: &EcmParams<S>, temperature_k: S) -> S;
+    /// The rated capacity, A·h: the OCV's.
+    fn rated_ah(&self, cell: &EcmParams<S>) -> S;
 }
 
 impl<S: Scalar> ReadTables<S> for EcmParams<S> {
@@ -238,6 +240,10 @@ impl<S: Scalar> ReadTables<S> for EcmParams<S> {
 
     fn capacity_ah(&self, _: &EcmParams<S>, temperature_k: S) -> S {
         self.capacity_at_ah(temperature_k)
+    }
+
+    fn rated_ah(&self, _: &EcmParams<S>) -> S {
+        self.rated_capacity_ah()
     }
 }
 
@@ -277,6 +283,13 @@ impl<S: Scalar> EcmParams<S> {
         self.temperature_k
             .get(..usize::from(self.temperature_points))
             .unwrap_or(&self.temperature_k)
+    }
+
+    /// The coldest and the warmest of the tables' temperatures, K.
+    pub fn temperature_range_k(&self) -> (S, S) {
+        let ts = self.temperature_axis();
+        let first = ts.first().copied().unwrap_or(S::ZERO);
+        (first, ts.last().copied().unwrap_or(first))
     }
 
     /// Where a temperature (K) falls on the table's temperatures, weighted in `1/T`.

@@ -162,10 +162,12 @@ pub mod flag {
     pub const CURRENT_OFFSET: u16 = 1 << 8;
     /// The model and the pack disagree: the voltage's innovation beyond its stated
     /// uncertainty over the health window ([`super::Estimate::innovation_ratio`] above the
-    /// limit), or the filter's charge running off the sensor's count (by more than a
-    /// third of it over a tenth of the capacity): the cell file and the pack differ
-    /// (another cell, a damaged or much aged one). The estimate counts the current alone,
-    /// at the last good capacity and offset, until they agree again (both below half).
+    /// limit), the filter's charge running off the sensor's count (by more than a third
+    /// of it over a tenth of the capacity), or (a table cell's) its capacity scale learned
+    /// up and then down (or down and up) by a tenth each: the cell file and the pack differ (another cell,
+    /// a damaged or much aged one). The estimate counts the current alone, at the last
+    /// good capacity and offset, until they agree again (both below half; never after the
+    /// capacity's back and forth).
     pub const MODEL_MISMATCH: u16 = 1 << 9;
     /// A learned resistance or capacity scale is pinned at its bound: the model cannot
     /// reach the pack within what the filter allows.
@@ -174,6 +176,10 @@ pub mod flag {
     /// from a loaded voltage, less sure than a rested one's. Raised until a tenth of the
     /// capacity has been counted and the voltage has corrected it.
     pub const NOT_RESTED: u16 = 1 << 11;
+    /// The cells are more than [`super::BEYOND_TABLES_K`] outside their tables'
+    /// temperatures: the resistances are carried along the Arrhenius law, not measured
+    /// there (a cell fitted at 25 °C flown at 0 °C), and the estimate is that much less sure.
+    pub const BEYOND_TABLES: u16 = 1 << 12;
 }
 
 /// What the estimator knows after a sample.
@@ -299,6 +305,11 @@ struct Health {
     /// first window, while the voltage corrects the start's guess of the charge.
     settled_ah: Real,
     mismatch: bool,
+    /// The learned capacity scale's range so far, and the most it has risen from its
+    /// lowest and fallen from its highest ([`CAPACITY_REVERSAL`]).
+    kappa_range: Option<(Real, Real)>,
+    kappa_rise: Real,
+    kappa_fall: Real,
     good_rho: Real,
     good_kappa: Real,
     good_offset_a: Real,
@@ -361,6 +372,14 @@ const HEALTH_SAMPLE_MAX: Real = 50.0;
 /// model fits moves the count a few per cent (a sensor's offset before it is learned, 10 %
 /// of a 1.6 A mean for a 0.15 A offset); another cell's file as much as the count itself.
 const HEALTH_CHARGE_SHARE: Real = 0.35;
+/// How far outside its tables' temperatures (K) a table cell is flown before
+/// [`flag::BEYOND_TABLES`]: a few kelvin of the Arrhenius law's carry-on are as good as
+/// the tables.
+pub const BEYOND_TABLES_K: Real = 5.0;
+/// A capacity scale that has both risen and fallen by this much within one discharge (the
+/// table filter's): a pack's capacity does not move back and forth in a flight, a model
+/// that needs it to is another cell's (an aged pack's scale moves one way, and settles).
+const CAPACITY_REVERSAL: Real = 0.1;
 /// The share is read over this fraction of the pack's capacity counted (and only once
 /// half of it has been, after the first such fraction: the start's settling).
 const HEALTH_CHARGE_WINDOW: Real = 0.1;
@@ -731,8 +750,9 @@ impl Estimator {
 
     /// Takes one normalised innovation into the health average, and the charge the filter
     /// moved off the sensor's count into the voltage's share; true while the model and
-    /// the pack disagree: the windowed innovation above the limit, or the share above
-    /// [`HEALTH_CHARGE_SHARE`]. Entering that, the scales and the offset go back to their
+    /// the pack disagree: the windowed innovation above the limit, the share above
+    /// [`HEALTH_CHARGE_SHARE`], or the capacity scale back and forth
+    /// ([`CAPACITY_REVERSAL`]; for the rest of the discharge). Entering that, the scales and the offset go back to their
     /// last good values: what the filter learned while the model drifted off the pack is
     /// not the pack.
     /// `correction_ah` is what this sample's voltage moves (or, while they disagree, would
@@ -747,13 +767,24 @@ impl Estimator {
         h.sum += a * (nis.min(HEALTH_SAMPLE_MAX) - h.sum);
         h.weight += a * (1.0 - h.weight);
         let ratio = h.ratio();
+        let (lo, hi) = h.kappa_range.unwrap_or((self.kappa, self.kappa));
+        let (lo, hi) = (lo.min(self.kappa), hi.max(self.kappa));
+        h.kappa_range = Some((lo, hi));
+        h.kappa_rise = h.kappa_rise.max(self.kappa - lo);
+        h.kappa_fall = h.kappa_fall.max(hi - self.kappa);
+        // The table filter's alone: it learns the capacity only once a tenth of it is
+        // counted, where the Tremblay filter's scale moves with its model's misfit along a
+        // drive cycle from the start (on the Panasonic cycles, back and forth by 0.15).
+        let reversed = self.table.is_some()
+            && h.kappa_rise > CAPACITY_REVERSAL
+            && h.kappa_fall > CAPACITY_REVERSAL;
         let share_off = h.counted_ah > 0.5 * window_ah
             && Scalar::abs(h.corrected_ah) > HEALTH_CHARGE_SHARE * h.counted_ah;
         let share_back = Scalar::abs(h.corrected_ah) < 0.5 * HEALTH_CHARGE_SHARE * h.counted_ah;
         // A minute's worth of the window seen first: the first samples alone say little.
         let seen = h.weight > 1.0 - Scalar::exp(-60.0 / self.cfg.health_window_s.max(1e-3));
-        let agree = ratio < 0.5 * self.cfg.health_limit && share_back;
-        if !h.mismatch && ((seen && ratio > self.cfg.health_limit) || share_off) {
+        let agree = ratio < 0.5 * self.cfg.health_limit && share_back && !reversed;
+        if !h.mismatch && ((seen && ratio > self.cfg.health_limit) || share_off || reversed) {
             h.mismatch = true;
             self.rho = h.good_rho;
             self.kappa = h.good_kappa;
@@ -1083,6 +1114,12 @@ impl Estimator {
         }
         if self.loaded_start && self.health.settled_ah <= self.health_window_ah() {
             flags |= flag::NOT_RESTED;
+        }
+        if let Some(cell) = self.pack.equivalent_circuit() {
+            let (cold, warm) = cell.temperature_range_k();
+            if t < cold - BEYOND_TABLES_K || t > warm + BEYOND_TABLES_K {
+                flags |= flag::BEYOND_TABLES;
+            }
         }
         let pinned = |x: Real, (lo, hi): (Real, Real)| x <= lo + 1e-3 || x >= hi - 1e-3;
         if pinned(self.rho, RHO_RANGE) || pinned(self.kappa, KAPPA_RANGE) {

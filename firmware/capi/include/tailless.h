@@ -22,8 +22,9 @@
 // Bytes of a [`TaillessEstimator`], with room for the estimator to grow (its pack holds
 // room for a tabulated equivalent circuit, 1.3 KB; 2 048 until its health monitor took
 // 36 B more than was left; 2 304 until the table cell's filter took its rows at the
-// cells' temperature, its 6×6 covariance and its forward run, 0.7 KB).
-#define TAILLESS_ESTIMATOR_SIZE 3072
+// cells' temperature, the logarithms of its tables, its 6×6 covariance and its forward
+// run, 1.7 KB).
+#define TAILLESS_ESTIMATOR_SIZE 4096
 
 // Flag bits of [`TaillessEstimate::flags`] (the core's `estimator::flag`).
 #define TAILLESS_FLAG_NON_FINITE_INPUT 1
@@ -54,6 +55,10 @@
 // The pack was under load at power-up: its charge came from a loaded voltage. Raised
 // until a tenth of the capacity has been counted.
 #define TAILLESS_FLAG_NOT_RESTED (1 << 11)
+
+// The cells are more than 5 K outside their tables' temperatures: the resistances
+// carried along the Arrhenius law, the estimate less sure.
+#define TAILLESS_FLAG_BEYOND_TABLES (1 << 12)
 
 // What a call did: 0 is success, every failure negative.
 enum TaillessStatus

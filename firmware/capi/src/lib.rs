@@ -220,6 +220,9 @@ pub const TAILLESS_FLAG_SCALE_AT_BOUND: u16 = 1 << 10;
 /// The pack was under load at power-up: its charge came from a loaded voltage. Raised
 /// until a tenth of the capacity has been counted.
 pub const TAILLESS_FLAG_NOT_RESTED: u16 = 1 << 11;
+/// The cells are more than 5 K outside their tables' temperatures: the resistances
+/// carried along the Arrhenius law, the estimate less sure.
+pub const TAILLESS_FLAG_BEYOND_TABLES: u16 = 1 << 12;
 
 const _: () = assert!(
     TAILLESS_FLAG_OUTSIDE_MODEL == tailless_core::estimator::flag::OUTSIDE_MODEL
@@ -234,6 +237,7 @@ const _: () = assert!(
         && TAILLESS_FLAG_MODEL_MISMATCH == tailless_core::estimator::flag::MODEL_MISMATCH
         && TAILLESS_FLAG_SCALE_AT_BOUND == tailless_core::estimator::flag::SCALE_AT_BOUND
         && TAILLESS_FLAG_NOT_RESTED == tailless_core::estimator::flag::NOT_RESTED
+        && TAILLESS_FLAG_BEYOND_TABLES == tailless_core::estimator::flag::BEYOND_TABLES
 );
 const _: () = assert!(size_of::<TaillessMeasurement>() == 48);
 

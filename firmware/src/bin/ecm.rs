@@ -14,9 +14,9 @@ use cortex_m_semihosting::hio;
 // The panic handler comes with the C ABI crate.
 use tailless_capi as _;
 use tailless_core::Real;
+use tailless_core::battery::EcmState;
 use tailless_core::battery::ecm::example;
-use tailless_core::battery::{Cell, DynamicState, EcmParams, EcmState, Pack, presets};
-use tailless_core::estimator::{Estimator, EstimatorConfig, Measurement};
+use tailless_core::estimator::{Estimator, EstimatorConfig};
 use tailless_firmware::clock::{self, now};
 
 fn run() -> Result<bool, core::fmt::Error> {
@@ -45,7 +45,7 @@ fn run() -> Result<bool, core::fmt::Error> {
         return Ok(false);
     };
     let cutoff = (now() - t0) as f32 / per_instruction;
-    let (mean, most, worst_at) = filter_cost(&cell, per_instruction);
+    let (mean, most, worst_at) = filter_cost(per_instruction);
     writeln!(
         out,
         "# ecm estimator on qemu mps2-an386: update mean {mean:.0}, most {most:.0} instructions (sample {worst_at}) \
@@ -61,45 +61,24 @@ fn run() -> Result<bool, core::fmt::Error> {
     Ok(per_instruction > 1.0)
 }
 
-/// The table-cell filter's instructions per update (mean, most) over 300 one-second
-/// samples the cell itself makes: rest, 6 A for a minute, 2 A, a 10 A burst every 50 s.
-fn filter_cost(cell: &EcmParams<Real>, per_instruction: f32) -> (f32, f32, u32) {
-    let Ok(mut pack) = Cell::new(presets::generic_li_ion()).and_then(|c| Pack::new(c, 4, 1)) else {
+/// The table-cell filter's instructions per update (mean, most, and the sample of the
+/// most) over 300 seconds of the drive the cell itself makes ([`tailless_tests::table_drive`]).
+fn filter_cost(per_instruction: f32) -> (f32, f32, u32) {
+    let Some(pack) = tailless_tests::table_pack() else {
         return (f32::NAN, f32::NAN, 0);
     };
-    if pack.set_equivalent_circuit(Some(cell)).is_err() {
-        return (f32::NAN, f32::NAN, 0);
-    }
     let mut est = Estimator::new(pack, EstimatorConfig::default());
-    let mut state = DynamicState::rest();
-    let (mut q, mut i_prev, mut sum, mut most) = (0.0 as Real, 0.0 as Real, 0.0f32, 0.0f32);
-    let mut worst_at = 0;
-    for k in 0..300u32 {
-        let i: Real = match k {
-            0 => 0.0,
-            _ if k % 50 < 5 => 10.0,
-            1..=60 => 6.0,
-            _ => 2.0,
-        };
-        if k > 0 {
-            let mean = 0.5 * (i + i_prev);
-            pack.advance(&mut state, q, mean, 290.0, 1.0);
-            q += mean / 3600.0;
-        }
-        i_prev = i;
-        let v = pack
-            .voltage_in_state_v(q, i, 290.0, &state)
-            .unwrap_or(Real::NAN);
-        let m = Measurement::new(f64::from(k), v, i, 290.0);
+    let (mut sum, mut most, mut worst_at) = (0.0f32, 0.0f32, 0);
+    tailless_tests::table_drive(&pack, 0.0, 300, 0.0, |k, m| {
         let t0 = now();
-        let _ = est.update(&m);
+        let _ = est.update(m);
         let n = (now() - t0) as f32 / per_instruction;
         sum += n;
         if n > most {
             most = n;
             worst_at = k;
         }
-    }
+    });
     (sum / 300.0, most, worst_at)
 }
 

@@ -20,7 +20,7 @@ use tailless_firmware::measure;
 
 /// (entry point, the budget it must meet in bytes, the ceiling CI enforces): every
 /// entry point now meets its budget, so the two are the same.
-const BUDGETS: [(&str, usize, usize); 7] = [
+const BUDGETS: [(&str, usize, usize); 8] = [
     ("bundle_decode", 4096, 4096),
     ("circuit_solve", 2048, 2048),
     ("mission_step", 4096, 4096),
@@ -30,6 +30,9 @@ const BUDGETS: [(&str, usize, usize); 7] = [
     // The same vehicle on cells flying their tabulated equivalent circuit.
     ("bundle_decode_table_cell", 4096, 4096),
     ("mission_run_table_cell", 4096, 4096),
+    // Its estimator, filtering on the tables: the worst of a minute's updates (the rows
+    // read, the forward run started and stepped).
+    ("estimator_update_table_cell", 4096, 4096),
 ];
 
 /// The stack of one whole mission's run on `vehicle`.
@@ -110,6 +113,17 @@ fn run() -> Result<bool, core::fmt::Error> {
         return Ok(false);
     };
     let table_run_used = mission_run_used(vehicle, &mission);
+    let mut est = Estimator::new(*vehicle.powertrain().pack(), EstimatorConfig::default());
+    if let Ok(p) = FlightPower::of(vehicle, vehicle.mass_kg()) {
+        est.set_flight_power(p);
+    }
+    est.update(&sample(0.0));
+    let mut table_estimator_used = 0;
+    for k in 1..60 {
+        table_estimator_used = table_estimator_used.max(measure(|| {
+            black_box(est.update(black_box(&sample(f64::from(k)))));
+        }));
+    }
     let mut ok = true;
     for ((name, budget, ceiling), used) in BUDGETS.iter().zip([
         decode_used,
@@ -119,6 +133,7 @@ fn run() -> Result<bool, core::fmt::Error> {
         estimator_used,
         table_decode_used,
         table_run_used,
+        table_estimator_used,
     ]) {
         let verdict = if used > *ceiling {
             "FAIL: above the ceiling"

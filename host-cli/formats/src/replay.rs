@@ -206,7 +206,7 @@ impl Scored {
 /// How each estimator ([`NAMES`]) turns its charge into a remaining time: the load it
 /// assumes for the future, which a drive cycle's or a flight's next minutes may not keep.
 pub const LOAD_MODELS: [&str; 3] = [
-    "the power averaged over the last 300 s, run through the cell model to its cutoff",
+    "the power averaged over the last 300 s, run through the cell model to its cutoff (a table cell's checked in the recent peak current)",
     "PX4: the charge left divided by the current averaged over 50 s",
     "ArduPilot: the charge left divided by the current averaged over 10 s",
 ];
@@ -253,6 +253,17 @@ pub fn mean_worst(points: &[Scored], metric: impl Fn(&Scored) -> f64) -> (f64, f
         .collect();
     let mean = errs.iter().map(|e| e.abs()).sum::<f64>() / errs.len().max(1) as f64;
     (mean, errs.iter().fold(0.0f64, |m, e| m.max(e.abs())))
+}
+
+/// The current sensor's offset 1σ a replay of `log` allows, A: none for a discharge CSV (a
+/// lab cycler's current, which has no offset to learn), the estimator's default for a
+/// flight log (a power module's).
+pub fn offset_sigma_for(log: &[u8]) -> f64 {
+    if crate::flightlog::FlightLog::sniff(log) {
+        EstimatorConfig::default().current_offset_sigma_a.to_f64()
+    } else {
+        0.0
+    }
 }
 
 /// A log as a replay takes it: the pack's discharge, its cells (series, parallel), and
@@ -441,6 +452,18 @@ pub fn health(estimates: &[Estimate], d: &Discharge) -> HealthReport {
             e.capacity_scale
         );
     }
+    let beyond = estimates
+        .iter()
+        .position(|e| e.flags & flag::BEYOND_TABLES != 0);
+    if let Some(k) = beyond {
+        let _ = writeln!(
+            text,
+            "  the cells were more than {:.0} K outside their tables' temperatures from {:.0} s ({:.1} °C): the resistances carried along the Arrhenius law, not measured there",
+            tailless_core::estimator::BEYOND_TABLES_K,
+            d.time_s[k] - t0,
+            d.temperature_k[k] - 273.15
+        );
+    }
     let _ = writeln!(
         text,
         "\n  health: the voltage's innovation averaged over the window, at most {worst:.2} (about 1 when the model fits; the limit {:.1})",
@@ -453,6 +476,7 @@ pub fn health(estimates: &[Estimate], d: &Discharge) -> HealthReport {
             "limit": tailless_core::estimator::HEALTH_LIMIT,
             "model_mismatch": spans,
             "scale_at_bound_from_s": pinned.map(|k| d.time_s[k] - t0),
+            "beyond_tables_from_s": beyond.map(|k| d.time_s[k] - t0),
         }),
     }
 }

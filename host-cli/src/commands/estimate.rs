@@ -23,12 +23,12 @@ use tailless_core::math::Scalar;
 use tailless_core::mission::{SegmentKind, SpeedChoice};
 use tailless_formats::cellfile::CellModel;
 use tailless_formats::replay::{
-    Inputs, LOAD_MODELS, NAMES, Px4Settings, SCORED_AT, Scored, load_log, mean_worst, replay,
-    runs_to_empty, score_fields, scores,
+    Inputs, LOAD_MODELS, NAMES, Px4Settings, SCORED_AT, Scored, load_log, mean_worst,
+    offset_sigma_for, replay, runs_to_empty, score_fields, scores,
 };
 
 /// The estimator's flag bits by name, bit 0 first.
-const FLAG_NAMES: [&str; 12] = [
+const FLAG_NAMES: [&str; 13] = [
     "non_finite_input",
     "time_not_advancing",
     "time_jump",
@@ -41,6 +41,7 @@ const FLAG_NAMES: [&str; 12] = [
     "model_mismatch",
     "scale_at_bound",
     "not_rested",
+    "beyond_tables",
 ];
 /// A log runs to empty when its lowest voltage comes this close to the cell's cutoff, V.
 const EMPTY_WITHIN_V: f64 = 0.4;
@@ -107,8 +108,8 @@ struct Flown {
     cutoff_multiple: f64,
     /// Sensor noise to add (pack V, pack A, 1σ).
     noise: (f64, f64),
-    /// Whether the current is a lab cycler's (a discharge CSV), which has no offset.
-    lab_current: bool,
+    /// The current sensor's offset 1σ the log's kind allows, A.
+    offset_sigma_a: f64,
 }
 
 pub fn run(a: &EstimateArgs) -> Result<Output> {
@@ -158,8 +159,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             bail!("--offset-sigma {s}: must be 0–100 A")
         }
         Some(s) => s,
-        None if flown.lab_current => 0.0,
-        None => f64::from(EstimatorConfig::default().current_offset_sigma_a),
+        None => flown.offset_sigma_a,
     };
     let cfg = EstimatorConfig {
         cutoff_multiple: real(flown.cutoff_multiple),
@@ -489,7 +489,7 @@ fn read_log(a: &EstimateArgs, src: &Source) -> Result<(Discharge, u16, u16, Flow
             loiter: None,
             cutoff_multiple: 1.0,
             noise: (0.0, 0.0),
-            lab_current: !tailless_formats::flightlog::FlightLog::sniff(&bytes),
+            offset_sigma_a: offset_sigma_for(&bytes),
         },
     ))
 }
@@ -584,7 +584,7 @@ fn simulate(
             loiter,
             cutoff_multiple,
             noise: (a.noise_voltage, a.noise_current),
-            lab_current: false,
+            offset_sigma_a: EstimatorConfig::default().current_offset_sigma_a.to_f64(),
         },
     ))
 }

@@ -224,4 +224,8 @@ impl<S: Scalar> ReadTables<S> for TablesAt<S> {
     fn capacity_ah(&self, _: &EcmParams<S>, _: S) -> S {
         self.accessible_ah * self.capacity_scale
     }
+
+    fn rated_ah(&self, cell: &EcmParams<S>) -> S {
+        cell.rated_capacity_ah() * self.capacity_scale
+    }
 }

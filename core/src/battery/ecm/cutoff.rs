@@ -19,7 +19,8 @@ pub struct CutoffRun<S> {
     fast_share: S,
     ambient_k: S,
     dt_s: S,
-    /// The state of charge below which the tables' empty end ends the run.
+    /// The state of charge (on the rated capacity) below which the tables' empty end
+    /// ends the run.
     lowest: f64,
     steps: u32,
     v_prev: f64,
@@ -78,9 +79,8 @@ impl<S: Scalar> CutoffRun<S> {
             ));
         }
         let i = current_a.to_f64();
-        let q_full = tables
-            .capacity_ah(cell, cell.cell_temperature_k(from, ambient_k))
-            .to_f64();
+        // Steps of the rated capacity: the run may go past the accessible one.
+        let q_full = tables.rated_ah(cell).to_f64();
         let dt_s = S::of(q_full / f64::from(steps_full) * 3600.0 / i);
         let (v0, held) = cell.terminal_v_on(tables, from, current_a, ambient_k);
         Ok(Self {
@@ -181,8 +181,10 @@ impl<S: Scalar> CutoffRun<S> {
             self.answer.energy_wh += 0.5 * (self.v_prev + v.to_f64()) * i * dt / 3600.0;
             self.v_prev = v.to_f64();
             self.state = next;
-            let t = cell.cell_temperature_k(&self.state, ambient);
-            let q = tables.capacity_ah(cell, t).to_f64();
+            // The tables' empty end: past the OCV's (on the rated capacity), whose fall
+            // brings the cutoff; past the resistances' (on the capacity accessible at the
+            // temperature, less when cold) they are held and the OCV still falls.
+            let q = tables.rated_ah(cell).to_f64();
             let empty = S::of(1.0 - self.state.charge_used_ah / q).to_f64() < self.lowest;
             if empty || self.steps >= self.steps_full + self.steps_full / 10 {
                 self.answer.charge_ah = self.answer.time_s * i / 3600.0;
