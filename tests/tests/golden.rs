@@ -20,9 +20,9 @@ fn host_matches_golden_vectors() {
         std::fs::write(path, &actual).unwrap();
     }
     let golden = std::fs::read_to_string(path).unwrap();
-    // The ITU bundle's cases are the f32 core's alone; so are the estimators', whose 180
+    // The ITU bundle's cases are the f32 core's alone; so are the estimators' (both cells'), whose 180
     // steps through a finite-difference Jacobian leave the f64 core 1e-4 apart, not 1e-5.
-    let f32_only = ["itu_", "estimator_", "px4_"];
+    let f32_only = ["itu_", "estimator_", "table_estimator_", "px4_"];
     let golden: Vec<&str> = golden
         .lines()
         .filter(|l| f32_core || !f32_only.iter().any(|p| l.starts_with(p)))

@@ -198,8 +198,9 @@ pub struct Estimate {
     /// Pack charge left before the cells reach cutoff at the present (averaged) current,
     /// A·h: less under load and in the cold than the state of charge says.
     pub remaining_ah: Real,
-    /// Time until cutoff at the present averaged current, s (infinite at no current),
-    /// and its 1σ from the charge's.
+    /// Time until cutoff, s (infinite at no current), and its 1σ from the charge's: the
+    /// energy left over the averaged power, or, where the current holds constant (a lab
+    /// cycler's), the charge over the current.
     pub remaining_s: Real,
     pub remaining_sigma_s: Real,
     /// Energy left before cutoff at the present averaged power, W·h (the model's voltage
@@ -272,6 +273,9 @@ pub struct Estimator {
     /// The averages as accumulated (before the division by their weight).
     sum_current_a: Real,
     sum_power_w: Real,
+    /// The current's step between samples, A, averaged as the current is (as accumulated):
+    /// a cycler's constant current barely moves, a flight's or a drive cycle's does.
+    sum_jitter_a: Real,
     /// The vehicle's needs by altitude, and the last altitude measured (m).
     power: Option<FlightPower>,
     /// The tables' power × this is what the pack delivers ([`Self::learn_power_scale`]).
@@ -372,6 +376,9 @@ const HEALTH_SAMPLE_MAX: Real = 50.0;
 /// model fits moves the count a few per cent (a sensor's offset before it is learned, 10 %
 /// of a 1.6 A mean for a 0.15 A offset); another cell's file as much as the count itself.
 const HEALTH_CHARGE_SHARE: Real = 0.35;
+/// The current's mean step between samples, as a fraction of the current, below which the
+/// load is a constant current.
+const STEADY_CURRENT: Real = 0.01;
 /// How far outside its tables' temperatures (K) a table cell is flown before
 /// [`flag::BEYOND_TABLES`]: a few kelvin of the Arrhenius law's carry-on are as good as
 /// the tables.
@@ -423,6 +430,7 @@ impl Estimator {
             average_weight: 0.0,
             sum_current_a: 0.0,
             sum_power_w: 0.0,
+            sum_jitter_a: 0.0,
             power: None,
             power_scale: 1.0,
             altitude_m: 0.0,
@@ -622,7 +630,18 @@ impl Estimator {
             self.average_current_a = self.sum_current_a / self.average_weight;
             self.average_power_w = self.sum_power_w / self.average_weight;
         }
+        self.sum_jitter_a += a * (Scalar::abs(m.pack_current_a - i0) - self.sum_jitter_a);
         0
+    }
+
+    /// Whether the load is a constant current (a lab cycler's: its steps between samples
+    /// under [`STEADY_CURRENT`] of it on average), so that the time left is the charge
+    /// over the current rather than the energy over the power (a flight's, whose current
+    /// rises as the voltage falls; its sensor's noise alone moves it more).
+    fn current_steady(&self) -> bool {
+        self.average_weight > 0.0
+            && self.average_current_a > 1e-3
+            && self.sum_jitter_a / self.average_weight < STEADY_CURRENT * self.average_current_a
     }
 
     /// The Tremblay cell's prediction: its dynamics stepped beside the filter, the
@@ -1071,6 +1090,7 @@ impl Estimator {
             None
         };
         let (remaining, remaining_s, remaining_sigma_s, remaining_wh) = match at_power {
+            Some((q, e)) if self.current_steady() => (q, q * 3600.0 / i, sq * 3600.0 / i, e),
             Some((q, e)) => {
                 let per_ah = if q > 0.0 { e / q } else { 0.0 };
                 (q, e * 3600.0 / p, sq * per_ah * 3600.0 / p, e)

@@ -169,3 +169,45 @@ fn the_rows_read_at_a_temperature_are_the_tables_there() {
         }
     }
 }
+
+#[test]
+fn a_constant_current_is_timed_by_its_charge_and_a_varying_load_by_its_energy() {
+    // A cycler's 3 A: the time left is the charge over the current (at the averaged
+    // power it would be the energy over a power the falling voltage no longer draws,
+    // 8–11 % short on the shipped cells' constant-current logs). The same mean with
+    // ±0.3 A of sensor noise: the energy over the power.
+    for noisy in [false, true] {
+        let p = pack();
+        let mut est = Estimator::new(p, EstimatorConfig::default());
+        let mut state = DynamicState::rest();
+        let mut q = 0.0f64;
+        let mut e = *est.estimate();
+        for k in 0..1800u32 {
+            let i: Real = if k == 0 { 0.0 } else { 3.0 };
+            if k > 0 {
+                p.advance(&mut state, q as Real, i, AIR_K, 1.0);
+                q += f64::from(i) / 3600.0;
+            }
+            let v = p.voltage_in_state_v(q as Real, i, AIR_K, &state).unwrap();
+            let noise = if noisy && k > 0 {
+                0.3 * if k % 2 == 0 { 1.0 } else { -1.0 }
+            } else {
+                0.0
+            };
+            e = *est.update(&Measurement::new(f64::from(k), v, i + noise, AIR_K));
+        }
+        let by_charge = e.remaining_ah * 3600.0 / e.average_current_a;
+        let by_energy = e.remaining_wh * 3600.0 / (e.average_current_a * 4.0 * 3.6);
+        let (want, other) = if noisy {
+            (by_energy, by_charge)
+        } else {
+            (by_charge, by_energy)
+        };
+        assert!(
+            (e.remaining_s - want).abs() < 0.05 * want
+                && (e.remaining_s - other).abs() > 0.02 * want,
+            "noisy {noisy}: {} s against {want} s (the other model {other} s)",
+            e.remaining_s
+        );
+    }
+}

@@ -206,7 +206,7 @@ impl Scored {
 /// How each estimator ([`NAMES`]) turns its charge into a remaining time: the load it
 /// assumes for the future, which a drive cycle's or a flight's next minutes may not keep.
 pub const LOAD_MODELS: [&str; 3] = [
-    "the power averaged over the last 300 s, run through the cell model to its cutoff (a table cell's checked in the recent peak current)",
+    "the power averaged over the last 300 s (the current, where it holds constant), run through the cell model to its cutoff (a table cell's checked in the recent peak current)",
     "PX4: the charge left divided by the current averaged over 50 s",
     "ArduPilot: the charge left divided by the current averaged over 10 s",
 ];
