@@ -399,17 +399,6 @@ impl Estimator {
     /// the cells' temperature, the remaining charge from the cell run forward: [`table`]),
     /// else the Tremblay cell with its dynamics stepped beside four states.
     pub fn new(pack: Pack, cfg: EstimatorConfig) -> Self {
-        Self::on_model(pack, cfg)
-    }
-
-    /// The estimator on the cells' Tremblay parameters alone, a table cell's `[params]`
-    /// (the filter before the table cell's, for comparison).
-    pub fn on_tremblay(mut pack: Pack, cfg: EstimatorConfig) -> Self {
-        pack.remove_equivalent_circuit();
-        Self::on_model(pack, cfg)
-    }
-
-    fn on_model(pack: Pack, cfg: EstimatorConfig) -> Self {
         let table = pack.equivalent_circuit().map(TableFilter::new);
         Self {
             pack,

@@ -127,11 +127,6 @@ impl<S: Scalar> CutoffRun<S> {
         self
     }
 
-    /// Whether the run has its answer.
-    pub fn is_done(&self) -> bool {
-        self.done
-    }
-
     /// At most `work` steps or bisections more; the answer once the run has it.
     pub fn advance(
         &mut self,
