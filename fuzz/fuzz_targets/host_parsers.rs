@@ -3,7 +3,7 @@
 //! aircraft TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on
 //! what they give), XROTOR output, Xfoil polars and stdout, AVL's FT/ST/FS (strips)/eigenvalue
 //! listings and its stdout (mode vectors, C1 setups), thrust-stand logs (Tyto and plain
-//! CSV) — must answer any text with a value or an error, never a panic. The first byte
+//! CSV), blade-section families (then a blade reading one) — must answer any text with a value or an error, never a panic. The first byte
 //! picks the parser.
 #![no_main]
 
@@ -17,6 +17,10 @@ use tailless::flight::missionfile;
 use tailless::prop::bemt::{Air, Rotor};
 use tailless::prop::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
 use tailless::prop::section::SectionModel;
+use tailless::prop::sections::rotor_for_style_with;
+use tailless::prop::family::Family;
+
+const UIUC_GEOMETRY: &str = include_str!("../../tables/propellers/apce_11x7_geom.txt");
 use tailless::prop::{compare, polar};
 use tailless::propulsion::drive::{DriveFile, MotorFile};
 
@@ -43,7 +47,7 @@ fuzz_target!(|data: &[u8]| {
             let _ = m.to_map();
         }
     };
-    match which % 14 {
+    match which % 15 {
         0 => {
             let _ = Discharge::parse(&text, Path::new("log.csv"));
         }
@@ -108,6 +112,17 @@ fuzz_target!(|data: &[u8]| {
         }
         13 => {
             let _ = BenchLog::parse(&text, Path::new("bench.csv"));
+        }
+        14 => {
+            // A section family, then a blade reading it along its radius.
+            if let Ok(f) = Family::parse_csv(&text, "family.csv") {
+                let g = parse_uiuc_geometry(UIUC_GEOMETRY, "apce_11x7_geom.txt", 0.2794);
+                if let Ok(g) = g.and_then(Geometry::validated) {
+                    let (r, _) = rotor_for_style_with(g, "apce", std::sync::Arc::new(f));
+                    let _ = r.point(0.0, 5000.0, &Air::SEA_LEVEL);
+                    let _ = r.point(15.0, 5000.0, &Air::SEA_LEVEL);
+                }
+            }
         }
         _ => {
             if let Ok(d) = toml::from_str::<DriveFile>(&text) {

@@ -800,6 +800,10 @@ pub enum PropCommand {
     Check(PropCheckArgs),
     /// The blade geometry (measured or parametric) and its XROTOR deck.
     Geometry(PropGeometryArgs),
+    /// A blade-section family from Xfoil: an airfoil re-proportioned to each thickness
+    /// and camber, a polar at each Reynolds number, the section model fitted to each (the
+    /// CSV `prop` reads along the blade).
+    Sections(PropSectionsArgs),
     /// The parametric propeller's regressions: coefficients and R² per style, mass laws.
     Regressions,
 }
@@ -845,6 +849,12 @@ pub struct PropellerArgs {
     /// Xfoil polars (PACC files) of the blade airfoil: the section model is fitted to them.
     #[arg(long, num_args = 1.., conflicts_with = "section")]
     pub polar: Vec<PathBuf>,
+    /// Sections along the blade: `family` (the committed Clark Y family read at each
+    /// element's thickness and Reynolds number, with rotational stall delay), `single`
+    /// (one section model for the whole blade, as before), or a family CSV of
+    /// `prop sections`. A deck, --section or --polar gives one section.
+    #[arg(long, default_value = "family", conflicts_with_all = ["section", "polar"])]
+    pub blade_sections: String,
     /// Geopotential altitude (m, ft, km) of the standard atmosphere.
     #[arg(long, default_value = "0", value_parser = units::length_m, allow_hyphen_values = true)]
     pub altitude: f64,
@@ -908,6 +918,11 @@ pub struct PropMapArgs {
 pub struct PropCheckArgs {
     #[command(flatten)]
     pub propeller: PropellerArgs,
+    /// Every propeller of this directory (UIUC runs, `*_geom.txt`, APC `*-PERF.PE0`)
+    /// from each geometry source it has: one table of CT, CP and peak-η errors per
+    /// source (the propeller options other than air are ignored).
+    #[arg(long, conflicts_with_all = ["measured", "apc"])]
+    pub survey: Option<PathBuf>,
     /// UIUC performance files (`*_<rpm>.txt`, `*_static_*.txt`).
     #[arg(long, num_args = 1..)]
     pub measured: Vec<PathBuf>,
@@ -930,6 +945,38 @@ pub struct PropGeometryArgs {
     #[arg(long)]
     pub deck: Option<PathBuf>,
     /// c/R and β against r/R as SVG.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PropSectionsArgs {
+    /// The family's airfoil (Selig or Lednicer .dat).
+    pub airfoil: PathBuf,
+    /// The family CSV to write (thickness,camber,reynolds,… one row a polar).
+    #[arg(long, short = 'o')]
+    pub out: PathBuf,
+    /// Sheets as `t/c:camber`, comma-separated (default: the committed family's, thin
+    /// electric and slow flyer).
+    #[arg(long, value_delimiter = ',')]
+    pub sheet: Vec<String>,
+    /// Reynolds numbers, comma-separated (default: the committed family's, 2e4…6e5).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    pub re: Vec<f64>,
+    /// e^N amplification at which the boundary layer goes turbulent (the committed
+    /// family's 7: a propeller blade meets the wake of the one ahead).
+    #[arg(long, default_value = "7", allow_hyphen_values = true)]
+    pub ncrit: f64,
+    /// The xfoil executable (default: `xfoil` on PATH).
+    #[arg(long)]
+    pub xfoil: Option<PathBuf>,
+    /// Longest one Xfoil session may run, s.
+    #[arg(long, default_value = "60", allow_hyphen_values = true)]
+    pub timeout: f64,
+    /// Where each polar's files are kept, and the cache (default ./sections-run).
+    #[arg(long, default_value = "sections-run")]
+    pub work_dir: PathBuf,
+    /// cl0, CDmin and CLmax against Reynolds number per sheet, as SVG.
     #[arg(long)]
     pub svg: Option<PathBuf>,
 }

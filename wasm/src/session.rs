@@ -816,9 +816,9 @@ struct MadeMap {
 fn propeller_map(spec: &PropellerGeometry) -> anyhow::Result<MadeMap> {
     use anyhow::{anyhow, bail};
     use tailless_formats::units::{number, values};
-    use tailless_rotor::bemt::{Air, Rotor};
+    use tailless_rotor::bemt::Air;
     use tailless_rotor::map::{self, NATIVE_SOLVER};
-    use tailless_rotor::parametric::{Parametric, Regressions, section_for_style};
+    use tailless_rotor::parametric::{Parametric, Regressions};
     let rpms = values(&spec.rpm, number).map_err(|e| anyhow!("rpm: {e}"))?;
     for &r in &rpms {
         map::check_rpm(r).map_err(|e| anyhow!(e))?;
@@ -851,7 +851,7 @@ fn propeller_map(spec: &PropellerGeometry) -> anyhow::Result<MadeMap> {
     };
     let (geometry, warnings) = prop.geometry(&Regressions::fit()?)?;
     let air = Air::standard(spec.altitude_m, spec.temperature_offset_k)?;
-    let rotor = Rotor::new(geometry, section_for_style(&spec.style));
+    let (rotor, sections_note) = tailless_rotor::sections::rotor_for_style(geometry, &spec.style)?;
     let d = rotor.geometry.diameter_m();
     let grid = map::grid(&rpms, None, Some(&js), d);
     let results = map::native(&rotor, &air, &grid, |_| {});
@@ -860,13 +860,15 @@ fn propeller_map(spec: &PropellerGeometry) -> anyhow::Result<MadeMap> {
         bail!("no point of the map was solved");
     }
     let source = prop.describe();
-    let csv = map::to_csv(&c.points, &source, NATIVE_SOLVER, d, &air);
+    let notes = map::sections_read(&rotor, &c.points, &air);
+    let csv = map::to_csv(&c.points, &source, NATIVE_SOLVER, d, &air, &notes);
     let measured = propmap::parse_csv_grid(&csv, Path::new("propeller map"), None, None)?
         .rpm_between(
             spec.rpm_min.unwrap_or(0.0),
             spec.rpm_max.unwrap_or(f64::INFINITY),
         );
     let (map, _) = measured.to_map()?;
+    let warnings: Vec<String> = warnings.into_iter().chain([sections_note]).collect();
     let mut report = map::report_json(&c, NATIVE_SOLVER, &source, d, &air, rpms.len(), &warnings);
     report["csv"] = json!(csv);
     Ok(MadeMap {

@@ -16,7 +16,10 @@ use tailless_core::vehicle::VehicleStore;
 
 fn fly() -> bool {
     let mut store = VehicleStore::new();
-    let Some(v) = tailless_tests::itu_vehicle(&mut store) else {
+    // Through black_box: the bytes are the ITU bundle's, but the code measured must be the
+    // decoder of any bundle, not one the optimiser folded around these bytes (a bundle one
+    // byte longer moved .text by 2.8 KB when it could see them).
+    let Ok(v) = store.load(black_box(tailless_tests::ITU_BUNDLE)) else {
         return false;
     };
     let c = Conditions {

@@ -198,6 +198,7 @@ pub fn parse_deck(text: &str, name: &str) -> Result<(Geometry, SectionModel, Air
         blades: blades as u32,
         stations,
         mass_kg: None,
+        thickness: vec![],
     }
     .validated()?;
     let air = Air {

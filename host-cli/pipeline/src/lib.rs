@@ -15,6 +15,7 @@
 //! the results once every stage has succeeded.
 
 mod assemble;
+pub mod blade_family;
 mod cache;
 pub mod flaps;
 mod polars;

@@ -9,6 +9,8 @@
 //! bisection always ends, at V = 0 and when the blade windmills alike.
 
 use std::f64::consts::PI;
+use std::sync::Arc;
+use tailless_design::blade::family::{Family, Reading};
 use tailless_design::blade::geometry::Geometry;
 use tailless_design::blade::section::{Lift, SectionModel};
 pub use tailless_design::blade::{Air, Performance};
@@ -65,9 +67,22 @@ pub const ELEMENTS: usize = 30;
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rotor {
     pub geometry: Geometry,
+    /// The one section of every element (XROTOR's single aero section), unless
+    /// `sections` reads a family along the blade.
     pub section: SectionModel,
+    pub sections: Option<BladeSections>,
     /// Element edges r/R, cosine-spaced so they crowd at the hub and tip.
     edges: Vec<f64>,
+}
+
+/// Sections along the blade from a family: per element, its thickness and where it
+/// reads the family.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BladeSections {
+    pub family: Arc<Family>,
+    /// Per element (hub to tip): r/R, t/c, camber/chord.
+    pub stations: Vec<(f64, f64, f64)>,
+    pub readings: Vec<Reading>,
 }
 
 /// One element's inputs: radius (m), chord (m), blade angle (rad), and the axial and
@@ -80,10 +95,14 @@ struct Element {
     ua: f64,
     ut: f64,
     u: f64,
+    /// Its index, for the family reading.
+    k: usize,
+    /// The share of its stall lift rotation gives back ([`stall_delay`]).
+    delay: f64,
 }
 
 impl Element {
-    fn new(r: f64, c: f64, beta: f64, ua: f64, ut: f64) -> Self {
+    fn new(r: f64, c: f64, beta: f64, ua: f64, ut: f64, k: usize) -> Self {
         Element {
             r,
             c,
@@ -91,12 +110,32 @@ impl Element {
             ua,
             ut,
             u: ua.hypot(ut),
+            k,
+            delay: stall_delay(c / r, ua / ut.max(1e-9)),
         }
     }
 }
 
+/// Du and Selig's share of the 2-D stall's lost lift a rotating section keeps (Z. Du and
+/// M. S. Selig, "A 3-D stall-delay model for horizontal axis wind turbine performance
+/// prediction", AIAA-98-0021, 1998, their f_cl with a = b = d = 1), at chord over radius
+/// `c_over_r` and local speed ratio V/(Ωr) (their R/(Λr), Λ = ΩR/V): it vanishes where
+/// the blade turns fast against its inflow (a propeller near static) and grows inboard
+/// as the inflow steepens. Snel's 3(c/r)², tried first, gave back so much lift at the
+/// hub that static thrust came out 5–9 % high on both APC electric propellers (within
+/// 2.3 % without).
+pub fn stall_delay(c_over_r: f64, inflow_ratio: f64) -> f64 {
+    if c_over_r.is_nan() || c_over_r <= 0.0 {
+        return 0.0;
+    }
+    let p = c_over_r.powf(inflow_ratio.max(0.0));
+    let f = (1.6 * c_over_r / 0.1267 * (1.0 - p) / (1.0 + p) - 1.0) / (2.0 * PI);
+    f.clamp(0.0, 1.0)
+}
+
 /// The circulation residual at one ψ and the flow that gives it: all the ψ search needs
-/// (the drag, with its Reynolds number, is left until ψ is found).
+/// (one section's drag, with its Reynolds number, is left until ψ is found; a family's
+/// polars give it with the lift).
 #[derive(Debug, Clone, Copy)]
 struct Inflow {
     residual: f64,
@@ -104,7 +143,16 @@ struct Inflow {
     w: f64,
     /// Inflow angle, rad.
     phi: f64,
-    lift: Lift,
+    cl: f64,
+    stalled: bool,
+    drag: Drag,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Drag {
+    /// The one section's, from its lift.
+    Model(Lift),
+    Known(f64),
 }
 
 impl Rotor {
@@ -124,8 +172,55 @@ impl Rotor {
         Rotor {
             geometry,
             section,
+            sections: None,
             edges,
         }
+    }
+
+    /// The blade with sections along it from `family`: each element of thickness
+    /// `thickness(r/R)` and camber `camber` reads the family at the Reynolds number it
+    /// meets, and keeps Snel's share of its stall lift. `section` stays for the XROTOR
+    /// deck (one aero section) and for what the family does not describe.
+    pub fn with_family(
+        geometry: Geometry,
+        section: SectionModel,
+        family: Arc<Family>,
+        thickness: impl Fn(f64) -> f64,
+        camber: f64,
+    ) -> Self {
+        let mut rotor = Rotor::new(geometry, section);
+        let mids: Vec<f64> = rotor
+            .edges
+            .windows(2)
+            .map(|w| 0.5 * (w[0] + w[1]))
+            .collect();
+        let stations: Vec<(f64, f64, f64)> =
+            mids.iter().map(|&x| (x, thickness(x), camber)).collect();
+        let readings = stations
+            .iter()
+            .map(|&(_, t, c)| family.reading(t, c))
+            .collect();
+        rotor.sections = Some(BladeSections {
+            family,
+            stations,
+            readings,
+        });
+        rotor
+    }
+
+    /// An element's cl (and, from a family, cd) at angle of attack `alpha` (rad) and
+    /// resultant speed `w` (m/s).
+    fn section_at(&self, e: &Element, alpha: f64, w: f64, air: &Air) -> (f64, bool, Drag) {
+        let mach = w / air.speed_of_sound_m_s;
+        if let Some(s) = &self.sections
+            && let Some(r) = s.readings.get(e.k)
+        {
+            let re = air.density_kg_m3 * w * e.c / air.viscosity_pa_s;
+            let c = s.family.coefficients(r, re, alpha, mach, e.delay);
+            return (c.cl, c.stalled, Drag::Known(c.cd));
+        }
+        let lift = self.section.lift(alpha, mach);
+        (lift.cl, lift.stalled, Drag::Model(lift))
     }
 
     fn inflow(&self, e: &Element, psi: f64, air: &Air) -> Inflow {
@@ -135,7 +230,7 @@ impl Rotor {
         let vt = e.ut - wt;
         let w = wa.hypot(wt);
         let phi = wa.atan2(wt);
-        let lift = self.section.lift(e.beta - phi, w / air.speed_of_sound_m_s);
+        let (cl, stalled, drag) = self.section_at(e, e.beta - phi, w, air);
         let b = f64::from(g.blades);
         let radius = g.radius_m;
         let xi = e.r / radius;
@@ -149,18 +244,25 @@ impl Rotor {
             * tip
             * (1.0 + (4.0 * lambda_w * radius / (PI * b * e.r)).powi(2)).sqrt();
         Inflow {
-            residual: gamma_wake - 0.5 * w * e.c * lift.cl,
+            residual: gamma_wake - 0.5 * w * e.c * cl,
             w,
             phi,
-            lift,
+            cl,
+            stalled,
+            drag,
         }
     }
 
     /// The section's drag at the flow found.
     fn cd(&self, e: &Element, flow: &Inflow, air: &Air) -> f64 {
-        let re = air.density_kg_m3 * flow.w * e.c / air.viscosity_pa_s;
-        self.section
-            .drag(&flow.lift, re, flow.w / air.speed_of_sound_m_s)
+        match flow.drag {
+            Drag::Known(cd) => cd,
+            Drag::Model(lift) => {
+                let re = air.density_kg_m3 * flow.w * e.c / air.viscosity_pa_s;
+                self.section
+                    .drag(&lift, re, flow.w / air.speed_of_sound_m_s)
+            }
+        }
     }
 
     /// The ψ that balances an element's circulation, or None (bounded work either way).
@@ -199,19 +301,19 @@ impl Rotor {
         let b = f64::from(g.blades);
         let (mut thrust, mut torque) = (0.0, 0.0);
         let (mut stalled, mut unsolved) = (0, 0);
-        for w in self.edges.windows(2) {
+        for (k, w) in self.edges.windows(2).enumerate() {
             let xm = 0.5 * (w[0] + w[1]);
             let (c, beta) = g.at(xm);
             let r = xm * g.radius_m;
             let dr = (w[1] - w[0]) * g.radius_m;
-            let e = Element::new(r, c * g.radius_m, beta, airspeed_m_s, omega * r);
+            let e = Element::new(r, c * g.radius_m, beta, airspeed_m_s, omega * r, k);
             let Some(psi) = self.solve_psi(&e, air) else {
                 unsolved += 1;
                 continue;
             };
             let s = self.inflow(&e, psi, air);
-            let (cl, cd) = (s.lift.cl, self.cd(&e, &s, air));
-            stalled += usize::from(s.lift.stalled);
+            let (cl, cd) = (s.cl, self.cd(&e, &s, air));
+            stalled += usize::from(s.stalled);
             let q = 0.5 * air.density_kg_m3 * s.w * s.w * e.c * dr * b;
             thrust += q * (cl * s.phi.cos() - cd * s.phi.sin());
             torque += q * (cl * s.phi.sin() + cd * s.phi.cos()) * r;
@@ -259,6 +361,20 @@ mod tests {
     }
 
     #[test]
+    fn du_selig_stall_delay_by_hand() {
+        // c/r 0.73, V/(Ωr) 0.8: p = 0.73^0.8 = 0.77742, (1 − p)/(1 + p) = 0.12522,
+        // 1.6·0.73/0.1267·0.12522 = 1.15439, (1.15439 − 1)/2π = 0.024572.
+        let f = stall_delay(0.73, 0.8);
+        assert!((f - 0.024572).abs() < 1e-6, "{f}");
+        // A blade turning against still air keeps none; a slender one none either.
+        assert_eq!(stall_delay(0.73, 0.0), 0.0);
+        assert_eq!(stall_delay(0.05, 0.8), 0.0);
+        // A steep inflow near a wide root: more.
+        // 0.9^3 = 0.729: (1.6·0.9/0.1267·0.2707/1.729 − 1)/2π = 0.12436.
+        assert!((stall_delay(0.9, 3.0) - 0.12436).abs() < 1e-5);
+    }
+
+    #[test]
     fn static_thrust_grows_with_speed_squared() {
         let rotor = apce_11x7();
         let a = rotor.point(0.0, 4000.0, &Air::SEA_LEVEL);
@@ -294,7 +410,7 @@ mod tests {
 
     mod properties {
         use super::*;
-        use crate::parametric::{Parametric, Regressions, section_for_style};
+        use crate::parametric::{Parametric, Regressions};
         use proptest::prelude::*;
 
         fn rotor(d_in: f64, pd: f64, blades: u32, style: &str) -> Rotor {
@@ -308,7 +424,10 @@ mod tests {
                 material: "plastic".into(),
             };
             let fits = Regressions::fit().unwrap();
-            Rotor::new(prop.geometry(&fits).unwrap().0, section_for_style(style))
+            // The default: the family along an `apce` blade, one section on an `apcsf`.
+            crate::sections::rotor_for_style(prop.geometry(&fits).unwrap().0, style)
+                .unwrap()
+                .0
         }
 
         proptest! {

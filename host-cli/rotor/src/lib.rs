@@ -7,3 +7,4 @@
 pub mod bemt;
 pub mod map;
 pub mod parametric;
+pub mod sections;

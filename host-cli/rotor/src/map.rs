@@ -141,19 +141,78 @@ pub fn grid(
     out
 }
 
+/// What each element of the blade read, for the map's header: one line of the sections'
+/// family, then per element its r/R, t/c, the sheets it read (t/c × weight) and the
+/// Reynolds numbers it met over the map's points (from the speeds before induction).
+/// Empty for a blade of one section.
+pub fn sections_read(rotor: &Rotor, points: &[Performance], air: &Air) -> Vec<String> {
+    let Some(s) = &rotor.sections else {
+        return vec![];
+    };
+    let ladder: Vec<String> = s
+        .family
+        .polars
+        .iter()
+        .filter(|p| {
+            (p.thickness, p.camber) == (s.family.polars[0].thickness, s.family.polars[0].camber)
+        })
+        .map(|p| format!("{:.0}", p.reynolds))
+        .collect();
+    let mut out = vec![format!(
+        "sections: {} family, polars at Re {} per sheet; r/R, t/c, sheets read (t/c × weight), Re met",
+        s.family.airfoil,
+        ladder.join(" ")
+    )];
+    let g = &rotor.geometry;
+    for (k, &(x, t, _)) in s.stations.iter().enumerate() {
+        let c = g.at(x).0 * g.radius_m;
+        let r = x * g.radius_m;
+        let re = |p: &Performance| {
+            let w = p
+                .airspeed_m_s
+                .hypot(p.rpm * std::f64::consts::PI / 30.0 * r);
+            air.density_kg_m3 * w * c / air.viscosity_pa_s
+        };
+        let lo = points.iter().map(re).fold(f64::INFINITY, f64::min);
+        let hi = points.iter().map(re).fold(0.0, f64::max);
+        let sheets: Vec<String> = s
+            .readings
+            .get(k)
+            .map(|r| {
+                r.sheets
+                    .iter()
+                    .filter(|q| q.2 > 0.0)
+                    .filter_map(|q| s.family.polars.get(q.0))
+                    .zip(r.sheets.iter().filter(|q| q.2 > 0.0))
+                    .map(|(p, q)| format!("{}×{:.2}", p.thickness, q.2))
+                    .collect()
+            })
+            .unwrap_or_default();
+        out.push(format!(
+            "  {x:.3} {t:.3} {} Re {lo:.0}–{hi:.0}",
+            sheets.join("+")
+        ));
+    }
+    out
+}
+
 /// The map as CSV: header comments give the source, diameter and density so the file
-/// can be read back without them.
+/// can be read back without them, then `notes` (what the blade's sections read).
 pub fn to_csv(
     points: &[Performance],
     source: &str,
     solver: &str,
     diameter_m: f64,
     air: &Air,
+    notes: &[String],
 ) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# tailless prop map: {source}; solver: {solver}");
     let _ = writeln!(s, "# diameter_m = {diameter_m}");
     let _ = writeln!(s, "# density_kg_m3 = {}", air.density_kg_m3);
+    for n in notes {
+        let _ = writeln!(s, "# {n}");
+    }
     let _ = writeln!(
         s,
         "airspeed_m_s,rpm,thrust_n,torque_nm,power_w,ct,cp,j,efficiency"

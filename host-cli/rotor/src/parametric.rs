@@ -388,6 +388,7 @@ impl Parametric {
             blades: self.blades,
             stations,
             mass_kg: Some(self.mass_kg(fits)?),
+            thickness: vec![],
         }
         .validated()?;
         Ok((g, warnings))

@@ -14,6 +14,8 @@ mod motor;
 mod pack;
 mod polar;
 mod prop;
+mod prop_sections;
+mod prop_survey;
 mod propulsion;
 mod robustness;
 mod tables;
@@ -48,6 +50,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Prop(PropCommand::Map(a)) => prop::map(a),
         Command::Prop(PropCommand::Check(a)) => prop::check(a),
         Command::Prop(PropCommand::Geometry(a)) => prop::geometry(a),
+        Command::Prop(PropCommand::Sections(a)) => prop_sections::sections(a),
         Command::Prop(PropCommand::Regressions) => prop::regressions(),
         Command::Drive(DriveCommand::Check(a)) => drive::check(a),
         Command::Motor(MotorCommand::Fit(a)) => motor::fit(a),

@@ -17,6 +17,7 @@ use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+use tailless_design::blade::family::Family;
 use tailless_formats::keys;
 
 const INCH: f64 = 0.0254;
@@ -52,6 +53,19 @@ fn read_section(path: &Path) -> Result<SectionModel> {
         );
     }
     Ok(s)
+}
+
+/// `--blade-sections`: the family to read along the blade, or None for one section.
+pub(crate) fn blade_family(choice: &str) -> Result<Option<std::sync::Arc<Family>>> {
+    match choice {
+        "single" => Ok(None),
+        "family" => Ok(Some(crate::prop::sections::family()?)),
+        path => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("--blade-sections: cannot read family CSV {path}"))?;
+            Ok(Some(std::sync::Arc::new(Family::parse_csv(&text, path)?)))
+        }
+    }
 }
 
 fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
@@ -135,8 +149,19 @@ fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
         Some(x) if !a.native => Solver::Xrotor(x, work_dir),
         _ => Solver::Native,
     };
+    let single = deck_section.is_some() || a.section.is_some() || !a.polar.is_empty();
+    let style = style_of(a, &geometry.name);
+    let rotor = match blade_family(&a.blade_sections)? {
+        Some(family) if !single => {
+            let (rotor, note) =
+                crate::prop::sections::rotor_for_style_with(geometry, &style, family);
+            warnings.push(note);
+            rotor
+        }
+        _ => Rotor::new(geometry, section),
+    };
     Ok(Setup {
-        rotor: Rotor::new(geometry, section),
+        rotor,
         air,
         solver,
         source,
@@ -257,7 +282,8 @@ pub fn map(a: &PropMapArgs) -> Result<Output> {
     if c.points.is_empty() {
         bail!("no point of the map was solved");
     }
-    let csv = map::to_csv(&c.points, &st.source, st.solver.name(), d, &st.air);
+    let notes = map::sections_read(&st.rotor, &c.points, &st.air);
+    let csv = map::to_csv(&c.points, &st.source, st.solver.name(), d, &st.air, &notes);
     write_atomic(&a.out, csv.as_bytes())?;
     let mut measured = vec![];
     for p in &a.measured {
@@ -442,6 +468,9 @@ fn coefficient_plot(title: &str, lines: &[(String, Vec<Performance>)], over: &[O
 }
 
 pub fn check(a: &PropCheckArgs) -> Result<Output> {
+    if let Some(dir) = &a.survey {
+        return super::prop_survey::survey(a, dir);
+    }
     if a.measured.is_empty() && a.apc.is_empty() {
         bail!("give --measured UIUC files and/or --apc PER3 files to check against");
     }
@@ -522,7 +551,7 @@ pub fn check(a: &PropCheckArgs) -> Result<Output> {
     };
     let (uiuc, apc) = rows.split_at(n_uiuc);
     let mut text = format!(
-        "{} ({}), ρ {:.4} kg/m³; CT errors leave out points with measured CT < {}\n",
+        "{} ({}), ρ {:.4} kg/m³; CT and CP errors leave out points with measured CT < {}\n",
         st.source,
         st.solver.name(),
         st.air.density_kg_m3,

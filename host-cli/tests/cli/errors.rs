@@ -337,8 +337,9 @@ fn every_family_of_error_says_where_once_and_plainly() {
 
 #[test]
 fn a_studys_failures_are_said_in_a_cases_own_words() {
-    // Sea-level temperature swept far enough that some launches sink: their reason is
-    // the first such case's, with its numbers, and which cases.
+    // Sea-level temperature swept far enough that some launches sink (to 160 °F: the
+    // study's own 100 °F sinks none since the propeller's sections read their Reynolds
+    // numbers): their reason is the first such case's, with its numbers, and which cases.
     let dir = tempfile::tempdir().unwrap();
     let study = dir.path().join("robustness.toml");
     let text = std::fs::read_to_string(repo("tables/itu-tailless/robustness.toml")).unwrap();
@@ -350,6 +351,10 @@ fn a_studys_failures_are_said_in_a_cases_own_words() {
         "vehicle.toml"
     };
     let text = text
+        .replace(
+            "range = [\"32 F\", \"100 F\"]",
+            "range = [\"32 F\", \"160 F\"]",
+        )
         .replace(
             "vehicle = \"bundle.bin\"",
             &format!(

@@ -115,8 +115,9 @@ fn map_csv_reads_back_as_a_drive_map_and_matches_points() {
         .unwrap();
     let mt = tailless_core::math::Scalar::to_f64(at.thrust_n);
     // The core resamples the 0.1-spaced J sweep onto its own axis (0.8/31 apart), so a
-    // query at the data node J = 0.5 interpolates across it: 1.6e-3 measured.
-    assert!((mt / f(&p, "thrust_n") - 1.0).abs() < 3e-3, "{mt} vs {p}");
+    // query at the data node J = 0.5 interpolates across it: 3.1e-3 measured (1.6e-3 with
+    // one section along the blade: the family's polars bend CT(J) more).
+    assert!((mt / f(&p, "thrust_n") - 1.0).abs() < 5e-3, "{mt} vs {p}");
     let plot = std::fs::read_to_string(&svg).unwrap();
     assert!(
         plot.contains("apce_11x7_kt0538_4997 measured") && plot.contains("computed at 4997 RPM")
@@ -195,6 +196,7 @@ fn geometry_writes_a_deck_xrotor_and_the_reader_accept() {
         "10",
         "--native",
     ]);
+    // The deck carries XROTOR's one aero section, so against the blade of one section.
     let direct = json(&[
         "prop",
         "point",
@@ -205,6 +207,8 @@ fn geometry_writes_a_deck_xrotor_and_the_reader_accept() {
         "--airspeed",
         "10",
         "--native",
+        "--blade-sections",
+        "single",
     ]);
     assert!((f(&back, "ct") / f(&direct, "ct") - 1.0).abs() < 1e-3);
 }

@@ -28,9 +28,10 @@ fn committed_bundle_flies_the_mission_without_external_programs() {
         dir.join("mission.toml").to_str().unwrap(),
     ]);
     let t = f(&v, "total_time_s");
-    // 16 697 s on the committed bundle (16 717 s before the trimmed CD's Reynolds axis;
-    // the hand-made analytic polar gives 16 049 s).
-    assert!((t - 16_697.0).abs() < 60.0, "{t}");
+    // 16 762 s on the committed bundle (16 697 s on the propeller map of one section
+    // along the blade, 16 717 s before the trimmed CD's Reynolds axis; the hand-made
+    // analytic polar gives 16 049 s).
+    assert!((t - 16_762.0).abs() < 60.0, "{t}");
     // The CLmax table reaches the ceiling search's top: at full throttle the wing still
     // climbs 100 ft/min at 10 000 m (this failed past 6000 m when the table ended there).
     let bundle = dir.join("bundle.bin");
@@ -49,7 +50,9 @@ fn committed_bundle_flies_the_mission_without_external_programs() {
         "--throttle",
         "0.7",
     ]);
-    assert!((f(&c, "ceiling_m") - 2660.0).abs() < 50.0, "{c}");
+    // 3217 m (2660 m on the propeller map of one section along the blade, whose thrust
+    // at high advance ratio was lower).
+    assert!((f(&c, "ceiling_m") - 3217.0).abs() < 50.0, "{c}");
     let twin: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("bundle.json")).unwrap()).unwrap();
     let h = &twin["headline"];

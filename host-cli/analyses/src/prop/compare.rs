@@ -8,8 +8,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
 
-/// Measured points below this CT are left out of the relative CT error: near the
-/// windmilling J a relative error divides by nearly zero and says nothing.
+/// Measured points below this CT are left out of the relative CT and CP errors: near the
+/// windmilling J a relative error divides by nearly zero and says nothing, and past it
+/// the propeller is no longer one a map is read for.
 pub const CT_FLOOR: f64 = 0.02;
 
 /// (J, CT, CP) points at one RPM from one source, and what they are.
@@ -157,9 +158,9 @@ pub fn errors(reference: &Reference, computed: &[Option<(f64, f64)>]) -> Errors 
         ct_abs.push((ct_c - ct).abs());
         if ct >= CT_FLOOR {
             ct_rel.push(((ct_c - ct) / ct).abs());
-        }
-        if cp > 0.0 {
-            cp_rel.push(((cp_c - cp) / cp).abs());
+            if cp > 0.0 {
+                cp_rel.push(((cp_c - cp) / cp).abs());
+            }
         }
     }
     let mean = |v: &[f64]| {
@@ -251,6 +252,7 @@ mod tests {
         let e = errors(&r, &[Some((0.11, 0.05)), None, Some((0.0, 0.03))]);
         assert_eq!((e.points, e.skipped, e.ct_points_left_out), (2, 1, 1));
         assert!((e.ct_mean_rel - 0.1).abs() < 1e-12);
-        assert!((e.cp_max_rel - 0.5).abs() < 1e-12);
+        // The near-windmill point's CP (0.03 against 0.02) is left out with its CT.
+        assert_eq!(e.cp_max_rel, 0.0);
     }
 }

@@ -9,7 +9,8 @@ use std::path::PathBuf;
 use tailless_drivers::xrotor::Xrotor;
 use tailless_rotor::map;
 pub use tailless_rotor::map::{
-    Computed, NATIVE_SOLVER, Skipped, check_rpm, collect, grid, native, report_json, to_csv,
+    Computed, NATIVE_SOLVER, Skipped, check_rpm, collect, grid, native, report_json, sections_read,
+    to_csv,
 };
 
 /// Which program computes the points.

@@ -17,6 +17,10 @@ pub struct Geometry {
     pub stations: Vec<(f64, f64, f64)>,
     /// Mass (kg) when the source states it (APC PE0 files do).
     pub mass_kg: Option<f64>,
+    /// `(r/R, t/c)`, the sections' thickness over chord where the source states it (APC
+    /// PE0 files do; empty otherwise).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub thickness: Vec<(f64, f64)>,
 }
 
 impl Geometry {
@@ -146,6 +150,7 @@ pub fn parse_uiuc_geometry(text: &str, name: &str, diameter_m: f64) -> Result<Ge
         blades: 2,
         stations,
         mass_kg: None,
+        thickness: vec![],
     })
 }
 
@@ -153,7 +158,7 @@ pub fn parse_uiuc_geometry(text: &str, name: &str, diameter_m: f64) -> Result<Ge
 /// column 8), then `RADIUS:`, `HUBTRA:`, `BLADES:` and `TOTAL WEIGHT (Kg)` lines.
 pub fn parse_pe0(text: &str, name: &str) -> Result<Geometry> {
     const IN: f64 = 0.0254;
-    let mut rows: Vec<(f64, f64, f64)> = vec![];
+    let mut rows: Vec<(f64, f64, f64, f64)> = vec![];
     let (mut radius_in, mut hub_in, mut blades, mut mass) = (None, None, None, None);
     let value = |line: &str, key: &str| -> Option<f64> {
         let rest = line.trim_start().strip_prefix(key)?;
@@ -167,7 +172,7 @@ pub fn parse_pe0(text: &str, name: &str) -> Result<Geometry> {
         let f: Vec<&str> = line.split_whitespace().collect();
         let nums: Option<Vec<f64>> = f.iter().map(|w| w.parse::<f64>().ok()).collect();
         match nums {
-            Some(v) if v.len() >= 8 => rows.push((v[0], v[1], v[7])),
+            Some(v) if v.len() >= 8 => rows.push((v[0], v[1], v[7], v[6])),
             _ => {
                 radius_in = radius_in.or_else(|| value(line, "RADIUS:"));
                 hub_in = hub_in.or_else(|| value(line, "HUBTRA:"));
@@ -182,11 +187,11 @@ pub fn parse_pe0(text: &str, name: &str) -> Result<Geometry> {
     }
     // The last row is the rounded tip (chord → 0): the solver's tip loss models that, and
     // a zero chord would be rejected, so stations end where the chord is still real.
-    let stations: Vec<(f64, f64, f64)> = rows
-        .iter()
-        .filter(|r| r.1 > 0.01 * radius_in)
-        .map(|&(r, c, twist)| (r / radius_in, c / radius_in, twist.to_radians()))
+    let kept = || rows.iter().filter(|r| r.1 > 0.01 * radius_in);
+    let stations: Vec<(f64, f64, f64)> = kept()
+        .map(|&(r, c, twist, _)| (r / radius_in, c / radius_in, twist.to_radians()))
         .collect();
+    let thickness: Vec<(f64, f64)> = kept().map(|&(r, _, _, t)| (r / radius_in, t)).collect();
     let blades = blades.unwrap_or(2.0);
     if blades.fract() != 0.0 || blades < 1.0 {
         bail!("{name}: BLADES {blades} is not a whole number ≥ 1");
@@ -198,6 +203,7 @@ pub fn parse_pe0(text: &str, name: &str) -> Result<Geometry> {
         blades: blades as u32,
         stations,
         mass_kg: mass,
+        thickness,
     })
 }
 
@@ -227,6 +233,112 @@ mod tests {
             "{}",
             g.pitch_m(0.75) / 0.0254
         );
+    }
+
+    /// APC's three PE0 files against UIUC's measured blades of the same propellers, one
+    /// column at a time.
+    const PAIRS: [(&str, &str, f64); 3] = [
+        (
+            include_str!("../../../../tables/propellers/11x7E-PERF.PE0"),
+            include_str!("../../../../tables/propellers/apce_11x7_geom.txt"),
+            11.0,
+        ),
+        (
+            include_str!("../../../../tables/propellers/9x6E-PERF.PE0"),
+            include_str!("../../../../tables/propellers/apce_9x6_geom.txt"),
+            9.0,
+        ),
+        (
+            include_str!("../../../../tables/propellers/10x47SF-PERF.PE0"),
+            include_str!("../../../../tables/propellers/apcsf_10x4.7_geom.txt"),
+            10.0,
+        ),
+    ];
+
+    fn pairs() -> Vec<(Geometry, Geometry)> {
+        PAIRS
+            .iter()
+            .map(|&(pe0, uiuc, d)| {
+                (
+                    parse_pe0(pe0, "x.PE0").unwrap().validated().unwrap(),
+                    parse_uiuc_geometry(uiuc, "x", d * 0.0254).unwrap(),
+                )
+            })
+            .collect()
+    }
+
+    /// Column 1, STATION (in), over `RADIUS:`: r/R, from the hub (`HUBTRA:`) to the tip,
+    /// which is the diameter's half.
+    #[test]
+    fn pe0_station_column_is_radius_in_inches_from_the_hub() {
+        for ((apc, uiuc), (_, _, d)) in pairs().iter().zip(PAIRS) {
+            assert!((apc.radius_m - uiuc.radius_m).abs() < 1e-12, "{d} in");
+            let first = apc.stations[0].0 * apc.radius_m;
+            assert!((first - apc.hub_radius_m).abs() < 0.02 * 0.0254, "{d} in");
+            let last = apc.stations.last().unwrap().0;
+            assert!(last > 0.97 && last <= 1.0, "{d} in: {last}");
+        }
+    }
+
+    /// Column 2, CHORD (in), over the radius: UIUC's c/R within 9 % over 0.3–0.9 R (APC's
+    /// CAD runs 2–9 % wider than the blades UIUC measured, never narrower by more than 1 %).
+    #[test]
+    fn pe0_chord_column_is_the_measured_chord() {
+        for (apc, uiuc) in pairs() {
+            for &(x, c, _) in uiuc.stations.iter().filter(|s| (0.3..=0.9).contains(&s.0)) {
+                let ratio = apc.at(x).0 / c;
+                assert!(
+                    (0.99..1.09).contains(&ratio),
+                    "{}: r/R {x}: {ratio}",
+                    apc.name
+                );
+            }
+        }
+    }
+
+    /// Column 8, TWIST (°), is the chord line's angle (LE–TE datums): 2πr·tan β is the
+    /// LE–TE pitch of column 4 to 0.05 % (the quoted pitch of column 3 is the same for
+    /// these files), and UIUC's measured β within 2.1° over 0.3–0.9 R. The Prather
+    /// pitch (column 5, the lower surface) is a different, smaller, angle.
+    #[test]
+    fn pe0_twist_column_is_the_chord_lines_angle() {
+        for (text, _, _) in PAIRS {
+            let rows: Vec<Vec<f64>> = text
+                .lines()
+                .filter_map(|l| {
+                    let v: Option<Vec<f64>> =
+                        l.split_whitespace().map(|w| w.parse().ok()).collect();
+                    v.filter(|v| v.len() >= 13)
+                })
+                .collect();
+            let g = parse_pe0(text, "x.PE0").unwrap();
+            let r_in = g.radius_m / 0.0254;
+            for r in rows
+                .iter()
+                .filter(|r| r[0] >= 0.2 * r_in && r[1] > 0.01 * r_in)
+            {
+                let pitch = 2.0 * std::f64::consts::PI * r[0] * r[7].to_radians().tan();
+                assert!((pitch / r[3] - 1.0).abs() < 5e-4, "{r:?}");
+            }
+        }
+        for (apc, uiuc) in pairs() {
+            for &(x, _, b) in uiuc.stations.iter().filter(|s| (0.3..=0.9).contains(&s.0)) {
+                let d = (apc.at(x).1 - b).to_degrees();
+                assert!(d.abs() < 2.1, "{}: r/R {x}: {d:+.2}°", apc.name);
+            }
+        }
+    }
+
+    /// Column 7, THICKNESS RATIO: t/c at each kept station, thick at the hub and thin
+    /// outboard (11×7E 0.20 → 0.10, 10×4.7SF 0.06 → 0.043).
+    #[test]
+    fn pe0_thickness_column_is_thickness_over_chord() {
+        for (apc, _) in pairs() {
+            assert_eq!(apc.thickness.len(), apc.stations.len());
+            let (hub, tip) = (apc.thickness[0].1, apc.thickness.last().unwrap().1);
+            assert!(hub > tip && (0.04..0.25).contains(&hub), "{}", apc.name);
+            assert!((0.04..0.11).contains(&tip), "{}: {tip}", apc.name);
+        }
     }
 
     #[test]

@@ -152,6 +152,36 @@ impl Airfoil {
         }
     }
 
+    /// Largest camber over chord: the mean line's highest point.
+    pub fn max_camber(&self) -> f64 {
+        Self::stations(200)
+            .map(|x| 0.5 * (self.upper_at(x) + self.lower_at(x)))
+            .fold(0.0, f64::max)
+    }
+
+    /// The same shapes of mean line and thickness scaled to a largest thickness and
+    /// camber (over chord), as Xfoil's `GDES` `TSET` does; a camber of 0 gives the
+    /// symmetric section of the thickness.
+    pub fn reproportioned(&self, thickness: f64, camber: f64) -> Airfoil {
+        let (t0, _, _) = self.section_properties();
+        let c0 = self.max_camber();
+        let kt = thickness / t0;
+        let kc = if c0 > 0.0 { camber / c0 } else { 0.0 };
+        let scale = |pts: &[(f64, f64)]| {
+            pts.iter()
+                .map(|&(x, y)| {
+                    let mean = 0.5 * (self.upper_at(x) + self.lower_at(x));
+                    (x, kc * mean + kt * (y - mean))
+                })
+                .collect()
+        };
+        Airfoil {
+            name: format!("{} t{:.3} f{:.3}", self.name, thickness, camber),
+            upper: scale(&self.upper),
+            lower: scale(&self.lower),
+        }
+    }
+
     /// Stations for integrals: cosine-spaced, dense at the leading edge.
     fn stations(n: usize) -> impl Iterator<Item = f64> {
         (0..=n).map(move |k| 0.5 * (1.0 - (std::f64::consts::PI * k as f64 / n as f64).cos()))
@@ -181,6 +211,24 @@ mod tests {
     use super::*;
 
     const SELIG: &str = "diamond\n1 0\n0.5 0.1\n0 0\n0.5 -0.1\n1 0\n";
+
+    #[test]
+    fn reproportioned_clark_y_has_the_thickness_and_camber_asked() {
+        let text = include_str!("../../../../tables/propellers/clarky.dat");
+        let a = Airfoil::parse(text, Path::new("clarky.dat")).unwrap();
+        let (t, _, _) = a.section_properties();
+        // Clark Y: 11.7 % thick, 3.4–3.6 % camber (its flat lower surface from 30 %).
+        assert!((t - 0.117).abs() < 0.002, "{t}");
+        assert!(
+            (0.033..0.037).contains(&a.max_camber()),
+            "{}",
+            a.max_camber()
+        );
+        let e = a.reproportioned(0.0425, 0.053);
+        let (te, _, _) = e.section_properties();
+        assert!((te - 0.0425).abs() < 1e-4, "{te}");
+        assert!((e.max_camber() - 0.053).abs() < 1e-4, "{}", e.max_camber());
+    }
 
     #[test]
     fn a_diamond_in_both_formats() {
