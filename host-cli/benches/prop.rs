@@ -1,5 +1,6 @@
 //! The propeller solver: one (V, RPM) point of the parametric 12×8, and a full 20 × 15
-//! map (20 speeds × 15 airspeeds) in parallel and on one thread. The thesis's XROTOR
+//! map (20 speeds × 15 airspeeds) in parallel and on one thread, with one section along
+//! the blade and with the Clark Y family. The thesis's XROTOR
 //! wrapper spawned a process per point.
 #![allow(clippy::unwrap_used)]
 
@@ -23,6 +24,14 @@ fn rotor() -> Rotor {
     Rotor::new(g, section_for_style("apce"))
 }
 
+/// The same blade with the Clark Y family along it (the solver's default).
+fn rotor_family() -> Rotor {
+    let r = rotor();
+    tailless::prop::sections::rotor_for_style(r.geometry, "apce")
+        .unwrap()
+        .0
+}
+
 fn bench(c: &mut Criterion) {
     let r = rotor();
     let air = Air::SEA_LEVEL;
@@ -42,6 +51,18 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             grid.iter()
                 .map(|&(v, rpm)| r.point(v, rpm, &air).thrust_n)
+                .sum::<f64>()
+        })
+    });
+    let f = rotor_family();
+    c.bench_function(
+        "prop point 12x8 15 m/s 6000 rpm, family along the blade",
+        |b| b.iter(|| black_box(f.point(black_box(15.0), black_box(6000.0), &air))),
+    );
+    c.bench_function("prop map 20x15 one thread, family along the blade", |b| {
+        b.iter(|| {
+            grid.iter()
+                .map(|&(v, rpm)| f.point(v, rpm, &air).thrust_n)
                 .sum::<f64>()
         })
     });

@@ -109,6 +109,17 @@ pub fn rotor_for_style_with(
         );
         return (Rotor::new(geometry, section_for_style(style)), note);
     }
+    along_blade(geometry, style, family, CLARK_Y_CAMBER)
+}
+
+/// The blade reading `family` along its radius whatever its style (a family the user
+/// made of the blade's own airfoil), at the family's sheets nearest `camber`.
+pub fn along_blade(
+    geometry: Geometry,
+    style: &str,
+    family: Arc<Family>,
+    camber: f64,
+) -> (Rotor, String) {
     let own = geometry.thickness.clone();
     let thickness = move |x: f64| {
         if own.len() >= 2 {
@@ -131,7 +142,7 @@ pub fn rotor_for_style_with(
         section_for_style(style),
         family,
         thickness,
-        CLARK_Y_CAMBER,
+        camber,
     );
     (rotor, note)
 }

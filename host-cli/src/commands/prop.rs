@@ -55,6 +55,22 @@ fn read_section(path: &Path) -> Result<SectionModel> {
     Ok(s)
 }
 
+/// The blade reading a family: the committed one where it describes the style, a family
+/// file the user gave (of the blade's own airfoil) whatever the style, at its own camber.
+pub(crate) fn blade_rotor(
+    geometry: Geometry,
+    style: &str,
+    family: std::sync::Arc<Family>,
+    choice: &str,
+) -> (Rotor, String) {
+    use crate::prop::sections::{along_blade, rotor_for_style_with};
+    if choice == "family" {
+        return rotor_for_style_with(geometry, style, family);
+    }
+    let camber = family.polars.first().map_or(0.0, |p| p.camber);
+    along_blade(geometry, style, family, camber)
+}
+
 /// `--blade-sections`: the family to read along the blade, or None for one section.
 pub(crate) fn blade_family(choice: &str) -> Result<Option<std::sync::Arc<Family>>> {
     match choice {
@@ -153,8 +169,7 @@ fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
     let style = style_of(a, &geometry.name);
     let rotor = match blade_family(&a.blade_sections)? {
         Some(family) if !single => {
-            let (rotor, note) =
-                crate::prop::sections::rotor_for_style_with(geometry, &style, family);
+            let (rotor, note) = blade_rotor(geometry, &style, family, &a.blade_sections);
             warnings.push(note);
             rotor
         }

@@ -32,7 +32,9 @@ pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
                 continue;
             };
             let rotor = match &family {
-                Some(f) => crate::prop::sections::rotor_for_style_with(g, &p.style, f.clone()).0,
+                Some(f) => {
+                    super::prop::blade_rotor(g, &p.style, f.clone(), &a.propeller.blade_sections).0
+                }
                 None => Rotor::new(g, section_for_style(&p.style)),
             };
             rows.push(survey::row(p, source, &rotor, &air, &refs));

@@ -628,3 +628,111 @@ fn prop_check_through_xrotor_compares_every_measured_point() {
     );
     assert_eq!(both["uiuc"]["cp_mean_rel"], one["uiuc"]["cp_mean_rel"]);
 }
+
+/// Every shared propeller from each geometry source: nine rows, and the APC electric
+/// propellers from UIUC's geometry within the goals (8 % CT and CP, 0.03 peak η).
+#[test]
+fn survey_checks_every_propeller_from_every_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = dir.path().join("survey.svg");
+    let v = json(&[
+        "prop",
+        "check",
+        "--survey",
+        repo("tables/propellers").to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 9);
+    for r in rows {
+        assert!(f(r, "forward_runs") == 7.0, "{r}");
+        if r["propeller"].as_str().unwrap().starts_with("apce") && r["source"] == "uiuc" {
+            assert!(
+                f(r, "ct_mean_rel") < 0.08 && f(r, "cp_mean_rel") < 0.08,
+                "{r}"
+            );
+            assert!(f(r, "eta_peak_error") < 0.03, "{r}");
+        }
+    }
+    assert_eq!(v["sources"].as_array().unwrap().len(), 3);
+    let plot = std::fs::read_to_string(&svg).unwrap();
+    assert!(plot.contains("CT, APC PE0: computed against measured"));
+    let e = fails(&["prop", "check", "--survey", "/nonexistent-dir"]);
+    assert!(e.contains("/nonexistent-dir"), "{e}");
+}
+
+/// The committed family's polars come back from real Xfoil (two of them, cold, then from
+/// the cache), and a family file of one's own is read along the blade.
+#[test]
+fn prop_sections_reproduces_the_committed_family_from_xfoil() {
+    if !super::polar::have("xfoil") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fam.csv");
+    let work = dir.path().join("w");
+    let args = [
+        "prop",
+        "sections",
+        &data("clarky.dat"),
+        "-o",
+        out.to_str().unwrap(),
+        "--sheet",
+        "0.10:0.035",
+        "--re",
+        "90000,130000",
+        "--work-dir",
+        work.to_str().unwrap(),
+    ];
+    let v = json(&args);
+    assert_eq!(
+        (v["polars"].as_u64(), v["cache_hits"].as_u64()),
+        (Some(2), Some(0))
+    );
+    let made = tailless::prop::family::Family::parse_csv(
+        &std::fs::read_to_string(&out).unwrap(),
+        "fam.csv",
+    )
+    .unwrap();
+    let committed = tailless::prop::sections::family().unwrap();
+    for p in &made.polars {
+        let c = committed
+            .polars
+            .iter()
+            .find(|c| (c.thickness, c.camber, c.reynolds) == (p.thickness, p.camber, p.reynolds))
+            .unwrap();
+        assert_eq!(p.points.len(), c.points.len(), "Re {}", p.reynolds);
+        for (a, b) in p.points.iter().zip(&c.points) {
+            assert!(
+                (a.0 - b.0).abs() < 1e-6 && (a.1 - b.1).abs() < 2e-4,
+                "{a:?} {b:?}"
+            );
+            assert!((a.2 / b.2 - 1.0).abs() < 1e-3, "{a:?} {b:?}");
+        }
+    }
+    assert_eq!(json(&args)["cache_hits"].as_u64(), Some(2));
+    let p = json(&[
+        "prop",
+        "point",
+        "--geometry",
+        &data("apce_11x7_geom.txt"),
+        "--rpm",
+        "5000",
+        "--airspeed",
+        "10",
+        "--blade-sections",
+        out.to_str().unwrap(),
+    ]);
+    assert!(f(&p, "thrust_n") > 0.0, "{p}");
+    let e = fails(&[
+        "prop",
+        "sections",
+        &data("clarky.dat"),
+        "-o",
+        "x.csv",
+        "--sheet",
+        "0.5:0.035",
+    ]);
+    assert!(e.contains("--sheet") && e.contains("0.5"), "{e}");
+}
