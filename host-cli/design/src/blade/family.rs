@@ -38,6 +38,8 @@ pub struct FamilyPolar {
     pub points: Vec<(f64, f64, f64)>,
     /// α of the points' largest cl, rad: where stall, and its delay, begin.
     pub alpha_cl_max_rad: f64,
+    /// ln of the Reynolds number, for the interpolation every blade element asks for.
+    pub ln_reynolds: f64,
 }
 
 /// The family: its airfoil's name and every polar, grouped into sheets of one
@@ -76,12 +78,14 @@ impl FamilyPolar {
             section,
             points,
             alpha_cl_max_rad: 0.0,
+            ln_reynolds: 0.0,
         };
         p.settle();
         p
     }
 
     fn settle(&mut self) {
+        self.ln_reynolds = self.reynolds.ln();
         let m = &self.section;
         self.alpha_cl_max_rad = self
             .points
@@ -236,6 +240,7 @@ impl Family {
                 },
                 points: vec![],
                 alpha_cl_max_rad: 0.0,
+                ln_reynolds: 0.0,
             };
             let ok = (0.01..0.4).contains(&p.thickness)
                 && (0.0..0.15).contains(&p.camber)
@@ -378,6 +383,7 @@ impl Family {
         delay: f64,
     ) -> Coefficients {
         let (mut cl, mut cd, mut stalled, mut mach_crit) = (0.0, 0.0, 0.0, 0.0);
+        let ln_re = reynolds.max(1e3).ln();
         for &(start, count, w) in &reading.sheets {
             if w == 0.0 || count == 0 {
                 continue;
@@ -395,7 +401,7 @@ impl Family {
                 stalled += w * share * f64::from(u8::from(s));
                 mach_crit += w * share * p.section.mach_crit;
             };
-            let beyond = |p: &FamilyPolar| (reynolds.max(1e3) / p.reynolds).powf(p.section.re_exp);
+            let beyond = |p: &FamilyPolar| ((ln_re - p.ln_reynolds) * p.section.re_exp).exp();
             if reynolds <= first.reynolds {
                 add(first, 1.0, beyond(first));
             } else if reynolds >= last.reynolds {
@@ -405,7 +411,7 @@ impl Family {
                     .partition_point(|p| p.reynolds <= reynolds)
                     .clamp(1, sheet.len() - 1);
                 let (a, b) = (&sheet[k - 1], &sheet[k]);
-                let t = (reynolds / a.reynolds).ln() / (b.reynolds / a.reynolds).ln();
+                let t = (ln_re - a.ln_reynolds) / (b.ln_reynolds - a.ln_reynolds);
                 add(a, 1.0 - t, 1.0);
                 add(b, t, 1.0);
             }
