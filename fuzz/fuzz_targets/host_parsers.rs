@@ -15,18 +15,19 @@ use tailless::bench::BenchLog;
 use tailless::definition::Aircraft;
 use tailless::flight::missionfile;
 use tailless::prop::bemt::{Air, Rotor};
+use tailless::prop::family::Family;
 use tailless::prop::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
 use tailless::prop::section::SectionModel;
 use tailless::prop::sections::rotor_for_style_with;
-use tailless::prop::family::Family;
-
-const UIUC_GEOMETRY: &str = include_str!("../../tables/propellers/apce_11x7_geom.txt");
 use tailless::prop::{compare, polar};
 use tailless::propulsion::drive::{DriveFile, MotorFile};
 
 const FUZZ_DRIVE: &str = "[battery]\ncell = \"li-ion-8000-16c\"\nseries = 6\nparallel = 1\n[motor]\nkv_rpm_per_v = 490.0\nmax_current_a = 44.0\nresistance_ohm = 0.021\n[esc]\nmax_current_a = 60.0\n[wire]\nlength_m = 0.3\ndiameter_m = 0.002\n[propeller]\nformat = \"csv\"\nfiles = [\"p.csv\"]\n";
 use tailless::propulsion::propmap;
 use tailless::tools::{avl, xfoil, xrotor};
+
+/// The blade a fuzzed section family is read along.
+const UIUC_GEOMETRY: &str = include_str!("../../tables/propellers/apce_11x7_geom.txt");
 
 /// A geometry that validates must also solve: one point, static and in flight.
 fn blade(g: anyhow::Result<Geometry>) {
