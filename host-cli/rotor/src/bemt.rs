@@ -122,8 +122,8 @@ impl Element {
 /// `c_over_r` and local speed ratio V/(Ωr) (their R/(Λr), Λ = ΩR/V): it vanishes where
 /// the blade turns fast against its inflow (a propeller near static) and grows inboard
 /// as the inflow steepens. Snel's 3(c/r)², tried first, gave back so much lift at the
-/// hub that static thrust came out 5–9 % high on both APC electric propellers (within
-/// 2.3 % without).
+/// hub that static thrust came out 5–9 % high on both APC electric propellers (this
+/// share: 4.1 and 6.5 % mean error, 2.3 % low and 0.3 % high on average).
 pub fn stall_delay(c_over_r: f64, inflow_ratio: f64) -> f64 {
     if c_over_r.is_nan() || c_over_r <= 0.0 {
         return 0.0;
@@ -179,7 +179,7 @@ impl Rotor {
 
     /// The blade with sections along it from `family`: each element of thickness
     /// `thickness(r/R)` and camber `camber` reads the family at the Reynolds number it
-    /// meets, and keeps Snel's share of its stall lift. `section` stays for the XROTOR
+    /// meets, and keeps Du and Selig's share of its stall lift. `section` stays for the XROTOR
     /// deck (one aero section) and for what the family does not describe.
     pub fn with_family(
         geometry: Geometry,

@@ -12,9 +12,9 @@
 //! drag rise (the polars are incompressible).
 //!
 //! Rotation delays stall near the hub: past the polar's largest cl, a share `delay` of
-//! the lift lost since then is given back (Snel, Houwink and Bosschers, "Sectional
-//! prediction of lift coefficients on rotating wind turbine blades in stall",
-//! ECN-C--93-052, 1994: cl₃D = cl₂D + 3(c/r)²·(cl_linear − cl₂D)).
+//! the lift lost since then is given back, cl₃D = cl₂D + f·(cl_linear − cl₂D), the form of
+//! Snel, Houwink and Bosschers (ECN-C--93-052, 1994) and of Du and Selig (AIAA-98-0021,
+//! 1998), whose f the solver uses (`tailless_rotor::bemt::stall_delay`).
 //!
 //! The committed family (`tables/propellers/clarky-family.csv`) is what the CLI and the
 //! browser both read, so their maps stay the same to the byte; `tailless prop sections`
