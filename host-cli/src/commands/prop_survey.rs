@@ -13,10 +13,6 @@ use serde_json::json;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// One propeller from one source: (source, propeller, (measured, computed) CT, the same
-/// of CP).
-type Scatter = (Source, String, Vec<(f64, f64)>, Vec<(f64, f64)>);
-
 /// `prop check --survey DIR`: every propeller of DIR from each of its geometry sources.
 pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
     use crate::prop::survey::{self, Row};
@@ -24,7 +20,6 @@ pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
     let props = survey::discover(dir)?;
     let family = super::prop::blade_family(&a.propeller.blade_sections)?;
     let mut rows: Vec<Row> = vec![];
-    let mut scatter: Vec<Scatter> = vec![];
     for p in &props {
         let refs = survey::references(p)?;
         for source in Source::ALL {
@@ -38,16 +33,6 @@ pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
                 None => Rotor::new(g, section_for_style(&p.style)),
             };
             rows.push(survey::row(p, source, &rotor, &air, &refs));
-            let (mut ct, mut cp) = (vec![], vec![]);
-            for r in refs.iter().filter(|r| r.points.iter().any(|q| q.0 > 0.0)) {
-                for (m, c) in r.points.iter().zip(compare::native(&rotor, &air, r)) {
-                    if let Some((ct_c, cp_c)) = c {
-                        ct.push((m.1, ct_c));
-                        cp.push((m.2, cp_c));
-                    }
-                }
-            }
-            scatter.push((source, p.name.clone(), ct, cp));
         }
     }
     let pct = |v: f64| {
@@ -113,7 +98,7 @@ pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
         let charts: Vec<Chart> = Source::ALL
             .iter()
             .flat_map(|&source| {
-                let of: Vec<_> = scatter.iter().filter(|s| s.0 == source).collect();
+                let of: Vec<&Row> = rows.iter().filter(|r| r.source == source).collect();
                 let mut ct = Chart::new(
                     &format!("CT, {}: computed against measured", source.label()),
                     "measured CT",
@@ -126,17 +111,17 @@ pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
                 );
                 let top_ct = of
                     .iter()
-                    .flat_map(|s| &s.2)
+                    .flat_map(|r| &r.ct_pairs)
                     .map(|p| p.0)
                     .fold(0.0, f64::max);
                 let top_cp = of
                     .iter()
-                    .flat_map(|s| &s.3)
+                    .flat_map(|r| &r.cp_pairs)
                     .map(|p| p.0)
                     .fold(0.0, f64::max);
-                for (k, s) in of.iter().enumerate() {
-                    ct.add(s.1.clone(), s.2.clone(), Style::Markers, k);
-                    cp.add(s.1.clone(), s.3.clone(), Style::Markers, k);
+                for (k, r) in of.iter().enumerate() {
+                    ct.add(r.propeller.clone(), r.ct_pairs.clone(), Style::Markers, k);
+                    cp.add(r.propeller.clone(), r.cp_pairs.clone(), Style::Markers, k);
                 }
                 ct.add(
                     "equal",

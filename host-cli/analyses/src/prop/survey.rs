@@ -141,11 +141,7 @@ impl Propeller {
             },
             Source::Parametric => {
                 let all = Regressions::fit()?;
-                let others = all
-                    .style(&self.style)
-                    .map(|s| s.propellers.iter().any(|p| *p != self.name))
-                    .unwrap_or(false);
-                let fits = if others {
+                let fits = if self.style_has_another(&all) {
                     Regressions::fit_excluding(&[self.name.as_str()])?
                 } else {
                     all
@@ -168,12 +164,15 @@ impl Propeller {
     /// Whether the parametric source of this propeller was fitted without it.
     pub fn parametric_held_out(&self) -> bool {
         Regressions::fit()
-            .ok()
-            .and_then(|r| {
-                r.style(&self.style)
-                    .ok()
-                    .map(|s| s.propellers.iter().any(|p| *p != self.name))
-            })
+            .map(|all| self.style_has_another(&all))
+            .unwrap_or(false)
+    }
+
+    /// Whether the style's regressions rest on a propeller besides this one, so they can
+    /// be fitted without it.
+    fn style_has_another(&self, all: &Regressions) -> bool {
+        all.style(&self.style)
+            .map(|s| s.propellers.iter().any(|p| *p != self.name))
             .unwrap_or(false)
     }
 }
@@ -202,6 +201,12 @@ pub struct Row {
     pub static_cp_bias_rel: f64,
     pub forward_runs: usize,
     pub points: usize,
+    /// (measured, computed) CT and CP at every forward-flight point the solver gave, for
+    /// the plot.
+    #[serde(skip)]
+    pub ct_pairs: Vec<(f64, f64)>,
+    #[serde(skip)]
+    pub cp_pairs: Vec<(f64, f64)>,
 }
 
 /// (computed − measured)/measured per point, CT (above the floor) and CP.
@@ -246,6 +251,7 @@ pub fn row(
     let (mut ct_abs, mut cp_abs, mut ct_sig, mut cp_sig) = (vec![], vec![], vec![], vec![]);
     let (mut eta_err, mut st_ct, mut st_cp) = (vec![], vec![], vec![]);
     let (mut st_ct_sig, mut st_cp_sig) = (vec![], vec![]);
+    let (mut ct_pairs, mut cp_pairs) = (vec![], vec![]);
     let mut points = 0;
     for r in references {
         let computed: Vec<(f64, f64)> = compare::native(rotor, air, r)
@@ -261,6 +267,12 @@ pub fn row(
             st_ct_sig.push(mean(ct.iter().copied()));
             st_cp_sig.push(mean(cp.iter().copied()));
             continue;
+        }
+        for (&(_, ct_m, cp_m), &(ct_c, cp_c)) in r.points.iter().zip(&computed) {
+            if ct_c.is_finite() {
+                ct_pairs.push((ct_m, ct_c));
+                cp_pairs.push((cp_m, cp_c));
+            }
         }
         ct_abs.push(mean(ct.iter().map(|e| e.abs())));
         cp_abs.push(mean(cp.iter().map(|e| e.abs())));
@@ -291,6 +303,8 @@ pub fn row(
         static_cp_bias_rel: mean(st_cp_sig),
         forward_runs: eta_err.len(),
         points,
+        ct_pairs,
+        cp_pairs,
     }
 }
 

@@ -40,6 +40,10 @@ pub struct FamilyPolar {
     pub alpha_cl_max_rad: f64,
     /// ln of the Reynolds number, for the interpolation every blade element asks for.
     pub ln_reynolds: f64,
+    /// Lift lost against the model's straight line at the largest cl: what the stall
+    /// delay gives back is counted from here, so every stalled element needs it.
+    #[serde(skip)]
+    pub lost_at_cl_max: f64,
 }
 
 /// The family: its airfoil's name and every polar, grouped into sheets of one
@@ -79,6 +83,7 @@ impl FamilyPolar {
             points,
             alpha_cl_max_rad: 0.0,
             ln_reynolds: 0.0,
+            lost_at_cl_max: 0.0,
         };
         p.settle();
         p
@@ -96,6 +101,14 @@ impl FamilyPolar {
             })
             // No points: the model's straight line ends at CLmax.
             .map_or((m.cl_max - m.cl0) / m.cl_alpha_per_rad, |b| b.0);
+        let peak = self.two_d(self.alpha_cl_max_rad).0;
+        self.lost_at_cl_max = self.lost(self.alpha_cl_max_rad, peak);
+    }
+
+    /// Lift lost at α (rad) against the model's straight line.
+    fn lost(&self, alpha_rad: f64, cl: f64) -> f64 {
+        let m = &self.section;
+        m.cl0 + m.cl_alpha_per_rad * alpha_rad - cl
     }
 
     /// The fitted model's incompressible cl and cd at α (rad) and this polar's Reynolds
@@ -113,12 +126,9 @@ impl FamilyPolar {
         let (cl, cd) = self.two_d(alpha_rad);
         let stalled = alpha_rad > self.alpha_cl_max_rad;
         let cl = if stalled && delay > 0.0 {
-            let m = &self.section;
             // Lost against the straight line, less what was lost at the peak: continuous
             // at the peak.
-            let lost = |a: f64, cl: f64| m.cl0 + m.cl_alpha_per_rad * a - cl;
-            let peak = self.two_d(self.alpha_cl_max_rad).0;
-            let given = (lost(alpha_rad, cl) - lost(self.alpha_cl_max_rad, peak)).max(0.0);
+            let given = (self.lost(alpha_rad, cl) - self.lost_at_cl_max).max(0.0);
             cl + delay.min(1.0) * given
         } else {
             cl
@@ -241,6 +251,7 @@ impl Family {
                 points: vec![],
                 alpha_cl_max_rad: 0.0,
                 ln_reynolds: 0.0,
+                lost_at_cl_max: 0.0,
             };
             let ok = (0.01..0.4).contains(&p.thickness)
                 && (0.0..0.15).contains(&p.camber)
