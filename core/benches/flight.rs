@@ -116,6 +116,7 @@ fn mission(c: &mut Criterion) {
         },
         SegmentKind::LoiterUntilDischarged {
             cutoff_multiple: 1.05,
+            reserve_fraction: 0.0,
             speed: SpeedChoice::Fixed(19.812),
             max_duration_s: 40_000.0,
         },

@@ -44,6 +44,7 @@ pub fn itu_mission() -> Option<Mission> {
         }),
         seg(SegmentKind::LoiterUntilDischarged {
             cutoff_multiple: 1.05,
+            reserve_fraction: 0.0,
             speed: SpeedChoice::Fixed(19.812),
             max_duration_s: 36_000.0,
         }),

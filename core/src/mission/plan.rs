@@ -148,10 +148,12 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
         }
         SegmentKind::LoiterUntilDischarged {
             cutoff_multiple,
+            reserve_fraction,
             speed: s,
             max_duration_s,
         } => {
             add("cutoff_multiple", cutoff_multiple, 0.5, 2.0);
+            add("reserve_fraction", reserve_fraction, 0.0, 0.95);
             add("max_duration_s", max_duration_s, POSITIVE, 1e7);
             Some(s)
         }

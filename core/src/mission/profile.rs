@@ -398,8 +398,13 @@ pub(super) enum End {
     GroundDistance(f64),
     AltitudeAbove(Real),
     AltitudeBelow(Real),
-    /// Cell voltage at or below this (V); an infeasible circuit also ends the segment.
-    CellVoltage(Real),
+    /// Cell voltage at or below `cell_v` (V), or the charge used at or above `charge_ah`
+    /// (A·h; infinite: no reserve), whichever comes first; an infeasible circuit also ends
+    /// the segment.
+    Discharged {
+        cell_v: Real,
+        charge_ah: f64,
+    },
 }
 
 /// `cell_voltage` (V) is the cell's at `y`.
@@ -409,7 +414,22 @@ fn end_value(end: End, t: f64, y: &Y, cell_voltage: Real) -> Real {
         End::GroundDistance(x) => r(y.x_ground - x),
         End::AltitudeAbove(h) => y.h - h,
         End::AltitudeBelow(h) => h - y.h,
-        End::CellVoltage(v) => v - cell_voltage,
+        End::Discharged { cell_v, charge_ah } => {
+            let (by_voltage, by_charge) = (cell_v - cell_voltage, r(y.q - charge_ah));
+            if by_charge > by_voltage {
+                by_charge
+            } else {
+                by_voltage
+            }
+        }
+    }
+}
+
+/// Whether a discharge that ended at `y` ended on its reserve rather than its voltage.
+fn on_reserve(end: End, y: &Y, cell_voltage: Real) -> bool {
+    match end {
+        End::Discharged { cell_v, charge_ah } => r(y.q - charge_ah) > cell_v - cell_voltage,
+        _ => false,
     }
 }
 
@@ -469,7 +489,12 @@ impl QuasiRun {
         let (k1, info) = rates(c, kind, &c.st.y)?;
         c.record(&info);
         if end_value(end, c.st.t, &c.st.y, info.cell_voltage) >= 0.0 {
-            return Ok(Err(reason));
+            let on_reserve = on_reserve(end, &c.st.y, info.cell_voltage);
+            return Ok(Err(if on_reserve {
+                EndReason::Reserve
+            } else {
+                reason
+            }));
         }
         Ok(Ok(QuasiRun {
             kind,
@@ -489,7 +514,7 @@ impl QuasiRun {
         c: &mut Ctx<'_, R, NJ, NR>,
     ) -> Result<Next, FlightError> {
         let (kind, end) = (self.kind, self.end);
-        let voltage_end = matches!(end, End::CellVoltage(_));
+        let voltage_end = matches!(end, End::Discharged { .. });
         count_step(&mut self.steps, c.st.segment)?;
         if c.st.t >= self.t_limit {
             return if voltage_end {
@@ -548,6 +573,8 @@ impl QuasiRun {
                     let short = end_value(end, c.st.t, &c.st.y, i1.cell_voltage) < -1e-3;
                     return Ok(Some(if voltage_end && short {
                         EndReason::PowerLimit
+                    } else if on_reserve(end, &c.st.y, i1.cell_voltage) {
+                        EndReason::Reserve
                     } else {
                         self.reason
                     }));

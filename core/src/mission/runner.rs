@@ -385,16 +385,23 @@ impl MissionState {
             }
             SegmentKind::LoiterUntilDischarged {
                 cutoff_multiple,
+                reserve_fraction,
                 speed,
                 max_duration_s,
             } => {
                 let speed = c.speed(speed)?;
-                let v_end = cutoff_multiple * c.v.powertrain.pack.cutoff_v();
+                let pack = &c.v.powertrain.pack;
+                let cell_v = cutoff_multiple * pack.cutoff_v();
+                let charge_ah = if reserve_fraction > 0.0 {
+                    wide((1.0 - reserve_fraction) * pack.rated_capacity_ah())
+                } else {
+                    f64::INFINITY
+                };
                 let level = c.level(speed)?;
                 quasi(
                     c,
                     level,
-                    End::CellVoltage(v_end),
+                    End::Discharged { cell_v, charge_ah },
                     s.level_step_s,
                     EndReason::CellVoltage,
                     max_duration_s,

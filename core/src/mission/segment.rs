@@ -64,9 +64,12 @@ pub enum SegmentKind {
         duration_s: Real,
         speed: SpeedChoice,
     },
-    /// Steady level flight until the cell voltage falls to `cutoff_multiple × cutoff`.
+    /// Steady level flight until the cell voltage falls to `cutoff_multiple × cutoff`,
+    /// or, sooner, until the charge used reaches `1 − reserve_fraction` of the pack's
+    /// rated capacity (a landing reserve; 0: none).
     LoiterUntilDischarged {
         cutoff_multiple: Real,
+        reserve_fraction: Real,
         speed: SpeedChoice,
         max_duration_s: Real,
     },
@@ -119,6 +122,8 @@ pub enum EndReason {
     Distance,
     Duration,
     CellVoltage,
+    /// The charge used reached the segment's reserve.
+    Reserve,
     Speed,
     /// Thrust met drag: the maximum speed at that throttle.
     MaxSpeed,
@@ -138,6 +143,7 @@ impl EndReason {
             EndReason::Distance => "distance",
             EndReason::Duration => "duration",
             EndReason::CellVoltage => "cell_voltage",
+            EndReason::Reserve => "reserve",
             EndReason::Speed => "speed",
             EndReason::MaxSpeed => "max_speed",
             EndReason::TurnComplete => "turn_complete",

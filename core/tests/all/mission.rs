@@ -35,6 +35,7 @@ fn itu_mission(settings: MissionSettings) -> Mission {
         },
         SegmentKind::LoiterUntilDischarged {
             cutoff_multiple: 1.05,
+            reserve_fraction: 0.0,
             speed: SpeedChoice::Fixed(19.812),
             max_duration_s: 40_000.0,
         },
@@ -104,6 +105,52 @@ fn the_itu_mission_flies_and_adds_up() {
             .windows(2)
             .all(|w| w[1].time_s >= w[0].time_s && w[1].energy_wh >= w[0].energy_wh)
     );
+}
+
+/// A landing reserve ends the loiter when the charge used reaches the rest of the rated
+/// capacity, placed inside its step like the voltage end; the voltage then is above the
+/// 1.05 × cutoff the reserve-free flight ended at.
+#[test]
+fn a_reserve_ends_the_loiter_on_the_charge_used() {
+    let v = wing();
+    let rated = f64::from(v.powertrain().pack().rated_capacity_ah());
+    let full = run(
+        &v,
+        &itu_mission(MissionSettings::default()),
+        &mut NullRecorder,
+    )
+    .unwrap();
+    let with_reserve = |fraction: Real| {
+        let mut m = itu_mission(MissionSettings::default());
+        let mut segments: heapless::Vec<Segment, 16> = m.segments().iter().cloned().collect();
+        if let Some(SegmentKind::LoiterUntilDischarged {
+            reserve_fraction, ..
+        }) = segments.last_mut().map(|s| &mut s.kind)
+        {
+            *reserve_fraction = fraction;
+        }
+        m = Mission::new(&segments, MissionSettings::default()).unwrap();
+        let mut rec = Keep::default();
+        let s = run(&v, &m, &mut rec).unwrap();
+        (s, rec.0)
+    };
+    for fraction in [0.2, 0.5] {
+        let (s, steps) = with_reserve(fraction);
+        assert_eq!(s.segments[2].end_reason, EndReason::Reserve, "{fraction}");
+        let last = steps.last().unwrap();
+        // 10 ms of the end time at about 1.2 A per cell: 3e-6 of the capacity.
+        assert_rel(
+            last.capacity_used_ah,
+            (1.0 - f64::from(fraction)) * rated,
+            1e-5,
+        );
+        assert!(last.cell_voltage_v > 1.05 * 2.75 + 0.05, "{last:?}");
+        assert!(s.total_time_s < full.total_time_s);
+    }
+    // A reserve the voltage reaches first changes nothing.
+    let (s, _) = with_reserve(0.001);
+    assert_eq!(s.total_time_s, full.total_time_s);
+    assert_ne!(s.segments[2].end_reason, EndReason::Reserve);
 }
 
 #[test]
@@ -378,7 +425,7 @@ proptest! {
         let v = wing();
         let loiter = |v: &tailless_core::vehicle::Vehicle| {
             let mut segments: heapless::Vec<Segment, 16> = heapless::Vec::new();
-            segments.push(seg(SegmentKind::LoiterUntilDischarged { cutoff_multiple: 1.05, speed: SpeedChoice::Fixed(20.0), max_duration_s: 40_000.0 })).unwrap();
+            segments.push(seg(SegmentKind::LoiterUntilDischarged { cutoff_multiple: 1.05, reserve_fraction: 0.0, speed: SpeedChoice::Fixed(20.0), max_duration_s: 40_000.0 })).unwrap();
             run(v, &Mission::new(&segments, MissionSettings::default()).unwrap(), &mut NullRecorder).unwrap().total_time_s
         };
         let light = loiter(&v);

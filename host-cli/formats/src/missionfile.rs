@@ -26,6 +26,19 @@ fn duration_s(s: &str) -> Result<f64, String> {
         .map_err(|_| format!("'{s}' is not a duration (s, min, h)"))
 }
 
+/// A fraction: "20 %" or 0.2.
+fn fraction(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let (n, f) = match t.strip_suffix('%') {
+        Some(n) => (n, 0.01),
+        None => (t, 1.0),
+    };
+    n.trim()
+        .parse::<f64>()
+        .map(|v| v * f)
+        .map_err(|_| format!("'{s}' is not a fraction (\"20 %\" or 0.2)"))
+}
+
 fn energy_j(s: &str) -> Result<f64, String> {
     let t = s.trim();
     let (n, f) = if let Some(n) = t.strip_suffix("kJ") {
@@ -60,7 +73,7 @@ const KIND_KEYS: [(&str, &[&str]); 10] = [
     ("loiter", &["duration", "speed"]),
     (
         "loiter_until_discharged",
-        &["cutoff_multiple", "speed", "max_duration"],
+        &["cutoff_multiple", "reserve", "speed", "max_duration"],
     ),
     ("glide", &["to_altitude", "speed"]),
     ("landing", &["ground_cl", "braking_friction", "free_roll"]),
@@ -207,6 +220,7 @@ fn read(table: &Table, origin: &Path) -> Result<Mission> {
             },
             "loiter_until_discharged" => SegmentKind::LoiterUntilDischarged {
                 cutoff_multiple: r(f.number("cutoff_multiple", Some(1.0), 1.0, 2.0)?),
+                reserve_fraction: r(reserve(&f)?),
                 speed: f.speed()?,
                 max_duration_s: r(f.quantity("max_duration", duration_s)?.unwrap_or(86_400.0)),
             },
@@ -252,6 +266,18 @@ fn read(table: &Table, origin: &Path) -> Result<Mission> {
     }
     // The core checks every setting and segment field against its range.
     Mission::new(&segments, settings).map_err(|e| anyhow!("mission file {}: {e}", origin.display()))
+}
+
+/// A discharge's landing reserve, a fraction of the pack's rated capacity in [0, 0.95].
+fn reserve(f: &Fields) -> Result<f64> {
+    let v = f.quantity("reserve", fraction)?.unwrap_or(0.0);
+    if !(0.0..=0.95).contains(&v) {
+        bail!(
+            "{}: reserve {v} is outside [0, 0.95] of the pack's rated capacity",
+            f.at
+        );
+    }
+    Ok(v)
 }
 
 pub fn load(path: &Path) -> Result<Mission> {

@@ -195,6 +195,41 @@ fn performance_commands() {
     assert!(f(&b, "endurance_s") > 3600.0 && f(&b, "range_m") > 50_000.0);
 }
 
+/// `reserve = "20 %"` on the ITU loiter: it ends on the reserve, with 80 % of the pack's
+/// 32 A·h used; out of range, the error names the segment, the field and the range.
+#[test]
+fn a_landing_reserve_in_the_mission_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.toml");
+    let text = std::fs::read_to_string(itu("mission.toml")).unwrap();
+    let with = |reserve: &str| {
+        let t = text.replace(
+            "cutoff_multiple = 1.05",
+            &format!("cutoff_multiple = 1.05\nreserve = {reserve}"),
+        );
+        std::fs::write(&m, t).unwrap();
+    };
+    with("\"20 %\"");
+    let args = [
+        "mission",
+        "--vehicle",
+        &itu("bundle.bin"),
+        "--mission",
+        m.to_str().unwrap(),
+    ];
+    let out = json(&args);
+    let loiter = &out["segments"][2];
+    assert_eq!(loiter["end_reason"], "reserve", "{loiter}");
+    let used = loiter["capacity_used_end_ah"].as_f64().unwrap();
+    assert!((used - 0.8 * 32.0).abs() < 1e-3, "{used}");
+    with("0.96");
+    let e = fails(&args);
+    assert!(
+        e.contains("loiter_until_discharged") && e.contains("reserve") && e.contains("0.95"),
+        "{e}"
+    );
+}
+
 #[test]
 fn a_vehicle_bundle_flies_the_same_mission() {
     let dir = tempfile::tempdir().unwrap();
