@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tailless_core::Real;
 use tailless_core::battery::{Cell, CellParams, Dynamics, EcmParams, Pack};
+use tailless_core::math::Scalar;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -139,6 +140,55 @@ impl CellFile {
         Ok(pack)
     }
 
+    /// This cell taken at a nominal capacity of `capacity_ah` (A·h), as `k` =
+    /// `capacity_ah` / its own nominal capacity of it in parallel taken as one cell:
+    /// charges, currents' scales, heat capacity and mass × k; resistances, the
+    /// exponential and linear rates per A·h and the thermal resistance ÷ k; voltages,
+    /// time constants and the temperature laws unchanged. At k times the current and
+    /// charge it gives the original cell's voltage (Peukert's `Q0^p/(I·H)^(p−1)` scales
+    /// by k too). What a designer asks of "the same chemistry at 8 A·h".
+    pub fn at_capacity(&self, capacity_ah: f64) -> Result<Self> {
+        let p0 = &self.params;
+        let nominal = p0.nominal_capacity_ah.unwrap_or(p0.capacity_ah).to_f64();
+        if !(capacity_ah.is_finite() && capacity_ah > 0.0) {
+            return Err(anyhow!(
+                "cell {}: cell_capacity {capacity_ah} A·h must be above 0",
+                self.name
+            ));
+        }
+        let k = capacity_ah / nominal;
+        let up = |v: Real| Real::of(v.to_f64() * k);
+        let down = |v: Real| Real::of(v.to_f64() / k);
+        let mut f = self.clone();
+        let p = &mut f.params;
+        p.capacity_ah = up(p.capacity_ah);
+        p.nominal_capacity_ah = Some(Real::of(capacity_ah));
+        p.b_per_ah = down(p.b_per_ah);
+        p.c_v_per_ah = down(p.c_v_per_ah);
+        p.r0_ohm = p.r0_ohm.map(down);
+        p.gamma_ah_per_k = up(p.gamma_ah_per_k);
+        p.mass_kg = p.mass_kg.map(up);
+        if let Some(d) = f.dynamics.as_mut() {
+            d.polarization_ohm = down(d.polarization_ohm);
+            d.rc_ohm = d.rc_ohm.map(down);
+            d.heat_capacity_j_per_k = up(d.heat_capacity_j_per_k);
+            d.thermal_resistance_k_per_w = down(d.thermal_resistance_k_per_w);
+        }
+        if let Some(e) = f.ecm.as_mut() {
+            for t in [&mut e.r0_ohm, &mut e.r1_ohm, &mut e.r2_ohm] {
+                *t = t.map(|row| row.map(down));
+            }
+            e.capacity_ah = e.capacity_ah.map(up);
+            e.r0_current_a = up(e.r0_current_a);
+            e.hysteresis_per_ah = down(e.hysteresis_per_ah);
+            e.heat_capacity_j_per_k = up(e.heat_capacity_j_per_k);
+            e.thermal_resistance_k_per_w = down(e.thermal_resistance_k_per_w);
+        }
+        f.name = format!("{} at {capacity_ah} A·h", self.name);
+        f.source = format!("{} (rescaled × {k:.4} from {nominal} A·h)", self.source);
+        Ok(f)
+    }
+
     /// TOML text, with `comment` lines (provenance) above it.
     pub fn to_toml(&self, comment: &str) -> Result<String> {
         let mut out = String::new();
@@ -166,6 +216,56 @@ mod tests {
                 "{name} must say where its numbers come from"
             );
         }
+    }
+
+    /// The 18650PF (2.9 A·h) at 8 A·h: at 8/2.9 times the charge and current it gives the
+    /// original's voltage on both its models, warm and cold, to f32 rounding; scaling the
+    /// capacity alone (the resistance left) is 40–130 mV off at these currents.
+    #[test]
+    fn a_cell_at_another_capacity_is_that_many_of_it_in_parallel() {
+        use tailless_core::battery::DynamicState;
+        let f = CellFile::load("panasonic-18650pf").unwrap();
+        let big = f.at_capacity(8.0).unwrap();
+        let k = 8.0 / 2.9;
+        let mut capacity_only = f.clone();
+        capacity_only.params.capacity_ah = Real::of(capacity_only.params.capacity_ah.to_f64() * k);
+        capacity_only.params.nominal_capacity_ah = Some(Real::of(8.0));
+        for model in [CellModel::Tremblay, CellModel::Ecm] {
+            let one = f.pack(1, 1, model, None).unwrap();
+            let scaled = big.pack(1, 1, model, None).unwrap();
+            assert!(
+                (scaled.rated_capacity_ah().to_f64() / one.rated_capacity_ah().to_f64() / k - 1.0)
+                    .abs()
+                    < 1e-6
+            );
+            for (q, i, t) in [
+                (0.3, 1.0, 298.15),
+                (1.5, 5.0, 298.15),
+                (2.2, 3.0, 278.15),
+                (1.0, 8.0, 263.15),
+            ] {
+                let v = |p: &Pack, m: f64| {
+                    p.voltage_in_state_v(
+                        Real::of(q * m),
+                        Real::of(i * m),
+                        Real::of(t),
+                        &DynamicState::rest(),
+                    )
+                    .unwrap()
+                    .to_f64()
+                };
+                let (v1, vk) = (v(&one, 1.0), v(&scaled, k));
+                assert!(
+                    (vk - v1).abs() < 2e-5,
+                    "{model:?} {q} {i} {t}: {v1} vs {vk}"
+                );
+                if model == CellModel::Tremblay {
+                    let crude = v(&capacity_only.pack(1, 1, model, None).unwrap(), k);
+                    assert!((crude - v1).abs() > 0.03, "{q} {i}: {crude} vs {v1}");
+                }
+            }
+        }
+        assert!(f.at_capacity(0.0).is_err());
     }
 
     #[test]

@@ -5,7 +5,7 @@
 
 use crate::cellfile::{CellFile, CellModel};
 use crate::propmap::{self, Coverage, Measured};
-use crate::regress;
+use crate::{regress, units};
 use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -63,6 +63,11 @@ pub struct BatterySpec {
     /// has them, else Tremblay's `[params]`), `tremblay` or `ecm`.
     #[serde(default)]
     pub model: CellModel,
+    /// The cell taken at this nominal capacity ("8 Ah", "8000 mAh"): the cell file's
+    /// charges scaled and its resistances divided by the same factor, as that many of it
+    /// in parallel ([`CellFile::at_capacity`]). Absent: the cell as its file gives it.
+    #[serde(default)]
+    pub cell_capacity: Option<String>,
     pub series: u16,
     pub parallel: u16,
 }
@@ -359,6 +364,16 @@ impl DriveFile {
             CellFile::load(&self.battery.cell)?
         };
         let b = &self.battery;
+        let cell_file = match &b.cell_capacity {
+            Some(text) => {
+                let ah = units::capacity_ah(text)
+                    .map_err(|e| anyhow!("battery.cell_capacity = \"{text}\": {e}"))?;
+                cell_file
+                    .at_capacity(ah)
+                    .map_err(|e| anyhow!("battery: {e:#}"))?
+            }
+            None => cell_file,
+        };
         let pack = cell_file
             .pack(b.series, b.parallel, b.model, b.dynamics)
             .map_err(|e| anyhow!("battery: {e:#}"))?;
