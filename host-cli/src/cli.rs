@@ -72,6 +72,31 @@ pub enum Command {
     /// packing, mass, Xfoil, AVL, propeller map, bundle, mission), one record per case as
     /// it completes; resumable, and shardable over a cluster (`merge` joins the shards).
     Explore(ExploreArgs),
+    /// An endurance's error budget: each modelling choice (wing drag, pod allowance,
+    /// propeller, cell, secondary load, end condition) switched to its other options one
+    /// at a time, every case through the tables and the mission, and each one's share of
+    /// the distance to the budget's targets.
+    Budget(BudgetArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct BudgetArgs {
+    /// Budget file (TOML): the aircraft, the targets, each choice's other options (see
+    /// tables/itu-tailless/budget.toml).
+    pub budget: PathBuf,
+    /// Output directory: budget.md, budget.csv, budget.svg, budget.json, and each case's
+    /// files and runs under cases/.
+    #[arg(long, short = 'o')]
+    pub out: PathBuf,
+    /// Where Xfoil and AVL results are cached by content (default `OUT/cache`).
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+    /// Also write the table into this Markdown file, between its
+    /// `<!-- tailless budget: begin -->` and `<!-- tailless budget: end -->` lines.
+    #[arg(long)]
+    pub readme: Option<PathBuf>,
+    #[command(flatten)]
+    pub tools: ToolArgs,
 }
 
 #[derive(Debug, Args)]

@@ -3,6 +3,7 @@
 //! "min_power" or "min_thrust".
 
 use crate::fields::Fields;
+use crate::units::{duration_s, fraction};
 use crate::{keys, units};
 use anyhow::{Result, anyhow, bail};
 use std::path::Path;
@@ -10,34 +11,6 @@ use tailless_core::Real;
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, MissionSettings, Segment, SegmentKind};
 use toml::{Table, Value};
-
-fn duration_s(s: &str) -> Result<f64, String> {
-    let t = s.trim();
-    for (suffix, f) in [("min", 60.0), ("h", 3600.0), ("s", 1.0)] {
-        if let Some(n) = t.strip_suffix(suffix) {
-            return n
-                .trim()
-                .parse::<f64>()
-                .map(|v| v * f)
-                .map_err(|_| format!("'{s}' is not a duration"));
-        }
-    }
-    t.parse::<f64>()
-        .map_err(|_| format!("'{s}' is not a duration (s, min, h)"))
-}
-
-/// A fraction: "20 %" or 0.2.
-fn fraction(s: &str) -> Result<f64, String> {
-    let t = s.trim();
-    let (n, f) = match t.strip_suffix('%') {
-        Some(n) => (n, 0.01),
-        None => (t, 1.0),
-    };
-    n.trim()
-        .parse::<f64>()
-        .map(|v| v * f)
-        .map_err(|_| format!("'{s}' is not a fraction (\"20 %\" or 0.2)"))
-}
 
 fn energy_j(s: &str) -> Result<f64, String> {
     let t = s.trim();

@@ -229,6 +229,35 @@ pub fn angle_rad(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Duration in seconds from s, min, h; bare: s.
+pub fn duration_s(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    for (suffix, f) in [("min", 60.0), ("h", 3600.0), ("s", 1.0)] {
+        if let Some(n) = t.strip_suffix(suffix) {
+            return n
+                .trim()
+                .parse::<f64>()
+                .map(|v| v * f)
+                .map_err(|_| format!("'{s}' is not a duration"));
+        }
+    }
+    t.parse::<f64>()
+        .map_err(|_| format!("'{s}' is not a duration (s, min, h)"))
+}
+
+/// A fraction: "20 %" or 0.2.
+pub fn fraction(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let (n, f) = match t.strip_suffix('%') {
+        Some(n) => (n, 0.01),
+        None => (t, 1.0),
+    };
+    n.trim()
+        .parse::<f64>()
+        .map(|v| v * f)
+        .map_err(|_| format!("'{s}' is not a fraction (\"20 %\" or 0.2)"))
+}
+
 /// A plain finite number (RPM, an advance ratio: quantities with no unit to choose).
 pub fn number(s: &str) -> Result<f64, String> {
     s.trim()

@@ -4,6 +4,7 @@ mod aero;
 mod atmosphere;
 mod battery;
 mod battery_ecm;
+mod budget;
 mod drive;
 mod estimate;
 mod explore;
@@ -55,6 +56,7 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Drive(DriveCommand::Check(a)) => drive::check(a),
         Command::Motor(MotorCommand::Fit(a)) => motor::fit(a),
         Command::Robustness(a) => robustness::run(a),
+        Command::Budget(a) => budget::run(a),
         Command::Explore(a) => match &a.command {
             Some(ExploreCommand::Merge(m)) => explore::merge(m),
             Some(ExploreCommand::Report(r)) => explore::report(r),

@@ -36,7 +36,7 @@ fn settings(a: &TablesArgs) -> Settings {
     }
 }
 
-fn tools(t: &ToolArgs) -> Tools {
+pub(crate) fn tools(t: &ToolArgs) -> Tools {
     Tools {
         xfoil: t.xfoil.clone(),
         avl: t.avl.clone(),

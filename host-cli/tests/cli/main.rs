@@ -76,6 +76,7 @@ mod atmosphere;
 mod battery;
 mod bench;
 mod browser_api;
+mod budget;
 mod errors;
 mod estimate;
 mod explore;

@@ -86,7 +86,7 @@ impl Shared {
 
 /// File paths in a definition made absolute (those naming a file beside it), so the
 /// case's copy, written elsewhere, names the same files.
-fn absolutize(t: &mut toml::Table, dir: &Path) {
+pub(crate) fn absolutize(t: &mut toml::Table, dir: &Path) {
     fn walk(v: &mut toml::Value, dir: &Path) {
         match v {
             toml::Value::String(s) => {

@@ -11,6 +11,7 @@ mod report;
 mod study;
 mod surrogate;
 
+pub(crate) use case::absolutize;
 pub use report::report;
 
 use crate::cli::{ExploreMergeArgs, ExploreRunArgs};
