@@ -1,6 +1,6 @@
 //! Every parser of outside input on the host — discharge logs, propeller files (APC
-//! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission and
-//! aircraft TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on
+//! PER3, UIUC, CSV grids, then the map built from them), cell, drive, mission,
+//! budget and aircraft TOML, blade geometries (UIUC, APC PE0, XROTOR decks, then a solver point on
 //! what they give), XROTOR output, Xfoil polars and stdout, AVL's FT/ST/FS (strips)/eigenvalue
 //! listings and its stdout (mode vectors, C1 setups), thrust-stand logs (Tyto and plain
 //! CSV), blade-section families (then a blade reading one) — must answer any text with a value or an error, never a panic. The first byte
@@ -12,6 +12,7 @@ use std::path::Path;
 use tailless::battery::cellfile::CellFile;
 use tailless::battery::discharge::Discharge;
 use tailless::bench::BenchLog;
+use tailless::commands::budget::file::Budget;
 use tailless::definition::Aircraft;
 use tailless::flight::missionfile;
 use tailless::prop::bemt::{Air, Rotor};
@@ -71,6 +72,7 @@ fuzz_target!(|data: &[u8]| {
         }
         6 => {
             let _ = missionfile::parse(&text, Path::new("mission.toml"));
+            let _ = Budget::parse(&text, Path::new("tables/itu-tailless/budget.toml"));
         }
         7 => {
             if let Ok(ac) =

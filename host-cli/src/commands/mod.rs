@@ -4,7 +4,7 @@ mod aero;
 mod atmosphere;
 mod battery;
 mod battery_ecm;
-mod budget;
+pub mod budget;
 mod drive;
 mod estimate;
 mod explore;

@@ -114,9 +114,14 @@ impl Budget {
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read budget file {}", path.display()))?;
+        Self::parse(&text, path)
+    }
+
+    /// A budget file's text; `path` is where it was read (its paths are relative to it).
+    pub fn parse(text: &str, path: &Path) -> Result<Self> {
         let at = format!("budget file {}", path.display());
-        let raw: Raw = toml::from_str(&text)
-            .map_err(|e| tailless_formats::keys::toml_error(&at, &text, &e))?;
+        let raw: Raw =
+            toml::from_str(text).map_err(|e| tailless_formats::keys::toml_error(&at, text, &e))?;
         let dir = path.parent().unwrap_or(Path::new("."));
         let resolve = |s: &str| -> Result<PathBuf> {
             let p = dir.join(s);

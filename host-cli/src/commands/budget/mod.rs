@@ -7,7 +7,7 @@
 //! nothing is fitted to a target.
 
 mod case;
-mod file;
+pub mod file;
 mod report;
 
 use crate::cli::BudgetArgs;
