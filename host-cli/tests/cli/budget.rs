@@ -78,11 +78,27 @@ fn the_budget_reproduces_the_committed_rows() {
         serde_json::from_str(&std::fs::read_to_string(itu("budget/budget.json")).unwrap()).unwrap();
     let (now, then) = (rows(&v), rows(&committed));
     assert_eq!(now.len() + 1, then.len(), "{now:?}");
+    // The committed budget is the default f32 core's, bit for bit; an f64 core agrees to
+    // its rounding.
+    let f32_core = std::mem::size_of::<tailless_core::Real>() == 4;
     for (k, row) in &now {
-        assert_eq!(Some(row), then.get(k), "{k:?}");
+        let old = &then[k];
+        if f32_core {
+            assert_eq!(row, old, "{k:?}");
+        } else {
+            assert!(
+                (row.0 / old.0 - 1.0).abs() < 1e-5 && row.3 == old.3,
+                "{k:?}: {row:?} vs {old:?}"
+            );
+        }
     }
     let base = f(&v["baseline"], "endurance_s");
-    assert_eq!(base, f(&committed["baseline"], "endurance_s"));
+    let committed_base = f(&committed["baseline"], "endurance_s");
+    assert!(if f32_core {
+        base == committed_base
+    } else {
+        (base / committed_base - 1.0).abs() < 1e-5
+    });
     // The secondary load is drawn at the pack's voltage (about 4 V a cell over the
     // loiter): 1 A more is 18-21 W more, and the pack gives the same energy within 2 %
     // whatever draws it; the endurance then goes as energy over power.

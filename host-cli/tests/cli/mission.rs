@@ -210,10 +210,11 @@ fn a_landing_reserve_in_the_mission_file() {
         std::fs::write(&m, t).unwrap();
     };
     with("\"20 %\"");
+    // The vehicle file, not the bundle: an f64 core refuses the f32 bundle.
     let args = [
         "mission",
         "--vehicle",
-        &itu("bundle.bin"),
+        &itu("vehicle.toml"),
         "--mission",
         m.to_str().unwrap(),
     ];
