@@ -48,7 +48,13 @@ fn the_itu_mission_prints_its_summary_and_plots() {
         assert!(s["end_reason"].is_string());
     }
     assert!((f(&segs[1], "altitude_end_m") - 304.8).abs() < 0.05);
-    assert!(f(&v, "total_time_s") > 3600.0);
+    // The analytic stand-in's endurance (README: 16 098 s); its loiter's balance is the
+    // bundle's, checked in `the_itu_loiter_is_its_energy_balance`.
+    assert!(
+        (f(&v, "total_time_s") / 16_098.0 - 1.0).abs() < 1e-3,
+        "{}",
+        v["total_time_s"]
+    );
     assert_eq!(
         std::fs::read_to_string(csv).unwrap().lines().count() as u64,
         v["steps"].as_u64().unwrap() + 1
@@ -98,6 +104,122 @@ fn itu_endurance_is_within_1e4_of_a_tiny_step_reference() {
     eprintln!("ITU endurance {default} s, reference {reference} s, relative {rel:.2e}");
     // RK4 at the default steps: 1.6e-5; explicit Euler would be about 2e-3.
     assert!(rel < 1e-4, "{default} s vs {reference} s: {rel:.2e}");
+}
+
+/// The ITU loiter on the committed bundle against a balance worked by hand from other
+/// commands than the mission's:
+/// - the drag at 65 ft/s and 1000 ft from bundle.json's headline fits (CD0 = a·Re^b and the
+///   induced k1, k2): CL 0.418, Re 4.21e5, CD 0.0217, 3.86 N;
+/// - the pack power for that thrust from `tailless propulsion`, half-way through the pack
+///   (127.6 W);
+/// - the pack energy from the climb's end down to 1.05 × cutoff at that current, Simpson on
+///   the cell's static curve (588 W·h).
+///
+/// Energy over power is the loiter's time: 16 599 s against the mission's 16 588 s. The fits
+/// stand for the tables the core reads and the power is taken at one charge, so 1 % is
+/// the tolerance (0.07 % measured).
+#[test]
+fn the_itu_loiter_is_its_energy_balance() {
+    let twin: Value =
+        serde_json::from_str(&std::fs::read_to_string(itu("bundle.json")).unwrap()).unwrap();
+    let (h, v) = (&twin["headline"], &twin["vehicle"]);
+    let air = json(&["atmosphere", "--altitude", "1000ft"]);
+    let (rho, nu, t_k) = (
+        f(&air, "density_kg_m3"),
+        f(&air, "kinematic_viscosity_m2_s"),
+        f(&air, "temperature_k"),
+    );
+    let speed = 65.0 * 0.3048;
+    let (area, mac) = (f(v, "reference_area_m2"), f(v, "mac_m"));
+    let weight = f(v, "mass_kg") * 9.80665;
+    let q = 0.5 * rho * speed * speed;
+    let cl = weight / (q * area);
+    let re = speed * mac / nu;
+    let cd = f(h, "cd0_a") * re.powf(f(h, "cd0_b")) + f(h, "k1") * cl + f(h, "k2") * cl * cl;
+    let drag = q * area * cd;
+    assert!(
+        (cl - 0.418).abs() < 1e-3 && (drag - 3.86).abs() < 0.01,
+        "{cl} {drag}"
+    );
+    // The mission flies the bundle: an f64 core reads its own bundle, made from the same
+    // vehicle, so the balance is checked on the default core only.
+    if std::mem::size_of::<tailless_core::Real>() != 4 {
+        return;
+    }
+    let m = json(&[
+        "mission",
+        "--vehicle",
+        &itu("bundle.bin"),
+        "--mission",
+        &itu("mission.toml"),
+    ]);
+    let segs = m["segments"].as_array().unwrap();
+    let loiter = &segs[2];
+    let (q_start, q_end_mission) = (
+        f(&segs[1], "capacity_used_end_ah"),
+        f(loiter, "capacity_used_end_ah"),
+    );
+    let p = json(&[
+        "propulsion",
+        "--drive",
+        &itu("drive.toml"),
+        "--thrust",
+        &format!("{drag}N"),
+        "--airspeed",
+        "65ft/s",
+        "--altitude",
+        "1000ft",
+        "--capacity-used",
+        &format!("{}Ah", 0.5 * (q_start + q_end_mission)),
+    ]);
+    let power_w = f(&p, "electrical_power_w");
+    let cell_a = f(&p, "cell_current_a");
+    let cell = tailless::battery::cellfile::CellFile::load("li-ion-8000-16c")
+        .unwrap()
+        .cell()
+        .unwrap();
+    use tailless_core::math::Scalar;
+    let volts = |q_ah: f64| {
+        cell.voltage_v(
+            tailless_core::Real::of(q_ah),
+            tailless_core::Real::of(cell_a),
+            tailless_core::Real::of(t_k),
+        )
+        .unwrap()
+        .to_f64()
+    };
+    let end_v = 1.05 * cell.cutoff_v().to_f64();
+    let q_end = cell
+        .capacity_to_voltage_ah(
+            tailless_core::Real::of(end_v),
+            tailless_core::Real::of(cell_a),
+            tailless_core::Real::of(t_k),
+        )
+        .unwrap()
+        .to_f64();
+    // Per cell from the climb's end (4 in parallel), 20 cells: Simpson over 200 intervals.
+    let (a, b, n) = (q_start / 4.0, q_end, 200);
+    let step = (b - a) / f64::from(n);
+    let sum: f64 = (0..=n)
+        .map(|k| {
+            let w = if k == 0 || k == n {
+                1.0
+            } else if k % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            w * volts(a + step * f64::from(k))
+        })
+        .sum();
+    let energy_wh = 20.0 * sum * step / 3.0;
+    let balance_s = energy_wh * 3600.0 / power_w;
+    let flown_s = f(loiter, "duration_s");
+    assert!(
+        (balance_s / flown_s - 1.0).abs() < 0.01,
+        "loiter {flown_s} s, balance {balance_s} s ({energy_wh} W·h at {power_w} W)"
+    );
+    assert!((f(loiter, "energy_wh") / energy_wh - 1.0).abs() < 0.01);
 }
 
 #[test]
@@ -154,6 +276,31 @@ fn performance_commands() {
         (f(&stall, "stall_speed_m_s") - 13.70).abs() < 0.01,
         "{stall}"
     );
+    // The stand-in's polar by hand (vehicle.toml: CD0 = 0.198·Re^−0.2, k2 = 0.04555,
+    // S 0.7605 m², MAC 0.30823 m, 7.573 kg), in the air `tailless atmosphere` gives.
+    let weight = 7.573 * 9.80665;
+    let drag = |altitude: &str, speed: f64, lift: f64| {
+        let air = json(&["atmosphere", "--altitude", altitude]);
+        let q = 0.5 * f(&air, "density_kg_m3") * speed * speed;
+        let re = speed * 0.30823 / f(&air, "kinematic_viscosity_m2_s");
+        let cl = lift / (q * 0.7605);
+        q * 0.7605 * (0.198 * re.powf(-0.2) + 0.04555 * cl * cl)
+    };
+    let thrust = |altitude: &str, speed: f64, throttle: &str| {
+        let p = json(&[
+            "propulsion",
+            "--drive",
+            &itu("drive.toml"),
+            "--throttle",
+            throttle,
+            "--airspeed",
+            &format!("{speed}m/s"),
+            "--altitude",
+            altitude,
+        ]);
+        f(&p, "thrust_n")
+    };
+    // Maximum speed: full-throttle thrust from the drive meets the hand-worked drag there.
     let max = json(&[
         "performance",
         "max-speed",
@@ -162,7 +309,14 @@ fn performance_commands() {
         "--altitude",
         "1000ft",
     ]);
-    assert!(f(&max, "max_speed_m_s") > 20.0);
+    let v_max = f(&max, "max_speed_m_s");
+    let (t, d) = (thrust("1000ft", v_max, "1"), drag("1000ft", v_max, weight));
+    assert!(
+        (t / d - 1.0).abs() < 2e-3,
+        "{v_max} m/s: thrust {t} N, drag {d} N"
+    );
+    // Climb at 55 ft/s, 0.8 throttle: the drive's thrust, the drag at the lift the
+    // climb angle leaves, and both force balances; the rate is V·sin γ.
     let climb = json(&[
         "performance",
         "climb",
@@ -173,7 +327,23 @@ fn performance_commands() {
         "--throttle",
         "0.8",
     ]);
-    assert!(f(&climb, "rate_of_climb_m_s") > 0.5);
+    let (v, gamma) = (55.0 * 0.3048, f(&climb, "gamma_deg").to_radians());
+    let t = thrust("0", v, "0.8");
+    assert!(
+        (t / f(&climb, "thrust_n") - 1.0).abs() < 1e-4,
+        "{t} {climb}"
+    );
+    // The two balances, rotated onto the flight path: L = W cos γ and T − D = W sin γ.
+    let d = drag("0", v, weight * gamma.cos());
+    assert!(
+        ((t - d) - weight * gamma.sin()).abs() < 2e-3 * weight,
+        "T − D {} N against W sin γ {} N",
+        t - d,
+        weight * gamma.sin()
+    );
+    assert!((f(&climb, "rate_of_climb_m_s") - v * gamma.sin()).abs() < 1e-6);
+    // Ceiling: at the altitude found, the best climb (at the minimum-power speed) is the
+    // 100 ft/min that defines it.
     let ceiling = json(&[
         "performance",
         "ceiling",
@@ -182,7 +352,21 @@ fn performance_commands() {
         "--throttle",
         "0.7",
     ]);
-    assert!(f(&ceiling, "ceiling_m") > 1000.0);
+    let h = f(&ceiling, "ceiling_m");
+    let at = json(&[
+        "performance",
+        "climb",
+        "--vehicle",
+        &veh,
+        "--throttle",
+        "0.7",
+        "--altitude",
+        &format!("{h}m"),
+    ]);
+    assert!(
+        (f(&at, "rate_of_climb_m_s") - 0.508).abs() < 0.01,
+        "{h} m: {at}"
+    );
     let b = json(&[
         "performance",
         "breguet",
@@ -192,7 +376,39 @@ fn performance_commands() {
         "1000ft",
     ]);
     assert!((f(&b, "endurance_optimal_battery_fraction") - 2.0 / 3.0).abs() < 1e-6);
-    assert!(f(&b, "endurance_s") > 3600.0 && f(&b, "range_m") > 50_000.0);
+    // Breguet's endurance by hand at its own speed, with the specific energy and battery
+    // mass it reports: CL and CD from the polar above, η = T·V over the pack power the
+    // drive draws there, 0.8 of the energy usable (the command's default).
+    let vb = f(&b, "endurance_speed_m_s");
+    let rho = f(
+        &json(&["atmosphere", "--altitude", "1000ft"]),
+        "density_kg_m3",
+    );
+    let q = 0.5 * rho * vb * vb;
+    let (cl, d) = (weight / (q * 0.7605), drag("1000ft", vb, weight));
+    let p = json(&[
+        "propulsion",
+        "--drive",
+        &itu("drive.toml"),
+        "--thrust",
+        &format!("{d}N"),
+        "--airspeed",
+        &format!("{vb}m/s"),
+        "--altitude",
+        "1000ft",
+    ]);
+    let eta = d * vb / f(&p, "electrical_power_w");
+    let esp = f(&b, "specific_energy_wh_per_kg") * 3600.0;
+    let wb = f(&b, "battery_mass_kg") * 9.80665;
+    let hand = 0.8 * esp * eta / 9.80665 * (rho * 0.7605 / 2.0).sqrt() * cl.powf(1.5)
+        / (d / (q * 0.7605))
+        * wb
+        / weight.powf(1.5);
+    assert!(
+        (f(&b, "endurance_s") / hand - 1.0).abs() < 2e-3,
+        "{} s against {hand} s by hand (η {eta})",
+        b["endurance_s"]
+    );
 }
 
 /// `reserve = "20 %"` on the ITU loiter: it ends on the reserve, with 80 % of the pack's

@@ -30,7 +30,7 @@ fn committed_bundle_flies_the_mission_without_external_programs() {
     let t = f(&v, "total_time_s");
     // 16 762 s on the committed bundle (16 697 s on the propeller map of one section
     // along the blade, 16 717 s before the trimmed CD's Reynolds axis; the hand-made
-    // analytic polar gives 16 049 s).
+    // analytic polar gives 16 098 s).
     assert!((t - 16_762.0).abs() < 60.0, "{t}");
     // The CLmax table reaches the ceiling search's top: at full throttle the wing still
     // climbs 100 ft/min at 10 000 m (this failed past 6000 m when the table ended there).
