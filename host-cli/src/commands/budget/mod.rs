@@ -258,12 +258,7 @@ fn rows(sh: &Shared, single: Option<std::path::PathBuf>) -> Result<Vec<Row>> {
             with(&|c| c.viscous = Viscous::Strips),
         );
     }
-    let mut allowances = b.extra_cd0.clone();
-    if !allowances.contains(&base.extra_cd0) {
-        allowances.push(base.extra_cd0);
-    }
-    allowances.sort_by(f64::total_cmp);
-    for x in allowances {
+    for x in with_baseline(&b.extra_cd0, base.extra_cd0) {
         push(
             "pod allowance",
             format!("CD0 {x} on the wing area"),
@@ -348,12 +343,7 @@ fn rows(sh: &Shared, single: Option<std::path::PathBuf>) -> Result<Vec<Row>> {
             );
         }
     }
-    let mut currents = b.secondary_a.clone();
-    if !currents.contains(&base.secondary_current_a) {
-        currents.push(base.secondary_current_a);
-    }
-    currents.sort_by(f64::total_cmp);
-    for i in currents {
+    for i in with_baseline(&b.secondary_a, base.secondary_current_a) {
         push(
             "secondary load",
             format!("{i} A"),
@@ -386,6 +376,16 @@ fn rows(sh: &Shared, single: Option<std::path::PathBuf>) -> Result<Vec<Row>> {
         bail!("end.reserve: the mission has no loiter_until_discharged segment");
     }
     Ok(out)
+}
+
+/// A choice's options in increasing order, the baseline's value among them once.
+fn with_baseline(options: &[f64], baseline: f64) -> Vec<f64> {
+    let mut all = options.to_vec();
+    if !all.contains(&baseline) {
+        all.push(baseline);
+    }
+    all.sort_by(f64::total_cmp);
+    all
 }
 
 /// A number to 4 decimals, no trailing zeros (an f32 field read as f64: 1.05, not 1.0499999523).
