@@ -817,12 +817,8 @@ fn propeller_map(spec: &PropellerGeometry) -> anyhow::Result<MadeMap> {
     use anyhow::{anyhow, bail};
     use tailless_formats::units::{number, values};
     use tailless_rotor::bemt::Air;
-    use tailless_rotor::map::{self, NATIVE_SOLVER};
-    use tailless_rotor::parametric::{Parametric, Regressions};
+    use tailless_rotor::recipe;
     let rpms = values(&spec.rpm, number).map_err(|e| anyhow!("rpm: {e}"))?;
-    for &r in &rpms {
-        map::check_rpm(r).map_err(|e| anyhow!(e))?;
-    }
     let js = values(&spec.advance_ratio, number).map_err(|e| anyhow!("advance_ratio: {e}"))?;
     // The core's map holds so many speeds and advance ratios; refuse a bigger grid before
     // spending seconds on it.
@@ -834,42 +830,27 @@ fn propeller_map(spec: &PropellerGeometry) -> anyhow::Result<MadeMap> {
             js.len()
         );
     }
-    if let Some(j) = js.iter().find(|&&j| j < 0.0) {
-        bail!("advance_ratio {j} must not be negative");
-    }
     if !(2..=6).contains(&spec.blades) {
         bail!("blades {} outside 2..6", spec.blades);
     }
-    let prop = Parametric {
-        diameter_m: spec.diameter_m,
-        pitch_m: spec.pitch_m,
-        blades: spec.blades,
-        hub_radius_m: 0.15 * spec.diameter_m / 2.0,
-        style: spec.style.clone(),
-        solidity_scale: 1.0,
-        material: "plastic".into(),
-    };
-    let (geometry, warnings) = prop.geometry(&Regressions::fit()?)?;
     let air = Air::standard(spec.altitude_m, spec.temperature_offset_k)?;
-    let (rotor, sections_note) = tailless_rotor::sections::rotor_for_style(geometry, &spec.style)?;
-    let d = rotor.geometry.diameter_m();
-    let grid = map::grid(&rpms, None, Some(&js), d);
-    let results = map::native(&rotor, &air, &grid, |_| {});
-    let c = map::collect(results, &grid, vec![], vec![]);
-    if c.points.is_empty() {
-        bail!("no point of the map was solved");
-    }
-    let source = prop.describe();
-    let notes = map::sections_read(&rotor, &c.points, &air);
-    let csv = map::to_csv(&c.points, &source, NATIVE_SOLVER, d, &air, &notes);
+    let made = recipe::map(&recipe::Spec::parametric(
+        spec.diameter_m,
+        spec.pitch_m,
+        spec.blades,
+        &spec.style,
+        air,
+        rpms,
+        recipe::Points::AdvanceRatios(js),
+    )?)?;
+    let csv = made.csv;
     let measured = propmap::parse_csv_grid(&csv, Path::new("propeller map"), None, None)?
         .rpm_between(
             spec.rpm_min.unwrap_or(0.0),
             spec.rpm_max.unwrap_or(f64::INFINITY),
         );
     let (map, _) = measured.to_map()?;
-    let warnings: Vec<String> = warnings.into_iter().chain([sections_note]).collect();
-    let mut report = map::report_json(&c, NATIVE_SOLVER, &source, d, &air, rpms.len(), &warnings);
+    let mut report = made.report;
     report["csv"] = json!(csv);
     Ok(MadeMap {
         map: Box::new(map),

@@ -162,8 +162,13 @@ impl DriveFile {
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read drive file {}", path.display()))?;
-        toml::from_str(&text).map_err(|e| {
-            crate::keys::toml_error(&format!("drive file {}", path.display()), &text, &e)
+        Self::parse(&text, path)
+    }
+
+    /// The drive file of `text`, called `origin` in errors.
+    pub fn parse(text: &str, origin: &Path) -> Result<Self> {
+        toml::from_str(text).map_err(|e| {
+            crate::keys::toml_error(&format!("drive file {}", origin.display()), text, &e)
         })
     }
 

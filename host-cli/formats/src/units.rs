@@ -284,15 +284,17 @@ pub fn range(s: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>, 
     let (a, b) = span
         .split_once("..")
         .ok_or_else(|| format!("'{s}' is not a range like 0..30:2"))?;
-    let (a, b, step) = (one(a)?, one(b)?, one(step)?);
-    if step <= 0.0 || b < a {
-        return Err(format!(
-            "range '{s}' needs a positive step and an end not below its start"
-        ));
+    stepped(one(a)?, one(b)?, one(step)?).map_err(|e| format!("range '{s}' {e}"))
+}
+
+/// `a, a + step, …` up to `b` (within 1e-9 of a step), as `a..b:step` reads.
+pub fn stepped(a: f64, b: f64, step: f64) -> Result<Vec<f64>, String> {
+    if !(step > 0.0 && b >= a) {
+        return Err("needs a positive step and an end not below its start".into());
     }
     let n = ((b - a) / step + 1e-9).floor() as usize;
     if n > 10_000 {
-        return Err(format!("range '{s}' has more than 10000 points"));
+        return Err("has more than 10000 points".into());
     }
     Ok((0..=n).map(|k| a + step * k as f64).collect())
 }

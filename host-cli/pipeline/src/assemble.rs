@@ -4,7 +4,6 @@
 use super::{Geometry, STALL_ALTITUDES_M, SectionPolars, Settings, Sweeps, air_at, real};
 use anyhow::{Result, anyhow, bail};
 use serde_json::json;
-use std::path::PathBuf;
 use tailless_analyses::aero::parasite::{Buildup, Cd0Fit};
 use tailless_analyses::aero::tables::{
     AeroTables, ClmaxCurve, Stall, StallWing, TrimPoint, stall_on,
@@ -16,7 +15,6 @@ use tailless_core::table::bundle::encode;
 use tailless_core::table::{Grid1, Grid2};
 use tailless_core::vehicle::{Vehicle, VehicleParts, VehicleSpec};
 use tailless_design::definition::Aircraft;
-use tailless_formats::drive::DriveFile;
 
 /// Stage 5: stall on the trimmed sweep (the stick-fixed one where trim does not reach it)
 /// at every altitude of the table; altitudes without a stall are noted.
@@ -69,8 +67,6 @@ pub struct Assembled {
     pub twin: serde_json::Value,
     pub headline: serde_json::Value,
     pub notes: Vec<String>,
-    /// The drive file the powertrain came from.
-    pub drive_path: PathBuf,
 }
 
 fn grid(x: &[f64], y: &[f64], what: &str) -> Result<Grid1<TRIM_POINTS>> {
@@ -107,6 +103,7 @@ pub fn reynolds_columns(g: &Geometry, trimmed: &[TrimPoint]) -> Result<Vec<f64>>
 pub fn assemble(
     s: &Settings,
     ac: &Aircraft,
+    drive: &crate::Drive,
     g: &Geometry,
     sections: &SectionPolars,
     controls: &[crate::flaps::ControlPolars],
@@ -218,11 +215,6 @@ pub fn assemble(
             cm: grid(&cls, &column(|t| t.cm), "trimmed Cm")?,
         }),
     };
-    let drive_path = ac
-        .drive
-        .clone()
-        .ok_or_else(|| anyhow!("{}: no drive file (drive = \"…\")", s.aircraft.display()))?;
-    let drive = DriveFile::load(&drive_path)?;
     let payloads = tailless_formats::vehicle::payloads(
         ac.components
             .iter()
@@ -238,7 +230,7 @@ pub fn assemble(
         span_m: real(prep.planform.span_m),
         mac_m: real(mac),
         aero,
-        powertrain: drive.powertrain,
+        powertrain: drive.loaded.powertrain.clone(),
         payloads,
     })
     .map_err(|e| anyhow!("vehicle: {e}"))?;
@@ -291,6 +283,5 @@ pub fn assemble(
         twin,
         headline,
         notes,
-        drive_path,
     })
 }

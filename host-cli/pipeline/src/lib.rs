@@ -1,5 +1,6 @@
-//! The aerodynamic table pipeline of `tailless tables`: from an aircraft file to the
-//! vehicle bundle the core reads, in six stages, each its own function:
+//! The aerodynamic table pipeline of `tailless tables`: from an aircraft and its drive
+//! (values, [`load`]ed from files or made by a study in memory) to the vehicle bundle the
+//! core reads, in six stages, each its own function:
 //!
 //! 1. [`prepare`]: geometry, cell packing and mass; the AVL deck and mass file.
 //! 2. [`section_polars`]: Xfoil polars of every section airfoil at every Reynolds number
@@ -10,14 +11,18 @@
 //! 5. [`stall_table`]: stall and CLmax against kinematic viscosity over altitude.
 //! 6. [`assemble`]: the core's aerodynamics, the vehicle, its bundle and readable twin.
 //!
-//! Every external run is cached in `OUT/cache/`, keyed by a hash of its input deck and
-//! request. Nothing here writes outside `OUT/cache/` and `OUT/work/`; the caller writes
-//! the results once every stage has succeeded.
+//! Every input is checked, and every stage that needs no program run, before the first
+//! external program starts. Every external run is cached in `OUT/cache/`, keyed by a
+//! hash of its input deck and request. Decks pass between the stages in memory: what is
+//! written under `OUT/work/` is where the programs read it and a person inspects it.
+//! Nothing here writes outside `OUT/cache/` and `OUT/work/`; the caller writes the
+//! results once every stage has succeeded.
 
 mod assemble;
 pub mod blade_family;
 mod cache;
 pub mod flaps;
+mod inputs;
 mod polars;
 pub mod profile;
 mod provenance;
@@ -26,6 +31,7 @@ mod sweeps;
 
 pub use assemble::{Assembled, assemble, stall_table};
 pub use cache::{cached, hash};
+pub use inputs::{Drive, load};
 pub use polars::{SectionPolars, section_polars};
 pub use sweeps::{Resolution, Sweeps, avl_sweeps};
 pub use tailless_drivers::avl::AvlSession;
@@ -33,7 +39,7 @@ pub use tailless_drivers::avl::deck::Lattice;
 
 use anyhow::{Result, anyhow, bail};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 use tailless_analyses::aero::parasite::{Buildup, Cd0Fit};
 use tailless_analyses::aero::tables::{AeroTables, AirAt, G, StallReynolds};
@@ -52,11 +58,9 @@ pub const STALL_ALTITUDES_M: [f64; 12] = [
     -1000.0, 0.0, 1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0, 7000.0, 8000.0, 9000.0, 10000.0,
 ];
 
-/// What the pipeline is asked for.
+/// How the pipeline is to build a bundle.
 #[derive(Debug, Clone)]
 pub struct Settings {
-    /// Aircraft file (TOML).
-    pub aircraft: PathBuf,
     /// Output directory; the pipeline writes only its `cache/` and `work/`.
     pub out: PathBuf,
     /// Altitude (m) whose air the trimmed CD table's parasite drag is evaluated in.
@@ -219,12 +223,10 @@ pub fn air_with(altitude_m: f64, offset_k: f64) -> Result<AirAt> {
     })
 }
 
-/// Stage 1: geometry, packing and mass, and the AVL deck and mass file in `work/avl`.
+/// Stage 1: geometry, packing and mass, and AVL's deck and mass file.
 #[derive(Debug)]
 pub struct Geometry {
     pub prep: Prepared,
-    pub deck_text: String,
-    pub mass_text: String,
     pub weight_n: f64,
     pub area_m2: f64,
     pub mac_m: f64,
@@ -232,24 +234,14 @@ pub struct Geometry {
     pub reference: AirAt,
 }
 
-pub fn prepare(ac: &Aircraft, s: &Settings, dirs: &Dirs) -> Result<Geometry> {
+pub fn prepare(ac: &Aircraft, s: &Settings) -> Result<Geometry> {
     let reference = air_at(s.reference_altitude_m)?;
-    let avl_dir = dirs.work.join("avl");
-    let prep = tailless_analyses::aero::vlm::prepare(
-        ac,
-        &avl_dir,
-        reference.density,
-        s.resolution.lattice,
-    )?;
-    let deck_text = std::fs::read_to_string(avl_dir.join("aircraft.avl"))?;
-    let mass_text = std::fs::read_to_string(avl_dir.join("aircraft.mass"))?;
+    let prep = tailless_analyses::aero::vlm::prepare(ac, reference.density, s.resolution.lattice)?;
     Ok(Geometry {
         weight_n: prep.mass.mass_kg * G,
         area_m2: prep.planform.area_m2,
         mac_m: prep.planform.mac_m,
         prep,
-        deck_text,
-        mass_text,
         reference,
     })
 }
@@ -303,20 +295,20 @@ impl Progress {
 }
 
 /// Runs (or takes from the cache) every stage, in order, with an AVL of its own.
-pub fn build(s: &Settings) -> Result<Built> {
+pub fn build(ac: &Aircraft, drive: &Drive, s: &Settings) -> Result<Built> {
+    s.check()?;
     let mut avl = AvlSession::new(s.tools.avl_backend()?, false);
-    build_with(s, &mut avl)
+    build_with(ac, drive, s, &mut avl)
 }
 
 /// [`build`] with the AVL given: a study passes one long-lived session per worker.
-pub fn build_with(s: &Settings, avl: &mut AvlSession) -> Result<Built> {
-    s.resolution.check()?;
-    if s.viscous == Viscous::Strips && s.polars == PolarExtent::ToStall {
-        bail!(
-            "the strips' drag reads whole polars: polars to the stall only go with the buildup's drag"
-        );
-    }
-    let ac = Aircraft::load(&s.aircraft)?;
+pub fn build_with(
+    ac: &Aircraft,
+    drive: &Drive,
+    s: &Settings,
+    avl: &mut AvlSession,
+) -> Result<Built> {
+    s.check()?;
     let dirs = Dirs {
         work: s.out.join("work"),
         cache: s.cache.clone().unwrap_or_else(|| s.out.join("cache")),
@@ -326,41 +318,43 @@ pub fn build_with(s: &Settings, avl: &mut AvlSession) -> Result<Built> {
     let mut clock = Clock::start();
 
     progress.stage("geometry, packing, mass, decks");
-    let geometry = prepare(&ac, s, &dirs)?;
+    let geometry = prepare(ac, s)?;
+    geometry.prep.input.write(&dirs.work.join("avl"))?;
     progress.done();
     clock.lap("geometry");
+    // The buildup checks its settings: before any program, not beside them.
+    let t = std::time::Instant::now();
+    let (parasite, cd0_fit) = parasite(ac, s)?;
+    let parasite_s = t.elapsed().as_secs_f64();
 
     // The section polars, the parasite drag and the AVL sweeps need only the geometry:
     // Xfoil runs beside AVL, not before it (a cold design's two long waits, overlapped).
     progress.stage("Xfoil polars, parasite drag, AVL sweeps");
-    let (sections, parasite_and_fit, sweeps) = std::thread::scope(|scope| {
+    let (sections, sweeps) = std::thread::scope(|scope| {
         let (checked, xfoil_found) = std::sync::mpsc::channel();
         let xfoil = scope.spawn(|| {
             let t = std::time::Instant::now();
-            let r = section_polars(&ac, s.polars, &s.tools, timeout, &dirs, &progress, checked);
+            let r = section_polars(ac, s.polars, &s.tools, timeout, &dirs, &progress, checked);
             (r, t.elapsed().as_secs_f64())
         });
         // AVL only once Xfoil is there (or not needed): a missing Xfoil is said at once,
         // not after AVL's cases.
         let go = xfoil_found.recv().is_ok();
         let t = std::time::Instant::now();
-        let parasite = parasite(&ac, s);
-        let parasite_s = t.elapsed().as_secs_f64();
         let sweeps = if go {
             avl_sweeps(avl, &s.resolution, &geometry, &dirs)
         } else {
             Err(anyhow!("AVL not run: the section polars failed"))
         };
-        let avl_s = t.elapsed().as_secs_f64() - parasite_s;
+        let avl_s = t.elapsed().as_secs_f64();
         let xfoil = xfoil
             .join()
             .unwrap_or_else(|_| (Err(anyhow!("the Xfoil stage panicked")), 0.0));
         clock.overlapped(&[("xfoil", xfoil.1), ("parasite", parasite_s), ("avl", avl_s)]);
-        (xfoil.0, parasite, sweeps)
+        (xfoil.0, sweeps)
     });
     // Errors in stage order: a study records the first stage that failed.
     let sections = sections?;
-    let (parasite, cd0_fit) = parasite_and_fit?;
     let sweeps = sweeps?;
     for _ in 0..3 {
         progress.done();
@@ -371,7 +365,7 @@ pub fn build_with(s: &Settings, avl: &mut AvlSession) -> Result<Built> {
     // plain polars' sessions, and the slowest (a deflected flap at low Re).
     let (controls, flap_runs) = match s.viscous {
         Viscous::Strips => {
-            flaps::control_polars(&ac, &sweeps.trimmed, &s.tools, timeout, &dirs, &progress)?
+            flaps::control_polars(ac, &sweeps.trimmed, &s.tools, timeout, &dirs, &progress)?
         }
         Viscous::Buildup => (vec![], flaps::Runs::default()),
     };
@@ -387,13 +381,13 @@ pub fn build_with(s: &Settings, avl: &mut AvlSession) -> Result<Built> {
 
     progress.stage("vehicle bundle");
     let a = assemble(
-        s, &ac, &geometry, &sections, &controls, parasite, cd0_fit, &sweeps, stall, notes,
+        s, ac, drive, &geometry, &sections, &controls, parasite, cd0_fit, &sweeps, stall, notes,
     )?;
     let provenance = provenance::text(
         s,
-        &ac,
+        ac,
+        drive,
         &geometry,
-        &a.drive_path,
         &sweeps.backend,
         &sections.xfoil_tools.join(", "),
     )?;
@@ -449,20 +443,6 @@ impl Clock {
     }
 }
 
-/// The airfoil files beside the deck, for the AVL cache key.
-fn deck_airfoils(work: &Path) -> Result<String> {
-    let mut names: Vec<_> = std::fs::read_dir(work.join("avl"))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "dat"))
-        .collect();
-    names.sort();
-    let mut all = String::new();
-    for p in names {
-        all.push_str(&std::fs::read_to_string(&p)?);
-    }
-    Ok(all)
-}
-
 fn real(v: f64) -> Real {
     Real::of(v)
 }
@@ -485,8 +465,7 @@ mod tests {
             "{text}\n[[body]]\nname = \"pod\"\nlength = \"0.45 m\"\ndiameter = \"0.1 m\"\n"
         );
         let path = dir.path().join("a.toml");
-        let settings = |aircraft: PathBuf| Settings {
-            aircraft,
+        let settings = || Settings {
             out: dir.path().join("out"),
             reference_altitude_m: 0.0,
             laminar_fraction: 0.5,
@@ -506,10 +485,10 @@ mod tests {
         };
         std::fs::write(&path, &text).unwrap();
         let plain = Aircraft::load(&path).unwrap();
-        let (bare, bare_fit) = parasite(&plain, &settings(path.clone())).unwrap();
+        let (bare, bare_fit) = parasite(&plain, &settings()).unwrap();
         std::fs::write(&path, with).unwrap();
         let podded = Aircraft::load(&path).unwrap();
-        let (b, fit) = parasite(&podded, &settings(path)).unwrap();
+        let (b, fit) = parasite(&podded, &settings()).unwrap();
         let re = 4e5;
         let pod: f64 = b.body_cd0(re).map(|x| x.1).sum();
         assert!(pod > 9e-4 && pod < 1.2e-3, "{pod}");

@@ -1,22 +1,19 @@
 //! `provenance.toml`: which programs, inputs (by hash) and settings made a bundle.
 
-use super::{Geometry, POLAR_REYNOLDS, STALL_ALTITUDES_M, Settings, hash};
-use anyhow::{Context, Result};
+use super::{Drive, Geometry, POLAR_REYNOLDS, STALL_ALTITUDES_M, Settings, hash};
+use anyhow::Result;
 use std::fmt::Write as _;
-use std::path::Path;
 use tailless_design::definition::Aircraft;
+use tailless_drivers::avl::Input;
 
 pub fn text(
     s: &Settings,
     ac: &Aircraft,
+    drive: &Drive,
     g: &Geometry,
-    drive: &Path,
     avl_backend: &str,
     xfoil: &str,
 ) -> Result<String> {
-    let drive_text = std::fs::read_to_string(drive)
-        .with_context(|| format!("cannot read {}", drive.display()))?;
-    let aircraft_text = std::fs::read_to_string(&s.aircraft)?;
     let now = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
@@ -29,7 +26,7 @@ pub fn text(
     let _ = writeln!(
         t,
         "command = \"tailless tables {} -o {}\"",
-        s.aircraft.display(),
+        ac.origin.display(),
         s.out.display()
     );
     let _ = writeln!(t, "\n[tools]");
@@ -39,24 +36,26 @@ pub fn text(
     let _ = writeln!(
         t,
         "aircraft = {{ path = \"{}\", hash = \"{}\" }}",
-        s.aircraft.display(),
-        hash(&[&aircraft_text])
+        ac.origin.display(),
+        hash(&[&ac.text])
     );
     let _ = writeln!(
         t,
-        "avl_deck = {{ path = \"work/avl/aircraft.avl\", hash = \"{}\" }}",
-        hash(&[&g.deck_text])
+        "avl_deck = {{ path = \"work/avl/{}\", hash = \"{}\" }}",
+        Input::DECK_FILE,
+        hash(&[&g.prep.input.deck.avl])
     );
     let _ = writeln!(
         t,
-        "avl_mass = {{ path = \"work/avl/aircraft.mass\", hash = \"{}\" }}",
-        hash(&[&g.mass_text])
+        "avl_mass = {{ path = \"work/avl/{}\", hash = \"{}\" }}",
+        Input::MASS_FILE,
+        hash(&[g.prep.input.mass.as_deref().unwrap_or_default()])
     );
     let _ = writeln!(
         t,
         "drive = {{ path = \"{}\", hash = \"{}\" }}",
-        drive.display(),
-        hash(&[&drive_text])
+        drive.origin.display(),
+        hash(&[&drive.text])
     );
     let _ = writeln!(
         t,

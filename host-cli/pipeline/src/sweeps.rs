@@ -1,7 +1,7 @@
 //! Stage 4: one AVL (or optvl) session for the stick-fixed sweep, the trimmed sweep and a
 //! trimmed stability case; the induced polar from the stick-fixed one.
 
-use super::{Dirs, Geometry, cached, deck_airfoils, hash};
+use super::{Dirs, Geometry, cached, hash};
 use anyhow::{Result, anyhow, bail};
 use serde::Serialize;
 use tailless_analyses::aero::tables::{TrimPoint, induced_polar};
@@ -106,22 +106,27 @@ pub fn avl_sweeps(
     let avl_dir = dirs.work.join("avl");
     // Which AVL (and its version and settings) is part of the key: one backend's results
     // are never another's.
-    let identity = avl.identity(&avl_dir, g.prep.deck_file)?;
+    let input = &g.prep.input;
+    let identity = avl.identity(&avl_dir, input)?;
+    // The airfoils in file-name order, as the key has always taken them.
+    let mut airfoils: Vec<&(String, String)> = input.deck.airfoils.iter().collect();
+    airfoils.sort_by(|a, b| a.0.cmp(&b.0));
+    let airfoils: String = airfoils.iter().map(|(_, text)| text.as_str()).collect();
     let key = format!(
         "avl-{}",
         hash(&[
             avl::BRIDGE,
             &identity.key(),
-            &g.deck_text,
-            &g.mass_text,
+            &input.deck.avl,
+            input.mass.as_deref().unwrap_or_default(),
             &serde_json::to_string(&cases)?,
-            &deck_airfoils(&dirs.work)?
+            &airfoils
         ])
     );
     let mut hits = 0;
     let (backend, solutions): (String, Vec<Result<Solution, String>>) =
         cached(&dirs.cache, &key, &mut hits, || {
-            let batch = avl.run(&avl_dir, g.prep.deck_file, Some(g.prep.mass_file), &cases)?;
+            let batch = avl.run(&avl_dir, input, &cases)?;
             Ok((
                 format!("{} (precision: {})", batch.backend, batch.precision),
                 batch.results,

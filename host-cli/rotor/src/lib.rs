@@ -7,4 +7,5 @@
 pub mod bemt;
 pub mod map;
 pub mod parametric;
+pub mod recipe;
 pub mod sections;

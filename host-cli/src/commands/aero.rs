@@ -22,12 +22,7 @@ pub fn run(a: &AeroArgs) -> Result<Output> {
     }
     let ac = Aircraft::load(&a.aircraft)?;
     let air = Air::standard(a.altitude, 0.0)?;
-    let prep = prepare(
-        &ac,
-        &a.work_dir,
-        air.density_kg_m3,
-        tailless_pipeline::Lattice::TABLES,
-    )?;
+    let prep = prepare(&ac, air.density_kg_m3, tailless_pipeline::Lattice::TABLES)?;
     let q = 0.5 * air.density_kg_m3 * a.airspeed * a.airspeed;
     if a.bank.abs() >= 80f64.to_radians() || a.climb_angle.abs() >= 60f64.to_radians() {
         bail!("--bank must be within ±80° and --climb-angle within ±60°");
@@ -53,7 +48,7 @@ pub fn run(a: &AeroArgs) -> Result<Output> {
         a.python.clone(),
         Duration::from_secs_f64(a.timeout),
     )?;
-    let batch = backend.run(&a.work_dir, prep.deck_file, Some(prep.mass_file), &[case])?;
+    let batch = backend.run(&a.work_dir, &prep.input, &[case])?;
     let s = batch
         .results
         .into_iter()

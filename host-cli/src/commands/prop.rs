@@ -5,7 +5,7 @@ use crate::output::{Output, write_atomic};
 use crate::plot::{Chart, Style, stack};
 use crate::prop::bemt::{Air, Performance, Rotor};
 use crate::prop::compare::{self, Errors, Reference};
-use crate::prop::geometry::{Geometry, read_geometry};
+use crate::prop::geometry::read_geometry;
 use crate::prop::map::{self, Solver};
 use crate::prop::parametric::{Parametric, Regressions, measured_of_style, section_for_style};
 use crate::prop::polar;
@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 use tailless_design::blade::family::Family;
 use tailless_formats::keys;
+use tailless_rotor::recipe::{self, Blade, Points, Sections, Spec};
 
 const INCH: f64 = 0.0254;
 
@@ -55,47 +56,33 @@ fn read_section(path: &Path) -> Result<SectionModel> {
     Ok(s)
 }
 
-/// The blade reading a family: the committed one where it describes the style, a family
-/// file the user gave (of the blade's own airfoil) whatever the style, at its own camber.
-pub(crate) fn blade_rotor(
-    geometry: Geometry,
-    style: &str,
-    family: std::sync::Arc<Family>,
-    choice: &str,
-) -> (Rotor, String) {
-    use crate::prop::sections::{along_blade, rotor_for_style_with};
-    if choice == "family" {
-        return rotor_for_style_with(geometry, style, family);
-    }
-    let camber = family.polars.first().map_or(0.0, |p| p.camber);
-    along_blade(geometry, style, family, camber)
-}
-
-/// `--blade-sections`: the family to read along the blade, or None for one section.
-pub(crate) fn blade_family(choice: &str) -> Result<Option<std::sync::Arc<Family>>> {
+/// `--blade-sections`: what the blade's elements read where no one section is given
+/// (None: the style's one section).
+pub(crate) fn blade_sections(choice: &str) -> Result<Option<Sections>> {
     match choice {
         "single" => Ok(None),
-        "family" => Ok(Some(crate::prop::sections::family()?)),
+        "family" => Ok(Some(Sections::Committed(crate::prop::sections::family()?))),
         path => {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("--blade-sections: cannot read family CSV {path}"))?;
-            Ok(Some(std::sync::Arc::new(Family::parse_csv(&text, path)?)))
+            Ok(Some(Sections::Own(std::sync::Arc::new(Family::parse_csv(
+                &text, path,
+            )?))))
         }
     }
 }
 
-fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
-    let mut warnings = vec![];
-    let (geometry, deck_section, source): (Geometry, Option<SectionModel>, String) = match &a
-        .geometry
-    {
+/// The propeller the arguments describe, its files read, as the map recipe takes it.
+fn spec(a: &PropellerArgs, rpms: Vec<f64>, points: Points) -> Result<Spec> {
+    let mut notes = vec![];
+    let (blade, deck_section) = match &a.geometry {
         Some(path) => {
             let file = path.file_name().map_or_else(
                 || path.display().to_string(),
                 |n| n.to_string_lossy().into(),
             );
             let is_deck = path.extension().is_some_and(|e| e == "xrotor");
-            if is_deck {
+            let (geometry, section, source) = if is_deck {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("cannot read {}", path.display()))?;
                 let (g, s, _) = xrotor::parse_deck(&text, &path.display().to_string())?;
@@ -103,7 +90,14 @@ fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
             } else {
                 let g = read_geometry(path, a.diameter)?;
                 (g, None, format!("measured geometry {file}"))
-            }
+            };
+            let style = style_of(a, &geometry.name);
+            let blade = Blade::Measured {
+                geometry,
+                source,
+                style,
+            };
+            (blade, section)
         }
         None => {
             let (Some(d), Some(p)) = (a.diameter, a.pitch) else {
@@ -111,7 +105,7 @@ fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
                     "give --geometry FILE, or --diameter and --pitch for the parametric propeller"
                 );
             };
-            let prop = Parametric {
+            let propeller = Parametric {
                 diameter_m: d,
                 pitch_m: p,
                 blades: a.blades,
@@ -120,67 +114,83 @@ fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
                 solidity_scale: a.solidity_scale.unwrap_or(1.0),
                 material: a.material.clone(),
             };
-            let held: Vec<&str> = a.hold_out.iter().map(String::as_str).collect();
-            let (g, w) = prop.geometry(&Regressions::fit_excluding(&held)?)?;
-            warnings.extend(w);
-            let mut src = prop.describe();
-            if !held.is_empty() {
-                let _ = write!(src, " (fitted without {})", held.join(", "));
-            }
-            (g, None, src)
+            let held_out = a.hold_out.clone();
+            (
+                Blade::Parametric {
+                    propeller,
+                    held_out,
+                },
+                None,
+            )
         }
     };
-    let section = match (&a.section, deck_section) {
-        _ if !a.polar.is_empty() => {
-            let polars = a
-                .polar
-                .iter()
-                .map(|p| {
-                    let text = std::fs::read_to_string(p)
-                        .with_context(|| format!("cannot read polar {}", p.display()))?;
-                    polar::parse_pacc(&text, &p.display().to_string())
-                })
-                .collect::<Result<Vec<_>>>()?;
-            let fit = polar::fit(&polars)?;
-            warnings.push(format!(
-                "section fitted to {} Xfoil polar(s): cl rms {:.3}, cd rms {:.1} % over α −2°…8°",
-                polars.len(),
-                fit.cl_rms,
-                100.0 * fit.cd_rms_rel
-            ));
-            warnings.extend(fit.notes);
-            fit.section
-        }
-        (Some(p), _) => read_section(p)?,
-        (None, Some(s)) => s,
-        (None, None) => section_for_style(&style_of(a, &geometry.name)),
+    let style = match &blade {
+        Blade::Parametric { propeller, .. } => propeller.style.clone(),
+        Blade::Measured { style, .. } => style.clone(),
     };
-    let air = Air::standard(a.altitude, a.temperature_offset)?;
-    let work_dir = a.work_dir.clone().unwrap_or(default_work_dir);
+    let sections = if !a.polar.is_empty() {
+        let polars = a
+            .polar
+            .iter()
+            .map(|p| {
+                let text = std::fs::read_to_string(p)
+                    .with_context(|| format!("cannot read polar {}", p.display()))?;
+                polar::parse_pacc(&text, &p.display().to_string())
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let fit = polar::fit(&polars)?;
+        notes.push(format!(
+            "section fitted to {} Xfoil polar(s): cl rms {:.3}, cd rms {:.1} % over α −2°…8°",
+            polars.len(),
+            fit.cl_rms,
+            100.0 * fit.cd_rms_rel
+        ));
+        notes.extend(fit.notes);
+        Sections::One(fit.section)
+    } else if let Some(p) = &a.section {
+        Sections::One(read_section(p)?)
+    } else if let Some(s) = deck_section {
+        Sections::One(s)
+    } else {
+        match blade_sections(&a.blade_sections)? {
+            Some(s) => s,
+            None => Sections::One(section_for_style(&style)),
+        }
+    };
+    Ok(Spec {
+        blade,
+        sections,
+        air: Air::standard(a.altitude, a.temperature_offset)?,
+        rpms,
+        points,
+        notes,
+    })
+}
+
+/// The solver the arguments pick: XROTOR where one is found and not refused, else the
+/// native one.
+fn solver(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Solver> {
     if !(a.xrotor_timeout > 0.0 && a.xrotor_timeout <= 86_400.0) {
         bail!("--xrotor-timeout {} s outside (0, 86400]", a.xrotor_timeout);
     }
     let timeout = Duration::from_secs_f64(a.xrotor_timeout);
-    let solver = match Xrotor::find(a.xrotor.clone(), timeout) {
+    let work_dir = a.work_dir.clone().unwrap_or(default_work_dir);
+    Ok(match Xrotor::find(a.xrotor.clone(), timeout) {
         Some(x) if !a.native => Solver::Xrotor(x, work_dir),
         _ => Solver::Native,
-    };
-    let single = deck_section.is_some() || a.section.is_some() || !a.polar.is_empty();
-    let style = style_of(a, &geometry.name);
-    let rotor = match blade_family(&a.blade_sections)? {
-        Some(family) if !single => {
-            let (rotor, note) = blade_rotor(geometry, &style, family, &a.blade_sections);
-            warnings.push(note);
-            rotor
-        }
-        _ => Rotor::new(geometry, section),
-    };
+    })
+}
+
+fn setup(a: &PropellerArgs, default_work_dir: PathBuf) -> Result<Setup> {
+    let spec = spec(a, vec![], Points::Airspeeds(vec![]))?;
+    let solver = solver(a, default_work_dir)?;
+    let ready = spec.ready()?;
     Ok(Setup {
-        rotor,
-        air,
+        rotor: ready.rotor,
+        air: spec.air,
         solver,
-        source,
-        warnings,
+        source: ready.source,
+        warnings: ready.warnings,
     })
 }
 
@@ -287,19 +297,28 @@ pub fn map(a: &PropMapArgs) -> Result<Output> {
         bail!("--airspeed and --advance-ratio must not be negative");
     }
     let stem = a.out.with_extension("");
-    let st = setup(
+    let points = match (&airspeeds, &js) {
+        (Some(v), _) => Points::Airspeeds(v.clone()),
+        (None, Some(j)) => Points::AdvanceRatios(j.clone()),
+        (None, None) => Points::Airspeeds(vec![]),
+    };
+    let spec = spec(&a.propeller, rpms.clone(), points)?;
+    let solver = solver(
         &a.propeller,
         PathBuf::from(format!("{}.xrotor-run", stem.display())),
     )?;
-    let d = st.rotor.geometry.diameter_m();
-    let grid = map::grid(&rpms, airspeeds.as_deref(), js.as_deref(), d);
-    let c = map::compute(&st.rotor, &st.air, &st.solver, &grid, true)?;
-    if c.points.is_empty() {
-        bail!("no point of the map was solved");
-    }
-    let notes = map::sections_read(&st.rotor, &c.points, &st.air);
-    let csv = map::to_csv(&c.points, &st.source, st.solver.name(), d, &st.air, &notes);
-    write_atomic(&a.out, csv.as_bytes())?;
+    let made = recipe::map_with(&spec, solver.name(), |rotor, air, grid| {
+        map::compute(rotor, air, &solver, grid, true)
+    })?;
+    write_atomic(&a.out, made.csv.as_bytes())?;
+    let st = Setup {
+        rotor: made.ready.rotor,
+        air: spec.air,
+        solver,
+        source: made.ready.source,
+        warnings: made.ready.warnings,
+    };
+    let c = made.computed;
     let mut measured = vec![];
     for p in &a.measured {
         let text =
@@ -323,15 +342,7 @@ pub fn map(a: &PropMapArgs) -> Result<Output> {
             coefficient_plot(&st.source, &lines, &overlay).as_bytes(),
         )?;
     }
-    let mut json = map::report_json(
-        &c,
-        st.solver.name(),
-        &st.source,
-        d,
-        &st.air,
-        rpms.len(),
-        &st.warnings,
-    );
+    let mut json = made.report;
     json["out"] = json!(a.out);
     json["svg"] = json!(a.svg);
     let mut text = format!(

@@ -18,7 +18,7 @@ pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
     use crate::prop::survey::{self, Row};
     let air = Air::standard(a.propeller.altitude, a.propeller.temperature_offset)?;
     let props = survey::discover(dir)?;
-    let family = super::prop::blade_family(&a.propeller.blade_sections)?;
+    let family = super::prop::blade_sections(&a.propeller.blade_sections)?;
     let mut rows: Vec<Row> = vec![];
     for p in &props {
         let refs = survey::references(p)?;
@@ -27,9 +27,7 @@ pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
                 continue;
             };
             let rotor = match &family {
-                Some(f) => {
-                    super::prop::blade_rotor(g, &p.style, f.clone(), &a.propeller.blade_sections).0
-                }
+                Some(f) => f.rotor(g, &p.style).0,
                 None => Rotor::new(g, section_for_style(&p.style)),
             };
             rows.push(survey::row(p, source, &rotor, &air, &refs));

@@ -17,11 +17,10 @@ use anyhow::{Result, anyhow};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::time::Instant;
-use tailless_pipeline::{Built, Settings, Tools, air_at, build};
+use tailless_pipeline::{Built, Settings, Tools, air_at, build, load};
 
 fn settings(a: &TablesArgs) -> Settings {
     Settings {
-        aircraft: a.aircraft.clone(),
         out: a.out.clone(),
         reference_altitude_m: a.reference_altitude,
         laminar_fraction: a.laminar_fraction,
@@ -52,7 +51,8 @@ pub fn run(a: &TablesArgs) -> Result<Output> {
     if a.out.is_file() {
         tailless_formats::atomic::make_dir(&a.out)?;
     }
-    let b = build(&settings(a))?;
+    let (aircraft, drive) = load(&a.aircraft)?;
+    let b = build(&aircraft, &drive, &settings(a))?;
     let (svg, polar_svg) = charts(&b);
     let out = &a.out;
     // Every stage succeeded: now, and only now, the outputs.
@@ -417,17 +417,22 @@ fn plot(cl_a: Chart, t: &AeroTables, name: &str) -> String {
 /// `tailless stall`: the chain's aerodynamic stages (cached in `--work-dir`), then stall
 /// at one altitude on the trimmed sweep (stick-fixed fallback).
 pub fn stall(a: &StallArgs) -> Result<Output> {
-    let b = build(&settings(&TablesArgs {
-        aircraft: a.aircraft.clone(),
-        out: a.work_dir.clone(),
-        reference_altitude: 0.0,
-        laminar_fraction: 0.5,
-        extra_cd0: 0.005,
-        stall_reynolds: a.stall_reynolds,
-        viscous: crate::cli::ViscousArg::Buildup,
-        polars: crate::cli::PolarsArg::Whole,
-        tools: a.tools.clone(),
-    }))?;
+    let (aircraft, drive) = load(&a.aircraft)?;
+    let b = build(
+        &aircraft,
+        &drive,
+        &settings(&TablesArgs {
+            aircraft: a.aircraft.clone(),
+            out: a.work_dir.clone(),
+            reference_altitude: 0.0,
+            laminar_fraction: 0.5,
+            extra_cd0: 0.005,
+            stall_reynolds: a.stall_reynolds,
+            viscous: crate::cli::ViscousArg::Buildup,
+            polars: crate::cli::PolarsArg::Whole,
+            tools: a.tools.clone(),
+        }),
+    )?;
     let air = air_at(a.altitude)?;
     let t = &b.tables;
     let wing = StallWing {

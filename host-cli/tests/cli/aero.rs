@@ -20,22 +20,30 @@ fn optvl() -> bool {
     ok
 }
 
+/// The fixture deck, its airfoil and its mass file, as AVL's input in memory.
+fn fixture_input() -> tailless::tools::avl::Input {
+    let read = |f: &str| std::fs::read_to_string(fixture(&format!("avl/{f}"))).unwrap();
+    tailless::tools::avl::Input {
+        deck: tailless::tools::avl::deck::Deck {
+            avl: read("itu_tailless.avl"),
+            airfoils: vec![("mh78.dat".into(), read("mh78.dat"))],
+        },
+        mass: Some(read("itu_tailless.mass")),
+    }
+}
+
 #[test]
 fn optvl_reproduces_the_avl_executable_on_the_fixture_deck() {
     if !optvl() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    for f in ["itu_tailless.avl", "itu_tailless.mass", "mh78.dat"] {
-        std::fs::copy(fixture(&format!("avl/{f}")), dir.path().join(f)).unwrap();
-    }
     let backend = Backend::find(None, std::time::Duration::from_secs(60)).unwrap();
     // The fixture's case: trimmed at V 25 m/s, ρ 1.19, CL 0.2627.
     let batch = backend
         .run(
             dir.path(),
-            "itu_tailless.avl",
-            Some("itu_tailless.mass"),
+            &fixture_input(),
             &[Case::trim("fixture", 25.0, 1.19, 0.2627, true)],
         )
         .unwrap();
@@ -354,15 +362,11 @@ fn c1_sets_the_velocity_after_the_density() {
     // the density is set after the velocity, 20 → 26.1 m/s here.
     let dir = tempfile::tempdir().unwrap();
     let exe = stand_ins::avl(dir.path(), stand_ins::Build::default());
-    for f in ["itu_tailless.avl", "itu_tailless.mass"] {
-        std::fs::copy(fixture(&format!("avl/{f}")), dir.path().join(f)).unwrap();
-    }
     let backend = Backend::choose(Some(exe), None, std::time::Duration::from_secs(30)).unwrap();
     let batch = backend
         .run(
             dir.path(),
-            "itu_tailless.avl",
-            Some("itu_tailless.mass"),
+            &fixture_input(),
             &[Case::trim("thin air", 20.0, 0.7, 0.4, false)],
         )
         .unwrap();

@@ -354,6 +354,45 @@ fn a_failed_run_leaves_the_old_bundle() {
     }
 }
 
+/// A drive file the stages cannot use is said before any program starts: with Xfoil and
+/// AVL pointed at nothing, the error is the drive's (its field and value), and no work
+/// directory is made. Before the pipeline took its inputs as values, the drive was first
+/// read after the last AVL case.
+#[test]
+fn a_bad_drive_file_is_refused_before_any_program() {
+    let dir = tempfile::tempdir().unwrap();
+    for f in [
+        "aircraft.toml",
+        "mh78.dat",
+        "mission.toml",
+        "prop_12x8_map.csv",
+    ] {
+        std::fs::copy(itu().join(f), dir.path().join(f)).unwrap();
+    }
+    let drive = std::fs::read_to_string(itu().join("drive.toml")).unwrap();
+    let bad = drive.replacen("series = 5", "series = 0", 1);
+    assert_ne!(bad, drive, "the drive file's series line moved");
+    std::fs::write(dir.path().join("drive.toml"), bad).unwrap();
+    let out = dir.path().join("out");
+    let started = std::time::Instant::now();
+    let e = fails(&[
+        "tables",
+        dir.path().join("aircraft.toml").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--xfoil",
+        "/nonexistent/xfoil",
+        "--avl",
+        "/nonexistent/avl",
+    ]);
+    assert!(e.contains("drive file") && e.contains("series"), "{e}");
+    assert!(
+        !out.join("work").exists(),
+        "a program's work directory was made"
+    );
+    assert!(started.elapsed().as_secs_f64() < 5.0);
+}
+
 #[test]
 fn a_wing_the_elevon_cannot_trim_to_stall_stalls_stick_fixed() {
     if !have("xfoil") || !have("python3") {

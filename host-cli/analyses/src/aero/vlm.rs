@@ -1,25 +1,23 @@
-//! The aircraft as AVL sees it: the deck, the airfoil files and the mass file written
-//! into a work directory, with the mass properties and planform they came from.
+//! The aircraft as AVL sees it: the deck, the airfoil files and the mass file, in memory,
+//! with the mass properties and planform they came from.
 
-use anyhow::{Context, Result};
-use std::path::Path;
+use anyhow::Result;
 use tailless_design::definition::Aircraft;
 use tailless_design::geometry::wing::Planform;
 use tailless_design::mass::{MassProperties, avl_mass_file, mass_table, properties};
+use tailless_drivers::avl::Input;
 use tailless_drivers::avl::deck::{Lattice, deck};
 
-/// What was written, and from what.
+/// AVL's input for the aircraft, and what it was made from.
 #[derive(Debug, Clone)]
 pub struct Prepared {
-    pub deck_file: &'static str,
-    pub mass_file: &'static str,
+    pub input: Input,
     pub mass: MassProperties,
     pub planform: Planform,
 }
 
-/// Writes `aircraft.avl`, its airfoils and `aircraft.mass` (at density `rho`) into `dir`.
-pub fn prepare(ac: &Aircraft, dir: &Path, rho: f64, lattice: Lattice) -> Result<Prepared> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+/// The deck, its airfoils and the mass file (at density `rho`, kg/m³) of `ac`.
+pub fn prepare(ac: &Aircraft, rho: f64, lattice: Lattice) -> Result<Prepared> {
     let items = mass_table(ac)?;
     let mass = properties(&items);
     let planform = ac.wing.planform();
@@ -30,17 +28,11 @@ pub fn prepare(ac: &Aircraft, dir: &Path, rho: f64, lattice: Lattice) -> Result<
         [planform.area_m2, planform.mac_m, planform.span_m],
         lattice,
     );
-    std::fs::write(dir.join("aircraft.avl"), &d.avl)?;
-    for (name, text) in &d.airfoils {
-        std::fs::write(dir.join(name), text)?;
-    }
-    std::fs::write(
-        dir.join("aircraft.mass"),
-        avl_mass_file(&ac.name, &items, 9.80665, rho),
-    )?;
     Ok(Prepared {
-        deck_file: "aircraft.avl",
-        mass_file: "aircraft.mass",
+        input: Input {
+            deck: d,
+            mass: Some(avl_mass_file(&ac.name, &items, 9.80665, rho)),
+        },
         mass,
         planform,
     })

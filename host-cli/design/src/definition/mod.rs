@@ -55,6 +55,10 @@ pub struct Aircraft {
     /// `components` (as "body <name>") where given.
     pub bodies: Vec<Body>,
     pub boundary_layer: BoundaryLayer,
+    /// Where the definition came from (a file, or the name a study gave it) and its
+    /// text: what a bundle's provenance records of it.
+    pub origin: PathBuf,
+    pub text: String,
 }
 
 /// How the section polars' boundary layer transitions (`[boundary_layer]`), as Xfoil's
@@ -193,7 +197,17 @@ impl Aircraft {
                 &e,
             )
         })?;
-        Self::read(&root, dir, origin).map_err(|e| tailless_formats::keys::locate(e, &root, text))
+        let mut ac = Self::read(&root, dir, origin)
+            .map_err(|e| tailless_formats::keys::locate(e, &root, text))?;
+        ac.text = text.to_string();
+        Ok(ac)
+    }
+
+    /// The aircraft of a TOML table (a study's case, written in memory), its paths
+    /// relative to `dir`, called `origin` in errors and provenance.
+    pub fn from_table(root: &Table, dir: &Path, origin: &Path) -> Result<Self> {
+        let text = toml::to_string(root)?;
+        Self::parse(&text, dir, origin)
     }
 
     fn read(root: &Table, dir: &Path, origin: &Path) -> Result<Self> {
@@ -441,6 +455,8 @@ impl Aircraft {
             packing,
             bodies,
             boundary_layer,
+            origin: origin.to_path_buf(),
+            text: String::new(),
         })
     }
 }

@@ -19,7 +19,7 @@ use std::path::Path;
 const TOGGLE_TRAILING_LEGS: &str = "oper\no\nt\n\n\n";
 
 /// The deck's control names in AVL's order.
-fn control_names(deck: &str) -> Vec<String> {
+pub fn control_names(deck: &str) -> Vec<String> {
     let mut names: Vec<String> = vec![];
     let mut lines = deck.lines().map(str::trim).filter(|l| !l.starts_with('#'));
     while let Some(l) = lines.next() {
@@ -172,10 +172,9 @@ pub fn run(
     dir: &Path,
     deck: &str,
     mass: Option<&str>,
+    controls: &[String],
     cases: &[Case],
 ) -> Result<Batch> {
-    let deck_text = std::fs::read_to_string(dir.join(deck))?;
-    let controls = control_names(&deck_text);
     // AVL asks before overwriting a file, which would derail the script, and an old file
     // would be read as this run's answer.
     crate::remove_stale(dir, |name| {
@@ -185,7 +184,7 @@ pub fn run(
                 .any(|suffix| rest.ends_with(suffix))
         })
     })?;
-    let run = avl.session(dir, "avl", &script(deck, mass, &controls, cases, id))?;
+    let run = avl.session(dir, "avl", &script(deck, mass, controls, cases, id))?;
     let stdout =
         String::from_utf8_lossy(&std::fs::read(&run.stdout_path).unwrap_or_default()).into_owned();
     let failure = run.failure("AVL");
@@ -206,7 +205,7 @@ pub fn run(
                     printed.0, printed.1, c.velocity, c.density
                 ));
             }
-            read_case(dir, k, c.eigen, &controls, vectors).map_err(|e| match &failure {
+            read_case(dir, k, c.eigen, controls, vectors).map_err(|e| match &failure {
                 Some(f) => format!("{e:#} ({f})"),
                 None => format!("{e:#}"),
             })

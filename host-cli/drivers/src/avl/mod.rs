@@ -28,6 +28,39 @@ use std::time::Duration;
 /// The bridge script, written beside each deck (and part of every AVL cache key).
 pub const BRIDGE: &str = include_str!("optvl_bridge.py");
 
+/// What AVL reads for one design, held in memory: the deck with the airfoil files it
+/// names, and the mass file. The backends write them into the run's directory, where the
+/// program reads them and a person can inspect them; nothing reads them back.
+#[derive(Debug, Clone)]
+pub struct Input {
+    pub deck: deck::Deck,
+    pub mass: Option<String>,
+}
+
+impl Input {
+    /// The deck's name in the run's directory.
+    pub const DECK_FILE: &'static str = "aircraft.avl";
+    /// The mass file's name in the run's directory.
+    pub const MASS_FILE: &'static str = "aircraft.mass";
+
+    /// Writes the deck, its airfoils and the mass file into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        std::fs::write(dir.join(Self::DECK_FILE), &self.deck.avl)?;
+        for (name, text) in &self.deck.airfoils {
+            std::fs::write(dir.join(name), text)?;
+        }
+        if let Some(m) = &self.mass {
+            std::fs::write(dir.join(Self::MASS_FILE), m)?;
+        }
+        Ok(())
+    }
+
+    fn mass_file(&self) -> Option<&'static str> {
+        self.mass.as_ref().map(|_| Self::MASS_FILE)
+    }
+}
+
 /// One flight condition to solve.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Case {
@@ -248,10 +281,14 @@ impl Backend {
     }
 
     /// Which AVL this is (a short probe session for an executable: its banner and its
-    /// trailing-leg default, on the deck in `dir`; for optvl, its version).
-    pub fn identify(&self, dir: &Path, deck: &str) -> Result<Identity> {
+    /// trailing-leg default, on `input`'s deck written into `dir`; for optvl, its
+    /// version).
+    pub fn identify(&self, dir: &Path, input: &Input) -> Result<Identity> {
         match self {
-            Backend::Executable(avl) => executable::identify(avl, dir, deck),
+            Backend::Executable(avl) => {
+                input.write(dir)?;
+                executable::identify(avl, dir, Input::DECK_FILE)
+            }
             Backend::Optvl(python) => {
                 // The installed distribution's version, read without importing optvl:
                 // its import (numpy, its Fortran) is most of a probe's 0.4 s, and the
@@ -283,16 +320,9 @@ impl Backend {
     }
 
     /// Runs every case on the deck and mass file in `dir` in one process.
-    pub fn run(&self, dir: &Path, deck: &str, mass: Option<&str>, cases: &[Case]) -> Result<Batch> {
-        match self {
-            // The executable's probe decides how the batch pins the trailing legs; the
-            // optvl bridge reports its own version, so it needs no probe.
-            Backend::Executable(avl) => {
-                let id = executable::identify(avl, dir, deck)?;
-                executable::run(avl, &id, dir, deck, mass, cases)
-            }
-            Backend::Optvl(python) => optvl_run(python, dir, deck, mass, cases),
-        }
+    pub fn run(&self, dir: &Path, input: &Input, cases: &[Case]) -> Result<Batch> {
+        let id = self.identify(dir, input)?;
+        self.run_as(&id, dir, input, cases)
     }
 
     /// [`Backend::run`] for a backend already identified.
@@ -300,12 +330,16 @@ impl Backend {
         &self,
         id: &Identity,
         dir: &Path,
-        deck: &str,
-        mass: Option<&str>,
+        input: &Input,
         cases: &[Case],
     ) -> Result<Batch> {
+        input.write(dir)?;
+        let (deck, mass) = (Input::DECK_FILE, input.mass_file());
         match self {
-            Backend::Executable(avl) => executable::run(avl, id, dir, deck, mass, cases),
+            Backend::Executable(avl) => {
+                let controls = executable::control_names(&input.deck.avl);
+                executable::run(avl, id, dir, deck, mass, &controls, cases)
+            }
             Backend::Optvl(python) => optvl_run(python, dir, deck, mass, cases),
         }
     }

@@ -8,7 +8,7 @@
 //! Each design's request and reply are kept in its own directory under the same names
 //! a one-off run uses (`optvl_stdin.txt`, `optvl_stdout.txt`), for inspection.
 
-use super::{BRIDGE, Backend, Batch, BridgeReply, Identity, batch_of};
+use super::{BRIDGE, Backend, Batch, BridgeReply, Identity, Input, batch_of};
 use crate::Program;
 use anyhow::{Context, Result, anyhow, bail};
 use std::io::{BufRead, BufReader, Write as _};
@@ -59,33 +59,29 @@ impl AvlSession {
         }
     }
 
-    /// Which AVL this is, probed the first time only (on the deck in `dir`).
-    pub fn identity(&mut self, dir: &Path, deck: &str) -> Result<Identity> {
+    /// Which AVL this is, probed the first time only (on `input` written into `dir`).
+    pub fn identity(&mut self, dir: &Path, input: &Input) -> Result<Identity> {
         if let Some(id) = &self.identity {
             return Ok(id.clone());
         }
-        let id = self.backend.identify(dir, deck)?;
+        let id = self.backend.identify(dir, input)?;
         self.identity = Some(id.clone());
         Ok(id)
     }
 
-    /// Every case on the deck and mass file in `dir`.
-    pub fn run(
-        &mut self,
-        dir: &Path,
-        deck: &str,
-        mass: Option<&str>,
-        cases: &[super::Case],
-    ) -> Result<Batch> {
-        let id = self.identity(dir, deck)?;
+    /// Every case on `input`, its files written into `dir`.
+    pub fn run(&mut self, dir: &Path, input: &Input, cases: &[super::Case]) -> Result<Batch> {
+        let id = self.identity(dir, input)?;
         match (&self.backend, self.long_lived) {
             (Backend::Optvl(python), true) => {
                 let python = python.clone();
-                self.serve(&python, dir, deck, mass, cases)
+                input.write(dir)?;
+                let mass = input.mass_file();
+                self.serve(&python, dir, Input::DECK_FILE, mass, cases)
             }
             _ => {
                 self.processes += 1;
-                self.backend.run_as(&id, dir, deck, mass, cases)
+                self.backend.run_as(&id, dir, input, cases)
             }
         }
     }

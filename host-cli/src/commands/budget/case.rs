@@ -2,18 +2,18 @@
 //! in, through the table pipeline (its external runs cached by content across the cases)
 //! and the mission in the core.
 
-use super::file::Budget;
+use super::file::{Blades, Budget};
 use anyhow::{Context, Result, anyhow};
-use clap::Parser as _;
 use std::path::{Path, PathBuf};
 use tailless_analyses::aero::tables::StallReynolds;
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, NullRecorder, Segment, SegmentKind, Summary};
 use tailless_core::vehicle::Vehicle;
+use tailless_design::definition::Aircraft;
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::cellfile::CellFile;
 use tailless_pipeline::{
-    AvlSession, PolarExtent, Resolution, Settings, Tools, Viscous, build_with,
+    AvlSession, Drive, PolarExtent, Resolution, Settings, Tools, Viscous, build_with,
 };
 
 /// The propeller a case flies.
@@ -163,27 +163,17 @@ impl Shared {
         Ok(p.nominal_capacity_ah.unwrap_or(p.capacity_ah).to_f64())
     }
 
-    /// A map by `tailless prop map` with the budget's recipe and `extra` arguments, into
-    /// `path` (kept when it is there: the cases share it).
-    pub fn map(&self, extra: &[&str], path: &Path) -> Result<()> {
+    /// The recipe's map with `blade` along the blade, its CSV written to `path` (which
+    /// the cases' drives read).
+    pub fn map(&self, blade: Blades, path: &Path) -> Result<()> {
         let Some(recipe) = &self.budget.map_recipe else {
-            return Err(anyhow!("budget file: no propeller.map recipe"));
+            return Err(anyhow!("budget file: no [propeller.map] recipe"));
         };
-        let mut args: Vec<String> = vec!["tailless".into(), "prop".into(), "map".into()];
-        args.extend(recipe.iter().cloned());
-        args.extend(extra.iter().map(|s| s.to_string()));
-        args.push("-o".into());
-        args.push(path.display().to_string());
-        let cli = crate::cli::Cli::try_parse_from(&args)
-            .map_err(|e| anyhow!("propeller.map recipe: {e}"))?;
-        let crate::cli::Command::Prop(crate::cli::PropCommand::Map(m)) = &cli.command else {
-            return Err(anyhow!("propeller.map recipe: not a map"));
-        };
+        let made = tailless_rotor::recipe::map(&recipe.spec(blade)?)?;
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir)?;
         }
-        crate::commands::prop::map(m)?;
-        Ok(())
+        write_atomic(path, made.csv.as_bytes())
     }
 
     /// Case `case` in `cases/<slug>`: its files, its bundle, its mission.
@@ -191,11 +181,13 @@ impl Shared {
         let dir = self.cases.join(slug);
         std::fs::create_dir_all(&dir)?;
         let (aircraft, drive) = self.definitions(case, &dir)?;
-        let ac_path = dir.join("aircraft.toml");
-        write_atomic(&dir.join("drive.toml"), toml::to_string(&drive)?.as_bytes())?;
+        let (ac_path, drive_path) = (dir.join("aircraft.toml"), dir.join("drive.toml"));
+        // For inspection: the pipeline is given the values.
+        write_atomic(&drive_path, toml::to_string(&drive)?.as_bytes())?;
         write_atomic(&ac_path, toml::to_string(&aircraft)?.as_bytes())?;
+        let drive = Drive::from_table(&drive, &dir, &drive_path)?;
+        let aircraft = Aircraft::from_table(&aircraft, &dir, &ac_path)?;
         let settings = Settings {
-            aircraft: ac_path,
             out: dir.clone(),
             reference_altitude_m: 0.0,
             laminar_fraction: 0.5,
@@ -208,7 +200,7 @@ impl Shared {
             quiet: true,
             tools: self.tools.clone(),
         };
-        let built = build_with(&settings, avl)?;
+        let built = build_with(&aircraft, &drive, &settings, avl)?;
         write_atomic(&dir.join("bundle.bin"), &built.bundle)?;
         let vehicle = Vehicle::from_bundle(&built.bundle)
             .map(Box::new)

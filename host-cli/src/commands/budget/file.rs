@@ -5,6 +5,9 @@ use anyhow::{Context, Result, bail};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use tailless_formats::units;
+use tailless_rotor::bemt::Air;
+use tailless_rotor::parametric::section_for_style;
+use tailless_rotor::recipe::{Points, Sections, Spec};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -52,11 +55,22 @@ struct RawPod {
 #[serde(deny_unknown_fields)]
 struct RawPropeller {
     #[serde(default)]
-    map: Option<String>,
+    map: Option<RawMap>,
     #[serde(default)]
     per3: Option<String>,
     #[serde(default)]
     per3_diameter: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMap {
+    diameter: String,
+    pitch: String,
+    blades: u32,
+    style: String,
+    rpm: String,
+    advance_ratio: String,
 }
 
 #[derive(Debug, Deserialize)]
@@ -84,6 +98,68 @@ pub struct Target {
     pub endurance_s: f64,
 }
 
+/// A parametric propeller's map (`[propeller.map]`), SI.
+#[derive(Debug, Clone)]
+pub struct MapRecipe {
+    pub diameter_m: f64,
+    pub pitch_m: f64,
+    pub blades: u32,
+    pub style: String,
+    pub rpms: Vec<f64>,
+    pub advance_ratios: Vec<f64>,
+}
+
+impl MapRecipe {
+    fn of(raw: RawMap, at: &str) -> Result<Self> {
+        let field = |name: &str, e: String| anyhow::anyhow!("{at}: propeller.map.{name}: {e}");
+        let diameter_m = units::length_m(&raw.diameter).map_err(|e| field("diameter", e))?;
+        let pitch_m = units::length_m(&raw.pitch).map_err(|e| field("pitch", e))?;
+        let rpms = units::values(&raw.rpm, units::number).map_err(|e| field("rpm", e))?;
+        let advance_ratios = units::values(&raw.advance_ratio, units::number)
+            .map_err(|e| field("advance_ratio", e))?;
+        let recipe = Self {
+            diameter_m,
+            pitch_m,
+            blades: raw.blades,
+            style: raw.style,
+            rpms,
+            advance_ratios,
+        };
+        // The recipe's own checks, before any program starts.
+        let spec = recipe
+            .spec(Blades::Family)
+            .map_err(|e| anyhow::anyhow!("{at}: propeller.map: {e:#}"))?;
+        spec.ready()
+            .and_then(|r| spec.grid(r.rotor.geometry.diameter_m()))
+            .map_err(|e| anyhow::anyhow!("{at}: propeller.map: {e:#}"))?;
+        Ok(recipe)
+    }
+
+    /// The map's spec, along the blade the committed family or one section.
+    pub fn spec(&self, blade: Blades) -> Result<Spec> {
+        let air = Air::standard(0.0, 0.0)?;
+        let mut spec = Spec::parametric(
+            self.diameter_m,
+            self.pitch_m,
+            self.blades,
+            &self.style,
+            air,
+            self.rpms.clone(),
+            Points::AdvanceRatios(self.advance_ratios.clone()),
+        )?;
+        if blade == Blades::Single {
+            spec.sections = Sections::One(section_for_style(&self.style));
+        }
+        Ok(spec)
+    }
+}
+
+/// What a map's blade reads along its span.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Blades {
+    Family,
+    Single,
+}
 /// A budget file read, its paths resolved.
 #[derive(Debug, Clone)]
 pub struct Budget {
@@ -97,9 +173,9 @@ pub struct Budget {
     pub extra_cd0: Vec<f64>,
     /// `[[body]]` tables of an aircraft file: the pod described, flown with no allowance.
     pub body: Vec<toml::Table>,
-    /// `tailless prop map`'s arguments that made the drive's map, solved again with one
+    /// The parametric propeller that made the drive's map, solved again with one
     /// section along the blade.
-    pub map_recipe: Option<Vec<String>>,
+    pub map_recipe: Option<MapRecipe>,
     /// APC's PER3 table of the nearest size, and the diameter (m) it is taken at.
     pub per3: Option<(PathBuf, f64)>,
     /// A fitted cell of the same chemistry, taken at the drive cell's capacity.
@@ -165,9 +241,7 @@ impl Budget {
                     (None, None) => None,
                     _ => bail!("{at}: propeller.per3 and per3_diameter go together"),
                 };
-                let recipe = p
-                    .map
-                    .map(|m| m.split_whitespace().map(str::to_string).collect());
+                let recipe = p.map.map(|m| MapRecipe::of(m, &at)).transpose()?;
                 (recipe, per3)
             }
             None => (None, None),

@@ -14,7 +14,7 @@ use crate::cli::BudgetArgs;
 use crate::output::{Output, write_atomic};
 use anyhow::{Result, anyhow, bail};
 use case::{Case, CellChoice, Outcome, Propeller, Shared};
-use file::{Budget, Target};
+use file::{Blades, Budget, Target};
 use indicatif::{ProgressBar, ProgressStyle};
 use report::{chart, csv, markdown, row_json, splice};
 use serde_json::json;
@@ -50,7 +50,7 @@ pub fn run(a: &BudgetArgs) -> Result<Output> {
     let single = match &sh.budget.map_recipe {
         Some(_) => {
             let family = props.join("family.csv");
-            sh.map(&[], &family)?;
+            sh.map(Blades::Family, &family)?;
             let own = drive_map(&sh);
             let same = own
                 .as_ref()
@@ -61,7 +61,7 @@ pub fn run(a: &BudgetArgs) -> Result<Output> {
                 "the drive's map is not the recipe's (the propeller rows compare the recipe's one-section map with the drive's own)".to_string()
             });
             let single = props.join("single.csv");
-            sh.map(&["--blade-sections", "single"], &single)?;
+            sh.map(Blades::Single, &single)?;
             Some(single)
         }
         None => None,

@@ -6,8 +6,7 @@
 
 use super::records::{Failure, Record};
 use super::study::{Key, Propeller, Study, Target, component_mass_kg, quantity, set, si};
-use anyhow::{Context, Result, anyhow, bail};
-use clap::Parser as _;
+use anyhow::{Context, Result, anyhow};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -15,9 +14,12 @@ use tailless_analyses::aero::tables::StallReynolds;
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, NullRecorder};
 use tailless_core::vehicle::Vehicle;
+use tailless_design::definition::Aircraft;
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::units;
-use tailless_pipeline::{AvlSession, Built, Settings, Tools, Viscous, build_with, hash};
+use tailless_pipeline::{AvlSession, Built, Drive, Settings, Tools, Viscous, build_with, hash};
+use tailless_rotor::bemt::Air;
+use tailless_rotor::recipe::{Points, Spec};
 
 /// What every case shares.
 pub struct Shared {
@@ -126,38 +128,26 @@ fn field_value(
 fn propeller_map(sh: &Shared, p: &Propeller, rpm_max: f64) -> Result<PathBuf> {
     let rpm_max = (rpm_max / 500.0).ceil() * 500.0;
     let step = ((rpm_max - 1000.0) / 20.0 / 100.0).ceil().max(1.0) * 100.0;
-    let args = [
-        "tailless".to_string(),
-        "prop".into(),
-        "map".into(),
-        "--native".into(),
-        "--diameter".into(),
-        format!("{}m", p.diameter_m),
-        "--pitch".into(),
-        format!("{}m", p.pitch_m),
-        "--blades".into(),
-        p.blades.to_string(),
-        "--style".into(),
-        p.style.into(),
-        "--rpm".into(),
-        format!("1000..{rpm_max}:{step}"),
-        "--advance-ratio".into(),
-        "0..0.99:0.03".into(),
-        "-o".into(),
-    ];
-    let key = hash(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let key = hash(&[&format!(
+        "parametric {} m × {} m, {} blades, {}, 1000..{rpm_max}:{step} RPM, J 0..0.99:0.03",
+        p.diameter_m, p.pitch_m, p.blades, p.style
+    )]);
     let path = sh.props.join(format!("prop-{key}.csv"));
     if path.is_file() {
         return Ok(path);
     }
+    let spec = Spec::parametric(
+        p.diameter_m,
+        p.pitch_m,
+        p.blades,
+        p.style,
+        Air::standard(0.0, 0.0)?,
+        units::stepped(1000.0, rpm_max, step).map_err(|e| anyhow!("propeller map RPM {e}"))?,
+        Points::AdvanceRatios(units::stepped(0.0, 0.99, 0.03).map_err(|e| anyhow!(e))?),
+    )?;
+    let made = tailless_rotor::recipe::map(&spec)?;
     std::fs::create_dir_all(&sh.props)?;
-    let mut args = args.to_vec();
-    args.push(path.display().to_string());
-    let cli = crate::cli::Cli::try_parse_from(&args).map_err(|e| anyhow!("{e}"))?;
-    let crate::cli::Command::Prop(crate::cli::PropCommand::Map(m)) = &cli.command else {
-        bail!("propeller map: not a map command");
-    };
-    crate::commands::prop::map(m)?;
+    write_atomic(&path, made.csv.as_bytes())?;
     Ok(path)
 }
 
@@ -389,8 +379,12 @@ fn chain(
                 .and_then(|a| write_atomic(&ac_path, a.as_bytes()))
         });
     at("files", written)?;
+    // The files are for inspection: the pipeline is given the values (read as the
+    // pipeline would read the files, so a failure is put down to the same stage).
+    let staged = |e: anyhow::Error| (stage_of(&e), e);
+    let drive = Drive::from_table(&drive, dir, &drive_path).map_err(staged)?;
+    let aircraft = Aircraft::from_table(&aircraft, dir, &ac_path).map_err(staged)?;
     let settings = Settings {
-        aircraft: ac_path,
         out: dir.to_path_buf(),
         reference_altitude_m: units::length_m(&sh.study.tables.reference_altitude).unwrap_or(0.0),
         laminar_fraction: sh.study.tables.laminar_fraction,
@@ -403,7 +397,7 @@ fn chain(
         quiet: true,
         tools: sh.tools.clone(),
     };
-    let built = build_with(&settings, avl).map_err(|e| (stage_of(&e), e))?;
+    let built = build_with(&aircraft, &drive, &settings, avl).map_err(staged)?;
     for (stage, s) in &built.timings {
         rec.seconds.insert((*stage).into(), *s);
     }
@@ -442,10 +436,10 @@ fn chain(
 }
 
 /// The motor's and ESC's currents at full throttle, standing still at sea level, with a
-/// full pack: the drive written to `path` and read back as a mission would.
+/// full pack (the drive read as a mission would, called `path` in errors).
 fn static_currents(drive: &toml::Table, path: &Path) -> Result<(f64, f64)> {
-    write_atomic(path, toml::to_string(drive)?.as_bytes())?;
-    let d = tailless_formats::drive::DriveFile::load(path)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let d = Drive::from_table(drive, dir, path)?.loaded;
     let c = tailless_core::propulsion::Conditions {
         airspeed_m_s: Scalar::of(0.0),
         density_kg_m3: Scalar::of(1.225),
