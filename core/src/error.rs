@@ -645,25 +645,49 @@ impl core::error::Error for FlightError {}
 
 impl FlightError {
     /// `value` if it is finite and in `[min, max]`, else the error naming `field`.
-    // One call per checked field instead of the error built inline at each: code size
-    // on a microcontroller.
-    #[inline(never)]
+    #[inline(always)]
     pub(crate) fn check(
         field: &'static str,
         value: Real,
         min: Real,
         max: Real,
     ) -> Result<Real, Self> {
-        if value.is_finite() && value >= min && value <= max {
-            Ok(value)
-        } else {
-            Err(Self::InvalidParameter {
-                field,
-                value,
-                min,
-                max,
-            })
+        in_range(field, value, min, max)
+    }
+}
+
+/// An error family that can say a field is outside its allowed range.
+pub(crate) trait OutOfRange {
+    fn out_of_range(field: &'static str, value: Real, min: Real, max: Real) -> Self;
+}
+
+macro_rules! out_of_range {
+    ($($family:ident),*) => {$(
+        impl OutOfRange for $family {
+            fn out_of_range(field: &'static str, value: Real, min: Real, max: Real) -> Self {
+                Self::InvalidParameter { field, value, min, max }
+            }
         }
+    )*};
+}
+out_of_range!(BatteryError, PropulsionError, FlightError);
+
+/// The core's one range check: `value` if it is finite and in `[min, max]`, else `E`'s
+/// error naming `field`, its value and the range. Each family calls it through a typed
+/// `check`.
+// One call per checked field instead of the error built inline at each: code size on a
+// microcontroller (one copy per family, as before).
+#[inline(never)]
+pub(crate) fn in_range<E: OutOfRange>(
+    field: &'static str,
+    value: Real,
+    min: Real,
+    max: Real,
+) -> Result<Real, E> {
+    if value.is_finite() && value >= min && value <= max {
+        Ok(value)
+    } else {
+        Err(E::out_of_range(field, value, min, max))
     }
 }
 

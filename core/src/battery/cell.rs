@@ -195,20 +195,10 @@ pub struct Cell {
 /// Iteration cap of the inverse and cutoff searches; Illinois converges in about ten.
 const MAX_ITER: u32 = 80;
 
-// One call per checked field instead of the error built inline at each: code size
-// on a microcontroller.
-#[inline(never)]
+/// `value` if it is finite and in `[min, max]`, else the error naming `field`.
+#[inline(always)]
 fn check(field: &'static str, value: Real, min: Real, max: Real) -> Result<Real, BatteryError> {
-    if value.is_finite() && value >= min && value <= max {
-        Ok(value)
-    } else {
-        Err(BatteryError::InvalidParameter {
-            field,
-            value,
-            min,
-            max,
-        })
-    }
+    crate::error::in_range(field, value, min, max)
 }
 
 impl Cell {

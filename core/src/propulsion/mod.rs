@@ -33,23 +33,13 @@ pub fn rad_s_to_rpm(rad_s: Real) -> Real {
     rad_s * (30.0 / core::f64::consts::PI) as Real
 }
 
-// One call per checked field instead of the error built inline at each: code size
-// on a microcontroller.
-#[inline(never)]
+/// `value` if it is finite and in `[min, max]`, else the error naming `field`.
+#[inline(always)]
 pub(crate) fn check(
     field: &'static str,
     value: Real,
     min: Real,
     max: Real,
 ) -> Result<Real, PropulsionError> {
-    if value.is_finite() && value >= min && value <= max {
-        Ok(value)
-    } else {
-        Err(PropulsionError::InvalidParameter {
-            field,
-            value,
-            min,
-            max,
-        })
-    }
+    crate::error::in_range(field, value, min, max)
 }

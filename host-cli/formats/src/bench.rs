@@ -14,23 +14,9 @@
 //! - the same throttle step recorded more than once is averaged into one row;
 //! - rows come out sorted by throttle (two of the Tyto files sweep downwards).
 
+use crate::lines::LineError;
 use crate::units;
 use std::path::{Path, PathBuf};
-
-#[derive(Debug, thiserror::Error)]
-pub enum BenchError {
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
-    #[error("{path}:{line}: {msg}")]
-    Bad {
-        path: String,
-        line: usize,
-        msg: String,
-    },
-}
 
 /// How the throttle column is given.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -200,16 +186,13 @@ fn quantity_of(name: &str) -> Option<Quantity> {
 }
 
 impl BenchLog {
-    pub fn load(path: &Path) -> Result<Self, BenchError> {
-        let text = std::fs::read_to_string(path).map_err(|source| BenchError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+    pub fn load(path: &Path) -> Result<Self, LineError> {
+        let text = crate::lines::read(path)?;
         Self::parse(&text, path)
     }
 
-    pub fn parse(text: &str, path: &Path) -> Result<Self, BenchError> {
-        let bad = |line: usize, msg: String| BenchError::Bad {
+    pub fn parse(text: &str, path: &Path) -> Result<Self, LineError> {
+        let bad = |line: usize, msg: String| LineError::Bad {
             path: path.display().to_string(),
             line,
             msg,
@@ -267,7 +250,7 @@ impl BenchLog {
         let mut rows: Vec<(usize, BenchRow)> = vec![];
         for (n, line) in lines {
             let f = fields(line);
-            let value = |c: Column| -> Result<f64, BenchError> {
+            let value = |c: Column| -> Result<f64, LineError> {
                 let raw = f.get(c.index).map(String::as_str).unwrap_or("");
                 let v: f64 = raw.parse().map_err(|_| {
                     bad(

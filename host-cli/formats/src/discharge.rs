@@ -15,22 +15,8 @@
 //!   model predicts from its losses and this ambient.
 
 use crate::comments::directives;
+use crate::lines::LineError;
 use std::path::{Path, PathBuf};
-
-#[derive(Debug, thiserror::Error)]
-pub enum DischargeError {
-    #[error("{path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
-    #[error("{path}:{line}: {msg}")]
-    Bad {
-        path: String,
-        line: usize,
-        msg: String,
-    },
-}
 
 /// One measured discharge, with the capacity used integrated from the current.
 #[derive(Debug, Clone)]
@@ -85,17 +71,14 @@ impl Discharge {
         }
     }
 
-    pub fn read(path: &Path) -> Result<Self, DischargeError> {
-        let text = std::fs::read_to_string(path).map_err(|source| DischargeError::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
+    pub fn read(path: &Path) -> Result<Self, LineError> {
+        let text = crate::lines::read(path)?;
         Self::parse(&text, path)
     }
 
-    pub fn parse(text: &str, path: &Path) -> Result<Self, DischargeError> {
+    pub fn parse(text: &str, path: &Path) -> Result<Self, LineError> {
         let name = path.display().to_string();
-        let bad = |line: usize, msg: String| DischargeError::Bad {
+        let bad = |line: usize, msg: String| LineError::Bad {
             path: name.clone(),
             line,
             msg,
@@ -311,7 +294,7 @@ impl Discharge {
 mod tests {
     use super::*;
 
-    fn parse(text: &str) -> Result<Discharge, DischargeError> {
+    fn parse(text: &str) -> Result<Discharge, LineError> {
         Discharge::parse(text, Path::new("log.csv"))
     }
 

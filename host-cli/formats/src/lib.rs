@@ -13,6 +13,7 @@ pub mod fit;
 pub mod flightlog;
 pub mod flown;
 pub mod keys;
+pub mod lines;
 pub mod missionfile;
 pub mod polar;
 pub mod propmap;

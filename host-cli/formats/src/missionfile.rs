@@ -237,20 +237,24 @@ fn read(table: &Table, origin: &Path) -> Result<Mission> {
                 )
             })?;
     }
-    // The core checks every setting and segment field against its range.
-    Mission::new(&segments, settings).map_err(|e| anyhow!("mission file {}: {e}", origin.display()))
+    // The core checks every setting and segment field against its range; the file says
+    // which kind of segment it was.
+    Mission::new(&segments, settings).map_err(|e| {
+        let kind = match e {
+            tailless_core::error::FlightError::InvalidSegment { segment, .. } => segments
+                .get(segment)
+                .map(|s| format!(" ({})", s.kind.name()))
+                .unwrap_or_default(),
+            _ => String::new(),
+        };
+        anyhow!("mission file {}{kind}: {e}", origin.display())
+    })
 }
 
-/// A discharge's landing reserve, a fraction of the pack's rated capacity in [0, 0.95].
+/// A discharge's landing reserve, a fraction of the pack's rated capacity (its range
+/// the core's to check, as every field's).
 fn reserve(f: &Fields) -> Result<f64> {
-    let v = f.quantity("reserve", fraction)?.unwrap_or(0.0);
-    if !(0.0..=0.95).contains(&v) {
-        bail!(
-            "{}: reserve {v} is outside [0, 0.95] of the pack's rated capacity",
-            f.at
-        );
-    }
-    Ok(v)
+    Ok(f.quantity("reserve", fraction)?.unwrap_or(0.0))
 }
 
 pub fn load(path: &Path) -> Result<Mission> {

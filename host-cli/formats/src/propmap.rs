@@ -39,7 +39,7 @@ pub struct Coverage {
 }
 
 fn bad(path: &Path, line: usize, msg: impl std::fmt::Display) -> anyhow::Error {
-    anyhow!("{}:{line}: {msg}", path.display())
+    crate::lines::LineError::bad(path, line, msg).into()
 }
 
 fn numbers(path: &Path, line: usize, text: &str, n: usize) -> Result<Vec<f64>> {

@@ -64,11 +64,7 @@ impl PowerLaw {
         };
         let a = design(&train);
         let y = DVector::from_iterator(train.len(), train.iter().map(|r| r.1.ln()));
-        let coef = a
-            .clone()
-            .svd(true, true)
-            .solve(&y, 1e-12)
-            .map_err(|e| anyhow!("{name}: {e}"))?;
+        let coef = tailless_lsq::linear(&a, &y).map_err(|e| anyhow!("{name}: {e}"))?;
         let pred = &a * &coef;
         let r2_train = r2(y.as_slice(), pred.as_slice());
         let r2_test = (test.len() >= 3).then(|| {

@@ -106,10 +106,7 @@ fn r2(y: &[f64], pred: &[f64]) -> f64 {
 fn least_squares(rows: &[Vec<f64>], y: &[f64]) -> Result<Vec<f64>> {
     let a = DMatrix::from_fn(rows.len(), rows[0].len(), |i, j| rows[i][j]);
     let b = DVector::from_column_slice(y);
-    let x = a
-        .svd(true, true)
-        .solve(&b, 1e-12)
-        .map_err(|e| anyhow!("regression: {e}"))?;
+    let x = tailless_lsq::linear(&a, &b).map_err(|e| anyhow!("regression: {e}"))?;
     Ok(x.iter().copied().collect())
 }
 

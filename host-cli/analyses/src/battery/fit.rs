@@ -28,13 +28,14 @@
 //! singularity at `q → Q`) is counted as beyond the model, not scored.
 
 use super::discharge::Discharge;
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
-use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use levenberg_marquardt::LevenbergMarquardt;
+use nalgebra::DVector;
 use serde::Serialize;
 use tailless_core::Real;
 use tailless_core::battery::dynamics::{MAX_HEAT_CAPACITY_J_PER_K, MAX_THERMAL_RESISTANCE_K_PER_W};
 use tailless_core::battery::{Cell, CellParams, Coefficients, DynamicState, Dynamics};
 use tailless_core::math::Scalar;
+use tailless_lsq::{Fit, Residuals, covariance, jacobian};
 
 /// Voltage noise the residuals are scaled by, V.
 pub const SIGMA_V: f64 = 0.005;
@@ -304,19 +305,12 @@ impl Problem<'_> {
     /// derivative of its transform. A direction the data do not determine comes out as a
     /// large σ, not as an error.
     fn uncertainty(&self) -> Vec<(String, f64)> {
-        let (Some(j), r) = (self.jacobian(), self.residuals_at(&self.theta)) else {
+        let r = self.residuals_at(&self.theta);
+        let j = jacobian(|t| self.residuals_at(t), &self.theta);
+        let Some(c) = covariance(&j, r.norm_squared(), r.len(), self.theta.len(), 1e-12) else {
             return vec![];
         };
-        let (m, n) = (r.len(), self.theta.len());
-        if m <= n {
-            return vec![];
-        }
-        let s2 = r.norm_squared() / (m - n) as f64;
-        let jtj = j.transpose() * &j;
-        let Ok(inv) = jtj.svd(true, true).pseudo_inverse(1e-12) else {
-            return vec![];
-        };
-        let sd = |k: usize| (s2 * inv[(k, k)]).max(0.0).sqrt();
+        let sd = |k: usize| c[(k, k)].max(0.0).sqrt();
         let th = &self.theta;
         let logistic = |x: f64| 1.0 / (1.0 + (-x).exp());
         let mut out = vec![("e0_v".to_string(), sd(0))];
@@ -497,37 +491,17 @@ impl Problem<'_> {
     }
 }
 
-impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, Dyn>;
-    type ParameterStorage = Owned<f64, Dyn>;
-
-    fn set_params(&mut self, x: &DVector<f64>) {
-        self.theta.copy_from(x);
+impl Residuals for Problem<'_> {
+    fn residuals_at(&self, theta: &DVector<f64>) -> DVector<f64> {
+        Problem::residuals_at(self, theta)
     }
 
-    fn params(&self) -> DVector<f64> {
-        self.theta.clone()
+    fn theta(&self) -> &DVector<f64> {
+        &self.theta
     }
 
-    fn residuals(&self) -> Option<DVector<f64>> {
-        Some(self.residuals_at(&self.theta))
-    }
-
-    fn jacobian(&self) -> Option<DMatrix<f64>> {
-        let n = self.theta.len();
-        let m = self.residuals_at(&self.theta).len();
-        let mut jac = DMatrix::zeros(m, n);
-        for j in 0..n {
-            let h = 1e-6 * self.theta[j].abs().max(1.0);
-            let mut plus = self.theta.clone();
-            plus[j] += h;
-            let mut minus = self.theta.clone();
-            minus[j] -= h;
-            let col = (self.residuals_at(&plus) - self.residuals_at(&minus)) / (2.0 * h);
-            jac.set_column(j, &col);
-        }
-        Some(jac)
+    fn theta_mut(&mut self) -> &mut DVector<f64> {
+        &mut self.theta
     }
 }
 
@@ -792,7 +766,9 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
             ]);
         }
         p.theta = DVector::from_vec(th);
-        let (p, report) = LevenbergMarquardt::new().with_patience(200).minimize(p);
+        let (Fit(p), report) = LevenbergMarquardt::new()
+            .with_patience(200)
+            .minimize(Fit(p));
         evaluations += report.number_of_evaluations;
         let obj = report.objective_function;
         if obj.is_finite() && best.as_ref().is_none_or(|b| obj < b.1) {
@@ -824,7 +800,9 @@ pub fn fit(files: &[Discharge], opts: &FitOptions) -> anyhow::Result<FitReport> 
         let mut q = p.clone();
         q.dynamics = opts.dynamics;
         q.theta = DVector::from_vec(th);
-        let (q, report) = LevenbergMarquardt::new().with_patience(100).minimize(q);
+        let (Fit(q), report) = LevenbergMarquardt::new()
+            .with_patience(100)
+            .minimize(Fit(q));
         evaluations += report.number_of_evaluations;
         let obj = 0.5 * q.residuals_at(&q.theta).norm_squared();
         anyhow::ensure!(

@@ -371,7 +371,7 @@ pub fn rank(
         }
     });
     let y = nalgebra::DVector::from_iterator(rows.len(), rows.iter().map(|r| (r.1 - my) / sy));
-    let c = a.clone().svd(true, true).solve(&y, 1e-12).ok()?;
+    let c = tailless_lsq::linear(&a, &y).ok()?;
     let resid = (&a * &c - &y).norm_squared();
     let mut coefficients: Vec<(String, f64)> = params
         .iter()

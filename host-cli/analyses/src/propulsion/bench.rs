@@ -274,11 +274,7 @@ pub fn fit_esc_efficiency(seen: &[EscSeen], log: &BenchLog) -> Result<(EscEffici
         basis(d, e, i)[j]
     });
     let y = nalgebra::DVector::from_iterator(rows.len(), rows.iter().map(|r| r.3));
-    let c = a
-        .clone()
-        .svd(true, true)
-        .solve(&y, 1e-12)
-        .map_err(|e| anyhow!("the ESC efficiency fit: {e}"))?;
+    let c = tailless_lsq::linear(&a, &y).map_err(|e| anyhow!("the ESC efficiency fit: {e}"))?;
     let rms = ((&a * &c - &y).norm_squared() / rows.len() as f64).sqrt();
     let r = |v: f64| v as Real;
     let law = if with_voltage {

@@ -23,10 +23,11 @@
 
 use super::bench::{EscEndpoints, duty};
 use anyhow::{Result, anyhow, bail};
-use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
-use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use levenberg_marquardt::LevenbergMarquardt;
+use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 use tailless_formats::bench::{BenchRow, ThrottleUnit};
+use tailless_lsq::{Fit, Residuals, covariance, jacobian};
 
 /// Steps below these are left out (near idle, the sensors' offsets dominate).
 pub const MIN_RPM: f64 = 500.0;
@@ -257,17 +258,15 @@ fn terminals(m: &[f64; 6], r: &BenchRow) -> (f64, f64) {
 /// Least squares `A·c ≈ y`: the coefficients and their standard deviations.
 fn linear(a: &DMatrix<f64>, y: &DVector<f64>) -> Option<(DVector<f64>, DVector<f64>)> {
     let (m, n) = a.shape();
-    let c = a.clone().svd(true, true).solve(y, 1e-12).ok()?;
-    let s2 = if m > n {
-        (a * &c - y).norm_squared() / (m - n) as f64
+    let c = tailless_lsq::linear(a, y).ok()?;
+    // As many points as coefficients: an exact fit, its spread zero.
+    let sum_of_squares = if m > n {
+        (a * &c - y).norm_squared()
     } else {
         0.0
     };
-    let inv = (a.transpose() * a)
-        .svd(true, true)
-        .pseudo_inverse(1e-14)
-        .ok()?;
-    let sd = DVector::from_iterator(n, (0..n).map(|k| (s2 * inv[(k, k)]).max(0.0).sqrt()));
+    let cov = covariance(a, sum_of_squares, m.max(n + 1), n, 1e-14)?;
+    let sd = DVector::from_iterator(n, (0..n).map(|k| cov[(k, k)].max(0.0).sqrt()));
     Some((c, sd))
 }
 
@@ -397,22 +396,6 @@ impl Problem<'_> {
         self.solved_at(theta).1
     }
 
-    fn jacobian_at(&self, theta: &DVector<f64>) -> DMatrix<f64> {
-        let n = theta.len();
-        let m = 3 * self.rows.len() + 2;
-        let mut jac = DMatrix::zeros(m, n);
-        for j in 0..n {
-            let h = 1e-6 * theta[j].abs().max(1.0);
-            let mut plus = theta.clone();
-            plus[j] += h;
-            let mut minus = theta.clone();
-            minus[j] -= h;
-            let col = (self.residuals_at(&plus) - self.residuals_at(&minus)) / (2.0 * h);
-            jac.set_column(j, &col);
-        }
-        jac
-    }
-
     /// Each free motor parameter's standard deviation, `s²·(JᵀJ)⁻¹` on the projected
     /// problem (`s²` the mean square residual over the degrees of freedom, the ESC's
     /// coefficients counted among them); a direction the data do not fix shows as a
@@ -423,38 +406,29 @@ impl Problem<'_> {
         if m <= n {
             return vec![f64::INFINITY; self.theta.len()];
         }
-        let s2 = r.norm_squared() / (m - n) as f64;
-        let j = self.jacobian_at(&self.theta);
-        let Ok(inv) = (j.transpose() * &j).svd(true, true).pseudo_inverse(1e-14) else {
+        let j = jacobian(|t| self.residuals_at(t), &self.theta);
+        let Some(c) = covariance(&j, r.norm_squared(), m, n, 1e-14) else {
             return vec![f64::INFINITY; self.theta.len()];
         };
         self.free
             .iter()
             .enumerate()
-            .map(|(k, p)| (s2 * inv[(k, k)]).max(0.0).sqrt() * p.scale())
+            .map(|(k, p)| c[(k, k)].max(0.0).sqrt() * p.scale())
             .collect()
     }
 }
 
-impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
-    type ResidualStorage = Owned<f64, Dyn>;
-    type JacobianStorage = Owned<f64, Dyn, Dyn>;
-    type ParameterStorage = Owned<f64, Dyn>;
-
-    fn set_params(&mut self, x: &DVector<f64>) {
-        self.theta.copy_from(x);
+impl Residuals for Problem<'_> {
+    fn residuals_at(&self, theta: &DVector<f64>) -> DVector<f64> {
+        Problem::residuals_at(self, theta)
     }
 
-    fn params(&self) -> DVector<f64> {
-        self.theta.clone()
+    fn theta(&self) -> &DVector<f64> {
+        &self.theta
     }
 
-    fn residuals(&self) -> Option<DVector<f64>> {
-        Some(self.residuals_at(&self.theta))
-    }
-
-    fn jacobian(&self) -> Option<DMatrix<f64>> {
-        Some(self.jacobian_at(&self.theta))
+    fn theta_mut(&mut self) -> &mut DVector<f64> {
+        &mut self.theta
     }
 }
 
@@ -511,11 +485,11 @@ impl<'a> Setup<'a> {
             free,
             theta,
         };
-        let (mut p, report) = LevenbergMarquardt::new()
+        let (Fit(mut p), report) = LevenbergMarquardt::new()
             .with_patience(200)
             .with_ftol(1e-12)
             .with_xtol(1e-12)
-            .minimize(p);
+            .minimize(Fit(p));
         p.motor = p.motor_at(&p.theta);
         (p, report.number_of_evaluations)
     }

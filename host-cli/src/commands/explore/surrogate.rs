@@ -80,11 +80,7 @@ impl Surface {
         }
         let a = DMatrix::from_fn(fit_rows.len(), p, |i, j| fit_rows[i][j]);
         let b = DVector::from_vec(fit_y.clone());
-        let c = a
-            .clone()
-            .svd(true, true)
-            .solve(&b, 1e-12)
-            .map_err(|e| anyhow::anyhow!("least squares: {e}"))?;
+        let c = tailless_lsq::linear(&a, &b).map_err(|e| anyhow::anyhow!("least squares: {e}"))?;
         let coefficients: Vec<f64> = c.iter().copied().collect();
         let dot = |t: &[f64]| t.iter().zip(&coefficients).map(|(a, b)| a * b).sum::<f64>();
         let fit_pred: Vec<f64> = fit_rows.iter().map(|t| dot(t)).collect();

@@ -1,13 +1,25 @@
-//! The least-squares machinery the fits share: a problem is its residuals as a function
-//! of the parameters θ ([`Residuals`]); [`Fit`] hands it to the `levenberg-marquardt`
-//! crate with its Jacobian by central differences ([`jacobian`]); [`covariance`] gives
-//! the parameters' `s²·(JᵀJ)⁻¹` at the optimum. The equivalent-circuit table fit keeps
-//! its own solver (`battery::ecm_fit::lm`): its Jacobian is block-sparse (a table value
-//! moves only the logs near its temperature), which this dense one cannot use.
+//! The least-squares machinery every fit shares (layer: numerics, under everything on
+//! the host; imports nalgebra and levenberg-marquardt only).
+//!
+//! - [`linear`]: `A·c ≈ y` by the SVD (the regressions, surrogates, ESC laws).
+//! - [`Residuals`] and [`Fit`]: a nonlinear problem as its residuals as a function of
+//!   the parameters θ, handed to the `levenberg-marquardt` crate with its Jacobian by
+//!   central differences ([`jacobian`]).
+//! - [`covariance`]: the parameters' `s²·(JᵀJ)⁻¹` at the optimum.
+//!
+//! The equivalent-circuit table fit keeps its own solver
+//! (`tailless_analyses::battery::ecm_fit::lm`): its Jacobian is block-sparse (a table
+//! value moves only the logs near its temperature), which this dense one cannot use.
 
 use levenberg_marquardt::LeastSquaresProblem;
 use nalgebra::storage::Owned;
 use nalgebra::{DMatrix, DVector, Dyn};
+
+/// The least-squares solution of `a·c ≈ y` by the SVD (singular values below 1e-12
+/// dropped), or why there is none.
+pub fn linear(a: &DMatrix<f64>, y: &DVector<f64>) -> Result<DVector<f64>, &'static str> {
+    a.clone().svd(true, true).solve(y, 1e-12)
+}
 
 /// A least-squares problem: the residuals at parameters `theta`, and where it stands.
 pub trait Residuals {
@@ -164,7 +176,11 @@ mod tests {
         let r = line(&t);
         assert!((r.norm_squared() - 0.043).abs() < 1e-12);
         let c = covariance(&jacobian(line, &t), r.norm_squared(), 4, 2, 1e-12).unwrap();
-        assert!((c[(1, 1)] - 0.043 / 2.0 / 5.0).abs() < 1e-9, "{}", c[(1, 1)]);
+        assert!(
+            (c[(1, 1)] - 0.043 / 2.0 / 5.0).abs() < 1e-9,
+            "{}",
+            c[(1, 1)]
+        );
         assert!((c[(0, 0)] - 0.043 / 2.0 * (0.25 + 2.25 / 5.0)).abs() < 1e-9);
         assert!(covariance(&jacobian(line, &t), 0.0, 2, 2, 1e-12).is_none());
     }
