@@ -3,8 +3,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use tailless::battery::discharge::Discharge;
-use tailless::flightlog::{FlightLog, dataflash, ulog};
+use tailless_formats::discharge::Discharge;
+use tailless_formats::flightlog::{FlightLog, dataflash, ulog};
 
 fuzz_target!(|data: &[u8]| {
     let _ = ulog::read(data, &[]);

@@ -9,23 +9,24 @@
 
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
-use tailless::battery::cellfile::CellFile;
-use tailless::battery::discharge::Discharge;
-use tailless::bench::BenchLog;
 use tailless::commands::budget::file::Budget;
-use tailless::definition::Aircraft;
-use tailless::flight::missionfile;
-use tailless::prop::bemt::{Air, Rotor};
-use tailless::prop::family::Family;
-use tailless::prop::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
-use tailless::prop::section::SectionModel;
-use tailless::prop::sections::rotor_for_style_with;
-use tailless::prop::{compare, polar};
-use tailless::propulsion::drive::{DriveFile, MotorFile};
+use tailless_analyses::prop::{compare, polar};
+use tailless_design::blade::Air;
+use tailless_design::blade::family::Family;
+use tailless_design::blade::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
+use tailless_design::blade::section::SectionModel;
+use tailless_design::definition::Aircraft;
+use tailless_formats::bench::BenchLog;
+use tailless_formats::cellfile::CellFile;
+use tailless_formats::discharge::Discharge;
+use tailless_formats::drive::{DriveFile, MotorFile};
+use tailless_formats::missionfile;
+use tailless_rotor::bemt::Rotor;
+use tailless_rotor::sections::rotor_for_style_with;
 
 const FUZZ_DRIVE: &str = "[battery]\ncell = \"li-ion-8000-16c\"\nseries = 6\nparallel = 1\n[motor]\nkv_rpm_per_v = 490.0\nmax_current_a = 44.0\nresistance_ohm = 0.021\n[esc]\nmax_current_a = 60.0\n[wire]\nlength_m = 0.3\ndiameter_m = 0.002\n[propeller]\nformat = \"csv\"\nfiles = [\"p.csv\"]\n";
-use tailless::propulsion::propmap;
-use tailless::tools::{avl, xfoil, xrotor};
+use tailless_drivers::{avl, xfoil, xrotor};
+use tailless_formats::propmap;
 
 /// The blade a fuzzed section family is read along.
 const UIUC_GEOMETRY: &str = include_str!("../../tables/propellers/apce_11x7_geom.txt");
@@ -87,7 +88,7 @@ fuzz_target!(|data: &[u8]| {
         11 => {
             let _ = xrotor::parse_operating_point(&text, 0.3048);
             let _ = compare::parse_uiuc_reference(&text, "apce_11x7_kt0538_4997.txt");
-            if let Ok(p) = polar::parse_pacc(&text, "x.pol") {
+            if let Ok(p) = tailless_formats::polar::parse_pacc(&text, "x.pol") {
                 let _ = polar::fit(&[p]);
             }
             // Xfoil's stdout as the conversation reads it: answer by answer, prompt to prompt.

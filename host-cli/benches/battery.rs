@@ -5,9 +5,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
-use tailless::battery::discharge::Discharge;
-use tailless::battery::fit::{self, DynamicsFit, FitOptions};
+use tailless_analyses::battery::fit::{self, DynamicsFit, FitOptions};
 use tailless_core::battery::Cell;
+use tailless_formats::discharge::Discharge;
 
 fn log(name: &str) -> Discharge {
     Discharge::read(&Path::new("tests/fixtures/battery").join(name)).unwrap()

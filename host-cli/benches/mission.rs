@@ -6,8 +6,8 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
-use tailless::flight::{missionfile, vehicle::VehicleFile};
 use tailless_core::mission::{NullRecorder, run};
+use tailless_formats::{missionfile, vehicle::VehicleFile};
 
 fn mission_itu(c: &mut Criterion) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/itu-tailless");

@@ -5,9 +5,9 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
-use tailless::definition::{Aircraft, PackRegion};
-use tailless::packing::pack_aircraft;
-use tailless::packing::wing::Region;
+use tailless_design::definition::Region;
+use tailless_design::definition::{Aircraft, PackRegion};
+use tailless_design::packing::pack_aircraft;
 
 fn pack_three_regions(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tables/itu-tailless/aircraft.toml");

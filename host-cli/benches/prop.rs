@@ -6,9 +6,10 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use tailless::prop::bemt::{Air, Rotor};
-use tailless::prop::map::{self, Solver};
-use tailless::prop::parametric::{Parametric, Regressions, section_for_style};
+use tailless_analyses::prop::map::{self, Solver};
+use tailless_design::blade::Air;
+use tailless_rotor::bemt::Rotor;
+use tailless_rotor::parametric::{Parametric, Regressions, section_for_style};
 
 fn rotor() -> Rotor {
     let prop = Parametric {
@@ -27,7 +28,7 @@ fn rotor() -> Rotor {
 /// The same blade with the Clark Y family along it (the solver's default).
 fn rotor_family() -> Rotor {
     let r = rotor();
-    tailless::prop::sections::rotor_for_style(r.geometry, "apce")
+    tailless_rotor::sections::rotor_for_style(r.geometry, "apce")
         .unwrap()
         .0
 }
@@ -43,7 +44,7 @@ fn bench(c: &mut Criterion) {
     });
     let rpms: Vec<f64> = (0..20).map(|k| 2000.0 + 500.0 * k as f64).collect();
     let speeds: Vec<f64> = (0..15).map(|k| 2.0 * k as f64).collect();
-    let grid = map::grid(&rpms, Some(&speeds), None, 0.3048);
+    let grid = tailless_rotor::map::grid(&rpms, Some(&speeds), None, 0.3048);
     c.bench_function("prop map 20x15 parallel", |b| {
         b.iter(|| map::compute(&r, &air, &Solver::Native, black_box(&grid), false).unwrap())
     });

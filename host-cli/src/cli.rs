@@ -1,10 +1,10 @@
 //! The command line (clap derive). Quantities take the units users think in; see
-//! [`crate::units`] for what each accepts.
+//! [`tailless_formats::units`] for what each accepts.
 
-use crate::battery::cellfile::DEFAULT_CELL;
-use crate::units::{self, Current};
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
+use tailless_formats::cellfile::DEFAULT_CELL;
+use tailless_formats::units::{self, Current};
 
 #[derive(Debug, Parser)]
 #[command(
@@ -230,6 +230,42 @@ pub enum HalfArg {
     Odd,
     /// The second, fourth, … step.
     Even,
+}
+
+/// The steps `h` names.
+pub fn half_of(h: HalfArg) -> tailless_analyses::propulsion::motor_fit::Half {
+    use tailless_analyses::propulsion::motor_fit::Half;
+    match h {
+        HalfArg::All => Half::All,
+        HalfArg::Odd => Half::Odd,
+        HalfArg::Even => Half::Even,
+    }
+}
+
+/// `--esc-endpoints LOW,HIGH` (µs), or None for `fit`.
+pub fn esc_endpoints(
+    s: &str,
+) -> anyhow::Result<Option<tailless_analyses::propulsion::bench::EscEndpoints>> {
+    use tailless_analyses::propulsion::bench::EscEndpoints;
+    if s.trim() == "fit" {
+        return Ok(None);
+    }
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| {
+            x.trim()
+                .trim_end_matches("us")
+                .trim_end_matches("µs")
+                .parse::<f64>()
+        })
+        .collect::<Result<_, _>>()
+        .map_err(|_| anyhow::anyhow!("--esc-endpoints '{s}': two pulse widths in µs, LOW,HIGH"))?;
+    match v[..] {
+        [low_us, high_us] if high_us > low_us && low_us >= 0.0 => {
+            Ok(Some(EscEndpoints { low_us, high_us }))
+        }
+        _ => anyhow::bail!("--esc-endpoints '{s}': two pulse widths in µs, LOW below HIGH, or fit"),
+    }
 }
 
 /// The ESC efficiency law a motor fit takes.
@@ -1205,7 +1241,7 @@ pub enum StallReynoldsArg {
     Strip,
 }
 
-impl From<StallReynoldsArg> for crate::aero::tables::StallReynolds {
+impl From<StallReynoldsArg> for tailless_analyses::aero::tables::StallReynolds {
     fn from(a: StallReynoldsArg) -> Self {
         match a {
             StallReynoldsArg::Mac => Self::Mac,

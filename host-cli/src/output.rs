@@ -22,8 +22,6 @@ impl Output {
     }
 }
 
-pub use tailless_formats::atomic::write_atomic;
-
 /// An error as the CLI prints it: its chain of reasons, each said once (a context that
 /// repeats its cause's words, or a cause already inside its context, is dropped), and the
 /// core's long decimals (`0.7156899 V`) to four significant figures.

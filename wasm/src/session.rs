@@ -815,8 +815,8 @@ struct MadeMap {
 
 fn propeller_map(spec: &PropellerGeometry) -> anyhow::Result<MadeMap> {
     use anyhow::{anyhow, bail};
+    use tailless_design::blade::Air;
     use tailless_formats::units::{number, values};
-    use tailless_rotor::bemt::Air;
     use tailless_rotor::recipe;
     let rpms = values(&spec.rpm, number).map_err(|e| anyhow!("rpm: {e}"))?;
     let js = values(&spec.advance_ratio, number).map_err(|e| anyhow!("advance_ratio: {e}"))?;

@@ -9,6 +9,3 @@ pub mod flight;
 pub mod prop;
 pub mod propulsion;
 pub mod sampling;
-
-// Moved to the layers the browser build links; here under their old paths.
-pub use tailless_formats::fit;

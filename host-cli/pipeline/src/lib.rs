@@ -34,8 +34,6 @@ pub use cache::{cached, hash};
 pub use inputs::{Drive, load};
 pub use polars::{SectionPolars, section_polars};
 pub use sweeps::{Resolution, Sweeps, avl_sweeps};
-pub use tailless_drivers::avl::AvlSession;
-pub use tailless_drivers::avl::deck::Lattice;
 
 use anyhow::{Result, anyhow, bail};
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
@@ -48,6 +46,7 @@ use tailless_core::Real;
 use tailless_core::atmosphere;
 use tailless_core::math::Scalar;
 use tailless_design::definition::Aircraft;
+use tailless_drivers::avl::AvlSession;
 use tailless_formats::polar::Polar;
 
 /// Section-airfoil Reynolds numbers (7, geometric): the envelope of a small UAV's MAC.

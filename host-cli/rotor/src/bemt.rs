@@ -13,7 +13,7 @@ use std::sync::Arc;
 use tailless_design::blade::family::{Family, Reading};
 use tailless_design::blade::geometry::Geometry;
 use tailless_design::blade::section::{Lift, SectionModel};
-pub use tailless_design::blade::{Air, Performance};
+use tailless_design::blade::{Air, Performance};
 
 /// The root of `g` in a sign-changing bracket: regula falsi with Illinois' halving of the
 /// stale end, so it keeps the bracket (robust) yet converges superlinearly (fast).

@@ -1,8 +1,12 @@
 //! Maps over airspeed × RPM: the grid, the one rule for which points count, and the map
 //! CSV the drive files read (`airspeed_m_s,rpm,thrust_n,torque_nm`, plus coefficients).
 
-use crate::bemt::{Air, ELEMENTS, Performance, Rotor};
+use crate::bemt::{ELEMENTS, Rotor};
+
+use tailless_design::blade::Air;
+
 use std::fmt::Write as _;
+use tailless_design::blade::Performance;
 
 /// The native solver's name, as the map CSV's header gives it.
 pub const NATIVE_SOLVER: &str = "native blade-element/vortex (QPROP formulation)";

@@ -3,13 +3,15 @@
 //! The CLI (`tailless prop map`, which reads the files and picks the solver), the page
 //! and the studies all call it, so a map made any of the three ways is the same map.
 
-use crate::bemt::{Air, Rotor};
+use crate::bemt::Rotor;
+
 use crate::map::{self, Computed, NATIVE_SOLVER};
 use crate::parametric::{Parametric, Regressions};
 use crate::sections::{along_blade, rotor_for_style_with};
 use anyhow::{Result, anyhow, bail};
 use std::fmt::Write as _;
 use std::sync::Arc;
+use tailless_design::blade::Air;
 use tailless_design::blade::family::Family;
 use tailless_design::blade::geometry::Geometry;
 use tailless_design::blade::section::SectionModel;

@@ -1,15 +1,15 @@
 //! `tailless aero AIRCRAFT`: one AVL case, trimmed or stick fixed.
 
-use crate::aero::vlm::prepare;
 use crate::cli::AeroArgs;
-use crate::definition::Aircraft;
 use crate::output::Output;
-use crate::prop::bemt::Air;
-use crate::tools::avl::{Backend, Case};
 use anyhow::{Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::time::Duration;
+use tailless_analyses::aero::vlm::prepare;
+use tailless_design::blade::Air;
+use tailless_design::definition::Aircraft;
+use tailless_drivers::avl::{Backend, Case};
 
 const G: f64 = 9.80665;
 
@@ -22,7 +22,11 @@ pub fn run(a: &AeroArgs) -> Result<Output> {
     }
     let ac = Aircraft::load(&a.aircraft)?;
     let air = Air::standard(a.altitude, 0.0)?;
-    let prep = prepare(&ac, air.density_kg_m3, tailless_pipeline::Lattice::TABLES)?;
+    let prep = prepare(
+        &ac,
+        air.density_kg_m3,
+        tailless_drivers::avl::deck::Lattice::TABLES,
+    )?;
     let q = 0.5 * air.density_kg_m3 * a.airspeed * a.airspeed;
     if a.bank.abs() >= 80f64.to_radians() || a.climb_angle.abs() >= 60f64.to_radians() {
         bail!("--bank must be within ±80° and --climb-angle within ±60°");

@@ -1,13 +1,14 @@
-use super::{js, real};
 use crate::cli::AtmosphereArgs;
 use crate::output::Output;
 use anyhow::Result;
 use serde_json::json;
+use tailless_core::Real;
 use tailless_core::atmosphere;
 use tailless_core::math::Scalar;
+use tailless_formats::report::js;
 
 pub fn run(a: &AtmosphereArgs) -> Result<Output> {
-    let air = atmosphere::air(real(a.altitude), real(a.temperature_offset))?;
+    let air = atmosphere::air(Real::of(a.altitude), Real::of(a.temperature_offset))?;
     let json = json!({
         "altitude_m": js(air.altitude_m),
         "temperature_k": js(air.temperature_k),

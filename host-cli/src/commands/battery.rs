@@ -1,17 +1,19 @@
-use super::{js, real};
-use crate::battery::cellfile::CellFile;
-use crate::battery::discharge::Discharge;
-use crate::battery::fit::{self, DynamicsFit, FileScore, FitOptions};
 use crate::cli::{CheckArgs, CurveArgs, FitArgs, SocArgs};
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style};
+use crate::output::Output;
 use anyhow::{Context, Result, bail};
 use serde_json::json;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
+use tailless_analyses::battery::fit::{self, DynamicsFit, FileScore, FitOptions};
+use tailless_chart::Chart;
+use tailless_chart::Style;
 use tailless_core::Real;
 use tailless_core::battery::{Cell, CellParams, Dynamics, Saturation};
 use tailless_core::math::Scalar;
+use tailless_formats::atomic::write_atomic;
+use tailless_formats::cellfile::CellFile;
+use tailless_formats::discharge::Discharge;
+use tailless_formats::report::js;
 use tailless_formats::report::{Curve, curve_at};
 
 pub fn curve(a: &CurveArgs) -> Result<Output> {
@@ -130,7 +132,8 @@ pub fn soc(a: &SocArgs) -> Result<Output> {
         .current
         .amperes(Scalar::to_f64(cell.nominal_capacity_ah()));
     plausible_cell_voltage(&one, &file.name, a.voltage, a.temperature)?;
-    let est = one.capacity_used_from_voltage(real(a.voltage), real(i), real(a.temperature))?;
+    let est =
+        one.capacity_used_from_voltage(Real::of(a.voltage), Real::of(i), Real::of(a.temperature))?;
     let saturation = match est.saturation {
         Saturation::None => "none",
         Saturation::Full => "full",
@@ -169,7 +172,7 @@ fn plausible_cell_voltage(
     temperature_k: f64,
 ) -> Result<()> {
     let full = cell
-        .voltage_v(real(0.0), real(0.0), real(temperature_k))?
+        .voltage_v(Real::of(0.0), Real::of(0.0), Real::of(temperature_k))?
         .to_f64();
     let cutoff = cell.cutoff_v().to_f64();
     // A rested full cell, a little above; a loaded one sags, but not to half its cutoff.
@@ -553,7 +556,7 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
     };
     let ecm = if use_ecm {
         let r = super::battery_ecm::fit(&files, a.nominal_capacity, a.cutoff, a.branches)?;
-        let p = crate::battery::ecm_fit::to_real(&r.params);
+        let p = tailless_analyses::battery::ecm_fit::to_real(&r.params);
         p.validate()
             .map_err(|e| anyhow::anyhow!("the fitted equivalent circuit: {e}"))?;
         let why = if a.model == "auto" {
@@ -597,7 +600,7 @@ pub fn fit(a: &FitArgs) -> Result<Output> {
             rms.join("/")
         );
         let params = CellParams {
-            mass_kg: a.mass.map(real),
+            mass_kg: a.mass.map(Real::of),
             ..report.params
         };
         let cf = CellFile {

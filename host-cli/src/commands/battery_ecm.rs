@@ -1,19 +1,22 @@
 //! The equivalent-circuit cell at the command line: its fit's report, its scores against
 //! logs, its plots, and `battery capacity` (charge and energy to cutoff).
 
-use crate::battery::cellfile::CellFile;
-use crate::battery::discharge::Discharge;
-use crate::battery::ecm_fit::replay::{Score, predict_scaled};
-use crate::battery::ecm_fit::{self, EcmFitOptions, EcmFitReport, resync};
 use crate::cli::CapacityArgs;
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
+use crate::output::Output;
 use anyhow::{Context, Result};
 use serde_json::json;
 use std::fmt::Write;
+use tailless_analyses::battery::ecm_fit::replay::{Score, predict_scaled};
+use tailless_analyses::battery::ecm_fit::{self, EcmFitOptions, EcmFitReport, resync};
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
 use tailless_core::Real;
 use tailless_core::battery::{EcmParams, Held};
 use tailless_core::math::Scalar;
+use tailless_formats::atomic::write_atomic;
+use tailless_formats::cellfile::CellFile;
+use tailless_formats::discharge::Discharge;
 use tailless_formats::report::{ChargeToCutoff, charge_to_cutoff, held_text};
 
 /// Whether `auto` picks the equivalent circuit: the logs carry current steps (pulses, a
@@ -162,7 +165,7 @@ pub fn error_svg(
             k,
         );
     }
-    chart.level(0.0, "", crate::plot::Axis::Left);
+    chart.level(0.0, "", tailless_chart::Axis::Left);
     chart.to_svg()
 }
 

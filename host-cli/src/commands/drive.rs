@@ -1,24 +1,27 @@
 //! `tailless drive check --drive D --bench FILE…`: the drive model against thrust-stand
 //! runs, step by step, with the residuals beside the thesis's Table 4.
 
-use super::motor::half_of;
-use crate::cli::DriveCheckArgs;
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
-use crate::propulsion::bench::{
-    BenchSource, CheckRow, EscEndpoints, Quantities, Residual, esc_seen, fit_endpoints,
-    fit_esc_efficiency, residual,
-};
-use crate::propulsion::drive::{DriveFile, MotorFile};
-use crate::propulsion::motor_fit::half;
-use crate::units;
+use crate::cli::{DriveCheckArgs, esc_endpoints, half_of};
+use crate::commands::failures::group_failures;
+use crate::output::Output;
 use anyhow::{Context as _, Result, anyhow, bail};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use tailless_analyses::propulsion::bench::{
+    BenchSource, CheckRow, EscEndpoints, Quantities, Residual, esc_seen, fit_endpoints,
+    fit_esc_efficiency, residual,
+};
+use tailless_analyses::propulsion::motor_fit::half;
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
 use tailless_core::math::Scalar;
 use tailless_core::propulsion::EscEfficiency;
+use tailless_formats::atomic::write_atomic;
 use tailless_formats::bench::BenchLog;
+use tailless_formats::drive::{DriveFile, MotorFile};
+use tailless_formats::units;
 
 /// The thesis's Table 4: its propulsion module and MotoCalc against bench tests, mean
 /// absolute residuals in per cent.
@@ -52,29 +55,6 @@ fn supply(s: &str) -> Result<BenchSource> {
         voltage_v,
         resistance_ohm,
     })
-}
-
-/// `LOW,HIGH`, or None for `fit`.
-pub(crate) fn endpoints(s: &str) -> Result<Option<EscEndpoints>> {
-    if s.trim() == "fit" {
-        return Ok(None);
-    }
-    let v: Vec<f64> = s
-        .split(',')
-        .map(|x| {
-            x.trim()
-                .trim_end_matches("us")
-                .trim_end_matches("µs")
-                .parse::<f64>()
-        })
-        .collect::<Result<_, _>>()
-        .map_err(|_| anyhow!("--esc-endpoints '{s}': two pulse widths in µs, LOW,HIGH"))?;
-    match v[..] {
-        [low_us, high_us] if high_us > low_us && low_us >= 0.0 => {
-            Ok(Some(EscEndpoints { low_us, high_us }))
-        }
-        _ => bail!("--esc-endpoints '{s}': two pulse widths in µs, LOW below HIGH, or fit"),
-    }
 }
 
 /// MODELS (20) as a formula.
@@ -161,7 +141,7 @@ fn check_rows(a: &DriveCheckArgs) -> Result<Vec<Checked>> {
             |[low_us, high_us]| EscEndpoints { low_us, high_us },
         ))
     } else {
-        endpoints(&a.esc_endpoints)?
+        esc_endpoints(&a.esc_endpoints)?
     };
     if !(a.density > 0.1 && a.density < 2.0) {
         bail!("--density {}: 0.1..2 kg/m³", a.density);
@@ -201,7 +181,7 @@ fn check_rows(a: &DriveCheckArgs) -> Result<Vec<Checked>> {
                     )
                 }
             };
-            let rows = crate::propulsion::bench::check(
+            let rows = tailless_analyses::propulsion::bench::check(
                 &here,
                 &log,
                 source,
@@ -358,7 +338,7 @@ fn csv(runs: &[(PathBuf, Vec<CheckRow>)]) -> String {
 /// ": 2 above the motor's 52 A rating" — the skipped steps' reasons, each once with its
 /// count; empty when none was skipped.
 fn skip_reasons(rows: &[CheckRow]) -> String {
-    let groups = super::group_failures(
+    let groups = group_failures(
         rows.iter()
             .enumerate()
             .filter_map(|(k, r)| r.skipped.as_deref().map(|why| (k + 1, "", why))),

@@ -2,17 +2,13 @@
 //! autopilots' methods, sample by sample, each scored against the log's own end.
 
 use super::flight::Keep;
-use super::real;
-use crate::battery::cellfile::{CellFile, DEFAULT_CELL};
-use crate::battery::discharge::Discharge;
 use crate::cli::EstimateArgs;
-use crate::flight::missionfile;
-use crate::flight::vehicle::{LoadedVehicle, VehicleFile};
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style};
+use crate::output::Output;
 use anyhow::{Result, anyhow, bail};
 use serde_json::{Value, json};
 use std::fmt::Write;
+use tailless_chart::Chart;
+use tailless_chart::Style;
 use tailless_core::Real;
 use tailless_core::battery::Pack;
 use tailless_core::battery::{Cell, Dynamics, EcmParams};
@@ -21,11 +17,16 @@ use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{SegmentKind, SpeedChoice};
+use tailless_formats::atomic::write_atomic;
 use tailless_formats::cellfile::CellModel;
+use tailless_formats::cellfile::{CellFile, DEFAULT_CELL};
+use tailless_formats::discharge::Discharge;
+use tailless_formats::missionfile;
 use tailless_formats::replay::{
     Inputs, LOAD_MODELS, NAMES, Px4Settings, SCORED_AT, Scored, load_log, mean_worst,
     offset_sigma_for, replay, runs_to_empty, score_fields, scores,
 };
+use tailless_formats::vehicle::{LoadedVehicle, VehicleFile};
 
 /// The estimator's flag bits by name, bit 0 first.
 const FLAG_NAMES: [&str; 13] = [
@@ -162,8 +163,8 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
         None => flown.offset_sigma_a,
     };
     let cfg = EstimatorConfig {
-        cutoff_multiple: real(flown.cutoff_multiple),
-        current_offset_sigma_a: real(offset_sigma),
+        cutoff_multiple: Real::of(flown.cutoff_multiple),
+        current_offset_sigma_a: Real::of(offset_sigma),
         ..EstimatorConfig::default()
     };
     let power = match &src.vehicle {
@@ -523,7 +524,7 @@ fn simulate(
     let m = missionfile::load(path)?;
     let mut settings = *m.settings();
     if let Some(dt) = a.temperature_offset {
-        settings.temperature_offset_k = real(dt);
+        settings.temperature_offset_k = Real::of(dt);
     }
     settings.level_step_s = 1.0;
     settings.climb_step_s = 1.0;

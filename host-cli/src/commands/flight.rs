@@ -1,22 +1,26 @@
-use super::{js, real};
 use crate::cli::{BundleArgs, MissionArgs, PerfArgs, PerformanceCommand};
-use crate::flight::missionfile;
-use crate::flight::vehicle::{LoadedVehicle, VehicleFile};
-use crate::output::{Output, write_atomic};
-use crate::plot::{Axis, Chart, Style, stack};
+use crate::output::Output;
 use anyhow::{Result, anyhow};
 use serde_json::json;
 use std::fmt::Write;
+use tailless_chart::Axis;
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
 use tailless_core::Real;
 use tailless_core::battery::{DynamicState, ZERO_CELSIUS_K};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, Recorder, SegmentKind, Step, Summary};
 use tailless_core::performance::{self as perf, Flight};
+use tailless_formats::atomic::write_atomic;
 use tailless_formats::flown::{cell_voltage_between, fly};
+use tailless_formats::missionfile;
+use tailless_formats::report::js;
 use tailless_formats::report::{
     CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, max_speed_json,
     stall_json, summary_json,
 };
+use tailless_formats::vehicle::{LoadedVehicle, VehicleFile};
 
 /// A recorder that keeps every step (the mission command's series, the estimator's
 /// simulated flight).
@@ -99,7 +103,7 @@ pub fn mission(a: &MissionArgs) -> Result<Output> {
                 let ambient =
                     tailless_core::atmosphere::air(p.altitude_m, m.settings().temperature_offset_k)
                         .map_or(f64::NAN, |air| air.temperature_k.to_f64());
-                let t = pack.cell_temperature_k(c, real(ambient));
+                let t = pack.cell_temperature_k(c, Real::of(ambient));
                 let _ = write!(
                     csv,
                     ",{},{},{},{}",
@@ -215,9 +219,9 @@ fn dense_cell_voltage(lv: &LoadedVehicle, m: &Mission, steps: &[Step]) -> Vec<(f
 
 fn flight(lv: &LoadedVehicle, a: &PerfArgs) -> Flight {
     Flight {
-        altitude_m: real(a.altitude),
-        temperature_offset_k: real(a.temperature_offset),
-        capacity_used_ah: real(a.capacity_used),
+        altitude_m: Real::of(a.altitude),
+        temperature_offset_k: Real::of(a.temperature_offset),
+        capacity_used_ah: Real::of(a.capacity_used),
         mass_kg: lv.vehicle.mass_kg(),
         cd0_increment: 0.0,
         cell_state: DynamicState::rest(),
@@ -226,7 +230,7 @@ fn flight(lv: &LoadedVehicle, a: &PerfArgs) -> Flight {
 
 fn throttle(a: &PerfArgs) -> Result<Real> {
     if (0.0..=1.0).contains(&a.throttle) {
-        Ok(real(a.throttle))
+        Ok(Real::of(a.throttle))
     } else {
         Err(anyhow!("--throttle {} is outside [0, 1]", a.throttle))
     }
@@ -258,7 +262,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
             let f = flight(&lv, a);
             let d = throttle(a)?;
             let v = match airspeed {
-                Some(v) => real(*v),
+                Some(v) => Real::of(*v),
                 None => perf::min_power_speed_m_s(&lv.vehicle, &f)?,
             };
             let c = perf::steady_climb(&lv.vehicle, &f, v, d)?;
@@ -279,7 +283,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
             let f = flight(&lv, a);
             let d = throttle(a)?;
             const TOP_M: Real = CEILING_TOP_M;
-            let h = perf::ceiling_m(&lv.vehicle, &f, d, real(CEILING_RATE_M_S), TOP_M)?;
+            let h = perf::ceiling_m(&lv.vehicle, &f, d, Real::of(CEILING_RATE_M_S), TOP_M)?;
             let above = h >= TOP_M;
             let text = if above {
                 format!(
@@ -315,7 +319,7 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
         PerformanceCommand::Breguet { common: a, usable } => {
             let lv = VehicleFile::load(&a.vehicle)?;
             let f = flight(&lv, a);
-            let b = breguet_estimate(&lv.vehicle, &f, real(*usable))?;
+            let b = breguet_estimate(&lv.vehicle, &f, Real::of(*usable))?;
             let text = format!(
                 "battery {:.2} kg, {:.0} Wh ({:.0} Wh/kg, {:.1} Ah), usable {:.0} %\nendurance {:.0} min at {:.2} m/s (η {:.3}); range {:.1} km at {:.2} m/s (η {:.3})\noptimal battery fraction: {:.3} for endurance, → 1 for range (fixed non-battery weight)\n",
                 b.battery_kg,

@@ -1,11 +1,12 @@
-use crate::aero::body::BodyDrag;
 use crate::cli::GeometryArgs;
-use crate::definition::{Aircraft, Body};
-use crate::geometry::wing::{ControlKind, Wing};
-use crate::output::{Output, write_atomic};
+use crate::output::Output;
 use crate::plot::drawing::{Drawing, Shape};
 use anyhow::Result;
 use serde_json::json;
+use tailless_analyses::aero::body::BodyDrag;
+use tailless_design::definition::{Aircraft, Body};
+use tailless_design::geometry::wing::{ControlKind, Wing};
+use tailless_formats::atomic::write_atomic;
 
 /// Overhead view (span across, x aft down the page) and, below it, the front view; the
 /// bodies as the ellipses of their length, width and height.
@@ -156,9 +157,13 @@ pub fn run(a: &GeometryArgs) -> Result<Output> {
     if let Some(path) = &a.svg {
         // The CG from the mass table when the file has one; the neutral point comes from
         // AVL (`tailless aero`), the C-point stands for it here.
-        let items = crate::mass::mass_table(&ac)?;
+        let items = tailless_design::mass::mass_table(&ac)?;
         let marks: Vec<(&str, f64, &'static str)> = if items.iter().any(|c| c.cg_m.is_some()) {
-            vec![("CG", crate::mass::properties(&items).cg_m[0], "#d62728")]
+            vec![(
+                "CG",
+                tailless_design::mass::properties(&items).cg_m[0],
+                "#d62728",
+            )]
         } else {
             vec![]
         };

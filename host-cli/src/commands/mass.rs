@@ -1,12 +1,13 @@
 use super::geometry::drawing;
 use crate::cli::MassArgs;
-use crate::definition::Aircraft;
-use crate::mass::{avl_mass_file, mass_table, properties, without_payload};
-use crate::output::{Output, write_atomic};
+use crate::output::Output;
 use crate::plot::drawing::Shape;
 use anyhow::Result;
 use serde_json::json;
 use std::fmt::Write;
+use tailless_design::definition::Aircraft;
+use tailless_design::mass::{avl_mass_file, mass_table, properties, without_payload};
+use tailless_formats::atomic::write_atomic;
 
 pub fn run(a: &MassArgs) -> Result<Output> {
     let ac = Aircraft::load(&a.aircraft)?;

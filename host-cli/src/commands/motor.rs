@@ -1,22 +1,14 @@
 //! `tailless motor fit --bench FILE…`: a motor and its ESC's throttle law from thrust-stand
 //! runs, written as a motor file.
 
-use super::drive::endpoints;
-use crate::cli::{EscFormArg, HalfArg, MotorFitArgs};
-use crate::output::{Output, write_atomic};
-use crate::propulsion::motor_fit::{EscForm, FitOptions, Half, MotorFit, fit_motor, half};
+use crate::cli::{EscFormArg, HalfArg, MotorFitArgs, esc_endpoints, half_of};
+use crate::output::Output;
 use anyhow::{Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;
+use tailless_analyses::propulsion::motor_fit::{EscForm, FitOptions, MotorFit, fit_motor, half};
+use tailless_formats::atomic::write_atomic;
 use tailless_formats::bench::{BenchLog, BenchRow};
-
-pub(crate) fn half_of(h: HalfArg) -> Half {
-    match h {
-        HalfArg::All => Half::All,
-        HalfArg::Odd => Half::Odd,
-        HalfArg::Even => Half::Even,
-    }
-}
 
 pub fn fit(a: &MotorFitArgs) -> Result<Output> {
     let logs = a
@@ -33,9 +25,9 @@ pub fn fit(a: &MotorFitArgs) -> Result<Output> {
         .flat_map(|l| half(&l.rows, half_of(a.rows)))
         .collect();
     let ends = match &a.esc_endpoints {
-        Some(s) => {
-            Some(endpoints(s)?.ok_or_else(|| anyhow!("--esc-endpoints: LOW,HIGH (µs) for a fit"))?)
-        }
+        Some(s) => Some(
+            esc_endpoints(s)?.ok_or_else(|| anyhow!("--esc-endpoints: LOW,HIGH (µs) for a fit"))?,
+        ),
         None => None,
     };
     let esc = match a.esc_efficiency {

@@ -1,16 +1,17 @@
 use super::geometry::drawing;
 use crate::cli::PackArgs;
-use crate::definition::Aircraft;
-use crate::mass::properties;
-use crate::output::{Output, write_atomic};
-use crate::packing::{
-    cell_component, pack_aircraft,
-    wing::{corners, region_slabs},
-};
+use crate::output::Output;
 use crate::plot::drawing::Shape;
 use anyhow::{Result, anyhow};
 use serde_json::json;
 use std::fmt::Write;
+use tailless_design::definition::Aircraft;
+use tailless_design::mass::properties;
+use tailless_design::packing::{
+    cell_component, pack_aircraft,
+    wing::{corners, region_slabs},
+};
+use tailless_formats::atomic::write_atomic;
 
 pub fn run(a: &PackArgs) -> Result<Output> {
     let ac = Aircraft::load(&a.aircraft)?;

@@ -1,16 +1,23 @@
 //! `tailless polar AIRFOIL`: Xfoil polars at several Reynolds numbers, in parallel.
 
-use crate::aero::polar::{Polar, Row, fits};
+use tailless_analyses::aero::polar::fits;
+
+use tailless_formats::polar::Polar;
+
 use crate::cli::PolarArgs;
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
-use crate::tools::xfoil::{PolarRequest, Xfoil};
-use crate::units;
+use crate::output::Output;
 use anyhow::{Result, anyhow, bail};
 use rayon::prelude::*;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::time::Duration;
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
+use tailless_drivers::xfoil::{PolarRequest, Xfoil};
+use tailless_formats::atomic::write_atomic;
+use tailless_formats::polar::Row;
+use tailless_formats::units;
 
 /// cl–α, cd–cl and cm–α, one line per polar.
 pub(super) fn polar_charts(title: &str, polars: &[&Polar]) -> [Chart; 3] {
@@ -61,7 +68,7 @@ pub fn run(a: &PolarArgs) -> Result<Output> {
                     ncrit: a.ncrit,
                     xtr_top: a.xtr_top,
                     xtr_bottom: a.xtr_bottom,
-                    flap: a.flap_deflection.map(|d| crate::tools::xfoil::Flap {
+                    flap: a.flap_deflection.map(|d| tailless_drivers::xfoil::Flap {
                         hinge_x: a.flap_hinge,
                         deflection_deg: d,
                     }),

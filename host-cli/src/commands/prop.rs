@@ -1,24 +1,29 @@
 //! `tailless prop …`: propellers from their geometry.
 
 use crate::cli::{PropCheckArgs, PropGeometryArgs, PropMapArgs, PropPointArgs, PropellerArgs};
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
-use crate::prop::bemt::{Air, Performance, Rotor};
-use crate::prop::compare::{self, Errors, Reference};
-use crate::prop::geometry::read_geometry;
-use crate::prop::map::{self, Solver};
-use crate::prop::parametric::{Parametric, Regressions, measured_of_style, section_for_style};
-use crate::prop::polar;
-use crate::prop::section::SectionModel;
-use crate::tools::xrotor::{self, Xrotor};
-use crate::units::{self, number};
+use crate::output::Output;
 use anyhow::{Context, Result, anyhow, bail};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+use tailless_analyses::prop::compare::{self, Errors, Reference};
+use tailless_analyses::prop::map::{self, Solver};
+use tailless_analyses::prop::polar;
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
+use tailless_design::blade::Air;
+use tailless_design::blade::Performance;
 use tailless_design::blade::family::Family;
+use tailless_design::blade::geometry::read_geometry;
+use tailless_design::blade::section::SectionModel;
+use tailless_drivers::xrotor::{self, Xrotor};
+use tailless_formats::atomic::write_atomic;
 use tailless_formats::keys;
+use tailless_formats::units::{self, number};
+use tailless_rotor::bemt::Rotor;
+use tailless_rotor::parametric::{Parametric, Regressions, measured_of_style, section_for_style};
 use tailless_rotor::recipe::{self, Blade, Points, Sections, Spec};
 
 const INCH: f64 = 0.0254;
@@ -61,7 +66,9 @@ fn read_section(path: &Path) -> Result<SectionModel> {
 pub(crate) fn blade_sections(choice: &str) -> Result<Option<Sections>> {
     match choice {
         "single" => Ok(None),
-        "family" => Ok(Some(Sections::Committed(crate::prop::sections::family()?))),
+        "family" => Ok(Some(Sections::Committed(
+            tailless_rotor::sections::family()?
+        ))),
         path => {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("--blade-sections: cannot read family CSV {path}"))?;
@@ -135,7 +142,7 @@ fn spec(a: &PropellerArgs, rpms: Vec<f64>, points: Points) -> Result<Spec> {
             .map(|p| {
                 let text = std::fs::read_to_string(p)
                     .with_context(|| format!("cannot read polar {}", p.display()))?;
-                polar::parse_pacc(&text, &p.display().to_string())
+                tailless_formats::polar::parse_pacc(&text, &p.display().to_string())
             })
             .collect::<Result<Vec<_>>>()?;
         let fit = polar::fit(&polars)?;
@@ -204,7 +211,7 @@ fn performance_json(p: &Performance) -> Value {
 }
 
 fn check_rpm(rpm: f64) -> Result<()> {
-    map::check_rpm(rpm).map_err(|e| anyhow!("--{e}"))
+    tailless_rotor::map::check_rpm(rpm).map_err(|e| anyhow!("--{e}"))
 }
 
 pub fn point(a: &PropPointArgs) -> Result<Output> {
@@ -258,7 +265,7 @@ pub fn point(a: &PropPointArgs) -> Result<Output> {
         p.ct,
         p.cp,
         p.stalled_elements,
-        crate::prop::bemt::ELEMENTS
+        tailless_rotor::bemt::ELEMENTS
     );
     for w in st.warnings.iter().chain(&c.notes) {
         let _ = writeln!(text, "  note: {w}");

@@ -1,15 +1,18 @@
 //! `tailless prop sections AIRFOIL -o FAMILY.csv`: a blade-section family from Xfoil.
 
 use crate::cli::PropSectionsArgs;
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
+use crate::output::Output;
 use anyhow::{Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
+use tailless_formats::atomic::write_atomic;
 
 pub fn sections(a: &PropSectionsArgs) -> Result<Output> {
-    use crate::prop::sections::{REYNOLDS, SHEETS};
     use tailless_pipeline::blade_family;
+    use tailless_rotor::sections::{REYNOLDS, SHEETS};
     let airfoil = tailless_design::geometry::airfoil::Airfoil::load(&a.airfoil)?;
     let sheets: Vec<(f64, f64)> = if a.sheet.is_empty() {
         SHEETS.to_vec()

@@ -2,20 +2,24 @@
 //! geometry sources, one table and one plot.
 
 use crate::cli::PropCheckArgs;
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
-use crate::prop::bemt::{Air, Rotor};
-use crate::prop::compare;
-use crate::prop::parametric::section_for_style;
-use crate::prop::survey::Source;
+use crate::output::Output;
 use anyhow::Result;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::Path;
+use tailless_analyses::prop::compare;
+use tailless_analyses::prop::survey::Source;
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
+use tailless_design::blade::Air;
+use tailless_formats::atomic::write_atomic;
+use tailless_rotor::bemt::Rotor;
+use tailless_rotor::parametric::section_for_style;
 
 /// `prop check --survey DIR`: every propeller of DIR from each of its geometry sources.
 pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
-    use crate::prop::survey::{self, Row};
+    use tailless_analyses::prop::survey::{self, Row};
     let air = Air::standard(a.propeller.altitude, a.propeller.temperature_offset)?;
     let props = survey::discover(dir)?;
     let family = super::prop::blade_sections(&a.propeller.blade_sections)?;

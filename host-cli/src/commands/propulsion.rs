@@ -1,17 +1,20 @@
-use super::real;
 use crate::cli::{FlightArgs, PointArgs, SweepArgs};
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
-use crate::propulsion::drive::{DriveFile, LoadedDrive};
-use crate::units;
+use crate::output::Output;
 use anyhow::{Result, bail};
 use serde_json::{Value, json};
 use std::fmt::Write;
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
+use tailless_core::Real;
 use tailless_core::atmosphere;
 use tailless_core::battery::DynamicState;
 use tailless_core::math::Scalar;
 use tailless_core::propulsion::{CircuitState, Conditions};
+use tailless_formats::atomic::write_atomic;
+use tailless_formats::drive::{DriveFile, LoadedDrive};
 use tailless_formats::report::{js, rating_warnings, state_json};
+use tailless_formats::units;
 
 /// The drive and the air it flies in.
 struct Setup {
@@ -28,11 +31,11 @@ fn setup(f: &FlightArgs) -> Result<Setup> {
         anyhow::anyhow!("--drive FILE is required (example: tables/itu-tailless/drive.toml)")
     })?;
     let drive = DriveFile::load(path)?;
-    let standard = atmosphere::air(real(f.altitude), 0.0)?;
+    let standard = atmosphere::air(Real::of(f.altitude), 0.0)?;
     let offset = f
         .temperature
         .map_or(0.0, |t| t - standard.temperature_k.to_f64());
-    let air = atmosphere::air(real(f.altitude), real(offset))?;
+    let air = atmosphere::air(Real::of(f.altitude), Real::of(offset))?;
     Ok(Setup {
         drive,
         density_kg_m3: air.density_kg_m3.to_f64(),
@@ -45,10 +48,10 @@ fn setup(f: &FlightArgs) -> Result<Setup> {
 impl Setup {
     fn conditions(&self, airspeed_m_s: f64) -> Conditions {
         Conditions {
-            airspeed_m_s: real(airspeed_m_s),
-            density_kg_m3: real(self.density_kg_m3),
-            capacity_used_ah: real(self.capacity_used_ah),
-            temperature_k: real(self.temperature_k),
+            airspeed_m_s: Real::of(airspeed_m_s),
+            density_kg_m3: Real::of(self.density_kg_m3),
+            capacity_used_ah: Real::of(self.capacity_used_ah),
+            temperature_k: Real::of(self.temperature_k),
             cell_state: DynamicState::rest(),
         }
     }
@@ -63,8 +66,8 @@ pub fn point(a: &PointArgs) -> Result<Output> {
     let p = &st.drive.powertrain;
     let c = st.conditions(a.airspeed);
     let s = match (a.thrust, a.throttle) {
-        (Some(t), None) => p.solve_thrust(real(t), &c)?,
-        (None, Some(d)) => p.solve_throttle(real(d), &c)?,
+        (Some(t), None) => p.solve_thrust(Real::of(t), &c)?,
+        (None, Some(d)) => p.solve_throttle(Real::of(d), &c)?,
         _ => bail!("give --thrust or --throttle"),
     };
     let mut warn = warnings(&s, &st.drive);
@@ -72,8 +75,14 @@ pub fn point(a: &PointArgs) -> Result<Output> {
     let mut obj = state_json(&s);
     obj.insert("airspeed_m_s".into(), json!(a.airspeed));
     obj.insert("altitude_m".into(), json!(st.altitude_m));
-    obj.insert("density_kg_m3".into(), json!(js(real(st.density_kg_m3))));
-    obj.insert("temperature_k".into(), json!(js(real(st.temperature_k))));
+    obj.insert(
+        "density_kg_m3".into(),
+        json!(js(Real::of(st.density_kg_m3))),
+    );
+    obj.insert(
+        "temperature_k".into(),
+        json!(js(Real::of(st.temperature_k))),
+    );
     obj.insert("capacity_used_ah".into(), json!(st.capacity_used_ah));
     obj.insert(
         "cell_model".into(),
@@ -161,7 +170,7 @@ pub fn sweep(a: &SweepArgs) -> Result<Output> {
         } else {
             (speeds[0], x)
         };
-        match p.solve_throttle(real(d), &st.conditions(v)) {
+        match p.solve_throttle(Real::of(d), &st.conditions(v)) {
             Ok(s) => rows.push((x, s)),
             Err(e) => skipped.push(json!({ x_name: x, "reason": e.to_string() })),
         }
@@ -284,7 +293,7 @@ fn parse_list(s: &str, one: fn(&str) -> Result<f64, String>) -> Result<Vec<f64>>
 }
 
 pub fn regressions() -> Result<Output> {
-    use crate::propulsion::regress;
+    use tailless_formats::regress;
     let fits = [
         regress::motor_resistance()?,
         regress::motor_no_load_current()?,

@@ -1,12 +1,9 @@
 //! `tailless robustness STUDY`: a fixed vehicle and mission against uncertain conditions.
 
 use crate::cli::RobustnessArgs;
-use crate::flight::missionfile;
-use crate::flight::robustness::{Case, Knob, Shape, Uncertain, distribution, rank, run_study};
-use crate::flight::vehicle::VehicleFile;
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, esc, page_head, stack};
-use crate::units;
+use crate::commands::failures::{FailureGroup, group_failures};
+use crate::output::Output;
+use crate::plot::page_head;
 use anyhow::{Context as _, Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
@@ -14,8 +11,19 @@ use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use tailless_analyses::flight::robustness::{
+    Case, Knob, Shape, Uncertain, distribution, rank, run_study,
+};
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::esc;
+use tailless_chart::stack;
+use tailless_formats::atomic::write_atomic;
 use tailless_formats::flown::sig;
 use tailless_formats::keys;
+use tailless_formats::missionfile;
+use tailless_formats::units;
+use tailless_formats::vehicle::VehicleFile;
 
 /// The study file.
 #[derive(Debug, Deserialize)]
@@ -62,7 +70,7 @@ const NAMES: &str = "sea_level_temperature (C, K, F), headwind (m/s, kt, ft/s), 
                      secondary_current (A, mA), empty_weight_fraction (0..1, with baseline), \
                      loiter_altitude (m, ft), cell_age (cycles, with capacity_loss_per_cycle)";
 
-/// A unit parser of `crate::units`.
+/// A unit parser of `tailless_formats::units`.
 type Parse = fn(&str) -> Result<f64, String>;
 
 fn value(v: &toml::Value, parse: Parse) -> Result<f64, String> {
@@ -191,7 +199,7 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
     let wall = t0.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let flown = all.iter().filter(|c| c.failure.is_none()).count();
-    let failures = super::group_failures(
+    let failures = group_failures(
         all.iter()
             .filter_map(|c| c.failure.as_deref().map(|f| (c.index, "", f))),
     );
@@ -241,7 +249,7 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
         let _ = writeln!(out, "wrote {}", path.display());
     }
     let climb = rank(&params, &all, |c| c.time_to_climb_s);
-    let rankings: Vec<(&str, crate::flight::robustness::Ranking)> = [
+    let rankings: Vec<(&str, tailless_analyses::flight::robustness::Ranking)> = [
         ("endurance", ranking.clone()),
         ("time to climb", climb.clone()),
     ]
@@ -268,7 +276,7 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
             "cases": cases, "flew": flown, "seed": seed, "wall_s": wall,
             "cases_per_s": cases as f64 / wall.max(1e-9),
             "parameters": params,
-            "failures": failures.iter().map(super::FailureGroup::json).collect::<Vec<Value>>(),
+            "failures": failures.iter().map(FailureGroup::json).collect::<Vec<Value>>(),
             "distributions": dists, "ranking_endurance": ranking, "ranking_time_to_climb": climb,
         }),
         text: out,
@@ -283,9 +291,9 @@ fn report_html(
     vehicle: &str,
     params: &[Uncertain],
     cases: &[Case],
-    failures: &[super::FailureGroup],
+    failures: &[FailureGroup],
     dists: &serde_json::Map<String, Value>,
-    rankings: &[(&str, crate::flight::robustness::Ranking)],
+    rankings: &[(&str, tailless_analyses::flight::robustness::Ranking)],
     wall: f64,
 ) -> String {
     let flew = cases.iter().filter(|c| c.failure.is_none()).count();
@@ -419,7 +427,7 @@ fn histogram(cases: &[Case], name: &str, get: Getter, unit: &str, scale: f64) ->
 }
 
 /// The standardized regression coefficients as bars, a zero line under them.
-fn ranking_chart(name: &str, r: &crate::flight::robustness::Ranking) -> Chart {
+fn ranking_chart(name: &str, r: &tailless_analyses::flight::robustness::Ranking) -> Chart {
     // Horizontal bars, the strongest on top, each named on the axis; positive and
     // negative effects in two colours, the zero line marked.
     let mut c = Chart::new(
@@ -448,7 +456,10 @@ fn ranking_chart(name: &str, r: &crate::flight::robustness::Ranking) -> Chart {
 }
 
 /// Every response's histogram (endurance in minutes), then the rankings.
-fn svg(cases: &[Case], rankings: &[(&str, crate::flight::robustness::Ranking)]) -> String {
+fn svg(
+    cases: &[Case],
+    rankings: &[(&str, tailless_analyses::flight::robustness::Ranking)],
+) -> String {
     let mut charts: Vec<Chart> = [
         ("endurance", RESPONSES[0].1, "min", 1.0 / 60.0),
         ("time to climb", RESPONSES[3].1, "s", 1.0),

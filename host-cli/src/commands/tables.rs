@@ -9,14 +9,17 @@
 //! deck and request, so a rerun with nothing changed starts no program. Nothing in `DIR`
 //! is replaced until every stage has succeeded, and then each file atomically.
 
-use crate::aero::tables::{AeroTables, StallWing, stall_on};
 use crate::cli::{StallArgs, TablesArgs, ToolArgs};
-use crate::output::{Output, write_atomic};
-use crate::plot::{Chart, Style, stack};
+use crate::output::Output;
 use anyhow::{Result, anyhow};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::time::Instant;
+use tailless_analyses::aero::tables::{AeroTables, StallWing, stall_on};
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
+use tailless_formats::atomic::write_atomic;
 use tailless_pipeline::{Built, Settings, Tools, air_at, build, load};
 
 fn settings(a: &TablesArgs) -> Settings {

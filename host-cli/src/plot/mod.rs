@@ -3,7 +3,7 @@
 
 pub mod drawing;
 
-pub use tailless_chart::{Axis, Chart, Series, Style, bounds, esc, stack, ticks};
+use tailless_chart::esc;
 
 /// The opening of a static report page (the design study's and the robustness study's):
 /// its title, `max_width_px` wide, one style for the tables and images, then `css`.

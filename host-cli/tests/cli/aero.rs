@@ -1,6 +1,6 @@
 use super::polar::have;
 use super::*;
-use tailless::tools::avl::{Backend, Case, parse};
+use tailless_drivers::avl::{Backend, Case, parse};
 
 fn optvl() -> bool {
     if !have("python3") {
@@ -21,10 +21,10 @@ fn optvl() -> bool {
 }
 
 /// The fixture deck, its airfoil and its mass file, as AVL's input in memory.
-fn fixture_input() -> tailless::tools::avl::Input {
+fn fixture_input() -> tailless_drivers::avl::Input {
     let read = |f: &str| std::fs::read_to_string(fixture(&format!("avl/{f}"))).unwrap();
-    tailless::tools::avl::Input {
-        deck: tailless::tools::avl::deck::Deck {
+    tailless_drivers::avl::Input {
+        deck: tailless_drivers::avl::deck::Deck {
             avl: read("itu_tailless.avl"),
             airfoils: vec![("mh78.dat".into(), read("mh78.dat"))],
         },

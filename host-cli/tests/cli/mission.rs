@@ -1,6 +1,6 @@
 use super::*;
-use tailless::flight::{missionfile, vehicle::VehicleFile};
 use tailless_core::mission::{MissionSettings, NullRecorder, run};
+use tailless_formats::{missionfile, vehicle::VehicleFile};
 
 fn itu(file: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -174,7 +174,7 @@ fn the_itu_loiter_is_its_energy_balance() {
     ]);
     let power_w = f(&p, "electrical_power_w");
     let cell_a = f(&p, "cell_current_a");
-    let cell = tailless::battery::cellfile::CellFile::load("li-ion-8000-16c")
+    let cell = tailless_formats::cellfile::CellFile::load("li-ion-8000-16c")
         .unwrap()
         .cell()
         .unwrap();

@@ -3,7 +3,7 @@ use super::*;
 /// Real-program tests run where the program is installed; CI installs them and sets
 /// TAILLESS_REQUIRE_TOOLS=1, so there a missing program fails instead of skipping.
 pub fn have(program: &str) -> bool {
-    let found = tailless::tools::on_path(program).is_some();
+    let found = tailless_drivers::on_path(program).is_some();
     if !found {
         assert!(
             std::env::var_os("TAILLESS_REQUIRE_TOOLS").is_none(),
@@ -35,7 +35,7 @@ fn real_xfoil_reproduces_the_fixture_polar() {
     ]);
     let p = &v["polars"][0];
     let fixture_text = std::fs::read_to_string(fixture("xfoil/clarky_re200k.pol")).unwrap();
-    let expected = tailless::aero::polar::parse_pacc(&fixture_text, "fixture").unwrap();
+    let expected = tailless_formats::polar::parse_pacc(&fixture_text, "fixture").unwrap();
     let rows = p["rows"].as_array().unwrap();
     // The same Xfoil 6.99 as the fixture, the same script but α swept outward from 0°:
     // the converged points agree to the printed digits, and −3° fails here too.
@@ -85,7 +85,7 @@ fn past_the_stall_the_polar_ends() {
         "{sent}"
     );
     let fixture_text = std::fs::read_to_string(fixture("xfoil/clarky_re200k.pol")).unwrap();
-    let expected = tailless::aero::polar::parse_pacc(&fixture_text, "fixture").unwrap();
+    let expected = tailless_formats::polar::parse_pacc(&fixture_text, "fixture").unwrap();
     let mut compared = 0;
     for r in rows {
         let (a, cl) = (r[0].as_f64().unwrap(), r[1].as_f64().unwrap());

@@ -1,5 +1,5 @@
 use super::*;
-use tailless::propulsion::propmap;
+use tailless_formats::propmap;
 
 fn data(name: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -690,12 +690,12 @@ fn prop_sections_reproduces_the_committed_family_from_xfoil() {
         (v["polars"].as_u64(), v["cache_hits"].as_u64()),
         (Some(2), Some(0))
     );
-    let made = tailless::prop::family::Family::parse_csv(
+    let made = tailless_design::blade::family::Family::parse_csv(
         &std::fs::read_to_string(&out).unwrap(),
         "fam.csv",
     )
     .unwrap();
-    let committed = tailless::prop::sections::family().unwrap();
+    let committed = tailless_rotor::sections::family().unwrap();
     for p in &made.polars {
         let c = committed
             .polars

@@ -1,5 +1,5 @@
 use super::*;
-use tailless::propulsion::propmap;
+use tailless_formats::propmap;
 
 fn prop(name: &str) -> PathBuf {
     fixture(&format!("propellers/{name}"))

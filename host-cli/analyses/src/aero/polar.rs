@@ -4,7 +4,7 @@
 
 use anyhow::{Result, anyhow, bail};
 use serde::Serialize;
-pub use tailless_formats::polar::{Polar, Row, parse_pacc};
+use tailless_formats::polar::{Polar, Row};
 
 /// The fits of MODELS §8 on one polar.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -41,10 +41,10 @@ pub fn fits(p: &Polar) -> Result<Fits> {
             );
         }
         let lift: Vec<(f64, f64)> = pts.iter().map(|r| (r.0, r.1)).collect();
-        let (slope, cl_at_zero_alpha, _) = crate::fit::line(&lift, 0.0)
+        let (slope, cl_at_zero_alpha, _) = tailless_formats::fit::line(&lift, 0.0)
             .ok_or_else(|| anyhow!("polar at Re {:.0}: no α spread to fit", p.reynolds))?;
         let drag: Vec<(f64, f64)> = pts.iter().map(|r| (r.1, r.2)).collect();
-        let c = crate::fit::quadratic(&drag)
+        let c = tailless_formats::fit::quadratic(&drag)
             .ok_or_else(|| anyhow!("polar at Re {:.0}: drag fit is singular", p.reynolds))?;
         let max_by = |f: &dyn Fn(&Row) -> f64| {
             p.rows
@@ -76,6 +76,7 @@ pub fn fits(p: &Polar) -> Result<Fits> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tailless_formats::polar::parse_pacc;
 
     const CLARKY: &str = include_str!("../../../tests/fixtures/xfoil/clarky_re200k.pol");
 

@@ -27,7 +27,6 @@
 //! voltage the model reaches only past its domain (below half the cutoff, next to the
 //! singularity at `q → Q`) is counted as beyond the model, not scored.
 
-use super::discharge::Discharge;
 use levenberg_marquardt::LevenbergMarquardt;
 use nalgebra::DVector;
 use serde::Serialize;
@@ -35,6 +34,7 @@ use tailless_core::Real;
 use tailless_core::battery::dynamics::{MAX_HEAT_CAPACITY_J_PER_K, MAX_THERMAL_RESISTANCE_K_PER_W};
 use tailless_core::battery::{Cell, CellParams, Coefficients, DynamicState, Dynamics};
 use tailless_core::math::Scalar;
+use tailless_formats::discharge::Discharge;
 use tailless_lsq::{Fit, Residuals, covariance, jacobian};
 
 /// Voltage noise the residuals are scaled by, V.

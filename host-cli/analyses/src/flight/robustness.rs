@@ -167,7 +167,7 @@ pub struct Case {
     pub failure: Option<String>,
 }
 
-pub use crate::sampling::latin_hypercube;
+use crate::sampling::latin_hypercube;
 
 /// The vehicle and mission of one case.
 fn case_inputs(

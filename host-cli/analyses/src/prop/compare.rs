@@ -1,12 +1,14 @@
 //! The solver against data: UIUC wind-tunnel files and APC's computed PER3 tables, as
 //! mean and max relative CT and CP error per file (or PER3 block) and RPM.
 
-use super::bemt::{Air, Rotor};
-use crate::propulsion::propmap;
+use tailless_rotor::bemt::Rotor;
+
 use anyhow::{Context, Result, anyhow, bail};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
+use tailless_design::blade::Air;
+use tailless_formats::propmap;
 
 /// Measured points below this CT are left out of the relative CT and CP errors: near the
 /// windmilling J a relative error divides by nearly zero and says nothing, and past it

@@ -1,17 +1,18 @@
 //! A propeller's map computed by its solver: native points in parallel, XROTOR's in one
 //! session; the grid, the rule for skipped points and the CSV are `tailless_rotor::map`'s.
 
-use super::bemt::{Air, Performance, Rotor};
+use tailless_rotor::bemt::Rotor;
+
+use tailless_design::blade::Air;
+
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::path::PathBuf;
+use tailless_design::blade::Performance;
 use tailless_drivers::xrotor::Xrotor;
 use tailless_rotor::map;
-pub use tailless_rotor::map::{
-    Computed, NATIVE_SOLVER, Skipped, check_rpm, collect, grid, native, report_json, sections_read,
-    to_csv,
-};
+use tailless_rotor::map::{Computed, NATIVE_SOLVER, Skipped};
 
 /// Which program computes the points.
 #[derive(Debug, Clone)]

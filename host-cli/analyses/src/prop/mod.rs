@@ -6,8 +6,3 @@ pub mod compare;
 pub mod map;
 pub mod polar;
 pub mod survey;
-
-pub use tailless_rotor::{bemt, parametric, sections};
-
-// The blade's description is the design's; here under its old paths.
-pub use tailless_design::blade::{family, geometry, section};

@@ -8,11 +8,11 @@
 //! Table 15 value. With polars at two or more Reynolds numbers, REexp is the slope of
 //! ln CDmin against ln Re; with one, Table 15's.
 
-use super::section::SectionModel;
 use crate::aero::polar::fits;
-pub use crate::aero::polar::{Polar, parse_pacc};
 use anyhow::{Result, bail};
 use serde::Serialize;
+use tailless_design::blade::section::SectionModel;
+use tailless_formats::polar::Polar;
 
 /// How well the fitted section reproduces its polars.
 #[derive(Debug, Clone, Serialize)]
@@ -76,7 +76,7 @@ pub fn fit(polars: &[Polar]) -> Result<PolarFit> {
             .zip(&cdmins)
             .map(|(p, c)| (p.reynolds.ln(), c.ln()))
             .collect();
-        crate::fit::line(&logs, 1e-6).map_or(table15.re_exp, |l| l.0)
+        tailless_formats::fit::line(&logs, 1e-6).map_or(table15.re_exp, |l| l.0)
     } else {
         notes.push(format!(
             "one Reynolds number: REexp kept at Table 15's {}",
@@ -131,6 +131,7 @@ pub fn fit(polars: &[Polar]) -> Result<PolarFit> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tailless_formats::polar::parse_pacc;
 
     const CLARKY: &str = include_str!("../../../tests/fixtures/xfoil/clarky_re200k.pol");
 

@@ -6,12 +6,13 @@
 //! torque error. What `tailless prop check --survey` prints.
 
 use super::compare::{self, CT_FLOOR, Reference};
-use crate::prop::bemt::{Air, Rotor};
-use crate::prop::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
-use crate::prop::parametric::{Parametric, Regressions};
 use anyhow::{Context, Result, anyhow};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use tailless_design::blade::Air;
+use tailless_design::blade::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};
+use tailless_rotor::bemt::Rotor;
+use tailless_rotor::parametric::{Parametric, Regressions};
 
 const INCH: f64 = 0.0254;
 
@@ -342,8 +343,8 @@ mod tests {
     /// peak η; static thrust and torque within 8 %.
     #[test]
     fn the_family_along_the_blade_meets_the_tunnel_where_one_section_did_not() {
-        use crate::prop::parametric::section_for_style;
-        use crate::prop::sections::rotor_for_style;
+        use tailless_rotor::parametric::section_for_style;
+        use tailless_rotor::sections::rotor_for_style;
         let props = discover(&dir()).unwrap();
         for p in props.iter().filter(|p| p.style == "apce") {
             let refs = references(p).unwrap();

@@ -7,7 +7,6 @@
 //! products themselves, `Ixy = ∫x·y dm`; [`avl_mass_file`] converts.
 
 use crate::definition::{Aircraft, Component, Structure};
-pub use crate::geometry::cuboid_inertia;
 use crate::geometry::wing::Wing;
 use anyhow::{Result, bail};
 use nalgebra::{Matrix3, Vector3};
@@ -205,6 +204,7 @@ pub fn avl_mass_file(name: &str, items: &[Component], g: f64, rho: f64) -> Strin
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::cuboid_inertia;
 
     fn point(name: &str, m: f64, p: [f64; 3], inertia: Option<[[f64; 3]; 3]>) -> Component {
         Component {

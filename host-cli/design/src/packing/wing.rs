@@ -7,7 +7,7 @@
 use super::section::{Contour, pack};
 use crate::geometry::wing::{Section, Wing};
 // The packing inputs are the aircraft definition's; here under their old path.
-pub use crate::definition::{CellShape, Region};
+use crate::definition::{CellShape, Region};
 use anyhow::{Result, bail};
 
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

@@ -10,11 +10,10 @@ use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, NullRecorder, Segment, SegmentKind, Summary};
 use tailless_core::vehicle::Vehicle;
 use tailless_design::definition::Aircraft;
+use tailless_drivers::avl::AvlSession;
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::cellfile::CellFile;
-use tailless_pipeline::{
-    AvlSession, Drive, PolarExtent, Resolution, Settings, Tools, Viscous, build_with,
-};
+use tailless_pipeline::{Drive, PolarExtent, Resolution, Settings, Tools, Viscous, build_with};
 
 /// The propeller a case flies.
 #[derive(Debug, Clone, PartialEq)]

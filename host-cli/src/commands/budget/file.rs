@@ -4,8 +4,8 @@
 use anyhow::{Context, Result, bail};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
+use tailless_design::blade::Air;
 use tailless_formats::units;
-use tailless_rotor::bemt::Air;
 use tailless_rotor::parametric::section_for_style;
 use tailless_rotor::recipe::{Points, Sections, Spec};
 

@@ -11,7 +11,7 @@ pub mod file;
 mod report;
 
 use crate::cli::BudgetArgs;
-use crate::output::{Output, write_atomic};
+use crate::output::Output;
 use anyhow::{Result, anyhow, bail};
 use case::{Case, CellChoice, Outcome, Propeller, Shared};
 use file::{Blades, Budget, Target};
@@ -22,7 +22,9 @@ use std::fmt::Write as _;
 use std::time::Instant;
 use tailless_core::math::Scalar;
 use tailless_core::mission::SegmentKind;
-use tailless_pipeline::{AvlSession, Viscous};
+use tailless_drivers::avl::AvlSession;
+use tailless_formats::atomic::write_atomic;
+use tailless_pipeline::Viscous;
 
 /// One option of one choice.
 pub(super) struct Row {

@@ -4,11 +4,13 @@
 use super::case::Outcome;
 use super::file::Target;
 use super::{Done, share};
-use crate::output::write_atomic;
-use crate::plot::{Chart, Style, stack};
 use anyhow::{Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::stack;
+use tailless_formats::atomic::write_atomic;
 
 fn hours(s: f64) -> String {
     format!("{:.2} h", s / 3600.0)

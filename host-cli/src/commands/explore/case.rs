@@ -14,11 +14,12 @@ use tailless_analyses::aero::tables::StallReynolds;
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, NullRecorder};
 use tailless_core::vehicle::Vehicle;
+use tailless_design::blade::Air;
 use tailless_design::definition::Aircraft;
+use tailless_drivers::avl::AvlSession;
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::units;
-use tailless_pipeline::{AvlSession, Built, Drive, Settings, Tools, Viscous, build_with, hash};
-use tailless_rotor::bemt::Air;
+use tailless_pipeline::{Built, Drive, Settings, Tools, Viscous, build_with, hash};
 use tailless_rotor::recipe::{Points, Spec};
 
 /// What every case shares.

@@ -15,7 +15,8 @@ pub(crate) use case::absolutize;
 pub use report::report;
 
 use crate::cli::{ExploreMergeArgs, ExploreRunArgs};
-use crate::output::{Output, write_atomic};
+use crate::commands::failures::{FailureGroup, group_failures};
+use crate::output::Output;
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use records::{Appender, Record};
@@ -25,7 +26,9 @@ use std::fmt::Write as _;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 use study::Study;
-use tailless_pipeline::{AvlSession, Tools};
+use tailless_drivers::avl::AvlSession;
+use tailless_formats::atomic::write_atomic;
+use tailless_pipeline::Tools;
 
 /// A worker's stack: a vehicle is built and flown on it.
 const WORKER_STACK_BYTES: usize = 64 << 20;
@@ -203,7 +206,7 @@ fn summary(
     records_path: &std::path::Path,
 ) -> Result<Output> {
     let failed: Vec<&Record> = all.iter().filter(|r| r.failure.is_some()).collect();
-    let reasons = super::group_failures(failed.iter().filter_map(|r| {
+    let reasons = group_failures(failed.iter().filter_map(|r| {
         r.failure
             .as_ref()
             .map(|f| (r.case, f.stage.as_str(), f.reason.as_str()))
@@ -282,7 +285,7 @@ fn summary(
             "cases": share, "done": all.len(), "this_run": new.len(), "wall_s": wall,
             "cases_per_s": rate, "avl_processes": processes, "failed": failed.len(),
             "passing": passing.len(),
-            "failures": reasons.iter().map(super::FailureGroup::json).collect::<Vec<_>>(),
+            "failures": reasons.iter().map(FailureGroup::json).collect::<Vec<_>>(),
             "seconds_by_stage": stages,
             "best": best.map(|(r, e)| json!({"case": r.case, "endurance_s": e, "inputs": r.inputs, "responses": r.responses})),
         }),

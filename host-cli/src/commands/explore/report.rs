@@ -11,13 +11,19 @@ use super::records::{self, Record};
 use super::study::{Filter, Study};
 use super::surrogate::Surface;
 use crate::cli::ExploreReportArgs;
-use crate::output::{Output, write_atomic};
+use crate::commands::failures::{FailureGroup, group_failures};
+use crate::output::Output;
 use crate::plot::drawing::{Drawing, Shape};
-use crate::plot::{Chart, Style, esc, page_head, stack};
+use crate::plot::page_head;
 use anyhow::{Context, Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use tailless_chart::Chart;
+use tailless_chart::Style;
+use tailless_chart::esc;
+use tailless_chart::stack;
+use tailless_formats::atomic::write_atomic;
 use tailless_pipeline::Tools;
 
 /// The responses the thesis compared designs by: name, label, unit shown, scale from SI.
@@ -122,7 +128,7 @@ pub fn report(a: &ExploreReportArgs) -> Result<Output> {
     let front = pareto(&passing);
 
     // Failures and filters.
-    let failures = super::super::group_failures(all.iter().filter_map(|r| {
+    let failures = group_failures(all.iter().filter_map(|r| {
         r.failure
             .as_ref()
             .map(|f| (r.case, f.stage.as_str(), f.reason.as_str()))
@@ -547,7 +553,7 @@ struct Page<'a> {
     all: &'a [Record],
     flown: usize,
     passing: usize,
-    failures: &'a [super::super::FailureGroup],
+    failures: &'a [FailureGroup],
     removed: &'a [(String, usize, usize)],
     optimum: Option<&'a Record>,
     baseline: Option<&'a Record>,

@@ -7,9 +7,10 @@ use anyhow::{Context, Result, anyhow, bail};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use tailless_analyses::sampling::{self, Method};
+use tailless_drivers::avl::deck::Lattice;
 use tailless_formats::keys;
 use tailless_formats::units;
-use tailless_pipeline::{Lattice, Resolution, hash};
+use tailless_pipeline::{Resolution, hash};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]

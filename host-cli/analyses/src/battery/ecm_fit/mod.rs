@@ -31,11 +31,11 @@
 mod lm;
 pub mod replay;
 
-use crate::battery::discharge::Discharge;
 use replay::{Heat, Plan, Score, file_temperature_k, observed_rows, plan, run_scaled};
 use serde::Serialize;
 use tailless_core::battery::EcmParams;
 use tailless_core::battery::ecm::{ECM_SOC_POINTS, ECM_TEMPERATURES, EcmTable};
+use tailless_formats::discharge::Discharge;
 
 /// The state-of-charge points of a fitted table, fraction.
 pub const SOC_NODES: [f64; ECM_SOC_POINTS] = [

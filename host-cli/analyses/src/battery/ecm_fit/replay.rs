@@ -2,10 +2,10 @@
 //! steady current merged into one exact step, cut where a residual is read), the charge
 //! after each gap, and the scores of a prediction.
 
-use crate::battery::discharge::Discharge;
 use serde::Serialize;
 use tailless_core::battery::{EcmParams, EcmState, Held};
 use tailless_core::math::Scalar;
+use tailless_formats::discharge::Discharge;
 
 /// A cell whose temperature column moves less than this (K) has no measured temperature:
 /// the column is the chamber's, and a thermal cell heats itself from it.
