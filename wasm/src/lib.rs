@@ -3,6 +3,8 @@
 //! (`JSON.parse` it); every error a message naming the field, the value and the allowed
 //! range. The logic is in [`session`], plain Rust tested natively; this file only turns
 //! its `Result<Value, String>` into what JavaScript receives.
+//!
+//! Layer: the page's program. Imports: `tailless-core`, `tailless-formats`, `tailless-chart`, `tailless-design`, `tailless-rotor`.
 
 pub mod charts;
 pub mod session;
