@@ -86,6 +86,19 @@ pub struct Air {
 
 /// The air at geopotential `altitude_m` on a day whose sea-level temperature is
 /// `temperature_offset_k` above standard.
+///
+/// ```
+/// use tailless_core::atmosphere::air;
+/// // ISA at 1000 m: 288.15 − 6.5 K = 281.65 K, 89 875 Pa, 1.1117 kg/m³.
+/// let a = air(1000.0, 0.0)?;
+/// assert!((a.temperature_k - 281.65).abs() < 1e-3);
+/// assert!((a.density_kg_m3 - 1.1117).abs() < 1e-4);
+/// // 10 K warmer at every altitude: thinner air.
+/// assert!(air(1000.0, 10.0)?.density_kg_m3 < a.density_kg_m3);
+/// // Outside the model's range it says so, with the range.
+/// assert!(air(90_000.0, 0.0).is_err());
+/// # Ok::<(), tailless_core::AtmosphereError>(())
+/// ```
 pub fn air(altitude_m: Real, temperature_offset_k: Real) -> Result<Air, AtmosphereError> {
     if !altitude_m.is_finite() {
         return Err(AtmosphereError::NonFinite {

@@ -571,7 +571,7 @@ impl<S: Scalar> EcmParams<S> {
     /// over the step, at the ambient `ambient_k` (K). The temperature first (heated by
     /// the step's starting losses), then each branch exactly, `v ← R·i + (v − R·i)·e^(−dt/τ)`,
     /// its resistance taken as linear from the step's starting charge to its
-    /// final one, exactly ([`branch_step`]; a step of a minute then moves a branch within
+    /// final one, exactly (`branch_step`; a step of a minute then moves a branch within
     /// a fraction of a millivolt of sixty one-second steps), then the hysteresis and the
     /// charge.
     pub fn step(&self, state: &mut EcmState<S>, current_a: S, ambient_k: S, dt_s: S) {

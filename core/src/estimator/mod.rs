@@ -396,7 +396,7 @@ impl Estimator {
     /// An estimator for `pack`, started on the first sample it is given: its charge from
     /// that voltage (best at rest), its scales at 1. Its model is the cells' own: their
     /// tabulated equivalent circuit when they have one (six states, the tables read at
-    /// the cells' temperature, the remaining charge from the cell run forward: [`table`]),
+    /// the cells' temperature, the remaining charge from the cell run forward: the `table` module),
     /// else the Tremblay cell with its dynamics stepped beside four states.
     pub fn new(pack: Pack, cfg: EstimatorConfig) -> Self {
         let table = pack.equivalent_circuit().map(TableFilter::new);

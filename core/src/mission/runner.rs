@@ -529,6 +529,30 @@ fn quasi<R: Recorder, const NJ: usize, const NR: usize>(
 }
 
 /// Flies the mission to its end; every step goes to `rec`.
+///
+/// ```
+/// use tailless_core::mission::{Mission, MissionSettings, NullRecorder, Segment, SegmentKind, SpeedChoice, run};
+/// use tailless_core::vehicle::Vehicle;
+/// # if core::mem::size_of::<tailless_core::Real>() != 4 { return Ok(()); } // the bundle is f32's
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/itu-tailless/bundle.bin");
+/// let bytes = std::fs::read(path).map_err(|_| "no bundle")?;
+/// // The vehicle is 13 KB: on a microcontroller it lives in static storage.
+/// let vehicle = Box::new(Vehicle::from_bundle(&bytes).map_err(|_| "bad bundle")?);
+/// // Ten minutes' loiter at 20 m/s, 300 m up.
+/// let loiter = Segment {
+///     kind: SegmentKind::Loiter { duration_s: 600.0, speed: SpeedChoice::Fixed(20.0) },
+///     start_altitude_m: None,
+///     drop_payload: None,
+/// };
+/// let settings = MissionSettings { start_altitude_m: 300.0, ..MissionSettings::default() };
+/// let mission = Mission::new(&[loiter], settings).map_err(|_| "bad mission")?;
+/// let flown = run(&*vehicle, &mission, &mut NullRecorder).map_err(|_| "not flown")?;
+/// assert!((flown.total_time_s - 600.0).abs() < 1.0);
+/// // Drag about 3.9 N at 20 m/s is 77 W of thrust power; through a drive 55–65 %
+/// // efficient overall, 119–140 W from the pack, 19.8–23.4 W·h in ten minutes.
+/// assert!(flown.energy_wh > 19.8 && flown.energy_wh < 23.4, "{}", flown.energy_wh);
+/// # Ok::<(), &str>(())
+/// ```
 pub fn run<const NJ: usize, const NR: usize>(
     v: &VehicleOf<NJ, NR>,
     m: &Mission,

@@ -492,6 +492,32 @@ impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
     }
 
     /// The circuit state that gives a total thrust (N) at the conditions.
+    ///
+    /// ```
+    /// use tailless_core::battery::DynamicState;
+    /// use tailless_core::propulsion::Conditions;
+    /// use tailless_core::vehicle::Vehicle;
+    /// # if core::mem::size_of::<tailless_core::Real>() != 4 { return Ok(()); } // the bundle is f32's
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tables/itu-tailless/bundle.bin");
+    /// let bytes = std::fs::read(path).map_err(|_| "no bundle")?;
+    /// let vehicle = Box::new(Vehicle::from_bundle(&bytes).map_err(|_| "bad bundle")?);
+    /// let at = Conditions {
+    ///     airspeed_m_s: 19.81,   // 65 ft/s
+    ///     density_kg_m3: 1.1901, // 1000 ft, standard day
+    ///     capacity_used_ah: 2.0,
+    ///     temperature_k: 286.17,
+    ///     cell_state: DynamicState::rest(),
+    /// };
+    /// let s = vehicle.powertrain().solve_thrust(6.5, &at).map_err(|_| "no solution")?;
+    /// assert!((s.thrust_n - 6.5).abs() < 1e-3);
+    /// // Every watt from the pack is the shaft's, a part's loss or the secondary load's.
+    /// let out = s.shaft_power_w + s.wire_loss_w + s.esc_loss_w + s.motor_loss_w
+    ///     + s.gearbox_loss_w + s.secondary_current_a * s.pack_voltage_v;
+    /// assert!((s.electrical_power_w - out).abs() < 1e-3 * s.electrical_power_w);
+    /// // The propeller turns shaft power into 6.5 N × 19.81 m/s = 128.8 W of thrust power.
+    /// assert!((s.prop_efficiency * s.shaft_power_w - 6.5 * 19.81).abs() < 0.5);
+    /// # Ok::<(), &str>(())
+    /// ```
     pub fn solve_thrust(
         &self,
         thrust_n: Real,
