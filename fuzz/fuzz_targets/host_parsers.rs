@@ -9,7 +9,6 @@
 
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
-use tailless::commands::budget::file::Budget;
 use tailless_analyses::prop::{compare, polar};
 use tailless_design::blade::Air;
 use tailless_design::blade::family::Family;
@@ -23,6 +22,7 @@ use tailless_formats::drive::{DriveFile, MotorFile};
 use tailless_formats::missionfile;
 use tailless_rotor::bemt::Rotor;
 use tailless_rotor::sections::rotor_for_style_with;
+use tailless_studies::budget::file::Budget;
 
 const FUZZ_DRIVE: &str = "[battery]\ncell = \"li-ion-8000-16c\"\nseries = 6\nparallel = 1\n[motor]\nkv_rpm_per_v = 490.0\nmax_current_a = 44.0\nresistance_ohm = 0.021\n[esc]\nmax_current_a = 60.0\n[wire]\nlength_m = 0.3\ndiameter_m = 0.002\n[propeller]\nformat = \"csv\"\nfiles = [\"p.csv\"]\n";
 use tailless_drivers::{avl, xfoil, xrotor};

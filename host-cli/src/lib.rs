@@ -1,7 +1,8 @@
 //! The `tailless` command-line tool: everything around the core that needs a host —
 //! files, external programs, fitting, plots.
 //!
-//! Layer: the program (arguments → load → call → output), and for now the studies. Imports: every crate below it (`docs/architecture.md`) and clap.
+//! Layer: the program (arguments → load → call → output) and the studies' reports.
+//! Imports: every crate below it (`docs/architecture.md`) and clap.
 
 pub mod cli;
 pub mod commands;

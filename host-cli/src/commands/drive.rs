@@ -2,7 +2,6 @@
 //! runs, step by step, with the residuals beside the thesis's Table 4.
 
 use crate::cli::{DriveCheckArgs, esc_endpoints, half_of};
-use crate::commands::failures::group_failures;
 use crate::output::Output;
 use anyhow::{Context as _, Result, anyhow, bail};
 use serde_json::{Value, json};
@@ -22,6 +21,7 @@ use tailless_formats::atomic::write_atomic;
 use tailless_formats::bench::BenchLog;
 use tailless_formats::drive::{DriveFile, MotorFile};
 use tailless_formats::units;
+use tailless_studies::failures::group_failures;
 
 /// The thesis's Table 4: its propulsion module and MotoCalc against bench tests, mean
 /// absolute residuals in per cent.

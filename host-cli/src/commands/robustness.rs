@@ -1,7 +1,6 @@
 //! `tailless robustness STUDY`: a fixed vehicle and mission against uncertain conditions.
 
 use crate::cli::RobustnessArgs;
-use crate::commands::failures::{FailureGroup, group_failures};
 use crate::output::Output;
 use crate::plot::page_head;
 use anyhow::{Context as _, Result, anyhow, bail};
@@ -24,6 +23,7 @@ use tailless_formats::keys;
 use tailless_formats::missionfile;
 use tailless_formats::units;
 use tailless_formats::vehicle::VehicleFile;
+use tailless_studies::failures::{FailureGroup, group_failures};
 
 /// The study file.
 #[derive(Debug, Deserialize)]

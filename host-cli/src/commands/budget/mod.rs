@@ -6,15 +6,11 @@
 //! baseline to each target (a flight, another model). An explanation, not a calibration:
 //! nothing is fitted to a target.
 
-mod case;
-pub mod file;
 mod report;
 
 use crate::cli::BudgetArgs;
 use crate::output::Output;
 use anyhow::{Result, anyhow, bail};
-use case::{Case, CellChoice, Outcome, Propeller, Shared};
-use file::{Blades, Budget, Target};
 use indicatif::{ProgressBar, ProgressStyle};
 use report::{chart, csv, markdown, row_json, splice};
 use serde_json::json;
@@ -25,6 +21,8 @@ use tailless_core::mission::SegmentKind;
 use tailless_drivers::avl::AvlSession;
 use tailless_formats::atomic::write_atomic;
 use tailless_pipeline::Viscous;
+use tailless_studies::budget::case::{Case, CellChoice, Outcome, Propeller, Shared};
+use tailless_studies::budget::file::{Blades, Budget, Target};
 
 /// One option of one choice.
 pub(super) struct Row {

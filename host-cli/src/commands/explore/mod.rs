@@ -5,17 +5,11 @@
 //! resumes where it stopped (`explore` again with the same `-o`); `--shard K/N` runs a
 //! deterministic share, and `explore merge` joins the shards.
 
-mod case;
-mod records;
 mod report;
-mod study;
-mod surrogate;
 
-pub(crate) use case::absolutize;
 pub use report::report;
 
 use crate::cli::{ExploreMergeArgs, ExploreRunArgs};
-use crate::commands::failures::{FailureGroup, group_failures};
 use crate::output::Output;
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -29,6 +23,8 @@ use study::Study;
 use tailless_drivers::avl::AvlSession;
 use tailless_formats::atomic::write_atomic;
 use tailless_pipeline::Tools;
+use tailless_studies::explore::{case, records, study};
+use tailless_studies::failures::{FailureGroup, group_failures};
 
 /// A worker's stack: a vehicle is built and flown on it.
 const WORKER_STACK_BYTES: usize = 64 << 20;

@@ -6,12 +6,7 @@
 //! against the design variables before and after filtering (Figures 59 and 60); the two
 //! planforms side by side (Figure 61).
 
-use super::case::{Shared, apply};
-use super::records::{self, Record};
-use super::study::{Filter, Study};
-use super::surrogate::Surface;
 use crate::cli::ExploreReportArgs;
-use crate::commands::failures::{FailureGroup, group_failures};
 use crate::output::Output;
 use crate::plot::drawing::{Drawing, Shape};
 use crate::plot::page_head;
@@ -25,6 +20,11 @@ use tailless_chart::esc;
 use tailless_chart::stack;
 use tailless_formats::atomic::write_atomic;
 use tailless_pipeline::Tools;
+use tailless_studies::explore::case::{Shared, apply};
+use tailless_studies::explore::records::{self, Record};
+use tailless_studies::explore::study::{Filter, Study};
+use tailless_studies::explore::surrogate::Surface;
+use tailless_studies::failures::{FailureGroup, group_failures};
 
 /// The responses the thesis compared designs by: name, label, unit shown, scale from SI.
 const SHOWN: [(&str, &str, &str, f64); 6] = [

@@ -95,6 +95,7 @@ pub fn read(path: &Path) -> Result<(Vec<Record>, u64)> {
 }
 
 /// The records file, open for appending after its last complete line.
+#[derive(Debug)]
 pub struct Appender {
     file: std::fs::File,
 }

@@ -23,6 +23,7 @@ use tailless_pipeline::{Built, Drive, Settings, Tools, Viscous, build_with, hash
 use tailless_rotor::recipe::{Points, Spec};
 
 /// What every case shares.
+#[derive(Debug)]
 pub struct Shared {
     pub study: Study,
     pub aircraft: toml::Table,
@@ -89,7 +90,7 @@ impl Shared {
 
 /// File paths in a definition made absolute (those naming a file beside it), so the
 /// case's copy, written elsewhere, names the same files.
-pub(crate) fn absolutize(t: &mut toml::Table, dir: &Path) {
+pub fn absolutize(t: &mut toml::Table, dir: &Path) {
     fn walk(v: &mut toml::Value, dir: &Path) {
         match v {
             toml::Value::String(s) => {
@@ -200,6 +201,7 @@ fn run_in(sh: &Shared, index: usize, values: &[f64], dir: &Path, avl: &mut AvlSe
 /// A case's aircraft and drive definitions and propeller: the baseline's with the case's
 /// values written in and the study's rules applied (all but the rating, which needs the
 /// drive solved).
+#[derive(Debug)]
 pub struct Applied {
     pub aircraft: toml::Table,
     pub drive: toml::Table,

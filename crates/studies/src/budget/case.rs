@@ -55,6 +55,7 @@ pub struct Case {
 }
 
 /// What every case shares: the definitions as read, paths made absolute.
+#[derive(Debug)]
 pub struct Shared {
     pub budget: Budget,
     pub aircraft: toml::Table,
@@ -78,6 +79,7 @@ pub struct Outcome {
 }
 
 /// A case's outcome and its external runs: taken from the cache, and in all.
+#[derive(Debug)]
 pub struct Ran {
     pub outcome: Outcome,
     pub cache_hits: usize,
@@ -98,7 +100,7 @@ impl Shared {
             .map(Path::to_path_buf)
             .unwrap_or_default();
         let mut aircraft = read_toml(&budget.aircraft)?;
-        crate::commands::explore::absolutize(&mut aircraft, &ac_dir);
+        crate::explore::case::absolutize(&mut aircraft, &ac_dir);
         let path_of = |key: &str| {
             aircraft
                 .get(key)
@@ -113,7 +115,7 @@ impl Shared {
             .map(Path::to_path_buf)
             .unwrap_or_default();
         let mut drive = read_toml(&drive_path)?;
-        crate::commands::explore::absolutize(&mut drive, &drive_dir);
+        crate::explore::case::absolutize(&mut drive, &drive_dir);
         // The drive is read whole here, so a bad one is said before any external run.
         tailless_formats::drive::DriveFile::load(&drive_path)?;
         let out = std::path::absolute(out)?;
