@@ -232,6 +232,27 @@ pub enum HalfArg {
     Even,
 }
 
+/// `--blade-sections`: what the blade's elements read where no one section is given
+/// (None: the style's one section).
+pub fn blade_sections(choice: &str) -> anyhow::Result<Option<tailless_rotor::recipe::Sections>> {
+    use anyhow::Context as _;
+    use tailless_design::blade::family::Family;
+    use tailless_rotor::recipe::Sections;
+    match choice {
+        "single" => Ok(None),
+        "family" => Ok(Some(Sections::Committed(
+            tailless_rotor::sections::family()?
+        ))),
+        path => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("--blade-sections: cannot read family CSV {path}"))?;
+            Ok(Some(Sections::Own(std::sync::Arc::new(Family::parse_csv(
+                &text, path,
+            )?))))
+        }
+    }
+}
+
 /// The steps `h` names.
 pub fn half_of(h: HalfArg) -> tailless_analyses::propulsion::motor_fit::Half {
     use tailless_analyses::propulsion::motor_fit::Half;

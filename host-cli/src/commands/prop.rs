@@ -1,6 +1,8 @@
 //! `tailless prop …`: propellers from their geometry.
 
-use crate::cli::{PropCheckArgs, PropGeometryArgs, PropMapArgs, PropPointArgs, PropellerArgs};
+use crate::cli::{
+    PropCheckArgs, PropGeometryArgs, PropMapArgs, PropPointArgs, PropellerArgs, blade_sections,
+};
 use crate::output::Output;
 use anyhow::{Context, Result, anyhow, bail};
 use serde_json::{Value, json};
@@ -15,7 +17,6 @@ use tailless_chart::Style;
 use tailless_chart::stack;
 use tailless_design::blade::Air;
 use tailless_design::blade::Performance;
-use tailless_design::blade::family::Family;
 use tailless_design::blade::geometry::read_geometry;
 use tailless_design::blade::section::SectionModel;
 use tailless_drivers::xrotor::{self, Xrotor};
@@ -59,24 +60,6 @@ fn read_section(path: &Path) -> Result<SectionModel> {
         );
     }
     Ok(s)
-}
-
-/// `--blade-sections`: what the blade's elements read where no one section is given
-/// (None: the style's one section).
-pub(crate) fn blade_sections(choice: &str) -> Result<Option<Sections>> {
-    match choice {
-        "single" => Ok(None),
-        "family" => Ok(Some(Sections::Committed(
-            tailless_rotor::sections::family()?
-        ))),
-        path => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("--blade-sections: cannot read family CSV {path}"))?;
-            Ok(Some(Sections::Own(std::sync::Arc::new(Family::parse_csv(
-                &text, path,
-            )?))))
-        }
-    }
 }
 
 /// The propeller the arguments describe, its files read, as the map recipe takes it.

@@ -22,7 +22,7 @@ pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
     use tailless_analyses::prop::survey::{self, Row};
     let air = Air::standard(a.propeller.altitude, a.propeller.temperature_offset)?;
     let props = survey::discover(dir)?;
-    let family = super::prop::blade_sections(&a.propeller.blade_sections)?;
+    let family = crate::cli::blade_sections(&a.propeller.blade_sections)?;
     let mut rows: Vec<Row> = vec![];
     for p in &props {
         let refs = survey::references(p)?;
