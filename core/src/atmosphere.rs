@@ -17,7 +17,9 @@ pub const GAMMA_AIR: f64 = 1.4;
 /// Sutherland reference viscosity (Pa·s) at `SUTHERLAND_TREF_K`, as the thesis uses it
 /// (3.62e-7 lbf·s/ft²).
 pub const SUTHERLAND_MU0_PA_S: f64 = 1.7333e-5;
+/// Sutherland's reference temperature, K.
 pub const SUTHERLAND_TREF_K: f64 = 288.15;
+/// Sutherland's constant, K.
 pub const SUTHERLAND_S_K: f64 = 110.4;
 
 /// Lowest geopotential altitude modelled, m (below the Dead Sea shore).

@@ -8,7 +8,9 @@ use core::fmt;
 /// (airspeed, rotational speed, …) translate this into their own, named error.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum AxisId {
+    /// The first axis (rows).
     X,
+    /// The second axis (columns).
     Y,
 }
 
@@ -16,28 +18,61 @@ pub enum AxisId {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TableError {
     /// An axis needs at least two points.
-    TooFewPoints { len: usize },
+    TooFewPoints {
+        /// Points given.
+        len: usize,
+    },
     /// More points than the table's fixed capacity.
-    CapacityExceeded { len: usize, capacity: usize },
+    CapacityExceeded {
+        /// Points given.
+        len: usize,
+        /// Points the table holds.
+        capacity: usize,
+    },
     /// An axis point or table value is NaN or infinite.
-    NonFinite { index: usize },
+    NonFinite {
+        /// Index of the first such value.
+        index: usize,
+    },
     /// Axis points must be strictly increasing.
-    NotIncreasing { index: usize },
+    NotIncreasing {
+        /// Index of the first point not above the one before.
+        index: usize,
+    },
     /// The values do not match the axis lengths.
-    ShapeMismatch { expected: usize, found: usize },
+    ShapeMismatch {
+        /// Values the axes call for.
+        expected: usize,
+        /// Values given.
+        found: usize,
+    },
     /// A query outside the axis range: tables never extrapolate.
     OutOfDomain {
+        /// The axis queried.
         axis: AxisId,
+        /// The value asked for.
         value: Real,
+        /// The axis's first point.
         min: Real,
+        /// The axis's last point.
         max: Real,
     },
     /// A query value is NaN or infinite.
-    NonFiniteQuery { axis: AxisId },
+    NonFiniteQuery {
+        /// The axis queried.
+        axis: AxisId,
+    },
     /// An inverse lookup needs strictly monotone values along the row.
     NotMonotone,
     /// The target of an inverse lookup lies outside the row's values.
-    TargetOutOfRange { target: Real, min: Real, max: Real },
+    TargetOutOfRange {
+        /// The value searched for.
+        target: Real,
+        /// The row's least value.
+        min: Real,
+        /// The row's greatest value.
+        max: Real,
+    },
 }
 
 impl fmt::Display for TableError {
@@ -81,23 +116,49 @@ impl core::error::Error for TableError {}
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BundleError {
     /// Fewer bytes than the envelope's fixed header and checksum.
-    Truncated { needed: usize, available: usize },
+    Truncated {
+        /// Bytes the envelope needs.
+        needed: usize,
+        /// Bytes given.
+        available: usize,
+    },
     /// The input does not start with the bundle magic bytes.
     BadMagic,
     /// A bundle written by another format version.
     UnsupportedVersion {
+        /// The bundle's format version.
         found: u16,
+        /// The oldest format this core reads.
         oldest: u16,
+        /// The newest format this core reads.
         newest: u16,
     },
     /// The bundle holds another kind of payload than the one asked for.
-    WrongKind { found: u16, expected: u16 },
+    WrongKind {
+        /// The payload kind the envelope says (1 cell, 2 propeller map, 3 vehicle).
+        found: u16,
+        /// The kind asked for.
+        expected: u16,
+    },
     /// Written by a core of another scalar width (f32 vs the `f64` feature).
-    ScalarWidth { found_bits: u8, expected_bits: u8 },
+    ScalarWidth {
+        /// Width of the bundle's scalars, bits.
+        found_bits: u8,
+        /// Width of this core's `Real`, bits.
+        expected_bits: u8,
+    },
     /// The CRC-32 over header and payload does not match: the bundle is corrupt.
-    ChecksumMismatch { stored: u32, computed: u32 },
+    ChecksumMismatch {
+        /// The CRC-32 the envelope carries.
+        stored: u32,
+        /// The CRC-32 of the payload as read.
+        computed: u32,
+    },
     /// Bytes after the checksum.
-    TrailingBytes { extra: usize },
+    TrailingBytes {
+        /// Bytes after the payload.
+        extra: usize,
+    },
     /// The payload passed the checksum but is not a valid value of its kind.
     Payload,
     /// The output buffer is too small to encode into.
@@ -149,12 +210,16 @@ impl core::error::Error for BundleError {}
 /// table in it is not valid, or a part is outside its range.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LoadError {
+    /// The envelope is bad: magic, version, kind, scalar width, checksum or length.
     Bundle(BundleError),
     /// The table named `table` (e.g. `propeller.ct`) failed its checks.
     Table {
+        /// The table's name.
         table: &'static str,
+        /// What is wrong with it.
         error: TableError,
     },
+    /// A part of the vehicle is outside its range.
     Invalid(FlightError),
 }
 
@@ -199,18 +264,27 @@ impl From<BatteryError> for LoadError {
 pub enum AtmosphereError {
     /// Altitude (geopotential, m) outside the modelled layers.
     AltitudeOutOfRange {
+        /// The altitude asked for, m.
         altitude_m: Real,
+        /// The model's lowest altitude, m.
         min_m: Real,
+        /// The model's highest altitude, m.
         max_m: Real,
     },
     /// Sea-level temperature offset (K) outside the allowed range.
     TemperatureOffsetOutOfRange {
+        /// The offset asked for, K.
         offset_k: Real,
+        /// The least offset allowed, K.
         min_k: Real,
+        /// The greatest offset allowed, K.
         max_k: Real,
     },
     /// An input is NaN or infinite.
-    NonFinite { field: &'static str },
+    NonFinite {
+        /// The input's name.
+        field: &'static str,
+    },
 }
 
 impl fmt::Display for AtmosphereError {
@@ -245,7 +319,10 @@ pub enum SolveError {
     /// The function has the same sign at both ends of the bracket.
     NotBracketed,
     /// The iteration cap was reached before the tolerance.
-    NotConverged { iterations: u32 },
+    NotConverged {
+        /// Iterations spent.
+        iterations: u32,
+    },
     /// The function returned NaN or infinity inside the bracket.
     NonFinite,
 }
@@ -269,27 +346,50 @@ impl core::error::Error for SolveError {}
 pub enum BatteryError {
     /// A cell parameter outside its allowed range.
     InvalidParameter {
+        /// The field's name.
         field: &'static str,
+        /// The value given.
         value: Real,
+        /// The least allowed.
         min: Real,
+        /// The greatest allowed.
         max: Real,
     },
     /// An input (current, capacity used, temperature, voltage) is NaN or infinite.
-    NonFiniteInput { field: &'static str },
+    NonFiniteInput {
+        /// The input's name.
+        field: &'static str,
+    },
     /// Discharge current (A) is negative: the model covers discharge only.
-    NegativeCurrent { current_a: Real },
+    NegativeCurrent {
+        /// The current given, A.
+        current_a: Real,
+    },
     /// Capacity used (A·h) is negative.
-    NegativeCapacityUsed { capacity_used_ah: Real },
+    NegativeCapacityUsed {
+        /// The capacity used given, A·h.
+        capacity_used_ah: Real,
+    },
     /// Capacity used has reached the cell's maximum capacity at this current and
     /// temperature: the polarization term is singular there.
     Exhausted {
+        /// Capacity used, A·h.
         capacity_used_ah: Real,
+        /// The cell's maximum at this current and temperature, A·h.
         max_capacity_ah: Real,
     },
     /// Temperature and Peukert effects leave no capacity at all.
-    NoCapacity { capacity_ah: Real },
+    NoCapacity {
+        /// The capacity left, A·h.
+        capacity_ah: Real,
+    },
     /// At this current the cell is below its cutoff voltage even when full.
-    BelowCutoffWhenFull { voltage_v: Real, cutoff_v: Real },
+    BelowCutoffWhenFull {
+        /// The full cell's voltage at this current, V.
+        voltage_v: Real,
+        /// The cutoff, V.
+        cutoff_v: Real,
+    },
     /// Ageing has used up the cell's whole rated capacity.
     WornOut,
     /// A computed voltage is not finite (the inputs sit on a singular point).
@@ -299,7 +399,9 @@ pub enum BatteryError {
     /// An equivalent-circuit cell's open-circuit voltage does not rise with the state of
     /// charge between this point and the one before it.
     OcvNotIncreasing {
+        /// The state-of-charge point.
         soc_index: usize,
+        /// The temperature row.
         temperature_index: usize,
     },
 }
@@ -371,44 +473,72 @@ impl From<SolveError> for BatteryError {
 pub enum PropulsionError {
     /// A component parameter outside its allowed range.
     InvalidParameter {
+        /// The field's name.
         field: &'static str,
+        /// The value given.
         value: Real,
+        /// The least allowed.
         min: Real,
+        /// The greatest allowed.
         max: Real,
     },
     /// A query outside the propeller map: the axis ("airspeed_m_s", "rpm",
     /// "advance_ratio"), the value and the map's range. Maps never extrapolate.
     OffMap {
+        /// The axis: `airspeed_m_s`, `rpm` or `advance_ratio`.
         axis: &'static str,
+        /// The value asked for.
         value: Real,
+        /// The map's least value on the axis.
         min: Real,
+        /// The map's greatest value on the axis.
         max: Real,
     },
     /// The prescribed thrust (N, per drive) is outside what the map gives at this airspeed.
     ThrustOffMap {
+        /// The thrust asked for, N per drive.
         thrust_n: Real,
+        /// The least the map gives here, N.
         min_n: Real,
+        /// The most the map gives here, N.
         max_n: Real,
     },
     /// The prescribed throttle is outside what the map reaches at this airspeed.
     ThrottleOffMap {
+        /// The throttle asked for.
         throttle: Real,
+        /// The least throttle the map reaches here.
         min: Real,
+        /// The most throttle the map reaches here.
         max: Real,
     },
     /// The motor needs more voltage than the ESC has: throttle above 1.
-    ThrottleAboveOne { throttle: Real },
+    ThrottleAboveOne {
+        /// The throttle the motor would need.
+        throttle: Real,
+    },
     /// The requested throttle is not in [0, 1].
-    ThrottleOutOfRange { throttle: Real },
+    ThrottleOutOfRange {
+        /// The throttle asked for.
+        throttle: Real,
+    },
     /// The battery cannot deliver the electrical power the drives need at any current.
-    PowerUnavailable { required_w: Real },
+    PowerUnavailable {
+        /// The power the drives need, W.
+        required_w: Real,
+    },
     /// The cells would sag below their cutoff voltage.
     BelowCutoff {
+        /// The cell voltage it would reach, V.
         cell_voltage_v: Real,
+        /// The cutoff, V.
         cutoff_v: Real,
     },
     /// The ESC efficiency model left (0, 1] at this operating point.
-    EscEfficiencyOutOfRange { efficiency: Real },
+    EscEfficiencyOutOfRange {
+        /// The efficiency the law gave.
+        efficiency: Real,
+    },
     /// The propeller map holds no usable data (bad table).
     Table(TableError),
     /// The battery model failed at the circuit's operating point.
@@ -503,31 +633,44 @@ impl From<TableError> for PropulsionError {
 pub enum FlightError {
     /// A parameter or input outside its allowed range.
     InvalidParameter {
+        /// The field's name.
         field: &'static str,
+        /// The value given.
         value: Real,
+        /// The least allowed.
         min: Real,
+        /// The greatest allowed.
         max: Real,
     },
     /// A mission segment's field outside its allowed range.
     InvalidSegment {
+        /// The segment's index, from 0.
         segment: usize,
+        /// The field's name.
         field: &'static str,
+        /// The value given.
         value: Real,
+        /// The least allowed.
         min: Real,
+        /// The greatest allowed.
         max: Real,
     },
     /// An integration step that did not advance the time (a step below the clock's
     /// resolution): the segment cannot end.
     TimeStalled {
+        /// The segment's index, from 0.
         segment: usize,
     },
     /// The lift coefficient needed (CL) exceeds CLmax: below stall speed.
     Stall {
+        /// The lift coefficient needed.
         cl: Real,
+        /// The most the wing gives here.
         cl_max: Real,
     },
     /// Thrust is less than drag at every climb angle.
     CannotClimb {
+        /// Thrust less the level-flight drag at this airspeed, N (not positive).
         excess_thrust_n: Real,
     },
     /// Thrust exceeds weight plus drag: the steady climb would be vertical.
@@ -538,28 +681,39 @@ pub enum FlightError {
     NoSolution,
     /// A mission segment starts at another altitude than the previous one ended at.
     AltitudeDiscontinuity {
+        /// The segment's index, from 0.
         segment: usize,
+        /// Where the previous segment ended, m.
         expected_m: Real,
+        /// Where this one says it starts, m.
         found_m: Real,
     },
     /// A launch sank more than allowed below its start.
     LaunchSink {
+        /// The segment's index, from 0.
         segment: usize,
+        /// How far it sank below its start, m.
         sink_m: Real,
     },
     /// A segment did not reach its end within its time limit.
     SegmentTimeout {
+        /// The segment's index, from 0.
         segment: usize,
     },
     /// The payload to drop is not on board.
     UnknownPayload {
+        /// The segment's index, from 0.
         segment: usize,
     },
     /// The mission holds more segments, or the vehicle more payloads, than fit.
     CapacityExceeded,
+    /// A table lookup failed.
     Table(TableError),
+    /// The propulsion circuit failed.
     Propulsion(PropulsionError),
+    /// The atmosphere model refused the altitude or day.
     Atmosphere(AtmosphereError),
+    /// A root search failed.
     Solve(SolveError),
 }
 

@@ -28,6 +28,8 @@
 //! SI inside (m, kg, s, N, W, V, A, K, Pa), except battery capacity, which is in A·h as
 //! the battery model is written. Every name or doc line says its unit.
 #![no_std]
+// Every public item says what it is, in its unit.
+#![deny(missing_docs)]
 
 pub mod aero;
 pub mod atmosphere;

@@ -25,23 +25,37 @@ pub trait Scalar:
     + Div<Output = Self>
     + Neg<Output = Self>
 {
+    /// 0.
     const ZERO: Self;
+    /// 1.
     const ONE: Self;
     /// Lossy conversion from an `f64` literal or value (rounds to nearest).
     fn of(v: f64) -> Self;
+    /// The value as an `f64` (exact).
     fn to_f64(self) -> f64;
+    /// `e^x`, through libm.
     fn exp(self) -> Self;
+    /// Natural logarithm, through libm.
     fn ln(self) -> Self;
+    /// `x^e`, through libm.
     fn powf(self, e: Self) -> Self;
+    /// Square root, through libm.
     fn sqrt(self) -> Self;
+    /// Sine, through libm.
     fn sin(self) -> Self;
+    /// Cosine, through libm.
     fn cos(self) -> Self;
+    /// The angle of (x, self), through libm.
     fn atan2(self, x: Self) -> Self;
+    /// Absolute value.
     fn abs(self) -> Self;
+    /// Neither NaN nor infinite.
     fn is_finite(self) -> bool;
+    /// The larger (`self` where equal).
     fn max(self, o: Self) -> Self {
         if o > self { o } else { self }
     }
+    /// The smaller (`self` where equal).
     fn min(self, o: Self) -> Self {
         if o < self { o } else { self }
     }

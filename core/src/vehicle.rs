@@ -20,7 +20,9 @@ pub const MAX_PAYLOADS: usize = 8;
 /// A named mass a mission segment can drop.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Payload {
+    /// Its name, as a mission's `drop_payload` names it.
     pub name: String<24>,
+    /// Its mass, kg.
     pub mass_kg: Real,
 }
 
@@ -39,8 +41,11 @@ pub struct VehiclePartsOf<const NJ: usize, const NR: usize> {
     pub span_m: Real,
     /// Mean aerodynamic chord, m: the Reynolds-number length.
     pub mac_m: Real,
+    /// The aerodynamic tables.
     pub aero: Aerodynamics,
+    /// The pack and the drives.
     pub powertrain: PowertrainOf<NJ, NR>,
+    /// What a mission may drop.
     pub payloads: Vec<Payload, MAX_PAYLOADS>,
 }
 
@@ -207,18 +212,22 @@ impl<const NJ: usize, const NR: usize> VehicleOf<NJ, NR> {
         self.mac_m
     }
 
+    /// The aerodynamic tables.
     pub fn aero(&self) -> &Aerodynamics {
         &self.aero
     }
 
+    /// The pack and the drives.
     pub fn powertrain(&self) -> &PowertrainOf<NJ, NR> {
         &self.powertrain
     }
 
+    /// What a mission may drop, not yet dropped.
     pub fn payloads(&self) -> &[Payload] {
         &self.payloads
     }
 
+    /// Span² over reference area.
     pub fn aspect_ratio(&self) -> Real {
         self.span_m * self.span_m / self.reference_area_m2
     }
@@ -235,24 +244,41 @@ impl<const NJ: usize, const NR: usize> VehicleOf<NJ, NR> {
 /// read back field by field, in this order, by [`VehicleStore::load`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VehicleSpecOf<const NJ: usize, const NR: usize> {
+    /// Take-off mass including every payload, kg.
     pub mass_kg: Real,
+    /// Centre of gravity in the body frame, m.
     pub cg_m: [Real; 3],
+    /// Reference (planform) area, m².
     pub reference_area_m2: Real,
+    /// Span, m.
     pub span_m: Real,
+    /// Mean aerodynamic chord, m.
     pub mac_m: Real,
+    /// The aerodynamic tables.
     pub aero: Aerodynamics,
+    /// The cell's parameters (its ratings, where the cells fly `ecm`).
     pub cell: CellParams,
+    /// Cells in series.
     pub series: u16,
+    /// Cells in parallel.
     pub parallel: u16,
     /// The cells' polarization dynamics and heating (all zero: the static model).
     pub dynamics: Dynamics<Real>,
+    /// The wires from the pack to each ESC.
     pub wire: Wire,
+    /// Each drive's ESC.
     pub esc: Esc,
+    /// Each drive's motor.
     pub motor: Motor,
+    /// Each drive's gearbox.
     pub gearbox: Gearbox,
+    /// Each drive's propeller map.
     pub propeller: PropellerMapOf<NJ, NR>,
+    /// Identical drives in parallel on the pack.
     pub drives: u8,
+    /// Avionics and payload current straight from the pack, A.
     pub secondary_current_a: Real,
+    /// What a mission may drop.
     pub payloads: Vec<Payload, MAX_PAYLOADS>,
     /// The cells' tabulated equivalent circuit, when they fly on one (then `cell` gives
     /// only the ratings); last, and new in format 4, so a format-3 vehicle is the same

@@ -17,7 +17,9 @@ pub struct QuadraticPolar {
     pub cd0_a: Real,
     /// `b` of `CD0 = a·Re^b` (negative: skin friction falls with Reynolds number).
     pub cd0_b: Real,
+    /// `k1` of `CD = CD0 + k1·CL + k2·CL²`.
     pub k1: Real,
+    /// `k2` of `CD = CD0 + k1·CL + k2·CL²`.
     pub k2: Real,
 }
 
@@ -26,7 +28,9 @@ pub struct QuadraticPolar {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[allow(clippy::large_enum_variant)] // no allocation in core: the table lives inline
 pub enum ClMax {
+    /// The same at every Reynolds number.
     Constant(Real),
+    /// Against kinematic viscosity, m²/s.
     Table(Grid1<TRIM_POINTS>),
 }
 
@@ -34,21 +38,27 @@ pub enum ClMax {
 /// Cm about the CG (≈ 0 when trimmed).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrimmedPolar {
+    /// Angle of attack against CL, rad.
     pub alpha_rad: Grid1<TRIM_POINTS>,
+    /// Elevon deflection against CL, rad.
     pub elevon_rad: Grid1<TRIM_POINTS>,
     /// Total CD against CL (rows) and `ln` of the MAC's Reynolds number (columns): the
     /// profile drag falls with Reynolds number as a power law, which is nearly linear in
     /// `ln Re`, so a few columns span sea level to ceiling. Held at the axis's ends in
     /// Reynolds number (the drag changes slowly there), an error in CL.
     pub cd: Grid2<TRIM_POINTS, TRIM_REYNOLDS_POINTS>,
+    /// Pitching moment about the CG against CL (≈ 0 when trimmed).
     pub cm: Grid1<TRIM_POINTS>,
 }
 
 /// Everything aerodynamic the core needs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Aerodynamics {
+    /// The stick-fixed quadratic polar.
     pub stick_fixed: QuadraticPolar,
+    /// The maximum lift coefficient.
     pub cl_max: ClMax,
+    /// Trimmed tables, when the host made them (else the stick-fixed polar flies).
     pub trimmed: Option<TrimmedPolar>,
 }
 
@@ -62,6 +72,7 @@ impl QuadraticPolar {
         }
     }
 
+    /// Drag coefficient at a lift coefficient and Reynolds number.
     pub fn cd(&self, cl: Real, reynolds: Real) -> Real {
         self.cd0(reynolds) + self.k1 * cl + self.k2 * cl * cl
     }
@@ -136,6 +147,7 @@ impl Aerodynamics {
         Ok(self.check()?)
     }
 
+    /// These aerodynamics, every table and coefficient checked.
     pub fn validated(self) -> Result<Self, FlightError> {
         self.check()?;
         Ok(self)

@@ -178,6 +178,7 @@ pub struct SocEstimate {
     pub capacity_used_ah: Real,
     /// `1 − q/Q0` with `Q0` the rated capacity after ageing, in [0, 1].
     pub state_of_charge: Real,
+    /// Whether the voltage was beyond the curve's ends, and which.
     pub saturation: Saturation,
 }
 
@@ -185,6 +186,7 @@ pub struct SocEstimate {
 /// query either returns a finite value or a [`BatteryError`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cell {
+    /// The parameters it was made from.
     params: CellParams,
     coeffs: Coefficients<Real>,
     c_rating_per_h: Real,
@@ -248,6 +250,7 @@ impl Cell {
         derate: 0.0,
     };
 
+    /// The cell of `params`, every parameter checked against its range.
     pub fn new(params: CellParams) -> Result<Self, BatteryError> {
         let p = &params;
         let e0 = check("e0_v", p.e0_v, 0.1, 10.0)?;
@@ -334,14 +337,17 @@ impl Cell {
         })
     }
 
+    /// The parameters it was made from.
     pub fn params(&self) -> &CellParams {
         &self.params
     }
 
+    /// The model's coefficients, derived once from the parameters.
     pub fn coefficients(&self) -> &Coefficients<Real> {
         &self.coeffs
     }
 
+    /// Cutoff voltage, V.
     pub fn cutoff_v(&self) -> Real {
         self.params.cutoff_v
     }

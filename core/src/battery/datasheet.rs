@@ -10,9 +10,11 @@ pub struct DatasheetCurve {
     pub full_v: Real,
     /// End of the exponential zone: capacity (A·h) and voltage (V).
     pub exp_end_ah: Real,
+    /// Voltage at the end of the exponential zone, V.
     pub exp_end_v: Real,
     /// End of the nominal (flat) zone: capacity (A·h) and voltage (V).
     pub nominal_end_ah: Real,
+    /// Voltage at the end of the nominal zone, V.
     pub nominal_end_v: Real,
     /// Maximum capacity `Q`, A·h.
     pub capacity_ah: Real,
@@ -20,7 +22,9 @@ pub struct DatasheetCurve {
     pub resistance_ohm: Real,
     /// The current the curve was measured at, A.
     pub current_a: Real,
+    /// Cutoff voltage, V.
     pub cutoff_v: Real,
+    /// Maximum continuous discharge rate, 1/h (C).
     pub c_rating_per_h: Real,
 }
 

@@ -44,6 +44,7 @@ pub struct Dynamics<S> {
     #[serde(default)]
     pub heat_capacity_j_per_k: S,
     #[serde(default)]
+    /// Thermal resistance to the air, K/W (0: isothermal).
     pub thermal_resistance_k_per_w: S,
 }
 
@@ -51,7 +52,9 @@ pub struct Dynamics<S> {
 /// branch's voltage (V). The default is a cell at rest.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct DynamicState<S> {
+    /// The current through the filter, A.
     pub filtered_current_a: S,
+    /// Each RC branch's voltage, V.
     pub rc_v: [S; RC_BRANCHES],
     /// The equivalent circuit's hysteresis voltage, V (0 for a Tremblay cell).
     pub hysteresis_v: S,
@@ -78,6 +81,7 @@ pub const MAX_TAU_S: f64 = 86_400.0;
 pub const MAX_DYNAMIC_OHM: f64 = 10.0;
 /// Largest heat capacity accepted, J/K (a 2 kg cell's), and thermal resistance, K/W.
 pub const MAX_HEAT_CAPACITY_J_PER_K: f64 = 2e3;
+/// Largest thermal resistance accepted, K/W.
 pub const MAX_THERMAL_RESISTANCE_K_PER_W: f64 = 1e3;
 
 /// `exp(−dt/τ)`, 0 for `τ = 0` (the state follows at once).

@@ -56,9 +56,11 @@ pub struct EcmParams<S> {
     pub cutoff_v: S,
     /// State-of-charge points, fraction 0–1, strictly increasing.
     pub soc: [S; ECM_SOC_POINTS],
+    /// How many of `soc` are used.
     pub soc_points: u8,
     /// Temperatures, K, strictly increasing.
     pub temperature_k: [S; ECM_TEMPERATURES],
+    /// How many of `temperature_k` are used.
     pub temperature_points: u8,
     /// Open-circuit voltage, V; increasing with the state of charge at each temperature.
     pub ocv_v: EcmTable<S>,
@@ -66,8 +68,11 @@ pub struct EcmParams<S> {
     pub r0_ohm: EcmTable<S>,
     /// The RC branches' resistances, Ω (all 0: no branch), and time constants, s.
     pub r1_ohm: EcmTable<S>,
+    /// The first branch's time constant, s.
     pub tau1_s: EcmTable<S>,
+    /// The second branch's resistance, Ω.
     pub r2_ohm: EcmTable<S>,
+    /// The second branch's time constant, s.
     pub tau2_s: EcmTable<S>,
     /// Charge from full to `z = 0` at each temperature, A·h.
     pub capacity_ah: [S; ECM_TEMPERATURES],
@@ -78,10 +83,12 @@ pub struct EcmParams<S> {
     /// Hysteresis: its full amplitude, V (0: none), and how fast it follows the current's
     /// sign, per A·h passed.
     pub hysteresis_v: S,
+    /// How fast the hysteresis follows the current's sign, per A·h passed.
     pub hysteresis_per_ah: S,
     /// The cell's heat capacity, J/K, and thermal resistance to the air, K/W: with both
     /// above 0 the cell's temperature is a state heated by its losses.
     pub heat_capacity_j_per_k: S,
+    /// Thermal resistance to the air, K/W.
     pub thermal_resistance_k_per_w: S,
 }
 
@@ -91,6 +98,7 @@ pub struct EcmParams<S> {
 pub struct Held(pub u8);
 
 impl Held {
+    /// Inside the tables.
     pub const NONE: Self = Self(0);
     /// The state of charge is below the table's lowest point (the cell is past empty).
     pub const SOC_LOW: Self = Self(1);
@@ -101,14 +109,17 @@ impl Held {
     /// Above the warmest.
     pub const HOT: Self = Self(8);
 
+    /// Whether every edge of `o` is among these (false for `NONE`).
     pub fn contains(self, o: Self) -> bool {
         self.0 & o.0 == o.0 && o.0 != 0
     }
 
+    /// Whether the value was read inside the tables.
     pub fn is_none(self) -> bool {
         self.0 == 0
     }
 
+    /// These edges and `o`'s.
     #[must_use]
     pub fn with(self, o: Self) -> Self {
         Self(self.0 | o.0)
@@ -209,16 +220,22 @@ pub struct Lookup<S> {
     t: Span<S>,
     /// `1/T − 1/T_edge` outside the table's temperatures, 1/K: the Arrhenius run-on.
     cold_run: S,
+    /// Which edges the reading was held at.
     pub held: Held,
 }
 
 /// The cell's parameters at one state, as the step and the voltage use them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EcmAt<S> {
+    /// Open-circuit voltage, V.
     pub ocv_v: S,
+    /// Series resistance, Ω.
     pub r0_ohm: S,
+    /// The RC branches' resistances, Ω.
     pub r_ohm: [S; 2],
+    /// The RC branches' time constants, s.
     pub tau_s: [S; 2],
+    /// Which edges of the tables the values were held at.
     pub held: Held,
 }
 
@@ -226,6 +243,7 @@ pub struct EcmAt<S> {
 /// tables themselves ([`EcmParams::at`]), or a copy of them at one temperature that an
 /// estimator reads cheaply ([`TablesAt`]).
 pub trait ReadTables<S> {
+    /// The parameters at `charge_used_ah` (A·h) and `temperature_k` (K).
     fn read(&self, cell: &EcmParams<S>, charge_used_ah: f64, temperature_k: S) -> EcmAt<S>;
     /// The capacity accessible at the temperature, A·h.
     fn capacity_ah(&self, cell: &EcmParams<S>, temperature_k: S) -> S;
@@ -737,6 +755,8 @@ pub fn example() -> EcmParams<Real> {
 
 /// Range checks of an [`EcmParams`] before the cell is used.
 impl EcmParams<Real> {
+    /// Every table and scalar checked: sizes, finiteness, ranges, OCV rising with
+    /// the charge.
     pub fn validate(&self) -> Result<(), BatteryError> {
         let nz = usize::from(self.soc_points);
         let nt = usize::from(self.temperature_points);

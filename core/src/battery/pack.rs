@@ -23,8 +23,11 @@ use crate::solve::find_root;
 /// The cells' state ([`DynamicState`], one cell's, all cells alike) is the caller's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pack {
+    /// The cell.
     cell: Cell,
+    /// Cells in series.
     series: u16,
+    /// Cells in parallel.
     parallel: u16,
     dynamics: Dynamics<Real>,
     equivalent_circuit: Option<EcmParams<Real>>,
@@ -47,6 +50,7 @@ impl Pack {
         equivalent_circuit: None,
     };
 
+    /// `series` × `parallel` of `cell`, each at least 1.
     pub fn new(cell: Cell, series: u16, parallel: u16) -> Result<Self, BatteryError> {
         let mut p = Self::EMPTY;
         p.rebuild(cell, series, parallel, Dynamics::default())?;
@@ -151,14 +155,17 @@ impl Pack {
         &self.dynamics
     }
 
+    /// The cell.
     pub fn cell(&self) -> &Cell {
         &self.cell
     }
 
+    /// Cells in series.
     pub fn series(&self) -> u16 {
         self.series
     }
 
+    /// Cells in parallel.
     pub fn parallel(&self) -> u16 {
         self.parallel
     }

@@ -48,6 +48,7 @@ pub struct Px4Params {
     pub n_cells: u16,
     /// `BAT1_V_EMPTY`, `BAT1_V_CHARGED`: a cell's empty and full voltage, V.
     pub v_empty: Real,
+    /// `BAT1_V_CHARGED`: a cell's full voltage, V.
     pub v_charged: Real,
     /// `BAT1_CAPACITY`, A·h (PX4 takes mA·h).
     pub capacity_ah: Real,
@@ -70,6 +71,7 @@ pub struct Px4 {
 }
 
 impl Px4 {
+    /// PX4's estimator with parameters `p`, before its first sample.
     pub fn new(p: Px4Params) -> Self {
         Self {
             p,
@@ -111,6 +113,7 @@ impl Px4 {
         ];
     }
 
+    /// The estimate after measurement `m`.
     pub fn update(&mut self, m: &Measurement) -> Remaining {
         if !(m.pack_voltage_v.is_finite() && m.pack_current_a.is_finite() && m.time_s.is_finite()) {
             return self.out;
@@ -173,6 +176,7 @@ pub struct ArduPilot {
 }
 
 impl ArduPilot {
+    /// ArduPilot's estimator with parameters `p`, before its first sample.
     pub fn new(p: ArduPilotParams) -> Self {
         Self {
             p,
@@ -183,6 +187,7 @@ impl ArduPilot {
         }
     }
 
+    /// The estimate after measurement `m`.
     pub fn update(&mut self, m: &Measurement) -> Remaining {
         if !(m.pack_current_a.is_finite() && m.time_s.is_finite()) {
             return self.out;

@@ -37,9 +37,13 @@ pub struct FlightPower {
 /// Level flight's needs at one altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Needs {
+    /// Minimum-power airspeed, m/s.
     pub loiter_speed_m_s: Real,
+    /// Pack power at it, W.
     pub loiter_power_w: Real,
+    /// Best-range airspeed, m/s.
     pub cruise_speed_m_s: Real,
+    /// Pack power at it, W.
     pub cruise_power_w: Real,
 }
 

@@ -96,9 +96,11 @@ pub struct EstimatorConfig {
     /// 1σ of the current sensor's noise, pack A, and of its offset at the start (A; 0:
     /// the sensor has no offset, which is then not a state: a lab cycler's current).
     pub current_sigma_a: Real,
+    /// 1σ of the current sensor's offset at the start, A.
     pub current_offset_sigma_a: Real,
     /// 1σ of the resistance and capacity scales at the start.
     pub resistance_scale_sigma: Real,
+    /// 1σ of the capacity scale at the start.
     pub capacity_scale_sigma: Real,
     /// How far the scales may wander per √s (random walk).
     pub scale_walk_per_sqrt_s: Real,
@@ -117,6 +119,7 @@ pub struct EstimatorConfig {
     /// averaged over, and the average above which the model and the pack disagree
     /// ([`flag::MODEL_MISMATCH`]): a filter whose model fits reads about 1.
     pub health_window_s: Real,
+    /// The average above which the model and the pack disagree.
     pub health_limit: Real,
 }
 
@@ -185,15 +188,19 @@ pub mod flag {
 /// What the estimator knows after a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Estimate {
+    /// Time of the sample, s.
     pub time_s: f64,
     /// Pack charge used, A·h, and its 1σ.
     pub charge_used_ah: f64,
+    /// 1σ of the charge used, A·h.
     pub charge_used_sigma_ah: Real,
     /// `1 − used/(rated × capacity scale)`, in [0, 1], and its 1σ.
     pub state_of_charge: Real,
+    /// 1σ of the state of charge.
     pub state_of_charge_sigma: Real,
     /// The cells' resistance and capacity as learned, as multiples of the model's.
     pub resistance_scale: Real,
+    /// The cells' capacity as learned, a multiple of the model's.
     pub capacity_scale: Real,
     /// Pack charge left before the cells reach cutoff at the present (averaged) current,
     /// A·h: less under load and in the cold than the state of charge says.
@@ -202,6 +209,7 @@ pub struct Estimate {
     /// energy left over the averaged power, or, where the current holds constant (a lab
     /// cycler's), the charge over the current.
     pub remaining_s: Real,
+    /// 1σ of the time until cutoff, s.
     pub remaining_sigma_s: Real,
     /// Energy left before cutoff at the present averaged power, W·h (the model's voltage
     /// from here to the cutoff; at no load, the charge left at the present voltage).
@@ -210,26 +218,36 @@ pub struct Estimate {
     /// all 0): the loiter (minimum-power) and best-range airspeeds at the present
     /// altitude, m/s, the pack power each takes, W, and the time to cutoff at each, s, 1σ.
     pub loiter_speed_m_s: Real,
+    /// Pack power at the loiter speed, W.
     pub loiter_power_w: Real,
+    /// Time to cutoff at the loiter speed, s.
     pub loiter_remaining_s: Real,
+    /// Its 1σ, s.
     pub loiter_remaining_sigma_s: Real,
+    /// Best-range airspeed at the present altitude, m/s.
     pub cruise_speed_m_s: Real,
+    /// Pack power at the best-range speed, W.
     pub cruise_power_w: Real,
+    /// Time to cutoff at the best-range speed, s.
     pub cruise_remaining_s: Real,
+    /// Its 1σ, s.
     pub cruise_remaining_sigma_s: Real,
     /// The tables' power as this flight has corrected it (1: as tabulated).
     pub power_scale: Real,
     /// Distance to cutoff at the best-range speed into the headwind, m, and its 1σ.
     pub range_m: Real,
+    /// 1σ of the distance to cutoff, m.
     pub range_sigma_m: Real,
     /// Energy left at cutoff after flying the distance home at the best-range speed into
     /// the headwind, W·h (negative: it does not reach; −∞: the wind is faster), 1σ.
     pub return_margin_wh: Real,
+    /// 1σ of the return margin, W·h.
     pub return_margin_sigma_wh: Real,
     /// The averaged pack current, A (less the learned offset).
     pub average_current_a: Real,
     /// The current sensor's offset as learned, A (the sensor reads this much high), 1σ.
     pub current_offset_a: Real,
+    /// 1σ of the learned offset, A.
     pub current_offset_sigma_a: Real,
     /// The voltage's normalised innovation squared (`y²/S`), averaged over the health
     /// window: about 1 when the model fits the pack; above the limit,

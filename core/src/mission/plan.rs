@@ -185,7 +185,9 @@ fn segment_ranges(kind: &SegmentKind) -> Vec<(&'static str, Real, Real, Real), 8
 /// makes one, so every mission the runner sees is in range.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mission {
+    /// The segments, in order.
     segments: Vec<Segment, MAX_SEGMENTS>,
+    /// The settings it flies in.
     settings: MissionSettings,
 }
 
@@ -244,10 +246,12 @@ impl Mission {
         Self::new(&self.segments, settings)
     }
 
+    /// The segments, in order.
     pub fn segments(&self) -> &[Segment] {
         &self.segments
     }
 
+    /// The settings it flies in.
     pub fn settings(&self) -> &MissionSettings {
         &self.settings
     }

@@ -5,10 +5,13 @@ use crate::propulsion::CircuitState;
 /// One integration step as the recorder sees it: the state at the step's end.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Step {
+    /// The segment's index, from 0.
     pub segment: usize,
     /// Mission time, s (running sums are f64 whatever `Real` is).
     pub time_s: f64,
+    /// Altitude, m.
     pub altitude_m: Real,
+    /// True airspeed, m/s.
     pub airspeed_m_s: Real,
     /// Air distance from the mission's start, m.
     pub air_distance_m: f64,
@@ -18,11 +21,17 @@ pub struct Step {
     pub capacity_used_ah: f64,
     /// Pack energy used, W·h.
     pub energy_wh: f64,
+    /// Flight-path angle, rad (positive climbing).
     pub gamma_rad: Real,
+    /// Lift coefficient.
     pub cl: Real,
+    /// Drag coefficient.
     pub cd: Real,
+    /// Pack current, A.
     pub pack_current_a: Real,
+    /// Cell terminal voltage, V.
     pub cell_voltage_v: Real,
+    /// Throttle, 0..1 (0 when the drive is off).
     pub throttle: Real,
     /// The cells' dynamic state (filtered current or hysteresis, RC voltages, temperature;
     /// at rest for a static cell model).
@@ -34,6 +43,7 @@ pub struct Step {
 /// Receives every step: the host keeps them all, firmware keeps nothing (the summary
 /// is returned either way).
 pub trait Recorder {
+    /// Takes one step, in order.
     fn record(&mut self, step: &Step);
 }
 

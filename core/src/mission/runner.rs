@@ -83,6 +83,7 @@ pub struct MissionState {
 }
 
 impl<'a, const NJ: usize, const NR: usize> MissionRunOf<'a, NJ, NR> {
+    /// A run of `m` by `v`, at its start.
     pub fn new(v: &'a VehicleOf<NJ, NR>, m: &'a Mission) -> Self {
         Self {
             v,

@@ -13,6 +13,7 @@ pub struct Breguet {
     /// For a fixed non-battery weight `W0`, endurance peaks at `Wb/W = 2/3`
     /// (`d/dWb [Wb/(W0 + Wb)^1.5] = 0`); range keeps rising as `Wb/W → 1`.
     pub endurance_optimal_battery_fraction: Real,
+    /// Battery weight fraction that maximises range (→ 1).
     pub range_optimal_battery_fraction: Real,
 }
 

@@ -12,10 +12,15 @@ const HALF_PI: Real = core::f64::consts::FRAC_PI_2 as Real;
 /// (the horizontal and vertical balances of MODELS §9, rotated).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Climb {
+    /// True airspeed, m/s.
     pub airspeed_m_s: Real,
+    /// Flight-path angle, rad.
     pub gamma_rad: Real,
+    /// Rate of climb, m/s.
     pub rate_of_climb_m_s: Real,
+    /// The aerodynamic point.
     pub aero: AeroPoint,
+    /// The propulsion circuit at the climb's throttle.
     pub circuit: CircuitState,
 }
 
@@ -126,12 +131,15 @@ pub fn ceiling_m<const NJ: usize, const NR: usize>(
 /// An unpowered steady glide.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Glide {
+    /// True airspeed, m/s.
     pub airspeed_m_s: Real,
     /// Negative: descending.
     pub gamma_rad: Real,
+    /// Sink rate, m/s (positive down).
     pub sink_rate_m_s: Real,
     /// Horizontal distance per height lost, `−1/tan γ` (= L/D).
     pub glide_ratio: Real,
+    /// The aerodynamic point.
     pub aero: AeroPoint,
 }
 

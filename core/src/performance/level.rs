@@ -9,8 +9,11 @@ use crate::vehicle::VehicleOf;
 /// Steady level flight: `L = W`, `T = D`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Level {
+    /// True airspeed, m/s.
     pub airspeed_m_s: Real,
+    /// The aerodynamic point.
     pub aero: AeroPoint,
+    /// The propulsion circuit at the thrust that holds it.
     pub circuit: CircuitState,
 }
 

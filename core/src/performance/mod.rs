@@ -42,10 +42,12 @@ pub struct Flight {
 }
 
 impl Flight {
+    /// The air the flight is in.
     pub fn air(&self) -> Result<Air, FlightError> {
         Ok(atmosphere::air(self.altitude_m, self.temperature_offset_k)?)
     }
 
+    /// Weight, N.
     pub fn weight_n(&self) -> Real {
         self.mass_kg * G
     }
@@ -54,10 +56,15 @@ impl Flight {
 /// Aerodynamic state at one airspeed and lift.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AeroPoint {
+    /// Dynamic pressure, Pa.
     pub dynamic_pressure_pa: Real,
+    /// Reynolds number on the MAC.
     pub reynolds: Real,
+    /// Lift coefficient.
     pub cl: Real,
+    /// Drag coefficient.
     pub cd: Real,
+    /// Drag, N.
     pub drag_n: Real,
 }
 

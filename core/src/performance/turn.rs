@@ -8,28 +8,46 @@ use crate::vehicle::VehicleOf;
 /// Two of turn rate (rad/s), radius (m), airspeed (m/s) and load factor fix a level turn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum TurnSpec {
+    /// Turn rate and radius given.
     RateRadius {
+        /// Turn rate, rad/s.
         rate_rad_s: Real,
+        /// Turn radius, m.
         radius_m: Real,
     },
+    /// Turn rate and airspeed given.
     RateSpeed {
+        /// Turn rate, rad/s.
         rate_rad_s: Real,
+        /// True airspeed, m/s.
         airspeed_m_s: Real,
     },
+    /// Turn rate and load factor given.
     RateLoad {
+        /// Turn rate, rad/s.
         rate_rad_s: Real,
+        /// Load factor, lift over weight.
         load_factor: Real,
     },
+    /// Radius and airspeed given.
     RadiusSpeed {
+        /// Turn radius, m.
         radius_m: Real,
+        /// True airspeed, m/s.
         airspeed_m_s: Real,
     },
+    /// Radius and load factor given.
     RadiusLoad {
+        /// Turn radius, m.
         radius_m: Real,
+        /// Load factor, lift over weight.
         load_factor: Real,
     },
+    /// Airspeed and load factor given.
     SpeedLoad {
+        /// True airspeed, m/s.
         airspeed_m_s: Real,
+        /// Load factor, lift over weight.
         load_factor: Real,
     },
 }
@@ -37,10 +55,15 @@ pub enum TurnSpec {
 /// A level turn's geometry: `V = ω·R`, `V·ω = g·√(n² − 1)`, `n = 1/cos φ`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Turn {
+    /// True airspeed, m/s.
     pub airspeed_m_s: Real,
+    /// Load factor, lift over weight.
     pub load_factor: Real,
+    /// Turn rate, rad/s.
     pub rate_rad_s: Real,
+    /// Turn radius, m.
     pub radius_m: Real,
+    /// Bank angle, rad.
     pub bank_rad: Real,
 }
 
@@ -58,6 +81,7 @@ fn positive(field: &'static str, v: Real) -> Result<Real, FlightError> {
 }
 
 impl TurnSpec {
+    /// The whole turn from the two quantities given, or why they do not make one.
     pub fn resolve(self) -> Result<Turn, FlightError> {
         // `s` = √(n² − 1) = V·ω/g.
         let from_load = |n: Real| -> Result<Real, FlightError> {
@@ -127,11 +151,16 @@ impl TurnSpec {
 /// A steady level turn: `L = n·W`, `T = D`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TurnState {
+    /// The turn's geometry.
     pub turn: Turn,
+    /// The aerodynamic point at the turn's lift.
     pub aero: AeroPoint,
+    /// The propulsion circuit at the thrust that holds it.
     pub circuit: CircuitState,
 }
 
+/// The level turn `spec` describes, flown by `v` in `f`'s air: the lift `n·W` and the
+/// thrust that balances the drag.
 pub fn steady_turn<const NJ: usize, const NR: usize>(
     v: &VehicleOf<NJ, NR>,
     f: &Flight,

@@ -28,10 +28,15 @@ use crate::table::read::Reader;
 /// One wire–ESC–motor–gearbox–propeller chain.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DriveOf<const NJ: usize, const NR: usize> {
+    /// The wires from the pack to the ESC.
     pub wire: Wire,
+    /// The ESC.
     pub esc: Esc,
+    /// The motor.
     pub motor: Motor,
+    /// The gearbox (ratio 1: direct drive).
     pub gearbox: Gearbox,
+    /// The propeller's map.
     pub propeller: PropellerMapOf<NJ, NR>,
 }
 
@@ -54,7 +59,9 @@ pub type Powertrain = PowertrainOf<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
 /// Where the circuit operates.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Conditions {
+    /// True airspeed, m/s.
     pub airspeed_m_s: Real,
+    /// Air density, kg/m³.
     pub density_kg_m3: Real,
     /// Pack capacity already used, A·h.
     pub capacity_used_ah: Real,
@@ -68,13 +75,18 @@ pub struct Conditions {
 /// Ratings the operating point exceeds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
 pub struct RatingFlags {
+    /// The motor's current is above its rating.
     pub motor_current: bool,
+    /// The ESC's current is above its rating.
     pub esc_current: bool,
+    /// The wires carry more than their ampacity.
     pub wire_ampacity: bool,
+    /// The cells are discharged above their C-rate.
     pub cell_c_rate: bool,
 }
 
 impl RatingFlags {
+    /// Whether any rating is exceeded.
     pub fn any(&self) -> bool {
         self.motor_current || self.esc_current || self.wire_ampacity || self.cell_c_rate
     }
@@ -84,30 +96,49 @@ impl RatingFlags {
 /// torques of the drive components are per drive; thrust, powers and losses are totals.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct CircuitState {
+    /// Current out of the pack, A.
     pub pack_current_a: Real,
+    /// Pack terminal voltage, V.
     pub pack_voltage_v: Real,
+    /// Current through each cell, A.
     pub cell_current_a: Real,
+    /// Each cell's terminal voltage, V.
     pub cell_voltage_v: Real,
+    /// Avionics and payload current straight from the pack, A.
     pub secondary_current_a: Real,
+    /// Each ESC's input current, A.
     pub esc_current_a: Real,
     /// ESC voltage after the wire and ESC resistances (33), V.
     pub esc_voltage_v: Real,
+    /// Each ESC's efficiency, 0..1.
     pub esc_efficiency: Real,
     /// `Vm/VESC` (32).
     pub throttle: Real,
+    /// Each motor's current, A.
     pub motor_current_a: Real,
+    /// Each motor's voltage, V.
     pub motor_voltage_v: Real,
+    /// Each motor's efficiency, 0..1.
     pub motor_efficiency: Real,
+    /// Motor speed, rad/s.
     pub motor_speed_rad_s: Real,
+    /// Motor speed, RPM.
     pub motor_rpm: Real,
+    /// Motor shaft torque, N·m.
     pub motor_torque_nm: Real,
+    /// Propeller speed, RPM.
     pub prop_rpm: Real,
+    /// Propeller speed, rad/s.
     pub prop_speed_rad_s: Real,
+    /// Propeller torque, N·m.
     pub prop_torque_nm: Real,
+    /// Propeller efficiency, thrust power over shaft power.
     pub prop_efficiency: Real,
+    /// Advance ratio J = V/(nD).
     pub advance_ratio: Real,
     /// Total thrust of all drives, N.
     pub thrust_n: Real,
+    /// Thrust of one drive, N.
     pub thrust_per_drive_n: Real,
     /// Propeller shaft power, all drives, W.
     pub shaft_power_w: Real,
@@ -116,10 +147,15 @@ pub struct CircuitState {
     /// Losses, all drives, W: the pack's voltage sag × current, wires, ESCs (resistance
     /// and switching), motors, gearboxes.
     pub battery_loss_w: Real,
+    /// Wire losses, all drives, W.
     pub wire_loss_w: Real,
+    /// ESC losses, all drives, W.
     pub esc_loss_w: Real,
+    /// Motor losses, all drives, W.
     pub motor_loss_w: Real,
+    /// Gearbox losses, all drives, W.
     pub gearbox_loss_w: Real,
+    /// Which ratings the operating point exceeds.
     pub exceeded: RatingFlags,
     /// Battery-model evaluations the solve took.
     pub evaluations: u32,
@@ -157,6 +193,8 @@ const MAX_ITER: u32 = 80;
 const THROTTLE_SLACK: Real = 1e-4;
 
 impl<const NJ: usize, const NR: usize> PowertrainOf<NJ, NR> {
+    /// `drives` identical chains of `drive` on `pack`, with `secondary_current_a` (A)
+    /// drawn straight from the pack; every part checked against its range.
     pub fn new(
         pack: Pack,
         drive: DriveOf<NJ, NR>,

@@ -14,10 +14,15 @@ pub enum EscEfficiency {
     /// `η = δ·(a1·E + a0) + b·I + c1·E + c0`, `E` the ESC input voltage (V), `I` its
     /// current (A), `δ` the throttle.
     Throttle {
+        /// `a1`, 1/V.
         a1_per_v: Real,
+        /// `a0`.
         a0: Real,
+        /// `b`, 1/A.
         b_per_a: Real,
+        /// `c1`, 1/V.
         c1_per_v: Real,
+        /// `c0`.
         c0: Real,
     },
 }
@@ -25,6 +30,7 @@ pub enum EscEfficiency {
 /// An electronic speed controller: an efficiency model, a series resistance, a rating.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Esc {
+    /// Its efficiency law.
     pub efficiency: EscEfficiency,
     /// Series resistance, Ω (see [`esc_resistance_from_rating_ohm`] when unknown).
     pub resistance_ohm: Real,
@@ -59,6 +65,7 @@ impl Esc {
         })
     }
 
+    /// This ESC, its law and resistance checked.
     pub fn validated(self) -> Result<Self, PropulsionError> {
         if let EscEfficiency::Constant(e) = self.efficiency {
             check("esc.efficiency", e, 0.01, 1.0)?;

@@ -14,6 +14,7 @@ pub struct Gearbox {
 }
 
 impl Gearbox {
+    /// No gearbox: ratio 1, no loss.
     pub const DIRECT: Gearbox = Gearbox {
         ratio: 1.0,
         efficiency: 1.0,
@@ -27,6 +28,7 @@ impl Gearbox {
         })
     }
 
+    /// A gearbox of `ratio` (motor turns per propeller turn) and `efficiency` (0, 1].
     pub fn new(ratio: Real, efficiency: Real) -> Result<Self, PropulsionError> {
         Ok(Self {
             ratio: check("gearbox.ratio", ratio, 0.01, 100.0)?,

@@ -28,8 +28,11 @@ pub struct Motor {
 /// The motor at one operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotorState {
+    /// Shaft speed, rad/s.
     pub speed_rad_s: Real,
+    /// Shaft torque, N·m.
     pub torque_nm: Real,
+    /// Current, A.
     pub current_a: Real,
     /// Terminal voltage `Ω/Kv + I·R(I)`, V.
     pub voltage_v: Real,

@@ -20,6 +20,7 @@ pub const MAP_SPEEDS: usize = 32;
 /// range is about the same at every RPM, while its airspeed range grows with RPM.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PropellerMapOf<const NJ: usize, const NR: usize> {
+    /// Diameter, m.
     diameter_m: Real,
     ct: Grid2<NJ, NR>,
     cp: Grid2<NJ, NR>,
@@ -31,12 +32,19 @@ pub type PropellerMap = PropellerMapOf<MAP_ADVANCE_RATIOS, MAP_SPEEDS>;
 /// The propeller at one operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PropellerPoint {
+    /// Speed, RPM.
     pub rpm: Real,
+    /// Speed, rad/s.
     pub speed_rad_s: Real,
+    /// Advance ratio J = V/(nD).
     pub advance_ratio: Real,
+    /// Thrust coefficient `T/(ρn²D⁴)`.
     pub ct: Real,
+    /// Power coefficient `P/(ρn³D⁵)`.
     pub cp: Real,
+    /// Thrust, N.
     pub thrust_n: Real,
+    /// Torque, N·m.
     pub torque_nm: Real,
     /// Shaft power `CP·ρ·n³·D⁵`, W.
     pub power_w: Real,
@@ -128,14 +136,17 @@ impl<const NJ: usize, const NR: usize> PropellerMapOf<NJ, NR> {
         Ok(())
     }
 
+    /// Diameter, m.
     pub fn diameter_m(&self) -> Real {
         self.diameter_m
     }
 
+    /// The CT table over advance ratio and speed.
     pub fn ct_grid(&self) -> &Grid2<NJ, NR> {
         &self.ct
     }
 
+    /// The CP table over advance ratio and speed.
     pub fn cp_grid(&self) -> &Grid2<NJ, NR> {
         &self.cp
     }

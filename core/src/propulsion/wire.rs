@@ -63,6 +63,7 @@ impl Wire {
         .validated()
     }
 
+    /// This wire, its resistance and ampacity checked.
     pub fn validated(self) -> Result<Self, PropulsionError> {
         check("wire.length_m", self.length_m, 0.0, 100.0)?;
         check("wire.diameter_m", self.diameter_m, 1e-5, 0.05)?;

@@ -7,6 +7,7 @@ use serde::Serialize;
 /// A strictly increasing, finite axis of at most `N` points (at least two).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Axis<const N: usize> {
+    /// The points.
     points: Vec<Real, N>,
 }
 
@@ -31,7 +32,9 @@ fn check(points: &[Real]) -> Result<(), TableError> {
 /// `t ∈ [0, 1]` of the way to the next point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Cell {
+    /// The lower point's index.
     pub index: usize,
+    /// How far towards the next point, 0..1.
     pub fraction: Real,
 }
 
@@ -57,10 +60,12 @@ impl<const N: usize> Axis<N> {
         check(&self.points).map_err(|error| LoadError::Table { table, error })
     }
 
+    /// The points.
     pub fn points(&self) -> &[Real] {
         &self.points
     }
 
+    /// How many points.
     pub fn len(&self) -> usize {
         self.points.len()
     }
@@ -70,10 +75,12 @@ impl<const N: usize> Axis<N> {
         self.points.is_empty()
     }
 
+    /// The first point.
     pub fn min(&self) -> Real {
         self.points.first().copied().unwrap_or(0.0)
     }
 
+    /// The last point.
     pub fn max(&self) -> Real {
         self.points.last().copied().unwrap_or(0.0)
     }

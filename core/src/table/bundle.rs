@@ -18,6 +18,7 @@ use super::crc::crc32;
 use crate::error::BundleError;
 use serde::{Deserialize, Serialize};
 
+/// The envelope's first four bytes.
 pub const MAGIC: [u8; 4] = *b"TLLS";
 /// Bumped whenever any payload type's encoding or meaning changes. 4: a vehicle may end
 /// with its cells' tabulated equivalent circuit. 5: that circuit reads its OCV on the
@@ -30,7 +31,9 @@ pub const FORMAT_VERSION: u16 = 5;
 /// refused. (Format 2's trimmed CD had no Reynolds-number axis, format 1 no cell
 /// dynamics: read as 3 they would be misaligned.)
 pub const OLDEST_FORMAT_VERSION: u16 = 3;
+/// Bytes of the header: magic, version, kind (with its scalar-width flag), payload length.
 pub const HEADER_LEN: usize = 12;
+/// Bytes of the trailing CRC-32.
 pub const CRC_LEN: usize = 4;
 
 /// Set in the kind field when the payload's scalars are `f64` (the `f64` feature): an
@@ -51,6 +54,7 @@ const fn bits(flag: u16) -> u8 {
 
 /// A type that can travel as a bundle payload, with its kind tag.
 pub trait BundleKind {
+    /// The kind tag the envelope carries.
     const KIND: u16;
 }
 
@@ -84,8 +88,11 @@ pub fn encode<T: Serialize + BundleKind>(value: &T, buf: &mut [u8]) -> Result<us
 /// The envelope's header fields, read without trusting them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Header {
+    /// Format version.
     pub version: u16,
+    /// Payload kind.
     pub kind: u16,
+    /// Payload bytes.
     pub payload_len: usize,
 }
 

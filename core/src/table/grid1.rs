@@ -13,10 +13,12 @@ pub struct Grid1<const N: usize> {
 }
 
 impl<const N: usize> Grid1<N> {
+    /// The table of values `y` at points `x`, both checked.
     pub fn try_new(x: &[Real], y: &[Real]) -> Result<Self, TableError> {
         Self::from_axis(Axis::try_new(x)?, y)
     }
 
+    /// The table of values `y` on an axis already checked.
     pub fn from_axis(x: Axis<N>, y: &[Real]) -> Result<Self, TableError> {
         check(&x, y)?;
         let y = Vec::from_slice(y).map_err(|_| TableError::CapacityExceeded {
@@ -41,10 +43,12 @@ impl<const N: usize> Grid1<N> {
         check(&self.x, &self.y).map_err(|error| LoadError::Table { table, error })
     }
 
+    /// The axis.
     pub fn axis(&self) -> &Axis<N> {
         &self.x
     }
 
+    /// The values, one per point.
     pub fn values(&self) -> &[Real] {
         &self.y
     }

@@ -102,10 +102,12 @@ impl<const NX: usize, const NY: usize> Grid2<NX, NY> {
         Ok(())
     }
 
+    /// The first axis (rows).
     pub fn x_axis(&self) -> &Axis<NX> {
         &self.x
     }
 
+    /// The second axis (columns).
     pub fn y_axis(&self) -> &Axis<NY> {
         &self.y
     }

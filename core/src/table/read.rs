@@ -23,6 +23,7 @@ pub struct Reader<'a> {
 const MAX_VARINT_LEN: usize = 5;
 
 impl<'a> Reader<'a> {
+    /// A reader at the start of `payload`.
     pub fn new(payload: &'a [u8]) -> Self {
         Self { rest: payload }
     }

@@ -20,6 +20,7 @@ pub struct LnTables<S> {
 }
 
 impl<S: Scalar> LnTables<S> {
+    /// The logarithms of `cell`'s tables.
     pub fn of(cell: &EcmParams<S>) -> Self {
         // As `blend_pair` takes them, so that an entry is the tables' to the bit.
         let ln = |t: &EcmTable<S>| t.map(|row| row.map(|v| v.max(S::of(1e-12)).ln()));
@@ -49,6 +50,7 @@ pub struct TablesAt<S> {
     accessible_ah: S,
     /// Multiples of the tables' resistances (R0, R1, R2) and of their capacities.
     pub resistance_scale: S,
+    /// Multiple of the tables' capacities.
     pub capacity_scale: S,
 }
 
