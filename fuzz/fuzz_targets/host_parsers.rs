@@ -9,7 +9,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
-use tailless_analyses::prop::{compare, polar};
+use tailless_analyses::propeller::{compare, polar};
 use tailless_design::blade::Air;
 use tailless_design::blade::family::Family;
 use tailless_design::blade::geometry::{Geometry, parse_pe0, parse_uiuc_geometry};

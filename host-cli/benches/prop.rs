@@ -6,7 +6,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
-use tailless_analyses::prop::map::{self, Solver};
+use tailless_analyses::propeller::map::{self, Solver};
 use tailless_design::blade::Air;
 use tailless_rotor::bemt::Rotor;
 use tailless_rotor::parametric::{Parametric, Regressions, section_for_style};

@@ -73,7 +73,7 @@ pub fn tidy_numbers(s: &str) -> String {
         let significant = token.trim_start_matches(['0', '.']).replace('.', "").len();
         match token.parse::<f64>() {
             Ok(v) if dots == 1 && next_ok && significant > 5 => {
-                out.push_str(&tailless_formats::flown::sig(v))
+                out.push_str(&tailless_flight::flown::sig(v))
             }
             _ => out.push_str(token),
         }

@@ -4,7 +4,7 @@
 //! range. The logic is in [`session`], plain Rust tested natively; this file only turns
 //! its `Result<Value, String>` into what JavaScript receives.
 //!
-//! Layer: the page's program. Imports: `tailless-core`, `tailless-formats`, `tailless-chart`, `tailless-design`, `tailless-rotor`.
+//! Layer: the page's program. Imports: `tailless-core`, `tailless-formats`, `tailless-flight`, `tailless-chart`, `tailless-design`, `tailless-rotor`.
 
 pub mod charts;
 pub mod session;

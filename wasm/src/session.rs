@@ -15,16 +15,17 @@ use tailless_core::mission::{Mission, MissionState, Progress, Recorder, Step};
 use tailless_core::performance::{self as perf, Flight};
 use tailless_core::propulsion::{Conditions, Powertrain, PropellerMap};
 use tailless_core::vehicle::{Vehicle, VehicleStore};
-use tailless_formats::drive::{DriveFile, PropellerSpec};
-use tailless_formats::replay::{
+use tailless_flight::flown;
+use tailless_flight::replay::{
     Inputs, LOAD_MODELS, NAMES, Px4Settings, Scored, load_log, replay, runs_to_empty, score_fields,
     scores,
 };
-use tailless_formats::report::{
+use tailless_flight::report::{
     CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, curve_at, js,
     max_speed_json, rating_warnings, stall_json, state_json, summary_json,
 };
-use tailless_formats::{flown, missionfile, propmap};
+use tailless_formats::drive::{DriveFile, PropellerSpec};
+use tailless_formats::{missionfile, propmap};
 
 /// The ITU example aircraft's bundle: what the page opens on.
 pub const ITU_BUNDLE: &[u8] = include_bytes!("../../tables/itu-tailless/bundle.bin");
@@ -311,7 +312,7 @@ impl Session {
                 "parallel": pack.parallel(),
                 "cell_capacity_ah": js(pack.rated_capacity_ah() / Real::from(pack.parallel())),
                 "cell_cutoff_v": js(pack.cutoff_v()),
-                "cell_model": tailless_formats::report::cell_model(pack),
+                "cell_model": tailless_flight::report::cell_model(pack),
                 "cell_max_current_a": js(cell.max_current_a()),
             },
             "drive": {
@@ -518,13 +519,13 @@ impl Session {
         let answers = currents_a
             .iter()
             .map(|&i| {
-                tailless_formats::report::charge_to_cutoff(&one, from_soc, i, temperature_k)
+                tailless_flight::report::charge_to_cutoff(&one, from_soc, i, temperature_k)
                     .map(|r| r.to_json())
             })
             .collect::<anyhow::Result<Vec<_>>>()
             .map_err(|e| format!("{e:#}"))?;
         Ok(json!({
-            "model": tailless_formats::report::cell_model(&one),
+            "model": tailless_flight::report::cell_model(&one),
             "from_soc": from_soc,
             "temperature_k": temperature_k,
             "answers": answers,
@@ -592,7 +593,7 @@ impl Session {
             pack,
             power,
             EstimatorConfig {
-                current_offset_sigma_a: Real::of(tailless_formats::replay::offset_sigma_for(log)),
+                current_offset_sigma_a: Real::of(tailless_flight::replay::offset_sigma_for(log)),
                 ..EstimatorConfig::default()
             },
             Px4Settings::default(),
@@ -685,7 +686,7 @@ impl Session {
             "at_end": Value::Object(at_end),
             "loiter_remaining_s": power.map(|_| finite(last.loiter_remaining_s.to_f64())),
             "flagged_samples": run.estimates.iter().filter(|e| e.flags != 0).count(),
-            "health": tailless_formats::replay::health(&run.estimates, d).json,
+            "health": tailless_flight::replay::health(&run.estimates, d).json,
             "chart": {
                 "time_min": pick.iter().map(|&k| (d.time_s[k] - t0) / 60.0).collect::<Vec<_>>(),
                 "tailless": column(0),

@@ -8,8 +8,8 @@
 //! integrate their speeds the same way at a short step. The thesis used explicit Euler;
 //! `tests/all/mission.rs` measures RK4's error against a tiny-step reference.
 
+mod integrate;
 mod plan;
-mod profile;
 mod recorder;
 mod runner;
 mod segment;

@@ -4,10 +4,10 @@
 //! The state between calls is owned by the caller: about 1.7 KB, most of it the segment
 //! summaries so far.
 
-use super::plan::Mission;
-use super::profile::{
+use super::integrate::{
     Ctx, End, LaunchRun, Next, Quasi, QuasiRun, RollRun, State, Takeoff, Y, landing_start,
 };
+use super::plan::Mission;
 use super::recorder::Recorder;
 use super::segment::{EndReason, MAX_SEGMENTS, SegmentKind, SegmentSummary, SpeedChoice, Summary};
 use crate::Real;

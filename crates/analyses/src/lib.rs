@@ -3,11 +3,11 @@
 //! propeller maps from XROTOR or the native blade-element solver and their checks
 //! against data, and the fits of battery models to discharge logs.
 //!
-//! Layer: analyses and fits. Imports: `tailless-core`, `tailless-formats`, `tailless-design`, `tailless-drivers`, `tailless-rotor`, `tailless-lsq`.
+//! Layer: analyses and fits. Imports: `tailless-core`, `tailless-formats`, `tailless-flight`, `tailless-design`, `tailless-drivers`, `tailless-rotor`, `tailless-lsq`.
 
 pub mod aero;
 pub mod battery;
 pub mod flight;
-pub mod prop;
+pub mod propeller;
 pub mod propulsion;
 pub mod sampling;

@@ -1,6 +1,6 @@
 //! The files tailless reads and writes, and the units people type — the layer below the
-//! analyses, the external-program drivers and the CLI, and all a browser build needs of
-//! the host side. Every parser names the file, the field, the value and what is allowed.
+//! analyses, the external-program drivers and the CLI. Every parser names the file, the
+//! field, the value and what is allowed.
 //!
 //! Layer: files and units. Imports: `tailless-core`, `tailless-lsq`.
 
@@ -11,16 +11,12 @@ pub mod comments;
 pub mod discharge;
 pub mod drive;
 pub mod fields;
-pub mod fit;
 pub mod flightlog;
-pub mod flown;
 pub mod keys;
 pub mod lines;
 pub mod missionfile;
 pub mod polar;
 pub mod propmap;
 pub mod regress;
-pub mod replay;
-pub mod report;
 pub mod units;
 pub mod vehicle;

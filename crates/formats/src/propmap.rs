@@ -505,7 +505,7 @@ pub fn from_bench(
         }
     }
     let fit = |pts: &[(f64, f64)], what: &str| {
-        crate::fit::quadratic(pts)
+        tailless_lsq::quadratic(pts)
             .ok_or_else(|| anyhow!("bench map: the {what} fit needs 3 or more distinct speeds"))
     };
     let (a, b) = (fit(&ct, "CT")?, fit(&cp, "CP")?);

@@ -9,7 +9,7 @@ use crate::polars::run_polar;
 use crate::{Dirs, Tools};
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use tailless_analyses::prop::polar;
+use tailless_analyses::propeller::polar;
 use tailless_design::blade::family::{Family, FamilyPolar};
 use tailless_design::geometry::airfoil::Airfoil;
 use tailless_drivers::avl::deck::selig;

@@ -274,7 +274,7 @@ fn mass_fits() -> Vec<MassFit> {
         let range = pts.iter().fold((f64::INFINITY, 0.0f64), |r, p| {
             (r.0.min(p.0.exp()), r.1.max(p.0.exp()))
         });
-        if let Some((e, ln_volume_m3, _)) = tailless_formats::fit::line(&pts, 0.0) {
+        if let Some((e, ln_volume_m3, _)) = tailless_lsq::line(&pts, 0.0) {
             out.push(MassFit {
                 style: style.to_string(),
                 ln_volume_m3,

@@ -4,7 +4,7 @@
 //! failures grouped. The CLI's `explore` and `budget` commands read the files, call
 //! these and write the reports.
 //!
-//! Layer: studies. Imports: `tailless-core`, `tailless-formats`, `tailless-design`,
+//! Layer: studies. Imports: `tailless-core`, `tailless-formats`, `tailless-flight`, `tailless-design`,
 //! `tailless-drivers`, `tailless-rotor`, `tailless-analyses`, `tailless-pipeline`,
 //! `tailless-lsq`.
 

@@ -5,7 +5,7 @@ use serde_json::json;
 use tailless_core::Real;
 use tailless_core::atmosphere;
 use tailless_core::math::Scalar;
-use tailless_formats::report::js;
+use tailless_flight::report::js;
 
 pub fn run(a: &AtmosphereArgs) -> Result<Output> {
     let air = atmosphere::air(Real::of(a.altitude), Real::of(a.temperature_offset))?;

@@ -10,11 +10,11 @@ use tailless_chart::Style;
 use tailless_core::Real;
 use tailless_core::battery::{Cell, CellParams, Dynamics, Saturation};
 use tailless_core::math::Scalar;
+use tailless_flight::report::js;
+use tailless_flight::report::{Curve, curve_at};
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::cellfile::CellFile;
 use tailless_formats::discharge::Discharge;
-use tailless_formats::report::js;
-use tailless_formats::report::{Curve, curve_at};
 
 pub fn curve(a: &CurveArgs) -> Result<Output> {
     let file = CellFile::load(&a.cell.cell)?;
@@ -49,7 +49,7 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
             pr.reference_temperature_k.to_f64() - 273.15
         ));
     }
-    let model = tailless_formats::report::cell_model_text(&one);
+    let model = tailless_flight::report::cell_model_text(&one);
     let mut text = format!(
         "{} ({}), {:.3} Ah nominal, cutoff {:.2} V, at {:.1} °C, {model}\n\n  current (A)   C-rate   to cutoff (Ah)   energy (Wh)   mean voltage (V)\n",
         file.name,
@@ -114,7 +114,7 @@ pub fn curve(a: &CurveArgs) -> Result<Output> {
     }
     let mut json = first.to_json();
     json["cell"] = json!(file.name);
-    json["model"] = json!(tailless_formats::report::cell_model(&one));
+    json["model"] = json!(tailless_flight::report::cell_model(&one));
     json["temperature_k"] = json!(a.temperature);
     json["curves"] = curves.iter().map(Curve::to_json).collect();
     json["warnings"] = json!(warnings);
@@ -144,7 +144,7 @@ pub fn soc(a: &SocArgs) -> Result<Output> {
         Saturation::Full => " (voltage above the full cell's: reported full)",
         Saturation::Empty => " (voltage below the model's usable range: reported empty)",
     };
-    let model = tailless_formats::report::cell_model(&one);
+    let model = tailless_flight::report::cell_model(&one);
     let text = format!(
         "{} ({model}): {:.3} V at {:.3} A, {:.1} °C\ncapacity used    {:.4} Ah\nstate of charge  {:.1} %{note}\n",
         file.name,

@@ -14,10 +14,10 @@ use tailless_chart::stack;
 use tailless_core::Real;
 use tailless_core::battery::{EcmParams, Held};
 use tailless_core::math::Scalar;
+use tailless_flight::report::{ChargeToCutoff, charge_to_cutoff, held_text};
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::cellfile::CellFile;
 use tailless_formats::discharge::Discharge;
-use tailless_formats::report::{ChargeToCutoff, charge_to_cutoff, held_text};
 
 /// Whether `auto` picks the equivalent circuit: the logs carry current steps (pulses, a
 /// drive cycle) or lie at several temperatures.
@@ -243,7 +243,7 @@ pub fn capacity(a: &CapacityArgs) -> Result<Output> {
         "{}: charge and energy to the cutoff from {:.0} % charge, rested, {}",
         file.name,
         a.from_soc * 100.0,
-        tailless_formats::report::cell_model_text(&one)
+        tailless_flight::report::cell_model_text(&one)
     );
     let _ = writeln!(
         text,
@@ -291,7 +291,7 @@ pub fn capacity(a: &CapacityArgs) -> Result<Output> {
     Ok(Output {
         json: json!({
             "cell": file.name,
-            "model": tailless_formats::report::cell_model(&one),
+            "model": tailless_flight::report::cell_model(&one),
             "from_soc": a.from_soc,
             "answers": rows.iter().map(ChargeToCutoff::to_json).collect::<Vec<_>>(),
         }),

@@ -17,15 +17,15 @@ use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{SegmentKind, SpeedChoice};
+use tailless_flight::replay::{
+    Inputs, LOAD_MODELS, NAMES, Px4Settings, SCORED_AT, Scored, load_log, mean_worst,
+    offset_sigma_for, replay, runs_to_empty, score_fields, scores,
+};
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::cellfile::CellModel;
 use tailless_formats::cellfile::{CellFile, DEFAULT_CELL};
 use tailless_formats::discharge::Discharge;
 use tailless_formats::missionfile;
-use tailless_formats::replay::{
-    Inputs, LOAD_MODELS, NAMES, Px4Settings, SCORED_AT, Scored, load_log, mean_worst,
-    offset_sigma_for, replay, runs_to_empty, score_fields, scores,
-};
 use tailless_formats::vehicle::{LoadedVehicle, VehicleFile};
 
 /// The estimator's flag bits by name, bit 0 first.
@@ -384,7 +384,7 @@ pub fn run(a: &EstimateArgs) -> Result<Output> {
             "worst_abs_error_pct": worst,
         });
     }
-    let health = tailless_formats::replay::health(&run.estimates, &d);
+    let health = tailless_flight::replay::health(&run.estimates, &d);
     let _ = write!(text, "{}", health.text);
     let _ = writeln!(text, "  samples the estimator flagged: {flagged}");
     let mut flag_json = serde_json::Map::new();
@@ -532,7 +532,7 @@ fn simulate(
         .with_settings(settings)
         .map_err(|e| anyhow!("mission {}: {e}", path.display()))?;
     let mut rec = Keep::default();
-    tailless_formats::flown::fly(&lv.vehicle, &m, &mut rec)
+    tailless_flight::flown::fly(&lv.vehicle, &m, &mut rec)
         .map_err(|e| anyhow!("mission {}, {e}", path.display()))?;
     let pack = lv.vehicle.powertrain().pack();
     let (series, parallel) = (pack.series(), pack.parallel());

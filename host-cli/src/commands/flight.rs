@@ -12,14 +12,14 @@ use tailless_core::battery::{DynamicState, ZERO_CELSIUS_K};
 use tailless_core::math::Scalar;
 use tailless_core::mission::{Mission, Recorder, SegmentKind, Step, Summary};
 use tailless_core::performance::{self as perf, Flight};
-use tailless_formats::atomic::write_atomic;
-use tailless_formats::flown::{cell_voltage_between, fly};
-use tailless_formats::missionfile;
-use tailless_formats::report::js;
-use tailless_formats::report::{
+use tailless_flight::flown::{cell_voltage_between, fly};
+use tailless_flight::report::js;
+use tailless_flight::report::{
     CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, max_speed_json,
     stall_json, summary_json,
 };
+use tailless_formats::atomic::write_atomic;
+use tailless_formats::missionfile;
 use tailless_formats::vehicle::{LoadedVehicle, VehicleFile};
 
 /// A recorder that keeps every step (the mission command's series, the estimator's

@@ -7,8 +7,8 @@ use anyhow::Result;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::Path;
-use tailless_analyses::prop::compare;
-use tailless_analyses::prop::survey::Source;
+use tailless_analyses::propeller::compare;
+use tailless_analyses::propeller::survey::Source;
 use tailless_chart::Chart;
 use tailless_chart::Style;
 use tailless_chart::stack;
@@ -19,7 +19,7 @@ use tailless_rotor::parametric::section_for_style;
 
 /// `prop check --survey DIR`: every propeller of DIR from each of its geometry sources.
 pub fn survey(a: &PropCheckArgs, dir: &Path) -> Result<Output> {
-    use tailless_analyses::prop::survey::{self, Row};
+    use tailless_analyses::propeller::survey::{self, Row};
     let air = Air::standard(a.propeller.altitude, a.propeller.temperature_offset)?;
     let props = survey::discover(dir)?;
     let family = crate::cli::blade_sections(&a.propeller.blade_sections)?;

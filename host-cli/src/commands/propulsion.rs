@@ -11,9 +11,9 @@ use tailless_core::atmosphere;
 use tailless_core::battery::DynamicState;
 use tailless_core::math::Scalar;
 use tailless_core::propulsion::{CircuitState, Conditions};
+use tailless_flight::report::{js, rating_warnings, state_json};
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::drive::{DriveFile, LoadedDrive};
-use tailless_formats::report::{js, rating_warnings, state_json};
 use tailless_formats::units;
 
 /// The drive and the air it flies in.
@@ -86,7 +86,7 @@ pub fn point(a: &PointArgs) -> Result<Output> {
     obj.insert("capacity_used_ah".into(), json!(st.capacity_used_ah));
     obj.insert(
         "cell_model".into(),
-        json!(tailless_formats::report::cell_model(p.pack())),
+        json!(tailless_flight::report::cell_model(p.pack())),
     );
     obj.insert("warnings".into(), json!(warn));
     obj.insert("propeller_map".into(), coverage_json(&st.drive));
@@ -96,7 +96,7 @@ pub fn point(a: &PointArgs) -> Result<Output> {
         p.pack().series(),
         p.pack().parallel(),
         st.drive.cell_name,
-        tailless_formats::report::cell_model(p.pack()),
+        tailless_flight::report::cell_model(p.pack()),
         a.airspeed,
         st.altitude_m,
         st.temperature_k - 273.15,

@@ -132,7 +132,7 @@ impl Buildup {
             .iter()
             .map(|&r| (r.ln(), self.cd0(r).ln()))
             .collect();
-        let (b, ln_a, _) = tailless_formats::fit::line(&logs, 0.0)
+        let (b, ln_a, _) = tailless_lsq::line(&logs, 0.0)
             .ok_or_else(|| anyhow::anyhow!("the CD0 fit needs distinct Reynolds numbers"))?;
         let a = ln_a.exp();
         let n = reynolds.len() as f64;

@@ -41,10 +41,10 @@ pub fn fits(p: &Polar) -> Result<Fits> {
             );
         }
         let lift: Vec<(f64, f64)> = pts.iter().map(|r| (r.0, r.1)).collect();
-        let (slope, cl_at_zero_alpha, _) = tailless_formats::fit::line(&lift, 0.0)
+        let (slope, cl_at_zero_alpha, _) = tailless_lsq::line(&lift, 0.0)
             .ok_or_else(|| anyhow!("polar at Re {:.0}: no α spread to fit", p.reynolds))?;
         let drag: Vec<(f64, f64)> = pts.iter().map(|r| (r.1, r.2)).collect();
-        let c = tailless_formats::fit::quadratic(&drag)
+        let c = tailless_lsq::quadratic(&drag)
             .ok_or_else(|| anyhow!("polar at Re {:.0}: drag fit is singular", p.reynolds))?;
         let max_by = |f: &dyn Fn(&Row) -> f64| {
             p.rows

@@ -196,7 +196,7 @@ pub fn induced_polar(points: &[(f64, f64)]) -> Result<(f64, f64, f64)> {
     if points.len() < 3 {
         bail!("the induced polar needs 3 or more solved AVL cases");
     }
-    let c = tailless_formats::fit::quadratic(points)
+    let c = tailless_lsq::quadratic(points)
         .ok_or_else(|| anyhow::anyhow!("the induced-polar fit is singular"))?;
     Ok((c[0], c[1], c[2]))
 }

@@ -263,7 +263,7 @@ pub fn run_study(
         .map(|(index, u)| {
             let inputs: Vec<f64> = params.iter().zip(u).map(|(p, t)| p.at(*t)).collect();
             let flown = case_inputs(base, mission, params, &inputs)
-                .and_then(|(v, m)| tailless_formats::flown::fly(&v, &m, &mut NullRecorder));
+                .and_then(|(v, m)| tailless_flight::flown::fly(&v, &m, &mut NullRecorder));
             progress();
             match flown {
                 Ok(s) => Case {

@@ -220,7 +220,7 @@ pub fn fit_endpoints(seen: &[EscSeen]) -> Result<(EscEndpoints, f64)> {
             pts.len()
         );
     }
-    let (slope, intercept, _) = tailless_formats::fit::line(&pts, 1e-9)
+    let (slope, intercept, _) = tailless_lsq::line(&pts, 1e-9)
         .ok_or_else(|| anyhow!("the ESC's end points need steps at different throttles"))?;
     if slope <= 0.0 {
         bail!("the duty falls as the throttle rises ({slope:.2e} per µs): not an ESC's law");

@@ -207,7 +207,7 @@ impl Shared {
             .map(Box::new)
             .map_err(|e| anyhow!("bundle: {e}"))?;
         let mission = self.mission_with(case.reserve)?;
-        let s: Summary = tailless_formats::flown::fly(&vehicle, &mission, &mut NullRecorder)?;
+        let s: Summary = tailless_flight::flown::fly(&vehicle, &mission, &mut NullRecorder)?;
         let last = s
             .segments
             .last()

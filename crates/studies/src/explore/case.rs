@@ -419,7 +419,7 @@ fn chain(
     );
     let flown = at(
         "mission",
-        tailless_formats::flown::fly(&vehicle, &sh.mission, &mut NullRecorder),
+        tailless_flight::flown::fly(&vehicle, &sh.mission, &mut NullRecorder),
     )?;
     let r = &mut rec.responses;
     r.insert("endurance_s".into(), flown.total_time_s);

@@ -676,7 +676,7 @@ fn html(p: &Page) -> String {
 }
 
 fn cell(v: Option<f64>) -> String {
-    v.map_or_else(|| "—".into(), tailless_formats::flown::sig)
+    v.map_or_else(|| "—".into(), tailless_flight::flown::sig)
 }
 
 fn pct(b: Option<f64>, x: Option<f64>) -> String {

@@ -1,3 +1,7 @@
+//! The mission's integrator: the state a segment carries, its rates, a fourth-order
+//! Runge–Kutta step for the dynamic segments and the quasi-steady step for level flight,
+//! and where each segment ends inside its step.
+
 use super::plan::MissionSettings;
 use super::recorder::{Recorder, Step};
 use super::segment::{EndReason, SpeedChoice};

@@ -76,7 +76,7 @@ pub fn fit(polars: &[Polar]) -> Result<PolarFit> {
             .zip(&cdmins)
             .map(|(p, c)| (p.reynolds.ln(), c.ln()))
             .collect();
-        tailless_formats::fit::line(&logs, 1e-6).map_or(table15.re_exp, |l| l.0)
+        tailless_lsq::line(&logs, 1e-6).map_or(table15.re_exp, |l| l.0)
     } else {
         notes.push(format!(
             "one Reynolds number: REexp kept at Table 15's {}",

@@ -2,7 +2,6 @@
 //! sample: the part of `tailless estimate` the browser page runs too, so both replay the
 //! same core the same way.
 
-use crate::discharge::Discharge;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use tailless_core::Real;
@@ -11,6 +10,7 @@ use tailless_core::estimator::baseline::{ArduPilot, ArduPilotParams, Px4, Px4Par
 use tailless_core::estimator::flight::FlightPower;
 use tailless_core::estimator::{Estimate, Estimator, EstimatorConfig, Measurement};
 use tailless_core::math::Scalar;
+use tailless_formats::discharge::Discharge;
 
 /// The estimators' names, in the order of [`Replay::rows`].
 pub const NAMES: [&str; 3] = ["tailless", "px4", "ardupilot"];
@@ -259,7 +259,7 @@ pub fn mean_worst(points: &[Scored], metric: impl Fn(&Scored) -> f64) -> (f64, f
 /// lab cycler's current, which has no offset to learn), the estimator's default for a
 /// flight log (a power module's).
 pub fn offset_sigma_for(log: &[u8]) -> f64 {
-    if crate::flightlog::FlightLog::sniff(log) {
+    if tailless_formats::flightlog::FlightLog::sniff(log) {
         EstimatorConfig::default().current_offset_sigma_a.to_f64()
     } else {
         0.0
@@ -289,7 +289,7 @@ pub fn load_log(
     default_pack: Option<(u16, u16)>,
     ambient_c: f64,
 ) -> anyhow::Result<LoadedLog> {
-    use crate::flightlog::FlightLog;
+    use tailless_formats::flightlog::FlightLog;
     let name = path.display();
     if !FlightLog::sniff(bytes) {
         let text = std::str::from_utf8(bytes)
