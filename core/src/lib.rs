@@ -27,6 +27,9 @@
 //! ## Units
 //! SI inside (m, kg, s, N, W, V, A, K, Pa), except battery capacity, which is in A·h as
 //! the battery model is written. Every name or doc line says its unit.
+//!
+//! Layer: physics, the bottom of every target. Imports: libm, heapless, nalgebra, serde,
+//! postcard (all without std).
 #![no_std]
 // Every public item says what it is, in its unit.
 #![deny(missing_docs)]

@@ -1,7 +1,6 @@
 //! `tailless estimate`: a log through the core's on-board estimator and the two
 //! autopilots' methods, sample by sample, each scored against the log's own end.
 
-use super::flight::Keep;
 use crate::cli::EstimateArgs;
 use crate::output::Output;
 use anyhow::{Result, anyhow, bail};
@@ -522,68 +521,16 @@ fn simulate(
         .as_ref()
         .ok_or_else(|| anyhow!("--mission needs --vehicle"))?;
     let m = missionfile::load(path)?;
-    let mut settings = *m.settings();
-    if let Some(dt) = a.temperature_offset {
-        settings.temperature_offset_k = Real::of(dt);
-    }
-    settings.level_step_s = 1.0;
-    settings.climb_step_s = 1.0;
-    let m = m
-        .with_settings(settings)
-        .map_err(|e| anyhow!("mission {}: {e}", path.display()))?;
-    let mut rec = Keep::default();
-    tailless_flight::flown::fly(&lv.vehicle, &m, &mut rec)
-        .map_err(|e| anyhow!("mission {}, {e}", path.display()))?;
-    let pack = lv.vehicle.powertrain().pack();
-    let (series, parallel) = (pack.series(), pack.parallel());
-    let np = f64::from(parallel);
-    let mut d = Discharge::empty(path, (series, parallel));
-    let (mut alt, mut air) = (vec![], vec![]);
-    let mut loiter: Option<(usize, usize)> = None;
-    let mut cutoff_multiple = 1.0;
-    let loiter_segment = m
-        .segments()
-        .iter()
-        .position(|s| matches!(s.kind, SegmentKind::LoiterUntilDischarged { .. }));
-    if let Some(SegmentKind::LoiterUntilDischarged {
-        cutoff_multiple: c, ..
-    }) = loiter_segment
-        .and_then(|k| m.segments().get(k))
-        .map(|s| s.kind)
-    {
-        cutoff_multiple = c.to_f64();
-    }
-    for st in &rec.0 {
-        // The mission records a step's start and end: one sample a time.
-        if d.time_s.last().is_some_and(|&t| st.time_s <= t) {
-            continue;
-        }
-        let k = d.time_s.len();
-        if Some(st.segment) == loiter_segment {
-            loiter = Some((loiter.map_or(k, |l| l.0), k));
-        }
-        let air_k = tailless_core::atmosphere::air(st.altitude_m, settings.temperature_offset_k)
-            .map_err(|e| anyhow!("mission {}: {e}", path.display()))?;
-        d.time_s.push(st.time_s);
-        d.current_a.push(st.pack_current_a.to_f64() / np);
-        d.voltage_v.push(st.cell_voltage_v.to_f64());
-        d.temperature_k.push(air_k.temperature_k.to_f64());
-        d.capacity_ah.push(st.capacity_used_ah / np);
-        alt.push(st.altitude_m.to_f64());
-        air.push(st.airspeed_m_s.to_f64());
-    }
-    if d.len() < 2 {
-        bail!("mission {}: fewer than 2 steps", path.display());
-    }
+    let s = tailless_flight::sensors::fly(&lv.vehicle, &m, a.temperature_offset, path)?;
     Ok((
-        d,
-        series,
-        parallel,
+        s.log,
+        s.series,
+        s.parallel,
         Flown {
-            altitude_m: alt,
-            airspeed_m_s: air,
-            loiter,
-            cutoff_multiple,
+            altitude_m: s.altitude_m,
+            airspeed_m_s: s.airspeed_m_s,
+            loiter: s.loiter,
+            cutoff_multiple: s.cutoff_multiple,
             noise: (a.noise_voltage, a.noise_current),
             offset_sigma_a: EstimatorConfig::default().current_offset_sigma_a.to_f64(),
         },

@@ -10,7 +10,7 @@ use tailless_chart::stack;
 use tailless_core::Real;
 use tailless_core::battery::{DynamicState, ZERO_CELSIUS_K};
 use tailless_core::math::Scalar;
-use tailless_core::mission::{Mission, Recorder, SegmentKind, Step, Summary};
+use tailless_core::mission::{Mission, SegmentKind, Step, Summary};
 use tailless_core::performance::{self as perf, Flight};
 use tailless_flight::flown::{cell_voltage_between, fly};
 use tailless_flight::report::js;
@@ -18,20 +18,10 @@ use tailless_flight::report::{
     CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, max_speed_json,
     stall_json, summary_json,
 };
+use tailless_flight::sensors::Keep;
 use tailless_formats::atomic::write_atomic;
 use tailless_formats::missionfile;
 use tailless_formats::vehicle::{LoadedVehicle, VehicleFile};
-
-/// A recorder that keeps every step (the mission command's series, the estimator's
-/// simulated flight).
-#[derive(Default)]
-pub(super) struct Keep(pub(super) Vec<Step>);
-
-impl Recorder for Keep {
-    fn record(&mut self, s: &Step) {
-        self.0.push(*s);
-    }
-}
 
 pub fn mission(a: &MissionArgs) -> Result<Output> {
     let lv = VehicleFile::load(&a.vehicle)?;

@@ -1,11 +1,11 @@
-use super::geometry::drawing;
 use crate::cli::MassArgs;
 use crate::output::Output;
-use crate::plot::drawing::Shape;
 use anyhow::Result;
 use serde_json::json;
 use std::fmt::Write;
+use tailless_chart::drawing::Shape;
 use tailless_design::definition::Aircraft;
+use tailless_design::drawing::planform;
 use tailless_design::mass::{avl_mass_file, mass_table, properties, without_payload};
 use tailless_formats::atomic::write_atomic;
 
@@ -45,7 +45,7 @@ pub fn run(a: &MassArgs) -> Result<Output> {
         let _ = writeln!(text, "wrote {}", path.display());
     }
     if let Some(path) = &a.svg {
-        let mut d = drawing(
+        let mut d = planform(
             &format!("{} mass distribution", ac.name),
             &ac.wing,
             &ac.bodies,

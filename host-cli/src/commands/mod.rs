@@ -4,7 +4,6 @@ mod aero;
 mod atmosphere;
 mod battery;
 mod battery_ecm;
-mod budget;
 mod drive;
 mod estimate;
 mod explore;
@@ -18,7 +17,6 @@ mod prop;
 mod prop_sections;
 mod prop_survey;
 mod propulsion;
-mod robustness;
 mod tables;
 
 use crate::cli::{
@@ -55,8 +53,34 @@ pub fn run(command: &Command) -> Result<Output> {
         Command::Prop(PropCommand::Regressions) => prop::regressions(),
         Command::Drive(DriveCommand::Check(a)) => drive::check(a),
         Command::Motor(MotorCommand::Fit(a)) => motor::fit(a),
-        Command::Robustness(a) => robustness::run(a),
-        Command::Budget(a) => budget::run(a),
+        Command::Robustness(a) => {
+            let said = tailless_studies::robustness::run(&tailless_studies::robustness::Request {
+                study: a.study.clone(),
+                cases: a.cases,
+                seed: a.seed,
+                csv: a.csv.clone(),
+                svg: a.svg.clone(),
+                report: a.report.clone(),
+            })?;
+            Ok(Output {
+                json: said.json,
+                text: said.text,
+            })
+        }
+        Command::Budget(a) => {
+            let said =
+                tailless_studies::budget::run::run(&tailless_studies::budget::run::Request {
+                    budget: a.budget.clone(),
+                    out: a.out.clone(),
+                    cache: a.cache.clone(),
+                    readme: a.readme.clone(),
+                    tools: tables::tools(&a.tools),
+                })?;
+            Ok(Output {
+                json: said.json,
+                text: said.text,
+            })
+        }
         Command::Explore(a) => match &a.command {
             Some(ExploreCommand::Merge(m)) => explore::merge(m),
             Some(ExploreCommand::Report(r)) => explore::report(r),

@@ -1,11 +1,11 @@
-use super::geometry::drawing;
 use crate::cli::PackArgs;
 use crate::output::Output;
-use crate::plot::drawing::Shape;
 use anyhow::{Result, anyhow};
 use serde_json::json;
 use std::fmt::Write;
+use tailless_chart::drawing::Shape;
 use tailless_design::definition::Aircraft;
+use tailless_design::drawing::planform;
 use tailless_design::mass::properties;
 use tailless_design::packing::{
     cell_component, pack_aircraft,
@@ -52,7 +52,7 @@ pub fn run(a: &PackArgs) -> Result<Output> {
         );
     }
     if let Some(path) = &a.svg {
-        let mut d = drawing(
+        let mut d = planform(
             &ac.name,
             &ac.wing,
             &ac.bodies,

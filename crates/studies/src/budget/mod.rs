@@ -1,5 +1,7 @@
-//! The endurance budget (`tailless budget`): the budget file and each case through the
-//! tables and the mission.
+//! The endurance budget (`tailless budget`): the budget file, each case through the
+//! tables and the mission, and the table, plot and README section of the result.
 
 pub mod case;
 pub mod file;
+mod report;
+pub mod run;

@@ -3,5 +3,6 @@
 
 pub mod case;
 pub mod records;
+pub mod report;
 pub mod study;
 pub mod surrogate;

@@ -5,9 +5,21 @@
 //! resumes where it stopped (`explore` again with the same `-o`); `--shard K/N` runs a
 //! deterministic share, and `explore merge` joins the shards.
 
-mod report;
-
-pub use report::report;
+/// `tailless explore report`: the study's page from its records.
+pub fn report(a: &crate::cli::ExploreReportArgs) -> Result<Output> {
+    let said =
+        tailless_studies::explore::report::report(&tailless_studies::explore::report::Request {
+            records: a.records.clone(),
+            study: a.study.clone(),
+            filter: a.filter.clone(),
+            baseline: a.baseline.clone(),
+            out: a.out.clone(),
+        })?;
+    Ok(Output {
+        json: said.json,
+        text: said.text,
+    })
+}
 
 use crate::cli::{ExploreMergeArgs, ExploreRunArgs};
 use crate::output::Output;

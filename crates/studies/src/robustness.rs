@@ -1,8 +1,8 @@
-//! `tailless robustness STUDY`: a fixed vehicle and mission against uncertain conditions.
+//! A robustness study (`tailless robustness STUDY`): a fixed vehicle and mission against
+//! uncertain conditions, its distributions and rankings, and its page.
 
-use crate::cli::RobustnessArgs;
-use crate::output::Output;
-use crate::plot::page_head;
+use crate::Said;
+use crate::failures::{FailureGroup, group_failures};
 use anyhow::{Context as _, Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
@@ -16,6 +16,7 @@ use tailless_analyses::flight::robustness::{
 use tailless_chart::Chart;
 use tailless_chart::Style;
 use tailless_chart::esc;
+use tailless_chart::page_head;
 use tailless_chart::stack;
 use tailless_flight::flown::sig;
 use tailless_formats::atomic::write_atomic;
@@ -23,7 +24,6 @@ use tailless_formats::keys;
 use tailless_formats::missionfile;
 use tailless_formats::units;
 use tailless_formats::vehicle::VehicleFile;
-use tailless_studies::failures::{FailureGroup, group_failures};
 
 /// The study file.
 #[derive(Debug, Deserialize)]
@@ -172,7 +172,25 @@ const RESPONSES: [(&str, Getter); 4] = [
     ("time_to_climb_s", |c| c.time_to_climb_s),
 ];
 
-pub fn run(a: &RobustnessArgs) -> Result<Output> {
+/// What a robustness study is asked for.
+#[derive(Debug, Clone)]
+pub struct Request {
+    /// The study file (TOML): `vehicle`, `mission`, `cases`, `seed`, `[[parameter]]`s.
+    pub study: PathBuf,
+    /// Cases instead of the study's.
+    pub cases: Option<usize>,
+    /// Seed instead of the study's.
+    pub seed: Option<u64>,
+    /// A CSV of one row per case.
+    pub csv: Option<PathBuf>,
+    /// The histograms and rankings as SVG.
+    pub svg: Option<PathBuf>,
+    /// A directory for the static page (report.html, robustness.svg, cases.csv).
+    pub report: Option<PathBuf>,
+}
+
+/// The study of `a`: every case flown, the files asked for written.
+pub fn run(a: &Request) -> Result<Said> {
     let text = std::fs::read_to_string(&a.study)
         .with_context(|| format!("cannot read study file {}", a.study.display()))?;
     let study: Study = toml::from_str(&text)
@@ -270,7 +288,7 @@ pub fn run(a: &RobustnessArgs) -> Result<Output> {
         write_atomic(&dir.join("report.html"), page.as_bytes())?;
         let _ = writeln!(out, "report: {}", dir.join("report.html").display());
     }
-    Ok(Output {
+    Ok(Said {
         json: json!({
             "study": a.study.display().to_string(), "vehicle": lv.name,
             "cases": cases, "flew": flown, "seed": seed, "wall_s": wall,

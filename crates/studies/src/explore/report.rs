@@ -6,25 +6,24 @@
 //! against the design variables before and after filtering (Figures 59 and 60); the two
 //! planforms side by side (Figure 61).
 
-use crate::cli::ExploreReportArgs;
-use crate::output::Output;
-use crate::plot::drawing::{Drawing, Shape};
-use crate::plot::page_head;
+use super::case::{Shared, apply};
+use super::records::{self, Record};
+use super::study::{Filter, Study};
+use super::surrogate::Surface;
+use crate::Said;
+use crate::failures::{FailureGroup, group_failures};
 use anyhow::{Context, Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use tailless_chart::Chart;
 use tailless_chart::Style;
+use tailless_chart::drawing::{Drawing, Shape};
 use tailless_chart::esc;
+use tailless_chart::page_head;
 use tailless_chart::stack;
 use tailless_formats::atomic::write_atomic;
 use tailless_pipeline::Tools;
-use tailless_studies::explore::case::{Shared, apply};
-use tailless_studies::explore::records::{self, Record};
-use tailless_studies::explore::study::{Filter, Study};
-use tailless_studies::explore::surrogate::Surface;
-use tailless_studies::failures::{FailureGroup, group_failures};
 
 /// The responses the thesis compared designs by: name, label, unit shown, scale from SI.
 const SHOWN: [(&str, &str, &str, f64); 6] = [
@@ -72,7 +71,24 @@ fn pareto<'a>(cases: &[&'a Record]) -> Vec<&'a Record> {
         .collect()
 }
 
-pub fn report(a: &ExploreReportArgs) -> Result<Output> {
+/// What a report is asked for: the records, the study they are of, more filters, the
+/// baseline's record, and where the page goes.
+#[derive(Debug, Clone)]
+pub struct Request {
+    /// Record files (`records*.jsonl`) or output directories holding them.
+    pub records: Vec<PathBuf>,
+    /// The study file.
+    pub study: PathBuf,
+    /// More filters, `name op number` (SI), beside the study's.
+    pub filter: Vec<String>,
+    /// The baseline's record (default: the first `baseline.json` beside the records).
+    pub baseline: Option<PathBuf>,
+    /// Output directory: `report.html` and its SVGs.
+    pub out: PathBuf,
+}
+
+/// The report of `a`'s records, written into `a.out`.
+pub fn report(a: &Request) -> Result<Said> {
     let study = Study::load(&a.study)?;
     let all = records::load_all(&a.records)?;
     if all.is_empty() {
@@ -240,7 +256,7 @@ pub fn report(a: &ExploreReportArgs) -> Result<Output> {
         );
     }
     let _ = writeln!(text, "  report: {}", a.out.join("report.html").display());
-    Ok(Output {
+    Ok(Said {
         json: json!({
             "report": a.out.join("report.html"), "files": written,
             "cases": all.len(), "flew": flown.len(), "passing": passing.len(),
@@ -512,7 +528,7 @@ fn planforms(
             "baseline" => format!("baseline ({})", ac.name),
             _ => format!("filtered optimum (case {})", r.case),
         };
-        let d = crate::commands::geometry::drawing(&name, &ac.wing, &ac.bodies, &[]);
+        let d = tailless_design::drawing::planform(&name, &ac.wing, &ac.bodies, &[]);
         files.push(format!("aircraft_{tag}.toml"));
         names.push(name);
         both = Some(match both {

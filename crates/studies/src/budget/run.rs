@@ -1,4 +1,4 @@
-//! `tailless budget BUDGET.toml -o DIR`: an endurance's error budget. The aircraft as its
+//! An endurance's error budget (`tailless budget BUDGET.toml -o DIR`). The aircraft as its
 //! files describe it is the baseline; each modelling choice (wing drag, pod allowance,
 //! propeller, cell, secondary load, end condition) is switched to each of its other
 //! options while the rest stay, every case through the table pipeline and the mission,
@@ -6,45 +6,59 @@
 //! baseline to each target (a flight, another model). An explanation, not a calibration:
 //! nothing is fitted to a target.
 
-mod report;
-
-use crate::cli::BudgetArgs;
-use crate::output::Output;
+use super::case::{Case, CellChoice, Outcome, Propeller, Shared};
+use super::file::{Blades, Budget, Target};
+use super::report::{chart, csv, markdown, row_json, splice};
+use crate::Said;
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use report::{chart, csv, markdown, row_json, splice};
 use serde_json::json;
 use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::time::Instant;
 use tailless_core::math::Scalar;
 use tailless_core::mission::SegmentKind;
 use tailless_drivers::avl::AvlSession;
 use tailless_formats::atomic::write_atomic;
+use tailless_pipeline::Tools;
 use tailless_pipeline::Viscous;
-use tailless_studies::budget::case::{Case, CellChoice, Outcome, Propeller, Shared};
-use tailless_studies::budget::file::{Blades, Budget, Target};
 
 /// One option of one choice.
 pub(super) struct Row {
-    choice: &'static str,
-    option: String,
+    pub(super) choice: &'static str,
+    pub(super) option: String,
     /// The option the aircraft's files take.
-    baseline: bool,
-    slug: String,
-    case: Case,
+    pub(super) baseline: bool,
+    pub(super) slug: String,
+    pub(super) case: Case,
 }
 
 /// A row with what its case gave.
 pub(super) struct Done {
-    row: Row,
-    outcome: std::result::Result<Outcome, String>,
+    pub(super) row: Row,
+    pub(super) outcome: std::result::Result<Outcome, String>,
 }
 
-pub fn run(a: &BudgetArgs) -> Result<Output> {
+/// What a budget is asked for.
+#[derive(Debug, Clone)]
+pub struct Request {
+    /// The budget file.
+    pub budget: PathBuf,
+    /// Where its tables, plot and cases go.
+    pub out: PathBuf,
+    /// A cache of external runs to share (default: `out/cache`).
+    pub cache: Option<PathBuf>,
+    /// A README whose marked section takes the table.
+    pub readme: Option<PathBuf>,
+    /// The external programs.
+    pub tools: Tools,
+}
+
+/// The budget of `a`: every case through the tables and the mission, the files written.
+pub fn run(a: &Request) -> Result<Said> {
     let started = Instant::now();
     let budget = Budget::load(&a.budget)?;
-    let tools = super::tables::tools(&a.tools);
-    let sh = Shared::new(budget, tools, &a.out, a.cache.as_deref())?;
+    let sh = Shared::new(budget, a.tools.clone(), &a.out, a.cache.as_deref())?;
     let props = std::path::absolute(&a.out)?.join("props");
     let mut notes = vec![];
     let single = match &sh.budget.map_recipe {
@@ -192,7 +206,7 @@ pub fn run(a: &BudgetArgs) -> Result<Output> {
             .map(|r| format!(", and the table into {}", r.display()))
             .unwrap_or_default()
     );
-    Ok(Output { json, text })
+    Ok(Said { json, text })
 }
 
 const CHOICES: [&str; 6] = [

@@ -1,7 +1,9 @@
 //! What a budget writes: the Markdown table (the README's), the CSV, the JSON rows and
 //! the bar chart.
 
-use super::{Done, share};
+use super::case::Outcome;
+use super::file::Target;
+use super::run::{Done, share};
 use anyhow::{Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;
@@ -9,8 +11,6 @@ use tailless_chart::Chart;
 use tailless_chart::Style;
 use tailless_chart::stack;
 use tailless_formats::atomic::write_atomic;
-use tailless_studies::budget::case::Outcome;
-use tailless_studies::budget::file::Target;
 
 fn hours(s: f64) -> String {
     format!("{:.2} h", s / 3600.0)

@@ -1,6 +1,6 @@
-//! Drawings to scale (planforms, cuts): equal units on both axes, unlike [`super::Chart`].
+//! Drawings to scale (planforms, cuts): equal units on both axes, unlike [`crate::Chart`].
 
-use super::esc;
+use crate::esc;
 use std::fmt::Write;
 
 #[derive(Debug, Clone)]
@@ -55,7 +55,7 @@ impl Drawing {
                 (at.0 + radius, at.1 + radius),
             ],
         });
-        let (x0, x1, y0, y1) = tailless_chart::bounds(pts);
+        let (x0, x1, y0, y1) = crate::bounds(pts);
         let span = (x1 - x0).max(1e-9);
         let scale = (W - 2.0 * MARGIN) / span;
         let h = ((y1 - y0).max(span * 0.05) * scale + 2.0 * MARGIN + 40.0).max(220.0);
