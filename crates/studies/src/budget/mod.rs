@@ -4,4 +4,5 @@
 pub mod case;
 pub mod file;
 mod report;
+mod rows;
 pub mod run;

@@ -3,7 +3,7 @@
 
 use super::case::Outcome;
 use super::file::Target;
-use super::run::{Done, share};
+use super::rows::{Done, share};
 use anyhow::{Result, anyhow, bail};
 use serde_json::json;
 use std::fmt::Write as _;

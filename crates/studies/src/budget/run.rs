@@ -7,8 +7,9 @@
 //! nothing is fitted to a target.
 
 use super::case::{Case, CellChoice, Outcome, Propeller, Shared};
-use super::file::{Blades, Budget, Target};
+use super::file::{Blades, Budget};
 use super::report::{chart, csv, markdown, row_json, splice};
+use super::rows::{Done, Row};
 use crate::Said;
 use anyhow::{Result, anyhow, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -22,22 +23,6 @@ use tailless_drivers::avl::AvlSession;
 use tailless_formats::atomic::write_atomic;
 use tailless_pipeline::Tools;
 use tailless_pipeline::Viscous;
-
-/// One option of one choice.
-pub(super) struct Row {
-    pub(super) choice: &'static str,
-    pub(super) option: String,
-    /// The option the aircraft's files take.
-    pub(super) baseline: bool,
-    pub(super) slug: String,
-    pub(super) case: Case,
-}
-
-/// A row with what its case gave.
-pub(super) struct Done {
-    pub(super) row: Row,
-    pub(super) outcome: std::result::Result<Outcome, String>,
-}
 
 /// What a budget is asked for.
 #[derive(Debug, Clone)]
@@ -406,9 +391,4 @@ fn with_baseline(options: &[f64], baseline: f64) -> Vec<f64> {
 fn short(x: f64) -> String {
     let s = format!("{x:.4}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
-}
-
-/// Share of the distance from the baseline to `target` that an endurance closes.
-pub(super) fn share(baseline_s: f64, endurance_s: f64, target: &Target) -> f64 {
-    (baseline_s - endurance_s) / (baseline_s - target.endurance_s)
 }
