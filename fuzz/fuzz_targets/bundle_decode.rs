@@ -6,6 +6,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use tailless_core::battery::{Cell, CellParams};
+use tailless_core::mission::MissionSpec;
 use tailless_core::table::bundle::{self, BundleKind, FORMAT_VERSION, MAGIC, decode, encode};
 use tailless_core::table::read::Reader;
 use tailless_core::table::{Grid2, crc32};
@@ -41,6 +42,16 @@ fn exercise(bytes: &[u8]) {
         let m = encode(&again, &mut b).expect("re-encodes");
         assert_eq!(&a[..n], &b[..m]);
     }
+    if let Ok(spec) = decode::<MissionSpec>(bytes) {
+        // A mission bundle (the page's second module hands the first one these): the
+        // core's checks on it, and what passes re-encodes to the same bytes.
+        if let Ok(m) = spec.build() {
+            let mut a = [0u8; 4096];
+            let n = encode(&MissionSpec::of(&m), &mut a).expect("a built mission re-encodes");
+            let again = decode::<MissionSpec>(&a[..n]).expect("a re-encoded mission decodes");
+            assert!(again.build().is_ok_and(|b| b == m));
+        }
+    }
     let mut store = VehicleStore::new();
     match store.load(bytes) {
         // What loads passed every constructor's checks: rebuilding it must agree.
@@ -62,9 +73,10 @@ fn exercise(bytes: &[u8]) {
 fuzz_target!(|data: &[u8]| {
     match data.split_first() {
         Some((&tag, rest)) if tag & 1 == 1 => {
-            let kind = match (tag >> 1) % 3 {
+            let kind = match (tag >> 1) % 4 {
                 0 => CellParams::KIND,
                 1 => MAP_KIND,
+                2 => MissionSpec::KIND,
                 _ => VehicleSpec::KIND,
             };
             exercise(&wrap(kind, rest));

@@ -13,6 +13,7 @@ mod plan;
 mod recorder;
 mod runner;
 mod segment;
+mod spec;
 
 pub use plan::{Mission, MissionSettings};
 pub use recorder::{NullRecorder, Recorder, Step};
@@ -20,3 +21,4 @@ pub use runner::{MissionRun, MissionRunOf, MissionState, Progress, run};
 pub use segment::{
     EndReason, MAX_SEGMENTS, Segment, SegmentKind, SegmentSummary, SpeedChoice, Summary,
 };
+pub use spec::{MISSION_KIND, MissionSpec};

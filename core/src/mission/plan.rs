@@ -9,7 +9,7 @@ use crate::error::FlightError;
 use heapless::Vec;
 
 /// Conditions and step sizes for a whole mission.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct MissionSettings {
     /// Horizontal wind, m/s, positive against the direction of flight.
     pub headwind_m_s: Real,

@@ -5,7 +5,7 @@ use heapless::{String, Vec};
 pub const MAX_SEGMENTS: usize = 16;
 
 /// How a segment picks its airspeed.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum SpeedChoice {
     /// True airspeed, m/s.
     Fixed(Real),

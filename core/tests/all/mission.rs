@@ -1047,3 +1047,87 @@ fn the_tabulated_cell_flies_the_same_at_one_and_sixty_second_steps() {
     // step's start, a lag a minute's step feels (2e-4 here).
     assert_rel(q_coarse, q_fine, 5e-4);
 }
+
+/// Every segment kind, with a start altitude and a payload drop, as a mission bundle and
+/// back: the same mission, field for field; the bundle a vehicle reader refuses by kind,
+/// and one bit flipped refused by the checksum.
+#[test]
+fn a_mission_travels_as_a_bundle_and_comes_back_the_same() {
+    use tailless_core::mission::{MISSION_KIND, MissionSpec, SpeedChoice};
+    use tailless_core::table::bundle::{decode, encode, payload_of};
+    let fixed = SpeedChoice::Fixed(r(19.8));
+    let kinds = [
+        SegmentKind::Launch {
+            energy_j: r(380.0),
+            angle_rad: r(0.17),
+            throttle: r(1.0),
+            max_sink_m: r(3.0),
+        },
+        SegmentKind::Takeoff {
+            throttle: r(1.0),
+            ground_cl: r(0.3),
+            rolling_friction: r(0.04),
+            wing_height_m: r(0.2),
+            rotation_s: r(1.0),
+            obstacle_m: r(10.7),
+        },
+        SegmentKind::Climb {
+            to_altitude_m: r(300.0),
+            speed: SpeedChoice::MinPower,
+            throttle: r(0.8),
+        },
+        SegmentKind::Accelerate {
+            to_speed_m_s: Some(r(20.0)),
+            throttle: r(1.0),
+        },
+        SegmentKind::Accelerate {
+            to_speed_m_s: None,
+            throttle: r(0.9),
+        },
+        SegmentKind::Turn {
+            angle_rad: r(6.28),
+            speed: fixed,
+            load_factor: r(1.2),
+        },
+        SegmentKind::Cruise {
+            distance_m: r(5000.0),
+            speed: SpeedChoice::MinThrust,
+        },
+        SegmentKind::Loiter {
+            duration_s: r(600.0),
+            speed: fixed,
+        },
+        SegmentKind::LoiterUntilDischarged {
+            cutoff_multiple: r(1.05),
+            reserve_fraction: r(0.2),
+            speed: fixed,
+            max_duration_s: r(36000.0),
+        },
+        SegmentKind::Glide {
+            to_altitude_m: r(0.0),
+            speed: SpeedChoice::MinPower,
+        },
+        SegmentKind::Landing {
+            ground_cl: r(0.3),
+            braking_friction: r(0.3),
+            free_roll_s: r(1.0),
+        },
+    ];
+    let mut segments: Vec<Segment> = kinds.into_iter().map(seg).collect();
+    segments[1].start_altitude_m = Some(r(0.0));
+    segments[7].drop_payload = Some(heapless::String::try_from("camera").unwrap());
+    let settings = MissionSettings {
+        headwind_m_s: r(2.0),
+        ..MissionSettings::default()
+    };
+    let m = Mission::new(&segments, settings).unwrap();
+    let mut buf = [0u8; 2048];
+    let n = encode(&MissionSpec::of(&m), &mut buf).unwrap();
+    let back = decode::<MissionSpec>(&buf[..n]).unwrap().build().unwrap();
+    assert_eq!(back.segments(), m.segments());
+    assert_eq!(back.settings(), m.settings());
+    assert!(payload_of(&buf[..n], MISSION_KIND).is_ok());
+    assert!(payload_of(&buf[..n], tailless_core::vehicle::VEHICLE_KIND).is_err());
+    buf[20] ^= 1;
+    assert!(decode::<MissionSpec>(&buf[..n]).is_err());
+}

@@ -6,6 +6,22 @@
 //! Layer: flight (wasm32 builds it). Imports: `tailless-core`, `tailless-formats`.
 
 pub mod flown;
+/// Builds a JSON object from `key => value` pairs (each value through
+/// [`report::to_json`]): `serde_json::json!` for this crate's reports and the browser's,
+/// without the `unwrap` json! puts on every value, whose panic would carry serde_json's
+/// error printer (and the Unicode tables its `Debug` needs) into the page's first module.
+#[macro_export]
+macro_rules! obj {
+    ($($k:expr => $v:expr),* $(,)?) => {{
+        #[allow(unused_mut)]
+        let mut m = $crate::__json::Map::new();
+        $( m.insert(::std::string::String::from($k), $crate::report::to_json(&$v)); )*
+        $crate::__json::Value::Object(m)
+    }};
+}
+#[doc(hidden)]
+pub use serde_json as __json;
+
 pub mod replay;
 pub mod report;
 pub mod sensors;

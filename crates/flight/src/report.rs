@@ -1,8 +1,7 @@
 //! The machine-readable results, one form for the CLI's `--json` and the browser's API:
 //! the same field names, with their units, and the same numbers.
 
-use anyhow::{Context, Result, anyhow};
-use serde_json::{Map, Value, json};
+use serde_json::{Map, Value};
 use tailless_core::Real;
 use tailless_core::battery::{DynamicState, EcmParams, EcmState, Held, Pack, ZERO_CELSIUS_K};
 use tailless_core::math::Scalar;
@@ -10,6 +9,42 @@ use tailless_core::mission::Summary;
 use tailless_core::performance::{self as perf, Breguet, Climb, Flight};
 use tailless_core::propulsion::{CircuitState, PowertrainOf};
 use tailless_core::vehicle::VehicleOf;
+
+/// Why a report could not be made: the core's message (naming the field, the value and
+/// the allowed range), or this module's. A plain message rather than `anyhow`, so the
+/// browser's first module, which reports through here, carries no error chain or
+/// backtrace printer; the CLI's `?` still takes it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ReportError(pub String);
+
+impl std::fmt::Display for ReportError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ReportError {}
+
+impl From<tailless_core::FlightError> for ReportError {
+    fn from(e: tailless_core::FlightError) -> Self {
+        Self(e.to_string())
+    }
+}
+
+impl From<tailless_core::BatteryError> for ReportError {
+    fn from(e: tailless_core::BatteryError) -> Self {
+        Self(e.to_string())
+    }
+}
+
+/// A report, or why it could not be made.
+pub type Result<T> = std::result::Result<T, ReportError>;
+
+/// Any value as JSON (`Null` where serde refuses it, which a report's numbers, strings and
+/// lists never are): [`crate::obj!`]'s values, without a panic path.
+pub fn to_json<T: serde::Serialize + ?Sized>(v: &T) -> Value {
+    serde_json::to_value(v).unwrap_or(Value::Null)
+}
 
 /// A core scalar as the JSON number a person would write: an `f32` widened to `f64`
 /// prints as 304.79998779296875; its shortest decimal, 304.8, is the same `f32`.
@@ -87,7 +122,7 @@ pub fn state_json(s: &CircuitState) -> Map<String, Value> {
     ];
     fields
         .into_iter()
-        .map(|(k, v)| (k.to_string(), json!(js(v))))
+        .map(|(k, v)| (k.to_string(), to_json(&js(v))))
         .collect()
 }
 
@@ -98,12 +133,12 @@ pub fn stall_json(
     min_power_m_s: Real,
     min_thrust_m_s: Real,
 ) -> Value {
-    json!({
-        "stall_speed_m_s": js(stall_m_s),
-        "clmax": js(clmax),
-        "min_power_speed_m_s": js(min_power_m_s),
-        "min_thrust_speed_m_s": js(min_thrust_m_s),
-    })
+    crate::obj! {
+        "stall_speed_m_s" => js(stall_m_s),
+        "clmax" => js(clmax),
+        "min_power_speed_m_s" => js(min_power_m_s),
+        "min_thrust_speed_m_s" => js(min_thrust_m_s),
+    }
 }
 
 /// The maximum level speed at a throttle, with the thrust required and available from
@@ -121,32 +156,40 @@ pub fn max_speed_json<const NJ: usize, const NR: usize>(
             let at = v_stall * 1.02 + (top - v_stall * 1.02) * k as Real / 24.0;
             let req = perf::thrust_required_n(v, f, at).ok().map(js);
             let avail = perf::thrust_available_n(v, f, at, throttle).ok().map(js);
-            json!({ "airspeed_m_s": js(at), "thrust_required_n": req, "thrust_available_n": avail })
+            crate::obj! {
+                "airspeed_m_s" => js(at),
+                "thrust_required_n" => req,
+                "thrust_available_n" => avail,
+            }
         })
         .collect();
-    Ok(json!({
-        "max_speed_m_s": js(s.airspeed_m_s),
-        "drag_n": js(s.aero.drag_n),
-        "pack_current_a": js(s.circuit.pack_current_a),
-        "curve": curve,
-    }))
+    Ok(crate::obj! {
+        "max_speed_m_s" => js(s.airspeed_m_s),
+        "drag_n" => js(s.aero.drag_n),
+        "pack_current_a" => js(s.circuit.pack_current_a),
+        "curve" => curve,
+    })
 }
 
 /// A steady climb at an airspeed (m/s).
 pub fn climb_json(airspeed_m_s: Real, c: &Climb) -> Value {
-    json!({
-        "airspeed_m_s": js(airspeed_m_s),
-        "rate_of_climb_m_s": js(c.rate_of_climb_m_s),
-        "gamma_deg": c.gamma_rad.to_f64().to_degrees(),
-        "pack_current_a": js(c.circuit.pack_current_a),
-        "thrust_n": js(c.circuit.thrust_n),
-    })
+    crate::obj! {
+        "airspeed_m_s" => js(airspeed_m_s),
+        "rate_of_climb_m_s" => js(c.rate_of_climb_m_s),
+        "gamma_deg" => c.gamma_rad.to_f64().to_degrees(),
+        "pack_current_a" => js(c.circuit.pack_current_a),
+        "thrust_n" => js(c.circuit.thrust_n),
+    }
 }
 
 /// The service ceiling: where the best climb rate falls to `min_rate_m_s`, searched up to
 /// `top_m`.
 pub fn ceiling_json(ceiling_m: Real, top_m: Real, min_rate_m_s: f64) -> Value {
-    json!({ "ceiling_m": js(ceiling_m), "at_search_limit": ceiling_m >= top_m, "min_rate_of_climb_m_s": min_rate_m_s })
+    crate::obj! {
+        "ceiling_m" => js(ceiling_m),
+        "at_search_limit" => ceiling_m >= top_m,
+        "min_rate_of_climb_m_s" => min_rate_m_s,
+    }
 }
 
 /// The service ceiling's climb rate, m/s (100 ft/min), and the search's top, m.
@@ -180,8 +223,9 @@ pub fn breguet_estimate<const NJ: usize, const NR: usize>(
 ) -> Result<BreguetEstimate> {
     let pack = v.powertrain().pack();
     let battery_kg = pack.mass_kg().ok_or_else(|| {
-        anyhow::anyhow!(
+        ReportError(
             "the cell has no mass_kg or specific_energy_wh_per_kg: Breguet needs the battery mass"
+                .into(),
         )
     })?;
     let cell = pack.cell();
@@ -230,16 +274,16 @@ pub fn breguet_estimate<const NJ: usize, const NR: usize>(
 
 impl BreguetEstimate {
     pub fn to_json(&self) -> Value {
-        json!({
-            "endurance_s": js(self.endurance.endurance_s),
-            "endurance_speed_m_s": js(self.endurance_speed_m_s),
-            "range_m": js(self.range.range_m),
-            "range_speed_m_s": js(self.range_speed_m_s),
-            "battery_mass_kg": js(self.battery_kg),
-            "specific_energy_wh_per_kg": js(self.specific_energy_wh_per_kg),
-            "endurance_optimal_battery_fraction": js(self.endurance.endurance_optimal_battery_fraction),
-            "range_optimal_battery_fraction": js(self.range.range_optimal_battery_fraction),
-        })
+        crate::obj! {
+            "endurance_s" => js(self.endurance.endurance_s),
+            "endurance_speed_m_s" => js(self.endurance_speed_m_s),
+            "range_m" => js(self.range.range_m),
+            "range_speed_m_s" => js(self.range_speed_m_s),
+            "battery_mass_kg" => js(self.battery_kg),
+            "specific_energy_wh_per_kg" => js(self.specific_energy_wh_per_kg),
+            "endurance_optimal_battery_fraction" => js(self.endurance.endurance_optimal_battery_fraction),
+            "range_optimal_battery_fraction" => js(self.range.range_optimal_battery_fraction),
+        }
     }
 }
 
@@ -249,27 +293,27 @@ pub fn summary_json(s: &Summary, steps: usize) -> Value {
         .segments
         .iter()
         .map(|g| {
-            json!({
-                "kind": g.kind.name(),
-                "duration_s": g.duration_s,
-                "distance_m": g.distance_m,
-                "air_distance_m": g.air_distance_m,
-                "energy_wh": g.energy_wh,
-                "end_reason": g.end_reason.name(),
-                "altitude_end_m": js(g.altitude_end_m),
-                "capacity_used_end_ah": g.capacity_used_end_ah,
-            })
+            crate::obj! {
+                "kind" => g.kind.name(),
+                "duration_s" => g.duration_s,
+                "distance_m" => g.distance_m,
+                "air_distance_m" => g.air_distance_m,
+                "energy_wh" => g.energy_wh,
+                "end_reason" => g.end_reason.name(),
+                "altitude_end_m" => js(g.altitude_end_m),
+                "capacity_used_end_ah" => g.capacity_used_end_ah,
+            }
         })
         .collect();
-    json!({
-        "total_time_s": s.total_time_s,
-        "energy_wh": s.energy_wh,
-        "min_cell_voltage_v": js(s.min_cell_voltage_v),
-        "max_pack_current_a": js(s.max_pack_current_a),
-        "time_to_climb_s": s.time_to_climb_s,
-        "steps": steps,
-        "segments": segments,
-    })
+    crate::obj! {
+        "total_time_s" => s.total_time_s,
+        "energy_wh" => s.energy_wh,
+        "min_cell_voltage_v" => js(s.min_cell_voltage_v),
+        "max_pack_current_a" => js(s.max_pack_current_a),
+        "time_to_climb_s" => s.time_to_climb_s,
+        "steps" => steps,
+        "segments" => segments,
+    }
 }
 
 /// Which model a pack's cells fly, as JSON names it: `ecm` (their tabulated equivalent
@@ -330,14 +374,14 @@ pub struct ChargeToCutoff {
 
 impl ChargeToCutoff {
     pub fn to_json(&self) -> Value {
-        json!({
-            "current_a": self.current_a,
-            "temperature_c": self.temperature_k - ZERO_CELSIUS_K,
-            "charge_ah": self.charge_ah,
-            "energy_wh": self.energy_wh,
-            "time_s": self.time_s,
-            "note": self.note,
-        })
+        crate::obj! {
+            "current_a" => self.current_a,
+            "temperature_c" => self.temperature_k - ZERO_CELSIUS_K,
+            "charge_ah" => self.charge_ah,
+            "energy_wh" => self.energy_wh,
+            "time_s" => self.time_s,
+            "note" => self.note,
+        }
     }
 }
 
@@ -350,7 +394,9 @@ pub fn charge_to_cutoff(
     temperature_k: f64,
 ) -> Result<ChargeToCutoff> {
     if !(0.0..=1.0).contains(&from_soc) {
-        anyhow::bail!("the state of charge to start from is {from_soc}; give 0 to 1 (0 to 100 %)");
+        return Err(ReportError(format!(
+            "the state of charge to start from is {from_soc}; give 0 to 1 (0 to 100 %)"
+        )));
     }
     let t = Real::of(temperature_k);
     let full = cell.rated_capacity_ah().to_f64() / f64::from(cell.parallel());
@@ -358,10 +404,10 @@ pub fn charge_to_cutoff(
     let r = cell
         .to_cutoff(from, &DynamicState::rest(), Real::of(current_a), t)
         .map_err(|e| {
-            anyhow!(
+            ReportError(format!(
                 "{current_a} A at {:.1} °C: {e}",
                 temperature_k - ZERO_CELSIUS_K
-            )
+            ))
         })?;
     let mut note = held_text(r.held);
     if !r.reached_cutoff {
@@ -389,13 +435,13 @@ pub struct Curve {
 
 impl Curve {
     pub fn to_json(&self) -> Value {
-        json!({
-            "current_a": self.current_a,
-            "capacity_ah": self.capacity_ah,
-            "voltage_v": self.voltage_v,
-            "capacity_to_cutoff_ah": self.capacity_to_cutoff_ah,
-            "energy_wh": self.energy_wh,
-        })
+        crate::obj! {
+            "current_a" => self.current_a,
+            "capacity_ah" => self.capacity_ah,
+            "voltage_v" => self.voltage_v,
+            "capacity_to_cutoff_ah" => self.capacity_to_cutoff_ah,
+            "energy_wh" => self.energy_wh,
+        }
     }
 }
 
@@ -406,7 +452,9 @@ impl Curve {
 pub fn curve_at(cell: &Pack, current_a: f64, temperature_k: f64, points: u32) -> Result<Curve> {
     // A zero current "discharges" nothing: a curve of it would be drawn, and mean nothing.
     if current_a.is_nan() || current_a <= 0.0 {
-        anyhow::bail!("a discharge curve needs a current above 0 A, not {current_a} A");
+        return Err(ReportError(format!(
+            "a discharge curve needs a current above 0 A, not {current_a} A"
+        )));
     }
     if let Some(e) = cell.equivalent_circuit() {
         return table_curve(e, current_a, temperature_k, points);
@@ -415,7 +463,7 @@ pub fn curve_at(cell: &Pack, current_a: f64, temperature_k: f64, points: u32) ->
     let (i, t) = (Real::of(current_a), Real::of(temperature_k));
     let q_end = cell
         .capacity_to_cutoff_ah(i, t)
-        .with_context(|| format!("discharge at {current_a} A"))?;
+        .map_err(|e| ReportError(format!("discharge at {current_a} A: {e}")))?;
     let energy_wh = js(cell.energy_to_cutoff_wh(i, t)?);
     let mut capacity_ah = Vec::new();
     let mut voltage_v = Vec::new();
@@ -449,7 +497,7 @@ fn table_curve(
     let (i, t) = (Real::of(current_a), Real::of(temperature_k));
     let cut = e
         .to_cutoff(&EcmState::rested(0.0), i, t)
-        .map_err(|err| anyhow!("discharge at {current_a} A: {err}"))?;
+        .map_err(|err| ReportError(format!("discharge at {current_a} A: {err}")))?;
     // Steps of at most 0.5 % of the charge between the points, as the cutoff's search
     // takes them.
     let most = e.capacity_at_ah(t).to_f64() / 200.0;
