@@ -1,17 +1,31 @@
 //! The tailless core through wasm-bindgen, for the browser calculator: the very core the
-//! CLI and the autopilot run. Every result is a JSON string in the CLI's `--json` form
-//! (`JSON.parse` it); every error a message naming the field, the value and the allowed
-//! range. The logic is in [`session`], plain Rust tested natively; this file only turns
-//! its `Result<Value, String>` into what JavaScript receives.
+//! CLI and the autopilot run. This is the page's first module, what the first screen
+//! needs: the bundle, its headline, the propulsion point, performance, the cell's
+//! curves and the mission runner. The charts are a module of their own
+//! (`tailless-wasm-charts`, fetched beside this one); the file formats and the propeller
+//! solver are the second module's (`tailless-wasm-tools`, loaded when first used), which
+//! hands back a vehicle bundle ([`Calculator::set_vehicle`]) or a mission bundle.
 //!
-//! Layer: the page's program. Imports: `tailless-core`, `tailless-formats`, `tailless-flight`, `tailless-chart`, `tailless-design`, `tailless-rotor`.
+//! Every result is a JSON string in the CLI's `--json` form (`JSON.parse` it); every
+//! error a message naming the field, the value and the allowed range. The logic is in
+//! [`session`], plain Rust tested natively; this file only turns its
+//! `Result<Value, String>` into what JavaScript receives.
+//!
+//! Layer: the page's program (its first module). Imports: `tailless-core`, `tailless-flight`;
+//! nothing that reads files (the second module's), so none of it ships here.
 
-pub mod charts;
 pub mod session;
 
-use session::{ITU_MISSION, Session, Where};
+use session::{ITU_MISSION_BUNDLE, Session, Where};
 use tailless_core::{Real, atmosphere};
+use tailless_flight::obj;
 use wasm_bindgen::prelude::*;
+
+// Talc over the standard library's dlmalloc: 7 KB smaller on the first screen's module,
+// and faster at the JSON's many small allocations.
+#[cfg(all(not(target_feature = "atomics"), target_family = "wasm"))]
+#[global_allocator]
+static TALC: talc::wasm::WasmDynamicTalc = talc::wasm::new_wasm_dynamic_allocator();
 
 fn place(altitude_m: f64, temperature_offset_k: f64, capacity_used_ah: f64) -> Where {
     Where {
@@ -22,7 +36,9 @@ fn place(altitude_m: f64, temperature_offset_k: f64, capacity_used_ah: f64) -> W
 }
 
 fn to_js(r: Result<serde_json::Value, String>) -> Result<String, JsError> {
-    r.map(|v| v.to_string()).map_err(|e| JsError::new(&e))
+    // serde_json's writer, not Value's Display (which goes through core::fmt).
+    r.and_then(|v| serde_json::to_string(&v).map_err(|e| e.to_string()))
+        .map_err(|e| JsError::new(&e))
 }
 
 /// Air density (kg/m³) at a geopotential altitude (m) and sea-level temperature
@@ -34,33 +50,12 @@ pub fn air_density_kg_m3(altitude_m: Real, temperature_offset_k: Real) -> Result
         .map_err(|e| JsError::new(&e.to_string()))
 }
 
-/// A chart described in JSON (see [`charts`]) as SVG: the CLI's plotting, in the page.
+/// The same mission as [`Calculator::mission`] takes it, a mission bundle (what the
+/// second module's `mission_bundle` makes of `tables/itu-tailless/mission.toml`, which
+/// the page fetches to show), so the first screen flies it without the file reader.
 #[wasm_bindgen]
-pub fn chart_svg(spec_json: &str) -> Result<String, JsError> {
-    charts::chart_svg(spec_json).map_err(|e| JsError::new(&e))
-}
-
-/// The ITU endurance mission in the mission file format, to show and edit.
-#[wasm_bindgen]
-pub fn itu_mission_toml() -> String {
-    ITU_MISSION.to_string()
-}
-
-/// A built-in cell (`li-ion-8000-16c`, `molicel-p42a`, …) as JSON: its name, chemistry,
-/// source and `params`, the fields a drive's `[battery.params]` takes.
-#[wasm_bindgen]
-pub fn builtin_cell_json(name: &str) -> Result<String, JsError> {
-    tailless_formats::cellfile::CellFile::load(name)
-        .map_err(|e| JsError::new(&format!("{e:#}")))
-        .and_then(|c| serde_json::to_string(&c).map_err(|e| JsError::new(&e.to_string())))
-}
-
-/// The ITU aircraft's planform for the page to draw (sections, packed cells, CG,
-/// C-point): the CLI's `geometry`, `pack` and `mass --json`, gathered. A bundle carries
-/// no planform, so a user's bundle is drawn without one.
-#[wasm_bindgen]
-pub fn itu_planform_json() -> String {
-    include_str!("../../tables/itu-tailless/planform.json").to_string()
+pub fn itu_mission_bundle() -> Vec<u8> {
+    ITU_MISSION_BUNDLE.to_vec()
 }
 
 /// One vehicle and what the page asks of it.
@@ -72,10 +67,11 @@ pub struct Calculator {
 
 #[wasm_bindgen]
 impl Calculator {
-    /// A calculator on the ITU example aircraft.
+    /// A calculator on a vehicle bundle (its bytes and file name): the page fetches the
+    /// ITU example's `bundle.bin` beside this module rather than carrying it.
     #[wasm_bindgen(constructor)]
-    pub fn new() -> Result<Calculator, JsError> {
-        Session::itu()
+    pub fn new(bundle: &[u8], name: &str) -> Result<Calculator, JsError> {
+        Session::new(bundle, name)
             .map(|session| Calculator { session })
             .map_err(|e| JsError::new(&e))
     }
@@ -85,45 +81,15 @@ impl Calculator {
         to_js(self.session.load(bytes, name))
     }
 
-    /// A drive for the loaded airframe from a drive file's sections (TOML, no
-    /// `[propeller]`: the bundle's map stays); returns the new headline.
-    pub fn set_drive(&mut self, toml: &str) -> Result<String, JsError> {
-        to_js(self.session.set_drive(toml))
+    /// Flies a vehicle the second module made from the loaded bundle's airframe (a drive,
+    /// a propeller map: its `Made::bundle`); the loaded bundle stays. Returns the headline.
+    pub fn set_vehicle(&mut self, bundle: &[u8]) -> Result<String, JsError> {
+        to_js(self.session.set_vehicle(bundle))
     }
 
-    /// Back to the bundle's own drive.
-    pub fn reset_drive(&mut self) -> Result<String, JsError> {
-        to_js(self.session.reset_drive())
-    }
-
-    /// A propeller from its geometry (JSON: `diameter_m`, `pitch_m`, `blades`, `style`,
-    /// `rpm` and `advance_ratio` as `a..b:step`, and optionally `altitude_m`,
-    /// `temperature_offset_k`, `rpm_min`, `rpm_max`): its map computed here by the native
-    /// solver, as `tailless prop map` computes it, and flown by the drive. Returns the
-    /// CLI's `prop map --json` fields, the map as CSV and the new headline.
-    pub fn set_propeller(&mut self, spec_json: &str) -> Result<String, JsError> {
-        let spec = serde_json::from_str(spec_json)
-            .map_err(|e| JsError::new(&format!("propeller: {e}")))?;
-        to_js(self.session.set_propeller(&spec))
-    }
-
-    /// A propeller map from data: `spec_json` a drive file's `[propeller]` as JSON
-    /// (`format`, `files`, optional `diameter_m`, `density_kg_m3`, `rpm_min`, `rpm_max`),
-    /// `texts` the files' contents in that order. Returns what the map covers and the
-    /// new headline.
-    pub fn set_propeller_data(
-        &mut self,
-        spec_json: &str,
-        texts: Vec<String>,
-    ) -> Result<String, JsError> {
-        let spec = serde_json::from_str(spec_json)
-            .map_err(|e| JsError::new(&format!("propeller: {e}")))?;
-        to_js(self.session.set_propeller_data(&spec, &texts))
-    }
-
-    /// Back to the bundle's propeller map.
-    pub fn reset_propeller(&mut self) -> Result<String, JsError> {
-        to_js(self.session.reset_propeller())
+    /// Back to the loaded bundle's own vehicle; returns the headline.
+    pub fn reset_vehicle(&mut self) -> Result<String, JsError> {
+        to_js(self.session.reset_vehicle())
     }
 
     /// The propeller map flown now: CT, CP and η against J at each of its speeds.
@@ -230,34 +196,17 @@ impl Calculator {
         )
     }
 
-    /// A log (discharge CSV, PX4 ULog, ArduPilot DataFlash) through the on-board estimator
-    /// and the autopilots' methods: `cell` empty for the vehicle's pack, else a built-in
-    /// cell; `series`/`parallel` 0 for the log's (or the vehicle's) own.
-    pub fn replay(
-        &self,
-        log: &[u8],
-        name: &str,
-        cell: &str,
-        series: u16,
-        parallel: u16,
-    ) -> Result<String, JsError> {
-        let given = |n: u16| (n > 0).then_some(n);
-        to_js(
-            self.session
-                .replay(log, name, cell, given(series), given(parallel)),
-        )
-    }
-
-    /// A mission in the mission file format: its summary and time series.
-    pub fn mission(&self, toml: &str) -> Result<String, JsError> {
-        to_js(self.session.mission(toml))
+    /// A mission bundle (the second module's `mission_bundle` of a mission file, or
+    /// [`itu_mission_bundle`]): its summary and time series.
+    pub fn mission(&self, bundle: &[u8]) -> Result<String, JsError> {
+        to_js(self.session.mission(bundle))
     }
 
     /// A mission to fly a few steps at a time ([`Flight::advance`]), for a page that draws
     /// it as it goes; it flies the vehicle as it is now.
-    pub fn start_mission(&self, toml: &str) -> Result<Flight, JsError> {
+    pub fn start_mission(&self, bundle: &[u8]) -> Result<Flight, JsError> {
         self.session
-            .start_mission(toml)
+            .start_mission(bundle)
             .map(|inner| Flight { inner })
             .map_err(|e| JsError::new(&e))
     }
@@ -276,10 +225,13 @@ impl Flight {
     /// segments, steps}`. An error ends the flight.
     pub fn advance(&mut self, max_steps: u32) -> Result<String, JsError> {
         to_js(self.inner.advance(max_steps).map(|p| {
-            serde_json::json!({
-                "finished": p.finished, "time_s": p.time_s, "segment": p.segment,
-                "segments": p.segments, "steps": p.steps,
-            })
+            obj! {
+                "finished" => p.finished,
+                "time_s" => p.time_s,
+                "segment" => p.segment,
+                "segments" => p.segments,
+                "steps" => p.steps,
+            }
         }))
     }
 
@@ -288,33 +240,4 @@ impl Flight {
     pub fn result(&self) -> Result<String, JsError> {
         to_js(self.inner.result())
     }
-}
-
-/// The cases the wasm-bindgen tests check on wasm32 against `wasm/tests/golden-api.json`,
-/// which the native tests check against the host's session (and `host-cli`'s tests the
-/// session against the CLI): the CLI's thrust and throttle points, point performance, the
-/// ITU mission with its series, and a 10×6 in three-blade propeller from D × P with the
-/// drive on its map.
-pub fn golden_cases(calc: &mut Calculator) -> Result<serde_json::Value, JsError> {
-    let parse = |s: String| {
-        serde_json::from_str::<serde_json::Value>(&s).map_err(|e| JsError::new(&e.to_string()))
-    };
-    let thrust_point = parse(calc.at_thrust(6.5, 19.812, 304.8, 0.0, 2.0)?)?;
-    let throttle_point = parse(calc.at_throttle(0.8, 15.0, 304.8, 0.0, 2.0)?)?;
-    let performance = parse(calc.performance(0.8, 16.764, 304.8, 0.0)?)?;
-    let mission = parse(calc.mission(ITU_MISSION)?)?;
-    let propeller = parse(calc.set_propeller(
-        r#"{"diameter_m": 0.254, "pitch_m": 0.1524, "blades": 3, "style": "apce",
-            "rpm": "3000..12000:1500", "advance_ratio": "0..0.7:0.05"}"#,
-    )?)?;
-    let throttle_on_10x6 = parse(calc.at_throttle(0.8, 15.0, 304.8, 0.0, 2.0)?)?;
-    calc.reset_propeller()?;
-    Ok(serde_json::json!({
-        "thrust_point": thrust_point,
-        "throttle_point": throttle_point,
-        "performance": performance,
-        "mission": mission,
-        "propeller": propeller,
-        "throttle_on_10x6": throttle_on_10x6,
-    }))
 }

@@ -1,8 +1,19 @@
 // The calculator page: the core (wasm) on the ITU example at load, every input re-run on
-// change, the state in the URL and in local storage.
-import init, { Calculator, builtin_cell_json, itu_mission_toml, itu_planform_json } from "./pkg/tailless_wasm.js";
-import { lineChart } from "./chart.js";
-import { drawPlanform } from "./planform.js";
+// change, the state in the URL and in local storage. Three modules: the first (the
+// bundle, headline, propulsion, performance, the cell's curves, the mission runner)
+// gives the first result; the charts' comes beside it (chart.js); the second, the file
+// formats and the propeller solver, is fetched the first time a file is read, a drive
+// or propeller made or a mission file changed (tools()).
+import init, { Calculator, itu_mission_bundle } from "./pkg/tailless_wasm.js";
+// The charts and the planform drawing come after the first result (dynamic imports).
+let lineChart = null;
+let drawPlanform = null;
+let pictures = null;
+const picturesReady = () => (pictures ??= Promise.all([import("./chart.js"), import("./planform.js")]).then(async ([c, p]) => {
+  await c.chartsReady();
+  lineChart = c.lineChart;
+  drawPlanform = p.drawPlanform;
+}));
 
 const $ = (id) => document.getElementById(id);
 // Units as a designer types them, to SI.
@@ -15,6 +26,11 @@ const TO_SI = {
 const temperatureK = (v, unit) => (unit === "°F" ? (v - 32) / 1.8 : v) + 273.15;
 
 let calc;
+// The bundle flown (the ITU example's, fetched, or the user's), for the second module to
+// rebuild from; the ITU example's bundle, mission file and planform, fetched at load.
+let bundleBytes = null;
+let bundleName = "";
+let itu = null;
 let lastPoint = null;
 let lastMission = null;
 let lastMap = null;
@@ -78,11 +94,41 @@ function where() {
   };
 }
 
+// The second module, once: its functions and a workshop on the bundle flown, which hands
+// back what it makes (a drive, a propeller map) as a bundle for the first module to fly.
+let toolsModule = null;
+let workshop = null;
+async function tools() {
+  if (!toolsModule) {
+    const m = await import("./pkg/tailless_wasm_tools.js");
+    await m.default();
+    toolsModule = m;
+  }
+  if (!workshop) workshop = new toolsModule.Workshop(bundleBytes, bundleName);
+  return toolsModule;
+}
+// What the workshop made: flown from now on; returns its report (parsed) and the headline.
+function adopt(made) {
+  const report = JSON.parse(made.json);
+  const bundle = made.bundle;
+  made.free();
+  const h = JSON.parse(bundle ? calc.set_vehicle(bundle) : calc.reset_vehicle());
+  return { report, headline: h };
+}
+// A bundle flown from now on (the ITU example's or the user's): a new workshop for it.
+function flyBundle(bytes, name) {
+  bundleBytes = bytes;
+  bundleName = name;
+  workshop?.free();
+  workshop = null;
+}
+
 function headline() {
   const h = JSON.parse(calc.headline());
   // The planform is the aircraft file's, not the bundle's: drawn for the example only.
   if (h.name === "itu-tailless") {
-    drawPlanform($("planform"), JSON.parse(itu_planform_json()));
+    // Drawn once the example's planform has come (just after the first result).
+    if (itu.planform && drawPlanform) drawPlanform($("planform"), itu.planform);
     $("planform-caption").textContent = "The planform from above: packed cells, CG and C-point (x aft, down the page)";
   } else {
     $("planform").replaceChildren();
@@ -221,7 +267,8 @@ async function replayLog() {
   const f = $("replay-form");
   try {
     const bytes = new Uint8Array(await replayFile.arrayBuffer());
-    const json = calc.replay(bytes, replayFile.name, f.elements.cell.value,
+    await tools();
+    const json = workshop.replay(bytes, replayFile.name, f.elements.cell.value,
       Math.max(0, Math.round(number(f, "series"))), Math.max(0, Math.round(number(f, "parallel"))));
     $("replay-chart").dataset.json = json;
     const r = JSON.parse(json);
@@ -340,12 +387,16 @@ function defaultBuilder() {
 // The mission through the core's resumable runner: a few steps at a time, at most ~8 ms
 // a frame, drawn as it goes; a new run (an input changed) drops the one in flight.
 let flightToken = 0;
-function mission() {
+async function mission() {
   show("mission-error");
   const token = ++flightToken;
   let flight;
   try {
-    flight = calc.start_mission($("mission-toml").value);
+    // The example's mission is the first module's own; another is read by the second.
+    const text = $("mission-toml").value;
+    const bundle = text === itu.mission ? itu_mission_bundle() : (await tools()).mission_bundle(text);
+    if (token !== flightToken) return;
+    flight = calc.start_mission(bundle);
   } catch (e) {
     lastMission = null;
     show("mission-error", e);
@@ -418,8 +469,8 @@ function drawMission(m, json, ms, finished) {
 // suffix; the capacity in mAh or Ah.
 const CELL_UNITS = [["_wh_per_kg", "W·h/kg"], ["_ah_per_k", "A·h/K"], ["_v_per_ah", "V/(A·h)"], ["_per_ah", "1/(A·h)"],
   ["_per_h", "1/h"], ["_ohm", "Ω"], ["_ah", "A·h"], ["_kg", "kg"], ["_v", "V"], ["_k", "K"], ["_h", "h"]];
-function cellFields(name) {
-  const params = JSON.parse(builtin_cell_json(name)).params;
+async function cellFields(name) {
+  const params = JSON.parse((await tools()).builtin_cell_json(name)).params;
   const box = $("cell-params");
   box.replaceChildren(box.querySelector("legend") ?? document.createElement("legend"));
   for (const [k, v] of Object.entries(params)) {
@@ -482,12 +533,14 @@ efficiency = ${n("gear_eta")}
 `;
 }
 
-function applyDrive() {
+async function applyDrive() {
   show("drive-error");
   $("drive-notes").replaceChildren();
   try {
-    const h = JSON.parse(calc.set_drive(driveToml()));
-    listInto("drive-notes", h.notes ?? []);
+    const toml = driveToml();
+    await tools();
+    const { report } = adopt(workshop.set_drive(toml));
+    listInto("drive-notes", report.notes ?? []);
     everything();
   } catch (e) {
     show("drive-error", e);
@@ -514,10 +567,11 @@ async function applyPropellerData(f, source) {
     format: dataFormat(named.map((n) => n[0]), named[0][1]), files: named.map((n) => n[0]),
     rpm_min: number(f, "prop_rpm_min"), rpm_max: number(f, "prop_rpm_max"),
   };
-  const out = JSON.parse(calc.set_propeller_data(JSON.stringify(spec), named.map((n) => n[1])));
+  await tools();
+  const { report: out, headline: h } = adopt(workshop.set_propeller_data(JSON.stringify(spec), named.map((n) => n[1])));
   const c = out.coverage;
   $("prop-summary").textContent = `${out.propeller} (${spec.format}): ${c.rpms.length} speeds ${c.rpms[0]}–${c.rpms[c.rpms.length - 1]} RPM, ` +
-    `J ${c.advance_ratio_axis[0].toFixed(2)}–${c.advance_ratio_axis[1].toFixed(2)}, diameter ${(out.headline.drive.propeller_diameter_m / 0.0254).toFixed(1)} in.`;
+    `J ${c.advance_ratio_axis[0].toFixed(2)}–${c.advance_ratio_axis[1].toFixed(2)}, diameter ${(h.drive.propeller_diameter_m / 0.0254).toFixed(1)} in.`;
   listInto("prop-notes", c.notes);
   drawMap();
 }
@@ -544,7 +598,8 @@ async function applyPropeller() {
   try {
     const source = f.elements.prop_source.value;
     if (source === "bundle") {
-      calc.reset_propeller();
+      // Nothing to undo until the workshop has made something.
+      if (workshop) adopt(workshop.reset_propeller());
       drawMap();
       return;
     }
@@ -558,10 +613,10 @@ async function applyPropeller() {
       advance_ratio: f.elements.prop_j.value.trim(),
     };
     if (!Number.isInteger(spec.blades) || spec.blades < 2 || spec.blades > 6) throw new Error(`prop_blades: ${spec.blades} must be a whole number 2–6`);
+    await tools();
     const t0 = performance.now();
-    const json = calc.set_propeller(JSON.stringify(spec));
+    lastMap = adopt(workshop.set_propeller(JSON.stringify(spec))).report;
     const ms = performance.now() - t0;
-    lastMap = JSON.parse(json);
     $("prop-summary").dataset.ms = ms.toFixed(1);
     $("prop-summary").textContent = `${lastMap.propeller}: ${lastMap.points} points over ${lastMap.rpms} speeds in ${ms.toFixed(0)} ms; ${lastMap.skipped.length} skipped.`;
     listInto("prop-notes", [...lastMap.warnings, ...lastMap.skipped.map((k) => `skipped ${k.airspeed_m_s} m/s, ${k.rpm} RPM: ${k.reason}`)]);
@@ -579,21 +634,24 @@ function saveState() {
   const q = new URLSearchParams();
   for (const id of FORMS) for (const e of $(id).elements) if (e.name) q.set(e.name, e.value);
   // The mission, when it is not the example's.
-  if ($("mission-toml").value !== itu_mission_toml()) q.set("mission", $("mission-toml").value);
+  if ($("mission-toml").value !== itu.mission) q.set("mission", $("mission-toml").value);
   history.replaceState(null, "", `?${q}`);
   try { localStorage.setItem("tailless", q.toString()); } catch { /* private mode: the URL still holds it */ }
 }
-// Where the inputs came from ("link", "kept" or ""), for the status line to say.
-function restoreState() {
+// The inputs kept (the link's, else the last visit's) and where they came from ("link",
+// "kept" or ""), for the status line to say.
+function storedState() {
   let q = new URLSearchParams(location.search);
   let from = [...q.keys()].length ? "link" : "";
   if (!from) {
     try { q = new URLSearchParams(localStorage.getItem("tailless") ?? ""); } catch { /* none kept */ }
     if ([...q.keys()].length) from = "kept";
   }
+  return { q, from };
+}
+function restoreState(q) {
   for (const id of FORMS) for (const e of $(id).elements) if (e.name && q.has(e.name)) e.value = q.get(e.name);
   if (q.has("mission")) $("mission-toml").value = q.get("mission");
-  return from;
 }
 
 async function loadBundle(file) {
@@ -601,10 +659,12 @@ async function loadBundle(file) {
   try {
     const bytes = new Uint8Array(await file.arrayBuffer());
     calc.load_bundle(bytes, file.name);
+    flyBundle(bytes, file.name);
   } catch (e) {
     show("bundle-error", e);
     // The refused bundle left no vehicle: back to the example, so the page keeps working.
-    calc = new Calculator();
+    calc = new Calculator(itu.bundle, "itu-tailless");
+    flyBundle(itu.bundle, "itu-tailless");
   }
   everything();
 }
@@ -619,27 +679,70 @@ function everything() {
   mission();
 }
 
+const fetched = async (path) => {
+  const r = await fetch(path);
+  if (!r.ok) throw new Error(`${path}: ${r.status} ${r.statusText}`);
+  return r;
+};
+
 async function main() {
-  await init();
-  calc = new Calculator();
-  $("mission-toml").value = itu_mission_toml();
+  performance.mark("tailless:main");
+  // The example's mission file and planform are not the first result's: awaited after it.
+  const texts = Promise.all([
+    fetched("itu/mission.toml").then((r) => r.text()),
+    fetched("itu/planform.json").then((r) => r.json()),
+  ]);
+  // The first module compiled and the bundle fetched as the page was read (index.html).
+  const early = window.taillessEarly ?? {};
+  const [, ituBundle] = await Promise.all([
+    // A server that does not say application/wasm fails the streaming compile: fetched again.
+    init({ module_or_path: (early.module ?? Promise.reject()).catch(() => new URL("pkg/tailless_wasm_bg.wasm", import.meta.url)) }),
+    (early.bundle ?? fetched("itu/bundle.bin").then((r) => r.arrayBuffer())).then((b) => new Uint8Array(b)),
+  ]);
+  performance.mark("tailless:module");
+  itu = { bundle: ituBundle, mission: null, planform: null };
+  const example = async () => {
+    [itu.mission, itu.planform] = await texts;
+  };
+  calc = new Calculator(itu.bundle, "itu-tailless");
+  flyBundle(itu.bundle, "itu-tailless");
   defaultBuilder();
-  // The typed cell starts as the example's; the state restored may overwrite any field.
-  cellFields("li-ion-8000-16c");
   let builtinCell = $("drive-form").elements.cell.value;
-  const restored = restoreState();
+  const { q, from: restored } = storedState();
+  // A typed cell's fields are the second module's (a built-in cell's parameters): made
+  // before the kept values go into them.
+  if (q.get("cell") === "custom") await cellFields(builtinCell);
+  restoreState(q);
+  const missionText = () => { if (!q.has("mission")) $("mission-toml").value = itu.mission; };
   $("cell-params").hidden = $("drive-form").elements.cell.value !== "custom";
-  $("drive-form").elements.cell.addEventListener("change", (e) => {
+  $("drive-form").elements.cell.addEventListener("change", async (e) => {
     const custom = e.target.value === "custom";
-    if (custom) cellFields(builtinCell);
+    if (custom) await cellFields(builtinCell);
     else builtinCell = e.target.value;
     $("cell-params").hidden = !custom;
   });
-  // A link with a drive in it reproduces that drive.
-  if (new URLSearchParams(location.search).has("series")) applyDrive();
-  // A link with a propeller in it reproduces it (a user's own file cannot come back).
+  // A link with a drive in it reproduces that drive; one with a propeller, the propeller
+  // (a user's own file cannot come back). Both draw, so the charts' module first.
+  const linkedDrive = new URLSearchParams(location.search).has("series");
   if ($("prop-form").elements.prop_source.value === "file") $("prop-form").elements.prop_source.value = "bundle";
-  if ($("prop-form").elements.prop_source.value !== "bundle") await applyPropeller();
+  const linkedPropeller = $("prop-form").elements.prop_source.value !== "bundle";
+  if (linkedDrive || linkedPropeller) {
+    await example();
+    missionText();
+    await picturesReady();
+  }
+  if (linkedDrive) await applyDrive();
+  if (linkedPropeller) await applyPropeller();
+  // The first result: the first module's numbers, before the charts' module is waited on.
+  performance.mark("tailless:restored");
+  headline();
+  point();
+  performancePoint();
+  performance.mark("tailless:first");
+  $("status").dataset.firstMs = performance.now().toFixed(1);
+  await example();
+  missionText();
+  await picturesReady();
   everything();
   $("status").textContent = {
     link: "Ready: the inputs from the link, on the ITU example's bundle, computed in this page.",
@@ -685,7 +788,11 @@ async function main() {
     everything();
   });
   $("prop-csv").addEventListener("click", () => lastMap && download("prop_map.csv", lastMap.csv, "text/csv"));
-  $("drive-reset").addEventListener("click", () => { show("drive-error"); calc.reset_drive(); everything(); });
+  $("drive-reset").addEventListener("click", () => {
+    show("drive-error");
+    if (workshop) adopt(workshop.reset_drive());
+    everything();
+  });
   $("bundle").addEventListener("change", (e) => e.target.files[0] && loadBundle(e.target.files[0]));
   $("replay-log").addEventListener("change", (e) => { replayFile = e.target.files[0] || null; replayLog(); });
   $("replay-form").addEventListener("change", (e) => { if (e.target.id !== "replay-log") replayLog(); });

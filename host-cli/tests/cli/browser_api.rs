@@ -1,9 +1,15 @@
-//! The browser's API (`tailless-wasm`, the same f32 core) against the CLI for the same
-//! cases: the figures must be identical, field by field.
+//! The browser's API (the page's modules, `tailless-wasm` and `tailless-wasm-tools`, the
+//! same f32 core) against the CLI for the same cases: the figures must be identical,
+//! field by field.
 
 use super::json;
 use serde_json::Value;
-use tailless_wasm::session::{ITU_MISSION, PropellerGeometry, Session, Where};
+use tailless_wasm::session::{ITU_MISSION, Where};
+use tailless_wasm_tools::workshop::PropellerGeometry;
+
+#[path = "../../../wasm/tools/tests/page/mod.rs"]
+mod page;
+use page::Page;
 
 const BUNDLE: &str = "../tables/itu-tailless/bundle.bin";
 const DRIVE: &str = "../tables/itu-tailless/drive.toml";
@@ -84,7 +90,7 @@ fn a_propulsion_point_is_the_clis() {
     if !f32_core() {
         return;
     }
-    let s = Session::itu().unwrap();
+    let s = Page::itu().unwrap();
     let w = AT_1000_FT;
     let cli = cli_thrust_point();
     let page = s.propulsion(&w, 19.812, Some(6.5), None).unwrap();
@@ -99,7 +105,7 @@ fn the_itu_mission_is_the_clis() {
     if !f32_core() {
         return;
     }
-    let s = Session::itu().unwrap();
+    let s = Page::itu().unwrap();
     let cli = json(&["mission", "--vehicle", BUNDLE, "--mission", MISSION]);
     let page = s.mission(ITU_MISSION).unwrap();
     same_numbers(
@@ -127,7 +133,7 @@ fn bad_input_is_refused_by_name() {
     if !f32_core() {
         return;
     }
-    let mut s = Session::itu().unwrap();
+    let mut s = Page::itu().unwrap();
     let w = Where {
         altitude_m: 0.0,
         temperature_offset_k: 0.0,
@@ -160,7 +166,7 @@ fn discharge_curves_are_the_cells() {
     if !f32_core() {
         return;
     }
-    let s = Session::itu().unwrap();
+    let s = Page::itu().unwrap();
     let d = s.discharge(&[2.0, 8.0], 298.15, 20).unwrap();
     let curves = d["curves"].as_array().unwrap();
     assert_eq!(curves.len(), 2);
@@ -179,7 +185,7 @@ fn charge_to_cutoff_on_a_table_cell_is_the_clis() {
     if !f32_core() {
         return;
     }
-    let mut s = Session::itu().unwrap();
+    let mut s = Page::itu().unwrap();
     let bytes = std::fs::read("../tests/data/itu-molicel/bundle.bin").unwrap();
     let h = s.load(&bytes, "itu-molicel.bin").unwrap();
     assert_eq!(h["pack"]["cell_model"], "ecm");
@@ -240,7 +246,7 @@ fn a_drive_from_parts_is_the_drive_files() {
     if !f32_core() {
         return;
     }
-    let mut s = Session::itu().unwrap();
+    let mut s = Page::itu().unwrap();
     let text = std::fs::read_to_string(DRIVE).unwrap();
     let parts = &text[..text.find("[propeller]").unwrap()];
     let w = AT_1000_FT;
@@ -293,7 +299,7 @@ fn point_performance_is_the_clis() {
     if !f32_core() {
         return;
     }
-    let s = Session::itu().unwrap();
+    let s = Page::itu().unwrap();
     let at = [
         "--vehicle",
         BUNDLE,
@@ -360,7 +366,7 @@ fn a_propeller_from_d_x_p_is_the_committed_map() {
     if !f32_core() {
         return;
     }
-    let mut s = Session::itu().unwrap();
+    let mut s = Page::itu().unwrap();
     let made = s.set_propeller(&itu_propeller()).unwrap();
     let committed = std::fs::read_to_string("../tables/itu-tailless/prop_12x8_map.csv").unwrap();
     let csv = made["csv"].as_str().unwrap();
@@ -401,7 +407,7 @@ fn a_smaller_propeller_is_the_clis_map_and_flies_its_drive() {
         "-o",
         csv.to_str().unwrap(),
     ]);
-    let mut s = Session::itu().unwrap();
+    let mut s = Page::itu().unwrap();
     let spec = PropellerGeometry {
         diameter_m: 0.254,
         pitch_m: 6.0 * 0.0254,
@@ -477,7 +483,7 @@ fn a_streamed_mission_is_the_whole_one() {
     if !f32_core() {
         return;
     }
-    let s = Session::itu().unwrap();
+    let s = Page::itu().unwrap();
     let whole = s.mission(ITU_MISSION).unwrap();
     let mut f = s.start_mission(ITU_MISSION).unwrap();
     let mut calls = 0;
@@ -542,7 +548,7 @@ fn an_apc_table_flies_as_the_drive_file_does() {
         format!("{parts}[propeller]\nformat = \"apc-per3\"\nfiles = [\"PER3_11x7E.dat\"]\nrpm_min = 2000.0\nrpm_max = 12000.0\n"),
     )
     .unwrap();
-    let mut s = Session::itu().unwrap();
+    let mut s = Page::itu().unwrap();
     let spec: tailless_formats::drive::PropellerSpec = serde_json::from_str(
         r#"{"format": "apc-per3", "files": ["PER3_11x7E.dat"], "rpm_min": 2000, "rpm_max": 12000}"#,
     )
@@ -570,7 +576,7 @@ fn the_headline_static_thrust_is_the_clis() {
     if !f32_core() {
         return;
     }
-    let h = Session::itu().unwrap().headline().unwrap();
+    let h = Page::itu().unwrap().headline().unwrap();
     let cli = json(&[
         "propulsion",
         "--drive",
@@ -594,7 +600,7 @@ fn the_log_replay_is_the_clis() {
     if !f32_core() {
         return;
     }
-    let s = Session::itu().unwrap();
+    let s = Page::itu().unwrap();
     let hwfet = "tests/fixtures/battery/pan18650pf_25C_HWFETa_derived.csv";
     let page = s
         .replay(

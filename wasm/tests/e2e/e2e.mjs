@@ -49,6 +49,14 @@ try {
   await page.waitForSelector("#status[data-ready='1']", { timeout: 20000 });
   const firstMs = Date.now() - t0;
   const readyMs = Number(await page.getAttribute("#status", "data-ms"));
+  // The first result (the first module's headline, point and performance) on screen, ms
+  // after navigation start: the issue's 300 ms budget. The second module is not fetched
+  // for a plain load.
+  // This first load is the browser's own first (its processes starting); the budget is
+  // checked below on loads of a browser already running, as a user's would be.
+  const coldFirstMs = Number(await page.getAttribute("#status", "data-first-ms"));
+  const fetchedAtLoad = await page.evaluate(() => performance.getEntriesByType("resource").map((e) => e.name.split("/").pop()));
+  if (fetchedAtLoad.some((n) => n.startsWith("tailless_wasm_tools"))) fail(`a plain load fetched the second module: ${fetchedAtLoad}`);
   const json = async (sel) => JSON.parse(await page.getAttribute(sel, "data-json"));
 
   // Every chart as a person reads it: the legend outside the plot's frame, no two legend
@@ -145,7 +153,10 @@ try {
   const missionMs = Number(await page.getAttribute("#mission-summary", "data-ms"));
   // The same mission built in the page (its three segments as the builder opens): the
   // CLI's endurance again; then a segment added, and a speed that is not one.
+  // Read by the second module (fetched now, at its first use): the summary awaited anew.
+  await page.evaluate(() => delete document.querySelector("#mission-summary").dataset.json);
   await page.click("#mission-build");
+  await page.waitForFunction(() => document.querySelector("#mission-summary").dataset.json, null, { timeout: 10000 });
   same("mission built in the page", cli("mission.json"), await json("#mission-summary"), ["total_time_s", "energy_wh", "min_cell_voltage_v", "steps"]);
   if (!page.url().includes("mission=")) fail("the built mission is not in the URL");
   await page.click("#segment-add");
@@ -289,7 +300,8 @@ try {
   const pointUs = await page.evaluate(async () => {
     const m = await import("./pkg/tailless_wasm.js");
     await m.default();
-    const c = new m.Calculator();
+    const bundle = new Uint8Array(await (await fetch("itu/bundle.bin")).arrayBuffer());
+    const c = new m.Calculator(bundle, "itu-tailless");
     for (let k = 0; k < 2000; k++) JSON.parse(c.at_thrust(6.5, 19.812, 304.8, 0, 2));
     const t0 = performance.now();
     for (let k = 0; k < 20000; k++) JSON.parse(c.at_thrust(6.5, 19.812, 304.8, 0, 2));
@@ -332,7 +344,22 @@ try {
   await page.screenshot({ path: join(shots, "phone.png"), fullPage: true });
   await page.screenshot({ path: join(shots, "phone-top.png") });
   await page.locator("#mission").screenshot({ path: join(shots, "phone-mission.png") });
-  console.log(`chromium: first result on screen ${readyMs.toFixed(0)} ms after navigation start (${firstMs} ms to the test), ` +
+  // The first result's budget (issue 38): 300 ms from navigation start to the first
+  // module's numbers on screen, the median of seven loads (one machine's noise is tens of
+  // ms either way; the median is what a user sees).
+  const loads = [];
+  for (let k = 0; k < 7; k++) {
+    const p = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+    p.on("pageerror", (e) => fail(`page exception: ${e.message}`));
+    await p.goto(`${origin}/index.html`);
+    await p.waitForSelector("#status[data-first-ms]", { timeout: 20000 });
+    loads.push(Number(await p.getAttribute("#status", "data-first-ms")));
+    await p.waitForSelector("#status[data-ready='1']", { timeout: 20000 });
+    await p.close();
+  }
+  const firstResultMs = [...loads].sort((a, b) => a - b)[3];
+  if (!(firstResultMs <= 300)) fail(`the first result came ${firstResultMs} ms after navigation start (median of ${loads.join(", ")}), above 300 ms`);
+  console.log(`chromium: first result on screen ${firstResultMs.toFixed(0)} ms after navigation start (median of 7 loads: ${loads.map((x) => x.toFixed(0)).join(", ")}; the browser's own first load ${coldFirstMs.toFixed(0)} ms), every chart and the mission ${readyMs.toFixed(0)} ms (${firstMs} ms to the test), ` +
     `ITU mission with its series in ${missionMs} ms, propeller map 10×6 (140 points) in ${mapMs} ms, 20 × 15 in ${map300Ms} ms, ` +
     `re-render after an input (ms) ${renderText}, a propulsion point ${pointUs.toFixed(1)} µs; ${failed ? "FAILED" : "identical to the CLI, every bad input named"}`);
 } finally {

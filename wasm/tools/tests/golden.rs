@@ -1,20 +1,21 @@
-//! The browser API's golden file, natively: what the host's session gives for
-//! [`golden_cases`] is `golden-api.json` (`UPDATE_GOLDEN=1` rewrites it). The f32 core's;
-//! the f64 core refuses the example bundle by name.
+//! The browser API's golden file, natively: what the page's two modules give for
+//! [`page::golden_cases`] is `golden-api.json` (`UPDATE_GOLDEN=1` rewrites it). The f32
+//! core's; the f64 core refuses the example bundle by name.
 #![cfg(not(target_arch = "wasm32"))]
 
-use tailless_wasm::{Calculator, golden_cases};
+mod page;
 
 #[test]
 fn the_golden_file_is_the_hosts() {
     if core::mem::size_of::<tailless_core::Real>() != 4 {
         return;
     }
-    let Ok(mut calc) = Calculator::new() else {
-        panic!("the ITU calculator did not start")
+    let Ok(mut p) = page::Page::itu() else {
+        panic!("the ITU page did not start")
     };
-    let Ok(got) = golden_cases(&mut calc) else {
-        panic!("a golden case failed")
+    let got = match page::golden_cases(&mut p) {
+        Ok(v) => v,
+        Err(e) => panic!("a golden case failed: {e}"),
     };
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden-api.json");
     let text = serde_json::to_string_pretty(&got).unwrap() + "\n";

@@ -1,9 +1,10 @@
 //! wasm-bindgen tests, run on wasm32 under node (`wasm-bindgen-test-runner`): the core's
-//! golden vectors bit for bit, and the browser API's golden file, through the same
-//! `Calculator` JavaScript calls.
+//! golden vectors bit for bit, and the browser API's golden file from the page's two
+//! modules (as Rust libraries on wasm32; their JavaScript calls are wasm/tests/api.mjs's).
 #![cfg(target_arch = "wasm32")]
 
-use tailless_wasm::{Calculator, golden_cases};
+mod page;
+
 use wasm_bindgen_test::wasm_bindgen_test;
 
 #[wasm_bindgen_test]
@@ -11,7 +12,7 @@ fn golden_vectors_are_bit_identical_to_the_hosts() {
     let mut text = String::new();
     tailless_tests::render(&mut text).unwrap();
     let got: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
-    let want: Vec<&str> = include_str!("../../tests/golden/core-f32.txt")
+    let want: Vec<&str> = include_str!("../../../tests/golden/core-f32.txt")
         .lines()
         .collect();
     assert_eq!(got.len(), want.len());
@@ -22,8 +23,8 @@ fn golden_vectors_are_bit_identical_to_the_hosts() {
 
 #[wasm_bindgen_test]
 fn the_api_gives_the_golden_file() {
-    let mut calc = Calculator::new().unwrap();
-    let got = golden_cases(&mut calc).unwrap();
+    let mut p = page::Page::itu().unwrap();
+    let got = page::golden_cases(&mut p).unwrap();
     let want: serde_json::Value = serde_json::from_str(include_str!("golden-api.json")).unwrap();
     for (case, value) in want.as_object().unwrap() {
         assert_eq!(&got[case], value, "{case}");
@@ -32,11 +33,24 @@ fn the_api_gives_the_golden_file() {
 
 #[wasm_bindgen_test]
 fn bad_input_is_an_error_not_a_trap() {
-    let mut calc = Calculator::new().unwrap();
-    assert!(calc.at_throttle(1.5, 10.0, 0.0, 0.0, 0.0).is_err());
-    assert!(calc.at_thrust(5.0, 10.0, 0.0, 0.0, -1.0).is_err());
-    let bundle = include_bytes!("../../tables/itu-tailless/bundle.bin");
-    assert!(calc.load_bundle(&bundle[..100], "cut.bin").is_err());
-    assert!(calc.load_bundle(bundle, "bundle.bin").is_ok());
-    assert!(calc.set_propeller(r#"{"diameter_m": 0.254}"#).is_err());
+    let mut p = page::Page::itu().unwrap();
+    let w = tailless_wasm::session::Where {
+        altitude_m: 0.0,
+        temperature_offset_k: 0.0,
+        capacity_used_ah: 0.0,
+    };
+    assert!(p.propulsion(&w, 10.0, None, Some(1.5)).is_err());
+    let bundle = include_bytes!("../../../tables/itu-tailless/bundle.bin");
+    assert!(p.load(&bundle[..100], "cut.bin").is_err());
+    assert!(p.load(bundle, "bundle.bin").is_ok());
+    assert!(
+        serde_json::from_str::<tailless_wasm_tools::workshop::PropellerGeometry>(
+            r#"{"diameter_m": 0.254}"#
+        )
+        .is_err()
+    );
+    assert!(
+        p.start_mission("[[segment]]\nkind = \"nowhere\"\n")
+            .is_err()
+    );
 }
