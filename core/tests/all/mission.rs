@@ -1085,7 +1085,7 @@ fn a_mission_travels_as_a_bundle_and_comes_back_the_same() {
             throttle: r(0.9),
         },
         SegmentKind::Turn {
-            angle_rad: r(6.28),
+            angle_rad: r(6.0),
             speed: fixed,
             load_factor: r(1.2),
         },
