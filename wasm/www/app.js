@@ -4,7 +4,7 @@
 // gives the first result; the charts' comes beside it (chart.js); the second, the file
 // formats and the propeller solver, is fetched the first time a file is read, a drive
 // or propeller made or a mission file changed (tools()).
-import init, { Calculator, itu_mission_bundle } from "./pkg/tailless_wasm.js";
+import init, { Calculator, initSync, itu_mission_bundle } from "./pkg/tailless_wasm.js";
 // The charts and the planform drawing come after the first result (dynamic imports).
 let lineChart = null;
 let drawPlanform = null;
@@ -692,13 +692,19 @@ async function main() {
     fetched("itu/mission.toml").then((r) => r.text()),
     fetched("itu/planform.json").then((r) => r.json()),
   ]);
-  // The first module compiled and the bundle fetched as the page was read (index.html).
+  // The first module compiled and the bundle fetched as the page was read (index.html),
+  // then instantiated at once (initSync): no task boundary between here and the first
+  // result, so the browser lays the page out and paints it once, with the numbers in it,
+  // not first empty. A server that does not say application/wasm fails the streaming
+  // compile: then the module is fetched and compiled here.
   const early = window.taillessEarly ?? {};
-  const [, ituBundle] = await Promise.all([
-    // A server that does not say application/wasm fails the streaming compile: fetched again.
-    init({ module_or_path: (early.module ?? Promise.reject()).catch(() => new URL("pkg/tailless_wasm_bg.wasm", import.meta.url)) }),
-    (early.bundle ?? fetched("itu/bundle.bin").then((r) => r.arrayBuffer())).then((b) => new Uint8Array(b)),
+  const [module, bundleBytes] = await Promise.all([
+    (early.module ?? Promise.reject(new Error("no early compile"))).catch(() => null),
+    early.bundle ?? fetched("itu/bundle.bin").then((r) => r.arrayBuffer()),
   ]);
+  if (module) initSync({ module });
+  else await init({ module_or_path: new URL("pkg/tailless_wasm_bg.wasm", import.meta.url) });
+  const ituBundle = new Uint8Array(bundleBytes);
   performance.mark("tailless:module");
   itu = { bundle: ituBundle, mission: null, planform: null };
   const example = async () => {
