@@ -6,6 +6,7 @@
 
 pub mod atomic;
 pub mod bench;
+pub mod bundle;
 pub mod cellfile;
 pub mod comments;
 pub mod discharge;

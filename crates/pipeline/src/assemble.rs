@@ -11,7 +11,6 @@ use tailless_analyses::aero::tables::{
 use tailless_core::aero::{
     Aerodynamics, ClMax, QuadraticPolar, TRIM_POINTS, TRIM_REYNOLDS_POINTS, TrimmedPolar,
 };
-use tailless_core::table::bundle::encode;
 use tailless_core::table::{Grid1, Grid2};
 use tailless_core::vehicle::{Vehicle, VehicleParts, VehicleSpec};
 use tailless_design::definition::Aircraft;
@@ -235,9 +234,7 @@ pub fn assemble(
     })
     .map_err(|e| anyhow!("vehicle: {e}"))?;
     let spec = VehicleSpec::of(&vehicle);
-    let mut bundle = vec![0u8; 1 << 20];
-    let n = encode(&spec, &mut bundle).map_err(|e| anyhow!("bundle: {e}"))?;
-    bundle.truncate(n);
+    let bundle = tailless_formats::bundle::to_vec(&spec).map_err(|e| anyhow!("bundle: {e}"))?;
     let stability = &sweeps.stability;
     let margin = (stability.xnp_m - cg[0]) / mac;
     let lateral: serde_json::Map<String, serde_json::Value> =

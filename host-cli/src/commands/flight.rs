@@ -332,13 +332,12 @@ pub fn performance(p: &PerformanceCommand) -> Result<Output> {
 }
 
 pub fn bundle(a: &BundleArgs) -> Result<Output> {
-    use tailless_core::table::bundle::{FORMAT_VERSION, encode};
+    use tailless_core::table::bundle::FORMAT_VERSION;
     use tailless_core::vehicle::VehicleSpec;
     let lv = VehicleFile::load(&a.vehicle)?;
-    let spec = VehicleSpec::of(&lv.vehicle);
-    let mut buf = vec![0u8; 1 << 20];
-    let n = encode(&spec, &mut buf).map_err(|e| anyhow!("{e}"))?;
-    buf.truncate(n);
+    let buf = tailless_formats::bundle::to_vec(&VehicleSpec::of(&lv.vehicle))
+        .map_err(|e| anyhow!("{e}"))?;
+    let n = buf.len();
     write_atomic(&a.output, &buf)?;
     let crc = u32::from_le_bytes([buf[n - 4], buf[n - 3], buf[n - 2], buf[n - 1]]);
     let text = format!(

@@ -13,7 +13,6 @@ use tailless_core::estimator::flight::FlightPower;
 use tailless_core::math::Scalar;
 use tailless_core::mission::MissionSpec;
 use tailless_core::propulsion::{Powertrain, PropellerMap};
-use tailless_core::table::bundle::encode;
 use tailless_core::vehicle::{Vehicle, VehicleSpec, VehicleStore};
 use tailless_flight::replay::{
     Inputs, LOAD_MODELS, NAMES, Px4Settings, Scored, load_log, replay, runs_to_empty, score_fields,
@@ -101,13 +100,10 @@ impl Workshop {
     /// What the page flies now, as a bundle (none: the loaded bundle as it is).
     fn made(&self, json: Value) -> Result<Made> {
         let bundle = match &self.redriven {
-            Some(v) => {
-                let spec = Box::new(VehicleSpec::of(v));
-                let mut buf = vec![0u8; 1 << 20];
-                let n = encode(&*spec, &mut buf).map_err(|e| format!("bundle: {e}"))?;
-                buf.truncate(n);
-                Some(buf)
-            }
+            Some(v) => Some(
+                tailless_formats::bundle::to_vec(&*Box::new(VehicleSpec::of(v)))
+                    .map_err(|e| format!("bundle: {e}"))?,
+            ),
             None => None,
         };
         Ok(Made { bundle, json })
@@ -389,10 +385,7 @@ impl Workshop {
 /// mission bundle (the core's [`MissionSpec`]), which the core checks there again.
 pub fn mission_bundle(toml: &str) -> Result<Vec<u8>> {
     let m = missionfile::parse(toml, Path::new("mission")).map_err(|e| format!("{e:#}"))?;
-    let mut buf = vec![0u8; 4096];
-    let n = encode(&MissionSpec::of(&m), &mut buf).map_err(|e| format!("mission: {e}"))?;
-    buf.truncate(n);
-    Ok(buf)
+    tailless_formats::bundle::to_vec(&MissionSpec::of(&m)).map_err(|e| format!("mission: {e}"))
 }
 
 /// A propeller map made in the page, and what `tailless prop map --json` says of it.
