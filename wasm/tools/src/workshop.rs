@@ -25,8 +25,10 @@ type Result<T> = std::result::Result<T, String>;
 
 /// A propeller from its diameter, pitch, blades and style, and the map to compute, as
 /// `tailless prop map --diameter … --pitch … --blades … --style … --rpm … --advance-ratio …`
-/// takes them (SI; the ranges in the CLI's `a..b:step` syntax).
+/// takes them (SI; the ranges in the CLI's `a..b:step` syntax). An unknown field is
+/// refused, as in every file the project reads.
 #[derive(Debug, Clone, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PropellerGeometry {
     pub diameter_m: f64,
     pub pitch_m: f64,
