@@ -698,13 +698,13 @@ async function main() {
   // not first empty. A server that does not say application/wasm fails the streaming
   // compile: then the module is fetched and compiled here.
   const early = window.taillessEarly ?? {};
-  const [module, bundleBytes] = await Promise.all([
+  const [module, ituBuffer] = await Promise.all([
     (early.module ?? Promise.reject(new Error("no early compile"))).catch(() => null),
     early.bundle ?? fetched("itu/bundle.bin").then((r) => r.arrayBuffer()),
   ]);
   if (module) initSync({ module });
   else await init({ module_or_path: new URL("pkg/tailless_wasm_bg.wasm", import.meta.url) });
-  const ituBundle = new Uint8Array(bundleBytes);
+  const ituBundle = new Uint8Array(ituBuffer);
   performance.mark("tailless:module");
   itu = { bundle: ituBundle, mission: null, planform: null };
   const example = async () => {
