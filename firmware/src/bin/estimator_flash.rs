@@ -1,7 +1,7 @@
 //! The estimator alone, as an autopilot links it: the C ABI's three calls (load the
 //! vehicle bundle, make the estimator, update it) on inputs the compiler cannot see
 //! through, and nothing else — no printing, no parsing. Its code size, less the bundle it
-//! carries, is the estimator's flash (CI: code_size.py, the 64 KiB).
+//! carries, is the estimator's flash (CI: code_size.py, a ceiling of 59 KiB against a goal of 40 KiB).
 #![no_std]
 #![no_main]
 

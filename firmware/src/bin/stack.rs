@@ -172,7 +172,10 @@ fn run() -> Result<bool, core::fmt::Error> {
         ("Estimator", size_of::<Estimator>()),
         // Every `?` copies its error through memory: their sizes weigh in the flash.
         ("FlightError", size_of::<tailless_core::FlightError>()),
-        ("PropulsionError", size_of::<tailless_core::PropulsionError>()),
+        (
+            "PropulsionError",
+            size_of::<tailless_core::PropulsionError>(),
+        ),
         ("BatteryError", size_of::<tailless_core::BatteryError>()),
         ("LoadError", size_of::<tailless_core::LoadError>()),
         ("TableError", size_of::<tailless_core::TableError>()),
