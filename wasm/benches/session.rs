@@ -6,10 +6,12 @@
 mod native {
     use criterion::Criterion;
     use std::hint::black_box;
-    use tailless_wasm::session::{ITU_MISSION_BUNDLE, Session, Where};
+    use tailless_wasm::session::{ITU_BUNDLE, ITU_MISSION_BUNDLE, Session, Where};
 
     pub fn bench(c: &mut Criterion) {
-        let Ok(s) = Session::itu() else { return };
+        let Ok(s) = Session::new(ITU_BUNDLE, "itu-tailless") else {
+            return;
+        };
         let w = Where {
             altitude_m: 304.8,
             temperature_offset_k: 0.0,

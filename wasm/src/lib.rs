@@ -7,14 +7,27 @@
 //! hands back a vehicle bundle ([`Calculator::set_vehicle`]) or a mission bundle.
 //!
 //! Every result is a JSON string in the CLI's `--json` form (`JSON.parse` it); every
-//! error a message naming the field, the value and the allowed range. The logic is in
-//! [`session`], plain Rust tested natively; this file only turns its
-//! `Result<Value, String>` into what JavaScript receives.
+//! error a message naming the field, the value and the allowed range. The logic is
+//! `tailless_flight::session` (plain Rust tested natively, and the Python package's too);
+//! this file only turns its `Result<Value, String>` into what JavaScript receives.
 //!
 //! Layer: the page's program (its first module). Imports: `tailless-core`, `tailless-flight`;
 //! nothing that reads files (the second module's), so none of it ships here.
 
-pub mod session;
+/// The page's session (`tailless_flight::session`) and the ITU example it opens on.
+pub mod session {
+    pub use tailless_flight::session::*;
+
+    /// The ITU example aircraft's bundle: what the page opens on (it fetches the file; the
+    /// native tests take it from here).
+    pub const ITU_BUNDLE: &[u8] = include_bytes!("../../tables/itu-tailless/bundle.bin");
+    /// The ITU endurance mission, in the mission file format (to show and edit).
+    pub const ITU_MISSION: &str = include_str!("../../tables/itu-tailless/mission.toml");
+    /// The same mission as [`Session::mission`] takes it, a mission bundle: [`ITU_MISSION`]
+    /// read by the second module (`mission_bundle`; its tests keep the two the same), so the
+    /// first screen flies it without the file reader.
+    pub const ITU_MISSION_BUNDLE: &[u8] = include_bytes!("itu_mission.bin");
+}
 
 use session::{ITU_MISSION_BUNDLE, Session, Where};
 use tailless_core::{Real, atmosphere};

@@ -1,7 +1,8 @@
 //! Flying, said for a person, the same in the CLI and the browser: a mission flown with
 //! its failure explained ([`flown`]), a log replayed through the on-board estimator and
 //! the autopilots' methods ([`replay`]), a mission read as its pack's sensors would
-//! read it ([`sensors`]), and the machine-readable report both print ([`report`]).
+//! read it ([`sensors`]), the machine-readable report both print ([`report`]), and a
+//! vehicle's figures as the page and the Python package ask for them ([`session`]).
 //!
 //! Layer: flight (wasm32 builds it). Imports: `tailless-core`, `tailless-formats`.
 
@@ -25,3 +26,4 @@ pub use serde_json as __json;
 pub mod replay;
 pub mod report;
 pub mod sensors;
+pub mod session;

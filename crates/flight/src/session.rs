@@ -3,6 +3,12 @@
 //! `--json` form. Errors are the core's messages, which name the field, the value and the
 //! allowed range.
 
+use crate::flown;
+use crate::report::to_json;
+use crate::report::{
+    CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, curve_at, js,
+    max_speed_json, rating_warnings, stall_json, state_json, summary_json,
+};
 use serde_json::Value;
 use tailless_core::Real;
 use tailless_core::atmosphere;
@@ -13,23 +19,6 @@ use tailless_core::performance::{self as perf, Flight};
 use tailless_core::propulsion::Conditions;
 use tailless_core::table::bundle::decode;
 use tailless_core::vehicle::{Vehicle, VehicleStore};
-use tailless_flight::flown;
-use tailless_flight::obj;
-use tailless_flight::report::to_json;
-use tailless_flight::report::{
-    CEILING_RATE_M_S, CEILING_TOP_M, breguet_estimate, ceiling_json, climb_json, curve_at, js,
-    max_speed_json, rating_warnings, stall_json, state_json, summary_json,
-};
-
-/// The ITU example aircraft's bundle: what the page opens on (it fetches the file; the
-/// native tests take it from here).
-pub const ITU_BUNDLE: &[u8] = include_bytes!("../../tables/itu-tailless/bundle.bin");
-/// The ITU endurance mission, in the mission file format (to show and edit).
-pub const ITU_MISSION: &str = include_str!("../../tables/itu-tailless/mission.toml");
-/// The same mission as [`Session::mission`] takes it, a mission bundle: [`ITU_MISSION`]
-/// read by the second module (`mission_bundle`; its tests keep the two the same), so the
-/// first screen flies it without the file reader.
-pub const ITU_MISSION_BUNDLE: &[u8] = include_bytes!("itu_mission.bin");
 
 type Result<T> = std::result::Result<T, String>;
 
@@ -69,11 +58,6 @@ impl Session {
         };
         s.load(bundle, name)?;
         Ok(s)
-    }
-
-    /// A session on the ITU example.
-    pub fn itu() -> Result<Self> {
-        Self::new(ITU_BUNDLE, "itu-tailless")
     }
 
     /// Reads a bundle (as `tailless tables` writes it); on an error the previous vehicle
@@ -196,7 +180,7 @@ impl Session {
                 "parallel" => pack.parallel(),
                 "cell_capacity_ah" => js(pack.rated_capacity_ah() / Real::from(pack.parallel())),
                 "cell_cutoff_v" => js(pack.cutoff_v()),
-                "cell_model" => tailless_flight::report::cell_model(pack),
+                "cell_model" => crate::report::cell_model(pack),
                 "cell_max_current_a" => js(cell.max_current_a()),
             },
             "drive" => obj! {
@@ -378,7 +362,7 @@ impl Session {
         let curves = currents_a
             .iter()
             .map(|&i| curve_at(&one, i, temperature_k, points).map(|c| c.to_json()))
-            .collect::<tailless_flight::report::Result<Vec<_>>>()
+            .collect::<crate::report::Result<Vec<_>>>()
             .map_err(|e| e.to_string())?;
         Ok(obj! { "temperature_k" => temperature_k, "curves" => curves })
     }
@@ -407,13 +391,13 @@ impl Session {
         let answers = currents_a
             .iter()
             .map(|&i| {
-                tailless_flight::report::charge_to_cutoff(&one, from_soc, i, temperature_k)
+                crate::report::charge_to_cutoff(&one, from_soc, i, temperature_k)
                     .map(|r| r.to_json())
             })
-            .collect::<tailless_flight::report::Result<Vec<_>>>()
+            .collect::<crate::report::Result<Vec<_>>>()
             .map_err(|e| e.to_string())?;
         Ok(obj! {
-            "model" => tailless_flight::report::cell_model(&one),
+            "model" => crate::report::cell_model(&one),
             "from_soc" => from_soc,
             "temperature_k" => temperature_k,
             "answers" => answers,
@@ -421,7 +405,7 @@ impl Session {
     }
 
     /// A mission bundle (the second module's `mission_bundle` of a mission file, or
-    /// [`ITU_MISSION_BUNDLE`]) flown to its end: the CLI's summary and every step's time
+    /// the page's ITU mission bundle) flown to its end: the CLI's summary and every step's time
     /// series.
     pub fn mission(&self, bundle: &[u8]) -> Result<Value> {
         let mut f = self.start_mission(bundle)?;
