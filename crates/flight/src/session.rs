@@ -73,7 +73,7 @@ impl Session {
     }
 
     /// The vehicle as the page has it: the bundle's with the page's drive and propeller.
-    fn vehicle(&self) -> Result<&Vehicle> {
+    pub fn vehicle(&self) -> Result<&Vehicle> {
         match self.redriven.as_ref().and_then(|s| s.vehicle()) {
             Some(v) => Ok(v),
             None => self.bundled(),
