@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 use tailless_core::Real;
 use tailless_core::battery::Pack;
 use tailless_core::math::Scalar;
+use tailless_flight::report::js;
 use tailless_formats::cellfile::{BUILTIN, CellFile, CellModel};
 
 /// One cell (a 1S1P pack of it) on the model its file gives or `model` asks for.
@@ -107,7 +108,7 @@ impl Cell {
                 .zip(t)
                 .map(|((&q, &i), &t)| {
                     one.voltage_v(Real::of(q), Real::of(i), Real::of(t))
-                        .map_or(f64::NAN, |v| v.to_f64())
+                        .map_or(f64::NAN, js)
                 })
                 .collect()
         });

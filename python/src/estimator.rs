@@ -21,7 +21,9 @@ pub struct Estimator {
 
 /// Each estimate field, its name (and unit) as `Estimate` has it.
 fn fields(e: &Estimate) -> [(&'static str, f64); 29] {
-    let r = |x: Real| x.to_f64();
+    // As the CLI's JSON gives an f32: its shortest decimal (`numpy.float32` of it is the
+    // core's bits).
+    let r = tailless_flight::report::js;
     [
         ("time_s", e.time_s),
         ("charge_used_ah", e.charge_used_ah),

@@ -7,7 +7,7 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-use tailless_core::math::Scalar;
+use tailless_flight::report::js;
 use tailless_formats::flightlog::{Autopilot, FlightLog};
 
 /// A drive file (pack, wires, ESC, motor, gearbox, propeller) as the CLI builds it: the
@@ -26,14 +26,14 @@ pub fn read_drive<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, Py
     out.set_item("series", pack.series())?;
     out.set_item("parallel", pack.parallel())?;
     out.set_item("drives", pt.drives())?;
-    out.set_item("secondary_current_a", pt.secondary_current_a().to_f64())?;
+    out.set_item("secondary_current_a", js(pt.secondary_current_a()))?;
     out.set_item("wire", serialized(py, &drive.wire)?)?;
     out.set_item("esc", serialized(py, &drive.esc)?)?;
     out.set_item("motor", serialized(py, &drive.motor)?)?;
     out.set_item("gearbox", serialized(py, &drive.gearbox)?)?;
     let prop = PyDict::new(py);
-    prop.set_item("diameter_m", drive.propeller.diameter_m().to_f64())?;
-    prop.set_item("rpm_range", (rpm_min.to_f64(), rpm_max.to_f64()))?;
+    prop.set_item("diameter_m", js(drive.propeller.diameter_m()))?;
+    prop.set_item("rpm_range", (js(rpm_min), js(rpm_max)))?;
     out.set_item("propeller", prop)?;
     out.set_item("notes", d.notes.clone())?;
     Ok(out)

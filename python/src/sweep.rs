@@ -1,5 +1,6 @@
-//! The circuit over arrays, the loop in Rust: one column per stage, each a numpy array,
-//! a point the drive cannot reach NaN with its reason listed (never dropped silently).
+//! The circuit over numpy arrays: `tailless_flight::sweep::circuit`'s columns, each a
+//! numpy array (a value is the f32's shortest decimal: `numpy.float32(x)` gives the
+//! core's bits back).
 
 use crate::refused;
 use crate::vehicle::Vehicle;
@@ -8,128 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use tailless_core::Real;
 use tailless_core::atmosphere;
-use tailless_core::battery::DynamicState;
 use tailless_core::math::Scalar;
-use tailless_core::propulsion::{CircuitState, Conditions};
-
-/// The columns, in `tailless propulsion --json`'s names and units.
-const COLUMNS: [&str; 27] = [
-    "pack_current_a",
-    "pack_voltage_v",
-    "cell_current_a",
-    "cell_voltage_v",
-    "secondary_current_a",
-    "esc_current_a",
-    "esc_voltage_v",
-    "esc_efficiency",
-    "throttle",
-    "motor_current_a",
-    "motor_voltage_v",
-    "motor_efficiency",
-    "motor_rpm",
-    "motor_torque_nm",
-    "prop_rpm",
-    "prop_torque_nm",
-    "prop_efficiency",
-    "advance_ratio",
-    "thrust_n",
-    "thrust_per_drive_n",
-    "shaft_power_w",
-    "electrical_power_w",
-    "battery_loss_w",
-    "wire_loss_w",
-    "esc_loss_w",
-    "motor_loss_w",
-    "gearbox_loss_w",
-];
-
-fn row(s: &CircuitState) -> [Real; 27] {
-    [
-        s.pack_current_a,
-        s.pack_voltage_v,
-        s.cell_current_a,
-        s.cell_voltage_v,
-        s.secondary_current_a,
-        s.esc_current_a,
-        s.esc_voltage_v,
-        s.esc_efficiency,
-        s.throttle,
-        s.motor_current_a,
-        s.motor_voltage_v,
-        s.motor_efficiency,
-        s.motor_rpm,
-        s.motor_torque_nm,
-        s.prop_rpm,
-        s.prop_torque_nm,
-        s.prop_efficiency,
-        s.advance_ratio,
-        s.thrust_n,
-        s.thrust_per_drive_n,
-        s.shaft_power_w,
-        s.electrical_power_w,
-        s.battery_loss_w,
-        s.wire_loss_w,
-        s.esc_loss_w,
-        s.motor_loss_w,
-        s.gearbox_loss_w,
-    ]
-}
-
-/// What the loop gives back before it becomes Python.
-struct Columns {
-    values: Vec<Vec<f64>>,
-    ok: Vec<bool>,
-    skipped: Vec<(usize, String)>,
-}
-
-/// Each point `k` at `airspeeds[k]` and either `throttles[k]` or `thrusts[k]` (one of
-/// them given, of the airspeeds' length), in the air at one altitude.
-fn solve(
-    v: &tailless_core::vehicle::Vehicle,
-    airspeeds: &[f64],
-    target: &[f64],
-    by_thrust: bool,
-    air: (Real, Real, Real),
-) -> Columns {
-    let pt = v.powertrain();
-    let n = airspeeds.len();
-    let mut out = Columns {
-        values: vec![Vec::with_capacity(n); COLUMNS.len()],
-        ok: Vec::with_capacity(n),
-        skipped: vec![],
-    };
-    let (density, temperature, used) = air;
-    for (k, (&s, &x)) in airspeeds.iter().zip(target).enumerate() {
-        let c = Conditions {
-            airspeed_m_s: Real::of(s),
-            density_kg_m3: density,
-            capacity_used_ah: used,
-            temperature_k: temperature,
-            cell_state: DynamicState::rest(),
-        };
-        let solved = if by_thrust {
-            pt.solve_thrust(Real::of(x), &c)
-        } else {
-            pt.solve_throttle(Real::of(x), &c)
-        };
-        match solved {
-            Ok(st) => {
-                for (col, x) in out.values.iter_mut().zip(row(&st)) {
-                    col.push(x.to_f64());
-                }
-                out.ok.push(true);
-            }
-            Err(e) => {
-                for col in &mut out.values {
-                    col.push(f64::NAN);
-                }
-                out.ok.push(false);
-                out.skipped.push((k, e.to_string()));
-            }
-        }
-    }
-    out
-}
+use tailless_flight::sweep::{self, COLUMNS, Held, Shared};
 
 /// The circuit at each airspeed (m/s) and throttle (0–1) or total thrust (N): arrays of
 /// one length; one altitude, temperature offset and capacity used for all.
@@ -164,12 +45,17 @@ pub fn circuit_sweep<'py>(
     let v = vehicle.session.vehicle().map_err(refused)?;
     let air =
         atmosphere::air(Real::of(altitude_m), Real::of(temperature_offset_k)).map_err(refused)?;
-    let air = (
-        air.density_kg_m3,
-        air.temperature_k,
-        Real::of(capacity_used_ah),
-    );
-    let cols = py.detach(|| solve(v, speeds, target, by_thrust, air));
+    let at = Shared {
+        density_kg_m3: air.density_kg_m3,
+        temperature_k: air.temperature_k,
+        capacity_used_ah: Real::of(capacity_used_ah),
+    };
+    let held = if by_thrust {
+        Held::Thrust
+    } else {
+        Held::Throttle
+    };
+    let cols = py.detach(|| sweep::circuit(v, speeds, target, held, at));
     let d = PyDict::new(py);
     d.set_item("airspeed_m_s", PyArray1::from_slice(py, speeds))?;
     for (name, col) in COLUMNS.iter().zip(cols.values) {

@@ -46,6 +46,10 @@ def _short(v: Any) -> str | None:
         return repr(v) if len(v) <= 40 else repr(v[:37] + "...")
     if isinstance(v, np.ndarray):
         return f"<{v.size} values>"
+    if isinstance(v, list):
+        return f"[{len(v)} items]"
+    if isinstance(v, dict):
+        return "{…}"
     return None
 
 

@@ -23,7 +23,7 @@ import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-COPIED = ["tables", "examples", "host-cli/tests/fixtures", "tests/data"]
+COPIED = ["tables", "examples", "host-cli/tests/fixtures", "tests/data", "python/examples"]
 # A line starting so is not run, for this reason.
 SKIPPED = {
     "bash .ci/run": "this is CI itself",
@@ -31,6 +31,7 @@ SKIPPED = {
     "python3 -m http.server": "the browser step serves the page to Chromium",
     "sbatch ": "the Slurm step of .ci/run submits this script to a real slurmctld",
     "cargo install": "the binary under test is on PATH instead",
+    "pip install ./python": "the Python step of .ci/run builds and installs the same wheel",
 }
 # Commands shortened here, and how: the same code on fewer cases.
 SHORTENED = {

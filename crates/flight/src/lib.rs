@@ -2,7 +2,8 @@
 //! its failure explained ([`flown`]), a log replayed through the on-board estimator and
 //! the autopilots' methods ([`replay`]), a mission read as its pack's sensors would
 //! read it ([`sensors`]), the machine-readable report both print ([`report`]), and a
-//! vehicle's figures as the page and the Python package ask for them ([`session`]).
+//! vehicle's figures as the page and the Python package ask for them ([`session`]), and
+//! the circuit over many points in one call ([`sweep`]).
 //!
 //! Layer: flight (wasm32 builds it). Imports: `tailless-core`, `tailless-formats`.
 
@@ -27,3 +28,4 @@ pub mod replay;
 pub mod report;
 pub mod sensors;
 pub mod session;
+pub mod sweep;

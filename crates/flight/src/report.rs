@@ -49,7 +49,35 @@ pub fn to_json<T: serde::Serialize + ?Sized>(v: &T) -> Value {
 /// A core scalar as the JSON number a person would write: an `f32` widened to `f64`
 /// prints as 304.79998779296875; its shortest decimal, 304.8, is the same `f32`.
 pub fn js(v: Real) -> f64 {
-    format!("{v}").parse().unwrap_or(f64::NAN)
+    // Written on the stack, not into a String: a sweep calls this 27 times a point, and
+    // the allocation was a third of a 10 000-point sweep's time.
+    struct Digits {
+        bytes: [u8; 64],
+        len: usize,
+    }
+    impl std::fmt::Write for Digits {
+        fn write_str(&mut self, s: &str) -> std::fmt::Result {
+            let end = self.len + s.len();
+            let to = self.bytes.get_mut(self.len..end).ok_or(std::fmt::Error)?;
+            to.copy_from_slice(s.as_bytes());
+            self.len = end;
+            Ok(())
+        }
+    }
+    let mut d = Digits {
+        bytes: [0; 64],
+        len: 0,
+    };
+    // The longest an f32 prints (the least subnormal, signed) is 48 characters; an f64
+    // core's tiniest take the String.
+    if std::fmt::Write::write_fmt(&mut d, format_args!("{v}")).is_err() {
+        return format!("{v}").parse().unwrap_or(f64::NAN);
+    }
+    d.bytes
+        .get(..d.len)
+        .and_then(|b| std::str::from_utf8(b).ok())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(f64::NAN)
 }
 
 /// What an operating point exceeds of the drive's ratings, in words.
@@ -520,4 +548,28 @@ fn table_curve(
         capacity_to_cutoff_ah: cut.charge_ah,
         energy_wh: cut.energy_wh,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::js;
+    use tailless_core::Real;
+
+    #[test]
+    fn a_scalar_is_its_shortest_decimal_to_the_ends_of_the_range() {
+        assert_eq!(js(304.8), 304.8);
+        if size_of::<Real>() == 4 {
+            assert_eq!(js(-Real::MAX), -3.4028235e38);
+            // The least subnormal prints as 47 digits after the point, signed: it fits.
+            assert_eq!(js(-Real::from_bits(1)), -1e-45);
+            assert_eq!(js(Real::MIN_POSITIVE), 1.1754944e-38);
+        } else {
+            // An f64 core's least subnormal prints 326 characters: past the buffer.
+            assert_eq!(js(-Real::MAX), -(Real::MAX as f64));
+            assert_eq!(js(Real::from_bits(1)), 5e-324);
+        }
+        assert!(js(Real::NAN).is_nan());
+        assert_eq!(js(Real::INFINITY), f64::INFINITY);
+        assert_eq!(js(0.0), 0.0);
+    }
 }
