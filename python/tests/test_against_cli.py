@@ -98,6 +98,42 @@ def test_point_performance(itu):
     assert cli("performance", "breguet", "--vehicle", str(BUNDLE), "--altitude", "1000 ft") == p.breguet.to_dict()
 
 
+def test_the_thrust_curve_is_max_speeds(itu):
+    c = cli("performance", "max-speed", "--vehicle", str(BUNDLE), "--altitude", "0", "--throttle", "0.9")
+    speeds = [p["airspeed_m_s"] for p in c["curve"]]
+    mine = itu.thrust_curve(speeds, throttle=0.9)
+    assert [p.to_dict() for p in mine.curve] == c["curve"]
+
+
+def test_the_headline_is_the_clis_sea_level_figures(itu):
+    h = itu.headline()
+    at = ["--vehicle", str(BUNDLE), "--altitude", "0", "--throttle", "1"]
+    assert h.sea_level.stall_speed_m_s == cli("performance", "stall", *at)["stall_speed_m_s"]
+    assert h.sea_level.max_speed_m_s == cli("performance", "max-speed", *at)["max_speed_m_s"]
+    climb = cli("performance", "climb", *at, "--airspeed", str(h.sea_level.best_climb_speed_m_s))
+    assert h.sea_level.max_rate_of_climb_m_s == climb["rate_of_climb_m_s"]
+    # What a thrust stand shows: full throttle standing still, the pack full.
+    still = cli("propulsion", "--drive", str(DRIVE), "--throttle", "1", "--airspeed", "0")
+    for f in ["thrust_n", "pack_current_a", "prop_rpm"]:
+        assert h.static_full_throttle[f] == still[f], f
+    geometry = cli("geometry", str(AIRCRAFT))
+    # The bundle holds the geometry in f32.
+    for mine, theirs in [("aspect_ratio", "aspect_ratio"), ("span_m", "span_m"), ("reference_area_m2", "area_m2"), ("mac_m", "mac_m")]:
+        assert h[mine] == pytest.approx(geometry[theirs], rel=1e-6), mine
+
+
+def test_a_bundles_discharge_is_battery_curve():
+    v = tailless.Vehicle(MOLICEL)
+    c = cli("battery", "curve", "--cell", "molicel-p42a", "--current", "2A,8A", "--temperature", "5C", "--points", "20")
+    mine = v.discharge([2.0, 8.0], temperature_k=278.15, points=20)
+    assert len(mine) == 2
+    for k in range(2):
+        for f in ["capacity_ah", "voltage_v"]:
+            assert list(mine[k][f]) == c["curves"][k][f], (k, f)
+        for f in ["capacity_to_cutoff_ah", "energy_wh"]:
+            assert mine[k][f] == c["curves"][k][f], (k, f)
+
+
 def test_a_bundles_cell_and_a_cell_file():
     v = tailless.Vehicle(MOLICEL)
     assert v.headline().pack.cell_model == "ecm"
