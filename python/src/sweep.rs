@@ -10,7 +10,8 @@ use pyo3::types::PyDict;
 use tailless_core::Real;
 use tailless_core::atmosphere;
 use tailless_core::math::Scalar;
-use tailless_flight::sweep::{self, COLUMNS, Held, Shared};
+use tailless_flight::report::STATE_FIELDS;
+use tailless_flight::sweep::{self, Held, Shared};
 
 /// The circuit at each airspeed (m/s) and throttle (0–1) or total thrust (N): arrays of
 /// one length; one altitude, temperature offset and capacity used for all.
@@ -58,7 +59,7 @@ pub fn circuit_sweep<'py>(
     let cols = py.detach(|| sweep::circuit(v, speeds, target, held, at));
     let d = PyDict::new(py);
     d.set_item("airspeed_m_s", PyArray1::from_slice(py, speeds))?;
-    for (name, col) in COLUMNS.iter().zip(cols.values) {
+    for (name, col) in STATE_FIELDS.iter().zip(cols.values) {
         d.set_item(*name, PyArray1::from_vec(py, col))?;
     }
     d.set_item("ok", PyArray1::from_vec(py, cols.ok))?;

@@ -117,39 +117,76 @@ pub fn rating_warnings<const NJ: usize, const NR: usize>(
     w
 }
 
+/// A circuit state's fields as `tailless propulsion --json` names them (units in the
+/// names), in [`state_values`]' order.
+pub const STATE_FIELDS: [&str; 27] = [
+    "pack_current_a",
+    "pack_voltage_v",
+    "cell_current_a",
+    "cell_voltage_v",
+    "secondary_current_a",
+    "esc_current_a",
+    "esc_voltage_v",
+    "esc_efficiency",
+    "throttle",
+    "motor_current_a",
+    "motor_voltage_v",
+    "motor_efficiency",
+    "motor_rpm",
+    "motor_torque_nm",
+    "prop_rpm",
+    "prop_torque_nm",
+    "prop_efficiency",
+    "advance_ratio",
+    "thrust_n",
+    "thrust_per_drive_n",
+    "shaft_power_w",
+    "electrical_power_w",
+    "battery_loss_w",
+    "wire_loss_w",
+    "esc_loss_w",
+    "motor_loss_w",
+    "gearbox_loss_w",
+];
+
+/// A circuit state's values, in [`STATE_FIELDS`]' order.
+pub fn state_values(s: &CircuitState) -> [Real; 27] {
+    [
+        s.pack_current_a,
+        s.pack_voltage_v,
+        s.cell_current_a,
+        s.cell_voltage_v,
+        s.secondary_current_a,
+        s.esc_current_a,
+        s.esc_voltage_v,
+        s.esc_efficiency,
+        s.throttle,
+        s.motor_current_a,
+        s.motor_voltage_v,
+        s.motor_efficiency,
+        s.motor_rpm,
+        s.motor_torque_nm,
+        s.prop_rpm,
+        s.prop_torque_nm,
+        s.prop_efficiency,
+        s.advance_ratio,
+        s.thrust_n,
+        s.thrust_per_drive_n,
+        s.shaft_power_w,
+        s.electrical_power_w,
+        s.battery_loss_w,
+        s.wire_loss_w,
+        s.esc_loss_w,
+        s.motor_loss_w,
+        s.gearbox_loss_w,
+    ]
+}
+
 /// Every stage, named with its unit.
 pub fn state_json(s: &CircuitState) -> Map<String, Value> {
-    let fields = [
-        ("pack_current_a", s.pack_current_a),
-        ("pack_voltage_v", s.pack_voltage_v),
-        ("cell_current_a", s.cell_current_a),
-        ("cell_voltage_v", s.cell_voltage_v),
-        ("secondary_current_a", s.secondary_current_a),
-        ("esc_current_a", s.esc_current_a),
-        ("esc_voltage_v", s.esc_voltage_v),
-        ("esc_efficiency", s.esc_efficiency),
-        ("throttle", s.throttle),
-        ("motor_current_a", s.motor_current_a),
-        ("motor_voltage_v", s.motor_voltage_v),
-        ("motor_efficiency", s.motor_efficiency),
-        ("motor_rpm", s.motor_rpm),
-        ("motor_torque_nm", s.motor_torque_nm),
-        ("prop_rpm", s.prop_rpm),
-        ("prop_torque_nm", s.prop_torque_nm),
-        ("prop_efficiency", s.prop_efficiency),
-        ("advance_ratio", s.advance_ratio),
-        ("thrust_n", s.thrust_n),
-        ("thrust_per_drive_n", s.thrust_per_drive_n),
-        ("shaft_power_w", s.shaft_power_w),
-        ("electrical_power_w", s.electrical_power_w),
-        ("battery_loss_w", s.battery_loss_w),
-        ("wire_loss_w", s.wire_loss_w),
-        ("esc_loss_w", s.esc_loss_w),
-        ("motor_loss_w", s.motor_loss_w),
-        ("gearbox_loss_w", s.gearbox_loss_w),
-    ];
-    fields
-        .into_iter()
+    STATE_FIELDS
+        .iter()
+        .zip(state_values(s))
         .map(|(k, v)| (k.to_string(), to_json(&js(v))))
         .collect()
 }
