@@ -38,6 +38,16 @@ pub fn to_py<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
     }
 }
 
+/// A session's answer computed without the GIL (a mission or a performance sweep takes
+/// milliseconds), then as Python; its refusal as a `TaillessError`.
+pub fn answer<'py>(
+    py: Python<'py>,
+    work: impl FnOnce() -> Result<Value, String> + pyo3::marker::Ungil,
+) -> PyResult<Bound<'py, PyAny>> {
+    let v = py.detach(work).map_err(crate::refused)?;
+    to_py(py, &v)
+}
+
 /// A serde value (a reader's answer) as Python, through its JSON form.
 pub fn serialized<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {
     let json = serde_json::to_value(v).map_err(crate::refused)?;

@@ -1,7 +1,7 @@
 //! A vehicle bundle and what the page and the CLI say of it: the headline, the circuit
 //! at a thrust or a throttle, point performance, the pack's cell, missions.
 
-use crate::convert::to_py;
+use crate::convert::answer;
 use crate::mission::{Flight, Mission};
 use crate::refused;
 use pyo3::prelude::*;
@@ -64,7 +64,7 @@ impl Vehicle {
 
     /// Mass, geometry, pack and drive, full throttle standing still, sea-level speeds.
     fn headline<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_py(py, &self.session.headline().map_err(refused)?)
+        answer(py, || self.session.headline())
     }
 
     /// The circuit at a total thrust (N) or a throttle (0–1), every stage, as
@@ -82,11 +82,10 @@ impl Vehicle {
         capacity_used_ah: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let w = place(altitude_m, temperature_offset_k, capacity_used_ah);
-        let v = self
-            .session
-            .propulsion(&w, airspeed_m_s, thrust_n, throttle)
-            .map_err(refused)?;
-        to_py(py, &v)
+        answer(py, || {
+            self.session
+                .propulsion(&w, airspeed_m_s, thrust_n, throttle)
+        })
     }
 
     /// Stall and the best speeds, a steady climb, the ceiling, Breguet's endurance and
@@ -102,10 +101,9 @@ impl Vehicle {
         capacity_used_ah: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let w = place(altitude_m, temperature_offset_k, capacity_used_ah);
-        let v = py
-            .detach(|| self.session.performance(&w, throttle, climb_speed_m_s))
-            .map_err(refused)?;
-        to_py(py, &v)
+        answer(py, || {
+            self.session.performance(&w, throttle, climb_speed_m_s)
+        })
     }
 
     /// Thrust required and available (at `throttle`) at each airspeed (m/s).
@@ -120,10 +118,9 @@ impl Vehicle {
         capacity_used_ah: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
         let w = place(altitude_m, temperature_offset_k, capacity_used_ah);
-        let v = py
-            .detach(|| self.session.thrust_curve(&w, throttle, &airspeeds_m_s))
-            .map_err(refused)?;
-        to_py(py, &v)
+        answer(py, || {
+            self.session.thrust_curve(&w, throttle, &airspeeds_m_s)
+        })
     }
 
     /// One cell of the pack discharged at constant cell currents (A) at `temperature_k`.
@@ -135,10 +132,9 @@ impl Vehicle {
         temperature_k: f64,
         points: u32,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let v = py
-            .detach(|| self.session.discharge(&currents_a, temperature_k, points))
-            .map_err(refused)?;
-        to_py(py, &v)
+        answer(py, || {
+            self.session.discharge(&currents_a, temperature_k, points)
+        })
     }
 
     /// What one cell of the pack delivers to its cutoff from `from_soc`, rested.
@@ -150,21 +146,15 @@ impl Vehicle {
         temperature_k: f64,
         from_soc: f64,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let v = py
-            .detach(|| {
-                self.session
-                    .charge_to_cutoff(&currents_a, temperature_k, from_soc)
-            })
-            .map_err(refused)?;
-        to_py(py, &v)
+        answer(py, || {
+            self.session
+                .charge_to_cutoff(&currents_a, temperature_k, from_soc)
+        })
     }
 
     /// `mission` flown to its end: `tailless mission --json`'s summary, and the series.
     fn fly<'py>(&self, py: Python<'py>, mission: &Mission) -> PyResult<Bound<'py, PyAny>> {
-        let v = py
-            .detach(|| self.session.mission(&mission.bundle))
-            .map_err(refused)?;
-        to_py(py, &v)
+        answer(py, || self.session.mission(&mission.bundle))
     }
 
     /// `mission` ready to fly a few steps at a time (`Flight.advance`).
